@@ -1,0 +1,274 @@
+//! Global assembly: element matrices from section x axial integrals, scattered into sparse
+//! global matrices; clamped root (docs/theory.md section 3).
+//!
+//! DOFs are numbered node by node (`((node - 1) * M + tau) * 3 + component` for free nodes), so
+//! every column couples to one contiguous band of rows. We exploit that: the pattern is built
+//! directly as a banded CSC (no triplet sort), and each element adds into it by offset.
+
+use super::element::{element_ends, AxialIntegrals, ElementKind, Grading};
+use super::nuclei::{generalized_index, SectionIntegrals};
+use faer::sparse::{SparseColMat, SymbolicSparseColMat};
+use faer::Mat;
+
+/// The 1-D mesh along the boom.
+#[derive(Clone, Debug)]
+pub struct Mesh {
+    pub kind: ElementKind,
+    /// Element end stations [m].
+    pub ends: Vec<f64>,
+}
+
+impl Mesh {
+    pub fn new(length_m: f64, elements: usize, kind: ElementKind, grading: Grading) -> Self {
+        Mesh {
+            kind,
+            ends: element_ends(length_m, elements, grading),
+        }
+    }
+
+    pub fn elements(&self) -> usize {
+        self.ends.len() - 1
+    }
+
+    pub fn nodes(&self) -> usize {
+        self.elements() * (self.kind.nodes() - 1) + 1
+    }
+
+    /// Global node numbers of element `e`.
+    pub fn element_nodes(&self, e: usize) -> std::ops::Range<usize> {
+        let k = self.kind.nodes() - 1;
+        e * k..e * k + k + 1
+    }
+
+    /// Station of every node [m].
+    pub fn node_stations(&self) -> Vec<f64> {
+        let mut y = Vec::with_capacity(self.nodes());
+        let refs = self.kind.reference_nodes();
+        for e in 0..self.elements() {
+            let (a, b) = (self.ends[e], self.ends[e + 1]);
+            for (i, xi) in refs.iter().enumerate() {
+                if e > 0 && i == 0 {
+                    continue;
+                }
+                y.push(a + 0.5 * (xi + 1.0) * (b - a));
+            }
+        }
+        y
+    }
+
+    pub fn element_length(&self, e: usize) -> f64 {
+        self.ends[e + 1] - self.ends[e]
+    }
+}
+
+/// Map from (node, tau, component) to a global DOF, `None` where clamped.
+#[derive(Clone, Debug)]
+pub struct DofMap {
+    pub m: usize,
+    pub nodes: usize,
+    pub free: usize,
+}
+
+impl DofMap {
+    /// Clamped root: every generalized DOF of node 0 is fixed (warping and Poisson
+    /// contraction restrained, theory.md section 3).
+    pub fn clamped_root(m: usize, nodes: usize) -> Self {
+        DofMap {
+            m,
+            nodes,
+            free: (nodes - 1) * m * 3,
+        }
+    }
+
+    pub fn dof(&self, node: usize, tau: usize, comp: usize) -> Option<usize> {
+        if node == 0 {
+            None
+        } else {
+            Some(((node - 1) * self.m + tau) * 3 + comp)
+        }
+    }
+
+    /// Local-to-global map of an element, local order `(i * M + tau) * 3 + comp`.
+    pub fn element_map(&self, mesh: &Mesh, e: usize) -> Vec<Option<usize>> {
+        let mut map = Vec::with_capacity(mesh.kind.nodes() * self.m * 3);
+        for node in mesh.element_nodes(e) {
+            for tau in 0..self.m {
+                for comp in 0..3 {
+                    map.push(self.dof(node, tau, comp));
+                }
+            }
+        }
+        map
+    }
+}
+
+/// Dense element stiffness `K[(i,tau,a),(j,s,b)] = sum S[(a,al,tau),(b,be,s)] I^{al be}_{ij}`.
+pub fn element_stiffness(si: &SectionIntegrals, axial: &AxialIntegrals) -> Mat<f64> {
+    let (m, n) = (si.m, axial.nodes);
+    let size = n * m * 3;
+    let mut k = Mat::<f64>::zeros(size, size);
+    for i in 0..n {
+        for j in 0..n {
+            let ij = i * n + j;
+            let ints = [
+                axial.ints[0][ij],
+                axial.ints[1][ij],
+                axial.ints[2][ij],
+                axial.ints[3][ij],
+            ];
+            for a in 0..3 {
+                for b in 0..3 {
+                    for tau in 0..m {
+                        let row = (i * m + tau) * 3 + a;
+                        for s in 0..m {
+                            let mut v = 0.0;
+                            for al in 0..2 {
+                                let r = generalized_index(m, a, al, tau);
+                                for be in 0..2 {
+                                    let c = generalized_index(m, b, be, s);
+                                    v += si.stiffness[(r, c)] * ints[al * 2 + be];
+                                }
+                            }
+                            k[(row, (j * m + s) * 3 + b)] = v;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    k
+}
+
+/// Dense element matrix of the form `<g F_tau F_s> I^{ab}_{ij} * P_{ab}` where `g` is a
+/// section Gram matrix (mass or area), `axial_pair` picks `I^{00}` (mass) or `I^{yy}`
+/// (axial-prestress geometric stiffness) and `component` is the 3x3 matrix `P`.
+pub fn element_product(
+    gram: &Mat<f64>,
+    axial: &AxialIntegrals,
+    axial_pair: usize,
+    component: &[[f64; 3]; 3],
+) -> Mat<f64> {
+    let (m, n) = (gram.nrows(), axial.nodes);
+    let size = n * m * 3;
+    let mut out = Mat::<f64>::zeros(size, size);
+    for i in 0..n {
+        for j in 0..n {
+            let aij = axial.ints[axial_pair][i * n + j];
+            for tau in 0..m {
+                for s in 0..m {
+                    let g = gram[(tau, s)] * aij;
+                    if g == 0.0 {
+                        continue;
+                    }
+                    for a in 0..3 {
+                        for b in 0..3 {
+                            let p = component[a][b];
+                            if p != 0.0 {
+                                out[((i * m + tau) * 3 + a, (j * m + s) * 3 + b)] = g * p;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+pub const IDENTITY3: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+
+/// Sparsity pattern where each column holds one contiguous band of rows.
+#[derive(Clone, Debug)]
+pub struct BandedPattern {
+    n: usize,
+    lo: Vec<usize>,
+    col_ptr: Vec<usize>,
+}
+
+impl BandedPattern {
+    pub fn new(n: usize, element_maps: &[Vec<Option<usize>>]) -> Self {
+        let mut lo = vec![usize::MAX; n];
+        let mut hi = vec![0usize; n];
+        for map in element_maps {
+            let dofs: Vec<usize> = map.iter().flatten().copied().collect();
+            let (Some(&min), Some(&max)) = (dofs.iter().min(), dofs.iter().max()) else {
+                continue;
+            };
+            for &c in &dofs {
+                lo[c] = lo[c].min(min);
+                hi[c] = hi[c].max(max);
+            }
+        }
+        let mut col_ptr = Vec::with_capacity(n + 1);
+        col_ptr.push(0);
+        for c in 0..n {
+            if lo[c] == usize::MAX {
+                lo[c] = c;
+                hi[c] = c;
+            }
+            let last = col_ptr[c];
+            col_ptr.push(last + hi[c] - lo[c] + 1);
+        }
+        BandedPattern { n, lo, col_ptr }
+    }
+
+    pub fn dim(&self) -> usize {
+        self.n
+    }
+
+    pub fn zeros(&self) -> Vec<f64> {
+        vec![0.0; self.col_ptr[self.n]]
+    }
+
+    /// Adds a dense element matrix into `values` through its local-to-global map.
+    pub fn add(&self, values: &mut [f64], map: &[Option<usize>], element: &Mat<f64>) {
+        for (lj, gj) in map.iter().enumerate() {
+            let Some(c) = *gj else { continue };
+            let (start, lo) = (self.col_ptr[c], self.lo[c]);
+            for (li, gi) in map.iter().enumerate() {
+                if let Some(r) = *gi {
+                    values[start + r - lo] += element[(li, lj)];
+                }
+            }
+        }
+    }
+
+    pub fn to_sparse(&self, values: Vec<f64>) -> SparseColMat<usize, f64> {
+        let mut row_idx = Vec::with_capacity(values.len());
+        for c in 0..self.n {
+            let len = self.col_ptr[c + 1] - self.col_ptr[c];
+            row_idx.extend(self.lo[c]..self.lo[c] + len);
+        }
+        let symbolic =
+            SymbolicSparseColMat::new_checked(self.n, self.n, self.col_ptr.clone(), None, row_idx);
+        SparseColMat::new(symbolic, values)
+    }
+}
+
+/// `y = A x` for a sparse matrix stored in full.
+pub fn sparse_matvec(a: &SparseColMat<usize, f64>, x: &[f64], y: &mut [f64]) {
+    y.iter_mut().for_each(|v| *v = 0.0);
+    let (sym, vals) = a.parts();
+    let col_ptr = sym.col_ptr();
+    let row_idx = sym.row_idx();
+    for (c, xc) in x.iter().enumerate().take(sym.ncols()) {
+        if *xc == 0.0 {
+            continue;
+        }
+        for k in col_ptr[c]..col_ptr[c + 1] {
+            y[row_idx[k]] += vals[k] * xc;
+        }
+    }
+}
+
+/// Dense copy of a sparse matrix (for small reference solves and tests).
+pub fn to_dense(a: &SparseColMat<usize, f64>) -> Mat<f64> {
+    let (sym, vals) = a.parts();
+    let mut d = Mat::<f64>::zeros(sym.nrows(), sym.ncols());
+    for c in 0..sym.ncols() {
+        for k in sym.col_ptr()[c]..sym.col_ptr()[c + 1] {
+            d[(sym.row_idx()[k], c)] += vals[k];
+        }
+    }
+    d
+}

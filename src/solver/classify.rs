@@ -1,0 +1,260 @@
+//! What each mode is (docs/theory.md section 7): an exact mass-weighted split of the section
+//! motion into rigid section motions and the rest, plus a node count along the boom.
+//!
+//! At every station the section field `u(x, z)` is projected, in the `<rho u . v>` inner
+//! product, onto the rigid motions of the section: translations (bending-x, axial,
+//! bending-z), rotation about y (torsion) and rotations about x and z (section rotation).
+//! What is left is in-plane distortion (x, z components) or warping (y component). The
+//! in-plane and out-of-plane groups are orthogonal and each group is orthonormalized, so the
+//! shares add up to one exactly. A share "in expansion terms of order >= 2" would depend on
+//! the basis, which is why it is not used.
+
+use super::element::ElementKind;
+use super::expansion::SectionBasis;
+use super::quadrature::gauss_legendre;
+use faer::Mat;
+
+pub const CLASS_NAMES: [&str; 7] = [
+    "bending-x",
+    "bending-z",
+    "axial",
+    "torsion",
+    "section-rotation",
+    "distortion",
+    "warping",
+];
+
+/// Mass-weighted shares of one mode, in the order of [`CLASS_NAMES`], adding to one.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModeClass {
+    pub shares: [f64; 7],
+    /// Index into [`CLASS_NAMES`] of the largest share.
+    pub dominant: usize,
+    /// Sign changes along the boom (root excluded) of the dominant motion; `None` for
+    /// distortion and warping.
+    pub nodes: Option<usize>,
+}
+
+impl ModeClass {
+    pub fn dominant_name(&self) -> &'static str {
+        CLASS_NAMES[self.dominant]
+    }
+
+    /// "torsion 1 (77 % torsion, 23 % bending-x)": the dominant class with its ordinal among
+    /// the reported modes, and every share of 5 % or more.
+    pub fn label(&self, ordinal: usize) -> String {
+        let mut parts: Vec<(usize, f64)> = self
+            .shares
+            .iter()
+            .copied()
+            .enumerate()
+            .filter(|(_, s)| *s >= 0.05)
+            .collect();
+        parts.sort_by(|a, b| b.1.total_cmp(&a.1));
+        let detail: Vec<String> = parts
+            .iter()
+            .map(|(i, s)| format!("{:.0} % {}", 100.0 * s, CLASS_NAMES[*i]))
+            .collect();
+        format!("{} {} ({})", self.dominant_name(), ordinal, detail.join(", "))
+    }
+}
+
+/// Rigid section motions orthonormalized in the section mass inner product.
+pub struct RigidFields {
+    m: usize,
+    /// Each field: coefficients `[tau * 3 + comp]`. Order: tx, tz, torsion | ty, rot-x, rot-z.
+    fields: Vec<Vec<f64>>,
+    section_mass: Mat<f64>,
+}
+
+impl RigidFields {
+    pub fn new(basis: &SectionBasis, section_mass: &Mat<f64>) -> Self {
+        let m = basis.len;
+        let one = basis.coefficients_of_linear_field(1.0, 0.0, 0.0);
+        let x = basis.coefficients_of_linear_field(0.0, 1.0, 0.0);
+        let z = basis.coefficients_of_linear_field(0.0, 0.0, 1.0);
+        let field = |cx: &[f64], cy: &[f64], cz: &[f64]| -> Vec<f64> {
+            let mut f = vec![0.0; m * 3];
+            for tau in 0..m {
+                f[tau * 3] = cx[tau];
+                f[tau * 3 + 1] = cy[tau];
+                f[tau * 3 + 2] = cz[tau];
+            }
+            f
+        };
+        let zero = vec![0.0; m];
+        let neg = |v: &[f64]| v.iter().map(|a| -a).collect::<Vec<f64>>();
+        // Rigid rotation w x (x, 0, z): about y -> (z, 0, -x); about x -> (0, -z, 0);
+        // about z -> (0, x, 0).
+        let raw = [
+            field(&one, &zero, &zero),
+            field(&zero, &zero, &one),
+            field(&z, &zero, &neg(&x)),
+            field(&zero, &one, &zero),
+            field(&zero, &neg(&z), &zero),
+            field(&zero, &x, &zero),
+        ];
+        let mut rf = RigidFields {
+            m,
+            fields: Vec::new(),
+            section_mass: section_mass.clone(),
+        };
+        for f in raw {
+            let mut g = f;
+            for h in &rf.fields {
+                let c = rf.inner(&g, h);
+                g.iter_mut().zip(h).for_each(|(a, b)| *a -= c * b);
+            }
+            let n = rf.inner(&g, &g).sqrt();
+            g.iter_mut().for_each(|a| *a /= n);
+            rf.fields.push(g);
+        }
+        rf
+    }
+
+    /// `<rho u . v>` per unit length for section coefficient fields.
+    fn inner(&self, u: &[f64], v: &[f64]) -> f64 {
+        let m = self.m;
+        let mut s = 0.0;
+        for t in 0..m {
+            for r in 0..m {
+                let g = self.section_mass[(t, r)];
+                if g == 0.0 {
+                    continue;
+                }
+                for c in 0..3 {
+                    s += u[t * 3 + c] * g * v[r * 3 + c];
+                }
+            }
+        }
+        s
+    }
+
+    /// Energies of one section field: `[tx, tz, torsion, ty, rotx, rotz]` projections,
+    /// the in-plane and out-of-plane totals, and the signed rigid amplitudes.
+    fn split(&self, u: &[f64]) -> ([f64; 6], f64, f64) {
+        let mut inplane = u.to_vec();
+        let mut outplane = u.to_vec();
+        for t in 0..self.m {
+            inplane[t * 3 + 1] = 0.0;
+            outplane[t * 3] = 0.0;
+            outplane[t * 3 + 2] = 0.0;
+        }
+        let mut amps = [0.0; 6];
+        for (k, f) in self.fields.iter().enumerate() {
+            amps[k] = self.inner(u, f);
+        }
+        (amps, self.inner(&inplane, &inplane), self.inner(&outplane, &outplane))
+    }
+}
+
+/// Section coefficients of a mode at sampling stations along the boom, with axial weights.
+pub struct Stations {
+    pub weights: Vec<f64>,
+    /// `[station][tau * 3 + comp]`
+    pub coefficients: Vec<Vec<f64>>,
+}
+
+/// Interpolates node coefficients to Gauss stations of every element.
+pub fn sample_stations(kind: ElementKind, ends: &[f64], nodes: &[Vec<f64>]) -> Stations {
+    let n = kind.nodes();
+    let (xs, ws) = gauss_legendre(n + 2);
+    let mut weights = Vec::new();
+    let mut coefficients = Vec::new();
+    for e in 0..ends.len() - 1 {
+        let le = ends[e + 1] - ends[e];
+        for (xi, w) in xs.iter().zip(&ws) {
+            let (v, _) = kind.shape(*xi);
+            let len = nodes[0].len();
+            let mut c = vec![0.0; len];
+            for (i, vi) in v.iter().enumerate() {
+                let node = &nodes[e * (n - 1) + i];
+                c.iter_mut().zip(node).for_each(|(a, b)| *a += vi * b);
+            }
+            weights.push(0.5 * le * w);
+            coefficients.push(c);
+        }
+    }
+    Stations {
+        weights,
+        coefficients,
+    }
+}
+
+/// Classifies a mode given as one or more real parts (a complex mode: real and imaginary).
+pub fn classify(rigid: &RigidFields, parts: &[Stations]) -> ModeClass {
+    let mut energy = [0.0; 7];
+    let mut total = 0.0;
+    for stations in parts {
+        for (w, u) in stations.weights.iter().zip(&stations.coefficients) {
+            let (amps, inplane, outplane) = rigid.split(u);
+            let sq: Vec<f64> = amps.iter().map(|a| a * a).collect();
+            energy[0] += w * sq[0];
+            energy[1] += w * sq[1];
+            energy[3] += w * sq[2];
+            energy[2] += w * sq[3];
+            energy[4] += w * (sq[4] + sq[5]);
+            energy[5] += w * (inplane - sq[0] - sq[1] - sq[2]).max(0.0);
+            energy[6] += w * (outplane - sq[3] - sq[4] - sq[5]).max(0.0);
+            total += w * (inplane + outplane);
+        }
+    }
+    let mut shares = [0.0; 7];
+    if total > 0.0 {
+        for k in 0..7 {
+            shares[k] = energy[k] / total;
+        }
+    }
+    let dominant = (0..7).max_by(|&a, &b| shares[a].total_cmp(&shares[b])).unwrap_or(0);
+    let nodes = parts.first().and_then(|s| count_nodes(rigid, s, dominant));
+    ModeClass {
+        shares,
+        dominant,
+        nodes,
+    }
+}
+
+fn count_nodes(rigid: &RigidFields, stations: &Stations, class: usize) -> Option<usize> {
+    let amp_index = match class {
+        0 => 0,
+        1 => 1,
+        3 => 2,
+        2 => 3,
+        4 => 4,
+        _ => return None,
+    };
+    let signal: Vec<f64> = stations
+        .coefficients
+        .iter()
+        .map(|u| rigid.split(u).0[amp_index])
+        .collect();
+    let peak = signal.iter().fold(0.0f64, |a, s| a.max(s.abs()));
+    if peak == 0.0 {
+        return Some(0);
+    }
+    let mut last_sign = 0.0;
+    let mut changes = 0;
+    for s in signal {
+        if s.abs() < 1e-3 * peak {
+            continue;
+        }
+        let sign = s.signum();
+        if last_sign != 0.0 && sign != last_sign {
+            changes += 1;
+        }
+        last_sign = sign;
+    }
+    Some(changes)
+}
+
+/// Ordinal of each mode within its dominant class (1-based, in the given order).
+pub fn ordinals(classes: &[ModeClass]) -> Vec<usize> {
+    let mut seen = [0usize; 7];
+    classes
+        .iter()
+        .map(|c| {
+            seen[c.dominant] += 1;
+            seen[c.dominant]
+        })
+        .collect()
+}

@@ -1,0 +1,18 @@
+//! The CUF refined-beam solver: a pure library (no I/O, no HTTP types).
+//!
+//! Follow the pipeline in module order: [`section`] (shape and quadrature) ->
+//! [`expansion`] (Taylor basis) -> [`element`] (1-D Lagrange elements) -> [`nuclei`]
+//! (section integrals) -> [`assembly`] (global sparse K and M, clamp) -> [`eigen`]
+//! (lowest modes) -> [`classify`] (what each mode is). [`model`] wires them together.
+
+pub mod assembly;
+pub mod classify;
+pub mod element;
+pub mod eigen;
+pub mod expansion;
+pub mod extended;
+pub mod material;
+pub mod model;
+pub mod nuclei;
+pub mod quadrature;
+pub mod section;

@@ -1,0 +1,161 @@
+//! A complete beam model: section -> expansion -> mesh -> nuclei -> assembled K and M.
+
+use super::assembly::{element_product, element_stiffness, BandedPattern, DofMap, Mesh, IDENTITY3};
+use super::eigen::{lowest_modes, EigenError, EigenOptions, Modes};
+use super::element::{AxialIntegrals, ElementKind, Grading};
+use super::expansion::{BasisError, SectionBasis};
+use super::material::{without_poisson_locking, Isotropic};
+use super::nuclei::SectionIntegrals;
+use super::section::{QuadratureDensity, Section, SectionProperties, SectionQuadrature};
+use faer::sparse::SparseColMat;
+use std::time::Instant;
+
+/// Everything that defines the discrete non-rotating model.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelSpec {
+    pub section: Section,
+    pub length_m: f64,
+    pub material: Isotropic,
+    /// Taylor expansion order N.
+    pub order: usize,
+    pub elements: usize,
+    pub element_kind: ElementKind,
+    pub grading: Grading,
+    /// Extra section quadrature points beyond the default (for quadrature-independence checks).
+    pub quadrature_refinement: usize,
+}
+
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum ModelError {
+    #[error(transparent)]
+    Basis(#[from] BasisError),
+    #[error(transparent)]
+    Eigen(#[from] EigenError),
+}
+
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BuildTimings {
+    /// Section quadrature, orthonormal basis and section integrals [s].
+    pub section_seconds: f64,
+    /// Element matrices and global assembly [s].
+    pub assembly_seconds: f64,
+}
+
+/// The assembled, clamped, non-rotating model.
+#[derive(Clone, Debug)]
+pub struct BeamModel {
+    pub spec: ModelSpec,
+    pub quadrature: SectionQuadrature,
+    pub properties: SectionProperties,
+    pub basis: SectionBasis,
+    pub integrals: SectionIntegrals,
+    pub mesh: Mesh,
+    pub dofs: DofMap,
+    pub pattern: BandedPattern,
+    /// Elastic stiffness `K_e` [N/m].
+    pub stiffness: SparseColMat<usize, f64>,
+    /// Consistent mass `M` [kg].
+    pub mass: SparseColMat<usize, f64>,
+    /// Whether the N <= 1 Poisson-locking correction of theory.md section 2 was applied.
+    pub poisson_correction: bool,
+    pub timings: BuildTimings,
+}
+
+impl BeamModel {
+    pub fn build(spec: &ModelSpec) -> Result<BeamModel, ModelError> {
+        let t0 = Instant::now();
+        let density = QuadratureDensity::for_order(spec.order).refined(spec.quadrature_refinement);
+        let quadrature = spec.section.quadrature(density);
+        let properties = quadrature.properties();
+        let basis = SectionBasis::new(spec.order, &quadrature)?;
+        let poisson_correction = spec.order <= 1;
+        let full = spec.material.stiffness();
+        let c = if poisson_correction {
+            without_poisson_locking(full, spec.material.youngs_modulus_pa)
+        } else {
+            full
+        };
+        let rho = spec.material.density_kg_m3;
+        let integrals = SectionIntegrals::new(&basis, &quadrature, &|_| c, &|_| rho);
+        let section_seconds = t0.elapsed().as_secs_f64();
+
+        let t1 = Instant::now();
+        let mesh = Mesh::new(spec.length_m, spec.elements, spec.element_kind, spec.grading);
+        let dofs = DofMap::clamped_root(basis.len, mesh.nodes());
+        let maps: Vec<_> = (0..mesh.elements()).map(|e| dofs.element_map(&mesh, e)).collect();
+        let pattern = BandedPattern::new(dofs.free, &maps);
+        let mut kv = pattern.zeros();
+        let mut mv = pattern.zeros();
+        // Element matrices depend only on the element length: cache by length.
+        let mut cache: Vec<(f64, faer::Mat<f64>, faer::Mat<f64>)> = Vec::new();
+        for (e, map) in maps.iter().enumerate() {
+            let le = mesh.element_length(e);
+            let idx = match cache.iter().position(|(l, _, _)| (l - le).abs() <= 1e-14 * le) {
+                Some(i) => i,
+                None => {
+                    let axial = AxialIntegrals::new(spec.element_kind, le);
+                    cache.push((
+                        le,
+                        element_stiffness(&integrals, &axial),
+                        element_product(&integrals.mass, &axial, 0, &IDENTITY3),
+                    ));
+                    cache.len() - 1
+                }
+            };
+            pattern.add(&mut kv, map, &cache[idx].1);
+            pattern.add(&mut mv, map, &cache[idx].2);
+        }
+        let stiffness = pattern.to_sparse(kv);
+        let mass = pattern.to_sparse(mv);
+        let assembly_seconds = t1.elapsed().as_secs_f64();
+        Ok(BeamModel {
+            spec: spec.clone(),
+            quadrature,
+            properties,
+            basis,
+            integrals,
+            mesh,
+            dofs,
+            pattern,
+            stiffness,
+            mass,
+            poisson_correction,
+            timings: BuildTimings {
+                section_seconds,
+                assembly_seconds,
+            },
+        })
+    }
+
+    /// Boom mass from the section quadrature [kg].
+    pub fn boom_mass_kg(&self) -> f64 {
+        self.integrals.mass_per_length_kg_m * self.spec.length_m
+    }
+
+    pub fn dof_count(&self) -> usize {
+        self.dofs.free
+    }
+
+    /// Lowest modes of the non-rotating model.
+    pub fn modes(&self, opts: &EigenOptions) -> Result<Modes, ModelError> {
+        Ok(lowest_modes(&self.stiffness, &self.mass, opts)?)
+    }
+
+    /// Expansion coefficients `(M x 3, row-major tau * 3 + comp)` of every node for one mode.
+    pub fn node_coefficients(&self, vector: &[f64]) -> Vec<Vec<f64>> {
+        let m = self.basis.len;
+        (0..self.mesh.nodes())
+            .map(|node| {
+                let mut c = vec![0.0; m * 3];
+                for tau in 0..m {
+                    for comp in 0..3 {
+                        if let Some(d) = self.dofs.dof(node, tau, comp) {
+                            c[tau * 3 + comp] = vector[d];
+                        }
+                    }
+                }
+                c
+            })
+            .collect()
+    }
+}
