@@ -17,7 +17,7 @@ fn main() {
         (Section { shape: SectionShape::Rectangle { width_m: 0.1, height_m: 0.1 }, rotation_rad: 0.0 },
          Isotropic { youngs_modulus_pa: 70e9, poisson_ratio: 0.3, density_kg_m3: 2700.0 }, 1.0, Grading::Uniform)
     };
-    let spec = ModelSpec { section, length_m: length, material, order, elements: ne, element_kind: ElementKind::B4, grading, quadrature_refinement: 0 };
+    let spec = ModelSpec { section, length_m: length, material, order, elements: ne, element_kind: ElementKind::B4, grading, quadrature_refinement: 0, poisson_locking_fix: std::env::var("NOFIX").is_err() };
     let t = std::time::Instant::now();
     let model = BeamModel::build(&spec).unwrap();
     println!("dofs {} build {:?} sec {:.4} asm {:.4} cond {:.2e}", model.dof_count(), t.elapsed(), model.timings.section_seconds, model.timings.assembly_seconds, model.basis.gram_condition);

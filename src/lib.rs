@@ -5,3 +5,4 @@
 //!   validation, and the driver that runs an analysis on the solver.
 
 pub mod solver;
+pub mod analysis;

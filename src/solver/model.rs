@@ -23,6 +23,9 @@ pub struct ModelSpec {
     pub grading: Grading,
     /// Extra section quadrature points beyond the default (for quadrature-independence checks).
     pub quadrature_refinement: usize,
+    /// Apply the Poisson-locking correction when `order <= 1` (theory.md section 2). Off only
+    /// to reproduce published uncorrected TE1 numbers.
+    pub poisson_locking_fix: bool,
 }
 
 #[derive(Debug, Clone, thiserror::Error)]
@@ -68,7 +71,7 @@ impl BeamModel {
         let quadrature = spec.section.quadrature(density);
         let properties = quadrature.properties();
         let basis = SectionBasis::new(spec.order, &quadrature)?;
-        let poisson_correction = spec.order <= 1;
+        let poisson_correction = spec.order <= 1 && spec.poisson_locking_fix;
         let full = spec.material.stiffness();
         let c = if poisson_correction {
             without_poisson_locking(full, spec.material.youngs_modulus_pa)

@@ -1,0 +1,12 @@
+//! The analysis as users see it: request/result schema (shared by `boomcuf analyze` and the
+//! HTTP API), validation, and the driver that runs the solver. No I/O here either.
+
+pub mod request;
+pub mod result;
+pub mod run;
+pub mod validate;
+
+pub use request::{paper_preset, AnalysisRequest};
+pub use result::AnalysisResult;
+pub use run::{run, SOLVER_VERSION};
+pub use validate::{parse_request, validate, FieldError, Limits};
