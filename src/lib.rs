@@ -4,5 +4,9 @@
 //! * [`analysis`]: the request/result schema shared by the command line and the HTTP API,
 //!   validation, and the driver that runs an analysis on the solver.
 
-pub mod solver;
+// Index loops mirror the equations of docs/theory.md (K[(i,tau,a),(j,s,b)] ...); iterator
+// chains would hide them.
+#![allow(clippy::needless_range_loop)]
+
 pub mod analysis;
+pub mod solver;

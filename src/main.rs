@@ -6,7 +6,11 @@ use std::io::Read;
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "boomcuf", version, about = "Vibration of spinning tape-spring booms (CUF refined beam model)")]
+#[command(
+    name = "boomcuf",
+    version,
+    about = "Vibration of spinning tape-spring booms (CUF refined beam model)"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

@@ -1,4 +1,5 @@
 //! Non-rotating CUF models against beam theory and published CUF values (issue 2).
+#![allow(clippy::needless_range_loop)]
 
 mod common;
 use boomcuf::solver::element::Grading;
@@ -39,8 +40,20 @@ fn slender_rectangle_matches_euler_bernoulli_axial_and_torsion() {
         // Tolerance 0.5 % (issue 2): shear and rotary inertia make TE slightly lower at n = 3.
         let fz = euler_bernoulli_hz(n, e * ix, rho_a, l);
         let fx = euler_bernoulli_hz(n, e * iz, rho_a, l);
-        assert!(rel(bz[n], fz) < 5e-3, "bending-z {}: {} vs EB {}", n + 1, bz[n], fz);
-        assert!(rel(bx[n], fx) < 5e-3, "bending-x {}: {} vs EB {}", n + 1, bx[n], fx);
+        assert!(
+            rel(bz[n], fz) < 5e-3,
+            "bending-z {}: {} vs EB {}",
+            n + 1,
+            bz[n],
+            fz
+        );
+        assert!(
+            rel(bx[n], fx) < 5e-3,
+            "bending-x {}: {} vs EB {}",
+            n + 1,
+            bx[n],
+            fx
+        );
     }
     // Axial: f = c / 4L with c = sqrt(E / rho); torsion: f = sqrt(G J / (rho Ip)) / 4L. 1 %.
     let f_axial = (e / mat.density_kg_m3).sqrt() / (4.0 * l);
@@ -49,8 +62,18 @@ fn slender_rectangle_matches_euler_bernoulli_axial_and_torsion() {
     let f_torsion = (mat.shear_modulus_pa() * j / (mat.density_kg_m3 * ip)).sqrt() / (4.0 * l);
     let axial = s.of_class("axial");
     let torsion = s.of_class("torsion");
-    assert!(rel(axial[0], f_axial) < 1e-2, "axial {} vs {}", axial[0], f_axial);
-    assert!(rel(torsion[0], f_torsion) < 1e-2, "torsion {} vs {}", torsion[0], f_torsion);
+    assert!(
+        rel(axial[0], f_axial) < 1e-2,
+        "axial {} vs {}",
+        axial[0],
+        f_axial
+    );
+    assert!(
+        rel(torsion[0], f_torsion) < 1e-2,
+        "torsion {} vs {}",
+        torsion[0],
+        f_torsion
+    );
 }
 
 #[test]
@@ -74,7 +97,13 @@ fn thin_walled_closed_tube_bending_matches_euler_bernoulli() {
         for n in 0..2 {
             let eb = euler_bernoulli_hz(n, mat.youngs_modulus_pa * i, rho_a, l);
             // Tolerance 1 % (issue 2).
-            assert!(rel(f[n], eb) < 1e-2, "{name} {}: {} vs EB {}", n + 1, f[n], eb);
+            assert!(
+                rel(f[n], eb) < 1e-2,
+                "{name} {}: {} vs EB {}",
+                n + 1,
+                f[n],
+                eb
+            );
         }
     }
 }
@@ -91,7 +120,14 @@ fn square_cantilever_reproduces_published_cuf_values() {
         rotation_rad: 0.0,
     };
     for (order, fix, published) in [(1, false, 94.61), (2, true, 82.43), (4, true, 82.32)] {
-        let mut sp = spec(section.clone(), aluminium(), 1.0, order, 5, Grading::Uniform);
+        let mut sp = spec(
+            section.clone(),
+            aluminium(),
+            1.0,
+            order,
+            5,
+            Grading::Uniform,
+        );
         sp.poisson_locking_fix = fix;
         let s = solve(&sp, 2, None);
         // Published values are rounded to 0.01 Hz; we allow 0.03 %.
@@ -104,7 +140,11 @@ fn square_cantilever_reproduces_published_cuf_values() {
         assert!(rel(s.freqs_hz[1], s.freqs_hz[0]) < 1e-9);
     }
     // The TE2 second pair: 496.4 Hz.
-    let s = solve(&spec(section, aluminium(), 1.0, 2, 5, Grading::Uniform), 4, None);
+    let s = solve(
+        &spec(section, aluminium(), 1.0, 2, 5, Grading::Uniform),
+        4,
+        None,
+    );
     assert!(rel(s.freqs_hz[2], 496.4) < 3e-4, "{}", s.freqs_hz[2]);
 }
 
@@ -121,6 +161,11 @@ fn poisson_fix_reproduces_euler_bernoulli_at_order_one() {
     };
     let mat = aluminium();
     let s = solve(&spec(section, mat, 1.0, 1, 20, Grading::Uniform), 2, None);
-    let eb = euler_bernoulli_hz(0, mat.youngs_modulus_pa * a.powi(4) / 12.0, mat.density_kg_m3 * a * a, 1.0);
+    let eb = euler_bernoulli_hz(
+        0,
+        mat.youngs_modulus_pa * a.powi(4) / 12.0,
+        mat.density_kg_m3 * a * a,
+        1.0,
+    );
     assert!(rel(s.freqs_hz[0], eb) < 1e-4, "{} vs {}", s.freqs_hz[0], eb);
 }

@@ -1,4 +1,5 @@
 //! The paper's tape boom, non-rotating (issue 2), and numerical checks of the solver itself.
+#![allow(clippy::needless_range_loop)]
 
 mod common;
 use boomcuf::solver::eigen::EigenMethod;
@@ -10,10 +11,19 @@ const PAPER: [f64; 5] = [3.134, 5.535, 14.09, 18.01, 19.67];
 
 #[test]
 fn tape_boom_matches_the_papers_static_frequencies() {
-    let s = solve(&spec(paper_section(), steel(), 1.2, 6, 20, Grading::Root), 10, None);
+    let s = solve(
+        &spec(paper_section(), steel(), 1.2, 6, 20, Grading::Root),
+        10,
+        None,
+    );
     for (k, p) in PAPER.iter().enumerate() {
         // Tolerance 1 % (issue 2); measured differences are below 0.4 %.
-        assert!(rel(s.freqs_hz[k], *p) < 1e-2, "mode {}: {} vs {p}", k + 1, s.freqs_hz[k]);
+        assert!(
+            rel(s.freqs_hz[k], *p) < 1e-2,
+            "mode {}: {} vs {p}",
+            k + 1,
+            s.freqs_hz[k]
+        );
     }
     let expected = ["bending-z", "torsion", "bending-x", "torsion", "bending-z"];
     for (k, name) in expected.iter().enumerate() {
@@ -44,7 +54,11 @@ fn sparse_solver_agrees_with_dense_inverted_pencil() {
             sparse.freqs_hz[k],
             dense.freqs_hz[k]
         );
-        assert!(sparse.residuals[k] < 1e-6, "residual {}", sparse.residuals[k]);
+        assert!(
+            sparse.residuals[k] < 1e-6,
+            "residual {}",
+            sparse.residuals[k]
+        );
     }
 }
 
@@ -54,20 +68,36 @@ fn frequencies_decrease_with_order_and_with_nested_mesh_refinement() {
     // Rayleigh quotients; allow 1e-9 relative for round-off.
     let mut previous: Option<Vec<f64>> = None;
     for order in 2..=6 {
-        let s = solve(&spec(paper_section(), steel(), 1.2, order, 6, Grading::Uniform), 5, None);
+        let s = solve(
+            &spec(paper_section(), steel(), 1.2, order, 6, Grading::Uniform),
+            5,
+            None,
+        );
         if let Some(p) = &previous {
             for k in 0..5 {
-                assert!(s.freqs_hz[k] <= p[k] * (1.0 + 1e-9), "N={order} mode {}", k + 1);
+                assert!(
+                    s.freqs_hz[k] <= p[k] * (1.0 + 1e-9),
+                    "N={order} mode {}",
+                    k + 1
+                );
             }
         }
         previous = Some(s.freqs_hz);
     }
     let mut previous: Option<Vec<f64>> = None;
     for elements in [3, 6, 12] {
-        let s = solve(&spec(paper_section(), steel(), 1.2, 4, elements, Grading::Uniform), 5, None);
+        let s = solve(
+            &spec(paper_section(), steel(), 1.2, 4, elements, Grading::Uniform),
+            5,
+            None,
+        );
         if let Some(p) = &previous {
             for k in 0..5 {
-                assert!(s.freqs_hz[k] <= p[k] * (1.0 + 1e-9), "ne={elements} mode {}", k + 1);
+                assert!(
+                    s.freqs_hz[k] <= p[k] * (1.0 + 1e-9),
+                    "ne={elements} mode {}",
+                    k + 1
+                );
             }
         }
         previous = Some(s.freqs_hz);
@@ -83,13 +113,19 @@ fn more_section_quadrature_points_change_nothing() {
     let b = solve(&finer, 6, None);
     for k in 0..6 {
         // The round-off floor of the torsion modes is ~3e-8 (K's condition is ~1e15).
-        assert!(rel(a.freqs_hz[k], b.freqs_hz[k]) < 1e-7, "mode {}: {} vs {}", k + 1, a.freqs_hz[k], b.freqs_hz[k]);
+        assert!(
+            rel(a.freqs_hz[k], b.freqs_hz[k]) < 1e-7,
+            "mode {}: {} vs {}",
+            k + 1,
+            a.freqs_hz[k],
+            b.freqs_hz[k]
+        );
     }
 }
 
 #[test]
 fn too_high_an_order_is_refused_with_a_clear_error() {
     let sp = spec(paper_section(), steel(), 1.2, 16, 2, Grading::Root);
-    let err = boomcuf::solver::model::BeamModel::build(&sp).err().expect("must refuse");
+    let err = boomcuf::solver::model::BeamModel::build(&sp).expect_err("must refuse");
     assert!(err.to_string().contains("numerically unreliable"), "{err}");
 }

@@ -53,15 +53,24 @@ impl Checker {
     /// `lo < v < hi` (open) or with `lo_closed` `lo <= v < hi`; the message states the range.
     fn range(&mut self, pointer: &str, v: f64, lo: f64, hi: f64, unit: &str) {
         if !v.is_finite() {
-            self.fail(pointer, format!("must be a finite number, in ({lo}, {hi}) {unit}"));
+            self.fail(
+                pointer,
+                format!("must be a finite number, in ({lo}, {hi}) {unit}"),
+            );
         } else if v <= lo || v >= hi {
-            self.fail(pointer, format!("{v} is out of range: allowed ({lo}, {hi}) {unit}"));
+            self.fail(
+                pointer,
+                format!("{v} is out of range: allowed ({lo}, {hi}) {unit}"),
+            );
         }
     }
 
     fn finite(&mut self, pointer: &str, v: f64, bound: f64, unit: &str) {
         if !v.is_finite() || v.abs() > bound {
-            self.fail(pointer, format!("{v} is out of range: allowed [-{bound}, {bound}] {unit}"));
+            self.fail(
+                pointer,
+                format!("{v} is out of range: allowed [-{bound}, {bound}] {unit}"),
+            );
         }
     }
 
@@ -95,10 +104,19 @@ pub fn validate(req: &AnalysisRequest, limits: &Limits) -> Result<(), Vec<FieldE
             rotation_rad,
         } => {
             c.range("/boom/section/radius_m", radius_m, 0.0, 10.0, "m");
-            c.range("/boom/section/angle_rad", angle_rad, 0.0, 2.0 * PI, "rad (an open arc; use closed_tube for a full circle)");
+            c.range(
+                "/boom/section/angle_rad",
+                angle_rad,
+                0.0,
+                2.0 * PI,
+                "rad (an open arc; use closed_tube for a full circle)",
+            );
             c.range("/boom/section/thickness_m", thickness_m, 0.0, 10.0, "m");
             if thickness_m.is_finite() && radius_m.is_finite() && thickness_m >= radius_m {
-                c.fail("/boom/section/thickness_m", format!("{thickness_m} must be smaller than radius_m ({radius_m})"));
+                c.fail(
+                    "/boom/section/thickness_m",
+                    format!("{thickness_m} must be smaller than radius_m ({radius_m})"),
+                );
             }
             c.finite("/boom/section/rotation_rad", rotation_rad, 2.0 * PI, "rad");
         }
@@ -110,7 +128,10 @@ pub fn validate(req: &AnalysisRequest, limits: &Limits) -> Result<(), Vec<FieldE
             c.range("/boom/section/radius_m", radius_m, 0.0, 10.0, "m");
             c.range("/boom/section/thickness_m", thickness_m, 0.0, 10.0, "m");
             if thickness_m.is_finite() && radius_m.is_finite() && thickness_m >= radius_m {
-                c.fail("/boom/section/thickness_m", format!("{thickness_m} must be smaller than radius_m ({radius_m})"));
+                c.fail(
+                    "/boom/section/thickness_m",
+                    format!("{thickness_m} must be smaller than radius_m ({radius_m})"),
+                );
             }
             c.finite("/boom/section/rotation_rad", rotation_rad, 2.0 * PI, "rad");
         }
@@ -124,17 +145,51 @@ pub fn validate(req: &AnalysisRequest, limits: &Limits) -> Result<(), Vec<FieldE
             c.finite("/boom/section/rotation_rad", rotation_rad, 2.0 * PI, "rad");
         }
     }
-    c.range("/material/youngs_modulus_pa", req.material.youngs_modulus_pa, 0.0, 1e13, "Pa");
-    c.range("/material/poisson_ratio", req.material.poisson_ratio, -1.0, 0.5, "");
-    c.range("/material/density_kg_m3", req.material.density_kg_m3, 0.0, 1e5, "kg/m^3");
-    c.count("/model/expansion/order", req.model.expansion.order, 1, MAX_ORDER);
-    c.count("/model/elements/count", req.model.elements.count, 1, limits.max_elements);
+    c.range(
+        "/material/youngs_modulus_pa",
+        req.material.youngs_modulus_pa,
+        0.0,
+        1e13,
+        "Pa",
+    );
+    c.range(
+        "/material/poisson_ratio",
+        req.material.poisson_ratio,
+        -1.0,
+        0.5,
+        "",
+    );
+    c.range(
+        "/material/density_kg_m3",
+        req.material.density_kg_m3,
+        0.0,
+        1e5,
+        "kg/m^3",
+    );
+    c.count(
+        "/model/expansion/order",
+        req.model.expansion.order,
+        1,
+        MAX_ORDER,
+    );
+    c.count(
+        "/model/elements/count",
+        req.model.elements.count,
+        1,
+        limits.max_elements,
+    );
     c.count("/output/modes", req.output.modes, 1, limits.max_modes);
     let dofs = dof_count(req);
     if dofs > limits.max_dofs {
         c.fail("/model", format!("the model would have {dofs} DOFs; the limit is {} (lower the expansion order or the element count)", limits.max_dofs));
     } else if req.output.modes > dofs {
-        c.fail("/output/modes", format!("{} modes asked but the model has only {dofs} DOFs", req.output.modes));
+        c.fail(
+            "/output/modes",
+            format!(
+                "{} modes asked but the model has only {dofs} DOFs",
+                req.output.modes
+            ),
+        );
     }
     if c.errors.is_empty() {
         Ok(())
@@ -161,7 +216,9 @@ fn path_to_pointer(path: &serde_path_to_error::Path) -> String {
     for seg in path.iter() {
         match seg {
             Segment::Seq { index } => out.push_str(&format!("/{index}")),
-            Segment::Map { key } => out.push_str(&format!("/{}", key.replace('~', "~0").replace('/', "~1"))),
+            Segment::Map { key } => {
+                out.push_str(&format!("/{}", key.replace('~', "~0").replace('/', "~1")))
+            }
             Segment::Enum { variant } => out.push_str(&format!("/{variant}")),
             Segment::Unknown => {}
         }

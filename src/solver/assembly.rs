@@ -6,7 +6,7 @@
 //! directly as a banded CSC (no triplet sort), and each element adds into it by offset.
 
 use super::element::{element_ends, AxialIntegrals, ElementKind, Grading};
-use super::nuclei::{generalized_index, SectionIntegrals};
+use super::nuclei::SectionIntegrals;
 use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 use faer::Mat;
 
@@ -106,30 +106,40 @@ impl DofMap {
 pub fn element_stiffness(si: &SectionIntegrals, axial: &AxialIntegrals) -> Mat<f64> {
     let (m, n) = (si.m, axial.nodes);
     let size = n * m * 3;
+    // The 36 (a, alpha) x (b, beta) blocks of S, each M x M row-major, for cache-friendly loops.
+    let mut blocks = vec![vec![0.0; m * m]; 36];
+    for ra in 0..6 {
+        for cb in 0..6 {
+            let blk = &mut blocks[ra * 6 + cb];
+            for tau in 0..m {
+                for s in 0..m {
+                    blk[tau * m + s] = si.stiffness[(ra * m + tau, cb * m + s)];
+                }
+            }
+        }
+    }
     let mut k = Mat::<f64>::zeros(size, size);
+    let mut acc = vec![0.0; m * m];
     for i in 0..n {
         for j in 0..n {
             let ij = i * n + j;
-            let ints = [
-                axial.ints[0][ij],
-                axial.ints[1][ij],
-                axial.ints[2][ij],
-                axial.ints[3][ij],
-            ];
             for a in 0..3 {
                 for b in 0..3 {
+                    acc.iter_mut().for_each(|v| *v = 0.0);
+                    for al in 0..2 {
+                        for be in 0..2 {
+                            let w = axial.ints[al * 2 + be][ij];
+                            if w == 0.0 {
+                                continue;
+                            }
+                            let blk = &blocks[(a * 2 + al) * 6 + (b * 2 + be)];
+                            acc.iter_mut().zip(blk).for_each(|(x, y)| *x += w * y);
+                        }
+                    }
                     for tau in 0..m {
                         let row = (i * m + tau) * 3 + a;
                         for s in 0..m {
-                            let mut v = 0.0;
-                            for al in 0..2 {
-                                let r = generalized_index(m, a, al, tau);
-                                for be in 0..2 {
-                                    let c = generalized_index(m, b, be, s);
-                                    v += si.stiffness[(r, c)] * ints[al * 2 + be];
-                                }
-                            }
-                            k[(row, (j * m + s) * 3 + b)] = v;
+                            k[(row, (j * m + s) * 3 + b)] = acc[tau * m + s];
                         }
                     }
                 }
@@ -231,6 +241,26 @@ impl BandedPattern {
                 }
             }
         }
+    }
+
+    /// Like [`Self::to_sparse`] but drops exact zeros (the mass matrix couples only equal
+    /// components, so two thirds of its band are structurally zero).
+    pub fn to_sparse_pruned(&self, values: &[f64]) -> SparseColMat<usize, f64> {
+        let mut col_ptr = Vec::with_capacity(self.n + 1);
+        let mut row_idx = Vec::new();
+        let mut vals = Vec::new();
+        col_ptr.push(0);
+        for c in 0..self.n {
+            for k in self.col_ptr[c]..self.col_ptr[c + 1] {
+                if values[k] != 0.0 {
+                    row_idx.push(self.lo[c] + k - self.col_ptr[c]);
+                    vals.push(values[k]);
+                }
+            }
+            col_ptr.push(row_idx.len());
+        }
+        let symbolic = SymbolicSparseColMat::new_checked(self.n, self.n, col_ptr, None, row_idx);
+        SparseColMat::new(symbolic, vals)
     }
 
     pub fn to_sparse(&self, values: Vec<f64>) -> SparseColMat<usize, f64> {

@@ -55,7 +55,12 @@ impl ModeClass {
             .iter()
             .map(|(i, s)| format!("{:.0} % {}", 100.0 * s, CLASS_NAMES[*i]))
             .collect();
-        format!("{} {} ({})", self.dominant_name(), ordinal, detail.join(", "))
+        format!(
+            "{} {} ({})",
+            self.dominant_name(),
+            ordinal,
+            detail.join(", ")
+        )
     }
 }
 
@@ -144,7 +149,11 @@ impl RigidFields {
         for (k, f) in self.fields.iter().enumerate() {
             amps[k] = self.inner(u, f);
         }
-        (amps, self.inner(&inplane, &inplane), self.inner(&outplane, &outplane))
+        (
+            amps,
+            self.inner(&inplane, &inplane),
+            self.inner(&outplane, &outplane),
+        )
     }
 }
 
@@ -205,7 +214,9 @@ pub fn classify(rigid: &RigidFields, parts: &[Stations]) -> ModeClass {
             shares[k] = energy[k] / total;
         }
     }
-    let dominant = (0..7).max_by(|&a, &b| shares[a].total_cmp(&shares[b])).unwrap_or(0);
+    let dominant = (0..7)
+        .max_by(|&a, &b| shares[a].total_cmp(&shares[b]))
+        .unwrap_or(0);
     let nodes = parts.first().and_then(|s| count_nodes(rigid, s, dominant));
     ModeClass {
         shares,

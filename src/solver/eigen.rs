@@ -12,6 +12,7 @@
 //!   densely and solved by a dense symmetric eigen-decomposition. Never used above the limit.
 
 use super::assembly::{sparse_matvec, to_dense};
+use faer::dyn_stack::StackReq;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::triangular_solve::{
     solve_lower_triangular_in_place, solve_upper_triangular_in_place,
@@ -24,9 +25,8 @@ use faer::sparse::linalg::cholesky::{
 };
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::SparseColMat;
-use faer::{Col, Mat, MatMut, MatRef, Par, Side};
-use faer::dyn_stack::StackReq;
 use faer::Conj;
+use faer::{Col, Mat, MatMut, MatRef, Par, Side};
 
 /// Which algorithm produced the modes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -97,6 +97,8 @@ pub struct Modes {
     /// Time in the factorization and in the iterations [s].
     pub factor_seconds: f64,
     pub iterate_seconds: f64,
+    /// Applications of the inverted operator (0 for the dense path).
+    pub operator_applications: usize,
 }
 
 pub fn lowest_modes(
@@ -119,17 +121,36 @@ pub fn lowest_modes(
     Ok(modes)
 }
 
-/// `A = K - sigma M` as a new sparse matrix with the (shared) pattern of K; M must have the
-/// same pattern (true for everything assembled here).
-fn shifted(k: &SparseColMat<usize, f64>, m: &SparseColMat<usize, f64>, shift: f64) -> SparseColMat<usize, f64> {
+/// `A = K - sigma M` on the pattern of K; the pattern of M must be contained in it (true for
+/// everything assembled here: M is K's band with its structural zeros dropped).
+pub fn shifted(
+    k: &SparseColMat<usize, f64>,
+    m: &SparseColMat<usize, f64>,
+    shift: f64,
+) -> Result<SparseColMat<usize, f64>, EigenError> {
+    let mut out = k.clone();
     if shift == 0.0 {
-        return k.clone();
+        return Ok(out);
     }
-    let (ks, kv) = k.parts();
     let (ms, mv) = m.parts();
-    assert_eq!(ks.col_ptr(), ms.col_ptr(), "K and M must share one pattern");
-    let values: Vec<f64> = kv.iter().zip(mv).map(|(a, b)| a - shift * b).collect();
-    SparseColMat::new(ks.to_owned().expect("pattern copy"), values)
+    let (col_ptr, row_idx) = {
+        let ks = k.symbolic();
+        (ks.col_ptr().to_vec(), ks.row_idx().to_vec())
+    };
+    let values = out.val_mut();
+    for c in 0..ms.ncols() {
+        let rows = &row_idx[col_ptr[c]..col_ptr[c + 1]];
+        for p in ms.col_ptr()[c]..ms.col_ptr()[c + 1] {
+            let r = ms.row_idx()[p];
+            let Ok(pos) = rows.binary_search(&r) else {
+                return Err(EigenError::Factorization(
+                    "mass pattern is not contained in the stiffness pattern".into(),
+                ));
+            };
+            values[col_ptr[c] + pos] -= shift * mv[p];
+        }
+    }
+    Ok(out)
 }
 
 fn dense_inverted_pencil(
@@ -140,7 +161,7 @@ fn dense_inverted_pencil(
 ) -> Result<Modes, EigenError> {
     let t0 = std::time::Instant::now();
     let n = k.nrows();
-    let a = to_dense(&shifted(k, m, shift));
+    let a = to_dense(&shifted(k, m, shift)?);
     let md = to_dense(m);
     let llt = a
         .llt(Side::Lower)
@@ -153,7 +174,9 @@ fn dense_inverted_pencil(
     solve_lower_triangular_in_place(l.as_ref(), ct.as_mut(), Par::Seq);
     let factor_seconds = t0.elapsed().as_secs_f64();
     let t1 = std::time::Instant::now();
-    let evd = ct.self_adjoint_eigen(Side::Lower).map_err(|_| EigenError::Dense)?;
+    let evd = ct
+        .self_adjoint_eigen(Side::Lower)
+        .map_err(|_| EigenError::Dense)?;
     let s = evd.S().column_vector();
     let u = evd.U();
     // Largest theta first.
@@ -176,6 +199,7 @@ fn dense_inverted_pencil(
         method: EigenMethod::DenseInvertedPencil,
         factor_seconds,
         iterate_seconds: t1.elapsed().as_secs_f64(),
+        operator_applications: 0,
     })
 }
 
@@ -210,7 +234,9 @@ impl SparseCholesky {
         let symbolic = factorize_symbolic_cholesky(
             a.symbolic(),
             Side::Lower,
-            SymmetricOrdering::Amd,
+            // The node-by-node numbering is already banded; AMD only adds fill on this 1-D
+            // chain (measured: 82 ms vs 34 ms for the paper's boom at TE 6 / 20 B4).
+            SymmetricOrdering::Identity,
             CholeskySymbolicParams {
                 supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
                 ..Default::default()
@@ -219,7 +245,9 @@ impl SparseCholesky {
         .map_err(|e| EigenError::Factorization(format!("{e:?}")))?;
         let mut values = vec![0.0; symbolic.len_val()];
         {
-            let mut mem = MemBuffer::new(symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()));
+            let mut mem = MemBuffer::new(
+                symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
+            );
             symbolic
                 .factorize_numeric_llt(
                     &mut values,
@@ -267,7 +295,8 @@ impl SparseCholesky {
 
     /// `x <- L^-T x` (permuted space).
     pub fn lt_solve(&self, x: MatMut<'_, f64>, par: Par, stack: &mut MemStack) {
-        self.supernodal().l_transpose_solve_with_conj(Conj::No, x, par, stack);
+        self.supernodal()
+            .l_transpose_solve_with_conj(Conj::No, x, par, stack);
     }
 
     /// Full solve `A x = b` in the original ordering.
@@ -289,6 +318,7 @@ impl SparseCholesky {
 struct InvertedPencil<'a> {
     chol: &'a SparseCholesky,
     m: &'a SparseColMat<usize, f64>,
+    applications: std::sync::atomic::AtomicUsize,
 }
 
 impl std::fmt::Debug for InvertedPencil<'_> {
@@ -308,6 +338,8 @@ impl LinOp<f64> for InvertedPencil<'_> {
         self.chol.n
     }
     fn apply(&self, out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, par: Par, stack: &mut MemStack) {
+        self.applications
+            .fetch_add(rhs.ncols(), std::sync::atomic::Ordering::Relaxed);
         let n = self.chol.n;
         let fwd = &self.chol.fwd;
         let mut out = out;
@@ -329,7 +361,13 @@ impl LinOp<f64> for InvertedPencil<'_> {
             }
         }
     }
-    fn conj_apply(&self, out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, par: Par, stack: &mut MemStack) {
+    fn conj_apply(
+        &self,
+        out: MatMut<'_, f64>,
+        rhs: MatRef<'_, f64>,
+        par: Par,
+        stack: &mut MemStack,
+    ) {
         self.apply(out, rhs, par, stack)
     }
 }
@@ -342,33 +380,41 @@ fn sparse_shift_invert(
 ) -> Result<Modes, EigenError> {
     let n = k.nrows();
     let t0 = std::time::Instant::now();
-    let a = shifted(k, m, opts.shift);
+    let a = shifted(k, m, opts.shift)?;
     let chol = SparseCholesky::new(&a, opts.par).map_err(|e| match e {
-        EigenError::NotPositiveDefinite { .. } => EigenError::NotPositiveDefinite { shift: opts.shift },
+        EigenError::NotPositiveDefinite { .. } => {
+            EigenError::NotPositiveDefinite { shift: opts.shift }
+        }
         other => other,
     })?;
     let factor_seconds = t0.elapsed().as_secs_f64();
     let t1 = std::time::Instant::now();
-    let op = InvertedPencil { chol: &chol, m };
+    let op = InvertedPencil {
+        chol: &chol,
+        m,
+        applications: Default::default(),
+    };
     // A few spare Ritz vectors help the wanted ones converge and catch near-multiple pairs.
     let extra = (wanted / 2).max(4);
     let nev = (wanted + extra).min(n);
     let params = faer::matrix_free::eigen::PartialEigenParams {
-        min_dim: (2 * nev).max(20).min(n),
-        max_dim: (4 * nev).max(40).min(n),
+        min_dim: (2 * nev).min(n),
+        max_dim: (4 * nev).min(n),
         max_restarts: 200,
         ..Default::default()
     };
     let v0 = Col::<f64>::from_fn(n, |i| 1.0 + 0.5 * ((i as f64) * 0.618).sin());
     let mut eigvecs = Mat::<f64>::zeros(n, nev);
     let mut eigvals = vec![0.0; nev];
-    let mut mem = MemBuffer::new(partial_self_adjoint_eigen_scratch(&op, nev, opts.par, params));
+    let mut mem = MemBuffer::new(partial_self_adjoint_eigen_scratch(
+        &op, nev, opts.par, params,
+    ));
     let info = partial_self_adjoint_eigen(
         eigvecs.as_mut(),
         &mut eigvals,
         &op,
         v0.as_ref(),
-        1e-13,
+        1e-12,
         opts.par,
         MemStack::new(&mut mem),
         params,
@@ -380,7 +426,9 @@ fn sparse_shift_invert(
         });
     }
     // Largest theta = lowest mode; keep the `wanted` largest positive ones.
-    let mut order: Vec<usize> = (0..info.n_converged_eigen).filter(|&i| eigvals[i] > 0.0).collect();
+    let mut order: Vec<usize> = (0..info.n_converged_eigen)
+        .filter(|&i| eigvals[i] > 0.0)
+        .collect();
     order.sort_by(|&a, &b| eigvals[b].total_cmp(&eigvals[a]));
     order.truncate(wanted);
     if order.len() < wanted {
@@ -409,6 +457,7 @@ fn sparse_shift_invert(
         method: EigenMethod::SparseShiftInvertLanczos,
         factor_seconds,
         iterate_seconds: t1.elapsed().as_secs_f64(),
+        operator_applications: op.applications.into_inner(),
     })
 }
 
@@ -420,7 +469,10 @@ fn mass_normalize(m: &SparseColMat<usize, f64>, mut v: MatMut<'_, f64>) {
         sparse_matvec(m, &x, &mut mx);
         let norm: f64 = x.iter().zip(&mx).map(|(a, b)| a * b).sum::<f64>().sqrt();
         // Sign convention: the largest entry positive, so results are reproducible.
-        let big = x.iter().copied().fold(0.0f64, |acc, v| if v.abs() > acc.abs() { v } else { acc });
+        let big = x
+            .iter()
+            .copied()
+            .fold(0.0f64, |acc, v| if v.abs() > acc.abs() { v } else { acc });
         let s = if big < 0.0 { -1.0 } else { 1.0 } / norm;
         for i in 0..n {
             v[(i, j)] *= s;
@@ -445,7 +497,12 @@ pub fn residuals(
             let x: Vec<f64> = (0..n).map(|i| vectors[(i, j)]).collect();
             sparse_matvec(k, &x, &mut kx);
             sparse_matvec(m, &x, &mut mx);
-            let r: f64 = kx.iter().zip(&mx).map(|(a, b)| (a - w2 * b).powi(2)).sum::<f64>().sqrt();
+            let r: f64 = kx
+                .iter()
+                .zip(&mx)
+                .map(|(a, b)| (a - w2 * b).powi(2))
+                .sum::<f64>()
+                .sqrt();
             let nk: f64 = kx.iter().map(|a| a * a).sum::<f64>().sqrt();
             let nm: f64 = mx.iter().map(|a| a * a).sum::<f64>().sqrt();
             r / (nk + w2.abs() * nm)

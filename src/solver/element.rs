@@ -23,7 +23,9 @@ impl ElementKind {
     /// Reference node positions on `[-1, 1]`.
     pub fn reference_nodes(self) -> Vec<f64> {
         let n = self.nodes();
-        (0..n).map(|i| -1.0 + 2.0 * i as f64 / (n - 1) as f64).collect()
+        (0..n)
+            .map(|i| -1.0 + 2.0 * i as f64 / (n - 1) as f64)
+            .collect()
     }
 
     /// Shape functions and their derivatives with respect to the reference coordinate.
@@ -96,7 +98,12 @@ impl AxialIntegrals {
         // Products of shape functions have degree 2(n - 1); n + 1 points integrate them exactly.
         let (xs, ws) = gauss_legendre(n + 1);
         let jac = 0.5 * length_m;
-        let mut ints = [vec![0.0; n * n], vec![0.0; n * n], vec![0.0; n * n], vec![0.0; n * n]];
+        let mut ints = [
+            vec![0.0; n * n],
+            vec![0.0; n * n],
+            vec![0.0; n * n],
+            vec![0.0; n * n],
+        ];
         for (xi, w) in xs.iter().zip(&ws) {
             let (v, d) = kind.shape(*xi);
             let dy: Vec<f64> = d.iter().map(|d| d / jac).collect();

@@ -214,7 +214,12 @@ impl SectionBasis {
 
 /// Monomials `xi^a zeta^b` and their derivatives with respect to `xi` and `zeta`.
 fn monomials_dd(exponents: &[(usize, usize)], xi: f64, zeta: f64) -> (Vec<Dd>, Vec<Dd>, Vec<Dd>) {
-    let max = exponents.iter().map(|(a, b)| a.max(b)).copied().max().unwrap_or(0);
+    let max = exponents
+        .iter()
+        .map(|(a, b)| a.max(b))
+        .copied()
+        .max()
+        .unwrap_or(0);
     let mut px = vec![Dd::ONE; max + 1];
     let mut pz = vec![Dd::ONE; max + 1];
     for k in 1..=max {
@@ -323,8 +328,12 @@ mod tests {
     #[test]
     fn conditioning_grows_as_theory_measured() {
         // theory.md section 2: ~3e4 at N = 2, ~3e13 at N = 6 (within an order of magnitude).
-        let c2 = SectionBasis::new(2, &paper_quadrature(2)).unwrap().gram_condition;
-        let c6 = SectionBasis::new(6, &paper_quadrature(6)).unwrap().gram_condition;
+        let c2 = SectionBasis::new(2, &paper_quadrature(2))
+            .unwrap()
+            .gram_condition;
+        let c6 = SectionBasis::new(6, &paper_quadrature(6))
+            .unwrap()
+            .gram_condition;
         assert!(c2 > 3e3 && c2 < 3e5, "{c2:e}");
         assert!(c6 > 3e12 && c6 < 3e14, "{c6:e}");
     }
@@ -334,7 +343,10 @@ mod tests {
         let q = paper_quadrature(16);
         match SectionBasis::new(16, &q) {
             Err(BasisError::IllConditioned { .. }) => {}
-            other => panic!("expected refusal, got {:?}", other.map(|b| b.gram_condition)),
+            other => panic!(
+                "expected refusal, got {:?}",
+                other.map(|b| b.gram_condition)
+            ),
         }
     }
 

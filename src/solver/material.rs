@@ -66,7 +66,9 @@ mod tests {
         let c = m.stiffness();
         // Uniaxial stress along y: eps = (-nu, 1, -nu) sigma/E gives sigma_yy = E.
         let eps = [-0.3, 1.0, -0.3];
-        let s: Vec<f64> = (0..3).map(|i| (0..3).map(|j| c[i][j] * eps[j]).sum()).collect();
+        let s: Vec<f64> = (0..3)
+            .map(|i| (0..3).map(|j| c[i][j] * eps[j]).sum())
+            .collect();
         assert!((s[1] / 70e9 - 1.0).abs() < 1e-12);
         assert!(s[0].abs() < 1e-3 && s[2].abs() < 1e-3);
         let fixed = without_poisson_locking(c, 70e9);

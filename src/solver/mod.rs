@@ -7,8 +7,8 @@
 
 pub mod assembly;
 pub mod classify;
-pub mod element;
 pub mod eigen;
+pub mod element;
 pub mod expansion;
 pub mod extended;
 pub mod material;

@@ -83,33 +83,30 @@ impl BeamModel {
         let section_seconds = t0.elapsed().as_secs_f64();
 
         let t1 = Instant::now();
-        let mesh = Mesh::new(spec.length_m, spec.elements, spec.element_kind, spec.grading);
+        let mesh = Mesh::new(
+            spec.length_m,
+            spec.elements,
+            spec.element_kind,
+            spec.grading,
+        );
         let dofs = DofMap::clamped_root(basis.len, mesh.nodes());
-        let maps: Vec<_> = (0..mesh.elements()).map(|e| dofs.element_map(&mesh, e)).collect();
+        let maps: Vec<_> = (0..mesh.elements())
+            .map(|e| dofs.element_map(&mesh, e))
+            .collect();
         let pattern = BandedPattern::new(dofs.free, &maps);
         let mut kv = pattern.zeros();
         let mut mv = pattern.zeros();
-        // Element matrices depend only on the element length: cache by length.
-        let mut cache: Vec<(f64, faer::Mat<f64>, faer::Mat<f64>)> = Vec::new();
         for (e, map) in maps.iter().enumerate() {
-            let le = mesh.element_length(e);
-            let idx = match cache.iter().position(|(l, _, _)| (l - le).abs() <= 1e-14 * le) {
-                Some(i) => i,
-                None => {
-                    let axial = AxialIntegrals::new(spec.element_kind, le);
-                    cache.push((
-                        le,
-                        element_stiffness(&integrals, &axial),
-                        element_product(&integrals.mass, &axial, 0, &IDENTITY3),
-                    ));
-                    cache.len() - 1
-                }
-            };
-            pattern.add(&mut kv, map, &cache[idx].1);
-            pattern.add(&mut mv, map, &cache[idx].2);
+            let axial = AxialIntegrals::new(spec.element_kind, mesh.element_length(e));
+            pattern.add(&mut kv, map, &element_stiffness(&integrals, &axial));
+            pattern.add(
+                &mut mv,
+                map,
+                &element_product(&integrals.mass, &axial, 0, &IDENTITY3),
+            );
         }
         let stiffness = pattern.to_sparse(kv);
-        let mass = pattern.to_sparse(mv);
+        let mass = pattern.to_sparse_pruned(&mv);
         let assembly_seconds = t1.elapsed().as_secs_f64();
         Ok(BeamModel {
             spec: spec.clone(),

@@ -81,8 +81,7 @@ impl SectionIntegrals {
                     SectionOp::DZ => &basis.d_dz,
                 };
                 for tau in 0..m {
-                    b[(6 * p + strain, generalized_index(m, comp, axial, tau))] +=
-                        src[p * m + tau];
+                    b[(6 * p + strain, generalized_index(m, comp, axial, tau))] += src[p * m + tau];
                 }
             }
             let c = stiffness_at(p);

@@ -306,7 +306,9 @@ mod tests {
             },
             rotation_rad: 0.0,
         };
-        let p = tube.quadrature(QuadratureDensity::for_order(3)).properties();
+        let p = tube
+            .quadrature(QuadratureDensity::for_order(3))
+            .properties();
         let (ri, ro) = (r - h / 2.0, r + h / 2.0);
         assert!(rel(p.area_m2, PI * (ro * ro - ri * ri)) < 1e-13);
         let i = PI / 4.0 * (ro.powi(4) - ri.powi(4));
@@ -320,7 +322,9 @@ mod tests {
             },
             rotation_rad: 0.0,
         };
-        let p = rect.quadrature(QuadratureDensity::for_order(2)).properties();
+        let p = rect
+            .quadrature(QuadratureDensity::for_order(2))
+            .properties();
         assert!(rel(p.area_m2, 0.004) < 1e-14);
         assert!(rel(p.second_moment_x_m4, 0.1 * 0.04f64.powi(3) / 12.0) < 1e-13);
         assert!(rel(p.second_moment_z_m4, 0.04 * 0.1f64.powi(3) / 12.0) < 1e-13);

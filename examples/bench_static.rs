@@ -1,0 +1,128 @@
+//! Benchmark of the non-rotating solve of the paper's boom (issue 2): time split, DOFs, peak
+//! memory, and the dense inverted-pencil solve of the same model as baseline.
+//!
+//! `cargo run --release --example bench_static [-- ORDER ELEMENTS REPEATS]`
+
+use boomcuf::solver::eigen::{EigenMethod, EigenOptions};
+use boomcuf::solver::element::{ElementKind, Grading};
+use boomcuf::solver::material::Isotropic;
+use boomcuf::solver::model::{BeamModel, ModelSpec};
+use boomcuf::solver::section::{Section, SectionShape};
+use std::time::Instant;
+
+fn peak_rss_mib() -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines().find(|l| l.starts_with("VmHWM:")).and_then(|l| {
+                l.split_whitespace()
+                    .nth(1)
+                    .and_then(|v| v.parse::<f64>().ok())
+            })
+        })
+        .map(|kb| kb / 1024.0)
+        .unwrap_or(f64::NAN)
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn main() {
+    let args: Vec<usize> = std::env::args()
+        .skip(1)
+        .filter_map(|a| a.parse().ok())
+        .collect();
+    let order = args.first().copied().unwrap_or(6);
+    let elements = args.get(1).copied().unwrap_or(20);
+    let repeats = args.get(2).copied().unwrap_or(5);
+    let spec = ModelSpec {
+        section: Section {
+            shape: SectionShape::OpenArc {
+                radius_m: 13.3e-3,
+                angle_rad: 1.85,
+                thickness_m: 0.1e-3,
+            },
+            rotation_rad: 0.0,
+        },
+        length_m: 1.2,
+        material: Isotropic {
+            youngs_modulus_pa: 200e9,
+            poisson_ratio: 0.3,
+            density_kg_m3: 7850.0,
+        },
+        order,
+        elements,
+        element_kind: ElementKind::B4,
+        grading: Grading::Root,
+        quadrature_refinement: 0,
+        poisson_locking_fix: true,
+    };
+    let (mut sec, mut asm, mut fac, mut it, mut tot) = (vec![], vec![], vec![], vec![], vec![]);
+    let mut last = None;
+    for _ in 0..repeats {
+        let t = Instant::now();
+        let model = BeamModel::build(&spec).expect("model");
+        let modes = model
+            .modes(&EigenOptions {
+                modes: 10,
+                force: Some(EigenMethod::SparseShiftInvertLanczos),
+                ..Default::default()
+            })
+            .expect("modes");
+        tot.push(t.elapsed().as_secs_f64());
+        sec.push(model.timings.section_seconds);
+        asm.push(model.timings.assembly_seconds);
+        fac.push(modes.factor_seconds);
+        it.push(modes.iterate_seconds);
+        last = Some((model, modes));
+    }
+    let Some((model, sparse)) = last else { return };
+    let rss_sparse = peak_rss_mib();
+    println!(
+        "paper boom, TE {order}, {elements} root-graded B4, 10 lowest modes, median of {repeats}"
+    );
+    println!("DOFs                    {}", model.dof_count());
+    println!("section integrals       {:8.2} ms", 1e3 * median(sec));
+    println!("assembly                {:8.2} ms", 1e3 * median(asm));
+    println!("factorization           {:8.2} ms", 1e3 * median(fac));
+    println!("Lanczos iterations      {:8.2} ms", 1e3 * median(it));
+    println!(
+        "total (build + modes)   {:8.2} ms",
+        1e3 * median(tot.clone())
+    );
+    println!("operator applications   {:8}", sparse.operator_applications);
+    println!(
+        "max residual            {:8.1e}",
+        sparse.residuals.iter().copied().fold(0.0, f64::max)
+    );
+    println!("peak RSS (sparse only)  {rss_sparse:8.1} MiB");
+
+    let t = Instant::now();
+    let dense = model
+        .modes(&EigenOptions {
+            modes: 10,
+            force: Some(EigenMethod::DenseInvertedPencil),
+            ..Default::default()
+        })
+        .expect("dense modes");
+    let dense_s = t.elapsed().as_secs_f64();
+    let eig_sparse = median(tot) - model.timings.section_seconds - model.timings.assembly_seconds;
+    println!(
+        "dense inverted pencil   {:8.2} ms (eigen part only)",
+        1e3 * dense_s
+    );
+    println!(
+        "speed-up sparse/dense   {:8.1} x (eigen part)",
+        dense_s / eig_sparse
+    );
+    let worst = sparse
+        .omega2
+        .iter()
+        .zip(&dense.omega2)
+        .map(|(a, b)| ((a.sqrt() - b.sqrt()) / b.sqrt()).abs())
+        .fold(0.0, f64::max);
+    println!("max |f_sparse/f_dense-1| {worst:8.1e}");
+    println!("peak RSS (with dense)   {:8.1} MiB", peak_rss_mib());
+}
