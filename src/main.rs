@@ -26,7 +26,11 @@ enum Command {
     /// Run an analysis request (JSON file, or `-` for stdin) and print the result as JSON.
     Analyze {
         /// Path of the request, or `-` for standard input.
-        file: String,
+        #[arg(required_unless_present = "preset")]
+        file: Option<String>,
+        /// Run a preset instead of a file (e.g. `paper`).
+        #[arg(long, conflicts_with = "file")]
+        preset: Option<String>,
     },
 }
 
@@ -34,16 +38,31 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Preset { name } => preset(&name),
-        Command::Analyze { file } => analyze(&file),
+        Command::Analyze { file, preset } => match (file, preset) {
+            (_, Some(name)) => match preset_request(&name) {
+                Some(request) => run_request(&request),
+                None => unknown_preset(&name),
+            },
+            (Some(file), None) => analyze(&file),
+            (None, None) => unknown_preset(""),
+        },
     }
 }
 
+fn preset_request(name: &str) -> Option<analysis::AnalysisRequest> {
+    (name == "paper").then(paper_preset)
+}
+
+fn unknown_preset(name: &str) -> ExitCode {
+    eprintln!("boomcuf: unknown preset `{name}` (available: paper)");
+    ExitCode::from(2)
+}
+
 fn preset(name: &str) -> ExitCode {
-    if name != "paper" {
-        eprintln!("boomcuf: unknown preset `{name}` (available: paper)");
-        return ExitCode::from(2);
+    match preset_request(name) {
+        Some(request) => print_json(&request),
+        None => unknown_preset(name),
     }
-    print_json(&paper_preset())
 }
 
 fn analyze(file: &str) -> ExitCode {
@@ -61,13 +80,17 @@ fn analyze(file: &str) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    if let Err(errors) = validate(&request, &Limits::default()) {
+    run_request(&request)
+}
+
+fn run_request(request: &analysis::AnalysisRequest) -> ExitCode {
+    if let Err(errors) = validate(request, &Limits::default()) {
         for e in errors {
             eprintln!("boomcuf: invalid request: {e}");
         }
         return ExitCode::from(2);
     }
-    match analysis::run(&request) {
+    match analysis::run(request) {
         Ok(result) => print_json(&result),
         Err(e) => {
             eprintln!("boomcuf: analysis failed: {e}");

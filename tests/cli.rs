@@ -1,0 +1,69 @@
+//! The `boomcuf` binary end to end: preset -> analyze, and clear errors with exit status 2.
+
+use std::io::Write;
+use std::process::{Command, Stdio};
+
+fn boomcuf() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_boomcuf"))
+}
+
+fn analyze_stdin(input: &str) -> std::process::Output {
+    let mut child = boomcuf()
+        .args(["analyze", "-"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn boomcuf");
+    child
+        .stdin
+        .take()
+        .expect("stdin")
+        .write_all(input.as_bytes())
+        .expect("write request");
+    child.wait_with_output().expect("wait")
+}
+
+#[test]
+fn preset_output_is_a_request_that_analyze_accepts() {
+    let out = boomcuf().args(["preset", "paper"]).output().expect("run preset");
+    assert!(out.status.success());
+    let mut request: serde_json::Value = serde_json::from_slice(&out.stdout).expect("preset JSON");
+    assert_eq!(request["boom"]["section"]["kind"], "open_arc");
+    // A smaller model of the same boom keeps the test quick.
+    request["model"]["expansion"]["order"] = 5.into();
+    request["model"]["elements"]["count"] = 8.into();
+    request["output"]["modes"] = 5.into();
+    let out = analyze_stdin(&request.to_string());
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let result: serde_json::Value = serde_json::from_slice(&out.stdout).expect("result JSON");
+    assert_eq!(result["model"]["dofs"], 8 * 3 * 21 * 3);
+    let modes = result["spin_points"][0]["modes"].as_array().expect("modes");
+    assert_eq!(modes.len(), 5);
+    let f1 = modes[0]["frequency_hz"].as_f64().expect("f1");
+    assert!((f1 - 3.13).abs() < 0.02, "f1 = {f1}");
+    assert_eq!(modes[0]["class"]["dominant"], "bending-z");
+    let mass = result["model"]["boom_mass_kg"].as_f64().expect("mass");
+    assert!((mass - 0.0232).abs() < 1e-4);
+}
+
+#[test]
+fn invalid_input_names_the_field_and_exits_with_2() {
+    let cases = [
+        (r#"{"boom":{"length_m":-1}}"#, "/boom/length_m"),
+        (r#"{"boom":{"section":{"kind":"open_arc","radius_m":0.01,"angle_rad":6.3,"thickness_m":1e-4}}}"#, "/boom/section/angle_rad"),
+        (r#"{"material":{"poisson_ratio":0.5}}"#, "/material/poisson_ratio"),
+        (r#"{"material":{"density_kg_m3":"heavy"}}"#, "/material/density_kg_m3"),
+        (r#"{"model":{"expansion":{"order":40}}}"#, "/model/expansion/order"),
+        (r#"{"output":{"modes":0}}"#, "/output/modes"),
+        (r#"{"boom":{"lenght_m":1.0}}"#, "lenght_m"),
+        ("not json", "/"),
+    ];
+    for (input, field) in cases {
+        let out = analyze_stdin(input);
+        assert_eq!(out.status.code(), Some(2), "{input}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(field), "{input}: {err}");
+        assert!(!err.contains("panicked"), "{input}: {err}");
+    }
+}
