@@ -26,7 +26,10 @@ fn analyze_stdin(input: &str) -> std::process::Output {
 
 #[test]
 fn preset_output_is_a_request_that_analyze_accepts() {
-    let out = boomcuf().args(["preset", "paper"]).output().expect("run preset");
+    let out = boomcuf()
+        .args(["preset", "paper"])
+        .output()
+        .expect("run preset");
     assert!(out.status.success());
     let mut request: serde_json::Value = serde_json::from_slice(&out.stdout).expect("preset JSON");
     assert_eq!(request["boom"]["section"]["kind"], "open_arc");
@@ -35,7 +38,11 @@ fn preset_output_is_a_request_that_analyze_accepts() {
     request["model"]["elements"]["count"] = 8.into();
     request["output"]["modes"] = 5.into();
     let out = analyze_stdin(&request.to_string());
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let result: serde_json::Value = serde_json::from_slice(&out.stdout).expect("result JSON");
     assert_eq!(result["model"]["dofs"], 8 * 3 * 21 * 3);
     let modes = result["spin_points"][0]["modes"].as_array().expect("modes");
@@ -51,10 +58,22 @@ fn preset_output_is_a_request_that_analyze_accepts() {
 fn invalid_input_names_the_field_and_exits_with_2() {
     let cases = [
         (r#"{"boom":{"length_m":-1}}"#, "/boom/length_m"),
-        (r#"{"boom":{"section":{"kind":"open_arc","radius_m":0.01,"angle_rad":6.3,"thickness_m":1e-4}}}"#, "/boom/section/angle_rad"),
-        (r#"{"material":{"poisson_ratio":0.5}}"#, "/material/poisson_ratio"),
-        (r#"{"material":{"density_kg_m3":"heavy"}}"#, "/material/density_kg_m3"),
-        (r#"{"model":{"expansion":{"order":40}}}"#, "/model/expansion/order"),
+        (
+            r#"{"boom":{"section":{"kind":"open_arc","radius_m":0.01,"angle_rad":6.3,"thickness_m":1e-4}}}"#,
+            "/boom/section/angle_rad",
+        ),
+        (
+            r#"{"material":{"poisson_ratio":0.5}}"#,
+            "/material/poisson_ratio",
+        ),
+        (
+            r#"{"material":{"density_kg_m3":"heavy"}}"#,
+            "/material/density_kg_m3",
+        ),
+        (
+            r#"{"model":{"expansion":{"order":40}}}"#,
+            "/model/expansion/order",
+        ),
         (r#"{"output":{"modes":0}}"#, "/output/modes"),
         (r#"{"boom":{"lenght_m":1.0}}"#, "lenght_m"),
         ("not json", "/"),

@@ -128,26 +128,35 @@ pub fn shifted(
     m: &SparseColMat<usize, f64>,
     shift: f64,
 ) -> Result<SparseColMat<usize, f64>, EigenError> {
+    combine(k, &[(-shift, m)])
+}
+
+/// `A = K + sum_i c_i B_i` on the pattern of K (each `B_i`'s pattern must lie inside it).
+pub fn combine(
+    k: &SparseColMat<usize, f64>,
+    terms: &[(f64, &SparseColMat<usize, f64>)],
+) -> Result<SparseColMat<usize, f64>, EigenError> {
     let mut out = k.clone();
-    if shift == 0.0 {
-        return Ok(out);
-    }
-    let (ms, mv) = m.parts();
     let (col_ptr, row_idx) = {
         let ks = k.symbolic();
         (ks.col_ptr().to_vec(), ks.row_idx().to_vec())
     };
     let values = out.val_mut();
-    for c in 0..ms.ncols() {
-        let rows = &row_idx[col_ptr[c]..col_ptr[c + 1]];
-        for p in ms.col_ptr()[c]..ms.col_ptr()[c + 1] {
-            let r = ms.row_idx()[p];
-            let Ok(pos) = rows.binary_search(&r) else {
-                return Err(EigenError::Factorization(
-                    "mass pattern is not contained in the stiffness pattern".into(),
-                ));
-            };
-            values[col_ptr[c] + pos] -= shift * mv[p];
+    for (scale, b) in terms {
+        if *scale == 0.0 {
+            continue;
+        }
+        let (bs, bv) = b.parts();
+        for c in 0..bs.ncols() {
+            let rows = &row_idx[col_ptr[c]..col_ptr[c + 1]];
+            for p in bs.col_ptr()[c]..bs.col_ptr()[c + 1] {
+                let Ok(pos) = rows.binary_search(&bs.row_idx()[p]) else {
+                    return Err(EigenError::Factorization(
+                        "a matrix pattern is not contained in the stiffness pattern".into(),
+                    ));
+                };
+                values[col_ptr[c] + pos] += scale * bv[p];
+            }
         }
     }
     Ok(out)

@@ -121,6 +121,31 @@ impl AxialIntegrals {
     }
 }
 
+impl AxialIntegrals {
+    /// Only `I^{yy}_{ij} = int w(y) N_i,y N_j,y dy` over `[y_a, y_b]` for a smooth weight
+    /// (the axial prestress of theory.md section 4, quadratic in y: integrated exactly).
+    pub fn weighted_yy(kind: ElementKind, y_a: f64, y_b: f64, weight: &dyn Fn(f64) -> f64) -> Self {
+        let n = kind.nodes();
+        let (xs, ws) = gauss_legendre(n + 2);
+        let jac = 0.5 * (y_b - y_a);
+        let mut yy = vec![0.0; n * n];
+        for (xi, w) in xs.iter().zip(&ws) {
+            let y = y_a + (xi + 1.0) * jac;
+            let (_, d) = kind.shape(*xi);
+            let f = weight(y) * w / jac;
+            for i in 0..n {
+                for j in 0..n {
+                    yy[i * n + j] += f * d[i] * d[j];
+                }
+            }
+        }
+        AxialIntegrals {
+            nodes: n,
+            ints: [vec![0.0; n * n], vec![0.0; n * n], vec![0.0; n * n], yy],
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

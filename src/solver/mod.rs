@@ -15,4 +15,5 @@ pub mod material;
 pub mod model;
 pub mod nuclei;
 pub mod quadrature;
+pub mod rotation;
 pub mod section;
