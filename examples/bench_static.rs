@@ -4,10 +4,8 @@
 //! `cargo run --release --example bench_static [-- ORDER ELEMENTS REPEATS]`
 
 use boomcuf::solver::eigen::{EigenMethod, EigenOptions};
-use boomcuf::solver::element::{ElementKind, Grading};
-use boomcuf::solver::material::Isotropic;
+use boomcuf::solver::element::Grading;
 use boomcuf::solver::model::{BeamModel, ModelSpec};
-use boomcuf::solver::section::{Section, SectionShape};
 use std::time::Instant;
 
 fn peak_rss_mib() -> f64 {
@@ -37,28 +35,7 @@ fn main() {
     let order = args.first().copied().unwrap_or(6);
     let elements = args.get(1).copied().unwrap_or(20);
     let repeats = args.get(2).copied().unwrap_or(5);
-    let spec = ModelSpec {
-        section: Section {
-            shape: SectionShape::OpenArc {
-                radius_m: 13.3e-3,
-                angle_rad: 1.85,
-                thickness_m: 0.1e-3,
-            },
-            rotation_rad: 0.0,
-        },
-        length_m: 1.2,
-        material: Isotropic {
-            youngs_modulus_pa: 200e9,
-            poisson_ratio: 0.3,
-            density_kg_m3: 7850.0,
-        },
-        order,
-        elements,
-        element_kind: ElementKind::B4,
-        grading: Grading::Root,
-        quadrature_refinement: 0,
-        poisson_locking_fix: true,
-    };
+    let spec = ModelSpec::paper_boom(order, elements, Grading::Root);
     let (mut sec, mut asm, mut fac, mut it, mut tot) = (vec![], vec![], vec![], vec![], vec![]);
     let mut last = None;
     for _ in 0..repeats {

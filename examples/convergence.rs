@@ -9,37 +9,14 @@ use boomcuf::analysis::run::classify_modes;
 use boomcuf::analysis::validate::MAX_ORDER;
 use boomcuf::solver::classify::ordinals;
 use boomcuf::solver::eigen::EigenOptions;
-use boomcuf::solver::element::{ElementKind, Grading};
-use boomcuf::solver::material::Isotropic;
+use boomcuf::solver::element::Grading;
 use boomcuf::solver::model::{BeamModel, ModelSpec};
-use boomcuf::solver::section::{Section, SectionShape};
 use std::f64::consts::PI;
 
 const PAPER: [f64; 5] = [3.134, 5.535, 14.09, 18.01, 19.67];
 
 fn spec(order: usize, elements: usize, grading: Grading) -> ModelSpec {
-    ModelSpec {
-        section: Section {
-            shape: SectionShape::OpenArc {
-                radius_m: 13.3e-3,
-                angle_rad: 1.85,
-                thickness_m: 0.1e-3,
-            },
-            rotation_rad: 0.0,
-        },
-        length_m: 1.2,
-        material: Isotropic {
-            youngs_modulus_pa: 200e9,
-            poisson_ratio: 0.3,
-            density_kg_m3: 7850.0,
-        },
-        order,
-        elements,
-        element_kind: ElementKind::B4,
-        grading,
-        quadrature_refinement: 0,
-        poisson_locking_fix: true,
-    }
+    ModelSpec::paper_boom(order, elements, grading)
 }
 
 struct Row {

@@ -74,6 +74,19 @@ impl Checker {
         }
     }
 
+    /// Radius, wall thickness and rotation of an arc or tube section.
+    fn thin_wall(&mut self, radius_m: f64, thickness_m: f64, rotation_rad: f64) {
+        self.range("/boom/section/radius_m", radius_m, 0.0, 10.0, "m");
+        self.range("/boom/section/thickness_m", thickness_m, 0.0, 10.0, "m");
+        if thickness_m.is_finite() && radius_m.is_finite() && thickness_m >= radius_m {
+            self.fail(
+                "/boom/section/thickness_m",
+                format!("{thickness_m} must be smaller than radius_m ({radius_m})"),
+            );
+        }
+        self.finite("/boom/section/rotation_rad", rotation_rad, 2.0 * PI, "rad");
+    }
+
     fn count(&mut self, pointer: &str, v: usize, lo: usize, hi: usize) {
         if v < lo || v > hi {
             self.fail(pointer, format!("{v} is out of range: allowed {lo}..={hi}"));
@@ -103,7 +116,6 @@ pub fn validate(req: &AnalysisRequest, limits: &Limits) -> Result<(), Vec<FieldE
             thickness_m,
             rotation_rad,
         } => {
-            c.range("/boom/section/radius_m", radius_m, 0.0, 10.0, "m");
             c.range(
                 "/boom/section/angle_rad",
                 angle_rad,
@@ -111,30 +123,13 @@ pub fn validate(req: &AnalysisRequest, limits: &Limits) -> Result<(), Vec<FieldE
                 2.0 * PI,
                 "rad (an open arc; use closed_tube for a full circle)",
             );
-            c.range("/boom/section/thickness_m", thickness_m, 0.0, 10.0, "m");
-            if thickness_m.is_finite() && radius_m.is_finite() && thickness_m >= radius_m {
-                c.fail(
-                    "/boom/section/thickness_m",
-                    format!("{thickness_m} must be smaller than radius_m ({radius_m})"),
-                );
-            }
-            c.finite("/boom/section/rotation_rad", rotation_rad, 2.0 * PI, "rad");
+            c.thin_wall(radius_m, thickness_m, rotation_rad);
         }
         SectionInput::ClosedTube {
             radius_m,
             thickness_m,
             rotation_rad,
-        } => {
-            c.range("/boom/section/radius_m", radius_m, 0.0, 10.0, "m");
-            c.range("/boom/section/thickness_m", thickness_m, 0.0, 10.0, "m");
-            if thickness_m.is_finite() && radius_m.is_finite() && thickness_m >= radius_m {
-                c.fail(
-                    "/boom/section/thickness_m",
-                    format!("{thickness_m} must be smaller than radius_m ({radius_m})"),
-                );
-            }
-            c.finite("/boom/section/rotation_rad", rotation_rad, 2.0 * PI, "rad");
-        }
+        } => c.thin_wall(radius_m, thickness_m, rotation_rad),
         SectionInput::Rectangle {
             width_m,
             height_m,

@@ -292,18 +292,10 @@ fn lower_inverse_dd(l: &[Dd], m: usize) -> Vec<Dd> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::solver::section::{QuadratureDensity, Section, SectionShape};
+    use crate::solver::section::{QuadratureDensity, Section};
 
     fn paper_quadrature(order: usize) -> SectionQuadrature {
-        Section {
-            shape: SectionShape::OpenArc {
-                radius_m: 13.3e-3,
-                angle_rad: 1.85,
-                thickness_m: 0.1e-3,
-            },
-            rotation_rad: 0.0,
-        }
-        .quadrature(QuadratureDensity::for_order(order))
+        Section::paper_tape().quadrature(QuadratureDensity::for_order(order))
     }
 
     #[test]

@@ -28,6 +28,28 @@ pub struct ModelSpec {
     pub poisson_locking_fix: bool,
 }
 
+impl ModelSpec {
+    /// The seed paper's boom (L = 1.2 m, its tape section) in steel (theory.md section 1), B4
+    /// elements, with the given expansion order and mesh.
+    pub fn paper_boom(order: usize, elements: usize, grading: Grading) -> ModelSpec {
+        ModelSpec {
+            section: Section::paper_tape(),
+            length_m: 1.2,
+            material: Isotropic {
+                youngs_modulus_pa: 200e9,
+                poisson_ratio: 0.3,
+                density_kg_m3: 7850.0,
+            },
+            order,
+            elements,
+            element_kind: ElementKind::B4,
+            grading,
+            quadrature_refinement: 0,
+            poisson_locking_fix: true,
+        }
+    }
+}
+
 #[derive(Debug, Clone, thiserror::Error)]
 pub enum ModelError {
     #[error(transparent)]

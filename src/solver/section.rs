@@ -87,6 +87,18 @@ impl QuadratureDensity {
 }
 
 impl Section {
+    /// The seed paper's tape: r1 = 13.3 mm, theta = 1.85 rad, h = 0.1 mm, unrotated.
+    pub fn paper_tape() -> Section {
+        Section {
+            shape: SectionShape::OpenArc {
+                radius_m: 13.3e-3,
+                angle_rad: 1.85,
+                thickness_m: 0.1e-3,
+            },
+            rotation_rad: 0.0,
+        }
+    }
+
     pub fn quadrature(&self, density: QuadratureDensity) -> SectionQuadrature {
         let (x, z, w) = match self.shape {
             SectionShape::OpenArc {

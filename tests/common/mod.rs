@@ -5,15 +5,11 @@ use boomcuf::solver::eigen::{EigenMethod, EigenOptions};
 use boomcuf::solver::element::{ElementKind, Grading};
 use boomcuf::solver::material::Isotropic;
 use boomcuf::solver::model::{BeamModel, ModelSpec};
-use boomcuf::solver::section::{Section, SectionShape};
+use boomcuf::solver::section::Section;
 use std::f64::consts::PI;
 
 pub fn steel() -> Isotropic {
-    Isotropic {
-        youngs_modulus_pa: 200e9,
-        poisson_ratio: 0.3,
-        density_kg_m3: 7850.0,
-    }
+    ModelSpec::paper_boom(1, 1, Grading::Root).material
 }
 
 pub fn aluminium() -> Isotropic {
@@ -25,14 +21,7 @@ pub fn aluminium() -> Isotropic {
 }
 
 pub fn paper_section() -> Section {
-    Section {
-        shape: SectionShape::OpenArc {
-            radius_m: 13.3e-3,
-            angle_rad: 1.85,
-            thickness_m: 0.1e-3,
-        },
-        rotation_rad: 0.0,
-    }
+    Section::paper_tape()
 }
 
 pub fn spec(
