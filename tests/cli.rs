@@ -76,6 +76,10 @@ fn invalid_input_names_the_field_and_exits_with_2() {
         ),
         (r#"{"output":{"modes":0}}"#, "/output/modes"),
         (r#"{"boom":{"lenght_m":1.0}}"#, "lenght_m"),
+        (
+            r#"{"model":{"eigen_solver":"dense","elements":{"count":100}}}"#,
+            "/model/eigen_solver",
+        ),
         ("not json", "/"),
     ];
     for (input, field) in cases {

@@ -129,3 +129,51 @@ fn too_high_an_order_is_refused_with_a_clear_error() {
     let err = boomcuf::solver::model::BeamModel::build(&sp).expect_err("must refuse");
     assert!(err.to_string().contains("numerically unreliable"), "{err}");
 }
+
+#[test]
+fn lower_order_elements_converge_to_the_same_frequencies() {
+    use boomcuf::solver::element::ElementKind;
+    // B3 on 1.5x the elements (the same node count) matches B4 within 0.2 %.
+    let reference = solve(
+        &spec(paper_section(), steel(), 1.2, 5, 12, Grading::Root),
+        3,
+        None,
+    );
+    for (kind, elements, tol) in [(ElementKind::B3, 18, 2e-3)] {
+        let mut sp = spec(paper_section(), steel(), 1.2, 5, elements, Grading::Root);
+        sp.element_kind = kind;
+        let s = solve(&sp, 3, None);
+        for k in 0..3 {
+            assert!(
+                rel(s.freqs_hz[k], reference.freqs_hz[k]) < tol,
+                "{kind:?} mode {}: {} vs B4 {}",
+                k + 1,
+                s.freqs_hz[k],
+                reference.freqs_hz[k]
+            );
+        }
+    }
+}
+
+#[test]
+fn linear_b2_elements_lock_in_bending_but_converge_from_above() {
+    use boomcuf::solver::element::ElementKind;
+    // Measured: weak-axis bending 5.55 / 4.10 / 3.45 Hz on 60 / 120 / 240 B2 (B4: 3.13 Hz).
+    // Shear locking of linear elements on a slender boom; the result carries a warning.
+    let b4 = solve(
+        &spec(paper_section(), steel(), 1.2, 5, 12, Grading::Root),
+        3,
+        None,
+    );
+    let mut last = f64::INFINITY;
+    for elements in [60, 120] {
+        let mut sp = spec(paper_section(), steel(), 1.2, 5, elements, Grading::Root);
+        sp.element_kind = ElementKind::B2;
+        let f = solve(&sp, 3, None).of_class("bending-z")[0];
+        assert!(
+            f > b4.of_class("bending-z")[0] && f < last,
+            "B2 x {elements}: {f}"
+        );
+        last = f;
+    }
+}

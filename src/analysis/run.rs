@@ -110,6 +110,13 @@ pub fn run(req: &AnalysisRequest) -> Result<AnalysisResult, ModelError> {
                 .to_string(),
         );
     }
+    if spec.element_kind == ElementKind::B2 {
+        notes.push(
+            "B2 (linear) elements lock in bending on a slender boom: weak-axis bending of the \
+             paper's boom is +77 % / +31 % / +10 % off on 60 / 120 / 240 B2. Use B4."
+                .to_string(),
+        );
+    }
     notes.push(format!(
         "Eigenvalues by {}; residuals are relative, per mode.",
         modes.method.name()

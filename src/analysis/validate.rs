@@ -7,6 +7,9 @@ use std::f64::consts::PI;
 /// Largest Taylor order offered (the double-double basis stays reliable on thin arcs).
 pub const MAX_ORDER: usize = 10;
 
+/// Largest model the dense reference eigen-solver may be asked for (O(n^3) time, O(n^2) memory).
+pub const MAX_DENSE_DOFS: usize = 3000;
+
 /// Size limits; the service makes them configurable.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Limits {
@@ -175,6 +178,12 @@ pub fn validate(req: &AnalysisRequest, limits: &Limits) -> Result<(), Vec<FieldE
     );
     c.count("/output/modes", req.output.modes, 1, limits.max_modes);
     let dofs = dof_count(req);
+    if req.model.eigen_solver == super::request::EigenSolverChoice::Dense && dofs > MAX_DENSE_DOFS {
+        c.fail(
+            "/model/eigen_solver",
+            format!("`dense` is for small models (at most {MAX_DENSE_DOFS} DOFs; this one has {dofs}); use `auto` or `sparse`"),
+        );
+    }
     if dofs > limits.max_dofs {
         c.fail("/model", format!("the model would have {dofs} DOFs; the limit is {} (lower the expansion order or the element count)", limits.max_dofs));
     } else if req.output.modes > dofs {
