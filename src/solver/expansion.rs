@@ -111,23 +111,14 @@ impl SectionBasis {
         }
         let inv = lower_inverse_dd(&chol, m);
 
-        let mut values = vec![0.0; npts * m];
-        let mut d_dx = vec![0.0; npts * m];
-        let mut d_dz = vec![0.0; npts * m];
+        let mut values = Vec::with_capacity(npts * m);
+        let mut d_dx = Vec::with_capacity(npts * m);
+        let mut d_dz = Vec::with_capacity(npts * m);
         for p in 0..npts {
-            let (v, dxi, dzeta) = monomials_dd(&exponents, quad.x[p] / l_ref, quad.z[p] / l_ref);
-            for tau in 0..m {
-                let (mut f, mut fx, mut fz) = (Dd::ZERO, Dd::ZERO, Dd::ZERO);
-                for b in 0..=tau {
-                    let c = inv[tau * m + b];
-                    f = f + c * v[b];
-                    fx = fx + c * dxi[b];
-                    fz = fz + c * dzeta[b];
-                }
-                values[p * m + tau] = f.to_f64();
-                d_dx[p * m + tau] = fx.to_f64() / l_ref;
-                d_dz[p * m + tau] = fz.to_f64() / l_ref;
-            }
+            let (f, fx, fz) = orthonormal_at(&exponents, &inv, l_ref, quad.x[p], quad.z[p]);
+            values.extend(f);
+            d_dx.extend(fx);
+            d_dz.extend(fz);
         }
         let basis = SectionBasis {
             order,
@@ -172,24 +163,7 @@ impl SectionBasis {
 
     /// `F_tau(x, z)` and its derivatives `[1/m]` at any point of the section plane.
     pub fn evaluate(&self, x_m: f64, z_m: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
-        let m = self.len;
-        let (v, dxi, dzeta) = monomials_dd(&self.exponents, x_m / self.l_ref_m, z_m / self.l_ref_m);
-        let mut f = vec![0.0; m];
-        let mut fx = vec![0.0; m];
-        let mut fz = vec![0.0; m];
-        for tau in 0..m {
-            let (mut a, mut b, mut c) = (Dd::ZERO, Dd::ZERO, Dd::ZERO);
-            for k in 0..=tau {
-                let coef = self.inv[tau * m + k];
-                a = a + coef * v[k];
-                b = b + coef * dxi[k];
-                c = c + coef * dzeta[k];
-            }
-            f[tau] = a.to_f64();
-            fx[tau] = b.to_f64() / self.l_ref_m;
-            fz[tau] = c.to_f64() / self.l_ref_m;
-        }
-        (f, fx, fz)
+        orthonormal_at(&self.exponents, &self.inv, self.l_ref_m, x_m, z_m)
     }
 
     /// Expansion coefficients `q_tau` of the field `c0 + cx x + cz z` (x, z in metres):
@@ -210,6 +184,35 @@ impl SectionBasis {
             })
             .collect()
     }
+}
+
+/// `F~_tau = sum_b inv[tau][b] m_b` and its x/z derivatives [1/m] at `(x, z)` [m], summed in
+/// double-double (the coefficients are large and cancel) and rounded to double at the end.
+fn orthonormal_at(
+    exponents: &[(usize, usize)],
+    inv: &[Dd],
+    l_ref: f64,
+    x_m: f64,
+    z_m: f64,
+) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let m = exponents.len();
+    let (v, dxi, dzeta) = monomials_dd(exponents, x_m / l_ref, z_m / l_ref);
+    let mut f = vec![0.0; m];
+    let mut fx = vec![0.0; m];
+    let mut fz = vec![0.0; m];
+    for tau in 0..m {
+        let (mut a, mut b, mut c) = (Dd::ZERO, Dd::ZERO, Dd::ZERO);
+        for k in 0..=tau {
+            let coef = inv[tau * m + k];
+            a = a + coef * v[k];
+            b = b + coef * dxi[k];
+            c = c + coef * dzeta[k];
+        }
+        f[tau] = a.to_f64();
+        fx[tau] = b.to_f64() / l_ref;
+        fz[tau] = c.to_f64() / l_ref;
+    }
+    (f, fx, fz)
 }
 
 /// Monomials `xi^a zeta^b` and their derivatives with respect to `xi` and `zeta`.

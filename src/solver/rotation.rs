@@ -34,10 +34,9 @@ impl Default for Hub {
     }
 }
 
-/// `K_2` and `G_1` of one model and hub, plus the model's `K_e` and `M`.
-pub struct RotatingMatrices {
-    pub stiffness: SparseColMat<usize, f64>,
-    pub mass: SparseColMat<usize, f64>,
+/// `K_2` and `G_1` of one model and hub; `K_e` and `M` are the model's own (borrowed, not copied).
+pub struct RotatingMatrices<'a> {
+    pub model: &'a BeamModel,
     /// Spin softening plus axial-prestress geometric stiffness per `Omega^2` [N/m / (rad/s)^2].
     pub k2: SparseColMat<usize, f64>,
     /// Coriolis matrix per `Omega` (skew-symmetric) [kg / (rad/s) * rad/s].
@@ -62,7 +61,7 @@ pub fn analytic_tension_per_omega2(mass_per_length: f64, r0: f64, length: f64, y
     mass_per_length * (r0 * (length - y) + 0.5 * (length * length - y * y))
 }
 
-pub fn assemble(model: &BeamModel, hub: &Hub) -> RotatingMatrices {
+pub fn assemble<'a>(model: &'a BeamModel, hub: &Hub) -> RotatingMatrices<'a> {
     let norm = hub.axis.iter().map(|a| a * a).sum::<f64>().sqrt();
     let n = hub.axis.map(|a| a / norm);
     let (perp, cross) = axis_matrices(n);
@@ -107,17 +106,19 @@ pub fn assemble(model: &BeamModel, hub: &Hub) -> RotatingMatrices {
         );
     }
     RotatingMatrices {
-        stiffness: model.stiffness.clone(),
-        mass: model.mass.clone(),
+        model,
         k2: pattern.to_sparse_pruned(&k2),
         g1: pattern.to_sparse_pruned(&g1),
     }
 }
 
-impl RotatingMatrices {
+impl RotatingMatrices<'_> {
     /// `K(Omega) = K_e + Omega^2 K_2`.
     pub fn stiffness_at(&self, spin_rad_s: f64) -> Result<SparseColMat<usize, f64>, EigenError> {
-        combine(&self.stiffness, &[(spin_rad_s * spin_rad_s, &self.k2)])
+        combine(
+            &self.model.stiffness,
+            &[(spin_rad_s * spin_rad_s, &self.k2)],
+        )
     }
 
     /// Lowest modes of the undamped problem (`coriolis: false`) at one spin rate.
@@ -126,6 +127,6 @@ impl RotatingMatrices {
         spin_rad_s: f64,
         opts: &EigenOptions,
     ) -> Result<Modes, EigenError> {
-        lowest_modes(&self.stiffness_at(spin_rad_s)?, &self.mass, opts)
+        lowest_modes(&self.stiffness_at(spin_rad_s)?, &self.model.mass, opts)
     }
 }

@@ -2,7 +2,7 @@
 use boomcuf::analysis::run::classify_modes;
 use boomcuf::solver::classify::ModeClass;
 use boomcuf::solver::eigen::{EigenMethod, EigenOptions};
-use boomcuf::solver::element::{ElementKind, Grading};
+use boomcuf::solver::element::Grading;
 use boomcuf::solver::material::Isotropic;
 use boomcuf::solver::model::{BeamModel, ModelSpec};
 use boomcuf::solver::section::Section;
@@ -36,12 +36,7 @@ pub fn spec(
         section,
         length_m,
         material,
-        order,
-        elements,
-        element_kind: ElementKind::B4,
-        grading,
-        quadrature_refinement: 0,
-        poisson_locking_fix: true,
+        ..ModelSpec::paper_boom(order, elements, grading)
     }
 }
 
