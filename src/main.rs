@@ -1,5 +1,6 @@
 //! `boomcuf`: command line for the CUF boom solver.
 
+use boomcuf::analysis::request::{SpinInput, TipLoadInput, TipSizeInput};
 use boomcuf::analysis::{self, paper_preset, parse_request, validate, Limits};
 use clap::{Parser, Subcommand};
 use std::io::Read;
@@ -22,6 +23,8 @@ enum Command {
     Preset {
         /// Preset name: `paper` (the seed paper's boom, steel, TE 6, 20 graded B4).
         name: String,
+        #[command(flatten)]
+        what_if: WhatIf,
     },
     /// Run an analysis request (JSON file, or `-` for stdin) and print the result as JSON.
     Analyze {
@@ -34,10 +37,102 @@ enum Command {
     },
 }
 
+/// Overrides of a preset, for quick what-if studies.
+#[derive(clap::Args)]
+struct WhatIf {
+    /// Tip load mass as a ratio of the boom mass (`omega = m_t / m_B`); 0 removes the load.
+    #[arg(long, value_name = "R")]
+    tip_mass_ratio: Option<f64>,
+    /// Tip load cuboid edges [m]: along the boom (y), out of plane (x), in plane (z).
+    #[arg(long, value_name = "L,W,H", value_parser = parse_triple)]
+    tip_size: Option<[f64; 3]>,
+    /// Base radius as a ratio of the boom length (`delta = r0 / L`).
+    #[arg(long, value_name = "D")]
+    base_radius_ratio: Option<f64>,
+    /// Spin rates [rad/s]: `FROM:TO:STEPS` (STEPS points, both ends included) or a list `a,b,c`.
+    #[arg(long, value_name = "FROM:TO:STEPS|LIST", value_parser = parse_spin)]
+    spin: Option<SpinInput>,
+}
+
+fn parse_triple(s: &str) -> Result<[f64; 3], String> {
+    let v = parse_list(s)?;
+    <[f64; 3]>::try_from(v).map_err(|_| format!("`{s}`: expected three numbers L,W,H"))
+}
+
+fn parse_list(s: &str) -> Result<Vec<f64>, String> {
+    s.split(',')
+        .map(|t| {
+            t.trim()
+                .parse::<f64>()
+                .map_err(|e| format!("`{t}` is not a number: {e}"))
+        })
+        .collect()
+}
+
+fn parse_spin(s: &str) -> Result<SpinInput, String> {
+    let parts: Vec<&str> = s.split(':').collect();
+    match parts.as_slice() {
+        [from, to, steps] => {
+            let num = |t: &str| {
+                t.trim()
+                    .parse::<f64>()
+                    .map_err(|e| format!("`{t}` is not a number: {e}"))
+            };
+            Ok(SpinInput {
+                from_rad_s: Some(num(from)?),
+                to_rad_s: Some(num(to)?),
+                steps: Some(
+                    steps
+                        .trim()
+                        .parse::<usize>()
+                        .map_err(|e| format!("`{steps}` is not a point count: {e}"))?,
+                ),
+                values_rad_s: None,
+            })
+        }
+        [list] => Ok(SpinInput {
+            values_rad_s: Some(parse_list(list)?),
+            ..SpinInput::default()
+        }),
+        _ => Err(format!(
+            "`{s}`: expected FROM:TO:STEPS or a comma-separated list"
+        )),
+    }
+}
+
+impl WhatIf {
+    fn apply(&self, request: &mut analysis::AnalysisRequest) {
+        if let Some(ratio) = self.tip_mass_ratio {
+            if ratio == 0.0 {
+                request.tip_load = None;
+            } else {
+                let tip = request.tip_load.get_or_insert_with(TipLoadInput::default);
+                tip.mass_kg = None;
+                tip.mass_ratio = Some(ratio);
+            }
+        }
+        if let Some([l, w, h]) = self.tip_size {
+            let tip = request.tip_load.get_or_insert_with(TipLoadInput::default);
+            tip.size = TipSizeInput {
+                along_y_m: l,
+                along_x_m: w,
+                along_z_m: h,
+            };
+        }
+        if let Some(delta) = self.base_radius_ratio {
+            request.hub.base_radius_m = None;
+            request.hub.base_radius_ratio = Some(delta);
+        }
+        if let Some(spin) = &self.spin {
+            request.spin = spin.clone();
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Preset { name } => preset(&name),
+        Command::Preset { name, what_if } => preset(&name, &what_if),
         Command::Analyze { file, preset } => match (file, preset) {
             (_, Some(name)) => match preset_request(&name) {
                 Some(request) => run_request(&request),
@@ -58,11 +153,18 @@ fn unknown_preset(name: &str) -> ExitCode {
     ExitCode::from(2)
 }
 
-fn preset(name: &str) -> ExitCode {
-    match preset_request(name) {
-        Some(request) => print_json(&request),
-        None => unknown_preset(name),
+fn preset(name: &str, what_if: &WhatIf) -> ExitCode {
+    let Some(mut request) = preset_request(name) else {
+        return unknown_preset(name);
+    };
+    what_if.apply(&mut request);
+    if let Err(errors) = validate(&request, &Limits::default()) {
+        for e in errors {
+            eprintln!("boomcuf: invalid override: {e}");
+        }
+        return ExitCode::from(2);
     }
+    print_json(&request)
 }
 
 fn analyze(file: &str) -> ExitCode {

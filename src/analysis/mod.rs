@@ -8,5 +8,7 @@ pub mod validate;
 
 pub use request::{paper_preset, AnalysisRequest};
 pub use result::AnalysisResult;
-pub use run::{run, SOLVER_VERSION};
+pub use run::{
+    mode_shapes_at, run, run_with, Control, Progress, RunError, RunSettings, SOLVER_VERSION,
+};
 pub use validate::{parse_request, validate, FieldError, Limits};

@@ -4,21 +4,29 @@
 //! paper's boom (docs/theory.md section 1); unknown fields are rejected.
 
 use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct AnalysisRequest {
     #[serde(default)]
     pub boom: BoomInput,
     #[serde(default)]
     pub material: MaterialInput,
+    /// The rigid body at the tip (a sensor); absent: a bare boom.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tip_load: Option<TipLoadInput>,
+    #[serde(default)]
+    pub hub: HubInput,
+    #[serde(default)]
+    pub spin: SpinInput,
     #[serde(default)]
     pub model: ModelInput,
     #[serde(default)]
     pub output: OutputInput,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct BoomInput {
     /// Deployed length from the clamped root to the tip [m].
@@ -42,7 +50,7 @@ impl Default for BoomInput {
 }
 
 /// Cross-section shape. `rotation_rad` turns it about the boom axis (positive from z to x).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum SectionInput {
     /// Tape spring: circular arc of mid-surface radius, subtended angle and wall thickness.
@@ -81,7 +89,7 @@ impl Default for SectionInput {
 }
 
 /// Isotropic linear-elastic material. Default: steel (theory.md section 1).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct MaterialInput {
     #[serde(default = "default_e")]
@@ -112,7 +120,7 @@ impl Default for MaterialInput {
     }
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ModelInput {
     #[serde(default)]
@@ -124,6 +132,12 @@ pub struct ModelInput {
     pub poisson_locking_fix: bool,
     #[serde(default)]
     pub eigen_solver: EigenSolverChoice,
+    /// Include the Coriolis (gyroscopic) matrix: `true` solves the quadratic eigenproblem and
+    /// reports stability; `false` the undamped symmetric one (theory.md section 6).
+    #[serde(default = "default_true")]
+    pub coriolis: bool,
+    #[serde(default)]
+    pub prestress: PrestressModel,
 }
 
 fn default_true() -> bool {
@@ -137,11 +151,13 @@ impl Default for ModelInput {
             elements: ElementsInput::default(),
             poisson_locking_fix: true,
             eigen_solver: EigenSolverChoice::default(),
+            coriolis: true,
+            prestress: PrestressModel::default(),
         }
     }
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ExpansionInput {
     #[serde(default)]
@@ -164,14 +180,14 @@ impl Default for ExpansionInput {
     }
 }
 
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum ExpansionFamily {
     #[default]
     Taylor,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ElementsInput {
     #[serde(default = "default_elements")]
@@ -196,7 +212,7 @@ impl Default for ElementsInput {
     }
 }
 
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
 pub enum ElementKindInput {
     B2,
     B3,
@@ -205,7 +221,7 @@ pub enum ElementKindInput {
 }
 
 /// `root`: element ends at `L (e / n)^2`, short elements at the clamp; `uniform`: equal.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum GradingInput {
     #[default]
@@ -214,7 +230,7 @@ pub enum GradingInput {
 }
 
 /// `auto`: dense reference below a small size, sparse shift-invert Lanczos above it.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum EigenSolverChoice {
     #[default]
@@ -223,12 +239,23 @@ pub enum EigenSolverChoice {
     Dense,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct OutputInput {
     /// Number of lowest modes to report.
     #[serde(default = "default_modes")]
     pub modes: usize,
+    /// Engine orders EO of the excitation lines `f = EO * Omega / 2 pi` whose crossings with
+    /// the branches are reported as resonance speeds.
+    #[serde(default = "default_engine_orders")]
+    pub engine_orders: Vec<u32>,
+    /// Mode-shape meshes in the result; absent: none (the service computes them on demand).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mode_shapes: Option<ModeShapeOutput>,
+}
+
+fn default_engine_orders() -> Vec<u32> {
+    vec![1, 2, 3]
 }
 
 fn default_modes() -> usize {
@@ -239,15 +266,193 @@ impl Default for OutputInput {
     fn default() -> Self {
         OutputInput {
             modes: default_modes(),
+            engine_orders: default_engine_orders(),
+            mode_shapes: None,
         }
     }
 }
 
-/// The paper's analysis: its boom, steel, TE 6 on 20 root-graded B4 elements, 10 modes.
+/// How the centrifugal prestress is modelled (theory.md section 4).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum PrestressModel {
+    /// The paper's axial tension `T(y)` (with the tip load's share) as `sigma_yy = T / A`.
+    Analytic,
+    /// A static CUF solve of the centrifugal load and the full-stress geometric stiffness;
+    /// restores the half of the propeller moment that the analytic model drops.
+    #[default]
+    Consistent,
+}
+
+/// The rigid tip body: a homogeneous cuboid on a rigid end section (theory.md section 5).
+/// Give the mass either in kg or as a ratio of the boom mass, not both.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TipLoadInput {
+    /// Mass of the body [kg].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass_kg: Option<f64>,
+    /// Mass as a ratio of the boom mass, `omega = m_t / m_B` (the paper's 0, 1, 5).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass_ratio: Option<f64>,
+    /// Edge lengths of the cuboid [m]. Default: a 20 mm cube (the paper gives no size; a cube
+    /// has no centrifugal torsional stiffness of its own, see docs/paper-reproduction.md).
+    #[serde(default)]
+    pub size: TipSizeInput,
+    /// Shift of the body's centre from its default place (centred on the boom axis, flush
+    /// against the tip section, i.e. at `(0, l_F / 2, 0)` beyond the tip) [m], `[x, y, z]`.
+    #[serde(default)]
+    pub offset_m: [f64; 3],
+}
+
+impl Default for TipLoadInput {
+    /// A 20 mm cube of the boom's mass (`omega = 1`).
+    fn default() -> Self {
+        TipLoadInput {
+            mass_kg: None,
+            mass_ratio: Some(1.0),
+            size: TipSizeInput::default(),
+            offset_m: [0.0; 3],
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TipSizeInput {
+    /// `l_F`, along the boom axis y [m].
+    #[serde(default = "default_tip_edge")]
+    pub along_y_m: f64,
+    /// `w_F`, along x (out of the rotation plane, the default spin axis) [m].
+    #[serde(default = "default_tip_edge")]
+    pub along_x_m: f64,
+    /// `h_F`, along z (in the rotation plane) [m].
+    #[serde(default = "default_tip_edge")]
+    pub along_z_m: f64,
+}
+
+fn default_tip_edge() -> f64 {
+    0.02
+}
+
+impl Default for TipSizeInput {
+    fn default() -> Self {
+        TipSizeInput {
+            along_y_m: default_tip_edge(),
+            along_x_m: default_tip_edge(),
+            along_z_m: default_tip_edge(),
+        }
+    }
+}
+
+/// The hub: where the root is and about which axis it spins. Give the base radius either in m
+/// or as a ratio of the boom length, not both (default 0).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct HubInput {
+    /// Distance from the spin axis to the clamped root `r0` [m].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_radius_m: Option<f64>,
+    /// `delta = r0 / L` (the paper's 0, 1, 2, 3).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_radius_ratio: Option<f64>,
+    /// Spin axis in the hub frame (normalized); default `x`, out of the rotation plane.
+    #[serde(default = "default_axis")]
+    pub spin_axis: [f64; 3],
+}
+
+fn default_axis() -> [f64; 3] {
+    [1.0, 0.0, 0.0]
+}
+
+impl Default for HubInput {
+    fn default() -> Self {
+        HubInput {
+            base_radius_m: None,
+            base_radius_ratio: None,
+            spin_axis: default_axis(),
+        }
+    }
+}
+
+/// Spin rates [rad/s]: a range (`from_rad_s`, `to_rad_s`, `steps` points including both ends)
+/// or an explicit strictly increasing list `values_rad_s`. Default: 0 rad/s only.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SpinInput {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub from_rad_s: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub to_rad_s: Option<f64>,
+    /// Number of points of the range, both ends included.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steps: Option<usize>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub values_rad_s: Option<Vec<f64>>,
+}
+
+impl SpinInput {
+    /// The spin rates asked for (unvalidated: see `validate`).
+    pub fn rates(&self) -> Vec<f64> {
+        if let Some(v) = &self.values_rad_s {
+            return v.clone();
+        }
+        match (self.from_rad_s, self.to_rad_s, self.steps) {
+            (Some(a), Some(b), Some(n)) if n >= 2 => (0..n)
+                .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
+                .collect(),
+            (Some(a), _, Some(1)) => vec![a],
+            _ => vec![0.0],
+        }
+    }
+}
+
+/// Which mode shapes to put in the result and how finely to sample them.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ModeShapeOutput {
+    /// Spin rates [rad/s]; each is taken at the nearest point of the sweep. Empty: the first.
+    #[serde(default)]
+    pub spins_rad_s: Vec<f64>,
+    /// Stations along the boom (root and tip included).
+    #[serde(default = "default_stations")]
+    pub stations_along_boom: usize,
+    /// Points across the section (along the arc for an open arc, around for a tube).
+    #[serde(default = "default_section_points")]
+    pub points_across_section: usize,
+}
+
+fn default_stations() -> usize {
+    41
+}
+fn default_section_points() -> usize {
+    13
+}
+
+impl Default for ModeShapeOutput {
+    fn default() -> Self {
+        ModeShapeOutput {
+            spins_rad_s: Vec::new(),
+            stations_along_boom: default_stations(),
+            points_across_section: default_section_points(),
+        }
+    }
+}
+
+/// The paper's analysis: its boom, steel, TE 6 on 20 root-graded B4 elements, 10 modes, no tip
+/// load, hub radius 0, spin 0-20 rad/s in 1 rad/s steps.
 pub fn paper_preset() -> AnalysisRequest {
     AnalysisRequest {
         boom: BoomInput::default(),
         material: MaterialInput::default(),
+        tip_load: None,
+        hub: HubInput::default(),
+        spin: SpinInput {
+            from_rad_s: Some(0.0),
+            to_rad_s: Some(20.0),
+            steps: Some(21),
+            values_rad_s: None,
+        },
         model: ModelInput::default(),
         output: OutputInput::default(),
     }

@@ -1,19 +1,26 @@
 //! The analysis result: what `boomcuf analyze` prints and `GET /v1/analyses/{id}/result` returns.
 
 use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct AnalysisResult {
     /// `boomcuf <version>`; part of the identity of a result.
     pub solver_version: String,
     pub model: ModelFacts,
-    /// One entry per spin rate (a single entry at 0 rad/s for a non-rotating analysis).
+    /// One entry per spin rate, modes sorted by frequency: the "order k" curves the paper plots.
     pub spin_points: Vec<SpinPoint>,
+    /// Physical branches through veering and crossings (mass-weighted MAC tracking between
+    /// neighbouring spin rates, solved as an assignment).
+    pub branches: Vec<Branch>,
+    pub critical_speeds: CriticalSpeeds,
+    /// Mode-shape meshes, when `output.mode_shapes` asked for them.
+    pub mode_shapes: Vec<ModeShapeSet>,
     /// Things the user should know about how the numbers were obtained.
     pub notes: Vec<String>,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct ModelFacts {
     /// Free degrees of freedom after clamping the root.
     pub dofs: usize,
@@ -22,12 +29,15 @@ pub struct ModelFacts {
     pub section: SectionFacts,
     pub expansion: ExpansionFacts,
     pub elements: ElementFacts,
+    pub rotation: RotationFacts,
+    /// The rigid tip body, if any.
+    pub tip_load: Option<TipLoadFacts>,
     /// Algorithm used for the eigenvalues.
     pub eigen_solver: String,
     pub timings_s: Timings,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct SectionFacts {
     pub area_m2: f64,
     /// `int z^2 dA` about the centroid [m^4].
@@ -41,7 +51,7 @@ pub struct SectionFacts {
     pub quadrature_points: usize,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct ExpansionFacts {
     pub family: String,
     pub order: usize,
@@ -53,7 +63,7 @@ pub struct ExpansionFacts {
     pub gram_condition: f64,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct ElementFacts {
     pub count: usize,
     pub kind: String,
@@ -64,33 +74,45 @@ pub struct ElementFacts {
     pub longest_m: f64,
 }
 
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct Timings {
     pub section_integrals: f64,
     pub assembly: f64,
     pub factorization: f64,
     pub eigen_iterations: f64,
     pub classification: f64,
+    /// Static solve of the centrifugal load (consistent prestress).
+    pub prestress: f64,
+    /// Spin sweep: reduced basis, small eigen-solves, tracking.
+    pub sweep: f64,
+    /// Divergence search and crossing refinement.
+    pub critical_speeds: f64,
     pub total: f64,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct SpinPoint {
     pub spin_rad_s: f64,
     pub modes: Vec<ModeResult>,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct ModeResult {
     /// 1-based, ascending frequency.
     pub index: usize,
+    /// `|Im(lambda)| / 2 pi` in the rotating frame [Hz]; 0 for a divergent (real) pair.
     pub frequency_hz: f64,
+    /// `Re(lambda)` [rad/s]: positive means the motion grows.
+    pub real_part_rad_s: f64,
+    pub stability: Stability,
+    /// Physical branch (index into `branches`) this mode belongs to.
+    pub branch: usize,
     /// Relative eigen-residual `|K phi - w^2 M phi| / (|K phi| + w^2 |M phi|)`.
     pub residual: f64,
     pub class: ModeClassResult,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct ModeClassResult {
     /// e.g. `torsion 1 (77 % torsion, 23 % bending-x)`.
     pub label: String,
@@ -103,7 +125,7 @@ pub struct ModeClassResult {
 }
 
 /// Mass-weighted shares of the mode's motion (they add up to 1).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct Shares {
     pub bending_x: f64,
     pub bending_z: f64,
@@ -112,4 +134,134 @@ pub struct Shares {
     pub section_rotation: f64,
     pub distortion: f64,
     pub warping: f64,
+}
+
+/// Verdict on one eigenvalue pair, judged against a relative tolerance on `Re(lambda)`
+/// (see `notes`): plain numerical noise is never reported as instability.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum Stability {
+    Stable,
+    /// A real pair `+- a`: static buckling under the centrifugal field (`K` indefinite).
+    Divergent,
+    /// A complex pair with positive real part.
+    Flutter,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct RotationFacts {
+    /// Base radius `r0` [m] and `delta = r0 / L`.
+    pub base_radius_m: f64,
+    pub base_radius_ratio: f64,
+    /// Unit spin axis in the hub frame.
+    pub spin_axis: [f64; 3],
+    /// `analytic` or `consistent`.
+    pub prestress: String,
+    pub coriolis: bool,
+    /// Size of the reduced basis the sweep was solved on (0: full-order solves).
+    pub reduced_basis_vectors: usize,
+    /// Spin rates whose undamped modes span the reduced basis [rad/s].
+    pub reduced_basis_anchors_rad_s: Vec<f64>,
+    /// Largest relative full-order residual of a reported mode over the sweep.
+    pub max_residual: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct TipLoadFacts {
+    pub mass_kg: f64,
+    /// `m_t / m_B`.
+    pub mass_ratio: f64,
+    /// Edge lengths along y, x, z [m].
+    pub size_m: [f64; 3],
+    /// Centre of mass relative to the tip-section centroid [m].
+    pub centre_of_mass_m: [f64; 3],
+    /// Inertia tensor about the centre of mass [kg m^2].
+    pub inertia_about_centre_kg_m2: [[f64; 3]; 3],
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct Branch {
+    /// 0-based, in order of frequency at the first spin rate.
+    pub id: usize,
+    /// Class label at the first spin rate, e.g. `bending-z 1`.
+    pub label: String,
+    /// Per spin point: the frequency [Hz], `Re(lambda)` [rad/s] and the 1-based mode index.
+    pub frequency_hz: Vec<f64>,
+    pub real_part_rad_s: Vec<f64>,
+    pub mode_index: Vec<usize>,
+    /// Smallest MAC between neighbouring points along the branch (low values: ambiguous).
+    pub min_mac: f64,
+}
+
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct CriticalSpeeds {
+    /// Spin rates where `K(Omega)` is singular, from the pencil `K_e phi = -Omega^2 K_2 phi`
+    /// (inertia counts and bisection), up to `searched_up_to_rad_s`.
+    pub divergence: Vec<DivergenceSpeed>,
+    /// Crossings of branches with engine-order lines `f = EO Omega / 2 pi`, refined by bisection.
+    pub resonances: Vec<Resonance>,
+    /// Spin ranges where some eigenvalue has `Re(lambda) > 0` on the sweep.
+    pub instability_ranges: Vec<InstabilityRange>,
+    pub searched_up_to_rad_s: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct DivergenceSpeed {
+    pub spin_rad_s: f64,
+    /// Class of the buckling mode (the null vector of `K(Omega_c)`).
+    pub label: String,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct Resonance {
+    pub engine_order: u32,
+    pub branch: usize,
+    pub label: String,
+    pub spin_rad_s: f64,
+    pub frequency_hz: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct InstabilityRange {
+    pub kind: Stability,
+    pub branch: usize,
+    /// First and last sweep point of the range [rad/s].
+    pub from_rad_s: f64,
+    pub to_rad_s: f64,
+}
+
+/// The modes at one spin rate sampled on a surface mesh (theory.md section 8).
+///
+/// Coordinates are in the boom frame: `y` along the boom from the clamped root, `x`, `z` in the
+/// section about its centroid [m] (the root is at `r0` from the spin axis).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct ModeShapeSet {
+    pub spin_rad_s: f64,
+    pub mesh: SurfaceMesh,
+    pub modes: Vec<ModeShape>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct SurfaceMesh {
+    /// Mid-surface points of the boom [m], station-major: point `i * across + j`.
+    pub boom_points_m: Vec<[f64; 3]>,
+    /// Quadrilaterals of `boom_points_m` (0-based indices, counter-clockwise).
+    pub boom_quads: Vec<[usize; 4]>,
+    /// The tip body's 8 corners [m] and its 6 faces; empty without a tip load.
+    pub tip_points_m: Vec<[f64; 3]>,
+    pub tip_quads: Vec<[usize; 4]>,
+}
+
+/// One mode on the mesh: the displacement at time t is `Re((re + i im) e^{i w t})`.
+/// Normalized so that the largest displacement modulus over boom and tip body is 1, with the
+/// phase that makes that component real.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct ModeShape {
+    pub index: usize,
+    pub frequency_hz: f64,
+    pub label: String,
+    pub boom_re: Vec<[f64; 3]>,
+    pub boom_im: Vec<[f64; 3]>,
+    pub tip_re: Vec<[f64; 3]>,
+    pub tip_im: Vec<[f64; 3]>,
 }

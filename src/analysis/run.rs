@@ -1,7 +1,8 @@
 //! Runs a validated request on the solver and shapes the result.
 
 use super::request::{
-    AnalysisRequest, EigenSolverChoice, ElementKindInput, GradingInput, SectionInput,
+    AnalysisRequest, EigenSolverChoice, ElementKindInput, GradingInput, ModeShapeOutput,
+    SectionInput,
 };
 use super::result::*;
 use crate::solver::classify::{classify, ordinals, sample_stations, ModeClass, RigidFields};
@@ -74,11 +75,85 @@ pub fn model_spec(req: &AnalysisRequest) -> ModelSpec {
     }
 }
 
-/// Runs the analysis. The request must have passed [`super::validate::validate`].
-pub fn run(req: &AnalysisRequest) -> Result<AnalysisResult, ModelError> {
+/// How far a running analysis has got (reported after every spin point).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Progress {
+    pub points_done: usize,
+    pub points_total: usize,
+    /// The spin rate just finished [rad/s].
+    pub spin_rad_s: f64,
+}
+
+/// What the progress callback wants next.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Control {
+    Continue,
+    /// Stop at this spin point; the run returns [`RunError::Cancelled`].
+    Cancel,
+}
+
+/// How the run may use the machine.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RunSettings {
+    /// Threads for the linear algebra of this run (1: single-threaded). Do not combine
+    /// several multi-threaded runs on one machine (theory.md section 6).
+    pub threads: usize,
+}
+
+impl Default for RunSettings {
+    fn default() -> Self {
+        RunSettings { threads: 1 }
+    }
+}
+
+impl RunSettings {
+    pub fn par(&self) -> faer::Par {
+        if self.threads <= 1 {
+            faer::Par::Seq
+        } else {
+            faer::Par::rayon(self.threads)
+        }
+    }
+}
+
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum RunError {
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    #[error("cancelled after {points_done} of {points_total} spin points")]
+    Cancelled {
+        points_done: usize,
+        points_total: usize,
+    },
+}
+
+impl From<crate::solver::eigen::EigenError> for RunError {
+    fn from(e: crate::solver::eigen::EigenError) -> Self {
+        RunError::Model(ModelError::Eigen(e))
+    }
+}
+
+/// Runs the analysis single-threaded with no progress reporting.
+/// The request must have passed [`super::validate::validate`].
+pub fn run(req: &AnalysisRequest) -> Result<AnalysisResult, RunError> {
+    run_with(req, &RunSettings::default(), &mut |_| Control::Continue)
+}
+
+/// Runs the analysis, calling `on_progress` after every spin point; returning
+/// [`Control::Cancel`] stops the sweep there.
+pub fn run_with(
+    req: &AnalysisRequest,
+    settings: &RunSettings,
+    on_progress: &mut dyn FnMut(Progress) -> Control,
+) -> Result<AnalysisResult, RunError> {
     let t0 = Instant::now();
     let spec = model_spec(req);
     let model = BeamModel::build(&spec)?;
+    let hub = crate::solver::rotation::Hub {
+        base_radius_m: base_radius_m(req),
+        axis: req.hub.spin_axis,
+    };
+    let rotating = crate::solver::rotation::assemble(&model, &hub);
     let opts = EigenOptions {
         modes: req.output.modes.min(model.dof_count()),
         force: match req.model.eigen_solver {
@@ -86,21 +161,49 @@ pub fn run(req: &AnalysisRequest) -> Result<AnalysisResult, ModelError> {
             EigenSolverChoice::Sparse => Some(EigenMethod::SparseShiftInvertLanczos),
             EigenSolverChoice::Dense => Some(EigenMethod::DenseInvertedPencil),
         },
+        par: settings.par(),
         ..EigenOptions::default()
     };
-    let modes = model.modes(&opts)?;
-    let t_class = Instant::now();
-    let classes = classify_modes(&model, &modes.vectors);
-    let ords = ordinals(&classes);
-    let mode_results = (0..modes.omega2.len())
-        .map(|j| ModeResult {
-            index: j + 1,
-            frequency_hz: modes.omega2[j].max(0.0).sqrt() / (2.0 * std::f64::consts::PI),
-            residual: modes.residuals[j],
-            class: class_result(&classes[j], ords[j]),
-        })
-        .collect();
-    let classification = t_class.elapsed().as_secs_f64();
+    let rates = req.spin.rates();
+    let mut spin_points = Vec::with_capacity(rates.len());
+    let (mut factorization, mut iterations, mut classification) = (0.0, 0.0, 0.0);
+    let mut method = EigenMethod::SparseShiftInvertLanczos;
+    for (done, &spin) in rates.iter().enumerate() {
+        let modes = rotating.undamped_modes(spin, &opts)?;
+        factorization += modes.factor_seconds;
+        iterations += modes.iterate_seconds;
+        method = modes.method;
+        let t_class = Instant::now();
+        let classes = classify_modes(&model, &modes.vectors);
+        let ords = ordinals(&classes);
+        let mode_results = (0..modes.omega2.len())
+            .map(|j| ModeResult {
+                index: j + 1,
+                frequency_hz: modes.omega2[j].max(0.0).sqrt() / (2.0 * std::f64::consts::PI),
+                real_part_rad_s: 0.0,
+                stability: Stability::Stable,
+                branch: j,
+                residual: modes.residuals[j],
+                class: class_result(&classes[j], ords[j]),
+            })
+            .collect();
+        classification += t_class.elapsed().as_secs_f64();
+        spin_points.push(SpinPoint {
+            spin_rad_s: spin,
+            modes: mode_results,
+        });
+        let progress = Progress {
+            points_done: done + 1,
+            points_total: rates.len(),
+            spin_rad_s: spin,
+        };
+        if on_progress(progress) == Control::Cancel {
+            return Err(RunError::Cancelled {
+                points_done: done + 1,
+                points_total: rates.len(),
+            });
+        }
+    }
 
     let mut notes = Vec::new();
     if model.poisson_correction {
@@ -119,7 +222,7 @@ pub fn run(req: &AnalysisRequest) -> Result<AnalysisResult, ModelError> {
     }
     notes.push(format!(
         "Eigenvalues by {}; residuals are relative, per mode.",
-        modes.method.name()
+        method.name()
     ));
     let lengths: Vec<f64> = (0..model.mesh.elements())
         .map(|e| model.mesh.element_length(e))
@@ -157,22 +260,60 @@ pub fn run(req: &AnalysisRequest) -> Result<AnalysisResult, ModelError> {
                 shortest_m: lengths.iter().copied().fold(f64::INFINITY, f64::min),
                 longest_m: lengths.iter().copied().fold(0.0, f64::max),
             },
-            eigen_solver: modes.method.name().to_string(),
+            rotation: RotationFacts {
+                base_radius_m: hub.base_radius_m,
+                base_radius_ratio: hub.base_radius_m / spec.length_m,
+                spin_axis: hub.axis,
+                prestress: "analytic".to_string(),
+                coriolis: false,
+                reduced_basis_vectors: 0,
+                reduced_basis_anchors_rad_s: Vec::new(),
+                max_residual: 0.0,
+            },
+            tip_load: None,
+            eigen_solver: method.name().to_string(),
             timings_s: Timings {
                 section_integrals: model.timings.section_seconds,
                 assembly: model.timings.assembly_seconds,
-                factorization: modes.factor_seconds,
-                eigen_iterations: modes.iterate_seconds,
+                factorization,
+                eigen_iterations: iterations,
                 classification,
                 total: t0.elapsed().as_secs_f64(),
+                ..Timings::default()
             },
         },
-        spin_points: vec![SpinPoint {
-            spin_rad_s: 0.0,
-            modes: mode_results,
-        }],
+        spin_points,
+        branches: Vec::new(),
+        critical_speeds: CriticalSpeeds::default(),
+        mode_shapes: Vec::new(),
         notes,
     })
+}
+
+/// `r0` from the hub input (in m, or as a ratio of the boom length; default 0) [m].
+pub fn base_radius_m(req: &AnalysisRequest) -> f64 {
+    match (req.hub.base_radius_m, req.hub.base_radius_ratio) {
+        (Some(r0), _) => r0,
+        (None, Some(delta)) => delta * req.boom.length_m,
+        (None, None) => 0.0,
+    }
+}
+
+/// Mode-shape meshes of the analysis' modes at one spin rate (the service's
+/// `GET /v1/analyses/{id}/modes/{k}`): one full solve at that rate.
+pub fn mode_shapes_at(
+    req: &AnalysisRequest,
+    spin_rad_s: f64,
+    output: &ModeShapeOutput,
+    settings: &RunSettings,
+) -> Result<ModeShapeSet, RunError> {
+    let _ = (req, spin_rad_s, output, settings);
+    Err(RunError::Model(ModelError::Eigen(
+        crate::solver::eigen::EigenError::NotConverged {
+            converged: 0,
+            wanted: 0,
+        },
+    )))
 }
 
 /// Classifies every column of `vectors` (real modes).

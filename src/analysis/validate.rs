@@ -16,6 +16,7 @@ pub struct Limits {
     pub max_dofs: usize,
     pub max_elements: usize,
     pub max_modes: usize,
+    pub max_spin_points: usize,
 }
 
 impl Default for Limits {
@@ -24,6 +25,7 @@ impl Default for Limits {
             max_dofs: 60_000,
             max_elements: 400,
             max_modes: 60,
+            max_spin_points: 2001,
         }
     }
 }
@@ -64,6 +66,16 @@ impl Checker {
             self.fail(
                 pointer,
                 format!("{v} is out of range: allowed ({lo}, {hi}) {unit}"),
+            );
+        }
+    }
+
+    /// `lo <= v <= hi`.
+    fn closed_range(&mut self, pointer: &str, v: f64, lo: f64, hi: f64, unit: &str) {
+        if !v.is_finite() || v < lo || v > hi {
+            self.fail(
+                pointer,
+                format!("{v} is out of range: allowed [{lo}, {hi}] {unit}"),
             );
         }
     }
@@ -177,6 +189,10 @@ pub fn validate(req: &AnalysisRequest, limits: &Limits) -> Result<(), Vec<FieldE
         limits.max_elements,
     );
     c.count("/output/modes", req.output.modes, 1, limits.max_modes);
+    check_hub(&mut c, req);
+    check_spin(&mut c, req, limits);
+    check_tip_load(&mut c, req);
+    check_output(&mut c, req);
     let dofs = dof_count(req);
     if req.model.eigen_solver == super::request::EigenSolverChoice::Dense && dofs > MAX_DENSE_DOFS {
         c.fail(
@@ -199,6 +215,159 @@ pub fn validate(req: &AnalysisRequest, limits: &Limits) -> Result<(), Vec<FieldE
         Ok(())
     } else {
         Err(c.errors)
+    }
+}
+
+/// Largest spin rate accepted [rad/s] (about 95,000 rpm).
+pub const MAX_SPIN_RAD_S: f64 = 1e4;
+
+fn check_hub(c: &mut Checker, req: &AnalysisRequest) {
+    let hub = &req.hub;
+    match (hub.base_radius_m, hub.base_radius_ratio) {
+        (Some(_), Some(_)) => c.fail(
+            "/hub/base_radius_ratio",
+            "give the base radius either in m (base_radius_m) or as a ratio, not both".to_string(),
+        ),
+        (Some(r0), None) => c.closed_range("/hub/base_radius_m", r0, 0.0, 1e4, "m"),
+        (None, Some(delta)) => c.closed_range("/hub/base_radius_ratio", delta, 0.0, 1e3, ""),
+        (None, None) => {}
+    }
+    let a = hub.spin_axis;
+    let norm = a.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if !norm.is_finite() || norm < 1e-12 || a.iter().any(|v| v.abs() > 1e6) {
+        c.fail(
+            "/hub/spin_axis",
+            "must be a non-zero vector of finite components (it is normalized)".to_string(),
+        );
+    }
+}
+
+fn check_spin(c: &mut Checker, req: &AnalysisRequest, limits: &Limits) {
+    let spin = &req.spin;
+    let range_given = spin.from_rad_s.is_some() || spin.to_rad_s.is_some() || spin.steps.is_some();
+    match (&spin.values_rad_s, range_given) {
+        (Some(_), true) => c.fail(
+            "/spin",
+            "give either a range (from_rad_s, to_rad_s, steps) or values_rad_s, not both"
+                .to_string(),
+        ),
+        (Some(values), false) => {
+            if values.is_empty() || values.len() > limits.max_spin_points {
+                c.fail(
+                    "/spin/values_rad_s",
+                    format!(
+                        "{} values: allowed 1..={}",
+                        values.len(),
+                        limits.max_spin_points
+                    ),
+                );
+            }
+            for (i, &v) in values.iter().enumerate() {
+                c.closed_range(
+                    &format!("/spin/values_rad_s/{i}"),
+                    v,
+                    0.0,
+                    MAX_SPIN_RAD_S,
+                    "rad/s",
+                );
+            }
+            if values.windows(2).any(|w| w[1] <= w[0]) {
+                c.fail(
+                    "/spin/values_rad_s",
+                    "must be strictly increasing".to_string(),
+                );
+            }
+        }
+        (None, true) => {
+            let (Some(from), Some(to), Some(steps)) = (spin.from_rad_s, spin.to_rad_s, spin.steps)
+            else {
+                c.fail(
+                    "/spin",
+                    "a range needs all of from_rad_s, to_rad_s and steps".to_string(),
+                );
+                return;
+            };
+            c.closed_range("/spin/from_rad_s", from, 0.0, MAX_SPIN_RAD_S, "rad/s");
+            c.closed_range("/spin/to_rad_s", to, 0.0, MAX_SPIN_RAD_S, "rad/s");
+            c.count("/spin/steps", steps, 1, limits.max_spin_points);
+            if from.is_finite() && to.is_finite() && steps > 1 && to <= from {
+                c.fail(
+                    "/spin/to_rad_s",
+                    format!("{to} must be larger than from_rad_s ({from})"),
+                );
+            }
+        }
+        (None, false) => {}
+    }
+}
+
+fn check_tip_load(c: &mut Checker, req: &AnalysisRequest) {
+    let Some(tip) = &req.tip_load else {
+        return;
+    };
+    match (tip.mass_kg, tip.mass_ratio) {
+        (Some(_), Some(_)) => c.fail(
+            "/tip_load/mass_ratio",
+            "give the mass either in kg (mass_kg) or as a ratio, not both".to_string(),
+        ),
+        (Some(m), None) => c.range("/tip_load/mass_kg", m, 0.0, 1e6, "kg"),
+        (None, Some(r)) => c.range("/tip_load/mass_ratio", r, 0.0, 1e6, ""),
+        (None, None) => c.fail(
+            "/tip_load",
+            "needs mass_kg or mass_ratio (leave tip_load out for a bare boom)".to_string(),
+        ),
+    }
+    let size = &tip.size;
+    c.range("/tip_load/size/along_y_m", size.along_y_m, 0.0, 100.0, "m");
+    c.range("/tip_load/size/along_x_m", size.along_x_m, 0.0, 100.0, "m");
+    c.range("/tip_load/size/along_z_m", size.along_z_m, 0.0, 100.0, "m");
+    for (i, &v) in tip.offset_m.iter().enumerate() {
+        c.finite(&format!("/tip_load/offset_m/{i}"), v, 100.0, "m");
+    }
+}
+
+fn check_output(c: &mut Checker, req: &AnalysisRequest) {
+    let eo = &req.output.engine_orders;
+    if eo.len() > 20 {
+        c.fail(
+            "/output/engine_orders",
+            format!("{} engine orders: allowed at most 20", eo.len()),
+        );
+    }
+    for (i, &k) in eo.iter().enumerate() {
+        c.count(&format!("/output/engine_orders/{i}"), k as usize, 1, 100);
+    }
+    if let Some(shapes) = &req.output.mode_shapes {
+        c.count(
+            "/output/mode_shapes/stations_along_boom",
+            shapes.stations_along_boom,
+            2,
+            1001,
+        );
+        c.count(
+            "/output/mode_shapes/points_across_section",
+            shapes.points_across_section,
+            2,
+            201,
+        );
+        if shapes.spins_rad_s.len() > 50 {
+            c.fail(
+                "/output/mode_shapes/spins_rad_s",
+                format!(
+                    "{} spin rates: allowed at most 50",
+                    shapes.spins_rad_s.len()
+                ),
+            );
+        }
+        for (i, &v) in shapes.spins_rad_s.iter().enumerate() {
+            c.closed_range(
+                &format!("/output/mode_shapes/spins_rad_s/{i}"),
+                v,
+                0.0,
+                MAX_SPIN_RAD_S,
+                "rad/s",
+            );
+        }
     }
 }
 
