@@ -153,7 +153,15 @@ pub fn run_with(
         base_radius_m: base_radius_m(req),
         axis: req.hub.spin_axis,
     };
-    let rotating = crate::solver::rotation::assemble(&model, &hub);
+    let rotating = crate::solver::rotation::SpinningSystem::assemble(
+        &model,
+        &crate::solver::rotation::SpinSetup {
+            hub,
+            tip: None,
+            prestress: crate::solver::rotation::Prestress::Analytic,
+        },
+        settings.par(),
+    )?;
     let opts = EigenOptions {
         modes: req.output.modes.min(model.dof_count()),
         force: match req.model.eigen_solver {
@@ -327,6 +335,22 @@ pub fn classify_modes(model: &BeamModel, vectors: &faer::Mat<f64>) -> Vec<ModeCl
             classify(&rigid, &[stations])
         })
         .collect()
+}
+
+/// Classifies real system modes (tip masters expanded back onto the tip section).
+pub fn classify_system_modes(
+    sys: &crate::solver::rotation::SpinningSystem<'_>,
+    vectors: &faer::Mat<f64>,
+) -> Vec<ModeClass> {
+    let full = faer::Mat::from_fn(sys.model.dof_count(), vectors.ncols(), |_, _| 0.0);
+    let mut full = full;
+    for j in 0..vectors.ncols() {
+        let v: Vec<f64> = (0..vectors.nrows()).map(|i| vectors[(i, j)]).collect();
+        for (i, x) in sys.expand(&v).into_iter().enumerate() {
+            full[(i, j)] = x;
+        }
+    }
+    classify_modes(sys.model, &full)
 }
 
 fn class_result(c: &ModeClass, ordinal: usize) -> ModeClassResult {

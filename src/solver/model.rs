@@ -4,7 +4,7 @@ use super::assembly::{element_product, element_stiffness, BandedPattern, DofMap,
 use super::eigen::{lowest_modes, EigenError, EigenOptions, Modes};
 use super::element::{AxialIntegrals, ElementKind, Grading};
 use super::expansion::{BasisError, SectionBasis};
-use super::material::{without_poisson_locking, Isotropic};
+use super::material::{without_poisson_locking, Isotropic, Stiffness};
 use super::nuclei::SectionIntegrals;
 use super::section::{QuadratureDensity, Section, SectionProperties, SectionQuadrature};
 use faer::sparse::SparseColMat;
@@ -83,6 +83,8 @@ pub struct BeamModel {
     pub mass: SparseColMat<usize, f64>,
     /// Whether the N <= 1 Poisson-locking correction of theory.md section 2 was applied.
     pub poisson_correction: bool,
+    /// The 6x6 material stiffness actually used (after that correction) [Pa].
+    pub material_stiffness: Stiffness,
     pub timings: BuildTimings,
 }
 
@@ -142,6 +144,7 @@ impl BeamModel {
             stiffness,
             mass,
             poisson_correction,
+            material_stiffness: c,
             timings: BuildTimings {
                 section_seconds,
                 assembly_seconds,

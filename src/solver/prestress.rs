@@ -1,0 +1,261 @@
+//! Centrifugal prestress and its geometric stiffness (docs/theory.md section 4).
+//!
+//! Two models, both `Omega^2` times a fixed matrix:
+//! * **analytic** (the paper's): the axial tension `T(y)` of everything outboard of `y`,
+//!   spread as `sigma_yy = T / A`, geometric stiffness `<F F> int sigma_yy N_i,y N_j,y`;
+//! * **consistent**: a static CUF solve of the centrifugal load gives the full stress field
+//!   `sigma0 = C eps(q_s)`, and the geometric stiffness is `int sigma0_kl (d_k u_m)(d_l du_m)`
+//!   integrated element by element. It also contains the small self-balanced section stress
+//!   (`sigma_zz` from the in-plane load `rho Omega^2 z`) whose torsional stiffness the
+//!   analytic model drops.
+//!
+//! Both go through [`stress_geometric`], so feeding it the analytic `T / A` reproduces the
+//! analytic matrix (tested).
+
+use super::assembly::BandedPattern;
+use super::element::ElementKind;
+use super::model::BeamModel;
+use super::quadrature::gauss_legendre;
+use super::tip::perpendicular_projector;
+use faer::Mat;
+
+/// Stress `[xx, yy, zz, xy, xz, yz]` [Pa] at element `e`, station `y` [m] (Gauss point `g` of
+/// the element) and section quadrature point `p`.
+pub type StressField<'a> = dyn Fn(usize, usize, f64, usize) -> [f64; 6] + 'a;
+
+/// Gauss points used along an element for the stress integrals: `nodes + 1` integrates a
+/// cubic stress times two shape-function factors exactly.
+pub fn axial_rule(kind: ElementKind) -> (Vec<f64>, Vec<f64>) {
+    gauss_legendre(kind.nodes() + 1)
+}
+
+/// Geometric stiffness `int sigma_kl (d_k N F_tau)(d_l N F_s) dV * I_3`, assembled on the
+/// model's pattern (values in pattern order).
+pub fn stress_geometric(model: &BeamModel, stress: &StressField<'_>) -> Vec<f64> {
+    let basis = &model.basis;
+    let quad = &model.quadrature;
+    let (m, npts) = (basis.len, quad.len());
+    let kind = model.spec.element_kind;
+    let n = kind.nodes();
+    let (xs, ws) = axial_rule(kind);
+    let pattern: &BandedPattern = &model.pattern;
+    let mut values = pattern.zeros();
+    // Section operators G_k(F_tau) at point p: k = 0 -> d/dx, 1 -> value (goes with d/dy),
+    // 2 -> d/dz.
+    let ops = [&basis.d_dx, &basis.values, &basis.d_dz];
+    // Tensor component of the Voigt stress for a pair (k, l).
+    const VOIGT: [[usize; 3]; 3] = [[0, 3, 4], [3, 1, 5], [4, 5, 2]];
+    let mut sec = vec![vec![0.0; m * m]; 9];
+    let mut weighted = vec![0.0; npts * m];
+    for e in 0..model.mesh.elements() {
+        let (ya, yb) = (model.mesh.ends[e], model.mesh.ends[e + 1]);
+        let jac = 0.5 * (yb - ya);
+        let mut scalar = Mat::<f64>::zeros(n * m, n * m);
+        for (g, (xi, wg)) in xs.iter().zip(&ws).enumerate() {
+            let y = ya + (xi + 1.0) * jac;
+            let (nv, nd) = kind.shape(*xi);
+            let ny: Vec<f64> = nd.iter().map(|d| d / jac).collect();
+            let sig: Vec<[f64; 6]> = (0..npts).map(|p| stress(e, g, y, p)).collect();
+            // S_kl[tau][s] = sum_p w_p sigma_kl(p) G_k(tau, p) G_l(s, p).
+            for k in 0..3 {
+                for l in 0..3 {
+                    let blk = &mut sec[k * 3 + l];
+                    blk.iter_mut().for_each(|v| *v = 0.0);
+                    let mut any = false;
+                    for p in 0..npts {
+                        let s = quad.w[p] * sig[p][VOIGT[k][l]];
+                        any |= s != 0.0;
+                        for tau in 0..m {
+                            weighted[p * m + tau] = s * ops[k][p * m + tau];
+                        }
+                    }
+                    if !any {
+                        continue;
+                    }
+                    for p in 0..npts {
+                        let gl = &ops[l][p * m..(p + 1) * m];
+                        for tau in 0..m {
+                            let a = weighted[p * m + tau];
+                            if a == 0.0 {
+                                continue;
+                            }
+                            let row = &mut blk[tau * m..(tau + 1) * m];
+                            row.iter_mut().zip(gl).for_each(|(r, b)| *r += a * b);
+                        }
+                    }
+                }
+            }
+            let factor = |k: usize, i: usize| if k == 1 { ny[i] } else { nv[i] };
+            for i in 0..n {
+                for j in 0..n {
+                    for k in 0..3 {
+                        for l in 0..3 {
+                            let f = wg * jac * factor(k, i) * factor(l, j);
+                            if f == 0.0 {
+                                continue;
+                            }
+                            let blk = &sec[k * 3 + l];
+                            for tau in 0..m {
+                                for s in 0..m {
+                                    scalar[(i * m + tau, j * m + s)] += f * blk[tau * m + s];
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let map = model.dofs.element_map(&model.mesh, e);
+        pattern.add(&mut values, &map, &times_identity3(&scalar));
+    }
+    values
+}
+
+/// `A (x) I_3` in the element's local order `(i * M + tau) * 3 + comp`.
+fn times_identity3(a: &Mat<f64>) -> Mat<f64> {
+    let size = a.nrows();
+    let mut out = Mat::<f64>::zeros(3 * size, 3 * size);
+    for r in 0..size {
+        for c in 0..size {
+            let v = a[(r, c)];
+            if v != 0.0 {
+                for comp in 0..3 {
+                    out[(r * 3 + comp, c * 3 + comp)] = v;
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The axial tension per `Omega^2` of the analytic model at station `y` [kg m]:
+/// `T(y) / Omega^2 = rho A (1 - n_y^2) (r0 (L - y) + (L^2 - y^2) / 2) + F_tip`, where
+/// `F_tip` is the tip body's radial pull per `Omega^2` (`m_t (r0 + L + d_t)` on a
+/// perpendicular axis).
+pub fn analytic_tension_per_omega2(
+    mass_per_length: f64,
+    axis: [f64; 3],
+    r0: f64,
+    length: f64,
+    tip_pull: f64,
+    y: f64,
+) -> f64 {
+    let radial = 1.0 - axis[1] * axis[1];
+    mass_per_length * radial * (r0 * (length - y) + 0.5 * (length * length - y * y)) + tip_pull
+}
+
+/// Centrifugal load per `Omega^2` on the model's free DOFs (before any tip condensation):
+/// `F = int rho N^T (I - n n^T) P0 dV`, `P0 = (x, r0 + y, z)` [N / (rad/s)^2].
+pub fn centrifugal_load_per_omega2(model: &BeamModel, axis: [f64; 3], r0: f64) -> Vec<f64> {
+    let basis = &model.basis;
+    let quad = &model.quadrature;
+    let m = basis.len;
+    let rho = model.spec.material.density_kg_m3;
+    let proj = perpendicular_projector(axis);
+    // Section moments <rho F_tau>, <rho F_tau x>, <rho F_tau z>.
+    let mut moments = vec![[0.0; 3]; m];
+    for p in 0..quad.len() {
+        let w = rho * quad.w[p];
+        for (tau, mom) in moments.iter_mut().enumerate() {
+            let f = w * basis.values[p * m + tau];
+            mom[0] += f;
+            mom[1] += f * quad.x[p];
+            mom[2] += f * quad.z[p];
+        }
+    }
+    let kind = model.spec.element_kind;
+    let (xs, ws) = axial_rule(kind);
+    let mut load = vec![0.0; model.dof_count()];
+    for e in 0..model.mesh.elements() {
+        let (ya, yb) = (model.mesh.ends[e], model.mesh.ends[e + 1]);
+        let jac = 0.5 * (yb - ya);
+        let map = model.dofs.element_map(&model.mesh, e);
+        for (xi, wg) in xs.iter().zip(&ws) {
+            let y = ya + (xi + 1.0) * jac;
+            let (nv, _) = kind.shape(*xi);
+            for (i, ni) in nv.iter().enumerate() {
+                for (tau, mom) in moments.iter().enumerate() {
+                    // (I - n n^T) (x, r0 + y, z) integrated against rho F_tau over the section.
+                    let field = [mom[1], mom[0] * (r0 + y), mom[2]];
+                    for comp in 0..3 {
+                        let f: f64 = (0..3).map(|k| proj[comp][k] * field[k]).sum();
+                        if let Some(d) = map[(i * m + tau) * 3 + comp] {
+                            load[d] += wg * jac * ni * f;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    load
+}
+
+/// The stress field `C eps(q)` of a displacement `q` on the model's free DOFs, tabulated per
+/// element, axial Gauss point and section point: `out[e][g][p]`.
+pub fn stress_of_displacement(model: &BeamModel, q: &[f64]) -> Vec<Vec<Vec<[f64; 6]>>> {
+    let basis = &model.basis;
+    let quad = &model.quadrature;
+    let (m, npts) = (basis.len, quad.len());
+    let kind = model.spec.element_kind;
+    let n = kind.nodes();
+    let c = model.material_stiffness;
+    let (xs, _) = axial_rule(kind);
+    let mut out = Vec::with_capacity(model.mesh.elements());
+    for e in 0..model.mesh.elements() {
+        let (ya, yb) = (model.mesh.ends[e], model.mesh.ends[e + 1]);
+        let jac = 0.5 * (yb - ya);
+        let map = model.dofs.element_map(&model.mesh, e);
+        let coef = |i: usize, tau: usize, comp: usize| -> f64 {
+            map[(i * m + tau) * 3 + comp].map_or(0.0, |d| q[d])
+        };
+        let mut per_g = Vec::with_capacity(xs.len());
+        for xi in &xs {
+            let (nv, nd) = kind.shape(*xi);
+            // Section coefficient fields u_tau(comp) and their y-derivatives at this station.
+            let mut u = vec![[0.0; 3]; m];
+            let mut uy = vec![[0.0; 3]; m];
+            for i in 0..n {
+                for tau in 0..m {
+                    for comp in 0..3 {
+                        let v = coef(i, tau, comp);
+                        u[tau][comp] += nv[i] * v;
+                        uy[tau][comp] += nd[i] / jac * v;
+                    }
+                }
+            }
+            let mut per_p = Vec::with_capacity(npts);
+            for p in 0..npts {
+                let (mut d, mut dx, mut dz) = ([0.0; 3], [0.0; 3], [0.0; 3]);
+                for tau in 0..m {
+                    let (f, fx, fz) = (
+                        basis.values[p * m + tau],
+                        basis.d_dx[p * m + tau],
+                        basis.d_dz[p * m + tau],
+                    );
+                    for comp in 0..3 {
+                        d[comp] += f * uy[tau][comp];
+                        dx[comp] += fx * u[tau][comp];
+                        dz[comp] += fz * u[tau][comp];
+                    }
+                }
+                // Voigt xx, yy, zz, xy, xz, yz with engineering shears.
+                let eps = [
+                    dx[0],
+                    d[1],
+                    dz[2],
+                    d[0] + dx[1],
+                    dz[0] + dx[2],
+                    dz[1] + d[2],
+                ];
+                let mut sigma = [0.0; 6];
+                for (i, s) in sigma.iter_mut().enumerate() {
+                    *s = (0..6).map(|k| c[i][k] * eps[k]).sum();
+                }
+                per_p.push(sigma);
+            }
+            per_g.push(per_p);
+        }
+        out.push(per_g);
+    }
+    out
+}
