@@ -1,3 +1,4 @@
+#![allow(clippy::needless_range_loop)]
 //! The gyroscopic eigenproblem: the reduced-basis solve against dense full-order solves of the
 //! same matrices (small models), the structure-preserving stability verdict, and divergence.
 
@@ -63,7 +64,6 @@ fn arnoldi_full_order_matches_dense_full_order() {
     }
 }
 
-
 /// A tip box much wider along the spin axis (x) than in the rotation plane has a negative
 /// centrifugal torsional stiffness `Omega^2 m (h^2 - w^2) / 12` (theory.md section 5): the
 /// torsion mode diverges. Beyond that speed the solve must report a real pair, not fail, and
@@ -73,16 +73,28 @@ fn beyond_torsional_divergence_a_real_pair_is_reported_and_the_rest_is_stable() 
     let model = small_paper_boom(3, 4);
     let s = setup(&model, 1.0, [0.01, 0.2, 0.01], 0.0);
     let sys = SpinningSystem::assemble(&model, &s, faer::Par::Seq).expect("system");
-    let rb = ReducedBasis::build(&sys, &[0.0, 20.0], 15, true, &EigenOptions::default())
-        .expect("basis");
+    let rb =
+        ReducedBasis::build(&sys, &[0.0, 20.0], 15, true, &EigenOptions::default()).expect("basis");
     let spin = 20.0;
     let (red, tol) = rb.solve(spin, true).expect("reduced");
     let full = dense_inverted_linearization(&sys, spin, true).expect("dense");
     let verdicts: Vec<Verdict> = red.iter().take(6).map(|m| verdict(m.lambda, tol)).collect();
-    assert_eq!(verdicts[0], Verdict::Divergent, "{verdicts:?} {:?}", red[0].lambda);
-    assert!(verdicts[1..].iter().all(|v| *v == Verdict::Stable), "{verdicts:?}");
+    assert_eq!(
+        verdicts[0],
+        Verdict::Divergent,
+        "{verdicts:?} {:?}",
+        red[0].lambda
+    );
+    assert!(
+        verdicts[1..].iter().all(|v| *v == Verdict::Stable),
+        "{verdicts:?}"
+    );
     assert!(full[0].im == 0.0 && full[0].re > 0.0, "{:?}", full[0]);
-    assert!(full[1..6].iter().all(|l| l.re.abs() < 1e-6 * l.im), "{:?}", &full[..6]);
+    assert!(
+        full[1..6].iter().all(|l| l.re.abs() < 1e-6 * l.im),
+        "{:?}",
+        &full[..6]
+    );
     let (a, b) = (red[0].lambda.re, full[0].re);
     assert!((a - b).abs() < 1e-4 * b, "divergence rate {a} vs {b}");
     for k in 1..6 {

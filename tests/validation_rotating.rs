@@ -15,8 +15,8 @@ use boomcuf::solver::eigen::EigenOptions;
 use boomcuf::solver::element::Grading;
 use boomcuf::solver::model::BeamModel;
 use boomcuf::solver::rotation::{Hub, Prestress, SpinSetup, SpinningSystem};
-use boomcuf::solver::tip::TipBody;
 use boomcuf::solver::section::{Section, SectionShape};
+use boomcuf::solver::tip::TipBody;
 use common::*;
 
 const FLAP_DELTA0: [[f64; 4]; 13] = [

@@ -7,7 +7,7 @@ pub mod run;
 pub mod validate;
 
 pub use request::{paper_preset, AnalysisRequest};
-pub use result::AnalysisResult;
+pub use result::{AnalysisResult, Stability};
 pub use run::{
     mode_shapes_at, run, run_with, Control, Progress, RunError, RunSettings, SOLVER_VERSION,
 };

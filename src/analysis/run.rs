@@ -2,15 +2,24 @@
 
 use super::request::{
     AnalysisRequest, EigenSolverChoice, ElementKindInput, GradingInput, ModeShapeOutput,
-    SectionInput,
+    PrestressModel, SectionInput,
 };
 use super::result::*;
+use crate::solver::campbell::{
+    divergence_speeds, engine_order_crossings, instability_ranges, sweep_point, track_branches,
+    Divergence, SweepPoint,
+};
 use crate::solver::classify::{classify, ordinals, sample_stations, ModeClass, RigidFields};
 use crate::solver::eigen::{EigenMethod, EigenOptions};
 use crate::solver::element::{ElementKind, Grading};
+use crate::solver::gyroscopic::{ReducedBasis, Verdict};
 use crate::solver::material::Isotropic;
+use crate::solver::mode_shape::{boom_displacement, boom_surface, tip_box, tip_displacement};
 use crate::solver::model::{BeamModel, ModelError, ModelSpec};
+use crate::solver::rotation::{Hub, Prestress, SpinSetup, SpinningSystem};
 use crate::solver::section::{Section, SectionShape};
+use crate::solver::tip::TipBody;
+use std::f64::consts::PI;
 use std::time::Instant;
 
 pub const SOLVER_VERSION: &str = concat!("boomcuf ", env!("CARGO_PKG_VERSION"));
@@ -139,6 +148,99 @@ pub fn run(req: &AnalysisRequest) -> Result<AnalysisResult, RunError> {
     run_with(req, &RunSettings::default(), &mut |_| Control::Continue)
 }
 
+/// The tip body of a request (a homogeneous cuboid), if any.
+pub fn tip_body(req: &AnalysisRequest, boom_mass_kg: f64) -> Option<TipBody> {
+    let tip = req.tip_load.as_ref()?;
+    let mass = match (tip.mass_kg, tip.mass_ratio) {
+        (Some(m), _) => m,
+        (None, Some(r)) => r * boom_mass_kg,
+        (None, None) => return None,
+    };
+    if mass <= 0.0 {
+        return None;
+    }
+    Some(TipBody::cuboid(mass, tip_edges(req), tip.offset_m))
+}
+
+/// Edges of the tip cuboid `[l_y, l_x, l_z]` [m].
+fn tip_edges(req: &AnalysisRequest) -> [f64; 3] {
+    req.tip_load.as_ref().map_or([0.0; 3], |t| {
+        [t.size.along_y_m, t.size.along_x_m, t.size.along_z_m]
+    })
+}
+
+fn spin_setup(req: &AnalysisRequest, model: &BeamModel) -> SpinSetup {
+    SpinSetup {
+        hub: Hub {
+            base_radius_m: base_radius_m(req),
+            axis: req.hub.spin_axis,
+        },
+        tip: tip_body(req, model.boom_mass_kg()),
+        prestress: match req.model.prestress {
+            PrestressModel::Analytic => Prestress::Analytic,
+            PrestressModel::Consistent => Prestress::Consistent,
+        },
+    }
+}
+
+fn eigen_options(req: &AnalysisRequest, settings: &RunSettings) -> EigenOptions {
+    EigenOptions {
+        force: match req.model.eigen_solver {
+            EigenSolverChoice::Auto => None,
+            EigenSolverChoice::Sparse => Some(EigenMethod::SparseShiftInvertLanczos),
+            EigenSolverChoice::Dense => Some(EigenMethod::DenseInvertedPencil),
+        },
+        par: settings.par(),
+        ..EigenOptions::default()
+    }
+}
+
+/// Spin rates whose undamped modes span the reduced basis: the lowest of the sweep; the
+/// basis' Krylov vectors in `K_2` carry the modes' change with spin (measured against
+/// full-order solves over the paper's study in docs/performance.md).
+fn anchor_rates(rates: &[f64]) -> Vec<f64> {
+    vec![rates.iter().copied().fold(f64::INFINITY, f64::min)]
+}
+
+/// Undamped modes per anchor: the wanted ones plus spares so that the Ritz values converge.
+fn modes_per_anchor(wanted: usize, dim: usize) -> usize {
+    (wanted + 4).min(dim)
+}
+
+/// Everything solved for one request: the model, its spinning system, the reduced basis.
+pub struct Solved<'a> {
+    pub sys: SpinningSystem<'a>,
+    pub rb: ReducedBasis,
+}
+
+/// The spinning system of a request and the reduced basis its sweep uses (for benchmarks and
+/// checks against full-order solves).
+pub fn reduced_system<'a>(
+    req: &AnalysisRequest,
+    model: &'a BeamModel,
+    settings: &RunSettings,
+) -> Result<Solved<'a>, RunError> {
+    solve_system(req, model, &anchor_rates(&req.spin.rates()), settings)
+}
+
+fn solve_system<'a>(
+    req: &AnalysisRequest,
+    model: &'a BeamModel,
+    anchors: &[f64],
+    settings: &RunSettings,
+) -> Result<Solved<'a>, RunError> {
+    let sys = SpinningSystem::assemble(model, &spin_setup(req, model), settings.par())?;
+    let wanted = req.output.modes.min(sys.dim());
+    let rb = ReducedBasis::build(
+        &sys,
+        anchors,
+        modes_per_anchor(wanted, sys.dim()),
+        req.model.coriolis,
+        &eigen_options(req, settings),
+    )?;
+    Ok(Solved { sys, rb })
+}
+
 /// Runs the analysis, calling `on_progress` after every spin point; returning
 /// [`Control::Cancel`] stops the sweep there.
 pub fn run_with(
@@ -149,57 +251,18 @@ pub fn run_with(
     let t0 = Instant::now();
     let spec = model_spec(req);
     let model = BeamModel::build(&spec)?;
-    let hub = crate::solver::rotation::Hub {
-        base_radius_m: base_radius_m(req),
-        axis: req.hub.spin_axis,
-    };
-    let rotating = crate::solver::rotation::SpinningSystem::assemble(
-        &model,
-        &crate::solver::rotation::SpinSetup {
-            hub,
-            tip: None,
-            prestress: crate::solver::rotation::Prestress::Analytic,
-        },
-        settings.par(),
-    )?;
-    let opts = EigenOptions {
-        modes: req.output.modes.min(model.dof_count()),
-        force: match req.model.eigen_solver {
-            EigenSolverChoice::Auto => None,
-            EigenSolverChoice::Sparse => Some(EigenMethod::SparseShiftInvertLanczos),
-            EigenSolverChoice::Dense => Some(EigenMethod::DenseInvertedPencil),
-        },
-        par: settings.par(),
-        ..EigenOptions::default()
-    };
     let rates = req.spin.rates();
-    let mut spin_points = Vec::with_capacity(rates.len());
-    let (mut factorization, mut iterations, mut classification) = (0.0, 0.0, 0.0);
-    let mut method = EigenMethod::SparseShiftInvertLanczos;
+    let anchors = anchor_rates(&rates);
+    let coriolis = req.model.coriolis;
+    let t_basis = Instant::now();
+    let Solved { sys, rb } = solve_system(req, &model, &anchors, settings)?;
+    let basis_seconds = t_basis.elapsed().as_secs_f64() - sys.prestress_seconds;
+    let wanted = req.output.modes.min(sys.dim());
+
+    let t_sweep = Instant::now();
+    let mut points = Vec::with_capacity(rates.len());
     for (done, &spin) in rates.iter().enumerate() {
-        let modes = rotating.undamped_modes(spin, &opts)?;
-        factorization += modes.factor_seconds;
-        iterations += modes.iterate_seconds;
-        method = modes.method;
-        let t_class = Instant::now();
-        let classes = classify_modes(&model, &modes.vectors);
-        let ords = ordinals(&classes);
-        let mode_results = (0..modes.omega2.len())
-            .map(|j| ModeResult {
-                index: j + 1,
-                frequency_hz: modes.omega2[j].max(0.0).sqrt() / (2.0 * std::f64::consts::PI),
-                real_part_rad_s: 0.0,
-                stability: Stability::Stable,
-                branch: j,
-                residual: modes.residuals[j],
-                class: class_result(&classes[j], ords[j]),
-            })
-            .collect();
-        classification += t_class.elapsed().as_secs_f64();
-        spin_points.push(SpinPoint {
-            spin_rad_s: spin,
-            modes: mode_results,
-        });
+        points.push(sweep_point(&rb, spin, coriolis, wanted)?);
         let progress = Progress {
             points_done: done + 1,
             points_total: rates.len(),
@@ -212,33 +275,136 @@ pub fn run_with(
             });
         }
     }
+    let (branch, min_mac) = track_branches(&rb, &points);
+    let sweep_seconds = t_sweep.elapsed().as_secs_f64();
 
-    let mut notes = Vec::new();
-    if model.poisson_correction {
-        notes.push(
-            "Taylor order <= 1: Poisson-locking correction applied (sigma_yy = E eps_yy, \
-             decoupled from the section strains; theory.md section 2)."
-                .to_string(),
-        );
-    }
-    if spec.element_kind == ElementKind::B2 {
-        notes.push(
-            "B2 (linear) elements lock in bending on a slender boom: weak-axis bending of the \
-             paper's boom is +77 % / +31 % / +10 % off on 60 / 120 / 240 B2. Use B4."
-                .to_string(),
-        );
-    }
-    notes.push(format!(
-        "Eigenvalues by {}; residuals are relative, per mode.",
-        method.name()
-    ));
+    let t_class = Instant::now();
+    let rigid = RigidFields::new(&model.basis, &model.integrals.mass);
+    let classes: Vec<Vec<ModeClass>> = points
+        .iter()
+        .map(|p| {
+            p.modes
+                .iter()
+                .map(|m| classify_complex(&sys, &rb, &rigid, &m.vector))
+                .collect()
+        })
+        .collect();
+    let classification = t_class.elapsed().as_secs_f64();
+
+    let t_crit = Instant::now();
+    let max_rate = rates.iter().copied().fold(0.0f64, f64::max);
+    let divergences = if max_rate > 0.0 {
+        divergence_speeds(&sys, &rb, max_rate, &eigen_options(req, settings))?
+    } else {
+        Vec::new()
+    };
+    let crossings =
+        engine_order_crossings(&rb, &points, &branch, coriolis, &req.output.engine_orders);
+    let unstable = instability_ranges(&points, &branch);
+    let critical_seconds = t_crit.elapsed().as_secs_f64();
+
+    let spin_points: Vec<SpinPoint> = points
+        .iter()
+        .enumerate()
+        .map(|(p, point)| {
+            let ords = ordinals(&classes[p]);
+            SpinPoint {
+                spin_rad_s: point.spin_rad_s,
+                modes: point
+                    .modes
+                    .iter()
+                    .enumerate()
+                    .map(|(k, m)| ModeResult {
+                        index: k + 1,
+                        frequency_hz: m.omega() / (2.0 * PI),
+                        real_part_rad_s: m.lambda.re,
+                        stability: stability_of(point.verdicts[k]),
+                        branch: branch[p][k],
+                        residual: point.residuals[k],
+                        class: class_result(&classes[p][k], ords[k]),
+                    })
+                    .collect(),
+            }
+        })
+        .collect();
+    let branches = branch_results(&spin_points, &min_mac);
+    let label_of_branch = |b: usize| {
+        branches
+            .get(b)
+            .map_or_else(String::new, |br: &Branch| br.label.clone())
+    };
+    let critical_speeds = CriticalSpeeds {
+        divergence: divergences
+            .iter()
+            .map(|d| DivergenceSpeed {
+                spin_rad_s: d.spin_rad_s,
+                label: {
+                    let full = sys.expand(&d.mode);
+                    let stations = sample_stations(
+                        model.mesh.kind,
+                        &model.mesh.ends,
+                        &model.node_coefficients(&full),
+                    );
+                    let c = classify(&rigid, &[stations]);
+                    c.label(1)
+                },
+            })
+            .collect(),
+        resonances: crossings
+            .iter()
+            .map(|c| Resonance {
+                engine_order: c.engine_order,
+                branch: c.branch,
+                label: label_of_branch(c.branch),
+                spin_rad_s: c.spin_rad_s,
+                frequency_hz: c.frequency_hz,
+            })
+            .collect(),
+        instability_ranges: unstable
+            .iter()
+            .map(|&(b, v, first, last)| InstabilityRange {
+                kind: stability_of(v),
+                branch: b,
+                from_rad_s: points[first].spin_rad_s,
+                to_rad_s: points[last].spin_rad_s,
+            })
+            .collect(),
+        searched_up_to_rad_s: max_rate,
+    };
+
+    let mode_shapes = match &req.output.mode_shapes {
+        None => Vec::new(),
+        Some(out) => {
+            let wanted_spins = if out.spins_rad_s.is_empty() {
+                vec![rates[0]]
+            } else {
+                out.spins_rad_s.clone()
+            };
+            let mut picked: Vec<usize> = wanted_spins
+                .iter()
+                .map(|s| nearest_index(&rates, *s))
+                .collect();
+            picked.dedup();
+            picked
+                .into_iter()
+                .map(|p| shape_set(req, &sys, &rb, &points[p], &spin_points[p], out))
+                .collect()
+        }
+    };
+
+    let max_residual = points
+        .iter()
+        .flat_map(|p| p.residuals.iter().copied())
+        .fold(0.0f64, f64::max);
+    let notes = result_notes(req, &model, &sys, &rb, &divergences, coriolis);
     let lengths: Vec<f64> = (0..model.mesh.elements())
         .map(|e| model.mesh.element_length(e))
         .collect();
+    let r0 = base_radius_m(req);
     Ok(AnalysisResult {
         solver_version: SOLVER_VERSION.to_string(),
         model: ModelFacts {
-            dofs: model.dof_count(),
+            dofs: sys.dim(),
             boom_mass_kg: model.boom_mass_kg(),
             length_m: spec.length_m,
             section: SectionFacts {
@@ -269,31 +435,50 @@ pub fn run_with(
                 longest_m: lengths.iter().copied().fold(0.0, f64::max),
             },
             rotation: RotationFacts {
-                base_radius_m: hub.base_radius_m,
-                base_radius_ratio: hub.base_radius_m / spec.length_m,
-                spin_axis: hub.axis,
-                prestress: "analytic".to_string(),
-                coriolis: false,
-                reduced_basis_vectors: 0,
-                reduced_basis_anchors_rad_s: Vec::new(),
-                max_residual: 0.0,
+                base_radius_m: r0,
+                base_radius_ratio: r0 / spec.length_m,
+                spin_axis: sys.setup.hub.unit_axis(),
+                prestress: sys.setup.prestress.name().to_string(),
+                coriolis,
+                reduced_basis_vectors: rb.len(),
+                reduced_basis_anchors_rad_s: rb.anchors_rad_s.clone(),
+                max_residual,
             },
-            tip_load: None,
-            eigen_solver: method.name().to_string(),
+            tip_load: sys.setup.tip.map(|b| TipLoadFacts {
+                mass_kg: b.mass_kg,
+                mass_ratio: b.mass_kg / model.boom_mass_kg(),
+                size_m: tip_edges(req),
+                centre_of_mass_m: b.centre_m,
+                inertia_about_centre_kg_m2: b.inertia_about_centre(),
+            }),
+            eigen_solver: format!(
+                "reduced basis ({} vectors: undamped modes by {} at {} spin rate(s){}) + \
+                 structure-preserving dense QEP",
+                rb.len(),
+                eigen_method_name(req, &sys),
+                rb.anchors_rad_s.len(),
+                if coriolis {
+                    ", static K_2 and Coriolis Krylov vectors"
+                } else {
+                    ", static K_2 Krylov vectors"
+                }
+            ),
             timings_s: Timings {
                 section_integrals: model.timings.section_seconds,
                 assembly: model.timings.assembly_seconds,
-                factorization,
-                eigen_iterations: iterations,
+                factorization: 0.0,
+                eigen_iterations: basis_seconds,
                 classification,
+                prestress: sys.prestress_seconds,
+                sweep: sweep_seconds,
+                critical_speeds: critical_seconds,
                 total: t0.elapsed().as_secs_f64(),
-                ..Timings::default()
             },
         },
         spin_points,
-        branches: Vec::new(),
-        critical_speeds: CriticalSpeeds::default(),
-        mode_shapes: Vec::new(),
+        branches,
+        critical_speeds,
+        mode_shapes,
         notes,
     })
 }
@@ -307,21 +492,280 @@ pub fn base_radius_m(req: &AnalysisRequest) -> f64 {
     }
 }
 
+fn eigen_method_name(req: &AnalysisRequest, sys: &SpinningSystem<'_>) -> &'static str {
+    let opts = eigen_options(req, &RunSettings::default());
+    match opts.force {
+        Some(m) => m.name(),
+        None if sys.dim() <= opts.dense_limit => EigenMethod::DenseInvertedPencil.name(),
+        None => EigenMethod::SparseShiftInvertLanczos.name(),
+    }
+}
+
+fn result_notes(
+    req: &AnalysisRequest,
+    model: &BeamModel,
+    sys: &SpinningSystem<'_>,
+    rb: &ReducedBasis,
+    divergences: &[Divergence],
+    coriolis: bool,
+) -> Vec<String> {
+    let mut notes = Vec::new();
+    if model.poisson_correction {
+        notes.push(
+            "Taylor order <= 1: Poisson-locking correction applied (sigma_yy = E eps_yy, \
+             decoupled from the section strains; theory.md section 2)."
+                .to_string(),
+        );
+    }
+    if model.spec.element_kind == ElementKind::B2 {
+        notes.push(
+            "B2 (linear) elements lock in bending on a slender boom: weak-axis bending of the \
+             paper's boom is +77 % / +31 % / +10 % off on 60 / 120 / 240 B2. Use B4."
+                .to_string(),
+        );
+    }
+    notes.push(format!(
+        "Frequencies are in the rotating frame. {} Each spin point is a dense QEP on a reduced \
+         basis of {} vectors; stability is judged against |Re(lambda)| <= {:.0e} of the largest \
+         |lambda| of the reduced problem (a structure-preserving Hermitian solve while K is \
+         positive definite, so no spurious real parts). Residuals are relative full-order \
+         residuals of the Ritz pairs; they are dominated by the stiff axial part of the \
+         Coriolis response, the frequency error is orders of magnitude smaller \
+         (docs/performance.md).",
+        if coriolis {
+            "Coriolis included (gyroscopic eigenproblem)."
+        } else {
+            "Coriolis off: undamped symmetric eigenproblem."
+        },
+        rb.len(),
+        crate::solver::gyroscopic::STABILITY_TOLERANCE
+    ));
+    notes.push(format!(
+        "Prestress: {}.",
+        match sys.setup.prestress {
+            Prestress::Analytic => "analytic axial tension T(y) including the tip load's pull",
+            Prestress::Consistent =>
+                "consistent (static CUF solve of the centrifugal load, full-stress geometric stiffness)",
+        }
+    ));
+    if let Some(b) = sys.setup.tip {
+        notes.push(format!(
+            "Tip load: rigid cuboid of {:.4e} kg on a rigid end section; its own centrifugal \
+             torsional stiffness is Omega^2 m (h_F^2 - w_F^2) / 12 = {:.3e} Omega^2 N m.",
+            b.mass_kg,
+            {
+                let e = tip_edges(req);
+                b.mass_kg * (e[2] * e[2] - e[1] * e[1]) / 12.0
+            }
+        ));
+    }
+    for d in divergences {
+        if d.negative_above != d.negative_below + 1 {
+            notes.push(format!(
+                "Divergence at {:.6} rad/s: the inertia count changes from {} to {} across it \
+                 (a multiple or nearly multiple root).",
+                d.spin_rad_s, d.negative_below, d.negative_above
+            ));
+        }
+    }
+    notes
+}
+
+fn stability_of(v: Verdict) -> Stability {
+    match v {
+        Verdict::Stable => Stability::Stable,
+        Verdict::Divergent => Stability::Divergent,
+        Verdict::Flutter => Stability::Flutter,
+    }
+}
+
+fn nearest_index(rates: &[f64], spin: f64) -> usize {
+    (0..rates.len())
+        .min_by(|&a, &b| (rates[a] - spin).abs().total_cmp(&(rates[b] - spin).abs()))
+        .unwrap_or(0)
+}
+
+fn branch_results(points: &[SpinPoint], min_mac: &[f64]) -> Vec<Branch> {
+    (0..min_mac.len())
+        .map(|b| {
+            let mut br = Branch {
+                id: b,
+                label: String::new(),
+                frequency_hz: Vec::with_capacity(points.len()),
+                real_part_rad_s: Vec::with_capacity(points.len()),
+                mode_index: Vec::with_capacity(points.len()),
+                min_mac: min_mac[b],
+            };
+            for p in points {
+                if let Some(m) = p.modes.iter().find(|m| m.branch == b) {
+                    if br.label.is_empty() {
+                        br.label = m.class.label.split(" (").next().unwrap_or("").to_string();
+                    }
+                    br.frequency_hz.push(m.frequency_hz);
+                    br.real_part_rad_s.push(m.real_part_rad_s);
+                    br.mode_index.push(m.index);
+                } else {
+                    br.frequency_hz.push(f64::NAN);
+                    br.real_part_rad_s.push(f64::NAN);
+                    br.mode_index.push(0);
+                }
+            }
+            br
+        })
+        .collect()
+}
+
+/// Class of a complex mode: the real and imaginary parts' motions together.
+fn classify_complex(
+    sys: &SpinningSystem<'_>,
+    rb: &ReducedBasis,
+    rigid: &RigidFields,
+    y: &[faer::c64],
+) -> ModeClass {
+    let model = sys.model;
+    let (re, im) = rb.lift(y);
+    let parts: Vec<_> = [re, im]
+        .iter()
+        .map(|v| {
+            let nodes = model.node_coefficients(&sys.expand(v));
+            sample_stations(model.mesh.kind, &model.mesh.ends, &nodes)
+        })
+        .collect();
+    classify(rigid, &parts)
+}
+
+/// Mode-shape meshes of the modes of one sweep point.
+fn shape_set(
+    req: &AnalysisRequest,
+    sys: &SpinningSystem<'_>,
+    rb: &ReducedBasis,
+    point: &SweepPoint,
+    result: &SpinPoint,
+    out: &ModeShapeOutput,
+) -> ModeShapeSet {
+    let model = sys.model;
+    let boom = boom_surface(model, out.stations_along_boom, out.points_across_section);
+    let length = model.spec.length_m;
+    let tip = sys.setup.tip.map(|b| tip_box(&b, tip_edges(req), length));
+    let modes = point
+        .modes
+        .iter()
+        .zip(&result.modes)
+        .map(|(m, r)| {
+            let (re, im) = rb.lift(&m.vector);
+            let boom_re = boom_displacement(model, &boom, &sys.expand(&re));
+            let boom_im = boom_displacement(model, &boom, &sys.expand(&im));
+            let (tip_re, tip_im) = match (&tip, sys.tip_masters(&re), sys.tip_masters(&im)) {
+                (Some(t), Some(a), Some(b)) => (
+                    tip_displacement(t, &a, length),
+                    tip_displacement(t, &b, length),
+                ),
+                _ => (Vec::new(), Vec::new()),
+            };
+            let mut shape = ModeShape {
+                index: r.index,
+                frequency_hz: r.frequency_hz,
+                label: r.class.label.clone(),
+                boom_re,
+                boom_im,
+                tip_re,
+                tip_im,
+            };
+            normalize_shape(&mut shape);
+            shape
+        })
+        .collect();
+    let tip = tip.unwrap_or_default();
+    ModeShapeSet {
+        spin_rad_s: point.spin_rad_s,
+        mesh: SurfaceMesh {
+            boom_points_m: boom.points,
+            boom_quads: boom.quads,
+            tip_points_m: tip.points,
+            tip_quads: tip.quads,
+        },
+        modes,
+    }
+}
+
+/// Largest displacement modulus 1, and that component real.
+fn normalize_shape(shape: &mut ModeShape) {
+    let mut best = (0.0f64, 0.0f64, 0.0f64);
+    let all_re = shape.boom_re.iter().chain(&shape.tip_re);
+    let all_im = shape.boom_im.iter().chain(&shape.tip_im);
+    let mut max_mod = 0.0f64;
+    for (r, i) in all_re.zip(all_im) {
+        let m2: f64 = (0..3).map(|c| r[c] * r[c] + i[c] * i[c]).sum();
+        if m2 > max_mod {
+            max_mod = m2;
+            let c = (0..3)
+                .max_by(|&a, &b| (r[a].hypot(i[a])).total_cmp(&r[b].hypot(i[b])))
+                .unwrap_or(0);
+            best = (m2.sqrt(), r[c], i[c]);
+        }
+    }
+    if best.0 == 0.0 {
+        return;
+    }
+    // Multiply by conj(phase) / |u|max so the dominant component becomes real positive.
+    let phase = best.1.hypot(best.2);
+    let (cr, ci) = if phase > 0.0 {
+        (best.1 / phase, -best.2 / phase)
+    } else {
+        (1.0, 0.0)
+    };
+    let scale = 1.0 / best.0;
+    let rotate = |re: &mut Vec<[f64; 3]>, im: &mut Vec<[f64; 3]>| {
+        for (r, i) in re.iter_mut().zip(im.iter_mut()) {
+            for c in 0..3 {
+                let (a, b) = (r[c], i[c]);
+                r[c] = scale * (a * cr - b * ci);
+                i[c] = scale * (a * ci + b * cr);
+            }
+        }
+    };
+    rotate(&mut shape.boom_re, &mut shape.boom_im);
+    rotate(&mut shape.tip_re, &mut shape.tip_im);
+}
+
 /// Mode-shape meshes of the analysis' modes at one spin rate (the service's
-/// `GET /v1/analyses/{id}/modes/{k}`): one full solve at that rate.
+/// `GET /v1/analyses/{id}/modes/{k}`): the model at that single rate, solved on a basis
+/// anchored there.
 pub fn mode_shapes_at(
     req: &AnalysisRequest,
     spin_rad_s: f64,
     output: &ModeShapeOutput,
     settings: &RunSettings,
 ) -> Result<ModeShapeSet, RunError> {
-    let _ = (req, spin_rad_s, output, settings);
-    Err(RunError::Model(ModelError::Eigen(
-        crate::solver::eigen::EigenError::NotConverged {
-            converged: 0,
-            wanted: 0,
-        },
-    )))
+    let model = BeamModel::build(&model_spec(req))?;
+    let Solved { sys, rb } = solve_system(req, &model, &[spin_rad_s], settings)?;
+    let wanted = req.output.modes.min(sys.dim());
+    let point = sweep_point(&rb, spin_rad_s, req.model.coriolis, wanted)?;
+    let rigid = RigidFields::new(&model.basis, &model.integrals.mass);
+    let classes: Vec<ModeClass> = point
+        .modes
+        .iter()
+        .map(|m| classify_complex(&sys, &rb, &rigid, &m.vector))
+        .collect();
+    let ords = ordinals(&classes);
+    let result = SpinPoint {
+        spin_rad_s,
+        modes: point
+            .modes
+            .iter()
+            .enumerate()
+            .map(|(k, m)| ModeResult {
+                index: k + 1,
+                frequency_hz: m.omega() / (2.0 * PI),
+                real_part_rad_s: m.lambda.re,
+                stability: stability_of(point.verdicts[k]),
+                branch: k,
+                residual: point.residuals[k],
+                class: class_result(&classes[k], ords[k]),
+            })
+            .collect(),
+    };
+    Ok(shape_set(req, &sys, &rb, &point, &result, output))
 }
 
 /// Classifies every column of `vectors` (real modes).

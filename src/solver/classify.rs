@@ -137,23 +137,31 @@ impl RigidFields {
 
     /// Energies of one section field: `[tx, tz, torsion, ty, rotx, rotz]` projections,
     /// the in-plane and out-of-plane totals, and the signed rigid amplitudes.
+    /// One product with the section mass, then dot products only.
     fn split(&self, u: &[f64]) -> ([f64; 6], f64, f64) {
-        let mut inplane = u.to_vec();
-        let mut outplane = u.to_vec();
-        for t in 0..self.m {
-            inplane[t * 3 + 1] = 0.0;
-            outplane[t * 3] = 0.0;
-            outplane[t * 3 + 2] = 0.0;
+        let m = self.m;
+        let mut mu = vec![0.0; 3 * m];
+        for r in 0..m {
+            for t in 0..m {
+                let g = self.section_mass[(r, t)];
+                if g == 0.0 {
+                    continue;
+                }
+                for c in 0..3 {
+                    mu[r * 3 + c] += g * u[t * 3 + c];
+                }
+            }
         }
         let mut amps = [0.0; 6];
         for (k, f) in self.fields.iter().enumerate() {
-            amps[k] = self.inner(u, f);
+            amps[k] = f.iter().zip(&mu).map(|(a, b)| a * b).sum();
         }
-        (
-            amps,
-            self.inner(&inplane, &inplane),
-            self.inner(&outplane, &outplane),
-        )
+        let (mut inplane, mut outplane) = (0.0, 0.0);
+        for t in 0..m {
+            inplane += u[t * 3] * mu[t * 3] + u[t * 3 + 2] * mu[t * 3 + 2];
+            outplane += u[t * 3 + 1] * mu[t * 3 + 1];
+        }
+        (amps, inplane, outplane)
     }
 }
 

@@ -144,9 +144,23 @@ fn structured_pairs(
     let lam_max = lam.iter().fold(0.0f64, |a, v| a.max(v.abs()));
     // G'' = Q^T G' Q, made exactly skew.
     let mut tmp = Mat::<f64>::zeros(n, n);
-    matmul(tmp.as_mut(), Accum::Replace, gp.as_ref(), q.as_ref(), 1.0, Par::Seq);
+    matmul(
+        tmp.as_mut(),
+        Accum::Replace,
+        gp.as_ref(),
+        q.as_ref(),
+        1.0,
+        Par::Seq,
+    );
     let mut g2 = Mat::<f64>::zeros(n, n);
-    matmul(g2.as_mut(), Accum::Replace, q.transpose(), tmp.as_ref(), 1.0, Par::Seq);
+    matmul(
+        g2.as_mut(),
+        Accum::Replace,
+        q.transpose(),
+        tmp.as_ref(),
+        1.0,
+        Par::Seq,
+    );
     let g2 = Mat::from_fn(n, n, |i, j| 0.5 * (g2[(i, j)] - g2[(j, i)]));
     let floor = 1e-14 * lam_max.max(f64::MIN_POSITIVE);
     let s: Vec<f64> = lam.iter().map(|v| v.abs().max(floor).sqrt()).collect();
@@ -304,8 +318,8 @@ pub struct ReducedBasis {
 }
 
 impl ReducedBasis {
-    /// Undamped modes at each anchor spin rate (`modes_per_anchor` of them) and, with
-    /// Coriolis, the static corrections `K_e^-1 G_1 phi` of the first anchor's modes.
+    /// Undamped modes at each anchor spin rate (`modes_per_anchor` of them) and static
+    /// Krylov vectors from the first anchor's modes (see below).
     pub fn build(
         sys: &SpinningSystem<'_>,
         anchors_rad_s: &[f64],
@@ -332,12 +346,23 @@ impl ReducedBasis {
                 cols.push(v);
             }
         }
-        if coriolis {
-            let chol = SparseCholesky::new(&sys.stiffness, opts.par)?;
-            let mut gv = vec![0.0; n];
-            for v in &first_modes {
-                sparse_matvec(&sys.g1, v, &mut gv);
-                cols.push(chol.solve(&gv));
+        // Krylov enrichment from the first anchor's modes with one factorization of `K_e`:
+        // `K_e^-1 K_2 phi` and `K_e^-1 K_2 K_e^-1 K_2 phi` carry the first and second
+        // derivatives of the modes in Omega^2 (what the prestress and softening do to them),
+        // `K_e^-1 G_1 phi` the quasi-static Coriolis response of the stiff DOFs.
+        let chol = SparseCholesky::new(&sys.stiffness, opts.par)?;
+        let mut w = vec![0.0; n];
+        let solve_of = |a: &faer::sparse::SparseColMat<usize, f64>, v: &[f64], w: &mut Vec<f64>| {
+            sparse_matvec(a, v, w);
+            chol.solve(w)
+        };
+        for v in &first_modes {
+            let first = solve_of(&sys.k2, v, &mut w);
+            let second = solve_of(&sys.k2, &first, &mut w);
+            cols.push(first);
+            cols.push(second);
+            if coriolis {
+                cols.push(solve_of(&sys.g1, v, &mut w));
             }
         }
         Self::from_vectors(sys, cols, anchors_rad_s)
@@ -370,7 +395,14 @@ impl ReducedBasis {
         );
         let project = |av: &Mat<f64>| -> Mat<f64> {
             let mut out = Mat::<f64>::zeros(r, r);
-            matmul(out.as_mut(), Accum::Replace, v.transpose(), av.as_ref(), 1.0, Par::Seq);
+            matmul(
+                out.as_mut(),
+                Accum::Replace,
+                v.transpose(),
+                av.as_ref(),
+                1.0,
+                Par::Seq,
+            );
             out
         };
         let sym = |a: Mat<f64>| Mat::from_fn(r, r, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]));
@@ -405,7 +437,11 @@ impl ReducedBasis {
     }
 
     /// All pairs of the reduced problem at one spin rate, with the stability tolerance.
-    pub fn solve(&self, spin_rad_s: f64, coriolis: bool) -> Result<(Vec<QepMode>, f64), EigenError> {
+    pub fn solve(
+        &self,
+        spin_rad_s: f64,
+        coriolis: bool,
+    ) -> Result<(Vec<QepMode>, f64), EigenError> {
         let r = self.len();
         let w2 = spin_rad_s * spin_rad_s;
         let k = Mat::from_fn(r, r, |i, j| self.ke[(i, j)] + w2 * self.k2[(i, j)]);
@@ -424,7 +460,12 @@ impl ReducedBasis {
         let l = mode.lambda;
         let y = &mode.vector;
         let om = if coriolis { spin_rad_s } else { 0.0 };
-        let coef = [l * l, l * om, c64::new(1.0, 0.0), c64::new(spin_rad_s * spin_rad_s, 0.0)];
+        let coef = [
+            l * l,
+            l * om,
+            c64::new(1.0, 0.0),
+            c64::new(spin_rad_s * spin_rad_s, 0.0),
+        ];
         let zero = c64::new(0.0, 0.0);
         // |W x| for x = sum over the chosen blocks of coef[b] y in block b.
         let norm = |blocks: &[usize]| -> f64 {
@@ -632,7 +673,13 @@ impl LinOp<f64> for Linearized<'_> {
             }
         }
     }
-    fn conj_apply(&self, out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, par: Par, stack: &mut MemStack) {
+    fn conj_apply(
+        &self,
+        out: MatMut<'_, f64>,
+        rhs: MatRef<'_, f64>,
+        par: Par,
+        stack: &mut MemStack,
+    ) {
         self.apply(out, rhs, par, stack)
     }
 }
@@ -699,7 +746,13 @@ pub fn dense_inverted_linearization(
             let t = 1e-9 * l.norm();
             l.im > t || (l.im.abs() <= t && l.re > 0.0)
         })
-        .map(|l| if l.im.abs() <= 1e-9 * l.norm() { c64::new(l.re, 0.0) } else { l })
+        .map(|l| {
+            if l.im.abs() <= 1e-9 * l.norm() {
+                c64::new(l.re, 0.0)
+            } else {
+                l
+            }
+        })
         .collect();
     out.sort_by(|a, b| a.im.total_cmp(&b.im).then(b.re.total_cmp(&a.re)));
     Ok(out)

@@ -6,6 +6,7 @@
 //! (lowest modes) -> [`classify`] (what each mode is). [`model`] wires them together.
 
 pub mod assembly;
+pub mod campbell;
 pub mod classify;
 pub mod eigen;
 pub mod element;
@@ -13,6 +14,7 @@ pub mod expansion;
 pub mod extended;
 pub mod gyroscopic;
 pub mod material;
+pub mod mode_shape;
 pub mod model;
 pub mod nuclei;
 pub mod prestress;

@@ -110,13 +110,11 @@ impl<'a> SpinningSystem<'a> {
             let first = model.dofs.free - 3 * model.basis.len;
             (first, rigid_section_map(&model.basis))
         });
-        let condense_all = |a: &SparseColMat<usize, f64>, body: Option<M6>, dense: bool| match (
-            &tip_map,
-            body,
-        ) {
-            (Some((first, t)), body) => condense(a, *first, t, body.as_ref(), dense),
-            (None, _) => a.clone(),
-        };
+        let condense_all =
+            |a: &SparseColMat<usize, f64>, body: Option<M6>, dense: bool| match (&tip_map, body) {
+                (Some((first, t)), body) => condense(a, *first, t, body.as_ref(), dense),
+                (None, _) => a.clone(),
+            };
         let stiffness = condense_all(&model.stiffness, None, true);
 
         let t0 = Instant::now();
@@ -282,11 +280,9 @@ fn add_analytic_geometric(
             model.mesh.ends[e + 1],
             &|y| analytic_tension_per_omega2(mpl, axis, r0, length, tip_pull, y),
         );
-        model.pattern.add(
-            k2,
-            &map,
-            &element_product(&gram, &tension, 3, &identity),
-        );
+        model
+            .pattern
+            .add(k2, &map, &element_product(&gram, &tension, 3, &identity));
     }
 }
 
@@ -306,13 +302,7 @@ pub fn analytic_stress_geometric(model: &BeamModel, hub: &Hub, tip_pull: f64) ->
 /// The analytic geometric stiffness alone, in pattern order.
 pub fn analytic_geometric(model: &BeamModel, hub: &Hub, tip_pull: f64) -> Vec<f64> {
     let mut k = model.pattern.zeros();
-    add_analytic_geometric(
-        model,
-        hub.unit_axis(),
-        hub.base_radius_m,
-        tip_pull,
-        &mut k,
-    );
+    add_analytic_geometric(model, hub.unit_axis(), hub.base_radius_m, tip_pull, &mut k);
     k
 }
 
