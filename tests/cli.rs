@@ -90,3 +90,48 @@ fn invalid_input_names_the_field_and_exits_with_2() {
         assert!(!err.contains("panicked"), "{input}: {err}");
     }
 }
+
+#[test]
+fn preset_what_if_overrides_reach_the_request() {
+    let out = boomcuf()
+        .args([
+            "preset",
+            "paper",
+            "--tip-mass-ratio",
+            "1",
+            "--tip-size",
+            "0.01,0.03,0.02",
+            "--base-radius-ratio",
+            "2",
+            "--spin",
+            "0:20:201",
+        ])
+        .output()
+        .expect("run");
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
+    assert_eq!(v["tip_load"]["mass_ratio"], 1.0);
+    assert_eq!(v["tip_load"]["size"]["along_x_m"], 0.03);
+    assert_eq!(v["hub"]["base_radius_ratio"], 2.0);
+    assert_eq!(v["spin"]["steps"], 201);
+    let list = boomcuf()
+        .args(["preset", "paper", "--spin", "0,5,10"])
+        .output()
+        .expect("run");
+    let v: serde_json::Value = serde_json::from_slice(&list.stdout).expect("json");
+    assert_eq!(
+        v["spin"]["values_rad_s"],
+        serde_json::json!([0.0, 5.0, 10.0])
+    );
+}
+
+#[test]
+fn an_invalid_override_is_refused_with_the_field() {
+    let out = boomcuf()
+        .args(["preset", "paper", "--spin", "0:-5:3"])
+        .output()
+        .expect("run");
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("/spin/to_rad_s"), "{err}");
+}

@@ -112,5 +112,7 @@ fn the_divergence_speed_from_the_pencil_is_the_zero_of_its_branch_on_the_sweep()
         .iter()
         .find(|x| x.kind == Stability::Divergent)
         .expect("an instability range");
-    assert!(first_divergent.from_rad_s >= omega_c && first_divergent.from_rad_s - omega_c < 0.25 + 1e-9);
+    assert!(
+        first_divergent.from_rad_s >= omega_c && first_divergent.from_rad_s - omega_c < 0.25 + 1e-9
+    );
 }

@@ -78,8 +78,9 @@ pub struct ElementFacts {
 pub struct Timings {
     pub section_integrals: f64,
     pub assembly: f64,
-    pub factorization: f64,
-    pub eigen_iterations: f64,
+    /// Spinning system (tip condensation, softening, Coriolis) and the reduced basis:
+    /// undamped anchor modes, Krylov vectors, orthonormalization, projections.
+    pub reduced_basis: f64,
     pub classification: f64,
     /// Static solve of the centrifugal load (consistent prestress).
     pub prestress: f64,

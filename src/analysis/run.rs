@@ -9,7 +9,9 @@ use crate::solver::campbell::{
     divergence_speeds, engine_order_crossings, instability_ranges, sweep_point, track_branches,
     Divergence, SweepPoint,
 };
-use crate::solver::classify::{classify, ordinals, sample_stations, ModeClass, RigidFields};
+use crate::solver::classify::{
+    classify, ordinals, sample_stations, ModeClass, ReducedClassifier, RigidFields,
+};
 use crate::solver::eigen::{EigenMethod, EigenOptions};
 use crate::solver::element::{ElementKind, Grading};
 use crate::solver::gyroscopic::{ReducedBasis, Verdict};
@@ -280,12 +282,13 @@ pub fn run_with(
 
     let t_class = Instant::now();
     let rigid = RigidFields::new(&model.basis, &model.integrals.mass);
+    let classifier = reduced_classifier(&sys, &rb, &rigid);
     let classes: Vec<Vec<ModeClass>> = points
         .iter()
         .map(|p| {
             p.modes
                 .iter()
-                .map(|m| classify_complex(&sys, &rb, &rigid, &m.vector))
+                .map(|m| classifier.classify(&phase_normalized(&m.vector)))
                 .collect()
         })
         .collect();
@@ -466,8 +469,7 @@ pub fn run_with(
             timings_s: Timings {
                 section_integrals: model.timings.section_seconds,
                 assembly: model.timings.assembly_seconds,
-                factorization: 0.0,
-                eigen_iterations: basis_seconds,
+                reduced_basis: basis_seconds,
                 classification,
                 prestress: sys.prestress_seconds,
                 sweep: sweep_seconds,
@@ -615,23 +617,43 @@ fn branch_results(points: &[SpinPoint], min_mac: &[f64]) -> Vec<Branch> {
         .collect()
 }
 
-/// Class of a complex mode: the real and imaginary parts' motions together.
-fn classify_complex(
+/// The classifier in the reduced coordinates of `rb` (theory.md section 7: the same
+/// mass-weighted split, evaluated as quadratic forms precomputed once per basis).
+fn reduced_classifier(
     sys: &SpinningSystem<'_>,
     rb: &ReducedBasis,
     rigid: &RigidFields,
-    y: &[faer::c64],
-) -> ModeClass {
+) -> ReducedClassifier {
     let model = sys.model;
-    let (re, im) = rb.lift(y);
-    let parts: Vec<_> = [re, im]
-        .iter()
-        .map(|v| {
-            let nodes = model.node_coefficients(&sys.expand(v));
+    let stations: Vec<_> = (0..rb.len())
+        .map(|j| {
+            let v: Vec<f64> = (0..rb.v.nrows()).map(|i| rb.v[(i, j)]).collect();
+            let nodes = model.node_coefficients(&sys.expand(&v));
             sample_stations(model.mesh.kind, &model.mesh.ends, &nodes)
         })
         .collect();
-    classify(rigid, &parts)
+    ReducedClassifier::new(rigid, &stations)
+}
+
+/// `y` turned in phase so that its largest coefficient is real (then the real part carries the
+/// mode's shape, which the node count reads).
+fn phase_normalized(y: &[faer::c64]) -> Vec<(f64, f64)> {
+    let big = y
+        .iter()
+        .copied()
+        .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+        .unwrap_or(faer::c64::new(1.0, 0.0));
+    let rot = if big.norm() > 0.0 {
+        big.conj() / big.norm()
+    } else {
+        faer::c64::new(1.0, 0.0)
+    };
+    y.iter()
+        .map(|v| {
+            let w = *v * rot;
+            (w.re, w.im)
+        })
+        .collect()
 }
 
 /// Mode-shape meshes of the modes of one sweep point.
@@ -742,10 +764,11 @@ pub fn mode_shapes_at(
     let wanted = req.output.modes.min(sys.dim());
     let point = sweep_point(&rb, spin_rad_s, req.model.coriolis, wanted)?;
     let rigid = RigidFields::new(&model.basis, &model.integrals.mass);
+    let classifier = reduced_classifier(&sys, &rb, &rigid);
     let classes: Vec<ModeClass> = point
         .modes
         .iter()
-        .map(|m| classify_complex(&sys, &rb, &rigid, &m.vector))
+        .map(|m| classifier.classify(&phase_normalized(&m.vector)))
         .collect();
     let ords = ordinals(&classes);
     let result = SpinPoint {

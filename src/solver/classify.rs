@@ -247,9 +247,145 @@ fn count_nodes(rigid: &RigidFields, stations: &Stations, class: usize) -> Option
         .iter()
         .map(|u| rigid.split(u).0[amp_index])
         .collect();
+    Some(sign_changes(&signal))
+}
+
+/// Ordinal of each mode within its dominant class (1-based, in the given order).
+pub fn ordinals(classes: &[ModeClass]) -> Vec<usize> {
+    let mut seen = [0usize; 7];
+    classes
+        .iter()
+        .map(|c| {
+            seen[c.dominant] += 1;
+            seen[c.dominant]
+        })
+        .collect()
+}
+
+/// The classifier in the coordinates of a reduced basis `V`: every energy of [`classify`] is a
+/// quadratic form of the section fields, hence `y^H Q_k y` for a mode `V y`, with
+/// `Q_k = sum_stations w (.)` precomputed once per basis. A complex mode's real and imaginary
+/// parts add up exactly as in [`classify`] (per-station clamping of round-off aside).
+pub struct ReducedClassifier {
+    r: usize,
+    /// Seven class forms and the total, each `r x r` row-major.
+    forms: Vec<Vec<f64>>,
+    /// Rigid amplitudes per station, `[station][field * r + j]`, for the node count.
+    amps: Vec<Vec<f64>>,
+}
+
+impl ReducedClassifier {
+    /// `basis_stations[j]`: the stations of basis vector `j` (all with the same weights).
+    pub fn new(rigid: &RigidFields, basis_stations: &[Stations]) -> Self {
+        let r = basis_stations.len();
+        let m = rigid.m;
+        let n_st = basis_stations.first().map_or(0, |s| s.weights.len());
+        let mut forms = vec![vec![0.0; r * r]; 8];
+        let mut amps = vec![vec![0.0; 6 * r]; n_st];
+        let mut mu = vec![vec![0.0; 3 * m]; r];
+        for s in 0..n_st {
+            let w = basis_stations[0].weights[s];
+            // (Mass x I) u for every basis vector at this station.
+            for j in 0..r {
+                let u = &basis_stations[j].coefficients[s];
+                let out = &mut mu[j];
+                out.iter_mut().for_each(|v| *v = 0.0);
+                for a in 0..m {
+                    for t in 0..m {
+                        let g = rigid.section_mass[(a, t)];
+                        if g == 0.0 {
+                            continue;
+                        }
+                        for c in 0..3 {
+                            out[a * 3 + c] += g * u[t * 3 + c];
+                        }
+                    }
+                }
+                for (f, field) in rigid.fields.iter().enumerate() {
+                    amps[s][f * r + j] = field.iter().zip(out.iter()).map(|(a, b)| a * b).sum();
+                }
+            }
+            for i in 0..r {
+                let ui = &basis_stations[i].coefficients[s];
+                let ai: Vec<f64> = (0..6).map(|f| amps[s][f * r + i]).collect();
+                for j in 0..r {
+                    let mj = &mu[j];
+                    let (mut inp, mut outp) = (0.0, 0.0);
+                    for t in 0..m {
+                        inp += ui[t * 3] * mj[t * 3] + ui[t * 3 + 2] * mj[t * 3 + 2];
+                        outp += ui[t * 3 + 1] * mj[t * 3 + 1];
+                    }
+                    let aj: Vec<f64> = (0..6).map(|f| amps[s][f * r + j]).collect();
+                    let sq: Vec<f64> = (0..6).map(|f| ai[f] * aj[f]).collect();
+                    let idx = i * r + j;
+                    forms[0][idx] += w * sq[0];
+                    forms[1][idx] += w * sq[1];
+                    forms[3][idx] += w * sq[2];
+                    forms[2][idx] += w * sq[3];
+                    forms[4][idx] += w * (sq[4] + sq[5]);
+                    forms[5][idx] += w * (inp - sq[0] - sq[1] - sq[2]);
+                    forms[6][idx] += w * (outp - sq[3] - sq[4] - sq[5]);
+                    forms[7][idx] += w * (inp + outp);
+                }
+            }
+        }
+        ReducedClassifier { r, forms, amps }
+    }
+
+    /// Class of the mode `V y` (complex coefficients as `(re, im)` pairs).
+    pub fn classify(&self, y: &[(f64, f64)]) -> ModeClass {
+        let r = self.r;
+        let form = |q: &[f64]| -> f64 {
+            let mut s = 0.0;
+            for i in 0..r {
+                let (ar, ai) = y[i];
+                let (mut br, mut bi) = (0.0, 0.0);
+                for j in 0..r {
+                    br += q[i * r + j] * y[j].0;
+                    bi += q[i * r + j] * y[j].1;
+                }
+                s += ar * br + ai * bi;
+            }
+            s
+        };
+        let total = form(&self.forms[7]);
+        let mut shares = [0.0; 7];
+        if total > 0.0 {
+            for (k, share) in shares.iter_mut().enumerate() {
+                *share = (form(&self.forms[k]) / total).max(0.0);
+            }
+        }
+        let dominant = (0..7)
+            .max_by(|&a, &b| shares[a].total_cmp(&shares[b]))
+            .unwrap_or(0);
+        let amp_index = match dominant {
+            0 => Some(0),
+            1 => Some(1),
+            3 => Some(2),
+            2 => Some(3),
+            4 => Some(4),
+            _ => None,
+        };
+        let nodes = amp_index.map(|f| {
+            let signal: Vec<f64> = self
+                .amps
+                .iter()
+                .map(|a| (0..r).map(|j| a[f * r + j] * y[j].0).sum())
+                .collect();
+            sign_changes(&signal)
+        });
+        ModeClass {
+            shares,
+            dominant,
+            nodes,
+        }
+    }
+}
+
+fn sign_changes(signal: &[f64]) -> usize {
     let peak = signal.iter().fold(0.0f64, |a, s| a.max(s.abs()));
     if peak == 0.0 {
-        return Some(0);
+        return 0;
     }
     let mut last_sign = 0.0;
     let mut changes = 0;
@@ -263,17 +399,5 @@ fn count_nodes(rigid: &RigidFields, stations: &Stations, class: usize) -> Option
         }
         last_sign = sign;
     }
-    Some(changes)
-}
-
-/// Ordinal of each mode within its dominant class (1-based, in the given order).
-pub fn ordinals(classes: &[ModeClass]) -> Vec<usize> {
-    let mut seen = [0usize; 7];
-    classes
-        .iter()
-        .map(|c| {
-            seen[c.dominant] += 1;
-            seen[c.dominant]
-        })
-        .collect()
+    changes
 }

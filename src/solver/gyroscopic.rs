@@ -356,11 +356,16 @@ impl ReducedBasis {
             sparse_matvec(a, v, w);
             chol.solve(w)
         };
-        for v in &first_modes {
+        // The second derivative matters for the lowest modes (the ones the centrifugal field
+        // changes most, relative to their frequency): measured 1e-4 on the paper's study
+        // without it, 3e-6 with it for the lower half.
+        let second_order = first_modes.len().div_ceil(2);
+        for (k, v) in first_modes.iter().enumerate() {
             let first = solve_of(&sys.k2, v, &mut w);
-            let second = solve_of(&sys.k2, &first, &mut w);
+            if k < second_order {
+                cols.push(solve_of(&sys.k2, &first, &mut w));
+            }
             cols.push(first);
-            cols.push(second);
             if coriolis {
                 cols.push(solve_of(&sys.g1, v, &mut w));
             }
@@ -375,18 +380,8 @@ impl ReducedBasis {
     ) -> Result<ReducedBasis, EigenError> {
         let v = m_orthonormalize(&sys.mass, cols);
         let r = v.ncols();
-        let apply = |a: &faer::sparse::SparseColMat<usize, f64>| -> Mat<f64> {
-            let mut out = Mat::<f64>::zeros(v.nrows(), r);
-            let mut y = vec![0.0; v.nrows()];
-            for j in 0..r {
-                let x: Vec<f64> = (0..v.nrows()).map(|i| v[(i, j)]).collect();
-                sparse_matvec(a, &x, &mut y);
-                for i in 0..v.nrows() {
-                    out[(i, j)] = y[i];
-                }
-            }
-            out
-        };
+        // One sparse x dense product per matrix (all basis vectors at once).
+        let apply = |a: &faer::sparse::SparseColMat<usize, f64>| -> Mat<f64> { a * &v };
         let (mv, gv, kv, k2v) = (
             apply(&sys.mass),
             apply(&sys.g1),
