@@ -3,10 +3,12 @@
 //! * [`solver`]: the physics, a pure library (see `ARCHITECTURE.md`).
 //! * [`analysis`]: the request/result schema shared by the command line and the HTTP API,
 //!   validation, and the driver that runs an analysis on the solver.
+//! * [`service`]: the HTTP service (`boomcuf serve`): jobs, queue, store, API.
 
 // Index loops mirror the equations of docs/theory.md (K[(i,tau,a),(j,s,b)] ...); iterator
 // chains would hide them.
 #![allow(clippy::needless_range_loop)]
 
 pub mod analysis;
+pub mod service;
 pub mod solver;

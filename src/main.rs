@@ -35,6 +35,17 @@ enum Command {
         #[arg(long, conflicts_with = "file")]
         preset: Option<String>,
     },
+    /// Run the HTTP service (asynchronous analysis jobs; see README, "The service").
+    Serve(boomcuf::service::config::ServeArgs),
+    /// Write the service's OpenAPI 3.1 document (stdout, or --out FILE), or --check a file.
+    Openapi {
+        /// File to write (default: standard output).
+        #[arg(long, value_name = "FILE", conflicts_with = "check")]
+        out: Option<std::path::PathBuf>,
+        /// Compare FILE with the generated document; exit status 1 if they differ.
+        #[arg(long, value_name = "FILE")]
+        check: Option<std::path::PathBuf>,
+    },
 }
 
 /// Overrides of a preset, for quick what-if studies.
@@ -141,6 +152,62 @@ fn main() -> ExitCode {
             (Some(file), None) => analyze(&file),
             (None, None) => unknown_preset(""),
         },
+        Command::Serve(args) => match boomcuf::service::serve(args) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("boomcuf serve: {e}");
+                ExitCode::from(1)
+            }
+        },
+        Command::Openapi { out, check } => openapi(out, check),
+    }
+}
+
+fn openapi(out: Option<std::path::PathBuf>, check: Option<std::path::PathBuf>) -> ExitCode {
+    let doc = match boomcuf::service::openapi::document() {
+        Ok(d) => d,
+        Err(e) => {
+            eprintln!("boomcuf: cannot encode the OpenAPI document: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    if let Some(path) = check {
+        return match std::fs::read_to_string(&path) {
+            Ok(text) if text == doc => ExitCode::SUCCESS,
+            Ok(_) => {
+                eprintln!(
+                    "boomcuf: {} differs from the generated OpenAPI document; regenerate it with `boomcuf openapi --out {}`",
+                    path.display(),
+                    path.display()
+                );
+                ExitCode::from(1)
+            }
+            Err(e) => {
+                eprintln!("boomcuf: cannot read {}: {e}", path.display());
+                ExitCode::from(1)
+            }
+        };
+    }
+    match out {
+        Some(path) => {
+            if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+                if let Err(e) = std::fs::create_dir_all(dir) {
+                    eprintln!("boomcuf: cannot create {}: {e}", dir.display());
+                    return ExitCode::from(1);
+                }
+            }
+            match std::fs::write(&path, doc) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("boomcuf: cannot write {}: {e}", path.display());
+                    ExitCode::from(1)
+                }
+            }
+        }
+        None => {
+            print!("{doc}");
+            ExitCode::SUCCESS
+        }
     }
 }
 

@@ -1,0 +1,173 @@
+//! The service's own JSON types (the analysis request and result are `crate::analysis`'s).
+
+use super::queue::LiveState;
+use super::store::{JobError, JobRecord, JobState};
+use crate::analysis::AnalysisResult;
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+/// How far a job has got.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct JobProgress {
+    /// Spin points finished.
+    pub points_done: usize,
+    /// Spin points of the sweep.
+    pub points_total: usize,
+    /// `points_done / points_total`, 0 to 1.
+    pub fraction: f64,
+    /// The spin rate finished last [rad/s] (while running).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spin_rad_s: Option<f64>,
+}
+
+/// Related resources of a job.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct JobLinks {
+    #[serde(rename = "self")]
+    pub self_: String,
+    /// The validated request, every default filled in (what was computed).
+    pub input: String,
+    /// Server-sent progress events.
+    pub events: String,
+    /// The result, once the job has succeeded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub result: Option<String>,
+    /// Template of the mode-shape meshes, once the job has succeeded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mode_shapes: Option<String>,
+}
+
+/// An analysis job: status, progress, timestamps (RFC 3339, UTC) and error.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+#[schema(example = json!({
+    "id": "3f2a9c41d07be5a8",
+    "status": "running",
+    "progress": {"points_done": 7, "points_total": 21, "fraction": 0.3333333333333333, "spin_rad_s": 6.0},
+    "solver_version": "boomcuf 0.1.0",
+    "created_at": "2025-06-01T12:00:00.000Z",
+    "started_at": "2025-06-01T12:00:00.012Z",
+    "finished_at": null,
+    "attempts": 1,
+    "solve_seconds": null,
+    "error": null,
+    "links": {"self": "/v1/analyses/3f2a9c41d07be5a8", "input": "/v1/analyses/3f2a9c41d07be5a8/input",
+              "events": "/v1/analyses/3f2a9c41d07be5a8/events"}
+}))]
+pub struct JobStatus {
+    pub id: String,
+    pub status: JobState,
+    pub progress: JobProgress,
+    /// Solver that computes (computed) the job; part of its identity.
+    pub solver_version: String,
+    pub created_at: String,
+    pub started_at: Option<String>,
+    pub finished_at: Option<String>,
+    /// Times a worker started the job (above 1 after a restart interrupted it).
+    pub attempts: u32,
+    /// Wall time of the analysis [s], once finished.
+    pub solve_seconds: Option<f64>,
+    /// Why the job failed.
+    pub error: Option<JobError>,
+    pub links: JobLinks,
+    /// Only in the answer to `POST /v1/analyses` when the job has succeeded (an identical
+    /// earlier job, or `Prefer: wait=N`): the result, as `GET .../result` returns it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = Option<AnalysisResult>)]
+    pub result: Option<serde_json::Value>,
+}
+
+impl JobStatus {
+    /// The status of a stored job, with the live progress of a running one.
+    pub fn from_record(rec: &JobRecord, live: Option<LiveState>) -> JobStatus {
+        let base = format!("/v1/analyses/{}", rec.id);
+        let (mut done, mut total, mut spin) = (rec.points_done, rec.points_total, None);
+        if let Some(l) = live {
+            if l.state == JobState::Running && rec.state == JobState::Running {
+                (done, total, spin) = (l.points_done, l.points_total, l.spin_rad_s);
+            }
+        }
+        let succeeded = rec.state == JobState::Succeeded;
+        JobStatus {
+            id: rec.id.clone(),
+            status: rec.state,
+            progress: JobProgress {
+                points_done: done,
+                points_total: total,
+                fraction: if total > 0 {
+                    done as f64 / total as f64
+                } else {
+                    0.0
+                },
+                spin_rad_s: spin,
+            },
+            solver_version: rec.solver_version.clone(),
+            created_at: rec.created_at.clone(),
+            started_at: rec.started_at.clone(),
+            finished_at: rec.finished_at.clone(),
+            attempts: rec.attempts,
+            solve_seconds: rec.solve_seconds,
+            error: rec.error.clone(),
+            links: JobLinks {
+                input: format!("{base}/input"),
+                events: format!("{base}/events"),
+                result: succeeded.then(|| format!("{base}/result")),
+                mode_shapes: succeeded.then(|| format!("{base}/modes/{{k}}?spin={{spin_rad_s}}")),
+                self_: base,
+            },
+            result: None,
+        }
+    }
+}
+
+/// A page of jobs, newest first.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct JobList {
+    pub items: Vec<JobStatus>,
+    /// Pass as `cursor` to get the next (older) page; absent on the last page.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub next_cursor: Option<String>,
+    /// The next page's URL, with the same filters.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub next: Option<String>,
+}
+
+/// A `progress` server-sent event.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct ProgressEvent {
+    pub status: JobState,
+    pub points_done: usize,
+    pub points_total: usize,
+    /// The spin rate finished last [rad/s].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spin_rad_s: Option<f64>,
+}
+
+/// A ready-made request.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct PresetInfo {
+    pub name: String,
+    pub description: String,
+    /// `GET` it for the full request (every field explicit).
+    pub href: String,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct Health {
+    /// `ok`.
+    pub status: String,
+    pub solver_version: String,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct Readiness {
+    /// `ready` or `not_ready`.
+    pub status: String,
+    /// The store answers a query.
+    pub store: bool,
+    pub workers: usize,
+    pub workers_alive: usize,
+    /// False while shutting down.
+    pub accepting_jobs: bool,
+    pub queue_depth: usize,
+    pub queue_capacity: usize,
+}

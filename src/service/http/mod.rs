@@ -1,0 +1,192 @@
+//! The HTTP layer (axum): routing, middleware (request ids, tracing, CORS, body limit) and
+//! thin handlers over the queue and the store.
+
+pub mod jobs;
+pub mod system;
+
+use super::metrics::Metrics;
+use super::openapi::ApiDoc;
+use super::problem::ApiError;
+use super::queue::Pool;
+use super::store::Store;
+use crate::analysis::{Limits, RunSettings};
+use axum::extract::DefaultBodyLimit;
+use axum::http::{header, HeaderName, HeaderValue, Method, Request, StatusCode};
+use axum::routing::get;
+use axum::Router;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
+use tokio::sync::{watch, Semaphore};
+use tower_http::cors::{AllowOrigin, CorsLayer};
+use tower_http::request_id::{
+    MakeRequestId, PropagateRequestIdLayer, RequestId, SetRequestIdLayer,
+};
+use tower_http::trace::TraceLayer;
+use utoipa::OpenApi;
+use utoipa_swagger_ui::SwaggerUi;
+
+/// Everything a handler may use.
+pub struct Ctx {
+    pub store: Arc<Store>,
+    pub pool: Arc<Pool>,
+    pub metrics: Arc<Metrics>,
+    pub limits: Limits,
+    pub max_body_bytes: usize,
+    /// Threads of the on-demand mode-shape solves.
+    pub run: RunSettings,
+    /// Concurrent mode-shape solves allowed.
+    pub shape_permits: Semaphore,
+    pub retry_after_s: u64,
+    pub max_wait: Duration,
+    /// Turns true when the service starts shutting down (ends event streams and waits).
+    pub shutdown: watch::Receiver<bool>,
+}
+
+pub type AppState = Arc<Ctx>;
+
+/// Runs a blocking closure (SQLite, solver) off the async threads.
+pub async fn blocking<T, F>(f: F) -> Result<T, ApiError>
+where
+    T: Send + 'static,
+    F: FnOnce() -> T + Send + 'static,
+{
+    tokio::task::spawn_blocking(f)
+        .await
+        .map_err(|e| ApiError::internal(format!("a background task failed: {e}")))
+}
+
+/// Resolves when the service starts shutting down.
+pub async fn shutting_down(mut rx: watch::Receiver<bool>) {
+    // An error means the sender is gone, i.e. the service is going away too.
+    let _ = rx.wait_for(|down| *down).await;
+}
+
+#[derive(Clone, Default)]
+struct MakeId {
+    counter: Arc<AtomicU64>,
+    prefix: u32,
+}
+
+impl MakeRequestId for MakeId {
+    fn make_request_id<B>(&mut self, _request: &Request<B>) -> Option<RequestId> {
+        let n = self.counter.fetch_add(1, Ordering::Relaxed);
+        let id = format!("{:08x}-{n:06}", self.prefix);
+        HeaderValue::from_str(&id).ok().map(RequestId::new)
+    }
+}
+
+fn random_prefix() -> u32 {
+    use std::hash::{BuildHasher, Hasher};
+    let mut h = std::collections::hash_map::RandomState::new().build_hasher();
+    h.write_u32(std::process::id());
+    h.finish() as u32
+}
+
+pub const X_REQUEST_ID: &str = "x-request-id";
+
+/// The CORS layer for the configured origins (`*`: any); `None` without origins.
+pub fn cors(origins: &[String]) -> Result<Option<CorsLayer>, String> {
+    let origins: Vec<&str> = origins
+        .iter()
+        .map(|s| s.trim())
+        .filter(|s| !s.is_empty())
+        .collect();
+    if origins.is_empty() {
+        return Ok(None);
+    }
+    let allow = if origins.contains(&"*") {
+        AllowOrigin::any()
+    } else {
+        let values = origins
+            .iter()
+            .map(|o| HeaderValue::from_str(o).map_err(|_| format!("invalid CORS origin `{o}`")))
+            .collect::<Result<Vec<_>, _>>()?;
+        AllowOrigin::list(values)
+    };
+    Ok(Some(
+        CorsLayer::new()
+            .allow_origin(allow)
+            .allow_methods([Method::GET, Method::POST, Method::DELETE, Method::OPTIONS])
+            .allow_headers([
+                header::CONTENT_TYPE,
+                header::ACCEPT,
+                HeaderName::from_static("prefer"),
+                HeaderName::from_static(X_REQUEST_ID),
+                HeaderName::from_static("last-event-id"),
+            ])
+            .expose_headers([
+                header::LOCATION,
+                header::RETRY_AFTER,
+                HeaderName::from_static(X_REQUEST_ID),
+                HeaderName::from_static("preference-applied"),
+            ])
+            .max_age(Duration::from_secs(3600)),
+    ))
+}
+
+/// The whole application.
+pub fn router(ctx: AppState, max_body_bytes: usize, cors: Option<CorsLayer>) -> Router {
+    let api = Router::new()
+        .route(
+            "/v1/analyses",
+            axum::routing::post(jobs::submit).get(jobs::list),
+        )
+        .route(
+            "/v1/analyses/{id}",
+            get(jobs::status).delete(jobs::cancel),
+        )
+        .route("/v1/analyses/{id}/result", get(jobs::result))
+        .route("/v1/analyses/{id}/input", get(jobs::input))
+        .route("/v1/analyses/{id}/events", get(jobs::events))
+        .route("/v1/analyses/{id}/modes/{k}", get(jobs::mode_shape))
+        .route("/v1/presets", get(system::presets))
+        .route("/v1/presets/{name}", get(system::preset))
+        .route("/healthz", get(system::healthz))
+        .route("/readyz", get(system::readyz))
+        .route("/metrics", get(system::metrics))
+        .route("/", get(system::root))
+        .merge(SwaggerUi::new("/docs").url("/openapi.json", ApiDoc::openapi()))
+        .fallback(system::not_found)
+        .method_not_allowed_fallback(system::method_not_allowed)
+        .layer(DefaultBodyLimit::max(max_body_bytes))
+        .with_state(ctx);
+    let api = match cors {
+        Some(c) => api.layer(c),
+        None => api,
+    };
+    let make_id = MakeId {
+        counter: Arc::new(AtomicU64::new(1)),
+        prefix: random_prefix(),
+    };
+    let x_request_id = HeaderName::from_static(X_REQUEST_ID);
+    api.layer(PropagateRequestIdLayer::new(x_request_id.clone()))
+        .layer(
+            TraceLayer::new_for_http()
+                .make_span_with(|req: &Request<_>| {
+                    let id = req
+                        .headers()
+                        .get(X_REQUEST_ID)
+                        .and_then(|v| v.to_str().ok())
+                        .unwrap_or("-");
+                    tracing::info_span!("request", request_id = %id, method = %req.method(), uri = %req.uri())
+                })
+                .on_response(
+                    |resp: &axum::http::Response<_>, latency: Duration, _span: &tracing::Span| {
+                        let status = resp.status();
+                        let ms = latency.as_secs_f64() * 1e3;
+                        if status.is_server_error() {
+                            tracing::warn!(status = status.as_u16(), ms, "response");
+                        } else {
+                            tracing::info!(status = status.as_u16(), ms, "response");
+                        }
+                    },
+                ),
+        )
+        .layer(SetRequestIdLayer::new(x_request_id, make_id))
+}
+
+/// `StatusCode` helper for handlers building responses by hand.
+pub fn status(code: u16) -> StatusCode {
+    StatusCode::from_u16(code).unwrap_or(StatusCode::INTERNAL_SERVER_ERROR)
+}

@@ -1,0 +1,166 @@
+//! Prometheus text-format metrics (exposition format 0.0.4), written by hand: a few
+//! counters and one histogram do not need a metrics library.
+
+use super::store::JobState;
+use std::fmt::Write;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Upper bounds of the solve-time histogram buckets [s].
+pub const SOLVE_BUCKETS_S: [f64; 12] = [
+    0.05, 0.1, 0.25, 0.5, 1.0, 2.5, 5.0, 10.0, 30.0, 60.0, 300.0, 1800.0,
+];
+
+#[derive(Default)]
+pub struct Metrics {
+    solve_buckets: [AtomicU64; SOLVE_BUCKETS_S.len()],
+    solve_count: AtomicU64,
+    /// Sum of solve times in microseconds.
+    solve_sum_us: AtomicU64,
+    pub submitted: AtomicU64,
+    pub reused: AtomicU64,
+    pub rejected_full: AtomicU64,
+    pub rejected_invalid: AtomicU64,
+}
+
+/// What the pool and the store say at scrape time.
+pub struct Snapshot {
+    pub queue_depth: usize,
+    pub queue_capacity: usize,
+    pub workers: usize,
+    pub workers_alive: usize,
+    pub workers_busy: usize,
+    pub jobs: Vec<(JobState, u64)>,
+}
+
+impl Metrics {
+    pub fn observe_solve(&self, seconds: f64) {
+        for (bound, bucket) in SOLVE_BUCKETS_S.iter().zip(&self.solve_buckets) {
+            if seconds <= *bound {
+                bucket.fetch_add(1, Ordering::Relaxed);
+            }
+        }
+        self.solve_count.fetch_add(1, Ordering::Relaxed);
+        let us = (seconds.max(0.0) * 1e6).min(u64::MAX as f64) as u64;
+        self.solve_sum_us.fetch_add(us, Ordering::Relaxed);
+    }
+
+    pub fn render(&self, snap: &Snapshot) -> String {
+        let mut out = String::new();
+        let gauge = |out: &mut String, name: &str, help: &str, v: usize| {
+            let _ = writeln!(out, "# HELP {name} {help}\n# TYPE {name} gauge\n{name} {v}");
+        };
+        gauge(
+            &mut out,
+            "boomcuf_queue_depth",
+            "Jobs waiting for a worker.",
+            snap.queue_depth,
+        );
+        gauge(
+            &mut out,
+            "boomcuf_queue_capacity",
+            "Most jobs that may wait; beyond it submissions get 503.",
+            snap.queue_capacity,
+        );
+        gauge(
+            &mut out,
+            "boomcuf_workers",
+            "Configured worker threads.",
+            snap.workers,
+        );
+        gauge(
+            &mut out,
+            "boomcuf_workers_alive",
+            "Worker threads running.",
+            snap.workers_alive,
+        );
+        gauge(
+            &mut out,
+            "boomcuf_workers_busy",
+            "Worker threads computing a job.",
+            snap.workers_busy,
+        );
+        let _ = writeln!(
+            out,
+            "# HELP boomcuf_jobs Jobs in the store by status.\n# TYPE boomcuf_jobs gauge"
+        );
+        for (state, n) in &snap.jobs {
+            let _ = writeln!(out, "boomcuf_jobs{{status=\"{}\"}} {n}", state.as_str());
+        }
+        let counter = |out: &mut String, name: &str, help: &str, v: &AtomicU64| {
+            let _ = writeln!(
+                out,
+                "# HELP {name} {help}\n# TYPE {name} counter\n{name} {}",
+                v.load(Ordering::Relaxed)
+            );
+        };
+        counter(
+            &mut out,
+            "boomcuf_jobs_submitted_total",
+            "New jobs queued since start.",
+            &self.submitted,
+        );
+        counter(
+            &mut out,
+            "boomcuf_jobs_reused_total",
+            "Submissions answered with an identical existing job.",
+            &self.reused,
+        );
+        counter(
+            &mut out,
+            "boomcuf_submissions_rejected_full_total",
+            "Submissions refused with 503 because the queue was full.",
+            &self.rejected_full,
+        );
+        counter(
+            &mut out,
+            "boomcuf_submissions_rejected_invalid_total",
+            "Submissions refused as invalid (400/413/415/422).",
+            &self.rejected_invalid,
+        );
+        let name = "boomcuf_solve_duration_seconds";
+        let _ = writeln!(
+            out,
+            "# HELP {name} Wall time of successful analyses.\n# TYPE {name} histogram"
+        );
+        for (bound, bucket) in SOLVE_BUCKETS_S.iter().zip(&self.solve_buckets) {
+            let _ = writeln!(
+                out,
+                "{name}_bucket{{le=\"{bound}\"}} {}",
+                bucket.load(Ordering::Relaxed)
+            );
+        }
+        let count = self.solve_count.load(Ordering::Relaxed);
+        let _ = writeln!(out, "{name}_bucket{{le=\"+Inf\"}} {count}");
+        let sum = self.solve_sum_us.load(Ordering::Relaxed) as f64 / 1e6;
+        let _ = writeln!(out, "{name}_sum {sum}\n{name}_count {count}");
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn histogram_is_cumulative() {
+        let m = Metrics::default();
+        m.observe_solve(0.07);
+        m.observe_solve(3.0);
+        let text = m.render(&Snapshot {
+            queue_depth: 2,
+            queue_capacity: 8,
+            workers: 2,
+            workers_alive: 2,
+            workers_busy: 1,
+            jobs: vec![(JobState::Queued, 2)],
+        });
+        assert!(text.contains("boomcuf_queue_depth 2\n"));
+        assert!(text.contains("boomcuf_jobs{status=\"queued\"} 2\n"));
+        assert!(text.contains("boomcuf_solve_duration_seconds_bucket{le=\"0.05\"} 0\n"));
+        assert!(text.contains("boomcuf_solve_duration_seconds_bucket{le=\"0.1\"} 1\n"));
+        assert!(text.contains("boomcuf_solve_duration_seconds_bucket{le=\"5\"} 2\n"));
+        assert!(text.contains("boomcuf_solve_duration_seconds_bucket{le=\"+Inf\"} 2\n"));
+        assert!(text.contains("boomcuf_solve_duration_seconds_count 2\n"));
+        assert!(text.contains("boomcuf_solve_duration_seconds_sum 3.07\n"));
+    }
+}

@@ -1,0 +1,45 @@
+//! The OpenAPI 3.1 document (utoipa), served at `/openapi.json` and committed as
+//! `openapi/openapi.json` (`boomcuf openapi --out openapi/openapi.json`; `--check` compares).
+
+use super::http::{jobs, system};
+use utoipa::OpenApi;
+
+#[derive(OpenApi)]
+#[openapi(
+    info(
+        title = "boomcuf",
+        description = "Vibration of spinning spacecraft tape-spring booms with a refined (CUF) beam model, as asynchronous analysis jobs.\n\n\
+Submit a request (`POST /v1/analyses`; `GET /v1/presets/paper` is a complete one), follow the job (`Location`, or server-sent `events`), then fetch the `result` and mode-shape meshes. \
+SI units everywhere, named in the field. Errors are RFC 9457 problem details (`application/problem+json`) whose `errors[].pointer` names the offending field (a JSON pointer into the body, or `/query/NAME`, `/path/NAME`). Every response carries `x-request-id` (echoed if the request had one).",
+        license(name = "MIT")
+    ),
+    paths(
+        jobs::submit,
+        jobs::list,
+        jobs::status,
+        jobs::cancel,
+        jobs::result,
+        jobs::input,
+        jobs::mode_shape,
+        jobs::events,
+        system::presets,
+        system::preset,
+        system::healthz,
+        system::readyz,
+        system::metrics,
+    ),
+    components(schemas(super::dto::JobStatus, super::problem::Problem)),
+    tags(
+        (name = "analyses", description = "Analysis jobs: submit, follow, fetch, cancel"),
+        (name = "presets", description = "Ready-made requests"),
+        (name = "operations", description = "Health, readiness, metrics"),
+    )
+)]
+pub struct ApiDoc;
+
+/// The document as committed (pretty JSON, trailing newline).
+pub fn document() -> Result<String, serde_json::Error> {
+    let mut text = serde_json::to_string_pretty(&ApiDoc::openapi())?;
+    text.push('\n');
+    Ok(text)
+}

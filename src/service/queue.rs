@@ -1,0 +1,476 @@
+//! The bounded job queue and its pool of worker threads (plain `std` threads: solver work
+//! never runs on the async executor).
+//!
+//! * Submission is serialized by the queue lock, so the identical-request check and the
+//!   insert are atomic.
+//! * Every queued or running job has a [`LiveJob`]: its cancellation flag and a `watch`
+//!   channel of its progress, which the status, events and `Prefer: wait` paths read.
+//! * Shutdown: [`Pool::close`] stops dequeuing; [`Pool::abort_running`] makes running jobs
+//!   stop at their next spin point and go back to the queue (they run again at the next start).
+
+use super::metrics::Metrics;
+use super::store::{JobError, JobRecord, JobState, Store, StoreError};
+use crate::analysis::{run_with, AnalysisRequest, Control, RunError, RunSettings};
+use std::collections::{HashMap, VecDeque};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Condvar, Mutex, MutexGuard};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+use tokio::sync::watch;
+
+/// The latest known state of a queued or running job.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LiveState {
+    pub state: JobState,
+    pub points_done: usize,
+    pub points_total: usize,
+    /// The spin rate finished last [rad/s].
+    pub spin_rad_s: Option<f64>,
+}
+
+pub struct LiveJob {
+    pub id: String,
+    cancel: AtomicBool,
+    tx: watch::Sender<LiveState>,
+}
+
+impl LiveJob {
+    fn new(id: &str, points_total: usize) -> Arc<LiveJob> {
+        let (tx, _) = watch::channel(LiveState {
+            state: JobState::Queued,
+            points_done: 0,
+            points_total,
+            spin_rad_s: None,
+        });
+        Arc::new(LiveJob {
+            id: id.to_string(),
+            cancel: AtomicBool::new(false),
+            tx,
+        })
+    }
+
+    pub fn state(&self) -> LiveState {
+        *self.tx.borrow()
+    }
+
+    pub fn subscribe(&self) -> watch::Receiver<LiveState> {
+        self.tx.subscribe()
+    }
+
+    fn set(&self, f: impl FnOnce(&mut LiveState)) {
+        self.tx.send_modify(f);
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum SubmitError {
+    #[error("the queue is full ({0} jobs waiting)")]
+    Full(usize),
+    #[error("the service is shutting down")]
+    ShuttingDown,
+    #[error(transparent)]
+    Store(#[from] StoreError),
+}
+
+pub enum Submitted {
+    New(JobRecord),
+    /// An identical request (same canonical input, same solver version) already exists.
+    Existing(JobRecord),
+}
+
+pub enum CancelOutcome {
+    /// It was waiting; it is cancelled now.
+    Cancelled,
+    /// It is running; the worker stops at its next spin point.
+    Requested(Arc<LiveJob>),
+    /// Not queued or running (finished, or unknown).
+    NotActive,
+}
+
+struct QueueState {
+    queued: VecDeque<Arc<LiveJob>>,
+    /// Queued and running jobs.
+    live: HashMap<String, Arc<LiveJob>>,
+    busy: usize,
+    closed: bool,
+}
+
+struct Shared {
+    state: Mutex<QueueState>,
+    /// Signalled when a job is queued or the queue closes.
+    work: Condvar,
+    /// Signalled when a worker thread exits.
+    exited: Condvar,
+    alive: Mutex<usize>,
+    abort: AtomicBool,
+    store: Arc<Store>,
+    metrics: Arc<Metrics>,
+    settings: RunSettings,
+    capacity: usize,
+    id_counter: AtomicU64,
+}
+
+pub struct Pool {
+    shared: Arc<Shared>,
+    workers: usize,
+    handles: Mutex<Vec<JoinHandle<()>>>,
+}
+
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    // Job bookkeeping stays consistent across a panic (the solver runs outside the lock).
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+impl Pool {
+    /// Starts `workers` threads, each running jobs with `settings`, and queues the jobs the
+    /// store says are waiting (those of a previous process included).
+    pub fn start(
+        store: Arc<Store>,
+        metrics: Arc<Metrics>,
+        workers: usize,
+        settings: RunSettings,
+        capacity: usize,
+    ) -> Result<Arc<Pool>, StoreError> {
+        let recovered = store.recover()?;
+        let mut state = QueueState {
+            queued: VecDeque::new(),
+            live: HashMap::new(),
+            busy: 0,
+            closed: false,
+        };
+        for job in &recovered {
+            let live = LiveJob::new(&job.id, job.points_total);
+            state.live.insert(job.id.clone(), live.clone());
+            state.queued.push_back(live);
+        }
+        if !recovered.is_empty() {
+            tracing::info!(jobs = recovered.len(), "re-queued jobs of a previous run");
+        }
+        let shared = Arc::new(Shared {
+            state: Mutex::new(state),
+            work: Condvar::new(),
+            exited: Condvar::new(),
+            alive: Mutex::new(0),
+            abort: AtomicBool::new(false),
+            store,
+            metrics,
+            settings,
+            capacity,
+            id_counter: AtomicU64::new(0),
+        });
+        let pool = Arc::new(Pool {
+            shared: shared.clone(),
+            workers,
+            handles: Mutex::new(Vec::new()),
+        });
+        let mut handles = lock(&pool.handles);
+        for n in 0..workers {
+            let shared = shared.clone();
+            *lock(&shared.alive) += 1;
+            let spawned = std::thread::Builder::new()
+                .name(format!("boomcuf-worker-{n}"))
+                .spawn(move || worker_loop(shared));
+            match spawned {
+                Ok(h) => handles.push(h),
+                Err(e) => {
+                    *lock(&pool.shared.alive) -= 1;
+                    tracing::error!(error = %e, "could not start a worker thread");
+                }
+            }
+        }
+        drop(handles);
+        Ok(pool)
+    }
+
+    /// Queues a validated request (canonical JSON), or returns the identical existing job.
+    /// Blocking (SQLite): call from a blocking thread.
+    pub fn submit(
+        &self,
+        canonical: &str,
+        solver_version: &str,
+        points_total: usize,
+    ) -> Result<Submitted, SubmitError> {
+        let sh = &self.shared;
+        let mut st = lock(&sh.state);
+        if let Some(existing) = sh.store.find_identical(canonical, solver_version)? {
+            return Ok(Submitted::Existing(existing));
+        }
+        if st.closed {
+            return Err(SubmitError::ShuttingDown);
+        }
+        if st.queued.len() >= sh.capacity {
+            return Err(SubmitError::Full(st.queued.len()));
+        }
+        let record = loop {
+            let id = new_id(&sh.id_counter);
+            if sh.store.get(&id)?.is_none() {
+                break sh
+                    .store
+                    .insert(&id, canonical, solver_version, points_total)?;
+            }
+        };
+        let live = LiveJob::new(&record.id, points_total);
+        st.live.insert(record.id.clone(), live.clone());
+        st.queued.push_back(live);
+        drop(st);
+        sh.work.notify_one();
+        Ok(Submitted::New(record))
+    }
+
+    /// Cancels a queued job at once, or asks a running one to stop. Blocking (SQLite).
+    pub fn cancel(&self, id: &str) -> Result<CancelOutcome, StoreError> {
+        let sh = &self.shared;
+        let mut st = lock(&sh.state);
+        if let Some(pos) = st.queued.iter().position(|j| j.id == id) {
+            let job = st.queued.remove(pos);
+            st.live.remove(id);
+            drop(st);
+            sh.store.mark_cancelled(id, 0)?;
+            if let Some(job) = job {
+                job.set(|s| s.state = JobState::Cancelled);
+            }
+            tracing::info!(job = id, "cancelled while queued");
+            return Ok(CancelOutcome::Cancelled);
+        }
+        match st.live.get(id) {
+            Some(job) => {
+                job.cancel.store(true, Ordering::SeqCst);
+                tracing::info!(job = id, "cancellation requested");
+                Ok(CancelOutcome::Requested(job.clone()))
+            }
+            None => Ok(CancelOutcome::NotActive),
+        }
+    }
+
+    /// The live handle of a queued or running job.
+    pub fn live(&self, id: &str) -> Option<Arc<LiveJob>> {
+        lock(&self.shared.state).live.get(id).cloned()
+    }
+
+    pub fn queue_depth(&self) -> usize {
+        lock(&self.shared.state).queued.len()
+    }
+
+    pub fn busy_workers(&self) -> usize {
+        lock(&self.shared.state).busy
+    }
+
+    pub fn workers(&self) -> usize {
+        self.workers
+    }
+
+    pub fn alive_workers(&self) -> usize {
+        *lock(&self.shared.alive)
+    }
+
+    pub fn capacity(&self) -> usize {
+        self.shared.capacity
+    }
+
+    pub fn is_closed(&self) -> bool {
+        lock(&self.shared.state).closed
+    }
+
+    /// Stops taking and starting jobs; running ones go on.
+    pub fn close(&self) {
+        lock(&self.shared.state).closed = true;
+        self.shared.work.notify_all();
+    }
+
+    /// Running jobs stop at their next spin point and go back to the queue.
+    pub fn abort_running(&self) {
+        self.shared.abort.store(true, Ordering::SeqCst);
+    }
+
+    /// Waits up to `timeout` for every worker thread to exit; true if they all did.
+    pub fn wait_idle(&self, timeout: Duration) -> bool {
+        let deadline = Instant::now() + timeout;
+        let mut alive = lock(&self.shared.alive);
+        while *alive > 0 {
+            let now = Instant::now();
+            if now >= deadline {
+                return false;
+            }
+            alive = match self.shared.exited.wait_timeout(alive, deadline - now) {
+                Ok((g, _)) => g,
+                Err(e) => e.into_inner().0,
+            };
+        }
+        drop(alive);
+        for h in lock(&self.handles).drain(..) {
+            let _ = h.join();
+        }
+        true
+    }
+}
+
+/// A job id: 16 hex digits, unpredictable (hashed time, counter and process randomness).
+fn new_id(counter: &AtomicU64) -> String {
+    use std::hash::{BuildHasher, Hasher};
+    let mut h = std::collections::hash_map::RandomState::new().build_hasher();
+    h.write_u64(counter.fetch_add(1, Ordering::Relaxed));
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_nanos())
+        .unwrap_or(0);
+    h.write_u128(nanos);
+    format!("{:016x}", h.finish())
+}
+
+struct ExitGuard(Arc<Shared>);
+
+impl Drop for ExitGuard {
+    fn drop(&mut self) {
+        *lock(&self.0.alive) -= 1;
+        self.0.exited.notify_all();
+    }
+}
+
+fn worker_loop(shared: Arc<Shared>) {
+    let _guard = ExitGuard(shared.clone());
+    loop {
+        let job = {
+            let mut st = lock(&shared.state);
+            loop {
+                if st.closed {
+                    return;
+                }
+                if let Some(job) = st.queued.pop_front() {
+                    st.busy += 1;
+                    break job;
+                }
+                st = match shared.work.wait(st) {
+                    Ok(g) => g,
+                    Err(e) => e.into_inner(),
+                };
+            }
+        };
+        let final_state = run_job(&shared, &job);
+        {
+            let mut st = lock(&shared.state);
+            st.busy -= 1;
+            st.live.remove(&job.id);
+        }
+        // Store first, then the channel: whoever sees the final state finds it stored.
+        job.set(|s| s.state = final_state);
+    }
+}
+
+/// Runs one job to its end; returns the state it was left in (in the store too).
+fn run_job(shared: &Shared, job: &LiveJob) -> JobState {
+    let id = job.id.as_str();
+    let store = &shared.store;
+    let record = match store.get(id) {
+        Ok(Some(r)) => r,
+        Ok(None) => {
+            tracing::error!(job = id, "queued job missing from the store");
+            return JobState::Failed;
+        }
+        Err(e) => {
+            tracing::error!(job = id, error = %e, "store unavailable; job left queued");
+            return JobState::Queued;
+        }
+    };
+    match store.mark_running(id) {
+        Ok(true) => {}
+        Ok(false) => return record.state,
+        Err(e) => {
+            tracing::error!(job = id, error = %e, "store unavailable; job left queued");
+            return JobState::Queued;
+        }
+    }
+    job.set(|s| {
+        s.state = JobState::Running;
+        s.points_done = 0;
+    });
+    let request: AnalysisRequest = match serde_json::from_str(&record.input_json) {
+        Ok(r) => r,
+        Err(e) => {
+            let err = JobError {
+                kind: "input".to_string(),
+                message: format!("the stored input no longer parses: {e}"),
+            };
+            log_store(id, store.mark_failed(id, &err, 0, None));
+            return JobState::Failed;
+        }
+    };
+    tracing::info!(job = id, points = record.points_total, attempt = record.attempts + 1, "job started");
+    let t0 = Instant::now();
+    let mut done = 0usize;
+    let outcome = catch_unwind(AssertUnwindSafe(|| {
+        run_with(&request, &shared.settings, &mut |p| {
+            done = p.points_done;
+            job.set(|s| {
+                s.points_done = p.points_done;
+                s.points_total = p.points_total;
+                s.spin_rad_s = Some(p.spin_rad_s);
+            });
+            if job.cancel.load(Ordering::SeqCst) || shared.abort.load(Ordering::SeqCst) {
+                Control::Cancel
+            } else {
+                Control::Continue
+            }
+        })
+    }));
+    let seconds = t0.elapsed().as_secs_f64();
+    match outcome {
+        Ok(Ok(result)) => match serde_json::to_string(&result) {
+            Ok(json) => {
+                let total = result.spin_points.len();
+                log_store(id, store.mark_succeeded(id, &json, total, seconds));
+                shared.metrics.observe_solve(seconds);
+                tracing::info!(job = id, seconds, "job succeeded");
+                JobState::Succeeded
+            }
+            Err(e) => {
+                let err = JobError {
+                    kind: "internal".to_string(),
+                    message: format!("the result could not be encoded: {e}"),
+                };
+                log_store(id, store.mark_failed(id, &err, done, Some(seconds)));
+                JobState::Failed
+            }
+        },
+        Ok(Err(RunError::Cancelled { points_done, .. })) => {
+            if job.cancel.load(Ordering::SeqCst) {
+                log_store(id, store.mark_cancelled(id, points_done).map(|_| ()));
+                tracing::info!(job = id, points_done, "job cancelled");
+                JobState::Cancelled
+            } else {
+                log_store(id, store.requeue(id));
+                tracing::info!(job = id, points_done, "job interrupted by shutdown; re-queued");
+                JobState::Queued
+            }
+        }
+        Ok(Err(e)) => {
+            let err = JobError {
+                kind: "solver".to_string(),
+                message: e.to_string(),
+            };
+            log_store(id, store.mark_failed(id, &err, done, Some(seconds)));
+            tracing::warn!(job = id, error = %e, "job failed");
+            JobState::Failed
+        }
+        Err(panic) => {
+            let what = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".to_string());
+            let err = JobError {
+                kind: "internal".to_string(),
+                message: format!("the solver stopped unexpectedly: {what}"),
+            };
+            log_store(id, store.mark_failed(id, &err, done, Some(seconds)));
+            tracing::error!(job = id, panic = %what, "solver panicked");
+            JobState::Failed
+        }
+    }
+}
+
+fn log_store(id: &str, r: Result<(), StoreError>) {
+    if let Err(e) = r {
+        tracing::error!(job = id, error = %e, "could not record the job's outcome");
+    }
+}

@@ -1,0 +1,494 @@
+//! The embedded SQLite store (WAL): jobs with their canonical input, result, error and
+//! timestamps, plus a cache of computed mode-shape meshes. One connection behind a mutex;
+//! every call is short, and the HTTP layer calls it from blocking threads only.
+
+use rusqlite::{params, Connection, OptionalExtension, Row};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+use std::sync::{Mutex, MutexGuard};
+use utoipa::ToSchema;
+
+/// File name of the database inside the data directory.
+pub const DB_FILE: &str = "boomcuf.sqlite3";
+
+const SCHEMA_VERSION: i64 = 1;
+
+/// Where a job is in its life.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum JobState {
+    Queued,
+    Running,
+    Succeeded,
+    Failed,
+    Cancelled,
+}
+
+impl JobState {
+    pub const ALL: [JobState; 5] = [
+        JobState::Queued,
+        JobState::Running,
+        JobState::Succeeded,
+        JobState::Failed,
+        JobState::Cancelled,
+    ];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            JobState::Queued => "queued",
+            JobState::Running => "running",
+            JobState::Succeeded => "succeeded",
+            JobState::Failed => "failed",
+            JobState::Cancelled => "cancelled",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<JobState> {
+        JobState::ALL.into_iter().find(|st| st.as_str() == s)
+    }
+
+    pub fn is_terminal(self) -> bool {
+        matches!(
+            self,
+            JobState::Succeeded | JobState::Failed | JobState::Cancelled
+        )
+    }
+}
+
+/// Why a job failed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct JobError {
+    /// `solver` (the solver could not compute this model), `internal` (a bug: the solver
+    /// panicked) or `input` (the stored input no longer parses).
+    pub kind: String,
+    pub message: String,
+}
+
+/// One row of the `jobs` table (without the result, which can be large).
+#[derive(Clone, Debug, PartialEq)]
+pub struct JobRecord {
+    pub id: String,
+    /// Insertion order; the list is sorted on it and the cursor encodes it.
+    pub seq: i64,
+    pub state: JobState,
+    /// Canonical JSON of the validated request.
+    pub input_json: String,
+    pub solver_version: String,
+    pub points_done: usize,
+    pub points_total: usize,
+    pub created_at: String,
+    pub started_at: Option<String>,
+    pub finished_at: Option<String>,
+    /// How many times a worker started this job (more than 1 after a restart).
+    pub attempts: u32,
+    pub solve_seconds: Option<f64>,
+    pub error: Option<JobError>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum StoreError {
+    #[error("database: {0}")]
+    Sql(#[from] rusqlite::Error),
+    #[error("data directory {path}: {source}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("stored data is inconsistent: {0}")]
+    Corrupt(String),
+}
+
+pub struct Store {
+    conn: Mutex<Connection>,
+}
+
+const NOW: &str = "strftime('%Y-%m-%dT%H:%M:%fZ','now')";
+
+const JOB_COLUMNS: &str = "id, seq, status, input_json, solver_version, points_done, \
+     points_total, created_at, started_at, finished_at, attempts, solve_seconds, error_json";
+
+fn job_from_row(row: &Row<'_>) -> rusqlite::Result<JobRecord> {
+    let status: String = row.get(2)?;
+    let error_json: Option<String> = row.get(12)?;
+    Ok(JobRecord {
+        id: row.get(0)?,
+        seq: row.get(1)?,
+        // An unknown status cannot be written by this code; read it as failed.
+        state: JobState::parse(&status).unwrap_or(JobState::Failed),
+        input_json: row.get(3)?,
+        solver_version: row.get(4)?,
+        points_done: row.get::<_, i64>(5)?.max(0) as usize,
+        points_total: row.get::<_, i64>(6)?.max(0) as usize,
+        created_at: row.get(7)?,
+        started_at: row.get(8)?,
+        finished_at: row.get(9)?,
+        attempts: row.get::<_, i64>(10)?.max(0) as u32,
+        solve_seconds: row.get(11)?,
+        error: error_json.and_then(|s| serde_json::from_str(&s).ok()),
+    })
+}
+
+/// 64-bit FNV-1a: an index key for the canonical input (equality is checked on the text).
+pub fn input_key(canonical: &str) -> i64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in canonical.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h as i64
+}
+
+impl Store {
+    /// Opens (creating if needed) the store in `data_dir`.
+    pub fn open(data_dir: &Path) -> Result<Store, StoreError> {
+        std::fs::create_dir_all(data_dir).map_err(|source| StoreError::Io {
+            path: data_dir.display().to_string(),
+            source,
+        })?;
+        let conn = Connection::open(data_dir.join(DB_FILE))?;
+        conn.busy_timeout(std::time::Duration::from_secs(5))?;
+        let mode: String = conn.query_row("PRAGMA journal_mode=WAL", [], |r| r.get(0))?;
+        if !mode.eq_ignore_ascii_case("wal") {
+            return Err(StoreError::Corrupt(format!(
+                "could not switch the journal to WAL (got {mode})"
+            )));
+        }
+        conn.execute_batch("PRAGMA synchronous=NORMAL; PRAGMA foreign_keys=ON;")?;
+        let version: i64 = conn.query_row("PRAGMA user_version", [], |r| r.get(0))?;
+        if version > SCHEMA_VERSION {
+            return Err(StoreError::Corrupt(format!(
+                "the database has schema version {version}, newer than this program's {SCHEMA_VERSION}"
+            )));
+        }
+        if version < 1 {
+            conn.execute_batch(
+                "BEGIN;
+                 CREATE TABLE IF NOT EXISTS jobs (
+                     seq            INTEGER PRIMARY KEY AUTOINCREMENT,
+                     id             TEXT NOT NULL UNIQUE,
+                     status         TEXT NOT NULL,
+                     input_key      INTEGER NOT NULL,
+                     input_json     TEXT NOT NULL,
+                     solver_version TEXT NOT NULL,
+                     points_done    INTEGER NOT NULL DEFAULT 0,
+                     points_total   INTEGER NOT NULL,
+                     created_at     TEXT NOT NULL,
+                     started_at     TEXT,
+                     finished_at    TEXT,
+                     attempts       INTEGER NOT NULL DEFAULT 0,
+                     solve_seconds  REAL,
+                     result_json    TEXT,
+                     error_json     TEXT
+                 );
+                 CREATE INDEX IF NOT EXISTS jobs_by_input ON jobs(input_key, solver_version);
+                 CREATE INDEX IF NOT EXISTS jobs_by_status ON jobs(status, seq);
+                 CREATE TABLE IF NOT EXISTS mode_shapes (
+                     job_id      TEXT NOT NULL REFERENCES jobs(id) ON DELETE CASCADE,
+                     spin_rad_s  REAL NOT NULL,
+                     stations    INTEGER NOT NULL,
+                     points      INTEGER NOT NULL,
+                     shapes_json TEXT NOT NULL,
+                     PRIMARY KEY (job_id, spin_rad_s, stations, points)
+                 );
+                 PRAGMA user_version = 1;
+                 COMMIT;",
+            )?;
+        }
+        Ok(Store {
+            conn: Mutex::new(conn),
+        })
+    }
+
+    fn conn(&self) -> MutexGuard<'_, Connection> {
+        // A panic while holding the lock cannot leave SQLite inconsistent (transactions roll
+        // back on drop), so a poisoned lock is still usable.
+        self.conn.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Is the database answering?
+    pub fn ping(&self) -> Result<(), StoreError> {
+        let _: i64 = self.conn().query_row("SELECT 1", [], |r| r.get(0))?;
+        Ok(())
+    }
+
+    /// The newest job with this canonical input and solver version that is not failed or
+    /// cancelled (a failed or cancelled job is recomputed on a new submission).
+    pub fn find_identical(
+        &self,
+        canonical: &str,
+        solver_version: &str,
+    ) -> Result<Option<JobRecord>, StoreError> {
+        let sql = format!(
+            "SELECT {JOB_COLUMNS} FROM jobs WHERE input_key = ?1 AND solver_version = ?2 \
+             AND input_json = ?3 AND status IN ('queued','running','succeeded') \
+             ORDER BY seq DESC LIMIT 1"
+        );
+        Ok(self
+            .conn()
+            .query_row(
+                &sql,
+                params![input_key(canonical), solver_version, canonical],
+                job_from_row,
+            )
+            .optional()?)
+    }
+
+    /// Inserts a new queued job.
+    pub fn insert(
+        &self,
+        id: &str,
+        canonical: &str,
+        solver_version: &str,
+        points_total: usize,
+    ) -> Result<JobRecord, StoreError> {
+        let conn = self.conn();
+        conn.execute(
+            &format!(
+                "INSERT INTO jobs (id, status, input_key, input_json, solver_version, \
+                 points_total, created_at) VALUES (?1, 'queued', ?2, ?3, ?4, ?5, {NOW})"
+            ),
+            params![
+                id,
+                input_key(canonical),
+                canonical,
+                solver_version,
+                points_total as i64
+            ],
+        )?;
+        drop(conn);
+        self.get(id)?
+            .ok_or_else(|| StoreError::Corrupt(format!("job {id} vanished after insert")))
+    }
+
+    pub fn get(&self, id: &str) -> Result<Option<JobRecord>, StoreError> {
+        let sql = format!("SELECT {JOB_COLUMNS} FROM jobs WHERE id = ?1");
+        Ok(self
+            .conn()
+            .query_row(&sql, params![id], job_from_row)
+            .optional()?)
+    }
+
+    /// The stored result JSON of a succeeded job.
+    pub fn result_json(&self, id: &str) -> Result<Option<String>, StoreError> {
+        Ok(self
+            .conn()
+            .query_row(
+                "SELECT result_json FROM jobs WHERE id = ?1",
+                params![id],
+                |r| r.get::<_, Option<String>>(0),
+            )
+            .optional()?
+            .flatten())
+    }
+
+    /// Jobs newest first, optionally only those in `states`, strictly older than `before_seq`.
+    pub fn list(
+        &self,
+        states: &[JobState],
+        before_seq: Option<i64>,
+        limit: usize,
+    ) -> Result<Vec<JobRecord>, StoreError> {
+        let mut sql = format!("SELECT {JOB_COLUMNS} FROM jobs WHERE seq < ?1");
+        if !states.is_empty() {
+            let list: Vec<String> = states.iter().map(|s| format!("'{}'", s.as_str())).collect();
+            sql.push_str(&format!(" AND status IN ({})", list.join(",")));
+        }
+        sql.push_str(" ORDER BY seq DESC LIMIT ?2");
+        let conn = self.conn();
+        let mut stmt = conn.prepare(&sql)?;
+        let rows = stmt.query_map(
+            params![before_seq.unwrap_or(i64::MAX), limit as i64],
+            job_from_row,
+        )?;
+        Ok(rows.collect::<Result<Vec<_>, _>>()?)
+    }
+
+    /// Queued -> running (one more attempt). False if the job is not queued any more.
+    pub fn mark_running(&self, id: &str) -> Result<bool, StoreError> {
+        let n = self.conn().execute(
+            &format!(
+                "UPDATE jobs SET status = 'running', started_at = {NOW}, points_done = 0, \
+                 attempts = attempts + 1 WHERE id = ?1 AND status = 'queued'"
+            ),
+            params![id],
+        )?;
+        Ok(n == 1)
+    }
+
+    pub fn mark_succeeded(
+        &self,
+        id: &str,
+        result_json: &str,
+        points_done: usize,
+        solve_seconds: f64,
+    ) -> Result<(), StoreError> {
+        self.conn().execute(
+            &format!(
+                "UPDATE jobs SET status = 'succeeded', finished_at = {NOW}, result_json = ?2, \
+                 points_done = ?3, solve_seconds = ?4, error_json = NULL WHERE id = ?1"
+            ),
+            params![id, result_json, points_done as i64, solve_seconds],
+        )?;
+        Ok(())
+    }
+
+    pub fn mark_failed(
+        &self,
+        id: &str,
+        error: &JobError,
+        points_done: usize,
+        solve_seconds: Option<f64>,
+    ) -> Result<(), StoreError> {
+        let error_json = serde_json::to_string(error).unwrap_or_else(|_| "{}".to_string());
+        self.conn().execute(
+            &format!(
+                "UPDATE jobs SET status = 'failed', finished_at = {NOW}, error_json = ?2, \
+                 points_done = ?3, solve_seconds = ?4 WHERE id = ?1"
+            ),
+            params![id, error_json, points_done as i64, solve_seconds],
+        )?;
+        Ok(())
+    }
+
+    /// Queued or running -> cancelled. False if the job had already finished.
+    pub fn mark_cancelled(&self, id: &str, points_done: usize) -> Result<bool, StoreError> {
+        let n = self.conn().execute(
+            &format!(
+                "UPDATE jobs SET status = 'cancelled', finished_at = {NOW}, points_done = ?2 \
+                 WHERE id = ?1 AND status IN ('queued','running')"
+            ),
+            params![id, points_done as i64],
+        )?;
+        Ok(n == 1)
+    }
+
+    /// Running -> queued (shutdown before the job finished: it runs again at the next start).
+    pub fn requeue(&self, id: &str) -> Result<(), StoreError> {
+        self.conn().execute(
+            "UPDATE jobs SET status = 'queued', started_at = NULL, points_done = 0 \
+             WHERE id = ?1 AND status = 'running'",
+            params![id],
+        )?;
+        Ok(())
+    }
+
+    /// At start-up: jobs left running by a previous process go back to the queue; returns
+    /// every queued job, oldest first.
+    pub fn recover(&self) -> Result<Vec<JobRecord>, StoreError> {
+        let conn = self.conn();
+        conn.execute(
+            "UPDATE jobs SET status = 'queued', started_at = NULL, points_done = 0 \
+             WHERE status = 'running'",
+            [],
+        )?;
+        let sql = format!("SELECT {JOB_COLUMNS} FROM jobs WHERE status = 'queued' ORDER BY seq");
+        let mut stmt = conn.prepare(&sql)?;
+        let rows = stmt.query_map([], job_from_row)?;
+        Ok(rows.collect::<Result<Vec<_>, _>>()?)
+    }
+
+    /// Number of jobs in each state (states with none included, as 0).
+    pub fn counts(&self) -> Result<Vec<(JobState, u64)>, StoreError> {
+        let conn = self.conn();
+        let mut stmt = conn.prepare("SELECT status, COUNT(*) FROM jobs GROUP BY status")?;
+        let rows = stmt.query_map([], |r| Ok((r.get::<_, String>(0)?, r.get::<_, i64>(1)?)))?;
+        let mut out: Vec<(JobState, u64)> = JobState::ALL.iter().map(|&s| (s, 0)).collect();
+        for row in rows {
+            let (status, n) = row?;
+            if let Some(slot) = out.iter_mut().find(|(s, _)| s.as_str() == status) {
+                slot.1 = n.max(0) as u64;
+            }
+        }
+        Ok(out)
+    }
+
+    pub fn cached_shapes(
+        &self,
+        id: &str,
+        spin_rad_s: f64,
+        stations: usize,
+        points: usize,
+    ) -> Result<Option<String>, StoreError> {
+        Ok(self
+            .conn()
+            .query_row(
+                "SELECT shapes_json FROM mode_shapes WHERE job_id = ?1 AND spin_rad_s = ?2 \
+                 AND stations = ?3 AND points = ?4",
+                params![id, spin_rad_s, stations as i64, points as i64],
+                |r| r.get(0),
+            )
+            .optional()?)
+    }
+
+    pub fn cache_shapes(
+        &self,
+        id: &str,
+        spin_rad_s: f64,
+        stations: usize,
+        points: usize,
+        shapes_json: &str,
+    ) -> Result<(), StoreError> {
+        self.conn().execute(
+            "INSERT OR REPLACE INTO mode_shapes (job_id, spin_rad_s, stations, points, \
+             shapes_json) VALUES (?1, ?2, ?3, ?4, ?5)",
+            params![id, spin_rad_s, stations as i64, points as i64, shapes_json],
+        )?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lifecycle_dedup_and_recovery() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = Store::open(dir.path()).unwrap();
+        let a = store.insert("a", "{\"x\":1}", "v1", 5).unwrap();
+        assert_eq!(a.state, JobState::Queued);
+        assert_eq!(a.points_total, 5);
+        assert_eq!(
+            store.find_identical("{\"x\":1}", "v1").unwrap().unwrap().id,
+            "a"
+        );
+        assert!(store.find_identical("{\"x\":1}", "v2").unwrap().is_none());
+        assert!(store.find_identical("{\"x\":2}", "v1").unwrap().is_none());
+        assert!(store.mark_running("a").unwrap());
+        assert!(!store.mark_running("a").unwrap());
+        store.insert("b", "{\"x\":2}", "v1", 3).unwrap();
+        drop(store);
+
+        // A new process: `a` was running, goes back to the queue with `b`.
+        let store = Store::open(dir.path()).unwrap();
+        let queued: Vec<String> = store.recover().unwrap().into_iter().map(|j| j.id).collect();
+        assert_eq!(queued, ["a", "b"]);
+        assert!(store.mark_running("a").unwrap());
+        store.mark_succeeded("a", "{\"r\":1}", 5, 0.5).unwrap();
+        let a = store.get("a").unwrap().unwrap();
+        assert_eq!(a.state, JobState::Succeeded);
+        assert_eq!(a.attempts, 2);
+        assert!(a.finished_at.is_some());
+        assert_eq!(store.result_json("a").unwrap().unwrap(), "{\"r\":1}");
+        assert!(store.mark_cancelled("b", 0).unwrap());
+        assert!(!store.mark_cancelled("a", 0).unwrap());
+        // A cancelled job is not reused.
+        assert!(store.find_identical("{\"x\":2}", "v1").unwrap().is_none());
+
+        let newest: Vec<String> = store
+            .list(&[], None, 10)
+            .unwrap()
+            .into_iter()
+            .map(|j| j.id)
+            .collect();
+        assert_eq!(newest, ["b", "a"]);
+        let only = store.list(&[JobState::Succeeded], None, 10).unwrap();
+        assert_eq!(only.len(), 1);
+        let older = store.list(&[], Some(only[0].seq), 10).unwrap();
+        assert!(older.is_empty());
+        let counts = store.counts().unwrap();
+        assert!(counts.contains(&(JobState::Succeeded, 1)));
+        assert!(counts.contains(&(JobState::Cancelled, 1)));
+        assert!(counts.contains(&(JobState::Running, 0)));
+    }
+}
