@@ -1,0 +1,270 @@
+//! Starts the real `boomcuf serve` on 127.0.0.1 with an ephemeral port and a temporary data
+//! directory, and talks HTTP to it with a real client.
+#![allow(dead_code)]
+
+use reqwest::blocking::{Client, Response};
+use serde_json::Value;
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+/// A small model: TE 1 on 4 B4 elements (180 DOFs), 5 spin points, 3 modes; milliseconds.
+pub const SMALL: &str = r#"{"boom":{"length_m":1.0,"section":{"kind":"rectangle","width_m":0.01,"height_m":0.005}},"model":{"expansion":{"order":1},"elements":{"count":4}},"spin":{"from_rad_s":0,"to_rad_s":10,"steps":5},"output":{"modes":3}}"#;
+
+/// A small model with `steps` spin points up to `to` rad/s (distinct requests for the tests).
+pub fn small(steps: usize, to: f64) -> String {
+    format!(
+        r#"{{"boom":{{"length_m":1.0,"section":{{"kind":"rectangle","width_m":0.01,"height_m":0.005}}}},"model":{{"expansion":{{"order":1}},"elements":{{"count":4}}}},"spin":{{"from_rad_s":0,"to_rad_s":{to},"steps":{steps}}},"output":{{"modes":3}}}}"#
+    )
+}
+
+/// A mid-size job that runs for seconds (TE 3 on 10 B4, 900 DOFs, `steps` spin points,
+/// about 25 ms a point on the solver of this writing).
+pub fn medium(steps: usize) -> String {
+    format!(
+        r#"{{"model":{{"expansion":{{"order":3}},"elements":{{"count":10}}}},"spin":{{"from_rad_s":0,"to_rad_s":20,"steps":{steps}}},"output":{{"modes":5}}}}"#
+    )
+}
+
+/// A job that runs for minutes unless cancelled: the paper's model, 2001 spin points
+/// (`tag` makes distinct requests: it is the top of the sweep [rad/s]).
+pub fn long(tag: u32) -> String {
+    format!(r#"{{"spin":{{"from_rad_s":0,"to_rad_s":{tag},"steps":2001}}}}"#)
+}
+
+pub struct Server {
+    child: Option<Child>,
+    pub base: String,
+    pub data_dir: PathBuf,
+    pub log: PathBuf,
+}
+
+pub struct TestDir {
+    pub root: tempfile::TempDir,
+}
+
+impl TestDir {
+    pub fn new() -> TestDir {
+        TestDir {
+            root: tempfile::tempdir().expect("tempdir"),
+        }
+    }
+
+    pub fn data(&self) -> PathBuf {
+        self.root.path().join("data")
+    }
+
+    pub fn start(&self, args: &[&str]) -> Server {
+        Server::start(&self.data(), self.root.path(), args)
+    }
+}
+
+static STARTS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
+impl Server {
+    pub fn start(data_dir: &Path, log_dir: &Path, args: &[&str]) -> Server {
+        let n = STARTS.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+        let log = log_dir.join(format!("server-{n}.log"));
+        let log_file = std::fs::File::create(&log).expect("log file");
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_boomcuf"));
+        for (k, _) in std::env::vars() {
+            if k.starts_with("BOOMCUF_") {
+                cmd.env_remove(k);
+            }
+        }
+        cmd.args(["serve", "--bind", "127.0.0.1:0", "--data-dir"])
+            .arg(data_dir)
+            .args(["--log", "info"])
+            .args(args)
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::from(log_file));
+        let mut child = cmd.spawn().expect("spawn boomcuf serve");
+        let stdout = child.stdout.take().expect("stdout");
+        let (tx, rx) = mpsc::channel();
+        std::thread::spawn(move || {
+            for line in BufReader::new(stdout).lines().map_while(Result::ok) {
+                if let Some(url) = line.strip_prefix("listening on ") {
+                    let _ = tx.send(url.trim().to_string());
+                }
+            }
+        });
+        let base = match rx.recv_timeout(Duration::from_secs(60)) {
+            Ok(b) => b,
+            Err(_) => {
+                let _ = child.kill();
+                panic!(
+                    "the server did not print its address; log:\n{}",
+                    std::fs::read_to_string(&log).unwrap_or_default()
+                );
+            }
+        };
+        Server {
+            child: Some(child),
+            base,
+            data_dir: data_dir.to_path_buf(),
+            log,
+        }
+    }
+
+    pub fn url(&self, path: &str) -> String {
+        format!("{}{}", self.base, path)
+    }
+
+    pub fn pid(&self) -> u32 {
+        self.child.as_ref().expect("running").id()
+    }
+
+    /// SIGTERM (graceful shutdown); waits for the exit.
+    pub fn terminate(&mut self, timeout: Duration) -> ExitStatus {
+        let pid = self.pid().to_string();
+        let ok = Command::new("kill")
+            .args(["-TERM", &pid])
+            .status()
+            .expect("kill")
+            .success();
+        assert!(ok, "kill -TERM {pid} failed");
+        let mut child = self.child.take().expect("running");
+        let t0 = Instant::now();
+        loop {
+            if let Some(st) = child.try_wait().expect("wait") {
+                return st;
+            }
+            if t0.elapsed() > timeout {
+                let _ = child.kill();
+                panic!("the server did not stop within {timeout:?} after SIGTERM");
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+
+    /// SIGKILL: a crash.
+    pub fn kill(&mut self) {
+        if let Some(mut child) = self.child.take() {
+            let _ = child.kill();
+            let _ = child.wait();
+        }
+    }
+
+    pub fn log_text(&self) -> String {
+        std::fs::read_to_string(&self.log).unwrap_or_default()
+    }
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        self.kill();
+    }
+}
+
+pub fn client() -> Client {
+    Client::builder()
+        .timeout(Duration::from_secs(60))
+        .redirect(reqwest::redirect::Policy::none())
+        .build()
+        .expect("client")
+}
+
+pub fn post_json(c: &Client, url: &str, body: &str) -> Response {
+    c.post(url)
+        .header("content-type", "application/json")
+        .body(body.to_string())
+        .send()
+        .expect("POST")
+}
+
+pub fn get_json(c: &Client, url: &str) -> (u16, Value) {
+    let r = c.get(url).send().expect("GET");
+    let status = r.status().as_u16();
+    let v: Value = r.json().expect("JSON body");
+    (status, v)
+}
+
+/// Submits and returns (status code, job JSON).
+pub fn submit(c: &Client, s: &Server, body: &str) -> (u16, Value) {
+    let r = post_json(c, &s.url("/v1/analyses"), body);
+    let code = r.status().as_u16();
+    (code, r.json().expect("job JSON"))
+}
+
+/// Polls the job until `pred` holds (panics after `timeout`).
+pub fn wait_for(
+    c: &Client,
+    s: &Server,
+    id: &str,
+    timeout: Duration,
+    what: &str,
+    pred: impl Fn(&Value) -> bool,
+) -> Value {
+    let t0 = Instant::now();
+    loop {
+        let (code, v) = get_json(c, &s.url(&format!("/v1/analyses/{id}")));
+        assert_eq!(code, 200, "status of {id}: {v}");
+        if pred(&v) {
+            return v;
+        }
+        assert!(
+            t0.elapsed() < timeout,
+            "job {id} not {what} within {timeout:?}: {v}"
+        );
+        std::thread::sleep(Duration::from_millis(40));
+    }
+}
+
+pub fn wait_status(c: &Client, s: &Server, id: &str, status: &str, timeout: Duration) -> Value {
+    wait_for(c, s, id, timeout, status, |v| v["status"] == status)
+}
+
+/// Waits until the job is running and has finished at least one spin point.
+pub fn wait_running(c: &Client, s: &Server, id: &str) -> Value {
+    wait_for(c, s, id, Duration::from_secs(60), "running", |v| {
+        assert!(
+            v["status"] == "queued" || v["status"] == "running",
+            "the job should still be in flight (make the test job longer): {v}"
+        );
+        v["status"] == "running" && v["progress"]["points_done"].as_u64().unwrap_or(0) >= 1
+    })
+}
+
+pub fn cancel(c: &Client, s: &Server, id: &str) -> (u16, Value) {
+    let r = c
+        .delete(s.url(&format!("/v1/analyses/{id}")))
+        .send()
+        .expect("DELETE");
+    let code = r.status().as_u16();
+    (code, r.json().expect("JSON"))
+}
+
+/// Asserts an RFC 9457 problem response and returns its JSON.
+pub fn expect_problem(r: Response, status: u16) -> Value {
+    assert_eq!(r.status().as_u16(), status, "status");
+    let ct = r
+        .headers()
+        .get("content-type")
+        .and_then(|v| v.to_str().ok())
+        .unwrap_or("")
+        .to_string();
+    assert_eq!(ct, "application/problem+json");
+    let v: Value = r.json().expect("problem JSON");
+    assert_eq!(v["status"], status, "{v}");
+    assert!(
+        v["type"].as_str().unwrap_or("").starts_with("urn:boomcuf:problem:"),
+        "{v}"
+    );
+    assert!(!v["title"].as_str().unwrap_or("").is_empty(), "{v}");
+    assert!(!v["detail"].as_str().unwrap_or("").is_empty(), "{v}");
+    v
+}
+
+pub fn pointers(problem: &Value) -> Vec<String> {
+    problem["errors"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .map(|e| e["pointer"].as_str().unwrap_or("").to_string())
+                .collect()
+        })
+        .unwrap_or_default()
+}
