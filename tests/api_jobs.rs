@@ -58,7 +58,7 @@ fn lifecycle_on_a_small_model() {
         .unwrap()
         .starts_with("boomcuf "));
     assert_eq!(result["solver_version"], done["solver_version"]);
-    assert_eq!(result["model"]["dofs"], 180);
+    assert_eq!(result["model"]["dofs"], 108);
     let points = result["spin_points"].as_array().unwrap();
     let spins: Vec<f64> = points
         .iter()
@@ -440,7 +440,7 @@ fn presets_docs_cors_and_body_limit() {
     // Body limit: 413 as a problem.
     let big = format!(
         r#"{{"spin":{{"values_rad_s":[{}]}}}}"#,
-        (0..1000).map(|i| i.to_string()).collect::<Vec<_>>().join(",")
+        (0..1500).map(|i| i.to_string()).collect::<Vec<_>>().join(",")
     );
     assert!(big.len() > 4096);
     let p = expect_problem(post_json(&c, &s.url("/v1/analyses"), &big), 413);

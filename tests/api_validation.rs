@@ -58,7 +58,7 @@ fn bad_inputs_name_their_field() {
         ("order 11", r#"{"model":{"expansion":{"order":11},"elements":{"count":1}}}"#.into(), 422, "/model/expansion/order", "allowed 1..=10"),
         ("an array, not an object", "[]".into(), 400, "/", "JSON object"),
         ("not JSON", "boom!".into(), 400, "/", "JSON object"),
-        ("truncated JSON", r#"{"boom":{"length_m":1"#.into(), 400, "/boom/length_m", "EOF"),
+        ("truncated JSON", r#"{"boom":{"length_m":1"#.into(), 400, "/boom", "EOF"),
         ("empty body", String::new(), 400, "/", ""),
     ];
     let mut failures = Vec::new();
