@@ -121,7 +121,9 @@ fn lifecycle_on_a_small_model() {
 
     // Unknown jobs: 404 problems.
     expect_problem(
-        c.get(s.url("/v1/analyses/0000000000000000")).send().unwrap(),
+        c.get(s.url("/v1/analyses/0000000000000000"))
+            .send()
+            .unwrap(),
         404,
     );
     expect_problem(
@@ -214,7 +216,11 @@ fn cancel_stops_a_running_sweep_and_removes_a_queued_job() {
 
     // Queued: cancelled at once.
     let (code, v) = cancel(&c, &s, &b);
-    assert_eq!((code, v["status"].as_str()), (200, Some("cancelled")), "{v}");
+    assert_eq!(
+        (code, v["status"].as_str()),
+        (200, Some("cancelled")),
+        "{v}"
+    );
     // Running: stops at the next spin point.
     let t0 = Instant::now();
     let (code, v) = cancel(&c, &s, &a);
@@ -222,18 +228,24 @@ fn cancel_stops_a_running_sweep_and_removes_a_queued_job() {
     let v = wait_status(&c, &s, &a, "cancelled", T);
     assert!(t0.elapsed() < Duration::from_secs(30));
     let done = v["progress"]["points_done"].as_u64().unwrap();
-    assert!(done >= 1 && done < 2001, "{v}");
+    assert!((1..2001).contains(&done), "{v}");
     // No result; a second cancel is a conflict; unknown: 404.
     expect_problem(
-        c.get(s.url(&format!("/v1/analyses/{a}/result"))).send().unwrap(),
+        c.get(s.url(&format!("/v1/analyses/{a}/result")))
+            .send()
+            .unwrap(),
         409,
     );
     expect_problem(
-        c.delete(s.url(&format!("/v1/analyses/{a}"))).send().unwrap(),
+        c.delete(s.url(&format!("/v1/analyses/{a}")))
+            .send()
+            .unwrap(),
         409,
     );
     expect_problem(
-        c.delete(s.url("/v1/analyses/ffffffffffffffff")).send().unwrap(),
+        c.delete(s.url("/v1/analyses/ffffffffffffffff"))
+            .send()
+            .unwrap(),
         404,
     );
     // The worker is free again: a new job runs.
@@ -248,7 +260,14 @@ fn cancel_stops_a_running_sweep_and_removes_a_queued_job() {
 #[test]
 fn a_full_queue_answers_503_with_retry_after() {
     let dir = TestDir::new();
-    let s = dir.start(&["--workers", "1", "--queue-capacity", "1", "--retry-after-s", "7"]);
+    let s = dir.start(&[
+        "--workers",
+        "1",
+        "--queue-capacity",
+        "1",
+        "--retry-after-s",
+        "7",
+    ]);
     let c = client();
     let (_, a) = submit(&c, &s, &long(21));
     let a = a["id"].as_str().unwrap().to_string();
@@ -280,7 +299,12 @@ fn status_calls_are_prompt_while_every_worker_is_busy() {
     let s = dir.start(&["--workers", "2"]);
     let c = client();
     let ids: Vec<String> = (30..32)
-        .map(|t| submit(&c, &s, &long(t)).1["id"].as_str().unwrap().to_string())
+        .map(|t| {
+            submit(&c, &s, &long(t)).1["id"]
+                .as_str()
+                .unwrap()
+                .to_string()
+        })
         .collect();
     for id in &ids {
         wait_running(&c, &s, id);
@@ -298,7 +322,10 @@ fn status_calls_are_prompt_while_every_worker_is_busy() {
         let _ = r.bytes().unwrap();
         slowest = slowest.max(t0.elapsed());
     }
-    assert!(slowest < Duration::from_secs(1), "slowest status call {slowest:?}");
+    assert!(
+        slowest < Duration::from_secs(1),
+        "slowest status call {slowest:?}"
+    );
     let (_, v) = get_json(&c, &s.url(&format!("/v1/analyses/{}", ids[0])));
     assert_eq!(v["status"], "running", "{v}");
     for id in &ids {
@@ -349,7 +376,10 @@ fn list_filters_and_paginates_newest_first() {
         ("cursor=xyz", "cursor"),
         ("colour=red", "colour"),
     ] {
-        let r = c.get(s.url(&format!("/v1/analyses?{query}"))).send().unwrap();
+        let r = c
+            .get(s.url(&format!("/v1/analyses?{query}")))
+            .send()
+            .unwrap();
         let p = expect_problem(r, 400);
         assert_eq!(pointers(&p), [format!("/query/{name}")], "{query}: {p}");
     }
@@ -401,7 +431,10 @@ fn presets_docs_cors_and_body_limit() {
             .unwrap(),
     )
     .unwrap();
-    assert_eq!(served, committed, "the served document differs from openapi/openapi.json");
+    assert_eq!(
+        served, committed,
+        "the served document differs from openapi/openapi.json"
+    );
 
     // CORS: the configured origin is allowed, others are not.
     let r = c
@@ -440,7 +473,10 @@ fn presets_docs_cors_and_body_limit() {
     // Body limit: 413 as a problem.
     let big = format!(
         r#"{{"spin":{{"values_rad_s":[{}]}}}}"#,
-        (0..1500).map(|i| i.to_string()).collect::<Vec<_>>().join(",")
+        (0..1500)
+            .map(|i| i.to_string())
+            .collect::<Vec<_>>()
+            .join(",")
     );
     assert!(big.len() > 4096);
     let p = expect_problem(post_json(&c, &s.url("/v1/analyses"), &big), 413);
@@ -506,11 +542,16 @@ fn mode_shapes_of_an_unfinished_job_are_a_conflict() {
     let (_, job) = submit(&c, &s, &long(40));
     let id = job["id"].as_str().unwrap().to_string();
     let p = expect_problem(
-        c.get(s.url(&format!("/v1/analyses/{id}/modes/1"))).send().unwrap(),
+        c.get(s.url(&format!("/v1/analyses/{id}/modes/1")))
+            .send()
+            .unwrap(),
         409,
     );
     assert_eq!(p["type"], "urn:boomcuf:problem:not-finished");
-    let r = c.get(s.url(&format!("/v1/analyses/{id}/result"))).send().unwrap();
+    let r = c
+        .get(s.url(&format!("/v1/analyses/{id}/result")))
+        .send()
+        .unwrap();
     assert!(r.headers().get("retry-after").is_some());
     expect_problem(r, 409);
     cancel(&c, &s, &id);

@@ -18,7 +18,11 @@ fn committed_document_matches_the_generated_one() {
         .args(["openapi", "--check", COMMITTED])
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let other = tempfile::NamedTempFile::new().unwrap();
     std::fs::write(other.path(), "{}\n").unwrap();
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_boomcuf"))
@@ -55,7 +59,10 @@ fn document_describes_every_endpoint() {
     }
     let post = &paths["/v1/analyses"]["post"];
     let body = &post["requestBody"]["content"]["application/json"];
-    assert_eq!(body["schema"]["$ref"], "#/components/schemas/AnalysisRequest");
+    assert_eq!(
+        body["schema"]["$ref"],
+        "#/components/schemas/AnalysisRequest"
+    );
     assert_eq!(body["example"]["model"]["expansion"]["order"], 6);
     for code in ["200", "202", "400", "413", "415", "422", "503"] {
         assert!(post["responses"][code].is_object(), "POST {code}");

@@ -83,7 +83,9 @@ fn bad_inputs_name_their_field() {
         let ok = code == *status
             && ct == "application/problem+json"
             && v["status"] == *status
-            && v["type"].as_str().is_some_and(|t| t.starts_with("urn:boomcuf:problem:"))
+            && v["type"]
+                .as_str()
+                .is_some_and(|t| t.starts_with("urn:boomcuf:problem:"))
             && v["title"].is_string()
             && v["detail"].is_string()
             && ptrs.iter().any(|p| p == pointer)

@@ -395,7 +395,12 @@ fn run_job(shared: &Shared, job: &LiveJob) -> JobState {
             return JobState::Failed;
         }
     };
-    tracing::info!(job = id, points = record.points_total, attempt = record.attempts + 1, "job started");
+    tracing::info!(
+        job = id,
+        points = record.points_total,
+        attempt = record.attempts + 1,
+        "job started"
+    );
     let t0 = Instant::now();
     let mut done = 0usize;
     let outcome = catch_unwind(AssertUnwindSafe(|| {
@@ -439,7 +444,11 @@ fn run_job(shared: &Shared, job: &LiveJob) -> JobState {
                 JobState::Cancelled
             } else {
                 log_store(id, store.requeue(id));
-                tracing::info!(job = id, points_done, "job interrupted by shutdown; re-queued");
+                tracing::info!(
+                    job = id,
+                    points_done,
+                    "job interrupted by shutdown; re-queued"
+                );
                 JobState::Queued
             }
         }

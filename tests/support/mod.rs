@@ -250,7 +250,10 @@ pub fn expect_problem(r: Response, status: u16) -> Value {
     let v: Value = r.json().expect("problem JSON");
     assert_eq!(v["status"], status, "{v}");
     assert!(
-        v["type"].as_str().unwrap_or("").starts_with("urn:boomcuf:problem:"),
+        v["type"]
+            .as_str()
+            .unwrap_or("")
+            .starts_with("urn:boomcuf:problem:"),
         "{v}"
     );
     assert!(!v["title"].as_str().unwrap_or("").is_empty(), "{v}");

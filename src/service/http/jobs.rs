@@ -175,7 +175,8 @@ pub async fn submit(
             "the request must be a JSON object".to_string(),
         )));
     }
-    let request = parse_request(text).map_err(|e| reject(ApiError::malformed(e.pointer, e.message)))?;
+    let request =
+        parse_request(text).map_err(|e| reject(ApiError::malformed(e.pointer, e.message)))?;
     validate(&request, &ctx.limits).map_err(|errors| {
         reject(ApiError::invalid(
             errors
@@ -248,7 +249,8 @@ pub async fn submit(
         StatusCode::ACCEPTED
     };
     let mut resp = (code, Json(status)).into_response();
-    resp.headers_mut().insert(header::LOCATION, location(&rec.id));
+    resp.headers_mut()
+        .insert(header::LOCATION, location(&rec.id));
     if let Some(w) = applied {
         if let Ok(v) = HeaderValue::from_str(&format!("wait={w}")) {
             resp.headers_mut().insert("preference-applied", v);
@@ -432,9 +434,18 @@ pub async fn mode_shape(
     let spin = match q.get("spin") {
         None => rates.first().copied().unwrap_or(0.0),
         Some(v) => {
-            let want = v.trim().parse::<f64>().ok().filter(|x| x.is_finite()).ok_or_else(|| {
-                ApiError::bad_parameter("query", "spin", format!("`{v}` is not a finite number [rad/s]"))
-            })?;
+            let want = v
+                .trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| {
+                    ApiError::bad_parameter(
+                        "query",
+                        "spin",
+                        format!("`{v}` is not a finite number [rad/s]"),
+                    )
+                })?;
             rates
                 .iter()
                 .copied()

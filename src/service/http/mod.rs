@@ -132,10 +132,7 @@ pub fn router(ctx: AppState, max_body_bytes: usize, cors: Option<CorsLayer>) -> 
             "/v1/analyses",
             axum::routing::post(jobs::submit).get(jobs::list),
         )
-        .route(
-            "/v1/analyses/{id}",
-            get(jobs::status).delete(jobs::cancel),
-        )
+        .route("/v1/analyses/{id}", get(jobs::status).delete(jobs::cancel))
         .route("/v1/analyses/{id}/result", get(jobs::result))
         .route("/v1/analyses/{id}/input", get(jobs::input))
         .route("/v1/analyses/{id}/events", get(jobs::events))
