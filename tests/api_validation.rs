@@ -123,7 +123,7 @@ fn bad_inputs_name_their_field() {
     let r = post_json(
         &c,
         &s.url("/v1/analyses"),
-        r#"{"boom":{"length_m":-1},"material":{"poisson_ratio":2},"output":{"modes":0}}"#,
+        r#"{"boom":{"length_m":-1},"material":{"poisson_ratio":2},"model":{"expansion":{"order":2}},"output":{"modes":0}}"#,
     );
     let p = expect_problem(r, 422);
     let mut ptrs = pointers(&p);
