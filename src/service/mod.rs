@@ -90,7 +90,8 @@ pub fn serve(args: ServeArgs) -> Result<(), ServeError> {
             metrics,
             limits: args.limits(),
             max_body_bytes: args.max_body_bytes,
-            run: par.run,
+            // Mode-shape solves run beside the jobs: single-threaded, never nested threads.
+            run: crate::analysis::RunSettings { threads: 1 },
             shape_permits: Semaphore::new(par.workers.max(1)),
             retry_after_s: args.retry_after_s,
             max_wait: Duration::from_secs(args.max_wait_s),

@@ -33,7 +33,7 @@ pub struct Ctx {
     pub metrics: Arc<Metrics>,
     pub limits: Limits,
     pub max_body_bytes: usize,
-    /// Threads of the on-demand mode-shape solves.
+    /// Settings of the on-demand mode-shape solves (single-threaded: they run beside jobs).
     pub run: RunSettings,
     /// Concurrent mode-shape solves allowed.
     pub shape_permits: Semaphore,
