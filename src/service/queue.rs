@@ -230,13 +230,13 @@ impl Pool {
             if let Some(job) = job {
                 job.set(|s| s.state = JobState::Cancelled);
             }
-            tracing::info!(job = id, "cancelled while queued");
+            tracing::info!(job = %id, "cancelled while queued");
             return Ok(CancelOutcome::Cancelled);
         }
         match st.live.get(id) {
             Some(job) => {
                 job.cancel.store(true, Ordering::SeqCst);
-                tracing::info!(job = id, "cancellation requested");
+                tracing::info!(job = %id, "cancellation requested");
                 Ok(CancelOutcome::Requested(job.clone()))
             }
             None => Ok(CancelOutcome::NotActive),
@@ -364,11 +364,11 @@ fn run_job(shared: &Shared, job: &LiveJob) -> JobState {
     let record = match store.get(id) {
         Ok(Some(r)) => r,
         Ok(None) => {
-            tracing::error!(job = id, "queued job missing from the store");
+            tracing::error!(job = %id, "queued job missing from the store");
             return JobState::Failed;
         }
         Err(e) => {
-            tracing::error!(job = id, error = %e, "store unavailable; job left queued");
+            tracing::error!(job = %id, error = %e, "store unavailable; job left queued");
             return JobState::Queued;
         }
     };
@@ -376,7 +376,7 @@ fn run_job(shared: &Shared, job: &LiveJob) -> JobState {
         Ok(true) => {}
         Ok(false) => return record.state,
         Err(e) => {
-            tracing::error!(job = id, error = %e, "store unavailable; job left queued");
+            tracing::error!(job = %id, error = %e, "store unavailable; job left queued");
             return JobState::Queued;
         }
     }
@@ -396,7 +396,7 @@ fn run_job(shared: &Shared, job: &LiveJob) -> JobState {
         }
     };
     tracing::info!(
-        job = id,
+        job = %id,
         points = record.points_total,
         attempt = record.attempts + 1,
         "job started"
@@ -425,7 +425,7 @@ fn run_job(shared: &Shared, job: &LiveJob) -> JobState {
                 let total = result.spin_points.len();
                 log_store(id, store.mark_succeeded(id, &json, total, seconds));
                 shared.metrics.observe_solve(seconds);
-                tracing::info!(job = id, seconds, "job succeeded");
+                tracing::info!(job = %id, seconds, "job succeeded");
                 JobState::Succeeded
             }
             Err(e) => {
@@ -440,12 +440,12 @@ fn run_job(shared: &Shared, job: &LiveJob) -> JobState {
         Ok(Err(RunError::Cancelled { points_done, .. })) => {
             if job.cancel.load(Ordering::SeqCst) {
                 log_store(id, store.mark_cancelled(id, points_done).map(|_| ()));
-                tracing::info!(job = id, points_done, "job cancelled");
+                tracing::info!(job = %id, points_done, "job cancelled");
                 JobState::Cancelled
             } else {
                 log_store(id, store.requeue(id));
                 tracing::info!(
-                    job = id,
+                    job = %id,
                     points_done,
                     "job interrupted by shutdown; re-queued"
                 );
@@ -458,7 +458,7 @@ fn run_job(shared: &Shared, job: &LiveJob) -> JobState {
                 message: e.to_string(),
             };
             log_store(id, store.mark_failed(id, &err, done, Some(seconds)));
-            tracing::warn!(job = id, error = %e, "job failed");
+            tracing::warn!(job = %id, error = %e, "job failed");
             JobState::Failed
         }
         Err(panic) => {
@@ -472,7 +472,7 @@ fn run_job(shared: &Shared, job: &LiveJob) -> JobState {
                 message: format!("the solver stopped unexpectedly: {what}"),
             };
             log_store(id, store.mark_failed(id, &err, done, Some(seconds)));
-            tracing::error!(job = id, panic = %what, "solver panicked");
+            tracing::error!(job = %id, panic = %what, "solver panicked");
             JobState::Failed
         }
     }
@@ -480,6 +480,6 @@ fn run_job(shared: &Shared, job: &LiveJob) -> JobState {
 
 fn log_store(id: &str, r: Result<(), StoreError>) {
     if let Err(e) = r {
-        tracing::error!(job = id, error = %e, "could not record the job's outcome");
+        tracing::error!(job = %id, error = %e, "could not record the job's outcome");
     }
 }
