@@ -838,3 +838,77 @@ fn class_result(c: &ModeClass, ordinal: usize) -> ModeClassResult {
         },
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::request::SpinInput;
+
+    fn small() -> AnalysisRequest {
+        let mut r = crate::analysis::paper_preset();
+        r.model.expansion.order = 2;
+        r.model.elements.count = 4;
+        r.output.modes = 3;
+        r.spin = SpinInput {
+            from_rad_s: Some(0.0),
+            to_rad_s: Some(20.0),
+            steps: Some(11),
+            values_rad_s: None,
+        };
+        r
+    }
+
+    #[test]
+    fn progress_is_reported_per_point_and_cancel_stops_the_sweep() {
+        let mut seen = Vec::new();
+        let out = run_with(&small(), &RunSettings::default(), &mut |p| {
+            seen.push(p.points_done);
+            if p.points_done == 3 {
+                Control::Cancel
+            } else {
+                Control::Continue
+            }
+        });
+        assert!(matches!(
+            out,
+            Err(RunError::Cancelled {
+                points_done: 3,
+                points_total: 11
+            })
+        ));
+        assert_eq!(seen, vec![1, 2, 3]);
+        let mut count = 0;
+        let full = run_with(&small(), &RunSettings::default(), &mut |_| {
+            count += 1;
+            Control::Continue
+        })
+        .expect("run");
+        assert_eq!(count, 11);
+        assert_eq!(full.spin_points.len(), 11);
+        assert_eq!(full.branches.len(), 3);
+    }
+
+    #[test]
+    fn coriolis_off_gives_the_undamped_frequencies() {
+        let mut r = small();
+        r.model.coriolis = false;
+        let a = run(&r).expect("run");
+        let model = BeamModel::build(&model_spec(&r)).expect("model");
+        let sys = SpinningSystem::assemble(&model, &spin_setup(&r, &model), faer::Par::Seq)
+            .expect("system");
+        let modes = sys
+            .undamped_modes(
+                20.0,
+                &EigenOptions {
+                    modes: 3,
+                    ..EigenOptions::default()
+                },
+            )
+            .expect("modes");
+        for k in 0..3 {
+            let f = modes.omega2[k].sqrt() / (2.0 * PI);
+            let g = a.spin_points[10].modes[k].frequency_hz;
+            assert!((f - g).abs() < 1e-8 * f, "mode {k}: {f} vs {g}");
+        }
+    }
+}
