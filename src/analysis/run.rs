@@ -309,26 +309,7 @@ pub fn run_with(
     let spin_points: Vec<SpinPoint> = points
         .iter()
         .enumerate()
-        .map(|(p, point)| {
-            let ords = ordinals(&classes[p]);
-            SpinPoint {
-                spin_rad_s: point.spin_rad_s,
-                modes: point
-                    .modes
-                    .iter()
-                    .enumerate()
-                    .map(|(k, m)| ModeResult {
-                        index: k + 1,
-                        frequency_hz: m.omega() / (2.0 * PI),
-                        real_part_rad_s: m.lambda.re,
-                        stability: stability_of(point.verdicts[k]),
-                        branch: branch[p][k],
-                        residual: point.residuals[k],
-                        class: class_result(&classes[p][k], ords[k]),
-                    })
-                    .collect(),
-            }
-        })
+        .map(|(p, point)| spin_point_result(point, &classes[p], &branch[p]))
         .collect();
     let branches = branch_results(&spin_points, &min_mac);
     let label_of_branch = |b: usize| {
@@ -573,6 +554,28 @@ fn result_notes(
     notes
 }
 
+/// The result entry of one sweep point (modes in frequency order, with class and branch).
+fn spin_point_result(point: &SweepPoint, classes: &[ModeClass], branch: &[usize]) -> SpinPoint {
+    let ords = ordinals(classes);
+    SpinPoint {
+        spin_rad_s: point.spin_rad_s,
+        modes: point
+            .modes
+            .iter()
+            .enumerate()
+            .map(|(k, m)| ModeResult {
+                index: k + 1,
+                frequency_hz: m.omega() / (2.0 * PI),
+                real_part_rad_s: m.lambda.re,
+                stability: stability_of(point.verdicts[k]),
+                branch: branch[k],
+                residual: point.residuals[k],
+                class: class_result(&classes[k], ords[k]),
+            })
+            .collect(),
+    }
+}
+
 fn stability_of(v: Verdict) -> Stability {
     match v {
         Verdict::Stable => Stability::Stable,
@@ -770,24 +773,8 @@ pub fn mode_shapes_at(
         .iter()
         .map(|m| classifier.classify(&phase_normalized(&m.vector)))
         .collect();
-    let ords = ordinals(&classes);
-    let result = SpinPoint {
-        spin_rad_s,
-        modes: point
-            .modes
-            .iter()
-            .enumerate()
-            .map(|(k, m)| ModeResult {
-                index: k + 1,
-                frequency_hz: m.omega() / (2.0 * PI),
-                real_part_rad_s: m.lambda.re,
-                stability: stability_of(point.verdicts[k]),
-                branch: k,
-                residual: point.residuals[k],
-                class: class_result(&classes[k], ords[k]),
-            })
-            .collect(),
-    };
+    let branches: Vec<usize> = (0..point.modes.len()).collect();
+    let result = spin_point_result(&point, &classes, &branches);
     Ok(shape_set(req, &sys, &rb, &point, &result, output))
 }
 

@@ -207,36 +207,24 @@ fn back_substitute_lt(l: MatRef<'_, f64>, x: &mut [c64]) {
     }
 }
 
+/// `H = [[0, diag(upper)], [diag(lower), -G'']]`, the state-space matrix of the module doc.
+fn state_matrix(upper: &[f64], lower: &[f64], g2: &Mat<f64>) -> Mat<f64> {
+    let n = upper.len();
+    Mat::<f64>::from_fn(2 * n, 2 * n, |r, c| match (r < n, c < n) {
+        (true, true) => 0.0,
+        (true, false) if c - n == r => upper[r],
+        (false, true) if r - n == c => lower[c],
+        (false, false) => -g2[(r - n, c - n)],
+        _ => 0.0,
+    })
+}
+
 /// `K` positive definite: `i H` is Hermitian; its negative eigenvalues `-w` give `lambda = i w`.
 fn hermitian_pairs(s: &[f64], g2: &Mat<f64>) -> Result<Vec<(c64, Vec<c64>)>, EigenError> {
     let n = s.len();
-    let zero = c64::new(0.0, 0.0);
     // H = [[0, S], [-S, -G'']]; i H.
-    let ih = Mat::<c64>::from_fn(2 * n, 2 * n, |r, c| {
-        let h = match (r < n, c < n) {
-            (true, true) => 0.0,
-            (true, false) => {
-                if c - n == r {
-                    s[r]
-                } else {
-                    0.0
-                }
-            }
-            (false, true) => {
-                if r - n == c {
-                    -s[c]
-                } else {
-                    0.0
-                }
-            }
-            (false, false) => -g2[(r - n, c - n)],
-        };
-        if h == 0.0 {
-            zero
-        } else {
-            c64::new(0.0, h)
-        }
-    });
+    let h = state_matrix(s, &s.iter().map(|v| -v).collect::<Vec<_>>(), g2);
+    let ih = Mat::<c64>::from_fn(2 * n, 2 * n, |r, c| c64::new(0.0, h[(r, c)]));
     let evd = ih
         .self_adjoint_eigen(Side::Lower)
         .map_err(|_| EigenError::Dense)?;
@@ -260,24 +248,8 @@ fn general_pairs(
     g2: &Mat<f64>,
 ) -> Result<Vec<(c64, Vec<c64>)>, EigenError> {
     let n = s.len();
-    let h = Mat::<f64>::from_fn(2 * n, 2 * n, |r, c| match (r < n, c < n) {
-        (true, true) => 0.0,
-        (true, false) => {
-            if c - n == r {
-                s[r]
-            } else {
-                0.0
-            }
-        }
-        (false, true) => {
-            if r - n == c {
-                -lam[c] / s[c]
-            } else {
-                0.0
-            }
-        }
-        (false, false) => -g2[(r - n, c - n)],
-    });
+    let lower: Vec<f64> = (0..n).map(|i| -lam[i] / s[i]).collect();
+    let h = state_matrix(s, &lower, g2);
     let evd = h.eigen().map_err(|_| EigenError::Dense)?;
     let u = evd.U();
     let vals: Vec<c64> = (0..2 * n).map(|i| evd.S().column_vector()[i]).collect();
