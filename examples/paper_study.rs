@@ -259,8 +259,62 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
     }
 
+    // The tip load's shape.
+    println!("\n## 7. The tip load's shape (omega = 1, delta = 0)\n");
+    println!(
+        "The paper does not give the load's size. Its own centrifugal torsional stiffness is \
+        Omega^2 m (h_F^2 - w_F^2) / 12 (w_F along the spin axis x, h_F in the rotation plane z): \
+        zero for the default cube, negative for a box wide along x.\n"
+    );
+    println!("| box l_F x w_F x h_F [mm] | f1, f2, f3 at 0 rad/s [Hz] | at 10 rad/s [Hz] | divergence speeds [rad/s] |");
+    println!("|---|---|---|---|");
+    for (name, size) in [
+        ("20 x 20 x 20 (default)", [0.02, 0.02, 0.02]),
+        ("10 x 100 x 10", [0.01, 0.1, 0.01]),
+        ("10 x 10 x 100", [0.01, 0.01, 0.1]),
+    ] {
+        let mut req = request(1.0, 0.0, 41);
+        if let Some(t) = req.tip_load.as_mut() {
+            t.size = boomcuf::analysis::request::TipSizeInput {
+                along_y_m: size[0],
+                along_x_m: size[1],
+                along_z_m: size[2],
+            };
+        }
+        let r = run(&req)?;
+        let f = |p: usize| {
+            freqs(&r, p)[..3]
+                .iter()
+                .map(|f| format!("{f:.3}"))
+                .collect::<Vec<_>>()
+                .join(" / ")
+        };
+        let div: Vec<String> = r
+            .critical_speeds
+            .divergence
+            .iter()
+            .map(|d| {
+                format!(
+                    "{:.4} ({})",
+                    d.spin_rad_s,
+                    d.label.split(" (").next().unwrap_or("")
+                )
+            })
+            .collect();
+        println!(
+            "| {name} | {} | {} | {} |",
+            f(0),
+            f(20),
+            if div.is_empty() {
+                "none below 20".into()
+            } else {
+                div.join(", ")
+            }
+        );
+    }
+
     // Reduced basis vs full-order, and the baseline cost.
-    println!("\n## 7. Reduced basis against full-order solves\n");
+    println!("\n## 8. Reduced basis against full-order solves\n");
     let mut worst = 0.0f64;
     let mut full_seconds = 0.0;
     let mut full_solves = 0;
@@ -288,7 +342,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         each, against a full-order shift-invert Arnoldi solve of the linearized gyroscopic problem \
         (5,040 + 6 DOFs). Largest relative frequency difference: **{worst:.2e}** (target < 1e-3).\n");
     let study_sum: f64 = results.iter().map(|r| r.1).sum();
-    println!("## 8. Cost\n");
+    println!("## 9. Cost\n");
     println!("| what | time |");
     println!("|---|---|");
     println!("| full study, 12 configurations x 201 spin rates, 2 worker threads | {study_seconds:.2} s |");
@@ -353,7 +407,7 @@ fn plot(path: &str, r: &AnalysisResult, w: f64, d: f64) -> Result<(), Box<dyn st
 }
 
 const EXPLANATION: &str = r#"
-## 9. The differences, explained
+## 10. The differences, explained
 
 * **Static frequencies (table 1)** agree within 0.31 %: the same physics (steel is the
   documented material choice; the paper does not state its material). The residual is the
@@ -384,13 +438,16 @@ const EXPLANATION: &str = r#"
 * **A real divergence** appears when the tip body is wider along the spin axis than in the
   rotation plane: its own centrifugal torsional stiffness Omega^2 m (h_F^2 - w_F^2) / 12 is then
   negative. `boomcuf preset paper --tip-mass-ratio 1 --tip-size 0.01,0.1,0.01 --spin 0:20:81`
-  diverges in torsion between 5 and 10 rad/s; the speed from the pencil equals the zero of
-  the branch on the sweep (tests/validation_spinning.rs). The paper's load size is unknown, so
+  diverges in torsion at 6.0035 rad/s (table 7); the speed from the pencil equals the zero of
+  the branch on the sweep (tests/validation_spinning.rs). Turned by 90 degrees (wide in the
+  rotation plane) the same box stiffens torsion instead. The paper's load size is unknown, so
   this is one plausible reading of its divergences; we keep the neutral cube as the default.
 * **Prestress models (table 6).** The consistent model adds the section's self-balanced
   stress from the in-plane centrifugal load, a torsional stiffness +rho Omega^2 <z^2> per unit
-  length that the analytic model lacks: the torsion modes rise more with spin, the bending
-  modes are unchanged to 1e-4 Hz. For the tip load, the static solve applies the body's pull
+  length that the analytic model lacks: the first torsion frequency rises 0.348 Hz from 0 to
+  20 rad/s instead of 0.310 Hz, the analytic model under-predicting the rise by 11 % (theory.md
+  section 4 measured about 11 % against a converged shell model); the bending modes agree to
+  1e-5 Hz. For the tip load, the static solve applies the body's pull
   as beam-theory tractions on a free tip section: through the rigid end section its ~1 mm
   Poisson boundary layer smeared over a 6 cm element added a spurious, mesh-dependent
   torsional stiffness (+290 % on the first torsion frequency at 5 rad/s for a 0.1 m wide box,

@@ -42,10 +42,9 @@ fn reduced_basis_matches_dense_full_order_with_coriolis() {
             assert!((a - b).abs() < 1e-7 * b, "spin {spin} mode {k}: {a} vs {b}");
             assert_eq!(verdict(red[k].lambda, tol), Verdict::Stable);
             assert_eq!(verdict(full[k].lambda, tol_full), Verdict::Stable);
-            // The residual is dominated by the stiff (axial) part of the Coriolis response; the
-            // frequency error it implies is far smaller (checked above to 1e-7).
+            // Energy-norm residual: the frequency error is of the order of its square.
             let res = rb.residual(spin, true, &red[k]);
-            assert!(res < 0.1, "spin {spin} mode {k}: residual {res}");
+            assert!(res < 1e-3, "spin {spin} mode {k}: residual {res}");
         }
     }
 }

@@ -225,6 +225,9 @@ pub fn reduced_system<'a>(
     solve_system(req, model, &anchor_rates(&req.spin.rates()), settings)
 }
 
+/// Largest energy-norm residual accepted at the probe points before the basis is enriched.
+pub const RESIDUAL_TOLERANCE: f64 = 1e-2;
+
 fn solve_system<'a>(
     req: &AnalysisRequest,
     model: &'a BeamModel,
@@ -233,13 +236,37 @@ fn solve_system<'a>(
 ) -> Result<Solved<'a>, RunError> {
     let sys = SpinningSystem::assemble(model, &spin_setup(req, model), settings.par())?;
     let wanted = req.output.modes.min(sys.dim());
-    let rb = ReducedBasis::build(
-        &sys,
-        anchors,
-        modes_per_anchor(wanted, sys.dim()),
-        req.model.coriolis,
-        &eigen_options(req, settings),
-    )?;
+    let coriolis = req.model.coriolis;
+    let build = |anchors: &[f64]| {
+        ReducedBasis::build(
+            &sys,
+            anchors,
+            modes_per_anchor(wanted, sys.dim()),
+            coriolis,
+            &eigen_options(req, settings),
+        )
+    };
+    let mut anchors = anchors.to_vec();
+    let mut rb = build(&anchors)?;
+    // A priori check at the ends and the middle of the sweep: where the reduced pairs'
+    // residual is above tolerance, the undamped modes there join the basis (at most twice).
+    let rates = req.spin.rates();
+    let probes = [rates[0], rates[rates.len() / 2], rates[rates.len() - 1]];
+    for _ in 0..2 {
+        let mut worst = (0.0f64, rates[0]);
+        for &spin in &probes {
+            let point = sweep_point(&rb, spin, coriolis, wanted)?;
+            let r = point.residuals.iter().copied().fold(0.0f64, f64::max);
+            if r > worst.0 {
+                worst = (r, spin);
+            }
+        }
+        if worst.0 <= RESIDUAL_TOLERANCE || anchors.contains(&worst.1) {
+            break;
+        }
+        anchors.push(worst.1);
+        rb = build(&anchors)?;
+    }
     Ok(Solved { sys, rb })
 }
 
@@ -512,16 +539,17 @@ fn result_notes(
          basis of {} vectors; stability is judged against |Re(lambda)| <= {:.0e} of the largest \
          |lambda| of the reduced problem (a structure-preserving Hermitian solve while K is \
          positive definite, so no spurious real parts). Residuals are relative full-order \
-         residuals of the Ritz pairs; they are dominated by the stiff axial part of the \
-         Coriolis response, the frequency error is orders of magnitude smaller \
-         (docs/performance.md).",
+         residuals of the Ritz pairs in the energy (K_e^-1) norm, checked at the ends and the \
+         middle of the sweep before it runs (the basis is enriched above {:.0e}); the \
+         frequency error is of the order of their square (docs/performance.md).",
         if coriolis {
             "Coriolis included (gyroscopic eigenproblem)."
         } else {
             "Coriolis off: undamped symmetric eigenproblem."
         },
         rb.len(),
-        crate::solver::gyroscopic::STABILITY_TOLERANCE
+        crate::solver::gyroscopic::STABILITY_TOLERANCE,
+        RESIDUAL_TOLERANCE
     ));
     notes.push(format!(
         "Prestress: {}.",

@@ -224,7 +224,8 @@ pub fn negative_count(
     Ok(modes.omega2.iter().filter(|w2| **w2 < 0.0).count())
 }
 
-/// Divergence speeds up to `max_spin_rad_s`, exact to `1e-9` relative: full-order Newton on
+/// Divergence speeds up to `max_spin_rad_s`, to the round-off floor of the undamped eigenvalue
+/// (about 1e-8 relative in `Omega`): full-order Newton on
 /// the undamped eigenvalue through zero, started from the Ritz estimates and verified by
 /// inertia counts. One Cholesky of `K(Omega_max)` tells whether any speed lies below the top
 /// of the range; if it does and no Ritz estimate found it, bisection on that test does.
@@ -288,10 +289,10 @@ fn newton_divergence(
     let mut s = estimate * estimate;
     let mut last_step = f64::INFINITY;
     let mut phi = Vec::new();
-    // kappa is resolved to about 1e-10 of the stiffness scale, so the iteration stops at a
-    // relative step of 1e-10 (or stalls just above it: then the last iterate is accepted if
-    // its step was below 1e-7).
-    for _ in 0..20 {
+    // kappa has a round-off floor of about 1e-8 of the torsion stiffness scale (measured: noise
+    // of 5e-7 rad^2/s^2 on the paper's boom), so Newton stops at a relative step of 1e-8 in
+    // Omega^2, or accepts a stalled iterate whose step is below 1e-6.
+    for _ in 0..8 {
         let spin = s.max(0.0).sqrt();
         let modes = sys.undamped_modes(
             spin,
@@ -320,11 +321,11 @@ fn newton_divergence(
         if s <= 0.0 {
             return Ok(None);
         }
-        if last_step < 1e-10 * s {
+        if last_step < 1e-8 * s {
             break;
         }
     }
-    if last_step > 1e-7 * s {
+    if last_step > 1e-6 * s {
         return Ok(None);
     }
     let spin = s.sqrt();
@@ -367,6 +368,10 @@ pub fn engine_order_crossings(
                 continue;
             };
             let (pa, pb) = (&points[p - 1], &points[p]);
+            // A divergent pair has no frequency: its drop to zero is not a crossing.
+            if pa.verdicts[i] == Verdict::Divergent || pb.verdicts[j] == Verdict::Divergent {
+                continue;
+            }
             for &eo in engine_orders {
                 let g = |spin: f64, omega: f64| omega - eo as f64 * spin;
                 let (ga, gb) = (

@@ -308,6 +308,14 @@ impl SparseCholesky {
             .l_transpose_solve_with_conj(Conj::No, x, par, stack);
     }
 
+    /// `L^-1 P B` for the columns of `B`: `|L^-1 P b|^2 = b^T A^-1 b`, the squared `A^-1`-norm.
+    pub fn l_solve_columns(&self, b: &Mat<f64>, par: Par) -> Mat<f64> {
+        let mut x = Mat::<f64>::from_fn(self.n, b.ncols(), |i, j| b[(self.fwd[i], j)]);
+        let mut mem = MemBuffer::new(self.scratch(b.ncols()));
+        self.l_solve(x.as_mut(), par, MemStack::new(&mut mem));
+        x
+    }
+
     /// Full solve `A x = b` in the original ordering.
     pub fn solve(&self, b: &[f64]) -> Vec<f64> {
         let mut x = Mat::<f64>::from_fn(self.n, 1, |i, _| b[self.fwd[i]]);

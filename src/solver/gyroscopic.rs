@@ -282,9 +282,9 @@ pub struct ReducedBasis {
     pub k2: Mat<f64>,
     pub g1: Mat<f64>,
     pub m: Mat<f64>,
-    /// `R` of the thin QR of `W = [M V, G_1 V, K_e V, K_2 V]`: `|W x| = |R x|` gives
-    /// full-order residual norms without touching full-order vectors (and without the squared
-    /// conditioning of the Gram matrix `W^T W`).
+    /// `R` of the thin QR of `L^-1 P W`, `W = [M V, G_1 V, K_e V, K_2 V]`, `K_e = P^T L L^T P`:
+    /// `|W x|_{K_e^-1} = |R x|` gives full-order residual norms in the energy norm without
+    /// touching full-order vectors (and without the squared conditioning of a Gram matrix).
     r_factor: Mat<f64>,
     pub anchors_rad_s: Vec<f64>,
 }
@@ -342,13 +342,15 @@ impl ReducedBasis {
                 cols.push(solve_of(&sys.g1, v, &mut w));
             }
         }
-        Self::from_vectors(sys, cols, anchors_rad_s)
+        Self::from_vectors(sys, &chol, cols, anchors_rad_s, opts.par)
     }
 
     fn from_vectors(
         sys: &SpinningSystem<'_>,
+        ke_factor: &SparseCholesky,
         cols: Vec<Vec<f64>>,
         anchors_rad_s: &[f64],
+        par: Par,
     ) -> Result<ReducedBasis, EigenError> {
         let v = m_orthonormalize(&sys.mass, cols);
         let r = v.ncols();
@@ -383,7 +385,9 @@ impl ReducedBasis {
                 _ => k2v[(i, j)],
             }
         });
-        let r_factor = w.qr().thin_R().to_owned();
+        // Residuals are measured in the K_e^-1 norm (the energy norm of the error): with
+        // K_e = P^T L L^T P, |r|_{K_e^-1} = |L^-1 P r| = |R x| for the QR of L^-1 P W.
+        let r_factor = ke_factor.l_solve_columns(&w, par).qr().thin_R().to_owned();
         Ok(ReducedBasis {
             ke: sym(project(&kv)),
             k2: sym(project(&k2v)),
@@ -421,7 +425,9 @@ impl ReducedBasis {
     }
 
     /// Relative full-order residual `|(lambda^2 M + lambda G + K) V y| /
-    /// (|lambda|^2 |M V y| + |lambda| |G V y| + |K V y|)`, from the `R` factor of `W`.
+    /// (|lambda|^2 |M V y| + |lambda| |G V y| + |K V y|)`, all norms the `K_e^-1` norm (the
+    /// energy norm: the Euclidean norm is dominated by the stiff axial DOFs and says little
+    /// about the frequency), from the `R` factor.
     pub fn residual(&self, spin_rad_s: f64, coriolis: bool, mode: &QepMode) -> f64 {
         let r = self.len();
         let l = mode.lambda;
