@@ -407,7 +407,12 @@ pub fn run_with(
         .iter()
         .flat_map(|p| p.residuals.iter().copied())
         .fold(0.0f64, f64::max);
-    let notes = result_notes(req, &model, &sys, &rb, &divergences, coriolis);
+    let mut notes = result_notes(req, &model, &sys, &rb, &divergences, coriolis);
+    notes.extend(divergence_cross_check(
+        &divergences,
+        &critical_speeds,
+        &rates,
+    ));
     let lengths: Vec<f64> = (0..model.mesh.elements())
         .map(|e| model.mesh.element_length(e))
         .collect();
@@ -602,6 +607,34 @@ fn spin_point_result(point: &SweepPoint, classes: &[ModeClass], branch: &[usize]
             })
             .collect(),
     }
+}
+
+/// Each divergence speed from the pencil must show on the sweep: a divergent range starting at
+/// the first sweep point above it. A disagreement is reported, not hidden.
+fn divergence_cross_check(
+    divergences: &[Divergence],
+    critical: &CriticalSpeeds,
+    rates: &[f64],
+) -> Vec<String> {
+    let mut notes = Vec::new();
+    for d in divergences {
+        let Some(&next) = rates.iter().find(|&&r| r > d.spin_rad_s) else {
+            continue;
+        };
+        let seen = critical.instability_ranges.iter().any(|r| {
+            r.kind == Stability::Divergent && (r.from_rad_s - next).abs() <= 1e-12 * next.max(1.0)
+        });
+        if !seen && d.negative_above > d.negative_below {
+            notes.push(format!(
+                "Divergence at {:.6} rad/s (pencil) has no divergent range starting at the next \
+                 sweep point ({next} rad/s): with Coriolis the gyroscopic coupling can keep a \
+                 statically unstable mode oscillatory (gyroscopic stabilization), or two \
+                 divergences lie between sweep points.",
+                d.spin_rad_s
+            ));
+        }
+    }
+    notes
 }
 
 fn stability_of(v: Verdict) -> Stability {
