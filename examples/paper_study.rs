@@ -157,17 +157,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for &(w, d) in &configs {
         let r = get(w, d);
         let c = &r.critical_speeds;
-        let div: Vec<String> = c
-            .divergence
-            .iter()
-            .map(|x| {
-                format!(
-                    "{:.3} ({})",
-                    x.spin_rad_s,
-                    x.label.split(" (").next().unwrap_or("")
-                )
-            })
-            .collect();
         let eo = |k: u32| -> String {
             let v: Vec<String> = c
                 .resonances
@@ -188,11 +177,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .collect();
         println!(
             "| {w} | {d} | {} | {} | {} | {} |",
-            if div.is_empty() {
-                "none below 20".into()
-            } else {
-                div.join(", ")
-            },
+            divergence_cell(r, 3),
             eo(1),
             eo(2),
             if un.is_empty() {
@@ -211,13 +196,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let r = get(w, d);
         let cells: Vec<String> = [0usize, 50, 100, 150, 200]
             .iter()
-            .map(|&p| {
-                freqs(r, p)[..5]
-                    .iter()
-                    .map(|f| format!("{f:.3}"))
-                    .collect::<Vec<_>>()
-                    .join(" / ")
-            })
+            .map(|&p| freq_cell(r, p, 5))
             .collect();
         println!("| {w} | {d} | {} |", cells.join(" | "));
     }
@@ -282,34 +261,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             };
         }
         let r = run(&req)?;
-        let f = |p: usize| {
-            freqs(&r, p)[..3]
-                .iter()
-                .map(|f| format!("{f:.3}"))
-                .collect::<Vec<_>>()
-                .join(" / ")
-        };
-        let div: Vec<String> = r
-            .critical_speeds
-            .divergence
-            .iter()
-            .map(|d| {
-                format!(
-                    "{:.4} ({})",
-                    d.spin_rad_s,
-                    d.label.split(" (").next().unwrap_or("")
-                )
-            })
-            .collect();
         println!(
             "| {name} | {} | {} | {} |",
-            f(0),
-            f(20),
-            if div.is_empty() {
-                "none below 20".into()
-            } else {
-                div.join(", ")
-            }
+            freq_cell(&r, 0, 3),
+            freq_cell(&r, 20, 3),
+            divergence_cell(&r, 4)
         );
     }
 
@@ -358,6 +314,36 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("{}", EXPLANATION);
     eprintln!("study {study_seconds:.2} s, worst reduced error {worst:.2e}");
     Ok(())
+}
+
+/// The first `n` frequencies of a spin point, `a / b / c` [Hz].
+fn freq_cell(r: &AnalysisResult, point: usize, n: usize) -> String {
+    freqs(r, point)[..n]
+        .iter()
+        .map(|f| format!("{f:.3}"))
+        .collect::<Vec<_>>()
+        .join(" / ")
+}
+
+/// The divergence speeds with their class, `digits` decimals [rad/s].
+fn divergence_cell(r: &AnalysisResult, digits: usize) -> String {
+    let div: Vec<String> = r
+        .critical_speeds
+        .divergence
+        .iter()
+        .map(|d| {
+            format!(
+                "{:.digits$} ({})",
+                d.spin_rad_s,
+                d.label.split(" (").next().unwrap_or("")
+            )
+        })
+        .collect();
+    if div.is_empty() {
+        "none below 20".into()
+    } else {
+        div.join(", ")
+    }
 }
 
 fn plot(path: &str, r: &AnalysisResult, w: f64, d: f64) -> Result<(), Box<dyn std::error::Error>> {

@@ -222,16 +222,18 @@ pub fn reduced_system<'a>(
     model: &'a BeamModel,
     settings: &RunSettings,
 ) -> Result<Solved<'a>, RunError> {
-    solve_system(req, model, &anchor_rates(&req.spin.rates()), settings)
+    solve_system(req, model, &req.spin.rates(), settings)
 }
 
 /// Largest energy-norm residual accepted at the probe points before the basis is enriched.
 pub const RESIDUAL_TOLERANCE: f64 = 1e-2;
 
+/// The spinning system and a reduced basis for the spin rates `rates` (anchored at the lowest,
+/// probed at the ends and the middle).
 fn solve_system<'a>(
     req: &AnalysisRequest,
     model: &'a BeamModel,
-    anchors: &[f64],
+    rates: &[f64],
     settings: &RunSettings,
 ) -> Result<Solved<'a>, RunError> {
     let sys = SpinningSystem::assemble(model, &spin_setup(req, model), settings.par())?;
@@ -246,11 +248,10 @@ fn solve_system<'a>(
             &eigen_options(req, settings),
         )
     };
-    let mut anchors = anchors.to_vec();
+    let mut anchors = anchor_rates(rates);
     let mut rb = build(&anchors)?;
     // A priori check at the ends and the middle of the sweep: where the reduced pairs'
     // residual is above tolerance, the undamped modes there join the basis (at most twice).
-    let rates = req.spin.rates();
     let probes = [rates[0], rates[rates.len() / 2], rates[rates.len() - 1]];
     for _ in 0..2 {
         let mut worst = (0.0f64, rates[0]);
@@ -281,10 +282,9 @@ pub fn run_with(
     let spec = model_spec(req);
     let model = BeamModel::build(&spec)?;
     let rates = req.spin.rates();
-    let anchors = anchor_rates(&rates);
     let coriolis = req.model.coriolis;
     let t_basis = Instant::now();
-    let Solved { sys, rb } = solve_system(req, &model, &anchors, settings)?;
+    let Solved { sys, rb } = solve_system(req, &model, &rates, settings)?;
     let basis_seconds = t_basis.elapsed().as_secs_f64() - sys.prestress_seconds;
     let wanted = req.output.modes.min(sys.dim());
 
@@ -471,7 +471,7 @@ pub fn run_with(
                 "reduced basis ({} vectors: undamped modes by {} at {} spin rate(s){}) + \
                  structure-preserving dense QEP",
                 rb.len(),
-                eigen_method_name(req, &sys),
+                eigen_options(req, settings).method_for(sys.dim()).name(),
                 rb.anchors_rad_s.len(),
                 if coriolis {
                     ", static K_2 and Coriolis Krylov vectors"
@@ -504,15 +504,6 @@ pub fn base_radius_m(req: &AnalysisRequest) -> f64 {
         (Some(r0), _) => r0,
         (None, Some(delta)) => delta * req.boom.length_m,
         (None, None) => 0.0,
-    }
-}
-
-fn eigen_method_name(req: &AnalysisRequest, sys: &SpinningSystem<'_>) -> &'static str {
-    let opts = eigen_options(req, &RunSettings::default());
-    match opts.force {
-        Some(m) => m.name(),
-        None if sys.dim() <= opts.dense_limit => EigenMethod::DenseInvertedPencil.name(),
-        None => EigenMethod::SparseShiftInvertLanczos.name(),
     }
 }
 
@@ -857,8 +848,7 @@ pub fn classify_system_modes(
     sys: &crate::solver::rotation::SpinningSystem<'_>,
     vectors: &faer::Mat<f64>,
 ) -> Vec<ModeClass> {
-    let full = faer::Mat::from_fn(sys.model.dof_count(), vectors.ncols(), |_, _| 0.0);
-    let mut full = full;
+    let mut full = faer::Mat::<f64>::zeros(sys.model.dof_count(), vectors.ncols());
     for j in 0..vectors.ncols() {
         let v: Vec<f64> = (0..vectors.nrows()).map(|i| vectors[(i, j)]).collect();
         for (i, x) in sys.expand(&v).into_iter().enumerate() {

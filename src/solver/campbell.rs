@@ -474,45 +474,29 @@ pub fn instability_ranges(
     branch: &[Vec<usize>],
 ) -> Vec<(usize, Verdict, usize, usize)> {
     let mut out: Vec<(usize, Verdict, usize, usize)> = Vec::new();
-    let mut open: std::collections::BTreeMap<(usize, u8), usize> = Default::default();
-    let code = |v: Verdict| match v {
-        Verdict::Stable => 0u8,
-        Verdict::Divergent => 1,
-        Verdict::Flutter => 2,
-    };
+    // Open ranges: (branch, verdict) -> first point.
+    let mut open: std::collections::BTreeMap<(usize, Verdict), usize> = Default::default();
     for (p, point) in points.iter().enumerate() {
-        let mut present = std::collections::BTreeSet::new();
-        for (k, v) in point.verdicts.iter().enumerate() {
-            if *v != Verdict::Stable {
-                present.insert((branch[p][k], code(*v)));
-            }
-        }
-        let closed: Vec<(usize, u8)> = open
-            .keys()
-            .filter(|key| !present.contains(key))
-            .copied()
+        let present: std::collections::BTreeSet<(usize, Verdict)> = point
+            .verdicts
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| **v != Verdict::Stable)
+            .map(|(k, v)| (branch[p][k], *v))
             .collect();
-        for key in closed {
-            if let Some(start) = open.remove(&key) {
-                let v = if key.1 == 1 {
-                    Verdict::Divergent
-                } else {
-                    Verdict::Flutter
-                };
-                out.push((key.0, v, start, p - 1));
+        open.retain(|&(b, v), start| {
+            let still = present.contains(&(b, v));
+            if !still {
+                out.push((b, v, *start, p - 1));
             }
-        }
+            still
+        });
         for key in present {
             open.entry(key).or_insert(p);
         }
     }
-    for (key, start) in open {
-        let v = if key.1 == 1 {
-            Verdict::Divergent
-        } else {
-            Verdict::Flutter
-        };
-        out.push((key.0, v, start, points.len() - 1));
+    for ((b, v), start) in open {
+        out.push((b, v, start, points.len() - 1));
     }
     out.sort_by_key(|r| r.2);
     out

@@ -205,26 +205,15 @@ pub fn classify(rigid: &RigidFields, parts: &[Stations]) -> ModeClass {
     for stations in parts {
         for (w, u) in stations.weights.iter().zip(&stations.coefficients) {
             let (amps, inplane, outplane) = rigid.split(u);
-            let sq: Vec<f64> = amps.iter().map(|a| a * a).collect();
-            energy[0] += w * sq[0];
-            energy[1] += w * sq[1];
-            energy[3] += w * sq[2];
-            energy[2] += w * sq[3];
-            energy[4] += w * (sq[4] + sq[5]);
-            energy[5] += w * (inplane - sq[0] - sq[1] - sq[2]).max(0.0);
-            energy[6] += w * (outplane - sq[3] - sq[4] - sq[5]).max(0.0);
-            total += w * (inplane + outplane);
+            let e = station_energies(&amps.map(|a| a * a), inplane, outplane);
+            for k in 0..7 {
+                // Distortion and warping are differences: clamp their round-off per station.
+                energy[k] += w * if k >= 5 { e[k].max(0.0) } else { e[k] };
+            }
+            total += w * e[7];
         }
     }
-    let mut shares = [0.0; 7];
-    if total > 0.0 {
-        for k in 0..7 {
-            shares[k] = energy[k] / total;
-        }
-    }
-    let dominant = (0..7)
-        .max_by(|&a, &b| shares[a].total_cmp(&shares[b]))
-        .unwrap_or(0);
+    let (shares, dominant) = shares_of(&energy, total);
     let nodes = parts.first().and_then(|s| count_nodes(rigid, s, dominant));
     ModeClass {
         shares,
@@ -233,15 +222,51 @@ pub fn classify(rigid: &RigidFields, parts: &[Stations]) -> ModeClass {
     }
 }
 
+/// Class energies of one station, `[bending-x, bending-z, axial, torsion, section rotation,
+/// distortion, warping, total]`, from the products `sq[f]` of the rigid amplitudes (fields
+/// tx, tz, torsion, ty, rot-x, rot-z) and the in-plane and out-of-plane totals.
+fn station_energies(sq: &[f64; 6], inplane: f64, outplane: f64) -> [f64; 8] {
+    [
+        sq[0],
+        sq[1],
+        sq[3],
+        sq[2],
+        sq[4] + sq[5],
+        inplane - sq[0] - sq[1] - sq[2],
+        outplane - sq[3] - sq[4] - sq[5],
+        inplane + outplane,
+    ]
+}
+
+/// Shares (non-negative, over `total`) and the dominant class.
+fn shares_of(energy: &[f64; 7], total: f64) -> ([f64; 7], usize) {
+    let mut shares = [0.0; 7];
+    if total > 0.0 {
+        for (share, e) in shares.iter_mut().zip(energy) {
+            *share = (e / total).max(0.0);
+        }
+    }
+    let dominant = (0..7)
+        .max_by(|&a, &b| shares[a].total_cmp(&shares[b]))
+        .unwrap_or(0);
+    (shares, dominant)
+}
+
+/// The rigid field whose amplitude's sign changes count the nodes of a class (none for
+/// distortion and warping).
+fn node_field(class: usize) -> Option<usize> {
+    match class {
+        0 => Some(0),
+        1 => Some(1),
+        3 => Some(2),
+        2 => Some(3),
+        4 => Some(4),
+        _ => None,
+    }
+}
+
 fn count_nodes(rigid: &RigidFields, stations: &Stations, class: usize) -> Option<usize> {
-    let amp_index = match class {
-        0 => 0,
-        1 => 1,
-        3 => 2,
-        2 => 3,
-        4 => 4,
-        _ => return None,
-    };
+    let amp_index = node_field(class)?;
     let signal: Vec<f64> = stations
         .coefficients
         .iter()
@@ -315,17 +340,11 @@ impl ReducedClassifier {
                         inp += ui[t * 3] * mj[t * 3] + ui[t * 3 + 2] * mj[t * 3 + 2];
                         outp += ui[t * 3 + 1] * mj[t * 3 + 1];
                     }
-                    let aj: Vec<f64> = (0..6).map(|f| amps[s][f * r + j]).collect();
-                    let sq: Vec<f64> = (0..6).map(|f| ai[f] * aj[f]).collect();
+                    let sq: [f64; 6] = std::array::from_fn(|f| ai[f] * amps[s][f * r + j]);
                     let idx = i * r + j;
-                    forms[0][idx] += w * sq[0];
-                    forms[1][idx] += w * sq[1];
-                    forms[3][idx] += w * sq[2];
-                    forms[2][idx] += w * sq[3];
-                    forms[4][idx] += w * (sq[4] + sq[5]);
-                    forms[5][idx] += w * (inp - sq[0] - sq[1] - sq[2]);
-                    forms[6][idx] += w * (outp - sq[3] - sq[4] - sq[5]);
-                    forms[7][idx] += w * (inp + outp);
+                    for (form, e) in forms.iter_mut().zip(station_energies(&sq, inp, outp)) {
+                        form[idx] += w * e;
+                    }
                 }
             }
         }
@@ -348,25 +367,9 @@ impl ReducedClassifier {
             }
             s
         };
-        let total = form(&self.forms[7]);
-        let mut shares = [0.0; 7];
-        if total > 0.0 {
-            for (k, share) in shares.iter_mut().enumerate() {
-                *share = (form(&self.forms[k]) / total).max(0.0);
-            }
-        }
-        let dominant = (0..7)
-            .max_by(|&a, &b| shares[a].total_cmp(&shares[b]))
-            .unwrap_or(0);
-        let amp_index = match dominant {
-            0 => Some(0),
-            1 => Some(1),
-            3 => Some(2),
-            2 => Some(3),
-            4 => Some(4),
-            _ => None,
-        };
-        let nodes = amp_index.map(|f| {
+        let energy: [f64; 7] = std::array::from_fn(|k| form(&self.forms[k]));
+        let (shares, dominant) = shares_of(&energy, form(&self.forms[7]));
+        let nodes = node_field(dominant).map(|f| {
             let signal: Vec<f64> = self
                 .amps
                 .iter()

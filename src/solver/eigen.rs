@@ -72,6 +72,18 @@ impl Default for EigenOptions {
     }
 }
 
+impl EigenOptions {
+    /// The method used for a problem of `n` DOFs: the forced one, else dense up to
+    /// `dense_limit` and sparse above.
+    pub fn method_for(&self, n: usize) -> EigenMethod {
+        self.force.unwrap_or(if n <= self.dense_limit {
+            EigenMethod::DenseInvertedPencil
+        } else {
+            EigenMethod::SparseShiftInvertLanczos
+        })
+    }
+}
+
 #[derive(Debug, Clone, thiserror::Error)]
 pub enum EigenError {
     #[error("the shifted stiffness K - sigma M is not positive definite (sigma = {shift:e})")]
@@ -107,11 +119,7 @@ pub fn lowest_modes(
     opts: &EigenOptions,
 ) -> Result<Modes, EigenError> {
     let n = k.nrows();
-    let method = opts.force.unwrap_or(if n <= opts.dense_limit {
-        EigenMethod::DenseInvertedPencil
-    } else {
-        EigenMethod::SparseShiftInvertLanczos
-    });
+    let method = opts.method_for(n);
     let wanted = opts.modes.min(n);
     let mut modes = match method {
         EigenMethod::DenseInvertedPencil => dense_inverted_pencil(k, m, wanted, opts.shift)?,

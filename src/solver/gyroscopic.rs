@@ -47,7 +47,7 @@ impl QepMode {
 }
 
 /// Verdict on one pair, given the tolerance `tol` [rad/s] on `Re(lambda)`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Verdict {
     Stable,
     Divergent,

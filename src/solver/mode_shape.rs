@@ -7,7 +7,7 @@
 
 use super::model::BeamModel;
 use super::section::SectionShape;
-use super::tip::TipBody;
+use super::tip::{cross, TipBody};
 
 /// Points and quadrilaterals of a surface, with a displacement to be attached per point.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -152,12 +152,8 @@ pub fn tip_displacement(surface: &Surface, masters: &[f64; 6], length_m: f64) ->
         .points
         .iter()
         .map(|pt| {
-            let p = [pt[0], pt[1] - length_m, pt[2]];
-            [
-                a[0] + v[1] * p[2] - v[2] * p[1],
-                a[1] + v[2] * p[0] - v[0] * p[2],
-                a[2] + v[0] * p[1] - v[1] * p[0],
-            ]
+            let w = cross(v, [pt[0], pt[1] - length_m, pt[2]]);
+            [a[0] + w[0], a[1] + w[1], a[2] + w[2]]
         })
         .collect()
 }

@@ -120,12 +120,10 @@ impl<'a> SpinningSystem<'a> {
         let t0 = Instant::now();
         match setup.prestress {
             Prestress::Analytic => {
-                let tip_pull = setup.tip.map_or(0.0, |b| {
-                    let proj = perpendicular_projector(axis);
-                    let c = b.centre_m;
-                    let r = [c[0], tip_radius + c[1], c[2]];
-                    b.mass_kg * (0..3).map(|k| proj[1][k] * r[k]).sum::<f64>()
-                });
+                // The body's radial pull is the y component of its centrifugal load.
+                let tip_pull = setup
+                    .tip
+                    .map_or(0.0, |b| b.centrifugal_load_per_omega2(axis, tip_radius)[1]);
                 add_analytic_geometric(model, axis, r0, tip_pull, &mut k2);
             }
             Prestress::Consistent => {
@@ -202,13 +200,13 @@ impl<'a> SpinningSystem<'a> {
         let mut last = None;
         let omega2 = spin_rad_s * spin_rad_s;
         for scale in [0.0, 1.0, 4.0, 16.0, 64.0, 256.0] {
+            if scale > 0.0 && omega2 == 0.0 {
+                break;
+            }
             let shifted = EigenOptions {
                 shift: opts.shift - scale * omega2,
                 ..*opts
             };
-            if scale > 0.0 && omega2 == 0.0 {
-                break;
-            }
             match lowest_modes(&k, &self.mass, &shifted) {
                 Err(e @ EigenError::NotPositiveDefinite { .. }) => last = Some(e),
                 other => return other,
@@ -358,16 +356,6 @@ fn expand_with(tip_map: &Option<(usize, Mat<f64>)>, v: &[f64]) -> Vec<f64> {
             out
         }
     }
-}
-
-/// `T^T f` for `T = diag(I, T_r)`.
-#[allow(dead_code)]
-fn condense_vector(f: &[f64], first: usize, t: &Mat<f64>) -> Vec<f64> {
-    let mut out = f[..first].to_vec();
-    for k in 0..6 {
-        out.push((0..t.nrows()).map(|r| t[(r, k)] * f[first + r]).sum());
-    }
-    out
 }
 
 /// `T^T A T (+ body)` for `T = diag(I, T_r)`: the tip node's DOFs (from `first` on) are
