@@ -3,9 +3,9 @@
 //!
 //! `cargo run --release --example bench_static [-- ORDER ELEMENTS REPEATS]`
 
-use boomcuf::solver::eigen::{EigenMethod, EigenOptions};
-use boomcuf::solver::element::Grading;
-use boomcuf::solver::model::{BeamModel, ModelSpec};
+use boomcuf::solver::Grading;
+use boomcuf::solver::{BeamModel, ModelSpec};
+use boomcuf::solver::{EigenMethod, EigenOptions};
 use std::time::Instant;
 
 fn peak_rss_mib() -> f64 {

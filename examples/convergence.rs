@@ -5,12 +5,12 @@
 
 #![allow(clippy::needless_range_loop)]
 
-use boomcuf::analysis::run::classify_modes;
+use boomcuf::analysis::inspect::classify_modes;
 use boomcuf::analysis::validate::MAX_ORDER;
-use boomcuf::solver::classify::ordinals;
-use boomcuf::solver::eigen::EigenOptions;
-use boomcuf::solver::element::Grading;
-use boomcuf::solver::model::{BeamModel, ModelSpec};
+use boomcuf::solver::ordinals;
+use boomcuf::solver::EigenOptions;
+use boomcuf::solver::Grading;
+use boomcuf::solver::{BeamModel, ModelSpec};
 use std::f64::consts::PI;
 
 const PAPER: [f64; 5] = [3.134, 5.535, 14.09, 18.01, 19.67];
@@ -55,7 +55,7 @@ fn main() {
     println!("(every number below comes from that run). Boom: L = 1.2 m, r1 = 13.3 mm,");
     println!("theta = 1.85 rad, h = 0.1 mm, steel (E = 200 GPa, nu = 0.3, rho = 7850 kg/m^3),");
     println!("clamped root, no tip load, no spin. Elements B4; `graded` = ends at L (e/n)^2.");
-    println!("N = 1 uses the Poisson-locking correction (theory.md section 2).\n");
+    println!("N = 1 uses the Poisson-locking correction (docs/theory.md section 2).\n");
     let grid: Vec<(usize, usize, Grading)> = (1..=MAX_ORDER)
         .flat_map(|n| {
             [10, 20, 40].into_iter().flat_map(move |ne| {

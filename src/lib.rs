@@ -12,3 +12,4 @@
 pub mod analysis;
 pub mod service;
 pub mod solver;
+pub mod studies;

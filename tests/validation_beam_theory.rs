@@ -2,8 +2,8 @@
 #![allow(clippy::needless_range_loop)]
 
 mod common;
-use boomcuf::solver::element::Grading;
-use boomcuf::solver::section::{Section, SectionShape};
+use boomcuf::solver::Grading;
+use boomcuf::solver::{Section, SectionShape};
 use common::*;
 use std::f64::consts::PI;
 

@@ -3,14 +3,14 @@
 //! same matrices (small models), the structure-preserving stability verdict, and divergence.
 
 mod common;
-use boomcuf::solver::eigen::EigenOptions;
-use boomcuf::solver::element::Grading;
-use boomcuf::solver::gyroscopic::{
+use boomcuf::solver::EigenOptions;
+use boomcuf::solver::Grading;
+use boomcuf::solver::TipBody;
+use boomcuf::solver::{
     dense_full_order, dense_inverted_linearization, full_order_qep, verdict, ReducedBasis, Verdict,
 };
-use boomcuf::solver::model::{BeamModel, ModelSpec};
-use boomcuf::solver::rotation::{Hub, Prestress, SpinSetup, SpinningSystem};
-use boomcuf::solver::tip::TipBody;
+use boomcuf::solver::{BeamModel, ModelSpec};
+use boomcuf::solver::{Hub, Prestress, SpinSetup, SpinningSystem};
 
 fn small_paper_boom(order: usize, elements: usize) -> BeamModel {
     BeamModel::build(&ModelSpec::paper_boom(order, elements, Grading::Root)).expect("model")
@@ -64,7 +64,7 @@ fn arnoldi_full_order_matches_dense_full_order() {
 }
 
 /// A tip box much wider along the spin axis (x) than in the rotation plane has a negative
-/// centrifugal torsional stiffness `Omega^2 m (h^2 - w^2) / 12` (theory.md section 5): the
+/// centrifugal torsional stiffness `Omega^2 m (h^2 - w^2) / 12` (docs/theory.md section 5): the
 /// torsion mode diverges. Beyond that speed the solve must report a real pair, not fail, and
 /// the other modes must still match the dense full-order solve.
 #[test]

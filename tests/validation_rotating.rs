@@ -1,22 +1,22 @@
 //! Rotating slender cantilever (TE 1 with the Poisson fix, solid square) against the rotating
+//! Euler-Bernoulli reference tables (docs/theory.md section 11): flapwise (out of the rotation
+//! plane) from Wright et al. (1982) as tabulated in Bir (2009), AIAA 2009-1035, Table 3a, and
+//! the delta = 1 / chordwise tables verified by Hermite FE and Frobenius series, the rotating
+//! cantilever with a tip mass (Bir 2010, NREL/CP-500-47953, Table 5, after Wright 1982) and the
+//! non-rotating tip-mass frequency equation (Hindawi MPE 2017, 1568019, Table 1; rotary-inertia
+//! rows verified by closed form, FE and series).
 #![allow(clippy::needless_range_loop)]
-//! Euler-Bernoulli tables of `shared/docs/benchmarks.md`: flapwise (out of the rotation plane)
-//! from Wright et al. (1982) as tabulated in Bir (2009), AIAA 2009-1035, Table 3a, and the
-//! delta = 1 / chordwise tables verified there by Hermite FE and Frobenius series, the
-//! rotating cantilever with a tip mass (Bir 2010, NREL/CP-500-47953, Table 5, after Wright
-//! 1982) and the non-rotating tip-mass frequency equation (Hindawi MPE 2017, 1568019, Table 1;
-//! rotary-inertia rows verified by closed form, FE and series in benchmarks.md).
 //! Tolerance 0.2 % (issue 3). Analytic prestress, no Coriolis; the tip mass is a rigid body on
-//! a rigid end section (theory.md section 5) with its centre on the tip section.
+//! a rigid end section (docs/theory.md section 5) with its centre on the tip section.
 
 mod common;
-use boomcuf::analysis::run::classify_system_modes;
-use boomcuf::solver::eigen::EigenOptions;
-use boomcuf::solver::element::Grading;
-use boomcuf::solver::model::BeamModel;
-use boomcuf::solver::rotation::{Hub, Prestress, SpinSetup, SpinningSystem};
-use boomcuf::solver::section::{Section, SectionShape};
-use boomcuf::solver::tip::TipBody;
+use boomcuf::analysis::inspect::classify_system_modes;
+use boomcuf::solver::BeamModel;
+use boomcuf::solver::EigenOptions;
+use boomcuf::solver::Grading;
+use boomcuf::solver::TipBody;
+use boomcuf::solver::{Hub, Prestress, SpinSetup, SpinningSystem};
+use boomcuf::solver::{Section, SectionShape};
 use common::*;
 
 const FLAP_DELTA0: [[f64; 4]; 13] = [
@@ -104,9 +104,9 @@ fn tip_body(mu: f64, j: f64, mass_per_length: f64, length: f64) -> TipBody {
     let s = j * mass_per_length * length.powi(3);
     TipBody {
         mass_kg: mu * mass_per_length * length,
-        centre_m: [0.0; 3],
+        centre_m: [0.0; 3].into(),
         // J_xx = S_yy + S_zz = s, J_zz = S_xx + S_yy = s.
-        second_moment_about_centre: [[s, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, s]],
+        second_moment_about_centre: [[s, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, s]].into(),
     }
 }
 

@@ -3,9 +3,9 @@
 
 use boomcuf::analysis::request::{SpinInput, TipLoadInput, TipSizeInput};
 use boomcuf::analysis::{paper_preset, run, validate, Limits, Stability};
-use boomcuf::solver::element::Grading;
-use boomcuf::solver::model::{BeamModel, ModelSpec};
-use boomcuf::solver::rotation::{analytic_geometric, analytic_stress_geometric, Hub};
+use boomcuf::solver::Grading;
+use boomcuf::solver::{analytic_geometric, analytic_stress_geometric, Hub};
+use boomcuf::solver::{BeamModel, ModelSpec};
 
 #[test]
 fn the_full_stress_routine_fed_the_analytic_tension_reproduces_the_analytic_matrix() {
@@ -25,7 +25,7 @@ fn the_full_stress_routine_fed_the_analytic_tension_reproduces_the_analytic_matr
     assert!(worst < 1e-12 * scale, "{worst:e} vs scale {scale:e}");
 }
 
-/// theory.md section 9: omega = 0, Omega = 20 rad/s, delta = 1, 2, 3 raise the first frequency
+/// docs/theory.md section 9: omega = 0, Omega = 20 rad/s, delta = 1, 2, 3 raise the first frequency
 /// by 53.15, 91.89 and 123.88 % over delta = 0. Tolerance: 1 percentage point (issue 3).
 #[test]
 fn the_papers_rise_of_the_first_frequency_with_base_radius_is_reproduced() {
@@ -51,7 +51,7 @@ fn the_papers_rise_of_the_first_frequency_with_base_radius_is_reproduced() {
 }
 
 /// A tip box 0.2 m wide along the spin axis has a negative centrifugal torsional stiffness
-/// (theory.md section 5): the torsion branch diverges. The divergence speed from the pencil must
+/// (docs/theory.md section 5): the torsion branch diverges. The divergence speed from the pencil must
 /// equal the zero of that branch's `w^2` on the sweep (linear interpolation between the
 /// bracketing points, 0.25 rad/s apart: 1 % tolerance).
 #[test]

@@ -2,8 +2,9 @@
 #![allow(clippy::needless_range_loop)]
 
 mod common;
-use boomcuf::solver::eigen::EigenMethod;
-use boomcuf::solver::element::Grading;
+use boomcuf::solver::EigenMethod;
+use boomcuf::solver::Grading;
+use boomcuf::solver::MotionClass;
 use common::*;
 
 /// Seed paper, static first five frequencies [Hz].
@@ -30,10 +31,10 @@ fn tape_boom_matches_the_papers_static_frequencies() {
         assert_eq!(s.classes[k].dominant_name(), *name, "mode {}", k + 1);
     }
     // Torsion of the open arc is coupled with strong-axis bending (offset shear centre).
-    assert!(s.classes[1].shares[0] > 0.1);
+    assert!(s.classes[1].shares[MotionClass::BendingX] > 0.1);
     // Section shares add to one.
     for c in &s.classes {
-        assert!((c.shares.iter().sum::<f64>() - 1.0).abs() < 1e-9);
+        assert!((c.shares.iter().map(|(_, share)| share).sum::<f64>() - 1.0).abs() < 1e-9);
     }
     // Boom mass rho r1 theta h L.
     let m = 7850.0 * 13.3e-3 * 1.85 * 0.1e-3 * 1.2;
@@ -126,13 +127,13 @@ fn more_section_quadrature_points_change_nothing() {
 #[test]
 fn too_high_an_order_is_refused_with_a_clear_error() {
     let sp = spec(paper_section(), steel(), 1.2, 16, 2, Grading::Root);
-    let err = boomcuf::solver::model::BeamModel::build(&sp).expect_err("must refuse");
+    let err = boomcuf::solver::BeamModel::build(&sp).expect_err("must refuse");
     assert!(err.to_string().contains("numerically unreliable"), "{err}");
 }
 
 #[test]
 fn lower_order_elements_converge_to_the_same_frequencies() {
-    use boomcuf::solver::element::ElementKind;
+    use boomcuf::solver::ElementKind;
     // B3 on 1.5x the elements (the same node count) matches B4 within 0.2 %.
     let reference = solve(
         &spec(paper_section(), steel(), 1.2, 5, 12, Grading::Root),
@@ -157,7 +158,7 @@ fn lower_order_elements_converge_to_the_same_frequencies() {
 
 #[test]
 fn linear_b2_elements_lock_in_bending_but_converge_from_above() {
-    use boomcuf::solver::element::ElementKind;
+    use boomcuf::solver::ElementKind;
     // Measured: weak-axis bending 5.55 / 4.10 / 3.45 Hz on 60 / 120 / 240 B2 (B4: 3.13 Hz).
     // Shear locking of linear elements on a slender boom; the result carries a warning.
     let b4 = solve(

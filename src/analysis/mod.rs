@@ -1,6 +1,16 @@
 //! The analysis as users see it: request/result schema (shared by `boomcuf analyze` and the
-//! HTTP API), validation, and the driver that runs the solver. No I/O here either.
+//! HTTP API), validation, and the driver that runs the solver in named stages. No I/O here
+//! either.
+//!
+//! Data flow: [`request`] -> [`validate`] -> `plan` (the request in solver terms) -> [`run`]
+//! (the stages) -> `report` and `notes` (the [`result`]).
 
+mod notes;
+mod plan;
+mod report;
+mod shapes;
+
+pub mod inspect;
 pub mod request;
 pub mod result;
 pub mod run;

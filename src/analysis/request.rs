@@ -88,7 +88,7 @@ impl Default for SectionInput {
     }
 }
 
-/// Isotropic linear-elastic material. Default: steel (theory.md section 1).
+/// Isotropic linear-elastic material. Default: steel (docs/theory.md section 1).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct MaterialInput {
@@ -127,13 +127,13 @@ pub struct ModelInput {
     pub expansion: ExpansionInput,
     #[serde(default)]
     pub elements: ElementsInput,
-    /// Poisson-locking correction for Taylor orders <= 1 (theory.md section 2).
+    /// Poisson-locking correction for Taylor orders <= 1 (docs/theory.md section 2).
     #[serde(default = "default_true")]
     pub poisson_locking_fix: bool,
     #[serde(default)]
     pub eigen_solver: EigenSolverChoice,
     /// Include the Coriolis (gyroscopic) matrix: `true` solves the quadratic eigenproblem and
-    /// reports stability; `false` the undamped symmetric one (theory.md section 6).
+    /// reports stability; `false` the undamped symmetric one (docs/theory.md section 6).
     #[serde(default = "default_true")]
     pub coriolis: bool,
     #[serde(default)]
@@ -272,7 +272,7 @@ impl Default for OutputInput {
     }
 }
 
-/// How the centrifugal prestress is modelled (theory.md section 4).
+/// How the centrifugal prestress is modelled (docs/theory.md section 4).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum PrestressModel {
@@ -284,7 +284,7 @@ pub enum PrestressModel {
     Consistent,
 }
 
-/// The rigid tip body: a homogeneous cuboid on a rigid end section (theory.md section 5).
+/// The rigid tip body: a homogeneous cuboid on a rigid end section (docs/theory.md section 5).
 /// Give the mass either in kg or as a ratio of the boom mass, not both.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]

@@ -199,7 +199,8 @@ pub struct CriticalSpeeds {
     /// Spin rates where `K(Omega)` is singular, from the pencil `K_e phi = -Omega^2 K_2 phi`
     /// (inertia counts and bisection), up to `searched_up_to_rad_s`.
     pub divergence: Vec<DivergenceSpeed>,
-    /// Crossings of branches with engine-order lines `f = EO Omega / 2 pi`, refined by bisection.
+    /// Crossings of branches with engine-order lines `f = EO Omega / 2 pi`, refined by the
+    /// Illinois method.
     pub resonances: Vec<Resonance>,
     /// Spin ranges where some eigenvalue has `Re(lambda) > 0` on the sweep.
     pub instability_ranges: Vec<InstabilityRange>,
@@ -231,7 +232,7 @@ pub struct InstabilityRange {
     pub to_rad_s: f64,
 }
 
-/// The modes at one spin rate sampled on a surface mesh (theory.md section 8).
+/// The modes at one spin rate sampled on a surface mesh (docs/theory.md section 8).
 ///
 /// Coordinates are in the boom frame: `y` along the boom from the clamped root, `x`, `z` in the
 /// section about its centroid [m] (the root is at `r0` from the spin axis).

@@ -109,16 +109,14 @@ impl Checker {
     }
 }
 
-/// Number of free DOFs a request would produce (clamped root).
+/// Number of free DOFs a request would produce (clamped root); `usize::MAX` if it overflows.
 pub fn dof_count(req: &AnalysisRequest) -> usize {
-    let n = req.model.expansion.order;
-    let m = (n + 1) * (n + 2) / 2;
-    let per = match req.model.elements.kind {
-        super::request::ElementKindInput::B2 => 1,
-        super::request::ElementKindInput::B3 => 2,
-        super::request::ElementKindInput::B4 => 3,
-    };
-    req.model.elements.count * per * m * 3
+    crate::solver::clamped_dof_count(
+        req.model.expansion.order,
+        req.model.elements.count,
+        super::plan::element_kind(req.model.elements.kind),
+    )
+    .unwrap_or(usize::MAX)
 }
 
 pub fn validate(req: &AnalysisRequest, limits: &Limits) -> Result<(), Vec<FieldError>> {

@@ -2,21 +2,21 @@
 //! worker threads, kept in an embedded SQLite store.
 //!
 //! * [`config`]: flags and environment variables;
-//! * [`store`]: SQLite (WAL): jobs, inputs, results, errors, timestamps, mode-shape cache;
-//! * [`queue`]: the bounded queue, the worker threads, cancellation and progress;
-//! * [`http`]: axum routing and thin handlers; [`problem`]: RFC 9457 errors;
-//!   [`dto`]: the service's JSON types; [`openapi`]: the OpenAPI document;
-//! * [`metrics`]: Prometheus text format; [`canonical`]: the identity of a request.
+//! * `store`: SQLite (WAL): jobs, inputs, results, errors, timestamps, mode-shape cache;
+//! * `queue`: the bounded queue, the worker threads, cancellation and progress;
+//! * `http`: axum routing and thin handlers; `problem`: RFC 9457 errors;
+//!   `dto`: the service's JSON types; [`openapi`]: the OpenAPI document;
+//! * `metrics`: Prometheus text format; `canonical`: the identity of a request.
 
-pub mod canonical;
+pub(crate) mod canonical;
 pub mod config;
-pub mod dto;
-pub mod http;
-pub mod metrics;
+pub(crate) mod dto;
+pub(crate) mod http;
+pub(crate) mod metrics;
 pub mod openapi;
-pub mod problem;
-pub mod queue;
-pub mod store;
+pub(crate) mod problem;
+pub(crate) mod queue;
+pub(crate) mod store;
 
 use config::{LogFormat, ServeArgs};
 use std::sync::Arc;

@@ -1,7 +1,7 @@
 //! The OpenAPI 3.1 document (utoipa), served at `/openapi.json` and committed as
 //! `openapi/openapi.json` (`boomcuf openapi --out openapi/openapi.json`; `--check` compares).
 
-use super::http::{jobs, system};
+use super::http::{events, jobs, modes, submit, system};
 use utoipa::OpenApi;
 
 #[derive(OpenApi)]
@@ -14,14 +14,14 @@ SI units everywhere, named in the field. Errors are RFC 9457 problem details (`a
         license(name = "MIT")
     ),
     paths(
-        jobs::submit,
+        submit::submit,
         jobs::list,
         jobs::status,
         jobs::cancel,
         jobs::result,
         jobs::input,
-        jobs::mode_shape,
-        jobs::events,
+        modes::mode_shape,
+        events::events,
         system::presets,
         system::preset,
         system::healthz,

@@ -1,5 +1,6 @@
 //! RFC 9457 problem details (`application/problem+json`) for every error the API returns.
 
+use crate::analysis::FieldError;
 use axum::http::{header, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
 use serde::{Deserialize, Serialize};
@@ -19,6 +20,15 @@ pub struct ProblemField {
         example = "7 is out of range: allowed (0, 6.283185307179586) rad (an open arc; use closed_tube for a full circle)"
     )]
     pub message: String,
+}
+
+impl From<FieldError> for ProblemField {
+    fn from(e: FieldError) -> Self {
+        ProblemField {
+            pointer: e.pointer,
+            message: e.message,
+        }
+    }
 }
 
 /// An error (RFC 9457 problem details, `application/problem+json`).
@@ -91,7 +101,8 @@ impl ApiError {
     }
 
     /// 422: well-formed, but values out of their allowed ranges.
-    pub fn invalid(errors: Vec<ProblemField>) -> Self {
+    pub fn invalid(errors: Vec<FieldError>) -> Self {
+        let errors: Vec<ProblemField> = errors.into_iter().map(ProblemField::from).collect();
         let n = errors.len();
         ApiError::new(
             StatusCode::UNPROCESSABLE_ENTITY,

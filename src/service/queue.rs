@@ -419,6 +419,22 @@ fn run_job(shared: &Shared, job: &LiveJob) -> JobState {
         })
     }));
     let seconds = t0.elapsed().as_secs_f64();
+    record_outcome(shared, job, outcome, done, seconds)
+}
+
+/// What a run ended with.
+type Outcome = std::thread::Result<Result<crate::analysis::AnalysisResult, RunError>>;
+
+/// Writes a finished run's outcome to the store; returns the job's state.
+fn record_outcome(
+    shared: &Shared,
+    job: &LiveJob,
+    outcome: Outcome,
+    done: usize,
+    seconds: f64,
+) -> JobState {
+    let id = job.id.as_str();
+    let store = &shared.store;
     match outcome {
         Ok(Ok(result)) => match serde_json::to_string(&result) {
             Ok(json) => {

@@ -1,11 +1,11 @@
 #![allow(dead_code)]
-use boomcuf::analysis::run::classify_modes;
-use boomcuf::solver::classify::ModeClass;
-use boomcuf::solver::eigen::{EigenMethod, EigenOptions};
-use boomcuf::solver::element::Grading;
-use boomcuf::solver::material::Isotropic;
-use boomcuf::solver::model::{BeamModel, ModelSpec};
-use boomcuf::solver::section::Section;
+use boomcuf::analysis::inspect::classify_modes;
+use boomcuf::solver::Grading;
+use boomcuf::solver::Isotropic;
+use boomcuf::solver::ModeClass;
+use boomcuf::solver::Section;
+use boomcuf::solver::{BeamModel, ModelSpec};
+use boomcuf::solver::{EigenMethod, EigenOptions};
 use std::f64::consts::PI;
 
 pub fn steel() -> Isotropic {

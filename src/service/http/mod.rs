@@ -1,8 +1,12 @@
 //! The HTTP layer (axum): routing, middleware (request ids, tracing, CORS, body limit) and
 //! thin handlers over the queue and the store.
 
-pub mod jobs;
-pub mod system;
+pub(crate) mod events;
+pub(crate) mod jobs;
+pub(crate) mod modes;
+pub(crate) mod query;
+pub(crate) mod submit;
+pub(crate) mod system;
 
 use super::metrics::Metrics;
 use super::openapi::ApiDoc;
@@ -11,7 +15,7 @@ use super::queue::Pool;
 use super::store::Store;
 use crate::analysis::{Limits, RunSettings};
 use axum::extract::DefaultBodyLimit;
-use axum::http::{header, HeaderName, HeaderValue, Method, Request, StatusCode};
+use axum::http::{header, HeaderName, HeaderValue, Method, Request};
 use axum::routing::get;
 use axum::Router;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -130,13 +134,13 @@ pub fn router(ctx: AppState, max_body_bytes: usize, cors: Option<CorsLayer>) -> 
     let api = Router::new()
         .route(
             "/v1/analyses",
-            axum::routing::post(jobs::submit).get(jobs::list),
+            axum::routing::post(submit::submit).get(jobs::list),
         )
         .route("/v1/analyses/{id}", get(jobs::status).delete(jobs::cancel))
         .route("/v1/analyses/{id}/result", get(jobs::result))
         .route("/v1/analyses/{id}/input", get(jobs::input))
-        .route("/v1/analyses/{id}/events", get(jobs::events))
-        .route("/v1/analyses/{id}/modes/{k}", get(jobs::mode_shape))
+        .route("/v1/analyses/{id}/events", get(events::events))
+        .route("/v1/analyses/{id}/modes/{k}", get(modes::mode_shape))
         .route("/v1/presets", get(system::presets))
         .route("/v1/presets/{name}", get(system::preset))
         .route("/healthz", get(system::healthz))
@@ -181,9 +185,4 @@ pub fn router(ctx: AppState, max_body_bytes: usize, cors: Option<CorsLayer>) -> 
                 ),
         )
         .layer(SetRequestIdLayer::new(x_request_id, make_id))
-}
-
-/// `StatusCode` helper for handlers building responses by hand.
-pub fn status(code: u16) -> StatusCode {
-    StatusCode::from_u16(code).unwrap_or(StatusCode::INTERNAL_SERVER_ERROR)
 }

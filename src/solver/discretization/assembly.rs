@@ -9,6 +9,7 @@ use super::element::{element_ends, AxialIntegrals, ElementKind, Grading};
 use super::nuclei::SectionIntegrals;
 use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 use faer::Mat;
+use nalgebra::Matrix3;
 
 /// The 1-D mesh along the boom.
 #[derive(Clone, Debug)]
@@ -40,22 +41,6 @@ impl Mesh {
         e * k..e * k + k + 1
     }
 
-    /// Station of every node [m].
-    pub fn node_stations(&self) -> Vec<f64> {
-        let mut y = Vec::with_capacity(self.nodes());
-        let refs = self.kind.reference_nodes();
-        for e in 0..self.elements() {
-            let (a, b) = (self.ends[e], self.ends[e + 1]);
-            for (i, xi) in refs.iter().enumerate() {
-                if e > 0 && i == 0 {
-                    continue;
-                }
-                y.push(a + 0.5 * (xi + 1.0) * (b - a));
-            }
-        }
-        y
-    }
-
     pub fn element_length(&self, e: usize) -> f64 {
         self.ends[e + 1] - self.ends[e]
     }
@@ -65,17 +50,25 @@ impl Mesh {
 #[derive(Clone, Debug)]
 pub struct DofMap {
     pub m: usize,
-    pub nodes: usize,
     pub free: usize,
+}
+
+/// Free DOFs of a clamped boom of `elements` elements of `kind` at Taylor order `order`:
+/// `(nodes - 1) M 3` with `M = (N + 1)(N + 2) / 2`; `None` if that overflows.
+pub fn clamped_dof_count(order: usize, elements: usize, kind: ElementKind) -> Option<usize> {
+    let m = order.checked_add(1)?.checked_mul(order.checked_add(2)?)? / 2;
+    elements
+        .checked_mul(kind.nodes() - 1)?
+        .checked_mul(m)?
+        .checked_mul(3)
 }
 
 impl DofMap {
     /// Clamped root: every generalized DOF of node 0 is fixed (warping and Poisson
-    /// contraction restrained, theory.md section 3).
+    /// contraction restrained, docs/theory.md section 3).
     pub fn clamped_root(m: usize, nodes: usize) -> Self {
         DofMap {
             m,
-            nodes,
             free: (nodes - 1) * m * 3,
         }
     }
@@ -156,7 +149,7 @@ pub fn element_product(
     gram: &Mat<f64>,
     axial: &AxialIntegrals,
     axial_pair: usize,
-    component: &[[f64; 3]; 3],
+    component: &Matrix3<f64>,
 ) -> Mat<f64> {
     let (m, n) = (gram.nrows(), axial.nodes);
     let size = n * m * 3;
@@ -172,7 +165,7 @@ pub fn element_product(
                     }
                     for a in 0..3 {
                         for b in 0..3 {
-                            let p = component[a][b];
+                            let p = component[(a, b)];
                             if p != 0.0 {
                                 out[((i * m + tau) * 3 + a, (j * m + s) * 3 + b)] = g * p;
                             }
@@ -184,8 +177,6 @@ pub fn element_product(
     }
     out
 }
-
-pub const IDENTITY3: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
 
 /// Sparsity pattern where each column holds one contiguous band of rows.
 #[derive(Clone, Debug)]
@@ -220,10 +211,6 @@ impl BandedPattern {
             col_ptr.push(last + hi[c] - lo[c] + 1);
         }
         BandedPattern { n, lo, col_ptr }
-    }
-
-    pub fn dim(&self) -> usize {
-        self.n
     }
 
     pub fn zeros(&self) -> Vec<f64> {
@@ -273,32 +260,4 @@ impl BandedPattern {
             SymbolicSparseColMat::new_checked(self.n, self.n, self.col_ptr.clone(), None, row_idx);
         SparseColMat::new(symbolic, values)
     }
-}
-
-/// `y = A x` for a sparse matrix stored in full.
-pub fn sparse_matvec(a: &SparseColMat<usize, f64>, x: &[f64], y: &mut [f64]) {
-    y.iter_mut().for_each(|v| *v = 0.0);
-    let (sym, vals) = a.parts();
-    let col_ptr = sym.col_ptr();
-    let row_idx = sym.row_idx();
-    for (c, xc) in x.iter().enumerate().take(sym.ncols()) {
-        if *xc == 0.0 {
-            continue;
-        }
-        for k in col_ptr[c]..col_ptr[c + 1] {
-            y[row_idx[k]] += vals[k] * xc;
-        }
-    }
-}
-
-/// Dense copy of a sparse matrix (for small reference solves and tests).
-pub fn to_dense(a: &SparseColMat<usize, f64>) -> Mat<f64> {
-    let (sym, vals) = a.parts();
-    let mut d = Mat::<f64>::zeros(sym.nrows(), sym.ncols());
-    for c in 0..sym.ncols() {
-        for k in sym.col_ptr()[c]..sym.col_ptr()[c + 1] {
-            d[(sym.row_idx()[k], c)] += vals[k];
-        }
-    }
-    d
 }

@@ -1,5 +1,9 @@
 //! One-dimensional quadrature rules shared by the section and the beam elements.
 
+/// Newton on a node stops below this step (the nodes lie in [-1, 1]: an absolute ulp-level
+/// step).
+const NEWTON_TOLERANCE: f64 = 1e-16;
+
 /// Gauss-Legendre nodes and weights on `[-1, 1]` (exact for polynomials of degree `2n - 1`).
 ///
 /// Newton iteration on the Legendre recurrence from Chebyshev-like initial guesses; accurate
@@ -15,7 +19,7 @@ pub fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
             dp = d;
             let dx = p / d;
             x -= dx;
-            if dx.abs() < 1e-16 {
+            if dx.abs() < NEWTON_TOLERANCE {
                 break;
             }
         }

@@ -1,35 +1,42 @@
 //! A complete beam model: section -> expansion -> mesh -> nuclei -> assembled K and M.
 
-use super::assembly::{element_product, element_stiffness, BandedPattern, DofMap, Mesh, IDENTITY3};
-use super::eigen::{lowest_modes, EigenError, EigenOptions, Modes};
+use super::assembly::{element_product, element_stiffness, BandedPattern, DofMap, Mesh};
 use super::element::{AxialIntegrals, ElementKind, Grading};
 use super::expansion::{BasisError, SectionBasis};
 use super::material::{without_poisson_locking, Isotropic, Stiffness};
 use super::nuclei::SectionIntegrals;
 use super::section::{QuadratureDensity, Section, SectionProperties, SectionQuadrature};
+use crate::solver::linalg::pencil::{lowest_modes, EigenError, EigenOptions, Modes};
 use faer::sparse::SparseColMat;
+use nalgebra::Matrix3;
 use std::time::Instant;
 
 /// Everything that defines the discrete non-rotating model.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ModelSpec {
+    /// The cross-section.
     pub section: Section,
+    /// Boom length from the clamped root to the tip [m].
     pub length_m: f64,
+    /// The material.
     pub material: Isotropic,
     /// Taylor expansion order N.
     pub order: usize,
+    /// Number of beam elements.
     pub elements: usize,
+    /// Lagrange element kind (B2, B3, B4).
     pub element_kind: ElementKind,
+    /// How element lengths are distributed along the boom.
     pub grading: Grading,
     /// Extra section quadrature points beyond the default (for quadrature-independence checks).
     pub quadrature_refinement: usize,
-    /// Apply the Poisson-locking correction when `order <= 1` (theory.md section 2). Off only
+    /// Apply the Poisson-locking correction when `order <= 1` (docs/theory.md section 2). Off only
     /// to reproduce published uncorrected TE1 numbers.
     pub poisson_locking_fix: bool,
 }
 
 impl ModelSpec {
-    /// The seed paper's boom (L = 1.2 m, its tape section) in steel (theory.md section 1), B4
+    /// The seed paper's boom (L = 1.2 m, its tape section) in steel (docs/theory.md section 1), B4
     /// elements, with the given expansion order and mesh.
     pub fn paper_boom(order: usize, elements: usize, grading: Grading) -> ModelSpec {
         ModelSpec {
@@ -50,14 +57,18 @@ impl ModelSpec {
     }
 }
 
+/// Why a model could not be built or solved.
 #[derive(Debug, Clone, thiserror::Error)]
 pub enum ModelError {
+    /// The expansion basis is unreliable at this order on this section.
     #[error(transparent)]
     Basis(#[from] BasisError),
+    /// An eigen-solve or factorization failed.
     #[error(transparent)]
     Eigen(#[from] EigenError),
 }
 
+/// Where the build's time went.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct BuildTimings {
     /// Section quadrature, orthonormal basis and section integrals [s].
@@ -69,26 +80,30 @@ pub struct BuildTimings {
 /// The assembled, clamped, non-rotating model.
 #[derive(Clone, Debug)]
 pub struct BeamModel {
+    /// What was built.
     pub spec: ModelSpec,
-    pub quadrature: SectionQuadrature,
+    pub(crate) quadrature: SectionQuadrature,
+    /// Area, centroid and second moments from the solver's own quadrature.
     pub properties: SectionProperties,
-    pub basis: SectionBasis,
-    pub integrals: SectionIntegrals,
-    pub mesh: Mesh,
-    pub dofs: DofMap,
-    pub pattern: BandedPattern,
+    pub(crate) basis: SectionBasis,
+    pub(crate) integrals: SectionIntegrals,
+    pub(crate) mesh: Mesh,
+    pub(crate) dofs: DofMap,
+    pub(crate) pattern: BandedPattern,
     /// Elastic stiffness `K_e` [N/m].
-    pub stiffness: SparseColMat<usize, f64>,
+    pub(crate) stiffness: SparseColMat<usize, f64>,
     /// Consistent mass `M` [kg].
-    pub mass: SparseColMat<usize, f64>,
-    /// Whether the N <= 1 Poisson-locking correction of theory.md section 2 was applied.
+    pub(crate) mass: SparseColMat<usize, f64>,
+    /// Whether the N <= 1 Poisson-locking correction of docs/theory.md section 2 was applied.
     pub poisson_correction: bool,
     /// The 6x6 material stiffness actually used (after that correction) [Pa].
-    pub material_stiffness: Stiffness,
+    pub(crate) material_stiffness: Stiffness,
+    /// Where the build's time went.
     pub timings: BuildTimings,
 }
 
 impl BeamModel {
+    /// Section quadrature, orthonormal basis, section integrals, mesh and assembly.
     pub fn build(spec: &ModelSpec) -> Result<BeamModel, ModelError> {
         let t0 = Instant::now();
         let density = QuadratureDensity::for_order(spec.order).refined(spec.quadrature_refinement);
@@ -126,7 +141,7 @@ impl BeamModel {
             pattern.add(
                 &mut mv,
                 map,
-                &element_product(&integrals.mass, &axial, 0, &IDENTITY3),
+                &element_product(&integrals.mass, &axial, 0, &Matrix3::identity()),
             );
         }
         let stiffness = pattern.to_sparse(kv);
@@ -157,6 +172,7 @@ impl BeamModel {
         self.integrals.mass_per_length_kg_m * self.spec.length_m
     }
 
+    /// Free DOFs of the clamped model.
     pub fn dof_count(&self) -> usize {
         self.dofs.free
     }

@@ -5,9 +5,10 @@
 //! Coordinates are in the boom frame: `y` from the clamped root, `(x, z)` about the section
 //! centroid [m].
 
-use super::model::BeamModel;
-use super::section::SectionShape;
-use super::tip::{cross, TipBody};
+use crate::solver::discretization::model::BeamModel;
+use crate::solver::discretization::section::SectionShape;
+use crate::solver::spinning::rigid_body::TipBody;
+use nalgebra::{Vector3, Vector6};
 
 /// Points and quadrilaterals of a surface, with a displacement to be attached per point.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -20,12 +21,8 @@ pub struct Surface {
 /// it closes on itself.
 pub fn section_curve(model: &BeamModel, points: usize) -> (Vec<(f64, f64)>, bool) {
     let section = &model.spec.section;
-    let [cx, cz] = model.quadrature.centroid_in_shape_m;
-    let (s, c) = section.rotation_rad.sin_cos();
-    let place = |x: f64, z: f64| {
-        let (dx, dz) = (x - cx, z - cz);
-        (dx * c + dz * s, -dx * s + dz * c)
-    };
+    let placement = model.quadrature.placement;
+    let place = |x: f64, z: f64| placement.place(x, z);
     let n = points.max(2);
     match section.shape {
         SectionShape::OpenArc {
@@ -143,17 +140,15 @@ pub fn tip_box(body: &TipBody, edges_yxz_m: [f64; 3], length_m: f64) -> Surface 
 }
 
 /// Rigid-body displacement `a + v x p` of the box points (`p` from the tip-section centroid).
-pub fn tip_displacement(surface: &Surface, masters: &[f64; 6], length_m: f64) -> Vec<[f64; 3]> {
-    let (a, v) = (
-        [masters[0], masters[1], masters[2]],
-        [masters[3], masters[4], masters[5]],
-    );
+pub fn tip_displacement(surface: &Surface, masters: &Vector6<f64>, length_m: f64) -> Vec<[f64; 3]> {
+    let a = masters.fixed_rows::<3>(0).into_owned();
+    let v = masters.fixed_rows::<3>(3).into_owned();
     surface
         .points
         .iter()
         .map(|pt| {
-            let w = cross(v, [pt[0], pt[1] - length_m, pt[2]]);
-            [a[0] + w[0], a[1] + w[1], a[2] + w[2]]
+            let u = a + v.cross(&Vector3::new(pt[0], pt[1] - length_m, pt[2]));
+            [u.x, u.y, u.z]
         })
         .collect()
 }
@@ -161,8 +156,8 @@ pub fn tip_displacement(surface: &Surface, masters: &[f64; 6], length_m: f64) ->
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::solver::element::Grading;
-    use crate::solver::model::ModelSpec;
+    use crate::solver::discretization::element::Grading;
+    use crate::solver::discretization::model::ModelSpec;
 
     #[test]
     fn a_rigid_translation_is_sampled_exactly_everywhere() {
@@ -194,7 +189,7 @@ mod tests {
     fn tip_box_rotation_moves_corners_by_v_cross_p() {
         let body = TipBody::cuboid(1.0, [0.02, 0.04, 0.06], [0.0; 3]);
         let surface = tip_box(&body, [0.02, 0.04, 0.06], 1.0);
-        let u = tip_displacement(&surface, &[0.0, 0.0, 0.0, 0.0, 1.0, 0.0], 1.0);
+        let u = tip_displacement(&surface, &Vector6::new(0.0, 0.0, 0.0, 0.0, 1.0, 0.0), 1.0);
         for (p, d) in surface.points.iter().zip(&u) {
             // Rotation about y: (z, 0, -x).
             assert!((d[0] - p[2]).abs() < 1e-15 && (d[2] + p[0]).abs() < 1e-15);

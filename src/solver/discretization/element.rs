@@ -6,12 +6,16 @@ use super::quadrature::gauss_legendre;
 /// Lagrange element with 2, 3 or 4 equally spaced nodes (B2, B3, B4).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum ElementKind {
+    /// Two nodes (linear).
     B2,
+    /// Three nodes (quadratic).
     B3,
+    /// Four nodes (cubic).
     B4,
 }
 
 impl ElementKind {
+    /// Nodes per element.
     pub fn nodes(self) -> usize {
         match self {
             ElementKind::B2 => 2,
@@ -67,7 +71,7 @@ pub enum Grading {
     /// Equal lengths.
     Uniform,
     /// Element ends at `y_e = L (e / n_e)^2`: short elements at the clamped root, where the
-    /// restrained warping and Poisson contraction make a boundary layer (theory.md section 3).
+    /// restrained warping and Poisson contraction make a boundary layer (docs/theory.md section 3).
     Root,
 }
 
@@ -123,7 +127,7 @@ impl AxialIntegrals {
 
 impl AxialIntegrals {
     /// Only `I^{yy}_{ij} = int w(y) N_i,y N_j,y dy` over `[y_a, y_b]` for a smooth weight
-    /// (the axial prestress of theory.md section 4, quadratic in y: integrated exactly).
+    /// (the axial prestress of docs/theory.md section 4, quadratic in y: integrated exactly).
     pub fn weighted_yy(kind: ElementKind, y_a: f64, y_b: f64, weight: &dyn Fn(f64) -> f64) -> Self {
         let n = kind.nodes();
         let (xs, ws) = gauss_legendre(n + 2);

@@ -9,8 +9,11 @@ pub const ZZ: usize = 2;
 /// Isotropic linear-elastic material, SI units.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Isotropic {
+    /// Young's modulus E [Pa].
     pub youngs_modulus_pa: f64,
+    /// Poisson's ratio nu.
     pub poisson_ratio: f64,
+    /// Density rho [kg/m^3].
     pub density_kg_m3: f64,
 }
 
@@ -18,6 +21,7 @@ pub struct Isotropic {
 pub type Stiffness = [[f64; 6]; 6];
 
 impl Isotropic {
+    /// `G = E / (2 (1 + nu))` [Pa].
     pub fn shear_modulus_pa(&self) -> f64 {
         self.youngs_modulus_pa / (2.0 * (1.0 + self.poisson_ratio))
     }
@@ -39,7 +43,7 @@ impl Isotropic {
     }
 }
 
-/// The Poisson-locking correction for Taylor orders `N <= 1` (theory.md section 2): a linear
+/// The Poisson-locking correction for Taylor orders `N <= 1` (docs/theory.md section 2): a linear
 /// section field cannot contract with the bending strain, so the full 3-D law makes bending
 /// too stiff by `(1 - nu) / ((1 + nu)(1 - 2 nu))`. We keep the law for the section strains
 /// but set `sigma_yy = E eps_yy` and drop its coupling to `eps_xx`, `eps_zz`.

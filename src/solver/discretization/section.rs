@@ -6,6 +6,7 @@
 //! rotated by the user's angle.
 
 use super::quadrature::gauss_legendre_on;
+use nalgebra::{Rotation2, Vector2};
 use std::f64::consts::PI;
 
 /// Shape of the cross-section, SI units.
@@ -14,21 +15,36 @@ pub enum SectionShape {
     /// Thin circular arc (the tape spring): mid-surface radius, subtended angle, wall
     /// thickness. Symmetric about the z axis before rotation; the open side faces -z.
     OpenArc {
+        /// Mid-surface radius [m].
         radius_m: f64,
+        /// Subtended angle [rad].
         angle_rad: f64,
+        /// Wall thickness [m].
         thickness_m: f64,
     },
     /// Closed thin-walled circular tube of mid-surface radius and wall thickness.
-    ClosedTube { radius_m: f64, thickness_m: f64 },
+    ClosedTube {
+        /// Mid-surface radius [m].
+        radius_m: f64,
+        /// Wall thickness [m].
+        thickness_m: f64,
+    },
     /// Solid rectangle, `width_m` along x and `height_m` along z.
-    Rectangle { width_m: f64, height_m: f64 },
+    Rectangle {
+        /// Side along x [m].
+        width_m: f64,
+        /// Side along z [m].
+        height_m: f64,
+    },
 }
 
 /// A shape placed in the beam's section plane: rotated about the beam axis `y` by
 /// `rotation_rad` (positive from z towards x), after centring on the area centroid.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Section {
+    /// The shape in its own coordinates.
     pub shape: SectionShape,
+    /// Turn about the beam axis `y`, positive from z towards x [rad].
     pub rotation_rad: f64,
 }
 
@@ -41,11 +57,33 @@ pub struct SectionQuadrature {
     pub w: Vec<f64>,
     /// Where the centroid was in the shape's own coordinates (before centring) [m].
     pub centroid_in_shape_m: [f64; 2],
+    /// From the shape's own coordinates to the section plane.
+    pub placement: Placement,
+}
+
+/// The map from a shape's own coordinates `(x, z)` to the section plane: centred on the area
+/// centroid, then turned about the beam axis `y` by the section's `rotation_rad` (positive
+/// from z towards x, i.e. a rotation by `-rotation_rad` in the (x, z) plane).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Placement {
+    /// The area centroid in the shape's own coordinates `(x, z)` [m].
+    pub centroid_m: Vector2<f64>,
+    /// The in-plane rotation applied after centring.
+    pub rotation: Rotation2<f64>,
+}
+
+impl Placement {
+    /// `(x, z)` of a point given in the shape's own coordinates [m].
+    pub fn place(&self, x_m: f64, z_m: f64) -> (f64, f64) {
+        let p = self.rotation * (Vector2::new(x_m, z_m) - self.centroid_m);
+        (p.x, p.y)
+    }
 }
 
 /// Geometric properties computed from the solver's own quadrature.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SectionProperties {
+    /// Area [m^2].
     pub area_m2: f64,
     /// Centroid in centroidal coordinates (zero up to round-off; kept as a check) [m].
     pub centroid_m: [f64; 2],
@@ -63,14 +101,21 @@ pub struct SectionProperties {
 ///
 /// The integrands are polynomials of degree up to `2N` in (x, z). Through a thin wall that is
 /// degree `2N + 1` in `t` (the `dA = (r + t) dphi dt` factor), so `N + 1` Gauss points are
-/// exact; fewer make the section matrices rank-deficient (theory.md section 3).
+/// exact; fewer make the section matrices rank-deficient (docs/theory.md section 3). One more
+/// than that is used. Along the wall the integrands are trigonometric polynomials of degree
+/// about `2N` in the arc angle: `2N + 8` Gauss points leave a margin; the test
+/// `more_section_quadrature_points_change_nothing` (tests/validation_tape.rs) checks that refining them
+/// changes no frequency.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct QuadratureDensity {
+    /// Points along the wall (arc angle), or per side of a rectangle.
     pub along_wall: usize,
+    /// Points through the wall thickness.
     pub through_wall: usize,
 }
 
 impl QuadratureDensity {
+    /// The default density for Taylor order `order`.
     pub fn for_order(order: usize) -> Self {
         QuadratureDensity {
             along_wall: 2 * order + 8,
@@ -78,6 +123,7 @@ impl QuadratureDensity {
         }
     }
 
+    /// `extra` more points through the wall and `2 extra` more along it.
     pub fn refined(self, extra: usize) -> Self {
         QuadratureDensity {
             along_wall: self.along_wall + 2 * extra,
@@ -99,7 +145,8 @@ impl Section {
         }
     }
 
-    pub fn quadrature(&self, density: QuadratureDensity) -> SectionQuadrature {
+    /// The section's quadrature points, centred on the area centroid and rotated.
+    pub(crate) fn quadrature(&self, density: QuadratureDensity) -> SectionQuadrature {
         let (x, z, w) = match self.shape {
             SectionShape::OpenArc {
                 radius_m,
@@ -122,21 +169,21 @@ impl Section {
             }
         };
         let area: f64 = w.iter().sum();
-        let cx = dot3(&w, &x, None) / area;
-        let cz = dot3(&w, &z, None) / area;
-        let (s, c) = self.rotation_rad.sin_cos();
-        let mut xr = Vec::with_capacity(x.len());
-        let mut zr = Vec::with_capacity(x.len());
-        for (xi, zi) in x.iter().zip(&z) {
-            let (dx, dz) = (xi - cx, zi - cz);
-            xr.push(dx * c + dz * s);
-            zr.push(-dx * s + dz * c);
-        }
+        let placement = Placement {
+            centroid_m: Vector2::new(dot3(&w, &x, None) / area, dot3(&w, &z, None) / area),
+            rotation: Rotation2::new(-self.rotation_rad),
+        };
+        let (xr, zr) = x
+            .iter()
+            .zip(&z)
+            .map(|(xi, zi)| placement.place(*xi, *zi))
+            .unzip();
         SectionQuadrature {
             x: xr,
             z: zr,
             w,
-            centroid_in_shape_m: [cx, cz],
+            centroid_in_shape_m: [placement.centroid_m.x, placement.centroid_m.y],
+            placement,
         }
     }
 
@@ -153,10 +200,6 @@ impl Section {
 impl SectionQuadrature {
     pub fn len(&self) -> usize {
         self.w.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.w.is_empty()
     }
 
     pub fn properties(&self) -> SectionProperties {

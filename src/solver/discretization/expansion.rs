@@ -22,17 +22,23 @@ pub const MAX_GRAM_CONDITION: f64 = 1e26;
 /// After rounding to double, the basis must be orthonormal to this accuracy.
 pub const ORTHONORMALITY_TOLERANCE: f64 = 1e-9;
 
+/// Why an expansion basis was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum BasisError {
+    /// Order 0 has no section deformation at all.
     #[error("Taylor order must be at least 1 (got {0})")]
     OrderTooLow(usize),
+    /// The orthonormal basis cannot be trusted in double precision.
     #[error(
         "Taylor order {order} is numerically unreliable on this section: the Gram matrix of the \
          expansion has condition {condition:.1e} (limit {limit:.0e}); use a lower order"
     )]
     IllConditioned {
+        /// The order asked for.
         order: usize,
+        /// Condition number of the monomial Gram matrix.
         condition: f64,
+        /// The largest condition accepted.
         limit: f64,
     },
 }
@@ -52,7 +58,6 @@ pub fn taylor_exponents(order: usize) -> Vec<(usize, usize)> {
 /// points (values and x/z derivatives), plus what is needed to evaluate it anywhere.
 #[derive(Clone, Debug)]
 pub struct SectionBasis {
-    pub order: usize,
     /// Number of expansion functions `M = (N + 1)(N + 2) / 2`.
     pub len: usize,
     /// Normalizing length: largest distance of the section from its centroid [m].
@@ -121,7 +126,6 @@ impl SectionBasis {
             d_dz.extend(fz);
         }
         let basis = SectionBasis {
-            order,
             len: m,
             l_ref_m: l_ref,
             values,
@@ -167,7 +171,7 @@ impl SectionBasis {
     }
 
     /// Expansion coefficients `q_tau` of the field `c0 + cx x + cz z` (x, z in metres):
-    /// the monomial coefficients mapped through `q = L^T a` (theory.md section 5).
+    /// the monomial coefficients mapped through `q = L^T a` (docs/theory.md section 5).
     pub fn coefficients_of_linear_field(&self, c0: f64, cx: f64, cz: f64) -> Vec<f64> {
         let m = self.len;
         let mut a = vec![Dd::ZERO; m];
@@ -295,7 +299,7 @@ fn lower_inverse_dd(l: &[Dd], m: usize) -> Vec<Dd> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::solver::section::{QuadratureDensity, Section};
+    use crate::solver::discretization::section::{QuadratureDensity, Section};
 
     fn paper_quadrature(order: usize) -> SectionQuadrature {
         Section::paper_tape().quadrature(QuadratureDensity::for_order(order))
@@ -322,7 +326,7 @@ mod tests {
 
     #[test]
     fn conditioning_grows_as_theory_measured() {
-        // theory.md section 2: ~3e4 at N = 2, ~3e13 at N = 6 (within an order of magnitude).
+        // docs/theory.md section 2: ~3e4 at N = 2, ~3e13 at N = 6 (within an order of magnitude).
         let c2 = SectionBasis::new(2, &paper_quadrature(2))
             .unwrap()
             .gram_condition;

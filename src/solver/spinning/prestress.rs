@@ -12,12 +12,16 @@
 //! Both go through [`stress_geometric`], so feeding it the analytic `T / A` reproduces the
 //! analytic matrix (tested).
 
-use super::assembly::BandedPattern;
-use super::element::ElementKind;
-use super::model::BeamModel;
-use super::quadrature::gauss_legendre;
-use super::tip::perpendicular_projector;
-use faer::Mat;
+use super::rigid_body::perpendicular_projector;
+use super::system::Hub;
+use crate::solver::discretization::assembly::{element_product, BandedPattern};
+use crate::solver::discretization::element::{AxialIntegrals, ElementKind};
+use crate::solver::discretization::model::BeamModel;
+use crate::solver::discretization::quadrature::gauss_legendre;
+use crate::solver::linalg::cholesky::SparseCholesky;
+use crate::solver::linalg::pencil::EigenError;
+use faer::{Mat, Par};
+use nalgebra::{Matrix3, Vector3, Vector6};
 
 /// Stress `[xx, yy, zz, xy, xz, yz]` [Pa] at element `e`, station `y` [m] (Gauss point `g` of
 /// the element) and section quadrature point `p`.
@@ -106,26 +110,10 @@ pub fn stress_geometric(model: &BeamModel, stress: &StressField<'_>) -> Vec<f64>
             }
         }
         let map = model.dofs.element_map(&model.mesh, e);
-        pattern.add(&mut values, &map, &times_identity3(&scalar));
+        // `scalar (x) I_3`: the element's local order is `(i * M + tau) * 3 + comp`.
+        pattern.add(&mut values, &map, &scalar.kron(Mat::<f64>::identity(3, 3)));
     }
     values
-}
-
-/// `A (x) I_3` in the element's local order `(i * M + tau) * 3 + comp`.
-fn times_identity3(a: &Mat<f64>) -> Mat<f64> {
-    let size = a.nrows();
-    let mut out = Mat::<f64>::zeros(3 * size, 3 * size);
-    for r in 0..size {
-        for c in 0..size {
-            let v = a[(r, c)];
-            if v != 0.0 {
-                for comp in 0..3 {
-                    out[(r * 3 + comp, c * 3 + comp)] = v;
-                }
-            }
-        }
-    }
-    out
 }
 
 /// The axial tension per `Omega^2` of the analytic model at station `y` [kg m]:
@@ -134,19 +122,19 @@ fn times_identity3(a: &Mat<f64>) -> Mat<f64> {
 /// perpendicular axis).
 pub fn analytic_tension_per_omega2(
     mass_per_length: f64,
-    axis: [f64; 3],
+    axis: &Vector3<f64>,
     r0: f64,
     length: f64,
     tip_pull: f64,
     y: f64,
 ) -> f64 {
-    let radial = 1.0 - axis[1] * axis[1];
+    let radial = 1.0 - axis.y * axis.y;
     mass_per_length * radial * (r0 * (length - y) + 0.5 * (length * length - y * y)) + tip_pull
 }
 
 /// Centrifugal load per `Omega^2` on the model's free DOFs (before any tip condensation):
 /// `F = int rho N^T (I - n n^T) P0 dV`, `P0 = (x, r0 + y, z)` [N / (rad/s)^2].
-pub fn centrifugal_load_per_omega2(model: &BeamModel, axis: [f64; 3], r0: f64) -> Vec<f64> {
+pub fn centrifugal_load_per_omega2(model: &BeamModel, axis: &Vector3<f64>, r0: f64) -> Vec<f64> {
     let basis = &model.basis;
     let quad = &model.quadrature;
     let m = basis.len;
@@ -178,7 +166,7 @@ pub fn centrifugal_load_per_omega2(model: &BeamModel, axis: [f64; 3], r0: f64) -
                     // (I - n n^T) (x, r0 + y, z) integrated against rho F_tau over the section.
                     let field = [mom[1], mom[0] * (r0 + y), mom[2]];
                     for comp in 0..3 {
-                        let f: f64 = (0..3).map(|k| proj[comp][k] * field[k]).sum();
+                        let f: f64 = (0..3).map(|k| proj[(comp, k)] * field[k]).sum();
                         if let Some(d) = map[(i * m + tau) * 3 + comp] {
                             load[d] += wg * jac * ni * f;
                         }
@@ -258,4 +246,121 @@ pub fn stress_of_displacement(model: &BeamModel, q: &[f64]) -> Vec<Vec<Vec<[f64;
         out.push(per_g);
     }
     out
+}
+
+/// The consistent prestress added to `k2` (per `Omega^2`, pattern order): the static CUF
+/// solve `K_e q_s = F_cf` of the boom's centrifugal load and the tip body's `[force; moment]`
+/// `body_load`, the stress `sigma0 = C eps(q_s)`, and its full geometric stiffness.
+///
+/// The static problem is solved on the boom with a free tip section loaded by the body's force
+/// and moment as beam-theory tractions ([`add_tip_traction`]), not through the rigid end
+/// section: the rigid fitting's Poisson boundary layer is about `sqrt(r h) ~ 1 mm` long, far
+/// below the element length, and smeared over a 6 cm element it adds a spurious,
+/// mesh-dependent torsional stiffness (docs/paper-reproduction.md, "consistent prestress").
+pub fn add_consistent_geometric(
+    model: &BeamModel,
+    axis: &Vector3<f64>,
+    r0: f64,
+    body_load: Option<&Vector6<f64>>,
+    par: Par,
+    k2: &mut [f64],
+) -> Result<(), EigenError> {
+    let mut load = centrifugal_load_per_omega2(model, axis, r0);
+    if let Some(fm) = body_load {
+        add_tip_traction(model, fm, &mut load);
+    }
+    let static_q = SparseCholesky::new(&model.stiffness, par)?.solve(&load);
+    let stress = stress_of_displacement(model, &static_q);
+    let geo = stress_geometric(model, &|e, g, _, p| stress[e][g][p]);
+    k2.iter_mut().zip(&geo).for_each(|(a, b)| *a += b);
+    Ok(())
+}
+
+/// The analytic prestress `<F F> / A * int T(y) N_i,y N_j,y dy * I_3` added to `k2`.
+pub fn add_analytic_geometric(
+    model: &BeamModel,
+    axis: &Vector3<f64>,
+    r0: f64,
+    tip_pull: f64,
+    k2: &mut [f64],
+) {
+    let si = &model.integrals;
+    let area = model.properties.area_m2;
+    // sigma_yy = T / A on a homogeneous section: <F F> sigma = (<F F> / A) T.
+    let gram = Mat::from_fn(si.m, si.m, |i, j| si.area[(i, j)] / area);
+    let (mpl, length) = (si.mass_per_length_kg_m, model.spec.length_m);
+    for e in 0..model.mesh.elements() {
+        let map = model.dofs.element_map(&model.mesh, e);
+        let tension = AxialIntegrals::weighted_yy(
+            model.spec.element_kind,
+            model.mesh.ends[e],
+            model.mesh.ends[e + 1],
+            &|y| analytic_tension_per_omega2(mpl, axis, r0, length, tip_pull, y),
+        );
+        model.pattern.add(
+            k2,
+            &map,
+            &element_product(&gram, &tension, 3, &Matrix3::identity()),
+        );
+    }
+}
+
+/// The analytic tension expressed as a stress field `sigma_yy = T / A` and fed through the
+/// full-stress routine (for the check that it reproduces [`analytic_geometric`]).
+pub fn analytic_stress_geometric(model: &BeamModel, hub: &Hub, tip_pull: f64) -> Vec<f64> {
+    let axis = hub.unit_axis();
+    let si = &model.integrals;
+    let area = model.properties.area_m2;
+    let (mpl, length) = (si.mass_per_length_kg_m, model.spec.length_m);
+    stress_geometric(model, &|_, _, y, _| {
+        let t = analytic_tension_per_omega2(mpl, &axis, hub.base_radius_m, length, tip_pull, y);
+        [0.0, t / area, 0.0, 0.0, 0.0, 0.0]
+    })
+}
+
+/// The analytic geometric stiffness alone, in pattern order.
+pub fn analytic_geometric(model: &BeamModel, hub: &Hub, tip_pull: f64) -> Vec<f64> {
+    let mut k = model.pattern.zeros();
+    add_analytic_geometric(model, &hub.unit_axis(), hub.base_radius_m, tip_pull, &mut k);
+    k
+}
+
+/// Adds the tip section's share of a force and moment `[F; M]` (about the tip-section centroid)
+/// spread as the linear tractions of beam theory: `t_y = F_y / A + a x + b z` carrying
+/// `M_x = -int z t_y`, `M_z = int x t_y`; uniform shear `F_x / A`, `F_z / A`; the torque as
+/// `c (z, 0, -x)` with `c = M_y / (I_xx + I_zz)`.
+fn add_tip_traction(model: &BeamModel, fm: &Vector6<f64>, load: &mut [f64]) {
+    let quad = &model.quadrature;
+    let basis = &model.basis;
+    let m = basis.len;
+    let area: f64 = quad.w.iter().sum();
+    let (mut ixx, mut izz, mut ixz) = (0.0, 0.0, 0.0);
+    for p in 0..quad.len() {
+        ixx += quad.w[p] * quad.x[p] * quad.x[p];
+        izz += quad.w[p] * quad.z[p] * quad.z[p];
+        ixz += quad.w[p] * quad.x[p] * quad.z[p];
+    }
+    // [[Ixz, Izz], [Ixx, Ixz]] [a; b] = [-M_x; M_z].
+    let det = ixz * ixz - izz * ixx;
+    let (rx, rz) = (-fm[3], fm[5]);
+    let a = (rx * ixz - izz * rz) / det;
+    let b = (ixz * rz - ixx * rx) / det;
+    let c = fm[4] / (ixx + izz);
+    let tip = model.mesh.nodes() - 1;
+    for p in 0..quad.len() {
+        let (x, z, w) = (quad.x[p], quad.z[p], quad.w[p]);
+        let t = [
+            fm[0] / area + c * z,
+            fm[1] / area + a * x + b * z,
+            fm[2] / area - c * x,
+        ];
+        for tau in 0..m {
+            let f = w * basis.values[p * m + tau];
+            for comp in 0..3 {
+                if let Some(d) = model.dofs.dof(tip, tau, comp) {
+                    load[d] += f * t[comp];
+                }
+            }
+        }
+    }
 }

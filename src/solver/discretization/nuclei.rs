@@ -14,6 +14,7 @@
 use super::expansion::SectionBasis;
 use super::material::Stiffness;
 use super::section::SectionQuadrature;
+use crate::solver::linalg::congruence::symmetric_part;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, Par};
 
@@ -26,7 +27,7 @@ enum SectionOp {
 }
 
 /// `(strain index, displacement component, axial derivative order, section operator)`,
-/// Voigt order `xx, yy, zz, xy, xz, yz` with engineering shears (theory.md section 3 table).
+/// Voigt order `xx, yy, zz, xy, xz, yz` with engineering shears (docs/theory.md section 3 table).
 const STRAIN_TERMS: [(usize, usize, usize, SectionOp); 9] = [
     (0, 0, 0, SectionOp::DX),
     (1, 1, 1, SectionOp::Value),
@@ -110,7 +111,7 @@ impl SectionIntegrals {
             1.0,
             Par::Seq,
         );
-        symmetrize(&mut stiffness);
+        let stiffness = symmetric_part(stiffness.as_ref());
 
         let mut mass = Mat::<f64>::zeros(m, m);
         let mut area = Mat::<f64>::zeros(m, m);
@@ -138,22 +139,11 @@ impl SectionIntegrals {
     }
 }
 
-fn symmetrize(a: &mut Mat<f64>) {
-    let n = a.nrows();
-    for i in 0..n {
-        for j in 0..i {
-            let v = 0.5 * (a[(i, j)] + a[(j, i)]);
-            a[(i, j)] = v;
-            a[(j, i)] = v;
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::solver::material::Isotropic;
-    use crate::solver::section::{QuadratureDensity, Section, SectionShape};
+    use crate::solver::discretization::material::Isotropic;
+    use crate::solver::discretization::section::{QuadratureDensity, Section, SectionShape};
 
     #[test]
     fn axial_stiffness_and_mass_of_the_constant_term() {

@@ -66,14 +66,6 @@ impl Dd {
         let (hi, lo) = quick_two_sum(x, correction);
         Dd { hi, lo }
     }
-
-    pub fn abs(self) -> Dd {
-        if self.hi < 0.0 {
-            -self
-        } else {
-            self
-        }
-    }
 }
 
 impl Add for Dd {

@@ -1,0 +1,54 @@
+//! The driver's intermediate stages opened up for validation tests, benchmarks and checks
+//! against full-order solves (not needed to run an analysis).
+
+use super::plan::Plan;
+use super::request::AnalysisRequest;
+use super::run::{reduced_basis, spinning_system, RunError, RunSettings};
+use crate::solver::post::classify::RigidFields;
+use crate::solver::{BeamModel, ModeClass, ReducedBasis, SpinningSystem};
+use faer::Mat;
+
+pub use super::plan::{base_radius_m, model_spec, tip_body};
+
+/// The spinning system of a request and the reduced basis its sweep uses.
+pub struct Solved<'a> {
+    /// `K_e`, `M`, `K_2`, `G_1` of the request's model, hub and tip body.
+    pub sys: SpinningSystem<'a>,
+    /// The reduced basis of the request's sweep (checked a priori as in a run).
+    pub rb: ReducedBasis,
+}
+
+/// The spinning system of a request on `model` (built from [`model_spec`]) and the reduced
+/// basis its sweep uses, exactly as a run makes them.
+pub fn reduced_system<'a>(
+    req: &AnalysisRequest,
+    model: &'a BeamModel,
+    settings: &RunSettings,
+) -> Result<Solved<'a>, RunError> {
+    let plan = Plan::new(req, settings);
+    let sys = spinning_system(&plan, model)?;
+    let rb = reduced_basis(&plan, &sys)?.rb;
+    Ok(Solved { sys, rb })
+}
+
+/// Classifies every column of `vectors` (real modes on the model's free DOFs).
+pub fn classify_modes(model: &BeamModel, vectors: &Mat<f64>) -> Vec<ModeClass> {
+    let rigid = RigidFields::new(&model.basis, &model.integrals.mass);
+    (0..vectors.ncols())
+        .map(|j| {
+            let v: Vec<f64> = vectors.col(j).iter().copied().collect();
+            rigid.classify_model_vector(model, &v)
+        })
+        .collect()
+}
+
+/// Classifies real system modes (tip masters expanded back onto the tip section).
+pub fn classify_system_modes(sys: &SpinningSystem<'_>, vectors: &Mat<f64>) -> Vec<ModeClass> {
+    let rigid = RigidFields::new(&sys.model.basis, &sys.model.integrals.mass);
+    (0..vectors.ncols())
+        .map(|j| {
+            let v: Vec<f64> = vectors.col(j).iter().copied().collect();
+            rigid.classify_system_vector(sys, &v)
+        })
+        .collect()
+}

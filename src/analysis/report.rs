@@ -1,0 +1,283 @@
+//! The result assembled from the driver's stages: solver values converted into the result
+//! schema (`From` conversions), then the notes.
+
+use super::notes;
+use super::plan::Plan;
+use super::result::*;
+use super::run::{Basis, Critical, Sweep, SOLVER_VERSION};
+use crate::solver::campbell::SweepPoint;
+use crate::solver::post::classify::MotionClass;
+use crate::solver::qep::dense::Verdict;
+use crate::solver::{BeamModel, Grading, ModeClass, SpinningSystem, TipBody};
+use std::f64::consts::PI;
+
+pub(crate) use super::result::Timings;
+
+/// The whole result of a run.
+pub(crate) fn result(
+    plan: &Plan<'_>,
+    sys: &SpinningSystem<'_>,
+    basis: &Basis,
+    sweep: &Sweep,
+    critical: &Critical,
+    mode_shapes: Vec<ModeShapeSet>,
+    timings: Timings,
+) -> AnalysisResult {
+    let spin_points: Vec<SpinPoint> = (0..sweep.points.len())
+        .map(|p| spin_point(sweep, p))
+        .collect();
+    let branches = branches(sweep, &spin_points);
+    let critical_speeds = critical_speeds(critical, sweep, &branches);
+    let notes = notes::notes(plan, sys, basis, critical, &critical_speeds);
+    AnalysisResult {
+        solver_version: SOLVER_VERSION.to_string(),
+        model: model_facts(plan, sys, basis, sweep, timings),
+        spin_points,
+        branches,
+        critical_speeds,
+        mode_shapes,
+        notes,
+    }
+}
+
+fn model_facts(
+    plan: &Plan<'_>,
+    sys: &SpinningSystem<'_>,
+    basis: &Basis,
+    sweep: &Sweep,
+    timings: Timings,
+) -> ModelFacts {
+    let model = sys.model;
+    let rb = &basis.rb;
+    let r0 = plan.hub.base_radius_m;
+    let axis = sys.setup.hub.unit_axis();
+    let max_residual = sweep
+        .points
+        .iter()
+        .flat_map(|p| p.residuals.iter().copied())
+        .fold(0.0f64, f64::max);
+    ModelFacts {
+        dofs: sys.dim(),
+        boom_mass_kg: model.boom_mass_kg(),
+        length_m: model.spec.length_m,
+        section: SectionFacts::from(model),
+        expansion: ExpansionFacts::from(model),
+        elements: ElementFacts::from(model),
+        rotation: RotationFacts {
+            base_radius_m: r0,
+            base_radius_ratio: r0 / model.spec.length_m,
+            spin_axis: [axis.x, axis.y, axis.z],
+            prestress: sys.setup.prestress.name().to_string(),
+            coriolis: plan.coriolis,
+            reduced_basis_vectors: rb.len(),
+            reduced_basis_anchors_rad_s: rb.anchors_rad_s.clone(),
+            max_residual,
+        },
+        tip_load: sys
+            .setup
+            .tip
+            .map(|b| TipLoadFacts::of(&b, model.boom_mass_kg(), plan.tip_edges())),
+        eigen_solver: format!(
+            "reduced basis ({} vectors: undamped modes by {} at {} spin rate(s){}) + \
+             structure-preserving dense QEP",
+            rb.len(),
+            plan.eigen.method_for(sys.dim()).name(),
+            rb.anchors_rad_s.len(),
+            if plan.coriolis {
+                ", static K_2 and Coriolis Krylov vectors"
+            } else {
+                ", static K_2 Krylov vectors"
+            }
+        ),
+        timings_s: timings,
+    }
+}
+
+impl From<&BeamModel> for SectionFacts {
+    fn from(model: &BeamModel) -> Self {
+        let p = &model.properties;
+        SectionFacts {
+            area_m2: p.area_m2,
+            second_moment_x_m4: p.second_moment_x_m4,
+            second_moment_z_m4: p.second_moment_z_m4,
+            product_moment_xz_m4: p.product_moment_xz_m4,
+            centroid_offset_m: model.quadrature.centroid_in_shape_m,
+            quadrature_points: model.quadrature.len(),
+        }
+    }
+}
+
+impl From<&BeamModel> for ExpansionFacts {
+    fn from(model: &BeamModel) -> Self {
+        ExpansionFacts {
+            family: "taylor".to_string(),
+            order: model.spec.order,
+            functions: model.basis.len,
+            poisson_locking_fix_applied: model.poisson_correction,
+            gram_condition: model.basis.gram_condition,
+        }
+    }
+}
+
+impl From<&BeamModel> for ElementFacts {
+    fn from(model: &BeamModel) -> Self {
+        let lengths: Vec<f64> = (0..model.mesh.elements())
+            .map(|e| model.mesh.element_length(e))
+            .collect();
+        ElementFacts {
+            count: model.spec.elements,
+            kind: format!("{:?}", model.spec.element_kind),
+            grading: match model.spec.grading {
+                Grading::Root => "root",
+                Grading::Uniform => "uniform",
+            }
+            .to_string(),
+            nodes: model.mesh.nodes(),
+            shortest_m: lengths.iter().copied().fold(f64::INFINITY, f64::min),
+            longest_m: lengths.iter().copied().fold(0.0, f64::max),
+        }
+    }
+}
+
+impl TipLoadFacts {
+    fn of(body: &TipBody, boom_mass_kg: f64, edges_yxz_m: [f64; 3]) -> Self {
+        let j = body.inertia_about_centre();
+        TipLoadFacts {
+            mass_kg: body.mass_kg,
+            mass_ratio: body.mass_kg / boom_mass_kg,
+            size_m: edges_yxz_m,
+            centre_of_mass_m: body.centre_m.into(),
+            inertia_about_centre_kg_m2: std::array::from_fn(|r| std::array::from_fn(|c| j[(r, c)])),
+        }
+    }
+}
+
+impl From<Verdict> for Stability {
+    fn from(v: Verdict) -> Self {
+        match v {
+            Verdict::Stable => Stability::Stable,
+            Verdict::Divergent => Stability::Divergent,
+            Verdict::Flutter => Stability::Flutter,
+        }
+    }
+}
+
+impl From<&crate::solver::Shares> for Shares {
+    fn from(s: &crate::solver::Shares) -> Self {
+        Shares {
+            bending_x: s[MotionClass::BendingX],
+            bending_z: s[MotionClass::BendingZ],
+            axial: s[MotionClass::Axial],
+            torsion: s[MotionClass::Torsion],
+            section_rotation: s[MotionClass::SectionRotation],
+            distortion: s[MotionClass::Distortion],
+            warping: s[MotionClass::Warping],
+        }
+    }
+}
+
+impl ModeClassResult {
+    fn of(class: &ModeClass, ordinal: usize) -> Self {
+        ModeClassResult {
+            label: class.label(ordinal),
+            dominant: class.dominant_name().to_string(),
+            ordinal,
+            nodes: class.nodes,
+            shares: Shares::from(&class.shares),
+        }
+    }
+}
+
+/// The result entry of sweep point `p` (modes in frequency order, with class and branch).
+fn spin_point(sweep: &Sweep, p: usize) -> SpinPoint {
+    let point: &SweepPoint = &sweep.points[p];
+    SpinPoint {
+        spin_rad_s: point.spin_rad_s,
+        modes: point
+            .modes
+            .iter()
+            .enumerate()
+            .map(|(k, m)| ModeResult {
+                index: k + 1,
+                frequency_hz: m.omega() / (2.0 * PI),
+                real_part_rad_s: m.lambda.re,
+                stability: point.verdicts[k].into(),
+                branch: sweep.branch[p][k],
+                residual: point.residuals[k],
+                class: ModeClassResult::of(&sweep.classes[p][k], sweep.ordinals[p][k]),
+            })
+            .collect(),
+    }
+}
+
+/// Each branch through the sweep, labelled by the short label of its first mode.
+fn branches(sweep: &Sweep, points: &[SpinPoint]) -> Vec<Branch> {
+    (0..sweep.min_mac.len())
+        .map(|b| {
+            let mut br = Branch {
+                id: b,
+                label: String::new(),
+                frequency_hz: Vec::with_capacity(points.len()),
+                real_part_rad_s: Vec::with_capacity(points.len()),
+                mode_index: Vec::with_capacity(points.len()),
+                min_mac: sweep.min_mac[b],
+            };
+            for (p, point) in points.iter().enumerate() {
+                if let Some(k) = point.modes.iter().position(|m| m.branch == b) {
+                    let m = &point.modes[k];
+                    if br.label.is_empty() {
+                        br.label = sweep.classes[p][k].short_label(sweep.ordinals[p][k]);
+                    }
+                    br.frequency_hz.push(m.frequency_hz);
+                    br.real_part_rad_s.push(m.real_part_rad_s);
+                    br.mode_index.push(m.index);
+                } else {
+                    br.frequency_hz.push(f64::NAN);
+                    br.real_part_rad_s.push(f64::NAN);
+                    br.mode_index.push(0);
+                }
+            }
+            br
+        })
+        .collect()
+}
+
+fn critical_speeds(critical: &Critical, sweep: &Sweep, branches: &[Branch]) -> CriticalSpeeds {
+    let label_of_branch = |b: usize| {
+        branches
+            .get(b)
+            .map_or_else(String::new, |br| br.label.clone())
+    };
+    CriticalSpeeds {
+        divergence: critical
+            .divergences
+            .iter()
+            .map(|(d, class)| DivergenceSpeed {
+                spin_rad_s: d.spin_rad_s,
+                label: class.label(1),
+            })
+            .collect(),
+        resonances: critical
+            .crossings
+            .iter()
+            .map(|c| Resonance {
+                engine_order: c.engine_order,
+                branch: c.branch,
+                label: label_of_branch(c.branch),
+                spin_rad_s: c.spin_rad_s,
+                frequency_hz: c.frequency_hz,
+            })
+            .collect(),
+        instability_ranges: critical
+            .unstable
+            .iter()
+            .map(|&(b, v, first, last)| InstabilityRange {
+                kind: v.into(),
+                branch: b,
+                from_rad_s: sweep.points[first].spin_rad_s,
+                to_rad_s: sweep.points[last].spin_rad_s,
+            })
+            .collect(),
+        searched_up_to_rad_s: critical.searched_up_to_rad_s,
+    }
+}

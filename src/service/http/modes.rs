@@ -1,0 +1,176 @@
+//! `GET /v1/analyses/{id}/modes/{k}`: mode-shape meshes, computed on demand and cached.
+
+use super::jobs::{record, require_succeeded};
+use super::query::{in_range, ApiQuery, ModeShapeQuery};
+use super::{blocking, AppState};
+use crate::analysis::request::ModeShapeOutput;
+use crate::analysis::result::ModeShapeSet;
+use crate::analysis::{mode_shapes_at, AnalysisRequest};
+use crate::service::problem::{ApiError, Problem, ProblemField};
+use axum::extract::{Path, State};
+use axum::http::StatusCode;
+use axum::response::{IntoResponse, Response};
+use axum::Json;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+/// Mode-shape mesh of mode `k` at a spin rate of the sweep.
+///
+/// The spin rate taken is the sweep point nearest to `spin` (default: the first point);
+/// the answer's `spin_rad_s` says which. One solve at that rate, on a worker thread; the
+/// meshes are kept, so later calls for the same rate and resolution are immediate.
+#[utoipa::path(
+    get,
+    path = "/v1/analyses/{id}/modes/{k}",
+    tag = "analyses",
+    params(
+        ("id" = String, Path, description = "Job id"),
+        ("k" = usize, Path, description = "Mode number, 1-based, ascending frequency (`spin_points[].modes[].index`)"),
+        ModeShapeQuery,
+    ),
+    responses(
+        (status = 200, description = "The mesh and mode k on it (`modes` has one entry)", body = ModeShapeSet),
+        (status = 400, description = "A parameter is invalid", body = Problem, content_type = "application/problem+json"),
+        (status = 404, description = "No such job, or no mode k", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "The job has not succeeded", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "The solver could not compute the mode shapes", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+pub async fn mode_shape(
+    State(ctx): State<AppState>,
+    Path((id, k)): Path<(String, String)>,
+    ApiQuery(q): ApiQuery<ModeShapeQuery>,
+) -> Result<Response, ApiError> {
+    let rec = record(&ctx, &id).await?;
+    require_succeeded(&rec)?;
+    let request: AnalysisRequest = serde_json::from_str(&rec.input_json)
+        .map_err(|e| ApiError::internal(format!("the stored input no longer parses: {e}")))?;
+    let k = mode_number(&k, request.output.modes)?;
+    let at = Resolution {
+        spin: sweep_point_near(&request.spin.rates(), q.spin)?,
+        stations: in_range("stations", q.stations.unwrap_or(41), 2, 1001)?,
+        points: in_range("points", q.points.unwrap_or(13), 2, 201)?,
+    };
+    let store = ctx.store.clone();
+    let key = id.clone();
+    let cached =
+        blocking(move || store.cached_shapes(&key, at.spin, at.stations, at.points)).await??;
+    let set = match cached.and_then(|t| serde_json::from_str::<ModeShapeSet>(&t).ok()) {
+        Some(set) => set,
+        None => compute_and_cache(&ctx, &id, request, at).await?,
+    };
+    let ModeShapeSet {
+        spin_rad_s,
+        mesh,
+        modes,
+    } = set;
+    let mode = modes.into_iter().find(|m| m.index == k).ok_or_else(|| {
+        ApiError::new(
+            StatusCode::NOT_FOUND,
+            "no-such-mode",
+            "No such mode",
+            format!("the solver returned no mode {k} at {} rad/s", at.spin),
+        )
+    })?;
+    Ok(Json(ModeShapeSet {
+        spin_rad_s,
+        mesh,
+        modes: vec![mode],
+    })
+    .into_response())
+}
+
+/// Where and how finely the meshes are sampled.
+#[derive(Clone, Copy)]
+struct Resolution {
+    spin: f64,
+    stations: usize,
+    points: usize,
+}
+
+/// The mode number `k` of the path, 1..=modes, or `404` naming `/path/k`.
+fn mode_number(k: &str, modes: usize) -> Result<usize, ApiError> {
+    match k.trim().parse::<usize>() {
+        Ok(k) if (1..=modes).contains(&k) => Ok(k),
+        _ => Err(ApiError::new(
+            StatusCode::NOT_FOUND,
+            "no-such-mode",
+            "No such mode",
+            format!("mode `{k}`: this analysis has modes 1..={modes}"),
+        )
+        .with_errors(vec![ProblemField {
+            pointer: "/path/k".to_string(),
+            message: format!("allowed 1..={modes}"),
+        }])),
+    }
+}
+
+/// The sweep point nearest `want` (default: the first), or `400` for a non-finite one.
+fn sweep_point_near(rates: &[f64], want: Option<f64>) -> Result<f64, ApiError> {
+    match want {
+        None => Ok(rates.first().copied().unwrap_or(0.0)),
+        Some(want) if want.is_finite() => Ok(rates
+            .iter()
+            .copied()
+            .min_by(|a, b| (a - want).abs().total_cmp(&(b - want).abs()))
+            .unwrap_or(0.0)),
+        Some(want) => Err(ApiError::bad_parameter(
+            "query",
+            "spin",
+            format!("`{want}` is not a finite number [rad/s]"),
+        )),
+    }
+}
+
+/// One solve at the sweep point (on a blocking thread, at most `--workers` at once), then the
+/// meshes kept in the store.
+async fn compute_and_cache(
+    ctx: &AppState,
+    id: &str,
+    request: AnalysisRequest,
+    at: Resolution,
+) -> Result<ModeShapeSet, ApiError> {
+    let _permit = ctx
+        .shape_permits
+        .acquire()
+        .await
+        .map_err(|_| ApiError::internal("the mode-shape workers are gone"))?;
+    let output = ModeShapeOutput {
+        spins_rad_s: vec![at.spin],
+        stations_along_boom: at.stations,
+        points_across_section: at.points,
+    };
+    let run = ctx.run;
+    let computed = blocking(move || {
+        catch_unwind(AssertUnwindSafe(|| {
+            mode_shapes_at(&request, at.spin, &output, &run)
+        }))
+    })
+    .await?;
+    let set = match computed {
+        Ok(Ok(set)) => set,
+        Ok(Err(e)) => {
+            return Err(ApiError::new(
+                StatusCode::UNPROCESSABLE_ENTITY,
+                "solver-failed",
+                "The mode shapes could not be computed",
+                format!("at {} rad/s: {e}", at.spin),
+            ))
+        }
+        Err(_) => {
+            return Err(ApiError::internal(
+                "the solver stopped unexpectedly computing the mode shapes",
+            ))
+        }
+    };
+    if let Ok(text) = serde_json::to_string(&set) {
+        let store = ctx.store.clone();
+        let key = id.to_string();
+        let stored =
+            blocking(move || store.cache_shapes(&key, at.spin, at.stations, at.points, &text))
+                .await?;
+        if let Err(e) = stored {
+            tracing::warn!(error = %e, "could not cache mode shapes");
+        }
+    }
+    Ok(set)
+}

@@ -1,0 +1,205 @@
+//! Typed query strings: `ApiQuery<T>` deserializes the query into `T` (serde, unknown keys
+//! rejected) and answers problems as `400` problem+json naming `/query/NAME`; each query type
+//! then checks its ranges.
+
+use crate::service::problem::ApiError;
+use crate::service::store::JobState;
+use axum::extract::FromRequestParts;
+use axum::http::request::Parts;
+use serde::de::DeserializeOwned;
+use serde::Deserialize;
+use utoipa::IntoParams;
+
+/// A query string deserialized into `T`.
+pub struct ApiQuery<T>(pub T);
+
+/// A query type: the names it accepts (for the unknown-parameter message) and what each
+/// allows (for the parse-error message).
+pub trait QueryParams: DeserializeOwned {
+    /// The parameters accepted.
+    const NAMES: &'static [&'static str];
+    /// What a parameter allows, e.g. `1..=100`.
+    fn allowed(name: &str) -> &'static str;
+}
+
+impl<T: QueryParams, S: Send + Sync> FromRequestParts<S> for ApiQuery<T> {
+    type Rejection = ApiError;
+
+    async fn from_request_parts(parts: &mut Parts, _state: &S) -> Result<Self, ApiError> {
+        let query = parts.uri.query().unwrap_or("");
+        parse::<T>(query).map(ApiQuery)
+    }
+}
+
+/// Parses a query string into `T`, with the problem `/query/NAME` on failure.
+pub fn parse<T: QueryParams>(query: &str) -> Result<T, ApiError> {
+    let pairs = form_urlencoded::parse(query.as_bytes());
+    let de = serde_urlencoded::Deserializer::new(pairs);
+    serde_path_to_error::deserialize::<_, T>(de).map_err(|e| {
+        let field = e.path().to_string();
+        let inner = e.into_inner().to_string();
+        match unknown_field(&inner) {
+            Some(name) => ApiError::bad_parameter(
+                "query",
+                &name,
+                format!("unknown parameter (allowed: {})", T::NAMES.join(", ")),
+            ),
+            None => {
+                let value = value_of(query, &field).unwrap_or_default();
+                ApiError::bad_parameter(
+                    "query",
+                    &field,
+                    format!(
+                        "`{value}` is not valid (allowed {}): {inner}",
+                        T::allowed(&field)
+                    ),
+                )
+            }
+        }
+    })
+}
+
+/// The key of serde's "unknown field `key`, expected ..." message.
+fn unknown_field(message: &str) -> Option<String> {
+    let rest = message.strip_prefix("unknown field `")?;
+    rest.split_once('`').map(|(name, _)| name.to_string())
+}
+
+fn value_of(query: &str, name: &str) -> Option<String> {
+    form_urlencoded::parse(query.as_bytes())
+        .find(|(k, _)| k == name)
+        .map(|(_, v)| v.into_owned())
+}
+
+/// `lo <= v <= hi`, or `400` naming the parameter.
+pub fn in_range(name: &str, v: usize, lo: usize, hi: usize) -> Result<usize, ApiError> {
+    if (lo..=hi).contains(&v) {
+        Ok(v)
+    } else {
+        Err(ApiError::bad_parameter(
+            "query",
+            name,
+            format!("{v} is out of range: allowed {lo}..={hi}"),
+        ))
+    }
+}
+
+/// Query of `GET /v1/analyses/{id}/modes/{k}`.
+#[derive(Debug, Default, Deserialize, IntoParams)]
+#[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
+pub struct ModeShapeQuery {
+    /// Spin rate [rad/s]; the nearest sweep point is used. Default: the first.
+    pub spin: Option<f64>,
+    /// Stations along the boom, 2..=1001 (default 41).
+    pub stations: Option<usize>,
+    /// Points across the section, 2..=201 (default 13).
+    pub points: Option<usize>,
+}
+
+impl QueryParams for ModeShapeQuery {
+    const NAMES: &'static [&'static str] = &["spin", "stations", "points"];
+    fn allowed(name: &str) -> &'static str {
+        match name {
+            "spin" => "a finite number [rad/s]",
+            "stations" => "2..=1001",
+            "points" => "2..=201",
+            _ => "",
+        }
+    }
+}
+
+/// Query of `GET /v1/analyses`.
+#[derive(Debug, Default, Deserialize, IntoParams)]
+#[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
+pub struct ListQuery {
+    /// Only these statuses, comma-separated (e.g. `queued,running`).
+    pub status: Option<String>,
+    /// Page size, 1..=100 (default 20).
+    pub limit: Option<usize>,
+    /// `next_cursor` of the previous page.
+    pub cursor: Option<String>,
+}
+
+impl QueryParams for ListQuery {
+    const NAMES: &'static [&'static str] = &["status", "limit", "cursor"];
+    fn allowed(name: &str) -> &'static str {
+        match name {
+            "limit" => "1..=100",
+            "status" => "queued, running, succeeded, failed, cancelled",
+            "cursor" => "a next_cursor returned by this API",
+            _ => "",
+        }
+    }
+}
+
+impl ListQuery {
+    /// The statuses asked for, each once, in the order given.
+    pub fn states(&self) -> Result<Vec<JobState>, ApiError> {
+        let mut states = Vec::new();
+        let Some(s) = &self.status else {
+            return Ok(states);
+        };
+        for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+            let st = JobState::parse(part).ok_or_else(|| {
+                ApiError::bad_parameter(
+                    "query",
+                    "status",
+                    format!(
+                        "`{part}` is not a status (allowed: {})",
+                        Self::allowed("status")
+                    ),
+                )
+            })?;
+            if !states.contains(&st) {
+                states.push(st);
+            }
+        }
+        Ok(states)
+    }
+
+    /// The cursor as the sequence number it encodes.
+    pub fn before(&self) -> Result<Option<i64>, ApiError> {
+        self.cursor
+            .as_ref()
+            .map(|c| {
+                c.trim()
+                    .parse::<i64>()
+                    .ok()
+                    .filter(|n| *n > 0)
+                    .ok_or_else(|| {
+                        ApiError::bad_parameter(
+                            "query",
+                            "cursor",
+                            format!("`{c}` is not a cursor returned by this API"),
+                        )
+                    })
+            })
+            .transpose()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unknown_keys_and_bad_values_name_the_parameter() {
+        let err = parse::<ListQuery>("limit=2&colour=red").expect_err("unknown key");
+        assert_eq!(err.problem.errors[0].pointer, "/query/colour");
+        assert!(err.problem.errors[0]
+            .message
+            .contains("allowed: status, limit, cursor"));
+        let err = parse::<ListQuery>("limit=abc").expect_err("not a number");
+        assert_eq!(err.problem.errors[0].pointer, "/query/limit");
+        assert!(
+            err.problem.errors[0].message.contains("`abc`"),
+            "{:?}",
+            err.problem
+        );
+        let q = parse::<ModeShapeQuery>("spin=7&stations=11").expect("valid");
+        assert_eq!((q.spin, q.stations, q.points), (Some(7.0), Some(11), None));
+        assert!(in_range("stations", 1, 2, 1001).is_err());
+    }
+}

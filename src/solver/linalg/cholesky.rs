@@ -1,0 +1,148 @@
+//! The supernodal sparse Cholesky factor `A = P^T L L^T P` of a symmetric positive definite
+//! matrix, and the solves built on it.
+
+use super::pencil::EigenError;
+use super::sparse::Csc;
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, supernodal::SupernodalLltRef, CholeskySymbolicParams,
+    SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
+};
+use faer::sparse::linalg::SupernodalThreshold;
+use faer::{Conj, Mat, MatMut, Par, Side};
+
+/// A factored symmetric positive definite matrix that can apply `L^-1`, `L^-T` and the
+/// permutation.
+pub struct SparseCholesky {
+    symbolic: SymbolicCholesky<usize>,
+    values: Vec<f64>,
+    /// `fwd[i]`: the original index of permuted index `i`.
+    fwd: Vec<usize>,
+    n: usize,
+}
+
+impl std::fmt::Debug for SparseCholesky {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "SparseCholesky(n = {})", self.n)
+    }
+}
+
+impl SparseCholesky {
+    /// Factors `a`; [`EigenError::NotPositiveDefinite`] (with a NaN shift: the caller knows
+    /// the shift) when a pivot is not positive.
+    pub fn new(a: &Csc, par: Par) -> Result<Self, EigenError> {
+        let n = a.nrows();
+        let symbolic = factorize_symbolic_cholesky(
+            a.symbolic(),
+            Side::Lower,
+            // The node-by-node numbering is already banded; AMD only adds fill on this 1-D
+            // chain (measured: 82 ms vs 34 ms for the paper's boom at TE 6 / 20 B4).
+            SymmetricOrdering::Identity,
+            CholeskySymbolicParams {
+                supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
+                ..Default::default()
+            },
+        )
+        .map_err(|e| EigenError::Factorization(format!("{e:?}")))?;
+        let mut values = vec![0.0; symbolic.len_val()];
+        {
+            let mut mem = MemBuffer::new(
+                symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
+            );
+            symbolic
+                .factorize_numeric_llt(
+                    &mut values,
+                    a.as_ref(),
+                    Side::Lower,
+                    Default::default(),
+                    par,
+                    MemStack::new(&mut mem),
+                    Default::default(),
+                )
+                .map_err(|_| EigenError::NotPositiveDefinite { shift: f64::NAN })?;
+        }
+        let fwd = match symbolic.perm() {
+            Some(p) => p.arrays().0.to_vec(),
+            None => (0..n).collect(),
+        };
+        Ok(SparseCholesky {
+            symbolic,
+            values,
+            fwd,
+            n,
+        })
+    }
+
+    /// Order of the factored matrix.
+    pub fn dim(&self) -> usize {
+        self.n
+    }
+
+    fn supernodal(&self) -> SupernodalLltRef<'_, usize, f64> {
+        match self.symbolic.raw() {
+            SymbolicCholeskyRaw::Supernodal(s) => SupernodalLltRef::new(s, &self.values),
+            SymbolicCholeskyRaw::Simplicial(_) => {
+                unreachable!("factorization is forced supernodal")
+            }
+        }
+    }
+
+    /// Scratch space of a solve with `ncols` right-hand sides.
+    pub fn scratch(&self, ncols: usize) -> StackReq {
+        match self.symbolic.raw() {
+            SymbolicCholeskyRaw::Supernodal(s) => s.solve_in_place_scratch::<f64>(ncols, Par::Seq),
+            SymbolicCholeskyRaw::Simplicial(s) => s.solve_in_place_scratch::<f64>(ncols),
+        }
+    }
+
+    /// `x <- L^-1 x` (permuted space).
+    pub fn l_solve(&self, x: MatMut<'_, f64>, par: Par, stack: &mut MemStack) {
+        self.supernodal().l_solve_with_conj(Conj::No, x, par, stack);
+    }
+
+    /// `x <- L^-T x` (permuted space).
+    pub fn lt_solve(&self, x: MatMut<'_, f64>, par: Par, stack: &mut MemStack) {
+        self.supernodal()
+            .l_transpose_solve_with_conj(Conj::No, x, par, stack);
+    }
+
+    /// `P b` for the columns of `b` (original to permuted order).
+    pub fn permute(&self, b: &Mat<f64>) -> Mat<f64> {
+        Mat::<f64>::from_fn(self.n, b.ncols(), |i, j| b[(self.fwd[i], j)])
+    }
+
+    /// `P^T x` for the columns of `x` (permuted to original order).
+    pub fn unpermute(&self, x: &Mat<f64>) -> Mat<f64> {
+        let mut out = Mat::<f64>::zeros(self.n, x.ncols());
+        for j in 0..x.ncols() {
+            for i in 0..self.n {
+                out[(self.fwd[i], j)] = x[(i, j)];
+            }
+        }
+        out
+    }
+
+    /// `L^-1 P B` for the columns of `B`: `|L^-1 P b|^2 = b^T A^-1 b`, the squared `A^-1`-norm.
+    pub fn l_solve_columns(&self, b: &Mat<f64>, par: Par) -> Mat<f64> {
+        let mut x = self.permute(b);
+        let mut mem = MemBuffer::new(self.scratch(b.ncols()));
+        self.l_solve(x.as_mut(), par, MemStack::new(&mut mem));
+        x
+    }
+
+    /// `A^-1 B` for the columns of `B`, in the original ordering.
+    pub fn solve_columns(&self, b: &Mat<f64>, par: Par) -> Mat<f64> {
+        let mut x = self.permute(b);
+        let mut mem = MemBuffer::new(self.scratch(b.ncols()));
+        let stack = MemStack::new(&mut mem);
+        self.l_solve(x.as_mut(), par, stack);
+        self.lt_solve(x.as_mut(), par, stack);
+        self.unpermute(&x)
+    }
+
+    /// `A^-1 b` for one vector, in the original ordering.
+    pub fn solve(&self, b: &[f64]) -> Vec<f64> {
+        let x = self.solve_columns(&Mat::from_fn(self.n, 1, |i, _| b[i]), Par::Seq);
+        x.col(0).iter().copied().collect()
+    }
+}

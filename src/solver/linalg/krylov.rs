@@ -1,0 +1,104 @@
+//! The one Krylov-Schur setup of the solver (faer's `matrix_free::eigen`): start vector,
+//! convergence tolerance and subspace sizes, shared by the symmetric pencil and the
+//! full-order gyroscopic reference.
+
+use faer::dyn_stack::{MemStack, StackReq};
+use faer::matrix_free::eigen::PartialEigenParams;
+use faer::matrix_free::LinOp;
+use faer::{Col, MatMut, MatRef, Par};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Relative residual at which faer's Krylov-Schur accepts a Ritz pair.
+pub const KRYLOV_TOLERANCE: f64 = 1e-12;
+
+/// Restarts before the iteration gives up and reports the pairs converged so far.
+pub const MAX_RESTARTS: usize = 300;
+
+/// A deterministic start vector with every component non-zero (so no eigenvector is
+/// orthogonal to it by symmetry), reproducible from run to run.
+pub fn start_vector(n: usize) -> Col<f64> {
+    Col::<f64>::from_fn(n, |i| 1.0 + 0.5 * ((i as f64) * 0.618).sin())
+}
+
+/// Subspace sizes for `nev` wanted pairs of an operator of order `n`: the search space grows
+/// from `2 nev` to `4 nev` vectors between restarts.
+pub fn params(nev: usize, n: usize) -> PartialEigenParams {
+    PartialEigenParams {
+        min_dim: (2 * nev).min(n),
+        max_dim: (4 * nev).min(n),
+        max_restarts: MAX_RESTARTS,
+        ..Default::default()
+    }
+}
+
+/// A real square operator `out = A rhs` applied to blocks of vectors; [`KrylovOp`] adapts it
+/// to faer's `LinOp` (real operators: the conjugate is the operator itself).
+pub trait RealOperator: Sync {
+    /// Order of the operator.
+    fn dim(&self) -> usize;
+    /// Scratch space of one application to `ncols` vectors.
+    fn scratch(&self, _ncols: usize) -> StackReq {
+        StackReq::EMPTY
+    }
+    /// `out = A rhs`.
+    fn apply_block(
+        &self,
+        out: MatMut<'_, f64>,
+        rhs: MatRef<'_, f64>,
+        par: Par,
+        stack: &mut MemStack,
+    );
+}
+
+/// The `LinOp` of a [`RealOperator`], counting the vectors it is applied to.
+pub struct KrylovOp<O> {
+    /// The operator.
+    pub op: O,
+    applications: AtomicUsize,
+}
+
+impl<O: RealOperator> KrylovOp<O> {
+    /// Wraps an operator.
+    pub fn new(op: O) -> Self {
+        KrylovOp {
+            op,
+            applications: AtomicUsize::new(0),
+        }
+    }
+
+    /// Vectors the operator was applied to so far.
+    pub fn applications(&self) -> usize {
+        self.applications.load(Ordering::Relaxed)
+    }
+}
+
+impl<O> std::fmt::Debug for KrylovOp<O> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "KrylovOp({})", std::any::type_name::<O>())
+    }
+}
+
+impl<O: RealOperator> LinOp<f64> for KrylovOp<O> {
+    fn apply_scratch(&self, rhs_ncols: usize, _par: Par) -> StackReq {
+        self.op.scratch(rhs_ncols)
+    }
+    fn nrows(&self) -> usize {
+        self.op.dim()
+    }
+    fn ncols(&self) -> usize {
+        self.op.dim()
+    }
+    fn apply(&self, out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, par: Par, stack: &mut MemStack) {
+        self.applications.fetch_add(rhs.ncols(), Ordering::Relaxed);
+        self.op.apply_block(out, rhs, par, stack);
+    }
+    fn conj_apply(
+        &self,
+        out: MatMut<'_, f64>,
+        rhs: MatRef<'_, f64>,
+        par: Par,
+        stack: &mut MemStack,
+    ) {
+        self.apply(out, rhs, par, stack)
+    }
+}

@@ -1,0 +1,337 @@
+//! Lowest modes of the symmetric pencil `K phi = w^2 M phi` (docs/theory.md section 6).
+//!
+//! Why inverted: the stiffest modes of a CUF model are 1e14-1e15 times stiffer than the first,
+//! so a direct solve of `K phi = w^2 M phi` (dense or iterative) resolves the low modes only to
+//! a few digits. We solve the *inverted* pencil instead: with `K - sigma M = P^T L L^T P`,
+//! the operator `L^-1 P M P^T L^-T` is symmetric, its largest eigenvalues
+//! `theta = 1 / (w^2 - sigma)` are the lowest modes and are well separated.
+//!
+//! * Production path: the sparse supernodal Cholesky of [`super::cholesky`] (natural banded
+//!   order) and the restarted Lanczos / Krylov-Schur of `faer::matrix_free::eigen` on that
+//!   operator (setup in [`super::krylov`]).
+//! * Reference path (small models only, `n <= dense_limit`): the same inverted pencil formed
+//!   densely and solved by a dense symmetric eigen-decomposition. Never used above the limit.
+
+use super::cholesky::SparseCholesky;
+use super::congruence::congruence;
+use super::krylov::{params, start_vector, KrylovOp, RealOperator, KRYLOV_TOLERANCE};
+use super::sparse::{column, combine, dot, sparse_times, Csc, PatternMismatch};
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::linalg::triangular_solve::solve_upper_triangular_in_place;
+use faer::matrix_free::eigen::{partial_self_adjoint_eigen, partial_self_adjoint_eigen_scratch};
+use faer::reborrow::Reborrow;
+use faer::{Mat, MatMut, MatRef, Par, Side};
+
+/// Models up to this many DOFs use the dense reference path by default: below it the dense
+/// solve is as fast as the sparse one and exact to round-off.
+pub const DEFAULT_DENSE_LIMIT: usize = 400;
+
+/// Which algorithm produced the modes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EigenMethod {
+    /// Sparse Cholesky + restarted Lanczos on the inverted pencil.
+    SparseShiftInvertLanczos,
+    /// Dense inverted pencil (small models, and the verification reference).
+    DenseInvertedPencil,
+}
+
+impl EigenMethod {
+    /// A human-readable name for results and notes.
+    pub fn name(self) -> &'static str {
+        match self {
+            EigenMethod::SparseShiftInvertLanczos => "sparse shift-invert Lanczos (Krylov-Schur)",
+            EigenMethod::DenseInvertedPencil => "dense inverted pencil",
+        }
+    }
+}
+
+/// What to solve for and how.
+#[derive(Clone, Copy, Debug)]
+pub struct EigenOptions {
+    /// Number of lowest modes wanted.
+    pub modes: usize,
+    /// Shift `sigma` [rad^2/s^2]: modes are sought above it; `K - sigma M` must be positive
+    /// definite.
+    pub shift: f64,
+    /// Models up to this many DOFs use the dense reference path.
+    pub dense_limit: usize,
+    /// Force a method (tests, benchmarks); `None` chooses by size.
+    pub force: Option<EigenMethod>,
+    /// Parallelism of the linear algebra.
+    pub par: Par,
+}
+
+impl Default for EigenOptions {
+    fn default() -> Self {
+        EigenOptions {
+            modes: 10,
+            shift: 0.0,
+            dense_limit: DEFAULT_DENSE_LIMIT,
+            force: None,
+            par: Par::Seq,
+        }
+    }
+}
+
+impl EigenOptions {
+    /// The method used for a problem of `n` DOFs: the forced one, else dense up to
+    /// `dense_limit` and sparse above.
+    pub fn method_for(&self, n: usize) -> EigenMethod {
+        self.force.unwrap_or(if n <= self.dense_limit {
+            EigenMethod::DenseInvertedPencil
+        } else {
+            EigenMethod::SparseShiftInvertLanczos
+        })
+    }
+
+    /// The same options for another number of modes.
+    pub fn with_modes(&self, modes: usize) -> EigenOptions {
+        EigenOptions { modes, ..*self }
+    }
+}
+
+/// Why an eigen-solve failed.
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum EigenError {
+    /// The shifted stiffness has a non-positive pivot.
+    #[error("the shifted stiffness K - sigma M is not positive definite (sigma = {shift:e})")]
+    NotPositiveDefinite {
+        /// The shift [rad^2/s^2].
+        shift: f64,
+    },
+    /// Fewer pairs converged than were asked for.
+    #[error("the eigen-solver converged only {converged} of {wanted} modes")]
+    NotConverged {
+        /// Pairs converged.
+        converged: usize,
+        /// Pairs asked for.
+        wanted: usize,
+    },
+    /// The sparse factorization could not be set up.
+    #[error("sparse factorization failed: {0}")]
+    Factorization(String),
+    /// A dense eigen-decomposition did not converge.
+    #[error("dense eigen-decomposition failed")]
+    Dense,
+}
+
+impl From<PatternMismatch> for EigenError {
+    fn from(e: PatternMismatch) -> Self {
+        EigenError::Factorization(e.to_string())
+    }
+}
+
+/// Lowest modes, ascending; vectors mass-normalized (`phi^T M phi = 1`).
+#[derive(Clone, Debug)]
+pub struct Modes {
+    /// `w^2` [rad^2/s^2].
+    pub omega2: Vec<f64>,
+    /// One column per mode.
+    pub vectors: Mat<f64>,
+    /// `|K phi - w^2 M phi| / (|K phi| + |w^2| |M phi|)` per mode.
+    pub residuals: Vec<f64>,
+    /// The algorithm used.
+    pub method: EigenMethod,
+    /// Time in the factorization [s].
+    pub factor_seconds: f64,
+    /// Time in the iterations [s].
+    pub iterate_seconds: f64,
+    /// Applications of the inverted operator (0 for the dense path).
+    pub operator_applications: usize,
+}
+
+/// The lowest `opts.modes` modes of `K phi = w^2 M phi` above the shift.
+pub fn lowest_modes(k: &Csc, m: &Csc, opts: &EigenOptions) -> Result<Modes, EigenError> {
+    let n = k.nrows();
+    let wanted = opts.modes.min(n);
+    let mut modes = match opts.method_for(n) {
+        EigenMethod::DenseInvertedPencil => dense_inverted_pencil(k, m, wanted, opts.shift)?,
+        EigenMethod::SparseShiftInvertLanczos => sparse_shift_invert(k, m, wanted, opts)?,
+    };
+    modes.residuals = residuals(k, m, &modes.omega2, modes.vectors.as_ref());
+    Ok(modes)
+}
+
+/// `K - sigma M` on the pattern of K.
+fn shifted(k: &Csc, m: &Csc, shift: f64) -> Result<Csc, EigenError> {
+    Ok(combine(k, &[(-shift, m)])?)
+}
+
+fn dense_inverted_pencil(k: &Csc, m: &Csc, wanted: usize, shift: f64) -> Result<Modes, EigenError> {
+    let t0 = std::time::Instant::now();
+    let n = k.nrows();
+    let a = shifted(k, m, shift)?.to_dense();
+    let llt = a
+        .llt(Side::Lower)
+        .map_err(|_| EigenError::NotPositiveDefinite { shift })?;
+    let l = llt.L().to_owned();
+    let c = congruence(l.as_ref(), m.to_dense().as_ref(), Par::Seq);
+    let factor_seconds = t0.elapsed().as_secs_f64();
+    let t1 = std::time::Instant::now();
+    let evd = c
+        .self_adjoint_eigen(Side::Lower)
+        .map_err(|_| EigenError::Dense)?;
+    let s = evd.S().column_vector();
+    // Largest theta first.
+    let order: Vec<usize> = (0..n).rev().take(wanted).collect();
+    let omega2 = order.iter().map(|&idx| shift + 1.0 / s[idx]).collect();
+    let mut vectors = Mat::<f64>::from_fn(n, wanted, |r, col| evd.U()[(r, order[col])]);
+    solve_upper_triangular_in_place(l.transpose(), vectors.as_mut(), Par::Seq);
+    mass_normalize(m, vectors.as_mut());
+    Ok(Modes {
+        omega2,
+        vectors,
+        residuals: vec![],
+        method: EigenMethod::DenseInvertedPencil,
+        factor_seconds,
+        iterate_seconds: t1.elapsed().as_secs_f64(),
+        operator_applications: 0,
+    })
+}
+
+/// The symmetric operator `L^-1 P M P^T L^-T`.
+struct InvertedPencil<'a> {
+    chol: &'a SparseCholesky,
+    m: &'a Csc,
+}
+
+impl RealOperator for InvertedPencil<'_> {
+    fn dim(&self) -> usize {
+        self.chol.dim()
+    }
+    fn scratch(&self, ncols: usize) -> StackReq {
+        self.chol.scratch(ncols)
+    }
+    fn apply_block(
+        &self,
+        out: MatMut<'_, f64>,
+        rhs: MatRef<'_, f64>,
+        par: Par,
+        stack: &mut MemStack,
+    ) {
+        let mut x = rhs.to_owned();
+        self.chol.lt_solve(x.as_mut(), par, stack);
+        let mx = sparse_times(self.m, self.chol.unpermute(&x).as_ref(), Par::Seq);
+        let mut y = self.chol.permute(&mx);
+        self.chol.l_solve(y.as_mut(), par, stack);
+        let mut out = out;
+        out.copy_from(&y);
+    }
+}
+
+/// Ritz vectors kept beyond the wanted ones: spares help the wanted pairs converge and catch
+/// near-multiple pairs.
+fn spare_vectors(wanted: usize) -> usize {
+    (wanted / 2).max(4)
+}
+
+fn sparse_shift_invert(
+    k: &Csc,
+    m: &Csc,
+    wanted: usize,
+    opts: &EigenOptions,
+) -> Result<Modes, EigenError> {
+    let n = k.nrows();
+    let t0 = std::time::Instant::now();
+    let a = shifted(k, m, opts.shift)?;
+    let chol = SparseCholesky::new(&a, opts.par).map_err(|e| match e {
+        EigenError::NotPositiveDefinite { .. } => {
+            EigenError::NotPositiveDefinite { shift: opts.shift }
+        }
+        other => other,
+    })?;
+    let factor_seconds = t0.elapsed().as_secs_f64();
+    let t1 = std::time::Instant::now();
+    let op = KrylovOp::new(InvertedPencil { chol: &chol, m });
+    let nev = (wanted + spare_vectors(wanted)).min(n);
+    let params = params(nev, n);
+    let mut eigvecs = Mat::<f64>::zeros(n, nev);
+    let mut eigvals = vec![0.0; nev];
+    let mut mem = MemBuffer::new(partial_self_adjoint_eigen_scratch(
+        &op, nev, opts.par, params,
+    ));
+    let info = partial_self_adjoint_eigen(
+        eigvecs.as_mut(),
+        &mut eigvals,
+        &op,
+        start_vector(n).as_ref(),
+        KRYLOV_TOLERANCE,
+        opts.par,
+        MemStack::new(&mut mem),
+        params,
+    );
+    if info.n_converged_eigen < wanted {
+        return Err(EigenError::NotConverged {
+            converged: info.n_converged_eigen,
+            wanted,
+        });
+    }
+    // Largest theta = lowest mode; keep the `wanted` largest positive ones.
+    let mut order: Vec<usize> = (0..info.n_converged_eigen)
+        .filter(|&i| eigvals[i] > 0.0)
+        .collect();
+    order.sort_by(|&a, &b| eigvals[b].total_cmp(&eigvals[a]));
+    order.truncate(wanted);
+    if order.len() < wanted {
+        return Err(EigenError::NotConverged {
+            converged: order.len(),
+            wanted,
+        });
+    }
+    let omega2 = order
+        .iter()
+        .map(|&idx| opts.shift + 1.0 / eigvals[idx])
+        .collect();
+    let mut y = Mat::<f64>::from_fn(n, wanted, |r, col| eigvecs[(r, order[col])]);
+    let mut mem = MemBuffer::new(chol.scratch(wanted));
+    chol.lt_solve(y.as_mut(), opts.par, MemStack::new(&mut mem));
+    let mut vectors = chol.unpermute(&y);
+    mass_normalize(m, vectors.as_mut());
+    Ok(Modes {
+        omega2,
+        vectors,
+        residuals: vec![],
+        method: EigenMethod::SparseShiftInvertLanczos,
+        factor_seconds,
+        iterate_seconds: t1.elapsed().as_secs_f64(),
+        operator_applications: op.applications(),
+    })
+}
+
+/// Scales each column to `phi^T M phi = 1`, with its largest entry positive so that results
+/// are reproducible.
+fn mass_normalize(m: &Csc, mut v: MatMut<'_, f64>) {
+    let mv = sparse_times(m, v.rb(), Par::Seq);
+    for j in 0..v.ncols() {
+        let x = column(v.rb(), j);
+        let norm = dot(&x, &column(mv.as_ref(), j)).sqrt();
+        let big = x
+            .iter()
+            .copied()
+            .fold(0.0f64, |acc, v| if v.abs() > acc.abs() { v } else { acc });
+        let s = if big < 0.0 { -1.0 } else { 1.0 } / norm;
+        for i in 0..v.nrows() {
+            v[(i, j)] *= s;
+        }
+    }
+}
+
+/// Relative eigen-residuals `|K phi - w^2 M phi| / (|K phi| + |w^2| |M phi|)`.
+pub fn residuals(k: &Csc, m: &Csc, omega2: &[f64], vectors: MatRef<'_, f64>) -> Vec<f64> {
+    let kx = sparse_times(k, vectors, Par::Seq);
+    let mx = sparse_times(m, vectors, Par::Seq);
+    omega2
+        .iter()
+        .enumerate()
+        .map(|(j, w2)| {
+            let (kj, mj) = (kx.col(j), mx.col(j));
+            let r = kj
+                .iter()
+                .zip(mj.iter())
+                .map(|(a, b)| (a - w2 * b).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            r / (kj.norm_l2() + w2.abs() * mj.norm_l2())
+        })
+        .collect()
+}

@@ -1,0 +1,137 @@
+//! The classifier in the coordinates of a reduced basis `V` (docs/theory.md section 7): every
+//! energy of [`super::classify::classify`] is a quadratic form of the section fields, hence
+//! `y^H Q_k y` for a mode `V y`, with `Q_k = sum_stations w (.)` precomputed once per basis.
+//! A complex mode's real and imaginary parts add up exactly as in `classify` (per-station
+//! clamping of round-off aside).
+
+use super::classify::{
+    sample_stations, sign_changes, station_energies, ClassEnergies, ModeClass, RigidAmplitudes,
+    RigidFields, Stations,
+};
+use crate::solver::qep::dense::QepMode;
+use crate::solver::qep::reduced::ReducedBasis;
+use crate::solver::spinning::system::SpinningSystem;
+use faer::c64;
+
+/// Precomputed quadratic forms of the class energies in reduced coordinates.
+pub struct ReducedClassifier {
+    r: usize,
+    /// Seven class forms, each `r x r` row-major.
+    forms: Vec<Vec<f64>>,
+    /// The total energy's form.
+    total: Vec<f64>,
+    /// Rigid amplitudes per station, `[station][field * r + j]`, for the node count.
+    amps: Vec<Vec<f64>>,
+}
+
+impl ReducedClassifier {
+    /// `basis_stations[j]`: the stations of basis vector `j` (all with the same weights).
+    pub fn new(rigid: &RigidFields, basis_stations: &[Stations]) -> Self {
+        let r = basis_stations.len();
+        let n_st = basis_stations.first().map_or(0, |s| s.weights.len());
+        let mut forms = vec![vec![0.0; r * r]; 7];
+        let mut total = vec![0.0; r * r];
+        let mut amps = vec![vec![0.0; 6 * r]; n_st];
+        for s in 0..n_st {
+            let w = basis_stations[0].weights[s];
+            // (Mass x I) u and the rigid amplitudes of every basis vector at this station.
+            let mu: Vec<Vec<f64>> = basis_stations
+                .iter()
+                .map(|b| rigid.mass_times(&b.coefficients[s]))
+                .collect();
+            for (j, mj) in mu.iter().enumerate() {
+                for (f, a) in rigid.amplitudes(mj).iter().enumerate() {
+                    amps[s][f * r + j] = *a;
+                }
+            }
+            for i in 0..r {
+                let ui = &basis_stations[i].coefficients[s];
+                for j in 0..r {
+                    let (inp, outp) = rigid.plane_energies(ui, &mu[j]);
+                    let sq: RigidAmplitudes =
+                        std::array::from_fn(|f| amps[s][f * r + i] * amps[s][f * r + j]);
+                    let (ClassEnergies(e), t) = station_energies(&sq, inp, outp);
+                    let idx = i * r + j;
+                    for (form, e) in forms.iter_mut().zip(e) {
+                        form[idx] += w * e;
+                    }
+                    total[idx] += w * t;
+                }
+            }
+        }
+        ReducedClassifier {
+            r,
+            forms,
+            total,
+            amps,
+        }
+    }
+
+    /// Class of the mode `V y` (complex coefficients as `(re, im)` pairs).
+    pub fn classify(&self, y: &[(f64, f64)]) -> ModeClass {
+        let r = self.r;
+        let form = |q: &[f64]| -> f64 {
+            let mut s = 0.0;
+            for i in 0..r {
+                let (ar, ai) = y[i];
+                let (mut br, mut bi) = (0.0, 0.0);
+                for j in 0..r {
+                    br += q[i * r + j] * y[j].0;
+                    bi += q[i * r + j] * y[j].1;
+                }
+                s += ar * br + ai * bi;
+            }
+            s
+        };
+        let energy = ClassEnergies(std::array::from_fn(|k| form(&self.forms[k])));
+        ModeClass::from_energies(&energy, form(&self.total), |field| {
+            let f = field as usize;
+            let signal: Vec<f64> = self
+                .amps
+                .iter()
+                .map(|a| (0..r).map(|j| a[f * r + j] * y[j].0).sum())
+                .collect();
+            sign_changes(&signal)
+        })
+    }
+}
+
+impl ReducedClassifier {
+    /// The classifier of the modes `V y` of a reduced basis of `sys`.
+    pub fn for_basis(sys: &SpinningSystem<'_>, rb: &ReducedBasis, rigid: &RigidFields) -> Self {
+        let model = sys.model;
+        let stations: Vec<Stations> = (0..rb.len())
+            .map(|j| {
+                let nodes = model.node_coefficients(&sys.expand(&rb.basis_vector(j)));
+                sample_stations(model.mesh.kind, &model.mesh.ends, &nodes)
+            })
+            .collect();
+        ReducedClassifier::new(rigid, &stations)
+    }
+
+    /// Class of a reduced QEP mode (turned in phase first, so that the real part carries the
+    /// mode's shape, which the node count reads).
+    pub fn classify_mode(&self, mode: &QepMode) -> ModeClass {
+        self.classify(&phase_normalized(&mode.vector))
+    }
+}
+
+/// `y` turned in phase so that its largest coefficient is real.
+fn phase_normalized(y: &[c64]) -> Vec<(f64, f64)> {
+    let big = y
+        .iter()
+        .copied()
+        .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+        .unwrap_or(c64::new(1.0, 0.0));
+    let rot = if big.norm() > 0.0 {
+        big.conj() / big.norm()
+    } else {
+        c64::new(1.0, 0.0)
+    };
+    y.iter()
+        .map(|v| {
+            let w = *v * rot;
+            (w.re, w.im)
+        })
+        .collect()
+}

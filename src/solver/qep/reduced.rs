@@ -1,0 +1,270 @@
+//! The reduced basis of a spin sweep (docs/theory.md section 6): undamped modes at a few
+//! anchor spin rates plus static Krylov vectors, `M`-orthonormalized; each sweep point is then
+//! a small dense QEP (rotordynamics' "QR-damp" approach), with full-order residuals in the
+//! energy norm from a precomputed `R` factor.
+
+use super::dense::{solve_dense_qep, QepMode};
+use crate::solver::linalg::cholesky::SparseCholesky;
+use crate::solver::linalg::congruence::{skew_part, symmetric_part};
+use crate::solver::linalg::pencil::{EigenError, EigenOptions};
+use crate::solver::linalg::sparse::{
+    column, dense_transpose_times, dot, sparse_times, sparse_times_vec, Csc,
+};
+use crate::solver::spinning::system::SpinningSystem;
+use faer::{c64, Mat, Par};
+
+/// A vector that keeps less than this fraction of its `M`-norm after the projections of the
+/// Gram-Schmidt passes is taken as dependent on the basis and dropped.
+const DEPENDENCE_TOLERANCE: f64 = 1e-8;
+
+/// A reduced basis `V` for a spin sweep of one system.
+pub struct ReducedBasis {
+    /// Basis vectors (system DOFs x r), `V^T M V` close to the identity.
+    pub v: Mat<f64>,
+    /// `V^T K_e V` [N/m].
+    pub ke: Mat<f64>,
+    /// `V^T K_2 V` [kg].
+    pub k2: Mat<f64>,
+    /// `V^T G_1 V` (skew) [kg].
+    pub g1: Mat<f64>,
+    /// `V^T M V` [kg].
+    pub m: Mat<f64>,
+    /// `R` of the thin QR of `L^-1 P W`, `W = [M V, G_1 V, K_e V, K_2 V]`, `K_e = P^T L L^T P`:
+    /// `|W x|_{K_e^-1} = |R x|` gives full-order residual norms in the energy norm without
+    /// touching full-order vectors (and without the squared conditioning of a Gram matrix).
+    r_factor: Mat<f64>,
+    /// The spin rates whose undamped modes span the basis [rad/s].
+    pub anchors_rad_s: Vec<f64>,
+}
+
+impl ReducedBasis {
+    /// Undamped modes at each anchor spin rate (`modes_per_anchor` of them) and static
+    /// Krylov vectors from the first anchor's modes (see below).
+    pub fn build(
+        sys: &SpinningSystem<'_>,
+        anchors_rad_s: &[f64],
+        modes_per_anchor: usize,
+        coriolis: bool,
+        opts: &EigenOptions,
+    ) -> Result<ReducedBasis, EigenError> {
+        let n = sys.dim();
+        let mut cols: Vec<Vec<f64>> = Vec::new();
+        let mut first_modes: Vec<Vec<f64>> = Vec::new();
+        for (a, &spin) in anchors_rad_s.iter().enumerate() {
+            let modes = sys.undamped_modes(spin, &opts.with_modes(modes_per_anchor.min(n)))?;
+            for j in 0..modes.vectors.ncols() {
+                let v = column(modes.vectors.as_ref(), j);
+                if a == 0 {
+                    first_modes.push(v.clone());
+                }
+                cols.push(v);
+            }
+        }
+        // Krylov enrichment from the first anchor's modes with one factorization of `K_e`:
+        // `K_e^-1 K_2 phi` and `K_e^-1 K_2 K_e^-1 K_2 phi` carry the first and second
+        // derivatives of the modes in Omega^2 (what the prestress and softening do to them),
+        // `K_e^-1 G_1 phi` the quasi-static Coriolis response of the stiff DOFs.
+        let chol = SparseCholesky::new(&sys.stiffness, opts.par)?;
+        let solve_of = |a: &Csc, v: &[f64]| chol.solve(&sparse_times_vec(a, v));
+        // The second derivative matters for the lowest modes (the ones the centrifugal field
+        // changes most, relative to their frequency): measured 1e-4 on the paper's study
+        // without it, 3e-6 with it for the lower half.
+        let second_order = first_modes.len().div_ceil(2);
+        for (k, v) in first_modes.iter().enumerate() {
+            let first = solve_of(&sys.k2, v);
+            if k < second_order {
+                cols.push(solve_of(&sys.k2, &first));
+            }
+            cols.push(first);
+            if coriolis {
+                cols.push(solve_of(&sys.g1, v));
+            }
+        }
+        Self::from_vectors(sys, &chol, cols, anchors_rad_s, opts.par)
+    }
+
+    fn from_vectors(
+        sys: &SpinningSystem<'_>,
+        ke_factor: &SparseCholesky,
+        cols: Vec<Vec<f64>>,
+        anchors_rad_s: &[f64],
+        par: Par,
+    ) -> Result<ReducedBasis, EigenError> {
+        let v = m_orthonormalize(&sys.mass, cols);
+        let r = v.ncols();
+        // One sparse x dense product per matrix (all basis vectors at once).
+        let apply = |a: &Csc| sparse_times(a, v.as_ref(), par);
+        let (mv, gv, kv, k2v) = (
+            apply(&sys.mass),
+            apply(&sys.g1),
+            apply(&sys.stiffness),
+            apply(&sys.k2),
+        );
+        let project = |av: &Mat<f64>| dense_transpose_times(v.as_ref(), av.as_ref(), Par::Seq);
+        let w = Mat::<f64>::from_fn(v.nrows(), 4 * r, |i, c| {
+            let (blk, j) = (c / r, c % r);
+            match blk {
+                0 => mv[(i, j)],
+                1 => gv[(i, j)],
+                2 => kv[(i, j)],
+                _ => k2v[(i, j)],
+            }
+        });
+        // Residuals are measured in the K_e^-1 norm (the energy norm of the error): with
+        // K_e = P^T L L^T P, |r|_{K_e^-1} = |L^-1 P r| = |R x| for the QR of L^-1 P W.
+        let r_factor = ke_factor.l_solve_columns(&w, par).qr().thin_R().to_owned();
+        Ok(ReducedBasis {
+            ke: symmetric_part(project(&kv).as_ref()),
+            k2: symmetric_part(project(&k2v).as_ref()),
+            g1: skew_part(project(&gv).as_ref()),
+            m: symmetric_part(project(&mv).as_ref()),
+            r_factor,
+            anchors_rad_s: anchors_rad_s.to_vec(),
+            v,
+        })
+    }
+
+    /// Number of basis vectors.
+    pub fn len(&self) -> usize {
+        self.v.ncols()
+    }
+
+    /// True for an empty basis.
+    pub fn is_empty(&self) -> bool {
+        self.v.ncols() == 0
+    }
+
+    /// All pairs of the reduced problem at one spin rate, with the stability tolerance.
+    pub fn solve(
+        &self,
+        spin_rad_s: f64,
+        coriolis: bool,
+    ) -> Result<(Vec<QepMode>, f64), EigenError> {
+        let r = self.len();
+        let w2 = spin_rad_s * spin_rad_s;
+        let k = Mat::from_fn(r, r, |i, j| self.ke[(i, j)] + w2 * self.k2[(i, j)]);
+        let g = if coriolis {
+            Mat::from_fn(r, r, |i, j| spin_rad_s * self.g1[(i, j)])
+        } else {
+            Mat::<f64>::zeros(r, r)
+        };
+        solve_dense_qep(k.as_ref(), g.as_ref(), Some(self.m.as_ref()))
+    }
+
+    /// Relative full-order residual `|(lambda^2 M + lambda G + K) V y| /
+    /// (|lambda|^2 |M V y| + |lambda| |G V y| + |K V y|)`, all norms the `K_e^-1` norm (the
+    /// energy norm: the Euclidean norm is dominated by the stiff axial DOFs and says little
+    /// about the frequency), from the `R` factor.
+    pub fn residual(&self, spin_rad_s: f64, coriolis: bool, mode: &QepMode) -> f64 {
+        let r = self.len();
+        let l = mode.lambda;
+        let y = &mode.vector;
+        let om = if coriolis { spin_rad_s } else { 0.0 };
+        let coef = [
+            l * l,
+            l * om,
+            c64::new(1.0, 0.0),
+            c64::new(spin_rad_s * spin_rad_s, 0.0),
+        ];
+        let zero = c64::new(0.0, 0.0);
+        // |W x| for x = sum over the chosen blocks of coef[b] y in block b.
+        let norm = |blocks: &[usize]| -> f64 {
+            let mut x = vec![zero; 4 * r];
+            for &b in blocks {
+                for i in 0..r {
+                    x[b * r + i] = coef[b] * y[i];
+                }
+            }
+            let rows = self.r_factor.nrows();
+            let mut s = 0.0;
+            for i in 0..rows {
+                let mut acc = zero;
+                for j in i..4 * r {
+                    acc += x[j] * self.r_factor[(i, j)];
+                }
+                s += acc.norm() * acc.norm();
+            }
+            s.sqrt()
+        };
+        let denom = norm(&[0]) + norm(&[1]) + norm(&[2, 3]);
+        if denom == 0.0 {
+            return 0.0;
+        }
+        norm(&[0, 1, 2, 3]) / denom
+    }
+
+    /// `V y` for a reduced complex vector: real and imaginary parts on the system DOFs.
+    pub fn lift(&self, y: &[c64]) -> (Vec<f64>, Vec<f64>) {
+        let r = self.len();
+        let parts = Mat::<f64>::from_fn(r, 2, |j, c| if c == 0 { y[j].re } else { y[j].im });
+        let mut out = Mat::<f64>::zeros(self.v.nrows(), 2);
+        faer::linalg::matmul::matmul(
+            out.as_mut(),
+            faer::Accum::Replace,
+            self.v.as_ref(),
+            parts.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+        (column(out.as_ref(), 0), column(out.as_ref(), 1))
+    }
+
+    /// A reduced real vector `V y` on the system DOFs (basis column `j` for a unit `y`).
+    pub fn basis_vector(&self, j: usize) -> Vec<f64> {
+        column(self.v.as_ref(), j)
+    }
+
+    /// Mass-weighted MAC of two reduced vectors, `|a^H M b|^2 / (a^H M a)(b^H M b)`.
+    pub fn mac(&self, a: &[c64], b: &[c64]) -> f64 {
+        let inner = |x: &[c64], y: &[c64]| -> c64 {
+            let mut acc = c64::new(0.0, 0.0);
+            for i in 0..x.len() {
+                let mut row = c64::new(0.0, 0.0);
+                for j in 0..y.len() {
+                    row += y[j] * self.m[(i, j)];
+                }
+                acc += x[i].conj() * row;
+            }
+            acc
+        };
+        let ab = inner(a, b).norm();
+        let aa = inner(a, a).re;
+        let bb = inner(b, b).re;
+        if aa <= 0.0 || bb <= 0.0 {
+            0.0
+        } else {
+            ab * ab / (aa * bb)
+        }
+    }
+}
+
+/// `M`-orthonormal basis of the span of `cols`: modified Gram-Schmidt in the `M` inner
+/// product, twice ("twice is enough"); a vector that keeps less than [`DEPENDENCE_TOLERANCE`]
+/// of its norm after the projections is dependent and dropped.
+fn m_orthonormalize(m: &Csc, cols: Vec<Vec<f64>>) -> Mat<f64> {
+    let n = cols.first().map_or(0, |c| c.len());
+    let mut q: Vec<Vec<f64>> = Vec::new();
+    let mut mq: Vec<Vec<f64>> = Vec::new();
+    for mut v in cols {
+        let norm0 = dot(&v, &sparse_times_vec(m, &v)).max(0.0).sqrt();
+        if norm0 == 0.0 || !norm0.is_finite() {
+            continue;
+        }
+        for _pass in 0..2 {
+            for (qk, mqk) in q.iter().zip(&mq) {
+                let c = dot(mqk, &v);
+                v.iter_mut().zip(qk).for_each(|(a, b)| *a -= c * b);
+            }
+        }
+        let mut mv = sparse_times_vec(m, &v);
+        let norm = dot(&v, &mv).max(0.0).sqrt();
+        if norm < DEPENDENCE_TOLERANCE * norm0 {
+            continue;
+        }
+        v.iter_mut().for_each(|a| *a /= norm);
+        mv.iter_mut().for_each(|a| *a /= norm);
+        q.push(v);
+        mq.push(mv);
+    }
+    Mat::<f64>::from_fn(n, q.len(), |i, j| q[j][i])
+}

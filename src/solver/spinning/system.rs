@@ -1,0 +1,260 @@
+//! The spinning boom with its tip load: spin softening, Coriolis and centrifugal prestress,
+//! assembled as spin-independent matrices (docs/theory.md sections 4-5).
+//!
+//! The equation of motion in the rotating frame is
+//! `M q'' + Omega G_1 q' + (K_e + Omega^2 K_2) q = 0` with
+//! `K_2 = (K_sigma + K_soft) / Omega^2`: every spin rate is a linear combination of matrices
+//! assembled once, so a sweep never reassembles.
+//!
+//! With a tip load the tip node's `3M` coefficients are replaced by the rigid body's 6 master
+//! DOFs (`q_tip = T_r [a; v]`, see [`super::condense`]); the system's last 6 DOFs are then
+//! `[a_x, a_y, a_z, v_x, v_y, v_z]`.
+
+use super::condense::TipCondensation;
+use super::prestress::{add_analytic_geometric, add_consistent_geometric};
+use super::rigid_body::{perpendicular_projector, TipBody};
+use crate::solver::discretization::assembly::element_product;
+use crate::solver::discretization::element::AxialIntegrals;
+use crate::solver::discretization::model::BeamModel;
+use crate::solver::linalg::pencil::{lowest_modes, EigenError, EigenOptions, Modes};
+use crate::solver::linalg::sparse::{combine, Csc};
+use faer::Par;
+use nalgebra::{Matrix6, Vector3, Vector6};
+use std::time::Instant;
+
+/// Where the boom sits on the hub and how the hub spins.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hub {
+    /// Distance from the spin axis to the clamped root, along the boom axis [m].
+    pub base_radius_m: f64,
+    /// Spin axis in the hub frame (normalized on use); default `e_x` (out of the rotation plane).
+    pub axis: Vector3<f64>,
+}
+
+impl Default for Hub {
+    fn default() -> Self {
+        Hub {
+            base_radius_m: 0.0,
+            axis: Vector3::x(),
+        }
+    }
+}
+
+impl Hub {
+    /// The spin axis as a unit vector.
+    pub fn unit_axis(&self) -> Vector3<f64> {
+        self.axis / self.axis.norm()
+    }
+}
+
+/// How the centrifugal prestress is modelled (docs/theory.md section 4).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Prestress {
+    /// The paper's axial tension `T(y)` as `sigma_yy = T / A`.
+    Analytic,
+    /// Static CUF solve of the centrifugal load, full-stress geometric stiffness.
+    Consistent,
+}
+
+impl Prestress {
+    /// `analytic` or `consistent`, as in requests and results.
+    pub fn name(self) -> &'static str {
+        match self {
+            Prestress::Analytic => "analytic",
+            Prestress::Consistent => "consistent",
+        }
+    }
+}
+
+/// Everything about the rotation and the tip load.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpinSetup {
+    /// The hub: base radius and spin axis.
+    pub hub: Hub,
+    /// The rigid tip body, if any.
+    pub tip: Option<TipBody>,
+    /// The prestress model.
+    pub prestress: Prestress,
+}
+
+/// Shifts tried, in units of `-Omega^2`, when `K(Omega) - sigma M` is not positive definite:
+/// beyond a divergence speed the negative eigenvalues of `K(Omega)` lie above
+/// `-256 Omega^2` in every case measured (the spin softening bounds them by `-Omega^2` per
+/// unit mass; the prestress can only add stiffness).
+const SHIFT_LADDER: [f64; 6] = [0.0, 1.0, 4.0, 16.0, 64.0, 256.0];
+
+/// `K_e`, `M`, `K_2` and `G_1` of one model, hub and tip load, on the system's DOFs (the
+/// model's free DOFs, with the tip node replaced by the body's 6 master DOFs when there is a
+/// tip load).
+pub struct SpinningSystem<'a> {
+    /// The non-rotating model.
+    pub model: &'a BeamModel,
+    /// Hub, tip body and prestress model.
+    pub setup: SpinSetup,
+    /// Elastic stiffness `K_e` [N/m].
+    pub stiffness: Csc,
+    /// Mass `M` [kg] (boom plus tip body).
+    pub mass: Csc,
+    /// Spin softening plus prestress geometric stiffness per `Omega^2` [kg].
+    pub k2: Csc,
+    /// Coriolis matrix per `Omega` (skew-symmetric) [kg].
+    pub g1: Csc,
+    /// The tip node's condensation onto the rigid body, when there is one.
+    tip: Option<TipCondensation>,
+    /// Time spent on the prestress (static solve and stress integrals for `consistent`) [s].
+    pub prestress_seconds: f64,
+}
+
+/// The body's spin-dependent matrices on its 6 master DOFs.
+struct BodyMatrices {
+    mass: Matrix6<f64>,
+    k2: Matrix6<f64>,
+    g1: Matrix6<f64>,
+}
+
+impl BodyMatrices {
+    fn of(body: &TipBody, axis: &Vector3<f64>, tip_radius_m: f64) -> BodyMatrices {
+        BodyMatrices {
+            mass: body.mass_matrix(),
+            k2: body.softening_per_omega2(axis)
+                + body.rotational_stiffening_per_omega2(axis, tip_radius_m),
+            g1: body.coriolis_per_omega(axis),
+        }
+    }
+}
+
+impl<'a> SpinningSystem<'a> {
+    /// Assembles the spin-independent matrices (one static solve for the consistent
+    /// prestress).
+    pub fn assemble(
+        model: &'a BeamModel,
+        setup: &SpinSetup,
+        par: Par,
+    ) -> Result<SpinningSystem<'a>, EigenError> {
+        let axis = setup.hub.unit_axis();
+        let r0 = setup.hub.base_radius_m;
+        let tip_radius = r0 + model.spec.length_m;
+        let (mut k2, g1) = softening_and_coriolis(model, &axis);
+
+        let t0 = Instant::now();
+        match setup.prestress {
+            Prestress::Analytic => {
+                // The body's radial pull is the y component of its centrifugal load.
+                let tip_pull = setup
+                    .tip
+                    .map_or(0.0, |b| b.centrifugal_load_per_omega2(&axis, tip_radius)[1]);
+                add_analytic_geometric(model, &axis, r0, tip_pull, &mut k2);
+            }
+            Prestress::Consistent => {
+                let body_load = setup
+                    .tip
+                    .map(|b| b.centrifugal_load_per_omega2(&axis, tip_radius));
+                add_consistent_geometric(model, &axis, r0, body_load.as_ref(), par, &mut k2)?;
+            }
+        }
+        let prestress_seconds = t0.elapsed().as_secs_f64();
+
+        let k2 = model.pattern.to_sparse_pruned(&k2);
+        let g1 = model.pattern.to_sparse_pruned(&g1);
+        let tip = setup.tip.map(|_| TipCondensation::new(model));
+        let body = setup.tip.map(|b| BodyMatrices::of(&b, &axis, tip_radius));
+        let (stiffness, mass, k2, g1) = match (&tip, &body) {
+            (Some(t), Some(b)) => (
+                t.condense(&model.stiffness, None, true),
+                t.condense(&model.mass, Some(&b.mass), false),
+                t.condense(&k2, Some(&b.k2), false),
+                t.condense(&g1, Some(&b.g1), false),
+            ),
+            _ => (model.stiffness.clone(), model.mass.clone(), k2, g1),
+        };
+        Ok(SpinningSystem {
+            model,
+            setup: *setup,
+            stiffness,
+            mass,
+            k2,
+            g1,
+            tip,
+            prestress_seconds,
+        })
+    }
+
+    /// Number of DOFs of the system.
+    pub fn dim(&self) -> usize {
+        self.stiffness.nrows()
+    }
+
+    /// `K(Omega) = K_e + Omega^2 K_2`.
+    pub fn stiffness_at(&self, spin_rad_s: f64) -> Result<Csc, EigenError> {
+        Ok(combine(
+            &self.stiffness,
+            &[(spin_rad_s * spin_rad_s, &self.k2)],
+        )?)
+    }
+
+    /// Lowest modes of the undamped problem `K(Omega) phi = w^2 M phi` (`coriolis: false`).
+    /// Beyond a divergence speed `K(Omega)` is indefinite: the solve is then shifted below the
+    /// negative eigenvalues (the ladder [`SHIFT_LADDER`]), which come out as `w^2 < 0`.
+    pub fn undamped_modes(
+        &self,
+        spin_rad_s: f64,
+        opts: &EigenOptions,
+    ) -> Result<Modes, EigenError> {
+        let k = self.stiffness_at(spin_rad_s)?;
+        let mut last = None;
+        let omega2 = spin_rad_s * spin_rad_s;
+        for scale in SHIFT_LADDER {
+            if scale > 0.0 && omega2 == 0.0 {
+                break;
+            }
+            let shifted = EigenOptions {
+                shift: opts.shift - scale * omega2,
+                ..*opts
+            };
+            match lowest_modes(&k, &self.mass, &shifted) {
+                Err(e @ EigenError::NotPositiveDefinite { .. }) => last = Some(e),
+                other => return other,
+            }
+        }
+        Err(last.unwrap_or(EigenError::NotPositiveDefinite { shift: opts.shift }))
+    }
+
+    /// A system vector on the model's free DOFs (the tip node's coefficients restored).
+    pub fn expand(&self, v: &[f64]) -> Vec<f64> {
+        match &self.tip {
+            Some(t) => t.expand(v),
+            None => v.to_vec(),
+        }
+    }
+
+    /// The tip body's master DOFs `[a; v]` of a system vector, if there is a tip body.
+    pub fn tip_masters(&self, v: &[f64]) -> Option<Vector6<f64>> {
+        self.tip.as_ref().map(|t| t.masters(v))
+    }
+}
+
+/// Spin softening `-<rho F F> (I - n n^T)` and Coriolis `2 <rho F F> n~` (per `Omega^2`,
+/// `Omega`), in pattern order.
+fn softening_and_coriolis(model: &BeamModel, axis: &Vector3<f64>) -> (Vec<f64>, Vec<f64>) {
+    let softening = -perpendicular_projector(axis);
+    let coriolis = axis.cross_matrix() * 2.0;
+    let pattern = &model.pattern;
+    let mut k2 = pattern.zeros();
+    let mut g1 = pattern.zeros();
+    let si = &model.integrals;
+    for e in 0..model.mesh.elements() {
+        let map = model.dofs.element_map(&model.mesh, e);
+        let axial = AxialIntegrals::new(model.spec.element_kind, model.mesh.element_length(e));
+        pattern.add(
+            &mut k2,
+            &map,
+            &element_product(&si.mass, &axial, 0, &softening),
+        );
+        pattern.add(
+            &mut g1,
+            &map,
+            &element_product(&si.mass, &axial, 0, &coriolis),
+        );
+    }
+    (k2, g1)
+}
