@@ -80,7 +80,10 @@ fn parse() -> Result<Opts, String> {
 /// Runs `jobs` copies on `workers` threads with `threads` each; returns (seconds, f1 of each).
 fn measure(req: &AnalysisRequest, jobs: usize, workers: usize, threads: usize) -> (f64, Vec<f64>) {
     let next = AtomicUsize::new(0);
-    let settings = RunSettings { threads };
+    let settings = RunSettings {
+        threads,
+        ..RunSettings::default()
+    };
     let t0 = Instant::now();
     let f1: Vec<f64> = std::thread::scope(|s| {
         let handles: Vec<_> = (0..workers)
@@ -120,7 +123,7 @@ fn main() {
         req.model.expansion.order,
         req.model.elements.count,
         req.model.elements.kind,
-        boomcuf::analysis::validate::dof_count(req),
+        boomcuf::analysis::validate::dof_count(req).unwrap_or(0),
         req.output.modes,
         points,
         opts.jobs,

@@ -30,7 +30,7 @@ fn bad_inputs_name_their_field() {
     let two_pi = std::f64::consts::TAU.to_string();
     // (what, body, status, pointer, words the message must contain)
     let cases: Vec<(&str, String, u16, &str, &str)> = vec![
-        ("negative length", r#"{"boom":{"length_m":-1}}"#.into(), 422, "/boom/length_m", "allowed (0, 1000) m"),
+        ("negative length", r#"{"boom":{"length_m":-1}}"#.into(), 422, "/boom/length_m", "allowed [0.001, 1000.0] m"),
         ("zero length", r#"{"boom":{"length_m":0}}"#.into(), 422, "/boom/length_m", "allowed"),
         ("zero modulus", r#"{"material":{"youngs_modulus_pa":0}}"#.into(), 422, "/material/youngs_modulus_pa", "allowed"),
         ("NaN (not JSON)", r#"{"boom":{"length_m":NaN}}"#.into(), 400, "/boom/length_m", ""),
@@ -46,10 +46,10 @@ fn bad_inputs_name_their_field() {
         ("unknown nested field", r#"{"material":{"youngs_modulus_pa":2e11,"yield_pa":1}}"#.into(), 400, "/material/yield_pa", "unknown field"),
         ("unknown section kind", r#"{"boom":{"section":{"kind":"hexagon"}}}"#.into(), 400, "/boom/section/kind", "unknown variant"),
         ("open arc of 7 rad", arc("7"), 422, "/boom/section/angle_rad", "use closed_tube"),
-        ("open arc of exactly 2 pi", arc(&two_pi), 422, "/boom/section/angle_rad", "allowed (0, 6.28"),
+        ("open arc of exactly 2 pi", arc(&two_pi), 422, "/boom/section/angle_rad", "allowed [0.001, 6.28"),
         ("open arc of 0 rad", arc("0"), 422, "/boom/section/angle_rad", "allowed"),
         ("wall thicker than radius", r#"{"boom":{"section":{"kind":"closed_tube","radius_m":0.01,"thickness_m":0.02}}}"#.into(), 422, "/boom/section/thickness_m", "smaller than radius_m"),
-        ("Poisson ratio 0.5", r#"{"material":{"poisson_ratio":0.5}}"#.into(), 422, "/material/poisson_ratio", "allowed (-1, 0.5)"),
+        ("Poisson ratio 0.5", r#"{"material":{"poisson_ratio":0.5}}"#.into(), 422, "/material/poisson_ratio", "allowed [-0.999, 0.4999]"),
         ("too many DOFs", "{}".into(), 422, "/model", "the limit is 5000"),
         ("too many spin points", r#"{"model":{"expansion":{"order":2}},"spin":{"from_rad_s":0,"to_rad_s":10,"steps":51}}"#.into(), 422, "/spin/steps", "allowed 1..=50"),
         ("decreasing spin range", r#"{"model":{"expansion":{"order":2}},"spin":{"from_rad_s":10,"to_rad_s":5,"steps":3}}"#.into(), 422, "/spin/to_rad_s", "larger than from_rad_s"),

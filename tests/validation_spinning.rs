@@ -16,7 +16,7 @@ fn the_full_stress_routine_fed_the_analytic_tension_reproduces_the_analytic_matr
     };
     let tip_pull = 0.037;
     let a = analytic_geometric(&model, &hub, tip_pull);
-    let b = analytic_stress_geometric(&model, &hub, tip_pull);
+    let b = analytic_stress_geometric(&model, &hub, tip_pull).expect("no cancellation scope");
     let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let worst = a
         .iter()

@@ -19,7 +19,9 @@ use crate::solver::campbell::{Crossing, Divergence, SweepPoint};
 use crate::solver::post::classify::{ordinals, RigidFields};
 use crate::solver::post::reduced_classifier::ReducedClassifier;
 use crate::solver::qep::dense::Verdict;
-use crate::solver::{BeamModel, EigenError, ModeClass, ModelError, ReducedBasis, SpinningSystem};
+use crate::solver::{
+    BeamModel, Cancel, EigenError, ModeClass, ModelError, ReducedBasis, SpinningSystem,
+};
 use std::time::Instant;
 
 /// `boomcuf <version>`; part of the identity of a result.
@@ -55,17 +57,23 @@ pub enum Control {
     Cancel,
 }
 
-/// How the run may use the machine.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// How the run may use the machine, and when it must stop.
+#[derive(Clone, Debug, PartialEq)]
 pub struct RunSettings {
     /// Threads for the linear algebra of this run (1: single-threaded). Do not combine
     /// several multi-threaded runs on one machine (docs/theory.md section 6).
     pub threads: usize,
+    /// Polled between the solver's steps (`solver::cancel`): answering true stops the run
+    /// within one step with [`RunError::Cancelled`].
+    pub cancel: Cancel,
 }
 
 impl Default for RunSettings {
     fn default() -> Self {
-        RunSettings { threads: 1 }
+        RunSettings {
+            threads: 1,
+            cancel: Cancel::never(),
+        }
     }
 }
 
@@ -85,8 +93,8 @@ impl RunSettings {
 pub enum RunError {
     /// The solver could not compute this model.
     #[error(transparent)]
-    Model(#[from] ModelError),
-    /// The progress callback asked to stop.
+    Model(ModelError),
+    /// The progress callback or the cancel check asked to stop.
     #[error("cancelled after {points_done} of {points_total} spin points")]
     Cancelled {
         /// Spin points finished.
@@ -98,7 +106,22 @@ pub enum RunError {
 
 impl From<EigenError> for RunError {
     fn from(e: EigenError) -> Self {
-        RunError::Model(ModelError::Eigen(e))
+        match e {
+            EigenError::Interrupted => RunError::Cancelled {
+                points_done: 0,
+                points_total: 0,
+            },
+            e => RunError::Model(ModelError::Eigen(e)),
+        }
+    }
+}
+
+impl From<ModelError> for RunError {
+    fn from(e: ModelError) -> Self {
+        match e {
+            ModelError::Eigen(e) => e.into(),
+            e => RunError::Model(e),
+        }
     }
 }
 
@@ -115,6 +138,22 @@ pub fn run_with(
     settings: &RunSettings,
     on_progress: &mut dyn FnMut(Progress) -> Control,
 ) -> Result<AnalysisResult, RunError> {
+    let total = req.spin.rates().len();
+    crate::solver::cancel::scope(&settings.cancel, || run_stages(req, settings, on_progress))
+        .map_err(|e| match e {
+            RunError::Cancelled { points_done, .. } => RunError::Cancelled {
+                points_done,
+                points_total: total,
+            },
+            e => e,
+        })
+}
+
+fn run_stages(
+    req: &AnalysisRequest,
+    settings: &RunSettings,
+    on_progress: &mut dyn FnMut(Progress) -> Control,
+) -> Result<AnalysisResult, RunError> {
     let t0 = Instant::now();
     let plan = Plan::new(req, settings);
     let model = build_model(&plan)?;
@@ -124,7 +163,7 @@ pub fn run_with(
     let basis_seconds = t_basis.elapsed().as_secs_f64() - sys.prestress_seconds;
     let sweep = sweep(&plan, &sys, &basis, on_progress)?;
     let critical = critical_speeds(&plan, &sys, &basis, &sweep)?;
-    let shapes = mode_shapes(&plan, &sys, &basis, &sweep);
+    let shapes = mode_shapes(&plan, &sys, &basis, &sweep)?;
     let timings = Timings {
         section_integrals: model.timings.section_seconds,
         assembly: model.timings.assembly_seconds,
@@ -221,7 +260,16 @@ pub(crate) fn sweep(
     let total = plan.rates.len();
     let mut points = Vec::with_capacity(total);
     for (done, &spin) in plan.rates.iter().enumerate() {
-        points.push(sweep_point(&basis.rb, spin, plan.coriolis, basis.wanted)?);
+        let point = sweep_point(&basis.rb, spin, plan.coriolis, basis.wanted).map_err(|e| {
+            match RunError::from(e) {
+                RunError::Cancelled { .. } => RunError::Cancelled {
+                    points_done: done,
+                    points_total: total,
+                },
+                e => e,
+            }
+        })?;
+        points.push(point);
         let progress = Progress {
             points_done: done + 1,
             points_total: total,
@@ -239,7 +287,7 @@ pub(crate) fn sweep(
 
     let t1 = Instant::now();
     let rigid = RigidFields::new(&sys.model.basis, &sys.model.integrals.mass);
-    let reduced = ReducedClassifier::for_basis(sys, &basis.rb, &rigid);
+    let reduced = ReducedClassifier::for_basis(sys, &basis.rb, &rigid)?;
     let classes: Vec<Vec<ModeClass>> = points
         .iter()
         .map(|p| p.modes.iter().map(|m| reduced.classify_mode(m)).collect())
@@ -296,6 +344,7 @@ pub(crate) fn critical_speeds(
         plan.coriolis,
         &plan.req.output.engine_orders,
     );
+    crate::solver::cancel::checkpoint()?;
     let unstable = instability_ranges(&sweep.points, &sweep.branch);
     Ok(Critical {
         divergences,
@@ -312,9 +361,9 @@ pub(crate) fn mode_shapes(
     sys: &SpinningSystem<'_>,
     basis: &Basis,
     sweep: &Sweep,
-) -> Vec<ModeShapeSet> {
+) -> Result<Vec<ModeShapeSet>, RunError> {
     let Some(out) = &plan.req.output.mode_shapes else {
-        return Vec::new();
+        return Ok(Vec::new());
     };
     let wanted = if out.spins_rad_s.is_empty() {
         vec![plan.rates[0]]
@@ -347,12 +396,14 @@ pub fn mode_shapes_at(
     output: &ModeShapeOutput,
     settings: &RunSettings,
 ) -> Result<ModeShapeSet, RunError> {
-    let plan = Plan::new(req, settings).at_rates(vec![spin_rad_s]);
-    let model = build_model(&plan)?;
-    let sys = spinning_system(&plan, &model)?;
-    let basis = reduced_basis(&plan, &sys)?;
-    let sweep = sweep(&plan, &sys, &basis, &mut |_| Control::Continue)?;
-    Ok(shapes::shape_set(&plan, &sys, &basis.rb, &sweep, 0, output))
+    crate::solver::cancel::scope(&settings.cancel, || {
+        let plan = Plan::new(req, settings).at_rates(vec![spin_rad_s]);
+        let model = build_model(&plan)?;
+        let sys = spinning_system(&plan, &model)?;
+        let basis = reduced_basis(&plan, &sys)?;
+        let sweep = sweep(&plan, &sys, &basis, &mut |_| Control::Continue)?;
+        shapes::shape_set(&plan, &sys, &basis.rb, &sweep, 0, output)
+    })
 }
 
 #[cfg(test)]

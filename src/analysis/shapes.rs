@@ -3,8 +3,10 @@
 use super::plan::Plan;
 use super::request::ModeShapeOutput;
 use super::result::{ModeShape, ModeShapeSet, SurfaceMesh};
+use super::run::RunError;
 use super::run::Sweep;
-use crate::solver::post::mode_shape::{boom_displacement, boom_surface, tip_box, tip_displacement};
+use crate::solver::cancel::checkpoint;
+use crate::solver::post::mode_shape::{boom_surface, tip_box, tip_displacement, BoomSampler};
 use crate::solver::{ReducedBasis, SpinningSystem};
 use std::f64::consts::PI;
 
@@ -16,10 +18,11 @@ pub(crate) fn shape_set(
     sweep: &Sweep,
     p: usize,
     out: &ModeShapeOutput,
-) -> ModeShapeSet {
+) -> Result<ModeShapeSet, RunError> {
     let model = sys.model;
     let point = &sweep.points[p];
     let boom = boom_surface(model, out.stations_along_boom, out.points_across_section);
+    let sampler = BoomSampler::new(model, &boom);
     let length = model.spec.length_m;
     let tip = sys.setup.tip.map(|b| tip_box(&b, plan.tip_edges(), length));
     let modes = point
@@ -27,6 +30,7 @@ pub(crate) fn shape_set(
         .iter()
         .enumerate()
         .map(|(k, m)| {
+            checkpoint()?;
             let (re, im) = rb.lift(&m.vector);
             let (tip_re, tip_im) = match (&tip, sys.tip_masters(&re), sys.tip_masters(&im)) {
                 (Some(t), Some(a), Some(b)) => (
@@ -39,17 +43,17 @@ pub(crate) fn shape_set(
                 index: k + 1,
                 frequency_hz: m.omega() / (2.0 * PI),
                 label: sweep.classes[p][k].label(sweep.ordinals[p][k]),
-                boom_re: boom_displacement(model, &boom, &sys.expand(&re)),
-                boom_im: boom_displacement(model, &boom, &sys.expand(&im)),
+                boom_re: sampler.displacement(model, &sys.expand(&re)),
+                boom_im: sampler.displacement(model, &sys.expand(&im)),
                 tip_re,
                 tip_im,
             };
             normalize_shape(&mut shape);
-            shape
+            Ok(shape)
         })
-        .collect();
+        .collect::<Result<Vec<_>, RunError>>()?;
     let tip = tip.unwrap_or_default();
-    ModeShapeSet {
+    Ok(ModeShapeSet {
         spin_rad_s: point.spin_rad_s,
         mesh: SurfaceMesh {
             boom_points_m: boom.points,
@@ -58,7 +62,7 @@ pub(crate) fn shape_set(
             tip_quads: tip.quads,
         },
         modes,
-    }
+    })
 }
 
 /// Largest displacement modulus 1, and that component real.

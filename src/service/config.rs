@@ -60,6 +60,23 @@ pub struct ServeArgs {
     #[arg(long, env = "BOOMCUF_MAX_SPIN_POINTS", default_value_t = Limits::default().max_spin_points)]
     pub max_spin_points: usize,
 
+    /// Largest estimated peak memory of one job [MiB] (the cost model of docs/reliability.md;
+    /// `--workers` such jobs must fit the machine).
+    #[arg(long, env = "BOOMCUF_MAX_JOB_MEMORY_MIB", default_value_t = Limits::default().max_job_memory_bytes / 1048576.0)]
+    pub max_job_memory_mib: f64,
+
+    /// Largest estimated work of one job on the reference machine [s].
+    #[arg(long, env = "BOOMCUF_MAX_JOB_WORK_S", default_value_t = Limits::default().max_job_work_s)]
+    pub max_job_work_s: f64,
+
+    /// Most points of one mode-shape mesh (stations x points across).
+    #[arg(long, env = "BOOMCUF_MAX_MESH_POINTS", default_value_t = Limits::default().max_mesh_points)]
+    pub max_mesh_points: usize,
+
+    /// Most mesh points x modes of one set of mode shapes (the size of an answer).
+    #[arg(long, env = "BOOMCUF_MAX_MESH_POINT_MODES", default_value_t = Limits::default().max_mesh_point_modes)]
+    pub max_mesh_point_modes: usize,
+
     /// Longest `Prefer: wait=N` honoured [s].
     #[arg(long, env = "BOOMCUF_MAX_WAIT_S", default_value_t = 60)]
     pub max_wait_s: u64,
@@ -74,6 +91,15 @@ pub struct ServeArgs {
     #[arg(long, env = "BOOMCUF_SHUTDOWN_GRACE_S", default_value_t = 10.0)]
     pub shutdown_grace_s: f64,
 
+    /// Wall-time limit of one run (an analysis job or a mode-shape solve) [s]; a run past it
+    /// stops within one solver step and fails with `time-limit`. 0: no limit.
+    #[arg(long, env = "BOOMCUF_JOB_TIME_LIMIT_S", default_value_t = 1800.0)]
+    pub job_time_limit_s: f64,
+
+    /// Mode-shape solves that may wait for a worker; beyond it `GET .../modes/{k}` gets 503.
+    #[arg(long, env = "BOOMCUF_SHAPE_QUEUE_CAPACITY", default_value_t = 8)]
+    pub shape_queue_capacity: usize,
+
     /// Log filter (tracing EnvFilter syntax, e.g. `info`, `boomcuf=debug,tower_http=info`).
     #[arg(long, env = "BOOMCUF_LOG", default_value = "info")]
     pub log: String,
@@ -84,7 +110,7 @@ pub struct ServeArgs {
 }
 
 /// How jobs use the cores.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Parallelism {
     pub workers: usize,
     pub run: RunSettings,
@@ -103,6 +129,10 @@ impl ServeArgs {
             max_elements: self.max_elements,
             max_modes: self.max_modes,
             max_spin_points: self.max_spin_points,
+            max_job_memory_bytes: self.max_job_memory_mib * 1048576.0,
+            max_job_work_s: self.max_job_work_s,
+            max_mesh_points: self.max_mesh_points,
+            max_mesh_point_modes: self.max_mesh_point_modes,
         }
     }
 
@@ -123,7 +153,10 @@ impl ServeArgs {
         };
         Ok(Parallelism {
             workers,
-            run: RunSettings { threads },
+            run: RunSettings {
+                threads,
+                ..RunSettings::default()
+            },
         })
     }
 
@@ -133,6 +166,18 @@ impl ServeArgs {
         }
         if !(self.shutdown_grace_s.is_finite() && self.shutdown_grace_s >= 0.0) {
             return Err("--shutdown-grace-s must be a non-negative number".to_string());
+        }
+        if !(self.max_job_memory_mib.is_finite() && self.max_job_memory_mib > 0.0) {
+            return Err("--max-job-memory-mib must be a positive number".to_string());
+        }
+        if !(self.max_job_work_s.is_finite() && self.max_job_work_s > 0.0) {
+            return Err("--max-job-work-s must be a positive number of seconds".to_string());
+        }
+        if !(self.job_time_limit_s.is_finite() && self.job_time_limit_s >= 0.0) {
+            return Err("--job-time-limit-s must be a non-negative number of seconds".to_string());
+        }
+        if self.shape_queue_capacity == 0 {
+            return Err("--shape-queue-capacity must be at least 1".to_string());
         }
         if self.max_body_bytes < 1024 {
             return Err("--max-body-bytes must be at least 1024".to_string());

@@ -20,6 +20,12 @@ pub struct Metrics {
     pub reused: AtomicU64,
     pub rejected_full: AtomicU64,
     pub rejected_invalid: AtomicU64,
+    /// Mode-shape solves answered.
+    pub shapes_solved: AtomicU64,
+    /// Mode-shape solves stopped because their client went away.
+    pub shapes_cancelled: AtomicU64,
+    /// Runs stopped at the per-job time limit.
+    pub timed_out: AtomicU64,
 }
 
 /// What the pool and the store say at scrape time.
@@ -29,6 +35,9 @@ pub struct Snapshot {
     pub workers: usize,
     pub workers_alive: usize,
     pub workers_busy: usize,
+    /// Mode-shape solves running and waiting.
+    pub shapes_running: usize,
+    pub shapes_queued: usize,
     pub jobs: Vec<(JobState, u64)>,
 }
 
@@ -76,8 +85,20 @@ impl Metrics {
         gauge(
             &mut out,
             "boomcuf_workers_busy",
-            "Worker threads computing a job.",
+            "Worker threads computing a job or a mode-shape solve.",
             snap.workers_busy,
+        );
+        gauge(
+            &mut out,
+            "boomcuf_mode_shape_solves_running",
+            "Mode-shape solves on a worker now.",
+            snap.shapes_running,
+        );
+        gauge(
+            &mut out,
+            "boomcuf_mode_shape_solves_queued",
+            "Mode-shape solves waiting for a worker.",
+            snap.shapes_queued,
         );
         let _ = writeln!(
             out,
@@ -117,6 +138,24 @@ impl Metrics {
             "Submissions refused as invalid (400/413/415/422).",
             &self.rejected_invalid,
         );
+        counter(
+            &mut out,
+            "boomcuf_mode_shape_solves_total",
+            "Mode-shape solves answered.",
+            &self.shapes_solved,
+        );
+        counter(
+            &mut out,
+            "boomcuf_mode_shape_solves_cancelled_total",
+            "Mode-shape solves stopped because their client went away.",
+            &self.shapes_cancelled,
+        );
+        counter(
+            &mut out,
+            "boomcuf_runs_timed_out_total",
+            "Jobs and mode-shape solves stopped at the per-job time limit.",
+            &self.timed_out,
+        );
         let name = "boomcuf_solve_duration_seconds";
         let _ = writeln!(
             out,
@@ -152,6 +191,8 @@ mod tests {
             workers: 2,
             workers_alive: 2,
             workers_busy: 1,
+            shapes_running: 0,
+            shapes_queued: 0,
             jobs: vec![(JobState::Queued, 2)],
         });
         assert!(text.contains("boomcuf_queue_depth 2\n"));

@@ -21,7 +21,7 @@ pub(crate) mod store;
 use config::{LogFormat, ServeArgs};
 use std::sync::Arc;
 use std::time::Duration;
-use tokio::sync::{watch, Semaphore};
+use tokio::sync::watch;
 
 #[derive(Debug, thiserror::Error)]
 pub enum ServeError {
@@ -72,9 +72,14 @@ pub fn serve(args: ServeArgs) -> Result<(), ServeError> {
         let pool = queue::Pool::start(
             store.clone(),
             metrics.clone(),
-            par.workers,
-            par.run,
-            args.queue_capacity,
+            queue::PoolConfig {
+                workers: par.workers,
+                settings: par.run.clone(),
+                capacity: args.queue_capacity,
+                shape_capacity: args.shape_queue_capacity,
+                time_limit: (args.job_time_limit_s > 0.0)
+                    .then(|| Duration::from_secs_f64(args.job_time_limit_s)),
+            },
         )?;
         let listener = tokio::net::TcpListener::bind(args.bind)
             .await
@@ -91,8 +96,6 @@ pub fn serve(args: ServeArgs) -> Result<(), ServeError> {
             limits: args.limits(),
             max_body_bytes: args.max_body_bytes,
             // Mode-shape solves run beside the jobs: single-threaded, never nested threads.
-            run: crate::analysis::RunSettings { threads: 1 },
-            shape_permits: Semaphore::new(par.workers.max(1)),
             retry_after_s: args.retry_after_s,
             max_wait: Duration::from_secs(args.max_wait_s),
             shutdown: shutdown_rx,

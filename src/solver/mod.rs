@@ -19,12 +19,14 @@
 #![warn(missing_docs)]
 
 pub(crate) mod campbell;
+pub mod cancel;
 pub(crate) mod discretization;
 pub(crate) mod linalg;
 pub(crate) mod post;
 pub(crate) mod qep;
 pub(crate) mod spinning;
 
+pub use cancel::Cancel;
 pub use discretization::{
     clamped_dof_count, BasisError, BeamModel, ElementKind, Grading, Isotropic, ModelError,
     ModelSpec, Section, SectionProperties, SectionShape,

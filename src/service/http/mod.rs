@@ -13,7 +13,7 @@ use super::openapi::ApiDoc;
 use super::problem::ApiError;
 use super::queue::Pool;
 use super::store::Store;
-use crate::analysis::{Limits, RunSettings};
+use crate::analysis::Limits;
 use axum::extract::DefaultBodyLimit;
 use axum::http::{header, HeaderName, HeaderValue, Method, Request};
 use axum::routing::get;
@@ -21,7 +21,7 @@ use axum::Router;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
-use tokio::sync::{watch, Semaphore};
+use tokio::sync::watch;
 use tower_http::cors::{AllowOrigin, CorsLayer};
 use tower_http::request_id::{
     MakeRequestId, PropagateRequestIdLayer, RequestId, SetRequestIdLayer,
@@ -37,10 +37,6 @@ pub struct Ctx {
     pub metrics: Arc<Metrics>,
     pub limits: Limits,
     pub max_body_bytes: usize,
-    /// Settings of the on-demand mode-shape solves (single-threaded: they run beside jobs).
-    pub run: RunSettings,
-    /// Concurrent mode-shape solves allowed.
-    pub shape_permits: Semaphore,
     pub retry_after_s: u64,
     pub max_wait: Duration,
     /// Turns true when the service starts shutting down (ends event streams and waits).

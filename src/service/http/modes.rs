@@ -5,13 +5,14 @@ use super::query::{in_range, ApiQuery, ModeShapeQuery};
 use super::{blocking, AppState};
 use crate::analysis::request::ModeShapeOutput;
 use crate::analysis::result::ModeShapeSet;
-use crate::analysis::{mode_shapes_at, AnalysisRequest};
+use crate::analysis::validate::check_mesh;
+use crate::analysis::AnalysisRequest;
 use crate::service::problem::{ApiError, Problem, ProblemField};
+use crate::service::queue::{ShapeError, SubmitError};
 use axum::extract::{Path, State};
 use axum::http::StatusCode;
 use axum::response::{IntoResponse, Response};
 use axum::Json;
-use std::panic::{catch_unwind, AssertUnwindSafe};
 
 /// Mode-shape mesh of mode `k` at a spin rate of the sweep.
 ///
@@ -50,6 +51,9 @@ pub async fn mode_shape(
         stations: in_range("stations", q.stations.unwrap_or(41), 2, 1001)?,
         points: in_range("points", q.points.unwrap_or(13), 2, 201)?,
     };
+    // One set holds every mode of the point (cached for the other k).
+    check_mesh(at.stations, at.points, request.output.modes, &ctx.limits)
+        .map_err(|m| ApiError::bad_parameter("query", "stations", m))?;
     let store = ctx.store.clone();
     let key = id.clone();
     let cached =
@@ -121,47 +125,66 @@ fn sweep_point_near(rates: &[f64], want: Option<f64>) -> Result<f64, ApiError> {
     }
 }
 
-/// One solve at the sweep point (on a blocking thread, at most `--workers` at once), then the
-/// meshes kept in the store.
+/// One solve at the sweep point on the worker pool (ahead of queued analyses, counted in the
+/// worker bound; dropped, i.e. cancelled, if the client goes away), then the meshes kept in
+/// the store.
 async fn compute_and_cache(
     ctx: &AppState,
     id: &str,
     request: AnalysisRequest,
     at: Resolution,
 ) -> Result<ModeShapeSet, ApiError> {
-    let _permit = ctx
-        .shape_permits
-        .acquire()
-        .await
-        .map_err(|_| ApiError::internal("the mode-shape workers are gone"))?;
     let output = ModeShapeOutput {
         spins_rad_s: vec![at.spin],
         stations_along_boom: at.stations,
         points_across_section: at.points,
     };
-    let run = ctx.run;
-    let computed = blocking(move || {
-        catch_unwind(AssertUnwindSafe(|| {
-            mode_shapes_at(&request, at.spin, &output, &run)
-        }))
-    })
-    .await?;
-    let set = match computed {
-        Ok(Ok(set)) => set,
-        Ok(Err(e)) => {
+    let ticket = match ctx.pool.solve_shapes(request, at.spin, output) {
+        Ok(t) => t,
+        Err(SubmitError::Full(n)) => {
             return Err(ApiError::new(
-                StatusCode::UNPROCESSABLE_ENTITY,
-                "solver-failed",
-                "The mode shapes could not be computed",
-                format!("at {} rad/s: {e}", at.spin),
-            ))
+                StatusCode::SERVICE_UNAVAILABLE,
+                "shape-queue-full",
+                "Too many mode-shape solves are waiting",
+                format!("{n} mode-shape solves are waiting (--shape-queue-capacity); retry later"),
+            )
+            .retry_after(ctx.retry_after_s))
         }
-        Err(_) => {
-            return Err(ApiError::internal(
-                "the solver stopped unexpectedly computing the mode shapes",
-            ))
+        Err(SubmitError::ShuttingDown) => {
+            return Err(ApiError::new(
+                StatusCode::SERVICE_UNAVAILABLE,
+                "shutting-down",
+                "The service is shutting down",
+                "no new mode-shape solves are taken",
+            )
+            .retry_after(ctx.retry_after_s))
         }
+        Err(SubmitError::Store(e)) => return Err(e.into()),
     };
+    let set = ticket.result().await.map_err(|e| match e {
+        ShapeError::Solver(msg) => ApiError::new(
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "solver-failed",
+            "The mode shapes could not be computed",
+            format!("at {} rad/s: {msg}", at.spin),
+        ),
+        ShapeError::TimeLimit(_) => ApiError::new(
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "time-limit",
+            "The mode shapes took longer than the time limit",
+            e.to_string(),
+        ),
+        ShapeError::Stopped => ApiError::new(
+            StatusCode::SERVICE_UNAVAILABLE,
+            "shutting-down",
+            "The service is shutting down",
+            e.to_string(),
+        )
+        .retry_after(ctx.retry_after_s),
+        ShapeError::Internal(msg) => ApiError::internal(format!(
+            "the solver stopped unexpectedly computing the mode shapes: {msg}"
+        )),
+    })?;
     if let Ok(text) = serde_json::to_string(&set) {
         let store = ctx.store.clone();
         let key = id.to_string();

@@ -116,17 +116,23 @@ fn checked_request(
             )
         }
     })?;
-    if let Some(ct) = headers.get(header::CONTENT_TYPE) {
-        let ct = ct.to_str().unwrap_or("").to_ascii_lowercase();
-        let essence = ct.split(';').next().unwrap_or("").trim();
-        if essence != "application/json" && !essence.ends_with("+json") {
-            return Err(ApiError::new(
-                StatusCode::UNSUPPORTED_MEDIA_TYPE,
-                "unsupported-media-type",
-                "The request body must be JSON",
-                format!("Content-Type `{essence}` is not application/json"),
-            ));
-        }
+    let Some(ct) = headers.get(header::CONTENT_TYPE) else {
+        return Err(ApiError::new(
+            StatusCode::UNSUPPORTED_MEDIA_TYPE,
+            "unsupported-media-type",
+            "The request body must be JSON",
+            "the request has no Content-Type; send `Content-Type: application/json`",
+        ));
+    };
+    let ct = ct.to_str().unwrap_or("").to_ascii_lowercase();
+    let essence = ct.split(';').next().unwrap_or("").trim();
+    if essence != "application/json" && !essence.ends_with("+json") {
+        return Err(ApiError::new(
+            StatusCode::UNSUPPORTED_MEDIA_TYPE,
+            "unsupported-media-type",
+            "The request body must be JSON",
+            format!("Content-Type `{essence}` is not application/json"),
+        ));
     }
     let text = std::str::from_utf8(&body)
         .map_err(|e| ApiError::malformed("/".to_string(), format!("the body is not UTF-8: {e}")))?;

@@ -134,6 +134,8 @@ pub async fn metrics(State(ctx): State<AppState>) -> Result<Response, ApiError> 
         workers: pool.workers(),
         workers_alive: pool.alive_workers(),
         workers_busy: pool.busy_workers(),
+        shapes_running: pool.shapes_running(),
+        shapes_queued: pool.shapes_queued(),
         jobs,
     });
     let mut resp = text.into_response();

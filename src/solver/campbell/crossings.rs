@@ -38,6 +38,10 @@ pub fn engine_order_crossings(
     let mut out = Vec::new();
     let branches = branch.iter().flatten().copied().max().map_or(0, |b| b + 1);
     for b in 0..branches {
+        // A cancelled run stops here; the driver's next checkpoint reports it.
+        if crate::solver::cancel::requested() {
+            break;
+        }
         for p in 1..points.len() {
             let (Some(i), Some(j)) = (
                 branch[p - 1].iter().position(|x| *x == b),

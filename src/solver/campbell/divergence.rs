@@ -4,6 +4,7 @@
 //! `kappa(Omega^2)` (its derivative is `phi^T K_2 phi`, Hellmann-Feynman); the count of
 //! negative eigenvalues just below and above the root confirms it (the inertia argument).
 
+use crate::solver::cancel::checkpoint;
 use crate::solver::linalg::cholesky::SparseCholesky;
 use crate::solver::linalg::congruence::{congruence, symmetric_part};
 use crate::solver::linalg::pencil::{EigenError, EigenOptions};
@@ -112,6 +113,7 @@ pub fn divergence_speeds(
     if found.is_empty() && !definite_at_max {
         let (mut lo, mut hi) = (0.0, max_spin_rad_s);
         for _ in 0..BISECTION_STEPS {
+            checkpoint()?;
             let mid = 0.5 * (lo + hi);
             if definite_at(mid)? {
                 lo = mid;
@@ -144,6 +146,7 @@ fn newton_divergence(
     // of 5e-7 rad^2/s^2 on the paper's boom), so Newton stops at a relative step of 1e-8 in
     // Omega^2, or accepts a stalled iterate whose step is below 1e-6.
     for _ in 0..NEWTON_ITERATIONS {
+        checkpoint()?;
         let spin = s.max(0.0).sqrt();
         let modes = sys.undamped_modes(spin, &opts.with_modes(probe.min(sys.dim())))?;
         // The eigenvalue closest to zero is the one crossing.

@@ -26,6 +26,7 @@ pub fn sweep_point(
     coriolis: bool,
     wanted: usize,
 ) -> Result<SweepPoint, EigenError> {
+    crate::solver::cancel::checkpoint()?;
     let (mut modes, tol) = rb.solve(spin_rad_s, coriolis)?;
     modes.truncate(wanted);
     let verdicts = modes.iter().map(|m| verdict(m.lambda, tol)).collect();

@@ -89,6 +89,15 @@ impl<O: RealOperator> LinOp<f64> for KrylovOp<O> {
         self.op.dim()
     }
     fn apply(&self, out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, par: Par, stack: &mut MemStack) {
+        // Once cancelled, the operator is the identity: its Krylov space is invariant after
+        // one step, so the running Krylov-Schur ends at once (a zero operator made it run
+        // all its restarts: measured 10 s and more) and its caller returns `Interrupted` at
+        // the next checkpoint.
+        if crate::solver::cancel::requested() {
+            let mut out = out;
+            out.copy_from(rhs);
+            return;
+        }
         self.applications.fetch_add(rhs.ncols(), Ordering::Relaxed);
         self.op.apply_block(out, rhs, par, stack);
     }

@@ -113,6 +113,9 @@ pub enum EigenError {
     /// A dense eigen-decomposition did not converge.
     #[error("dense eigen-decomposition failed")]
     Dense,
+    /// The caller asked to stop (`solver::cancel`).
+    #[error("stopped on request")]
+    Interrupted,
 }
 
 impl From<PatternMismatch> for EigenError {
@@ -260,6 +263,7 @@ fn sparse_shift_invert(
         MemStack::new(&mut mem),
         params,
     );
+    crate::solver::cancel::checkpoint()?;
     if info.n_converged_eigen < wanted {
         return Err(EigenError::NotConverged {
             converged: info.n_converged_eigen,

@@ -80,33 +80,58 @@ pub fn boom_surface(model: &BeamModel, stations: usize, across: usize) -> Surfac
     Surface { points, quads }
 }
 
-/// Displacement of a model-DOF vector at the surface points.
-pub fn boom_displacement(model: &BeamModel, surface: &Surface, q: &[f64]) -> Vec<[f64; 3]> {
-    let nodes = model.node_coefficients(q);
-    let kind = model.mesh.kind;
-    let m = model.basis.len;
-    surface
-        .points
-        .iter()
-        .map(|&[x, y, z]| {
+/// The expansion and shape functions tabulated at a surface's points, so that the
+/// displacement of any number of vectors costs one dot product per point and component.
+pub struct BoomSampler {
+    m: usize,
+    /// Per point: its element and the shape-function values.
+    elements: Vec<(usize, Vec<f64>)>,
+    /// Per point: `F_tau(x, z)`, `M` values.
+    basis: Vec<Vec<f64>>,
+}
+
+impl BoomSampler {
+    /// Tabulates the model's functions at the surface points.
+    pub fn new(model: &BeamModel, surface: &Surface) -> BoomSampler {
+        let kind = model.mesh.kind;
+        let mut elements = Vec::with_capacity(surface.points.len());
+        let mut basis = Vec::with_capacity(surface.points.len());
+        for &[x, y, z] in &surface.points {
             let e = element_of(&model.mesh.ends, y);
             let (ya, yb) = (model.mesh.ends[e], model.mesh.ends[e + 1]);
             let xi = (2.0 * (y - ya) / (yb - ya) - 1.0).clamp(-1.0, 1.0);
-            let (nv, _) = kind.shape(xi);
-            let (f, _, _) = model.basis.evaluate(x, z);
-            let mut u = [0.0; 3];
-            for (i, node) in model.mesh.element_nodes(e).enumerate() {
-                let coef = &nodes[node];
-                for tau in 0..m {
-                    let w = nv[i] * f[tau];
-                    for (comp, uc) in u.iter_mut().enumerate() {
-                        *uc += w * coef[tau * 3 + comp];
+            elements.push((e, kind.shape(xi).0));
+            basis.push(model.basis.evaluate(x, z).0);
+        }
+        BoomSampler {
+            m: model.basis.len,
+            elements,
+            basis,
+        }
+    }
+
+    /// Displacement of a model-DOF vector at the surface points.
+    pub fn displacement(&self, model: &BeamModel, q: &[f64]) -> Vec<[f64; 3]> {
+        let nodes = model.node_coefficients(q);
+        let m = self.m;
+        self.elements
+            .iter()
+            .zip(&self.basis)
+            .map(|((e, nv), f)| {
+                let mut u = [0.0; 3];
+                for (i, node) in model.mesh.element_nodes(*e).enumerate() {
+                    let coef = &nodes[node];
+                    for tau in 0..m {
+                        let w = nv[i] * f[tau];
+                        for (comp, uc) in u.iter_mut().enumerate() {
+                            *uc += w * coef[tau * 3 + comp];
+                        }
                     }
                 }
-            }
-            u
-        })
-        .collect()
+                u
+            })
+            .collect()
+    }
 }
 
 fn element_of(ends: &[f64], y: f64) -> usize {
@@ -175,7 +200,7 @@ mod tests {
         let surface = boom_surface(&model, 9, 7);
         assert_eq!(surface.points.len(), 63);
         assert_eq!(surface.quads.len(), 8 * 6);
-        let u = boom_displacement(&model, &surface, &q);
+        let u = BoomSampler::new(&model, &surface).displacement(&model, &q);
         for (pt, d) in surface.points.iter().zip(&u) {
             let expected = if pt[1] == 0.0 { 0.0 } else { 1.0 };
             if pt[1] > 0.2 {

@@ -8,6 +8,8 @@ use super::classify::{
     sample_stations, sign_changes, station_energies, ClassEnergies, ModeClass, RigidAmplitudes,
     RigidFields, Stations,
 };
+use crate::solver::cancel::checkpoint;
+use crate::solver::linalg::pencil::EigenError;
 use crate::solver::qep::dense::QepMode;
 use crate::solver::qep::reduced::ReducedBasis;
 use crate::solver::spinning::system::SpinningSystem;
@@ -26,13 +28,14 @@ pub struct ReducedClassifier {
 
 impl ReducedClassifier {
     /// `basis_stations[j]`: the stations of basis vector `j` (all with the same weights).
-    pub fn new(rigid: &RigidFields, basis_stations: &[Stations]) -> Self {
+    pub fn new(rigid: &RigidFields, basis_stations: &[Stations]) -> Result<Self, EigenError> {
         let r = basis_stations.len();
         let n_st = basis_stations.first().map_or(0, |s| s.weights.len());
         let mut forms = vec![vec![0.0; r * r]; 7];
         let mut total = vec![0.0; r * r];
         let mut amps = vec![vec![0.0; 6 * r]; n_st];
         for s in 0..n_st {
+            checkpoint()?;
             let w = basis_stations[0].weights[s];
             // (Mass x I) u and the rigid amplitudes of every basis vector at this station.
             let mu: Vec<Vec<f64>> = basis_stations
@@ -59,12 +62,12 @@ impl ReducedClassifier {
                 }
             }
         }
-        ReducedClassifier {
+        Ok(ReducedClassifier {
             r,
             forms,
             total,
             amps,
-        }
+        })
     }
 
     /// Class of the mode `V y` (complex coefficients as `(re, im)` pairs).
@@ -98,7 +101,11 @@ impl ReducedClassifier {
 
 impl ReducedClassifier {
     /// The classifier of the modes `V y` of a reduced basis of `sys`.
-    pub fn for_basis(sys: &SpinningSystem<'_>, rb: &ReducedBasis, rigid: &RigidFields) -> Self {
+    pub fn for_basis(
+        sys: &SpinningSystem<'_>,
+        rb: &ReducedBasis,
+        rigid: &RigidFields,
+    ) -> Result<Self, EigenError> {
         let model = sys.model;
         let stations: Vec<Stations> = (0..rb.len())
             .map(|j| {

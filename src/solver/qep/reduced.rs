@@ -4,6 +4,7 @@
 //! energy norm from a precomputed `R` factor.
 
 use super::dense::{solve_dense_qep, QepMode};
+use crate::solver::cancel::checkpoint;
 use crate::solver::linalg::cholesky::SparseCholesky;
 use crate::solver::linalg::congruence::{skew_part, symmetric_part};
 use crate::solver::linalg::pencil::{EigenError, EigenOptions};
@@ -51,6 +52,7 @@ impl ReducedBasis {
         let mut cols: Vec<Vec<f64>> = Vec::new();
         let mut first_modes: Vec<Vec<f64>> = Vec::new();
         for (a, &spin) in anchors_rad_s.iter().enumerate() {
+            checkpoint()?;
             let modes = sys.undamped_modes(spin, &opts.with_modes(modes_per_anchor.min(n)))?;
             for j in 0..modes.vectors.ncols() {
                 let v = column(modes.vectors.as_ref(), j);
@@ -71,6 +73,7 @@ impl ReducedBasis {
         // without it, 3e-6 with it for the lower half.
         let second_order = first_modes.len().div_ceil(2);
         for (k, v) in first_modes.iter().enumerate() {
+            checkpoint()?;
             let first = solve_of(&sys.k2, v);
             if k < second_order {
                 cols.push(solve_of(&sys.k2, &first));
@@ -90,6 +93,7 @@ impl ReducedBasis {
         anchors_rad_s: &[f64],
         par: Par,
     ) -> Result<ReducedBasis, EigenError> {
+        checkpoint()?;
         let v = m_orthonormalize(&sys.mass, cols);
         let r = v.ncols();
         // One sparse x dense product per matrix (all basis vectors at once).
@@ -110,6 +114,7 @@ impl ReducedBasis {
                 _ => k2v[(i, j)],
             }
         });
+        checkpoint()?;
         // Residuals are measured in the K_e^-1 norm (the energy norm of the error): with
         // K_e = P^T L L^T P, |r|_{K_e^-1} = |L^-1 P r| = |R x| for the QR of L^-1 P W.
         let r_factor = ke_factor.l_solve_columns(&w, par).qr().thin_R().to_owned();

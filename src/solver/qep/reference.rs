@@ -58,6 +58,7 @@ pub fn full_order_qep(
         MemStack::new(&mut mem),
         params,
     );
+    crate::solver::cancel::checkpoint()?;
     let mut out: Vec<(c64, Vec<c64>)> = (0..info.n_converged_eigen)
         .filter_map(|i| {
             let mu = eigvals[i];

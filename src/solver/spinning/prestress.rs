@@ -14,6 +14,7 @@
 
 use super::rigid_body::perpendicular_projector;
 use super::system::Hub;
+use crate::solver::cancel::checkpoint;
 use crate::solver::discretization::assembly::{element_product, BandedPattern};
 use crate::solver::discretization::element::{AxialIntegrals, ElementKind};
 use crate::solver::discretization::model::BeamModel;
@@ -35,7 +36,10 @@ pub fn axial_rule(kind: ElementKind) -> (Vec<f64>, Vec<f64>) {
 
 /// Geometric stiffness `int sigma_kl (d_k N F_tau)(d_l N F_s) dV * I_3`, assembled on the
 /// model's pattern (values in pattern order).
-pub fn stress_geometric(model: &BeamModel, stress: &StressField<'_>) -> Vec<f64> {
+pub fn stress_geometric(
+    model: &BeamModel,
+    stress: &StressField<'_>,
+) -> Result<Vec<f64>, EigenError> {
     let basis = &model.basis;
     let quad = &model.quadrature;
     let (m, npts) = (basis.len, quad.len());
@@ -52,6 +56,7 @@ pub fn stress_geometric(model: &BeamModel, stress: &StressField<'_>) -> Vec<f64>
     let mut sec = vec![vec![0.0; m * m]; 9];
     let mut weighted = vec![0.0; npts * m];
     for e in 0..model.mesh.elements() {
+        checkpoint()?;
         let (ya, yb) = (model.mesh.ends[e], model.mesh.ends[e + 1]);
         let jac = 0.5 * (yb - ya);
         let mut scalar = Mat::<f64>::zeros(n * m, n * m);
@@ -113,7 +118,7 @@ pub fn stress_geometric(model: &BeamModel, stress: &StressField<'_>) -> Vec<f64>
         // `scalar (x) I_3`: the element's local order is `(i * M + tau) * 3 + comp`.
         pattern.add(&mut values, &map, &scalar.kron(Mat::<f64>::identity(3, 3)));
     }
-    values
+    Ok(values)
 }
 
 /// The axial tension per `Omega^2` of the analytic model at station `y` [kg m]:
@@ -180,7 +185,10 @@ pub fn centrifugal_load_per_omega2(model: &BeamModel, axis: &Vector3<f64>, r0: f
 
 /// The stress field `C eps(q)` of a displacement `q` on the model's free DOFs, tabulated per
 /// element, axial Gauss point and section point: `out[e][g][p]`.
-pub fn stress_of_displacement(model: &BeamModel, q: &[f64]) -> Vec<Vec<Vec<[f64; 6]>>> {
+pub fn stress_of_displacement(
+    model: &BeamModel,
+    q: &[f64],
+) -> Result<Vec<Vec<Vec<[f64; 6]>>>, EigenError> {
     let basis = &model.basis;
     let quad = &model.quadrature;
     let (m, npts) = (basis.len, quad.len());
@@ -190,6 +198,7 @@ pub fn stress_of_displacement(model: &BeamModel, q: &[f64]) -> Vec<Vec<Vec<[f64;
     let (xs, _) = axial_rule(kind);
     let mut out = Vec::with_capacity(model.mesh.elements());
     for e in 0..model.mesh.elements() {
+        checkpoint()?;
         let (ya, yb) = (model.mesh.ends[e], model.mesh.ends[e + 1]);
         let jac = 0.5 * (yb - ya);
         let map = model.dofs.element_map(&model.mesh, e);
@@ -245,7 +254,7 @@ pub fn stress_of_displacement(model: &BeamModel, q: &[f64]) -> Vec<Vec<Vec<[f64;
         }
         out.push(per_g);
     }
-    out
+    Ok(out)
 }
 
 /// The consistent prestress added to `k2` (per `Omega^2`, pattern order): the static CUF
@@ -269,9 +278,11 @@ pub fn add_consistent_geometric(
     if let Some(fm) = body_load {
         add_tip_traction(model, fm, &mut load);
     }
+    checkpoint()?;
     let static_q = SparseCholesky::new(&model.stiffness, par)?.solve(&load);
-    let stress = stress_of_displacement(model, &static_q);
-    let geo = stress_geometric(model, &|e, g, _, p| stress[e][g][p]);
+    checkpoint()?;
+    let stress = stress_of_displacement(model, &static_q)?;
+    let geo = stress_geometric(model, &|e, g, _, p| stress[e][g][p])?;
     k2.iter_mut().zip(&geo).for_each(|(a, b)| *a += b);
     Ok(())
 }
@@ -307,7 +318,11 @@ pub fn add_analytic_geometric(
 
 /// The analytic tension expressed as a stress field `sigma_yy = T / A` and fed through the
 /// full-stress routine (for the check that it reproduces [`analytic_geometric`]).
-pub fn analytic_stress_geometric(model: &BeamModel, hub: &Hub, tip_pull: f64) -> Vec<f64> {
+pub fn analytic_stress_geometric(
+    model: &BeamModel,
+    hub: &Hub,
+    tip_pull: f64,
+) -> Result<Vec<f64>, EigenError> {
     let axis = hub.unit_axis();
     let si = &model.integrals;
     let area = model.properties.area_m2;

@@ -78,10 +78,12 @@ pub struct SpinSetup {
 }
 
 /// Shifts tried, in units of `-Omega^2`, when `K(Omega) - sigma M` is not positive definite:
-/// beyond a divergence speed the negative eigenvalues of `K(Omega)` lie above
-/// `-256 Omega^2` in every case measured (the spin softening bounds them by `-Omega^2` per
-/// unit mass; the prestress can only add stiffness).
-const SHIFT_LADDER: [f64; 6] = [0.0, 1.0, 4.0, 16.0, 64.0, 256.0];
+/// 0, 1, 4, 16, ... (x4 each time), up to `4^MAX_SHIFT_STEPS`. The spin softening alone
+/// puts the negative eigenvalues of `K(Omega)` above `-Omega^2` per unit mass, but the
+/// consistent prestress's compressive stresses (near the clamp, and in a strongly spun soft
+/// boom) reach much further: random requests needed shifts down to `-4e7 Omega^2`
+/// (`tests/validation_inputs.rs`). Each failed step costs one (early-failing) factorization.
+const MAX_SHIFT_STEPS: i32 = 30;
 
 /// `K_e`, `M`, `K_2` and `G_1` of one model, hub and tip load, on the system's DOFs (the
 /// model's free DOFs, with the tip node replaced by the body's 6 master DOFs when there is a
@@ -194,7 +196,7 @@ impl<'a> SpinningSystem<'a> {
 
     /// Lowest modes of the undamped problem `K(Omega) phi = w^2 M phi` (`coriolis: false`).
     /// Beyond a divergence speed `K(Omega)` is indefinite: the solve is then shifted below the
-    /// negative eigenvalues (the ladder [`SHIFT_LADDER`]), which come out as `w^2 < 0`.
+    /// negative eigenvalues (`-4^k Omega^2`, [`MAX_SHIFT_STEPS`]), which come out as `w^2 < 0`.
     pub fn undamped_modes(
         &self,
         spin_rad_s: f64,
@@ -203,7 +205,8 @@ impl<'a> SpinningSystem<'a> {
         let k = self.stiffness_at(spin_rad_s)?;
         let mut last = None;
         let omega2 = spin_rad_s * spin_rad_s;
-        for scale in SHIFT_LADDER {
+        let ladder = std::iter::once(0.0).chain((0..=MAX_SHIFT_STEPS).map(|k| 4f64.powi(k)));
+        for scale in ladder {
             if scale > 0.0 && omega2 == 0.0 {
                 break;
             }

@@ -5,19 +5,28 @@
 //!   insert are atomic.
 //! * Every queued or running job has a [`LiveJob`]: its cancellation flag and a `watch`
 //!   channel of its progress, which the status, events and `Prefer: wait` paths read.
+//! * Mode-shape solves are work of the same pool ([`shapes`]), ahead of queued analyses.
+//! * Every run polls a cancel check between the solver's steps ([`worker`]): the job's flag,
+//!   the shutdown abort flag and the per-job time limit.
 //! * Shutdown: [`Pool::close`] stops dequeuing; [`Pool::abort_running`] makes running jobs
-//!   stop at their next spin point and go back to the queue (they run again at the next start).
+//!   stop within one solver step and go back to the queue (they run again at the next start).
+
+mod shapes;
+mod worker;
+
+pub use shapes::ShapeError;
 
 use super::metrics::Metrics;
-use super::store::{JobError, JobRecord, JobState, Store, StoreError};
-use crate::analysis::{run_with, AnalysisRequest, Control, RunError, RunSettings};
+use super::store::{JobRecord, JobState, Store, StoreError};
+use shapes::ShapeWork;
 use std::collections::{HashMap, VecDeque};
-use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 use tokio::sync::watch;
+
+use crate::analysis::RunSettings;
 
 /// The latest known state of a queued or running job.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -31,7 +40,7 @@ pub struct LiveState {
 
 pub struct LiveJob {
     pub id: String,
-    cancel: AtomicBool,
+    cancel: Arc<AtomicBool>,
     tx: watch::Sender<LiveState>,
 }
 
@@ -45,9 +54,19 @@ impl LiveJob {
         });
         Arc::new(LiveJob {
             id: id.to_string(),
-            cancel: AtomicBool::new(false),
+            cancel: Arc::new(AtomicBool::new(false)),
             tx,
         })
+    }
+
+    /// The job's cancel flag, shared with its run's cancel check.
+    fn cancel_flag(&self) -> Arc<AtomicBool> {
+        self.cancel.clone()
+    }
+
+    /// True once a client asked to cancel the job.
+    fn is_cancel_requested(&self) -> bool {
+        self.cancel.load(Ordering::SeqCst)
     }
 
     pub fn state(&self) -> LiveState {
@@ -82,7 +101,7 @@ pub enum Submitted {
 pub enum CancelOutcome {
     /// It was waiting; it is cancelled now.
     Cancelled,
-    /// It is running; the worker stops at its next spin point.
+    /// It is running; the worker stops within one solver step.
     Requested(Arc<LiveJob>),
     /// Not queued or running (finished, or unknown).
     NotActive,
@@ -92,8 +111,33 @@ struct QueueState {
     queued: VecDeque<Arc<LiveJob>>,
     /// Queued and running jobs.
     live: HashMap<String, Arc<LiveJob>>,
+    /// Mode-shape solves waiting for a worker.
+    shapes: VecDeque<Box<ShapeWork>>,
+    /// Workers computing something (a job or a mode-shape solve).
     busy: usize,
+    shapes_running: usize,
     closed: bool,
+}
+
+/// What a worker takes next.
+enum Work {
+    Analysis(Arc<LiveJob>),
+    Shapes(Box<ShapeWork>),
+}
+
+/// How the pool runs its work.
+#[derive(Clone, Debug)]
+pub struct PoolConfig {
+    /// Worker threads.
+    pub workers: usize,
+    /// Settings of every run (threads per run).
+    pub settings: RunSettings,
+    /// Queued analyses beyond the running ones.
+    pub capacity: usize,
+    /// Queued mode-shape solves beyond the running ones.
+    pub shape_capacity: usize,
+    /// Wall-time limit of one run (job or mode-shape solve); `None`: none.
+    pub time_limit: Option<Duration>,
 }
 
 struct Shared {
@@ -108,6 +152,8 @@ struct Shared {
     metrics: Arc<Metrics>,
     settings: RunSettings,
     capacity: usize,
+    shape_capacity: usize,
+    time_limit: Option<Duration>,
     id_counter: AtomicU64,
 }
 
@@ -123,20 +169,27 @@ fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
 }
 
 impl Pool {
-    /// Starts `workers` threads, each running jobs with `settings`, and queues the jobs the
-    /// store says are waiting (those of a previous process included).
+    /// Starts the worker threads and queues the jobs the store says are waiting (those of a
+    /// previous process included).
     pub fn start(
         store: Arc<Store>,
         metrics: Arc<Metrics>,
-        workers: usize,
-        settings: RunSettings,
-        capacity: usize,
+        config: PoolConfig,
     ) -> Result<Arc<Pool>, StoreError> {
+        let PoolConfig {
+            workers,
+            settings,
+            capacity,
+            shape_capacity,
+            time_limit,
+        } = config;
         let recovered = store.recover()?;
         let mut state = QueueState {
             queued: VecDeque::new(),
             live: HashMap::new(),
+            shapes: VecDeque::new(),
             busy: 0,
+            shapes_running: 0,
             closed: false,
         };
         for job in &recovered {
@@ -157,6 +210,8 @@ impl Pool {
             metrics,
             settings,
             capacity,
+            shape_capacity,
+            time_limit,
             id_counter: AtomicU64::new(0),
         });
         let pool = Arc::new(Pool {
@@ -170,7 +225,7 @@ impl Pool {
             *lock(&shared.alive) += 1;
             let spawned = std::thread::Builder::new()
                 .name(format!("boomcuf-worker-{n}"))
-                .spawn(move || worker_loop(shared));
+                .spawn(move || worker::worker_loop(shared));
             match spawned {
                 Ok(h) => handles.push(h),
                 Err(e) => {
@@ -278,7 +333,7 @@ impl Pool {
         self.shared.work.notify_all();
     }
 
-    /// Running jobs stop at their next spin point and go back to the queue.
+    /// Running jobs stop within one solver step and go back to the queue.
     pub fn abort_running(&self) {
         self.shared.abort.store(true, Ordering::SeqCst);
     }
@@ -316,186 +371,4 @@ fn new_id(counter: &AtomicU64) -> String {
         .unwrap_or(0);
     h.write_u128(nanos);
     format!("{:016x}", h.finish())
-}
-
-struct ExitGuard(Arc<Shared>);
-
-impl Drop for ExitGuard {
-    fn drop(&mut self) {
-        *lock(&self.0.alive) -= 1;
-        self.0.exited.notify_all();
-    }
-}
-
-fn worker_loop(shared: Arc<Shared>) {
-    let _guard = ExitGuard(shared.clone());
-    loop {
-        let job = {
-            let mut st = lock(&shared.state);
-            loop {
-                if st.closed {
-                    return;
-                }
-                if let Some(job) = st.queued.pop_front() {
-                    st.busy += 1;
-                    break job;
-                }
-                st = match shared.work.wait(st) {
-                    Ok(g) => g,
-                    Err(e) => e.into_inner(),
-                };
-            }
-        };
-        let final_state = run_job(&shared, &job);
-        {
-            let mut st = lock(&shared.state);
-            st.busy -= 1;
-            st.live.remove(&job.id);
-        }
-        // Store first, then the channel: whoever sees the final state finds it stored.
-        job.set(|s| s.state = final_state);
-    }
-}
-
-/// Runs one job to its end; returns the state it was left in (in the store too).
-fn run_job(shared: &Shared, job: &LiveJob) -> JobState {
-    let id = job.id.as_str();
-    let store = &shared.store;
-    let record = match store.get(id) {
-        Ok(Some(r)) => r,
-        Ok(None) => {
-            tracing::error!(job = %id, "queued job missing from the store");
-            return JobState::Failed;
-        }
-        Err(e) => {
-            tracing::error!(job = %id, error = %e, "store unavailable; job left queued");
-            return JobState::Queued;
-        }
-    };
-    match store.mark_running(id) {
-        Ok(true) => {}
-        Ok(false) => return record.state,
-        Err(e) => {
-            tracing::error!(job = %id, error = %e, "store unavailable; job left queued");
-            return JobState::Queued;
-        }
-    }
-    job.set(|s| {
-        s.state = JobState::Running;
-        s.points_done = 0;
-    });
-    let request: AnalysisRequest = match serde_json::from_str(&record.input_json) {
-        Ok(r) => r,
-        Err(e) => {
-            let err = JobError {
-                kind: "input".to_string(),
-                message: format!("the stored input no longer parses: {e}"),
-            };
-            log_store(id, store.mark_failed(id, &err, 0, None));
-            return JobState::Failed;
-        }
-    };
-    tracing::info!(
-        job = %id,
-        points = record.points_total,
-        attempt = record.attempts + 1,
-        "job started"
-    );
-    let t0 = Instant::now();
-    let mut done = 0usize;
-    let outcome = catch_unwind(AssertUnwindSafe(|| {
-        run_with(&request, &shared.settings, &mut |p| {
-            done = p.points_done;
-            job.set(|s| {
-                s.points_done = p.points_done;
-                s.points_total = p.points_total;
-                s.spin_rad_s = Some(p.spin_rad_s);
-            });
-            if job.cancel.load(Ordering::SeqCst) || shared.abort.load(Ordering::SeqCst) {
-                Control::Cancel
-            } else {
-                Control::Continue
-            }
-        })
-    }));
-    let seconds = t0.elapsed().as_secs_f64();
-    record_outcome(shared, job, outcome, done, seconds)
-}
-
-/// What a run ended with.
-type Outcome = std::thread::Result<Result<crate::analysis::AnalysisResult, RunError>>;
-
-/// Writes a finished run's outcome to the store; returns the job's state.
-fn record_outcome(
-    shared: &Shared,
-    job: &LiveJob,
-    outcome: Outcome,
-    done: usize,
-    seconds: f64,
-) -> JobState {
-    let id = job.id.as_str();
-    let store = &shared.store;
-    match outcome {
-        Ok(Ok(result)) => match serde_json::to_string(&result) {
-            Ok(json) => {
-                let total = result.spin_points.len();
-                log_store(id, store.mark_succeeded(id, &json, total, seconds));
-                shared.metrics.observe_solve(seconds);
-                tracing::info!(job = %id, seconds, "job succeeded");
-                JobState::Succeeded
-            }
-            Err(e) => {
-                let err = JobError {
-                    kind: "internal".to_string(),
-                    message: format!("the result could not be encoded: {e}"),
-                };
-                log_store(id, store.mark_failed(id, &err, done, Some(seconds)));
-                JobState::Failed
-            }
-        },
-        Ok(Err(RunError::Cancelled { points_done, .. })) => {
-            if job.cancel.load(Ordering::SeqCst) {
-                log_store(id, store.mark_cancelled(id, points_done).map(|_| ()));
-                tracing::info!(job = %id, points_done, "job cancelled");
-                JobState::Cancelled
-            } else {
-                log_store(id, store.requeue(id));
-                tracing::info!(
-                    job = %id,
-                    points_done,
-                    "job interrupted by shutdown; re-queued"
-                );
-                JobState::Queued
-            }
-        }
-        Ok(Err(e)) => {
-            let err = JobError {
-                kind: "solver".to_string(),
-                message: e.to_string(),
-            };
-            log_store(id, store.mark_failed(id, &err, done, Some(seconds)));
-            tracing::warn!(job = %id, error = %e, "job failed");
-            JobState::Failed
-        }
-        Err(panic) => {
-            let what = panic
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| panic.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".to_string());
-            let err = JobError {
-                kind: "internal".to_string(),
-                message: format!("the solver stopped unexpectedly: {what}"),
-            };
-            log_store(id, store.mark_failed(id, &err, done, Some(seconds)));
-            tracing::error!(job = %id, panic = %what, "solver panicked");
-            JobState::Failed
-        }
-    }
-}
-
-fn log_store(id: &str, r: Result<(), StoreError>) {
-    if let Err(e) = r {
-        tracing::error!(job = %id, error = %e, "could not record the job's outcome");
-    }
 }

@@ -1,0 +1,142 @@
+//! The cost model (`boomcuf::analysis::cost`) against measurements: each case runs in a
+//! child process of its own (so that its peak RSS is its own), and the table prints the
+//! estimated and measured work per stage and in all, and the estimated and measured peak
+//! memory. Recorded in docs/reliability.md.
+//!
+//! `cargo run --release --example cost_calibration [-- CASE...]` (cases by number; default
+//! all but the largest, `--all` for every one).
+
+use boomcuf::analysis::cost::estimate;
+use boomcuf::analysis::request::{ModeShapeOutput, SpinInput};
+use boomcuf::analysis::{paper_preset, run, AnalysisRequest};
+use std::process::Command;
+
+/// `(name, order, elements, modes, spin points, mode-shape spins)`.
+const CASES: [(&str, usize, usize, usize, usize, usize); 9] = [
+    ("paper preset", 6, 20, 10, 21, 0),
+    ("paper, 201 points", 6, 20, 10, 201, 0),
+    ("TE 3 / 10 B4, 201 points", 3, 10, 10, 201, 0),
+    ("TE 8 / 40 B4, 21 points", 8, 40, 10, 21, 0),
+    ("TE 6 / 20 B4, 40 modes, 101 points", 6, 20, 40, 101, 0),
+    ("TE 10 / 40 B4, 20 modes, 21 points", 10, 40, 20, 21, 0),
+    ("TE 6 / 20 B4, 10 modes, 2001 points", 6, 20, 10, 2001, 0),
+    ("TE 6 / 20 B4, shapes at 5 spins", 6, 20, 10, 21, 5),
+    ("TE 10 / 101 B4, 60 modes, 201 points", 10, 101, 60, 201, 0),
+];
+
+fn request(case: usize) -> AnalysisRequest {
+    let (_, order, elements, modes, points, shapes) = CASES[case];
+    let mut r = paper_preset();
+    r.model.expansion.order = order;
+    r.model.elements.count = elements;
+    r.output.modes = modes;
+    r.spin = SpinInput {
+        from_rad_s: Some(0.0),
+        to_rad_s: Some(20.0),
+        steps: Some(points),
+        values_rad_s: None,
+    };
+    if shapes > 0 {
+        r.output.mode_shapes = Some(ModeShapeOutput {
+            spins_rad_s: (0..shapes)
+                .map(|i| 20.0 * i as f64 / shapes as f64)
+                .collect(),
+            ..ModeShapeOutput::default()
+        });
+    }
+    r
+}
+
+fn peak_rss_bytes() -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines().find(|l| l.starts_with("VmHWM:")).and_then(|l| {
+                l.split_whitespace()
+                    .nth(1)
+                    .and_then(|v| v.parse::<f64>().ok())
+            })
+        })
+        .map_or(f64::NAN, |kb| kb * 1024.0)
+}
+
+/// The child: runs one case, prints `stage seconds` lines and the peak RSS.
+fn child(case: usize) -> Result<(), Box<dyn std::error::Error>> {
+    let t0 = std::time::Instant::now();
+    let r = run(&request(case))?;
+    let t = &r.model.timings_s;
+    println!("section {}", t.section_integrals + t.assembly);
+    println!("prestress {}", t.prestress);
+    println!("basis {}", t.reduced_basis);
+    println!("classification {}", t.classification);
+    println!("sweep {}", t.sweep);
+    println!("critical {}", t.critical_speeds);
+    println!("total {}", t0.elapsed().as_secs_f64());
+    println!("rss {}", peak_rss_bytes());
+    Ok(())
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.first().map(String::as_str) == Some("--child") {
+        let case: usize = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(0);
+        return child(case);
+    }
+    let all = args.iter().any(|a| a == "--all");
+    let mut cases: Vec<usize> = args.iter().filter_map(|a| a.parse().ok()).collect();
+    if cases.is_empty() {
+        cases = (0..CASES.len())
+            .filter(|&c| all || c + 1 < CASES.len())
+            .collect();
+    }
+    let exe = std::env::current_exe()?;
+    println!("| case | DOFs | basis | work est. [s] | measured [s] | ratio | memory est. [MB] | peak RSS [MB] | ratio |");
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for c in cases {
+        let cost = estimate(&request(c));
+        let out = Command::new(&exe)
+            .args(["--child", &c.to_string()])
+            .output()?;
+        let text = String::from_utf8_lossy(&out.stdout);
+        let value = |key: &str| -> f64 {
+            text.lines()
+                .find_map(|l| l.strip_prefix(key).and_then(|v| v.trim().parse().ok()))
+                .unwrap_or(f64::NAN)
+        };
+        let (secs, rss) = (value("total "), value("rss "));
+        println!(
+            "| {} | {} | {} | {:.2} | {:.2} | {:.2} | {:.0} | {:.0} | {:.2} |",
+            CASES[c].0,
+            cost.dofs,
+            cost.basis_vectors,
+            cost.work_seconds,
+            secs,
+            secs / cost.work_seconds,
+            cost.memory_bytes / 1e6,
+            rss / 1e6,
+            rss / cost.memory_bytes
+        );
+        let stages: Vec<String> = cost
+            .stages
+            .iter()
+            .map(|(name, s)| format!("{name} {s:.2}"))
+            .collect();
+        let measured: Vec<String> = [
+            "section",
+            "prestress",
+            "basis",
+            "classification",
+            "sweep",
+            "critical",
+        ]
+        .iter()
+        .map(|k| format!("{k} {:.2}", value(&format!("{k} "))))
+        .collect();
+        eprintln!(
+            "  estimated: {}\n  measured:  {}",
+            stages.join(", "),
+            measured.join(", ")
+        );
+    }
+    Ok(())
+}

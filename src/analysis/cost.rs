@@ -1,0 +1,289 @@
+//! What a request will cost before it runs: DOFs, peak memory and work (seconds on the
+//! reference machine), from its parameters alone. The service refuses requests over its
+//! limits at submission (`validate`), naming the fields that drive the cost.
+//!
+//! The estimate counts the floating-point work of each stage of the driver (docs/theory.md
+//! sections 3-8) and converts it to seconds with rates measured on the reference machine
+//! (2-core x86-64, `examples/cost_calibration.rs`, recorded in docs/reliability.md); the
+//! memory is the sum of the arrays alive at the peak (the reduced basis' residual QR).
+//! Both are meant to within a factor of about two: they bound, they do not predict.
+
+use super::plan::element_kind;
+use super::request::AnalysisRequest;
+
+/// Supernodal factorization [flop/s] (blocked, compute-bound; measured in the paper
+/// study's static solve: 5e8 flops in 35 ms).
+pub const RATE_FACTOR_FLOP_S: f64 = 1.0e10;
+/// Triangular solves and sparse products [flop/s] (memory-bound: 4 nnz(L) flops of the paper
+/// boom's factor in 2.5 ms).
+pub const RATE_SOLVE_FLOP_S: f64 = 1.7e9;
+/// Dense BLAS-3 work: QR, matrix products, dense eigen-solves [flop/s].
+pub const RATE_DENSE_FLOP_S: f64 = 3.0e9;
+/// Scalar loops: section and stress integrals, classification, mesh evaluation [flop/s].
+pub const RATE_SCALAR_FLOP_S: f64 = 0.8e9;
+
+/// Bytes of one `f64`.
+const F64: f64 = 8.0;
+/// Memory of the process besides the arrays counted (binary, allocator, runtime) [bytes]
+/// (measured: 22 MB peak for a 900-DOF model).
+const BASE_MEMORY_BYTES: f64 = 15e6;
+/// Arrays of the size of `K_e` alive at the peak, in units of `K_e`'s values (measured from
+/// the peak RSS of models of 5,040 and 16,200 DOFs: the model's and the spinning system's
+/// matrices, the assembly's pattern vectors, `K(Omega)` copies and the factors).
+const MATRIX_COPIES: f64 = 13.0;
+/// Arrays of the size of the reduced basis `V` (n x r) alive at the residual QR (the
+/// Krylov vectors, `V`, `M V`, `G V`, `K V`, `K_2 V`, `W = [...]`, `L^-1 P W` and the QR).
+const BASIS_COPIES: f64 = 19.0;
+/// Flops of one dense QEP of reduced size `r` per `(2 r)^3` (fitted: 2.9 ms at r = 49 and
+/// 186 ms at r = 154 with the residuals and the tracking of every point; the larger is kept).
+const QEP_FLOPS_PER_CUBE: f64 = 19.0;
+
+/// The estimated cost of a request.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cost {
+    /// Degrees of freedom of the model.
+    pub dofs: usize,
+    /// Reduced-basis vectors (the size of each spin point's dense problem).
+    pub basis_vectors: usize,
+    /// Peak memory [bytes].
+    pub memory_bytes: f64,
+    /// Work on the reference machine [s].
+    pub work_seconds: f64,
+    /// Where the work goes: `(stage, seconds)`, largest first.
+    pub stages: Vec<(&'static str, f64)>,
+}
+
+/// The shape of a model, enough to count its work.
+struct Shape {
+    /// DOFs.
+    n: f64,
+    /// Expansion functions `M`.
+    m: f64,
+    /// Nodes per element.
+    k: f64,
+    elements: f64,
+    /// Section quadrature points.
+    points: f64,
+    /// Non-zeros of `K` and of its Cholesky factor.
+    nnz_k: f64,
+    nnz_l: f64,
+    /// `sum_c width_c^2` of the factor (its flops).
+    factor_flops: f64,
+}
+
+impl Shape {
+    fn of(req: &AnalysisRequest) -> Shape {
+        let order = req.model.expansion.order as f64;
+        let m = (order + 1.0) * (order + 2.0) / 2.0;
+        let k = element_kind(req.model.elements.kind).nodes() as f64;
+        let elements = req.model.elements.count as f64;
+        let n = elements * (k - 1.0) * m * 3.0;
+        // Each column of node j reaches back to the first node of the first element holding
+        // j: `back` nodes before it, 1..k-1 for the nodes of an element after its first (k-1
+        // at a shared node), 0..k-2 in the first element (its first node is clamped). The
+        // envelope (the factor's fill) and the factorization's work follow from the widths.
+        let block = 3.0 * m;
+        let widths = |back: f64| -> (f64, f64) {
+            // Columns t = 0..block of a node: widths back * block + t + 1.
+            let w0 = back * block;
+            (
+                block * (w0 + 0.5 * (block + 1.0)),
+                block * (w0 * w0 + w0 * (block + 1.0) + (block + 1.0) * (2.0 * block + 1.0) / 6.0),
+            )
+        };
+        let (mut width_sum, mut width2_sum) = (0.0, 0.0);
+        for s in 1..(k as usize) {
+            let (a, b) = widths(s as f64);
+            let (a0, b0) = widths(s as f64 - 1.0);
+            // Every element but the first, then the first.
+            width_sum += (elements - 1.0) * a + a0;
+            width2_sum += (elements - 1.0) * b + b0;
+        }
+        let nnz_l = width_sum;
+        Shape {
+            n,
+            m,
+            k,
+            elements,
+            points: (2.0 * order + 8.0) * (order + 2.0),
+            nnz_k: 2.0 * nnz_l - n,
+            nnz_l,
+            factor_flops: width2_sum,
+        }
+    }
+
+    /// One solve with the factor: `L^-1` and `L^-T` [flops].
+    fn solve_flops(&self) -> f64 {
+        4.0 * self.nnz_l
+    }
+}
+
+/// Work and memory accumulated stage by stage.
+#[derive(Default)]
+struct Tally {
+    stages: Vec<(&'static str, f64)>,
+    peak_bytes: f64,
+}
+
+/// The flops of one stage by kind.
+#[derive(Default, Clone, Copy)]
+struct Flops {
+    factor: f64,
+    solve: f64,
+    dense: f64,
+    scalar: f64,
+}
+
+impl Tally {
+    fn add(&mut self, stage: &'static str, f: Flops) {
+        let s = f.factor / RATE_FACTOR_FLOP_S
+            + f.solve / RATE_SOLVE_FLOP_S
+            + f.dense / RATE_DENSE_FLOP_S
+            + f.scalar / RATE_SCALAR_FLOP_S;
+        self.stages.push((stage, s));
+    }
+
+    fn memory(&mut self, bytes: f64) {
+        self.peak_bytes = self.peak_bytes.max(bytes);
+    }
+}
+
+/// The cost of running `req` (it should have passed the field checks of `validate`).
+pub fn estimate(req: &AnalysisRequest) -> Cost {
+    let sh = Shape::of(req);
+    let n = sh.n;
+    let wanted = (req.output.modes as f64).min(n);
+    let per_anchor = (wanted + 4.0).min(n);
+    let coriolis = req.model.coriolis;
+    // Anchor modes, first-order K_2 vectors, second-order ones for the lower half, G_1.
+    let r = (per_anchor * (2.0 + 0.5 + if coriolis { 1.0 } else { 0.0 })).min(n);
+    let points = req.spin.rates().len() as f64;
+    let nev = (wanted + (wanted / 2.0).max(4.0)).min(n);
+    let qep = QEP_FLOPS_PER_CUBE * (2.0 * r).powi(3);
+    let solve = sh.solve_flops();
+    let matrices = BASE_MEMORY_BYTES + MATRIX_COPIES * F64 * sh.nnz_k;
+    let mut t = Tally::default();
+    t.memory(matrices);
+
+    t.add(
+        "section integrals and assembly",
+        Flops {
+            dense: 216.0 * sh.m * sh.m * sh.points,
+            scalar: sh.elements * (3.0 * sh.k * sh.m).powi(2) * 8.0,
+            ..Flops::default()
+        },
+    );
+    if req.model.prestress == super::request::PrestressModel::Consistent {
+        t.add(
+            "prestress",
+            Flops {
+                factor: sh.factor_flops,
+                solve,
+                scalar: sh.elements * (sh.k + 1.0) * sh.points * sh.m * sh.m * 3.0,
+                ..Flops::default()
+            },
+        );
+    }
+    // Anchor modes: one factorization and the Krylov-Schur cycles (about two restarts of a
+    // 4 nev subspace), the Krylov vectors with the factor of K_e, orthonormalization,
+    // projections and the residual QR, and the three probe points.
+    t.add(
+        "reduced basis",
+        Flops {
+            factor: 2.0 * sh.factor_flops,
+            solve: (8.0 * nev + per_anchor * 2.5) * solve + 2.0 * r * sh.nnz_l + 8.0 * r * sh.nnz_k,
+            dense: 2.0 * n * (4.0 * nev).powi(2) + 2.0 * n * (4.0 * r).powi(2) + 3.0 * qep,
+            scalar: 4.0 * r * r * n,
+        },
+    );
+    t.memory(matrices + BASIS_COPIES * F64 * r * n);
+    let stations = sh.elements * (sh.k + 2.0);
+    t.add(
+        "classification",
+        Flops {
+            scalar: stations * (r * 3.0 * sh.m * sh.m + r * r * 3.0 * sh.m),
+            ..Flops::default()
+        },
+    );
+    t.memory(matrices + F64 * (r * n + r * stations * 3.0 * sh.m));
+    t.add(
+        "sweep",
+        Flops {
+            dense: points * qep,
+            ..Flops::default()
+        },
+    );
+    // One factorization at the top of the sweep, a Newton step or two when a divergence is
+    // found, and the engine-order crossings (measured: a few per engine order over the
+    // paper's study) refined with about eight reduced solves each (a third of a sweep point).
+    let orders = req.output.engine_orders.len() as f64;
+    t.add(
+        "critical speeds",
+        Flops {
+            factor: 3.0 * sh.factor_flops,
+            solve: 2.0 * 8.0 * 8.0 * solve,
+            dense: 0.05 * wanted * orders * 8.0 * qep / 3.0,
+            ..Flops::default()
+        },
+    );
+    if let Some(shapes) = &req.output.mode_shapes {
+        let spins = shapes.spins_rad_s.len().max(1) as f64;
+        let mesh = (shapes.stations_along_boom * shapes.points_across_section) as f64;
+        t.add(
+            "mode shapes",
+            Flops {
+                dense: spins * wanted * r * n * 4.0,
+                scalar: spins * (mesh * sh.m * sh.m * 30.0 + wanted * mesh * sh.k * sh.m * 12.0),
+                ..Flops::default()
+            },
+        );
+        t.memory(matrices + F64 * (mesh * sh.m + spins * wanted * mesh * 12.0));
+    }
+    let mut stages = t.stages;
+    stages.sort_by(|a, b| b.1.total_cmp(&a.1));
+    Cost {
+        dofs: n as usize,
+        basis_vectors: r as usize,
+        memory_bytes: t.peak_bytes,
+        work_seconds: stages.iter().map(|s| s.1).sum(),
+        stages,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::paper_preset;
+    use crate::solver::{BeamModel, ModelSpec};
+
+    #[test]
+    fn the_envelope_count_is_the_factors_fill() {
+        // The envelope of the banded pattern is exactly the supernodal factor's storage
+        // for the natural order: check the count against the model's assembled K.
+        let req = paper_preset();
+        let sh = Shape::of(&req);
+        let model = BeamModel::build(&ModelSpec::paper_boom(6, 20, crate::solver::Grading::Root))
+            .expect("model");
+        assert_eq!(sh.n as usize, model.dof_count());
+        let nnz_k = model.stiffness.compute_nnz() as f64;
+        assert!(
+            (sh.nnz_k - nnz_k).abs() < 1e-9 * nnz_k,
+            "{} vs {nnz_k}",
+            sh.nnz_k
+        );
+    }
+
+    #[test]
+    fn more_spin_points_and_modes_cost_more() {
+        let mut req = paper_preset();
+        let base = estimate(&req);
+        req.spin.steps = Some(2001);
+        let more_points = estimate(&req);
+        req.output.modes = 60;
+        let more_modes = estimate(&req);
+        assert!(more_points.work_seconds > 5.0 * base.work_seconds);
+        assert!(more_modes.work_seconds > more_points.work_seconds);
+        assert!(more_modes.memory_bytes > base.memory_bytes);
+        assert_eq!(base.dofs, 5040);
+    }
+}

@@ -1,0 +1,215 @@
+//! Limits that involve several fields: what makes a request physically meaningless (a boom
+//! shorter than its section) or numerically out of reach (elements too long for the wall,
+//! an expansion basis that cannot be trusted). Each bound states its evidence.
+
+use super::Checker;
+use crate::analysis::plan::model_spec;
+use crate::analysis::request::{AnalysisRequest, GradingInput, SectionInput};
+use crate::solver::discretization::expansion::SectionBasis;
+use crate::solver::discretization::section::QuadratureDensity;
+
+/// A boom at least this many times as long as its section's largest dimension (from the
+/// centroid): below it the "beam" is a ring and its clamped boundary layers are the whole
+/// structure.
+pub const MIN_SLENDERNESS: f64 = 2.0;
+/// At most this slenderness: beyond it the bending and section stiffnesses differ by more
+/// than double precision can factor.
+pub const MAX_SLENDERNESS: f64 = 1e5;
+/// Longest element at most this many times the section's thinnest dimension (wall
+/// thickness): the factorization of `K(Omega)` loses positive definiteness from about 4e4
+/// (the paper's tape, TE 6: a 40 m boom on 10 root-graded B4, longest element 7.6 m, failed;
+/// 3.5 m elements solved; docs/reliability.md).
+pub const MAX_ELEMENT_ASPECT: f64 = 2e4;
+/// Wall thickness to mid-surface radius, smallest and largest: below 1e-5 no expansion order
+/// above 4 is reliable on the arc; at 0.9 the "thin" wall fills the circle.
+pub const WALL_RATIO: (f64, f64) = (1e-5, 0.9);
+/// Width to height of a solid rectangle, smallest and largest.
+pub const RECTANGLE_ASPECT: (f64, f64) = (1e-3, 1e3);
+/// Tip mass at most this many times the boom's (as `TIP_MASS_RATIO`).
+pub const MAX_TIP_MASS_RATIO: f64 = 1e4;
+/// Largest centrifugal strain at the root, `rho Omega^2 [r0 L + L^2/2 + omega L (r0 + L)] / E`
+/// at the top spin rate: the model is linear elasticity about the undeformed boom, which a
+/// boom stretched by more than 1 % is not (random requests beyond it made `K(Omega)` so
+/// indefinite that no shift found its lowest modes; docs/reliability.md).
+pub const MAX_CENTRIFUGAL_STRAIN: f64 = 1e-2;
+
+/// The physical and numerical checks (run after every field is in its range).
+pub(super) fn check(c: &mut Checker, req: &AnalysisRequest) {
+    let spec = model_spec(req);
+    let quad = spec
+        .section
+        .quadrature(QuadratureDensity::for_order(spec.order));
+    let props = quad.properties();
+    let thinnest = spec.section.thinnest_dimension_m();
+    let slenderness = spec.length_m / props.max_distance_m;
+    if !(MIN_SLENDERNESS..=MAX_SLENDERNESS).contains(&slenderness) {
+        c.fail(
+            "/boom/length_m",
+            format!(
+                "the boom is {slenderness:.3} times as long as its section's largest dimension \
+                 ({:.4} m from the centroid): allowed {MIN_SLENDERNESS}..{MAX_SLENDERNESS:.0}",
+                props.max_distance_m
+            ),
+        );
+    }
+    check_elements(c, req, thinnest);
+    if let Err(e) = SectionBasis::new(spec.order, &quad) {
+        let best = (1..spec.order).rev().find(|&n| {
+            let q = spec.section.quadrature(QuadratureDensity::for_order(n));
+            SectionBasis::new(n, &q).is_ok()
+        });
+        c.fail(
+            "/model/expansion/order",
+            match best {
+                Some(n) => format!("{e}; on this section order {n} is the highest reliable one"),
+                None => format!("{e}; no order is reliable on this section"),
+            },
+        );
+    }
+    let boom_mass = props.area_m2 * spec.length_m * spec.material.density_kg_m3;
+    check_tip_ratio(c, req, boom_mass);
+    check_strain(c, req, boom_mass);
+}
+
+/// The centrifugal strain at the root at the top spin rate (the tip body's pull as a point
+/// mass at the tip section) against [`MAX_CENTRIFUGAL_STRAIN`].
+fn check_strain(c: &mut Checker, req: &AnalysisRequest, boom_mass_kg: f64) {
+    let omega = req.spin.rates().iter().copied().fold(0.0f64, f64::max);
+    let l = req.boom.length_m;
+    let r0 = crate::analysis::plan::base_radius_m(req);
+    let tip_mass = crate::analysis::plan::tip_body(req, boom_mass_kg).map_or(0.0, |b| b.mass_kg);
+    let rho = req.material.density_kg_m3;
+    let pull = rho * omega * omega * (r0 * l + 0.5 * l * l)
+        + tip_mass / boom_mass_kg * rho * omega * omega * l * (r0 + l);
+    let strain = pull / req.material.youngs_modulus_pa;
+    if strain > MAX_CENTRIFUGAL_STRAIN {
+        let allowed = omega * (MAX_CENTRIFUGAL_STRAIN / strain).sqrt();
+        c.fail(
+            "/spin",
+            format!(
+                "at {omega:?} rad/s the centrifugal strain at the root would be {strain:.3e},                  more than the linear model's {MAX_CENTRIFUGAL_STRAIN:?}: spin this boom at most                  about {allowed:.4e} rad/s (or stiffen or shorten it)"
+            ),
+        );
+    }
+}
+
+/// Wall thickness against radius, rectangle aspect (with the field checks: no quadrature).
+pub(super) fn check_section(c: &mut Checker, req: &AnalysisRequest) {
+    let ratio = |c: &mut Checker, pointer: &str, value: f64, (lo, hi): (f64, f64), what: &str| {
+        if !(lo..=hi).contains(&value) {
+            c.fail(
+                pointer,
+                format!("{what} is {value:?}: allowed [{lo:?}, {hi:?}]"),
+            );
+        }
+    };
+    match req.boom.section {
+        SectionInput::OpenArc {
+            radius_m,
+            thickness_m,
+            ..
+        }
+        | SectionInput::ClosedTube {
+            radius_m,
+            thickness_m,
+            ..
+        } if thickness_m >= radius_m => c.fail(
+            "/boom/section/thickness_m",
+            format!("{thickness_m:?} must be smaller than radius_m ({radius_m:?})"),
+        ),
+        SectionInput::OpenArc {
+            radius_m,
+            thickness_m,
+            ..
+        }
+        | SectionInput::ClosedTube {
+            radius_m,
+            thickness_m,
+            ..
+        } => ratio(
+            c,
+            "/boom/section/thickness_m",
+            thickness_m / radius_m,
+            WALL_RATIO,
+            "the wall thickness to radius ratio",
+        ),
+        SectionInput::Rectangle {
+            width_m, height_m, ..
+        } => ratio(
+            c,
+            "/boom/section/width_m",
+            width_m / height_m,
+            RECTANGLE_ASPECT,
+            "the width to height ratio",
+        ),
+    }
+}
+
+/// The longest element against the thinnest section dimension, with the smallest element
+/// count that would do.
+fn check_elements(c: &mut Checker, req: &AnalysisRequest, thinnest_m: f64) {
+    let length = req.boom.length_m;
+    let graded = req.model.elements.grading == GradingInput::Root;
+    // Root grading: ends at L (e/n)^2, the last element L (2n - 1) / n^2.
+    let longest = |n: f64| {
+        if graded {
+            length * (2.0 * n - 1.0) / (n * n)
+        } else {
+            length / n
+        }
+    };
+    let n = req.model.elements.count as f64;
+    let limit = MAX_ELEMENT_ASPECT * thinnest_m;
+    if longest(n) > limit {
+        let mut need = n;
+        while longest(need) > limit && need < 1e7 {
+            need = (need * 1.25).ceil();
+        }
+        c.fail(
+            "/model/elements/count",
+            format!(
+                "the longest element would be {:.4} m, more than {MAX_ELEMENT_ASPECT:.0} times \
+                 the section's thinnest dimension ({thinnest_m:?} m), which the factorization \
+                 cannot resolve: use about {need:.0} elements or more",
+                longest(n)
+            ),
+        );
+    }
+}
+
+/// A tip mass given in kg against the boom's mass; the tip box no larger than the boom is
+/// long (a sensor at the tip of a boom; a box wider than the boom is long turns the model
+/// into a rigid plate on a string, whose matrices differ by more than double precision).
+fn check_tip_ratio(c: &mut Checker, req: &AnalysisRequest, boom_mass_kg: f64) {
+    let Some(tip) = req.tip_load.as_ref() else {
+        return;
+    };
+    let l = req.boom.length_m;
+    for (name, edge) in [
+        ("along_y_m", tip.size.along_y_m),
+        ("along_x_m", tip.size.along_x_m),
+        ("along_z_m", tip.size.along_z_m),
+    ] {
+        if edge > l {
+            c.fail(
+                &format!("/tip_load/size/{name}"),
+                format!(
+                    "{edge:?} m is more than the boom's length ({l:?} m): allowed at most that"
+                ),
+            );
+        }
+    }
+    let Some(m) = tip.mass_kg else {
+        return;
+    };
+    let ratio = m / boom_mass_kg;
+    if ratio > MAX_TIP_MASS_RATIO {
+        c.fail(
+            "/tip_load/mass_kg",
+            format!(
+                "{m:?} kg is {ratio:.3e} times the boom's mass ({boom_mass_kg:.4e} kg): allowed \
+                 at most {MAX_TIP_MASS_RATIO:.0} times"
+            ),
+        );
+    }
+}

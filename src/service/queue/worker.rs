@@ -1,0 +1,258 @@
+//! The worker threads: each takes mode-shape work first (a client is waiting for it), else the
+//! oldest queued analysis, and runs it with a [`Cancel`] that answers the job's cancel flag,
+//! the shutdown abort flag and the per-job time limit.
+
+use super::shapes::run_shapes;
+use super::{lock, LiveJob, Shared, Work};
+use crate::analysis::{run_with, AnalysisRequest, AnalysisResult, Control, RunError, RunSettings};
+use crate::service::store::{JobError, JobState, StoreError};
+use crate::solver::Cancel;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Instant;
+
+struct ExitGuard(Arc<Shared>);
+
+impl Drop for ExitGuard {
+    fn drop(&mut self) {
+        *lock(&self.0.alive) -= 1;
+        self.0.exited.notify_all();
+    }
+}
+
+/// The next piece of work, or `None` once the pool closes.
+fn next_work(shared: &Shared) -> Option<Work> {
+    let mut st = lock(&shared.state);
+    loop {
+        if st.closed {
+            return None;
+        }
+        if let Some(w) = st.shapes.pop_front() {
+            st.busy += 1;
+            st.shapes_running += 1;
+            return Some(Work::Shapes(w));
+        }
+        if let Some(job) = st.queued.pop_front() {
+            st.busy += 1;
+            return Some(Work::Analysis(job));
+        }
+        st = match shared.work.wait(st) {
+            Ok(g) => g,
+            Err(e) => e.into_inner(),
+        };
+    }
+}
+
+pub(super) fn worker_loop(shared: Arc<Shared>) {
+    let _guard = ExitGuard(shared.clone());
+    while let Some(work) = next_work(&shared) {
+        match work {
+            Work::Shapes(w) => {
+                run_shapes(&shared, w);
+                let mut st = lock(&shared.state);
+                st.busy -= 1;
+                st.shapes_running -= 1;
+            }
+            Work::Analysis(job) => {
+                let final_state = run_job(&shared, &job);
+                {
+                    let mut st = lock(&shared.state);
+                    st.busy -= 1;
+                    st.live.remove(&job.id);
+                }
+                // Store first, then the channel: whoever sees the final state finds it stored.
+                job.set(|s| s.state = final_state);
+            }
+        }
+    }
+}
+
+/// Why a run was stopped by its [`Cancel`].
+#[derive(Default)]
+pub(super) struct StopReason {
+    pub timed_out: AtomicBool,
+}
+
+/// The run settings of one piece of work: the pool's threads, and a cancel check that answers
+/// `cancelled`, the pool's abort flag and the time limit (which it records in `reason`).
+pub(super) fn settings_for(
+    shared: &Arc<Shared>,
+    cancelled: Arc<AtomicBool>,
+    reason: Arc<StopReason>,
+) -> RunSettings {
+    let pool = shared.clone();
+    let started = Instant::now();
+    let limit = shared.time_limit;
+    RunSettings {
+        cancel: Cancel::when(move || {
+            if cancelled.load(Ordering::SeqCst) || pool.abort.load(Ordering::SeqCst) {
+                return true;
+            }
+            let late = limit.is_some_and(|l| started.elapsed() > l);
+            if late {
+                reason.timed_out.store(true, Ordering::SeqCst);
+            }
+            late
+        }),
+        ..shared.settings.clone()
+    }
+}
+
+/// Runs one job to its end; returns the state it was left in (in the store too).
+fn run_job(shared: &Arc<Shared>, job: &Arc<LiveJob>) -> JobState {
+    let id = job.id.as_str();
+    let store = &shared.store;
+    let record = match store.get(id) {
+        Ok(Some(r)) => r,
+        Ok(None) => {
+            tracing::error!(job = %id, "queued job missing from the store");
+            return JobState::Failed;
+        }
+        Err(e) => {
+            tracing::error!(job = %id, error = %e, "store unavailable; job left queued");
+            return JobState::Queued;
+        }
+    };
+    match store.mark_running(id) {
+        Ok(true) => {}
+        Ok(false) => return record.state,
+        Err(e) => {
+            tracing::error!(job = %id, error = %e, "store unavailable; job left queued");
+            return JobState::Queued;
+        }
+    }
+    job.set(|s| {
+        s.state = JobState::Running;
+        s.points_done = 0;
+    });
+    let request: AnalysisRequest = match serde_json::from_str(&record.input_json) {
+        Ok(r) => r,
+        Err(e) => {
+            let err = JobError {
+                kind: "input".to_string(),
+                message: format!("the stored input no longer parses: {e}"),
+            };
+            log_store(id, store.mark_failed(id, &err, 0, None));
+            return JobState::Failed;
+        }
+    };
+    tracing::info!(
+        job = %id,
+        points = record.points_total,
+        attempt = record.attempts + 1,
+        "job started"
+    );
+    let t0 = Instant::now();
+    let mut done = 0usize;
+    let reason = Arc::new(StopReason::default());
+    let settings = settings_for(shared, job.cancel_flag(), reason.clone());
+    let outcome = catch_unwind(AssertUnwindSafe(|| {
+        run_with(&request, &settings, &mut |p| {
+            done = p.points_done;
+            job.set(|s| {
+                s.points_done = p.points_done;
+                s.points_total = p.points_total;
+                s.spin_rad_s = Some(p.spin_rad_s);
+            });
+            if settings.cancel.is_cancelled() {
+                Control::Cancel
+            } else {
+                Control::Continue
+            }
+        })
+    }));
+    let seconds = t0.elapsed().as_secs_f64();
+    let timed_out = reason.timed_out.load(Ordering::SeqCst);
+    record_outcome(shared, job, outcome, done, seconds, timed_out)
+}
+
+/// What a run ended with.
+type Outcome = std::thread::Result<Result<AnalysisResult, RunError>>;
+
+/// Writes a finished run's outcome to the store; returns the job's state.
+fn record_outcome(
+    shared: &Shared,
+    job: &LiveJob,
+    outcome: Outcome,
+    done: usize,
+    seconds: f64,
+    timed_out: bool,
+) -> JobState {
+    let id = job.id.as_str();
+    let store = &shared.store;
+    let fail = |kind: &str, message: String| {
+        let err = JobError {
+            kind: kind.to_string(),
+            message,
+        };
+        log_store(id, store.mark_failed(id, &err, done, Some(seconds)));
+        JobState::Failed
+    };
+    match outcome {
+        Ok(Ok(result)) => match serde_json::to_string(&result) {
+            Ok(json) => {
+                let total = result.spin_points.len();
+                log_store(id, store.mark_succeeded(id, &json, total, seconds));
+                shared.metrics.observe_solve(seconds);
+                tracing::info!(job = %id, seconds, "job succeeded");
+                JobState::Succeeded
+            }
+            Err(e) => fail("internal", format!("the result could not be encoded: {e}")),
+        },
+        Ok(Err(RunError::Cancelled { points_done, .. })) if timed_out => {
+            let limit = shared.time_limit.map_or(0.0, |l| l.as_secs_f64());
+            tracing::warn!(job = %id, seconds, "job stopped at its time limit");
+            shared.metrics.timed_out.fetch_add(1, Ordering::Relaxed);
+            fail(
+                "time-limit",
+                format!(
+                    "stopped after {seconds:.1} s, at the per-job time limit of {limit} s \
+                     (--job-time-limit-s), {points_done} spin points done"
+                ),
+            )
+        }
+        Ok(Err(RunError::Cancelled { points_done, .. })) => {
+            if job.is_cancel_requested() {
+                log_store(id, store.mark_cancelled(id, points_done).map(|_| ()));
+                tracing::info!(job = %id, points_done, "job cancelled");
+                JobState::Cancelled
+            } else {
+                log_store(id, store.requeue(id));
+                tracing::info!(
+                    job = %id,
+                    points_done,
+                    "job interrupted by shutdown; re-queued"
+                );
+                JobState::Queued
+            }
+        }
+        Ok(Err(e)) => {
+            tracing::warn!(job = %id, error = %e, "job failed");
+            fail("solver", e.to_string())
+        }
+        Err(panic) => {
+            let what = panic_message(&panic);
+            tracing::error!(job = %id, panic = %what, "solver panicked");
+            fail(
+                "internal",
+                format!("the solver stopped unexpectedly: {what}"),
+            )
+        }
+    }
+}
+
+/// The message of a caught panic.
+pub(super) fn panic_message(panic: &Box<dyn std::any::Any + Send>) -> String {
+    panic
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| panic.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".to_string())
+}
+
+fn log_store(id: &str, r: Result<(), StoreError>) {
+    if let Err(e) = r {
+        tracing::error!(job = %id, error = %e, "could not record the job's outcome");
+    }
+}
