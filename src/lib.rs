@@ -10,5 +10,6 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod analysis;
+pub mod export;
 pub mod service;
 pub mod solver;
