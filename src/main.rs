@@ -37,6 +37,11 @@ enum Command {
     },
     /// Run the HTTP service (asynchronous analysis jobs; see README, "The service").
     Serve(boomcuf::service::config::ServeArgs),
+    /// Write input decks for another FE code, to cross-check an answer independently.
+    Export {
+        #[command(subcommand)]
+        target: ExportTarget,
+    },
     /// Write the service's OpenAPI 3.1 document (stdout, or --out FILE), or --check a file.
     Openapi {
         /// File to write (default: standard output).
@@ -46,6 +51,46 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         check: Option<std::path::PathBuf>,
     },
+}
+
+#[derive(Subcommand)]
+enum ExportTarget {
+    /// CalculiX (ccx 2.20) decks, one per spin rate: `ccx -i <job>` in the output directory
+    /// (see docs/calculix.md).
+    Calculix {
+        /// Path of the request, or `-` for standard input.
+        file: String,
+        /// Directory for the `.inp` files (created if missing).
+        #[arg(long, value_name = "DIR", default_value = ".")]
+        out: std::path::PathBuf,
+        /// Element family: `shell` (S8R, arc and tube) or `solid` (C3D20R).
+        #[arg(long, value_enum, default_value = "shell")]
+        element: ExportElement,
+        /// Spin rates [rad/s] instead of the request's: a list `a,b,c`.
+        #[arg(long, value_name = "LIST", value_delimiter = ',')]
+        spin: Option<Vec<f64>>,
+        /// Elements along the boom (default: see docs/calculix.md).
+        #[arg(long, value_name = "N")]
+        elements_along: Option<usize>,
+        /// Elements across the section (along the arc, around the tube, along the width).
+        #[arg(long, value_name = "N")]
+        elements_across: Option<usize>,
+        /// Solid elements through the wall (or along the rectangle's height).
+        #[arg(long, value_name = "N")]
+        elements_through: Option<usize>,
+        /// Element ends at `L (e/n)^P` from the root (1: uniform; default 1.5).
+        #[arg(long, value_name = "P")]
+        grading: Option<f64>,
+        /// Also write the mode shapes to the `.frd` files.
+        #[arg(long)]
+        frd: bool,
+    },
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum ExportElement {
+    Shell,
+    Solid,
 }
 
 /// Overrides of a preset, for quick what-if studies.
@@ -160,6 +205,7 @@ fn main() -> ExitCode {
             }
         },
         Command::Openapi { out, check } => openapi(out, check),
+        Command::Export { target } => export(target),
     }
 }
 
@@ -289,4 +335,100 @@ fn print_json<T: serde::Serialize>(value: &T) -> ExitCode {
             ExitCode::from(1)
         }
     }
+}
+
+fn export(target: ExportTarget) -> ExitCode {
+    use boomcuf::export::calculix::{write_deck, DeckOptions, ElementFamily};
+    let ExportTarget::Calculix {
+        file,
+        out,
+        element,
+        spin,
+        elements_along,
+        elements_across,
+        elements_through,
+        grading,
+        frd,
+    } = target;
+    let text = match read_input(&file) {
+        Ok(t) => t,
+        Err(e) => {
+            eprintln!("boomcuf: cannot read {file}: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let request = match parse_request(&text) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("boomcuf: invalid request: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    if let Err(errors) = validate(&request, &Limits::default()) {
+        for e in errors {
+            eprintln!("boomcuf: invalid request: {e}");
+        }
+        return ExitCode::from(2);
+    }
+    let opts = DeckOptions {
+        element: match element {
+            ExportElement::Shell => ElementFamily::Shell,
+            ExportElement::Solid => ElementFamily::Solid,
+        },
+        elements_along,
+        elements_across,
+        elements_through,
+        spin_rates_rad_s: spin,
+        mode_shapes_to_frd: frd,
+        root_grading_exponent: grading.unwrap_or(DeckOptions::default().root_grading_exponent),
+        ..DeckOptions::default()
+    };
+    let deck = match write_deck(&request, &opts) {
+        Ok(d) => d,
+        Err(e) => {
+            eprintln!("boomcuf: cannot export: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    if let Err(e) = std::fs::create_dir_all(&out) {
+        eprintln!("boomcuf: cannot create {}: {e}", out.display());
+        return ExitCode::from(1);
+    }
+    for f in &deck.files {
+        let path = out.join(format!("{}.inp", f.job_name));
+        if let Err(e) = std::fs::write(&path, &f.inp) {
+            eprintln!("boomcuf: cannot write {}: {e}", path.display());
+            return ExitCode::from(1);
+        }
+    }
+    // A closed pipe on stdout is not a failure: the decks are written.
+    use std::io::Write as _;
+    let mut stdout = std::io::stdout().lock();
+    let m = &deck.mesh;
+    let _ = writeln!(
+        stdout,
+        "{} {} elements, {} nodes on the boom{}",
+        m.boom_elements,
+        m.element_type,
+        m.boom_nodes,
+        if m.tip_elements > 0 {
+            format!(", tip body block of {} C3D20R", m.tip_elements)
+        } else {
+            String::new()
+        }
+    );
+    for f in &deck.files {
+        let _ = writeln!(
+            stdout,
+            "{}  spin {} rad/s  (cd {} && ccx -i {})",
+            out.join(format!("{}.inp", f.job_name)).display(),
+            f.spin_rad_s,
+            out.display(),
+            f.job_name
+        );
+    }
+    for note in &deck.notes {
+        let _ = writeln!(stdout, "note: {note}");
+    }
+    ExitCode::SUCCESS
 }
