@@ -48,7 +48,8 @@ pub struct DeckOptions {
     /// Solid elements through the wall (arc, tube) or along the height z (rectangle).
     pub elements_through: Option<usize>,
     /// Element ends at `L (e / n)^p` from the root: `p = 1` uniform, larger: shorter elements
-    /// at the clamp.
+    /// at the clamp (and, with a tip body, at the rigid tip section too: see
+    /// [`MeshFacts::shortest_along_m`]).
     pub root_grading_exponent: f64,
     /// Spin rates [rad/s]; `None`: the request's.
     pub spin_rates_rad_s: Option<Vec<f64>>,
@@ -143,6 +144,22 @@ pub struct DeckFile {
     /// when the deck has none (no spin, or the request has `model.coriolis = false`).
     pub frequency_modes: usize,
     pub complex_modes: usize,
+    /// The tip body's rigid joint, when the deck has one (see [`rigid_joint_stiffness_kg_m2_s2`]).
+    pub rigid_joint: Option<RigidJoint>,
+}
+
+/// The `*RIGID BODY` that joins the tip body to the tip section: its nodes and coordinates.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RigidJoint {
+    pub ref_node: usize,
+    pub rot_node: usize,
+    /// Position of the reference node [m].
+    pub ref_m: [f64; 3],
+    /// The constrained nodes and their positions [m].
+    pub nodes: Vec<(usize, [f64; 3])>,
+    /// First free node and element numbers, for the correction's extra node and springs.
+    pub next_node: usize,
+    pub next_element: usize,
 }
 
 /// What the decks contain (the same mesh for every spin rate).
@@ -479,10 +496,21 @@ fn orientation(el: &[usize], pos: &dyn Fn(usize) -> [f64; 3]) -> f64 {
         + a[2] * (b[0] * c[1] - b[1] * c[0])
 }
 
-/// Element ends along the boom from the root: `L (e / n)^p`.
-fn element_ends_m(length_m: f64, n: usize, p: f64) -> Vec<f64> {
+/// Element ends along the boom from the root: `L s^p` (`s = e / n`), or with `both_ends`
+/// (a rigid tip section: its warping boundary layer wants short elements too)
+/// `L s^p / (s^p + (1 - s)^p)`.
+fn element_ends_m(length_m: f64, n: usize, p: f64, both_ends: bool) -> Vec<f64> {
     (0..=n)
-        .map(|e| length_m * (e as f64 / n as f64).powf(p))
+        .map(|e| {
+            let s = e as f64 / n as f64;
+            let g = if both_ends {
+                let (a, b) = (s.powf(p), (1.0 - s).powf(p));
+                a / (a + b)
+            } else {
+                s.powf(p)
+            };
+            length_m * g
+        })
         .collect()
 }
 
@@ -516,7 +544,7 @@ fn build_mesh(
     grading: f64,
     tip: Option<(&Tip, usize)>,
 ) -> Mesh {
-    let ends = element_ends_m(length_m, counts.along, grading);
+    let ends = element_ends_m(length_m, counts.along, grading, tip.is_some());
     let rows = counts.along;
     let y_of = |iw: usize| -> f64 {
         if iw.is_multiple_of(2) {
@@ -753,7 +781,7 @@ pub fn write_deck(req: &AnalysisRequest, opts: &DeckOptions) -> Result<Deck, Exp
         let n = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
         [a[0] / n, a[1] / n, a[2] / n]
     };
-    let ends = element_ends_m(length_m, counts.along, p);
+    let ends = element_ends_m(length_m, counts.along, p, tip.is_some());
     let lens: Vec<f64> = ends.windows(2).map(|w| w[1] - w[0]).collect();
     let facts = MeshFacts {
         element_type: mesh.boom_type,
@@ -773,6 +801,17 @@ pub fn write_deck(req: &AnalysisRequest, opts: &DeckOptions) -> Result<Deck, Exp
     };
 
     let model = model_text(req, opts, &section, &mesh, &facts, tip.as_ref());
+    let rigid_joint = match (mesh.ref_node, mesh.rot_node) {
+        (Some(ref_node), Some(rot_node)) => Some(RigidJoint {
+            ref_node,
+            rot_node,
+            ref_m: mesh.nodes[ref_node - 1],
+            nodes: mesh.rigid.iter().map(|&n| (n, mesh.nodes[n - 1])).collect(),
+            next_node: mesh.nodes.len() + 1,
+            next_element: mesh.boom_elements.len() + mesh.tip_elements.len() + 1,
+        }),
+        _ => None,
+    };
     let width = rates.len().saturating_sub(1).to_string().len();
     let coriolis = req.model.coriolis;
     let files = rates
@@ -790,13 +829,21 @@ pub fn write_deck(req: &AnalysisRequest, opts: &DeckOptions) -> Result<Deck, Exp
                 rates.len()
             );
             inp.push_str(&model);
-            inp.push_str(&steps_text(w, axis, basis, complex_modes, opts));
+            inp.push_str(&steps_text(
+                w,
+                axis,
+                basis,
+                complex_modes,
+                opts,
+                rigid_joint.is_some(),
+            ));
             DeckFile {
                 job_name: format!("{}_{:0width$}", opts.job_name, k),
                 spin_rad_s: w,
                 inp,
                 frequency_modes: basis,
                 complex_modes,
+                rigid_joint: rigid_joint.clone(),
             }
         })
         .collect();
@@ -809,7 +856,7 @@ pub fn write_deck(req: &AnalysisRequest, opts: &DeckOptions) -> Result<Deck, Exp
             "tip body: C3D20R block of the body's size and density, E = {} x the boom's, nu = 0 (*MASS in ccx 2.20 has no spin softening, Coriolis or rotary inertia)",
             opts.tip_block_stiffness_factor
         ));
-        notes.push("tip joint: the tip section and the block's near face are one *RIGID BODY; ccx's MPCs have no geometric stiffness of their own, and where this one holds back the wall's Poisson contraction the wall's lateral stresses stiffen torsion under spin spuriously (docs/calculix.md; cross-check torsion with poisson_ratio 0 in both codes)".to_string());
+        notes.push("tip joint: the tip section and the block's near face are one *RIGID BODY; ccx's MPCs have no geometric stiffness of their own, and where this one holds back the wall's Poisson contraction the wall's lateral stresses stiffen torsion under spin spuriously (docs/calculix.md): the static step prints the joint's forces; a second pass with the joint's geometric stiffness as springs (boomcuf::export::ccx_run::run_deck_two_pass) removes it".to_string());
     }
     Ok(Deck {
         files,
@@ -937,6 +984,7 @@ fn steps_text(
     basis: usize,
     complex_modes: usize,
     opts: &DeckOptions,
+    print_joint_forces: bool,
 ) -> String {
     let mut out = String::new();
     let frd = if opts.mode_shapes_to_frd {
@@ -956,6 +1004,9 @@ fn steps_text(
             num(axis[1]),
             num(axis[2])
         );
+        if print_joint_forces {
+            out.push_str("** the rigid joint's constraint forces, for rigid_joint_stiffness (docs/calculix.md)\n*NODE PRINT, NSET=TIPRIGID\nRF\n");
+        }
         out.push_str("*END STEP\n");
         out.push_str(
             "** undamped modes about the prestressed state: stress stiffness and spin softening\n",
@@ -975,6 +1026,164 @@ fn steps_text(
         let _ = writeln!(out, "*STEP\n*FREQUENCY\n{basis}\n{frd}*END STEP");
     }
     out
+}
+
+/// The first pass of a two-pass run: the deck up to (without) its perturbation steps, i.e.
+/// the static centrifugal step that prints the rigid joint's constraint forces. `None` when
+/// the deck has no rigid joint or no spin.
+pub fn static_pass(deck: &DeckFile) -> Option<DeckFile> {
+    deck.rigid_joint.as_ref()?;
+    let cut = deck.inp.find("*STEP, PERTURBATION")?;
+    Some(DeckFile {
+        job_name: format!("{}_static", deck.job_name),
+        inp: deck.inp[..cut].to_string(),
+        frequency_modes: 0,
+        complex_modes: 0,
+        ..deck.clone()
+    })
+}
+
+/// Nodal forces `RF` of the first `*NODE PRINT` force table in a `.dat` file.
+pub fn parse_node_forces(text: &str) -> Result<Vec<(usize, [f64; 3])>, ExportError> {
+    let start = text
+        .find("forces (fx,fy,fz)")
+        .ok_or_else(|| err(".dat", "no nodal force table (the static pass prints RF)"))?;
+    let mut out = Vec::new();
+    for line in text[start..].lines().skip(1) {
+        let t = line.trim();
+        if t.is_empty() {
+            if out.is_empty() {
+                continue;
+            }
+            break;
+        }
+        let v: Vec<&str> = t.split_whitespace().collect();
+        let parsed = (v.len() == 4)
+            .then(|| {
+                let n = v[0].parse::<usize>().ok()?;
+                let f = |k: usize| v[k].parse::<f64>().ok();
+                Some((n, [f(1)?, f(2)?, f(3)?]))
+            })
+            .flatten();
+        match parsed {
+            Some(row) => out.push(row),
+            None => break,
+        }
+    }
+    Ok(out)
+}
+
+/// The geometric stiffness that ccx's rigid-body MPC lacks [N m / rad], about the reference
+/// node, for the rotation DOFs (x, y, z) of the joint.
+///
+/// A rigid body loaded by forces `f_i` at points `r_i` (from the reference node) has, for a
+/// small rotation `v`, the second-order displacements `u2_i = (v x (v x r_i)) / 2`, so the
+/// potential of the forces changes by `v^T K v / 2` with
+/// `K = sum_i (f_i . r_i) I - sym(r_i f_i^T)`. An exact rigid body balances that against the
+/// stresses of the parts it holds; ccx linearizes the MPC and drops `K`, while it keeps the
+/// stress stiffness of the wall next to the joint. `f_i = -RF_i` are the forces the boom and the
+/// block exert on the joint, from the static pass (nodal external loads at the joint nodes,
+/// which `RF` also carries, act along the pull and only touch the off-diagonal terms).
+pub fn rigid_joint_stiffness_kg_m2_s2(
+    joint: &RigidJoint,
+    forces: &[(usize, [f64; 3])],
+) -> Result<[[f64; 3]; 3], ExportError> {
+    let mut k = [[0.0; 3]; 3];
+    let mut found = 0;
+    for &(n, p) in &joint.nodes {
+        let Some(&(_, rf)) = forces.iter().find(|(m, _)| *m == n) else {
+            continue;
+        };
+        found += 1;
+        let f = [-rf[0], -rf[1], -rf[2]];
+        let r = [
+            p[0] - joint.ref_m[0],
+            p[1] - joint.ref_m[1],
+            p[2] - joint.ref_m[2],
+        ];
+        let fr = f[0] * r[0] + f[1] * r[1] + f[2] * r[2];
+        for i in 0..3 {
+            for j in 0..3 {
+                let diag = if i == j { fr } else { 0.0 };
+                k[i][j] += diag - 0.5 * (r[i] * f[j] + f[i] * r[j]);
+            }
+        }
+    }
+    if found < joint.nodes.len() {
+        return Err(err(
+            ".dat",
+            format!(
+                "forces of {found} of the {} joint nodes found",
+                joint.nodes.len()
+            ),
+        ));
+    }
+    Ok(k)
+}
+
+/// The deck with the joint's missing geometric stiffness `k` added as springs on its rotation
+/// node: `SPRING1` for the diagonal, `SPRING2` to a node tied to the rotation node by
+/// `*EQUATION` for the couplings.
+pub fn with_rigid_joint_stiffness(deck: &DeckFile, k: &[[f64; 3]; 3]) -> Option<DeckFile> {
+    let joint = deck.rigid_joint.as_ref()?;
+    let cut = deck.inp.find("*STEP")?;
+    let (rot, aux) = (joint.rot_node, joint.next_node);
+    let scale = (0..3).map(|i| k[i][i].abs()).fold(0.0, f64::max);
+    let mut add = String::from(
+        "** geometric stiffness of the rigid joint, from the static pass's constraint forces\n",
+    );
+    let mut id = joint.next_element;
+    let couplings: Vec<(usize, usize)> = [(0, 1), (0, 2), (1, 2)]
+        .into_iter()
+        .filter(|&(i, j)| k[i][j].abs() > 1e-9 * scale)
+        .collect();
+    if !couplings.is_empty() {
+        let _ = writeln!(
+            add,
+            "*NODE\n{aux},{},{},{}",
+            num(joint.ref_m[0]),
+            num(joint.ref_m[1]),
+            num(joint.ref_m[2])
+        );
+        add.push_str("*EQUATION\n");
+        for d in 1..=3 {
+            let _ = writeln!(add, "2\n{aux},{d},1.,{rot},{d},-1.");
+        }
+    }
+    for i in 0..3 {
+        // Grounded part: the diagonal plus what the coupling springs take off it.
+        let ground = k[i][i]
+            + couplings
+                .iter()
+                .filter(|&&(a, b)| a == i || b == i)
+                .map(|&(a, b)| k[a][b])
+                .sum::<f64>();
+        let _ = writeln!(
+            add,
+            "*ELEMENT, TYPE=SPRING1, ELSET=JOINTK{d}\n{id},{rot}\n*SPRING, ELSET=JOINTK{d}\n{d}\n{}",
+            num(ground),
+            d = i + 1
+        );
+        id += 1;
+    }
+    for &(i, j) in &couplings {
+        let _ = writeln!(
+            add,
+            "*ELEMENT, TYPE=SPRING2, ELSET=JOINTK{a}{b}\n{id},{rot},{aux}\n*SPRING, ELSET=JOINTK{a}{b}\n{a},{b}\n{}",
+            num(-k[i][j]),
+            a = i + 1,
+            b = j + 1
+        );
+        id += 1;
+    }
+    let mut inp = deck.inp[..cut].to_string();
+    inp.push_str(&add);
+    inp.push_str(&deck.inp[cut..]);
+    Some(DeckFile {
+        job_name: format!("{}_joint", deck.job_name),
+        inp,
+        ..deck.clone()
+    })
 }
 
 /// Frequencies read from a ccx `.dat` file.
@@ -1256,6 +1465,71 @@ mod tests {
             .filter(|s| !s.is_empty())
             .collect();
         assert_eq!(ids.len(), 5 + 8);
+    }
+
+    #[test]
+    fn rigid_joint_stiffness_is_the_pendulum_and_becomes_springs() {
+        // A pull f along y at r = (0, d, 0) beyond the reference: a pendulum in a field along
+        // +y, stiff `f d` about x and z, nothing about y.
+        let joint = RigidJoint {
+            ref_node: 10,
+            rot_node: 11,
+            ref_m: [0.0, 1.0, 0.0],
+            nodes: vec![(1, [0.0, 1.5, 0.0]), (2, [0.0, 1.0, 0.0])],
+            next_node: 12,
+            next_element: 7,
+        };
+        let (f, d) = (4.0, 0.5);
+        // RF is the force on the structure: minus the force on the joint.
+        let forces = vec![(1, [0.0, -f, 0.0]), (2, [0.0, f, 0.0])];
+        let k = rigid_joint_stiffness_kg_m2_s2(&joint, &forces).expect("stiffness");
+        assert_eq!(k, [[f * d, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, f * d]]);
+        assert!(rigid_joint_stiffness_kg_m2_s2(&joint, &forces[..1]).is_err());
+        let deck = DeckFile {
+            job_name: "boom_1".into(),
+            spin_rad_s: 1.0,
+            inp: "*NODE\n1,0,0,0\n*STEP\n*STATIC\n*END STEP\n*STEP, PERTURBATION\n*FREQUENCY\n2\n*END STEP\n".into(),
+            frequency_modes: 2,
+            complex_modes: 0,
+            rigid_joint: Some(joint),
+        };
+        let first = static_pass(&deck).expect("static pass");
+        assert!(first.inp.ends_with("*END STEP\n") && !first.inp.contains("FREQUENCY"));
+        let mut coupled = k;
+        coupled[0][2] = 0.5;
+        coupled[2][0] = 0.5;
+        let second = with_rigid_joint_stiffness(&deck, &coupled).expect("springs");
+        assert_eq!(second.job_name, "boom_1_joint");
+        let inp = &second.inp;
+        assert!(inp.contains(&format!(
+            "*ELEMENT, TYPE=SPRING1, ELSET=JOINTK1\n7,11\n*SPRING, ELSET=JOINTK1\n1\n{}",
+            num(f * d + 0.5)
+        )));
+        assert!(inp.contains(&format!(
+            "*ELEMENT, TYPE=SPRING2, ELSET=JOINTK13\n10,11,12\n*SPRING, ELSET=JOINTK13\n1,3\n{}",
+            num(-0.5)
+        )));
+        assert!(inp.contains("*EQUATION\n2\n12,1,1.,11,1,-1.\n"));
+        assert!(inp.find("JOINTK1").expect("springs") < inp.find("*STEP").expect("step"));
+        let dat = " forces (fx,fy,fz) for set TIPRIGID and time  0.1000000E+01\n\n      2001 -3.911799E-02  1.115214E-01 -4.995909E-02\n      2002  1.0E+00  2.0E+00  3.0E+00\n\n";
+        assert_eq!(
+            parse_node_forces(dat).expect("forces"),
+            vec![
+                (2001, [-3.911799E-02, 1.115214E-01, -4.995909E-02]),
+                (2002, [1.0, 2.0, 3.0])
+            ]
+        );
+    }
+
+    #[test]
+    fn tip_body_decks_are_graded_at_both_ends() {
+        let ends = element_ends_m(1.2, 40, 1.5, true);
+        let first = ends[1] - ends[0];
+        let last = ends[40] - ends[39];
+        assert!((first - last).abs() < 1e-12 && first < 0.3 * 1.2 / 40.0);
+        assert!((ends[20] - 0.6).abs() < 1e-12 && ends[40] == 1.2);
+        let root = element_ends_m(1.2, 40, 1.5, false);
+        assert!(root[1] - root[0] < 0.15 * (root[40] - root[39]));
     }
 
     #[test]

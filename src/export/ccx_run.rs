@@ -1,6 +1,9 @@
 //! Finding and running CalculiX `ccx` on a deck (for the cross-check example and tests).
 
-use super::calculix::{parse_dat, DatFrequencies, DeckFile, ExportError};
+use super::calculix::{
+    parse_dat, parse_node_forces, rigid_joint_stiffness_kg_m2_s2, static_pass,
+    with_rigid_joint_stiffness, DatFrequencies, DeckFile, ExportError,
+};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
@@ -35,8 +38,34 @@ pub enum CcxError {
 #[derive(Clone, Debug)]
 pub struct CcxRun {
     pub frequencies: DatFrequencies,
-    /// Wall-clock time of the `ccx` process [s].
+    /// Wall-clock time of the `ccx` processes [s].
     pub wall_time_s: f64,
+    /// The rigid joint's geometric stiffness added in a two-pass run [N m / rad].
+    pub joint_stiffness: Option<[[f64; 3]; 3]>,
+}
+
+/// Runs `deck`, first its static pass when it has a rigid joint and spins: the joint's
+/// constraint forces give the geometric stiffness that ccx's MPC lacks, which the second pass
+/// adds as springs (docs/calculix.md, "The tip body"). Without a joint, as [`run_deck`].
+pub fn run_deck_two_pass(
+    ccx: &Path,
+    dir: &Path,
+    deck: &DeckFile,
+    threads: usize,
+) -> Result<CcxRun, CcxError> {
+    let (Some(first), Some(joint)) = (static_pass(deck), deck.rigid_joint.as_ref()) else {
+        return run_deck(ccx, dir, deck, threads);
+    };
+    let (dat, t1) = run_job(ccx, dir, &first, threads)?;
+    let forces = parse_node_forces(&dat)?;
+    let k = rigid_joint_stiffness_kg_m2_s2(joint, &forces)?;
+    let Some(second) = with_rigid_joint_stiffness(deck, &k) else {
+        return run_deck(ccx, dir, deck, threads);
+    };
+    let mut run = run_deck(ccx, dir, &second, threads)?;
+    run.wall_time_s += t1;
+    run.joint_stiffness = Some(k);
+    Ok(run)
 }
 
 /// Writes `deck` to `dir/<job>.inp`, runs `ccx -i <job>` there with `threads` threads and
@@ -47,6 +76,21 @@ pub fn run_deck(
     deck: &DeckFile,
     threads: usize,
 ) -> Result<CcxRun, CcxError> {
+    let (dat, wall_time_s) = run_job(ccx, dir, deck, threads)?;
+    Ok(CcxRun {
+        frequencies: parse_dat(&dat)?,
+        wall_time_s,
+        joint_stiffness: None,
+    })
+}
+
+/// Runs one job; returns the text of its `.dat` file and the wall-clock time [s].
+fn run_job(
+    ccx: &Path,
+    dir: &Path,
+    deck: &DeckFile,
+    threads: usize,
+) -> Result<(String, f64), CcxError> {
     let io = |source| CcxError::Io {
         dir: dir.display().to_string(),
         source,
@@ -80,8 +124,5 @@ pub fn run_deck(
         });
     }
     let dat = std::fs::read_to_string(dir.join(format!("{}.dat", deck.job_name))).map_err(io)?;
-    Ok(CcxRun {
-        frequencies: parse_dat(&dat)?,
-        wall_time_s,
-    })
+    Ok((dat, wall_time_s))
 }
