@@ -2,9 +2,10 @@
 //! a coarse rectangle cantilever runs and its first bending frequency matches Euler-Bernoulli.
 
 use boomcuf::analysis::paper_preset;
+use boomcuf::analysis::request::TipLoadInput;
 use boomcuf::analysis::request::{SectionInput, SpinInput};
 use boomcuf::export::calculix::{write_deck, DeckOptions, ElementFamily};
-use boomcuf::export::ccx_run::{find_ccx, run_deck};
+use boomcuf::export::ccx_run::{find_ccx, run_deck, run_deck_two_pass};
 use std::f64::consts::PI;
 use std::io::Write;
 use std::process::{Command, Stdio};
@@ -146,5 +147,51 @@ fn coarse_rectangle_cantilever_in_ccx_matches_euler_bernoulli() {
             ((got - want) / want).abs() < 0.015,
             "ccx {got} Hz, Euler-Bernoulli {want} Hz"
         );
+    }
+}
+
+/// The two-pass run (static pass, joint forces, springs) goes through ccx for a tip body.
+#[test]
+fn two_pass_run_with_a_tip_body_goes_through_ccx() {
+    let Some(ccx) = find_ccx() else {
+        println!("ccx is not installed: skipping the CalculiX run (apt-get install calculix-ccx)");
+        return;
+    };
+    let mut req = paper_preset();
+    req.boom.length_m = 0.5;
+    req.boom.section = SectionInput::Rectangle {
+        width_m: 0.02,
+        height_m: 0.004,
+        rotation_rad: 0.2,
+    };
+    req.tip_load = Some(TipLoadInput::default());
+    req.spin = SpinInput {
+        values_rad_s: Some(vec![10.0]),
+        ..SpinInput::default()
+    };
+    let opts = DeckOptions {
+        element: ElementFamily::Solid,
+        elements_along: Some(8),
+        elements_across: Some(2),
+        elements_through: Some(1),
+        modes: Some(3),
+        basis_modes: Some(6),
+        ..DeckOptions::default()
+    };
+    let deck = write_deck(&req, &opts).expect("deck");
+    let dir = tempfile::tempdir().expect("tempdir");
+    let one = run_deck(&ccx, dir.path(), &deck.files[0], 1).expect("one pass");
+    let two = run_deck_two_pass(&ccx, dir.path(), &deck.files[0], 1).expect("two passes");
+    let k = two.joint_stiffness.expect("joint stiffness");
+    assert!(k.iter().flatten().all(|v| v.is_finite()));
+    assert_eq!(two.frequencies.gyroscopic_hz.len(), 3);
+    // The joint correction is small for a solid strip; the modes stay put to 5 %.
+    for (a, b) in one
+        .frequencies
+        .best_hz()
+        .iter()
+        .zip(two.frequencies.best_hz())
+    {
+        assert!(((a - b) / a).abs() < 0.05, "{a} {b}");
     }
 }
