@@ -7,7 +7,7 @@
 use boomcuf::analysis::request::{SpinInput, TipLoadInput};
 use boomcuf::analysis::{paper_preset, run, AnalysisRequest};
 use boomcuf::export::calculix::{write_deck, DeckOptions};
-use boomcuf::export::ccx_run::{find_ccx, run_deck, CcxRun};
+use boomcuf::export::ccx_run::{find_ccx, run_deck, run_deck_two_pass, CcxRun};
 use std::path::Path;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -38,12 +38,14 @@ fn ccx_opts() -> DeckOptions {
     }
 }
 
-/// Runs every deck of `req` with `opts`; returns the runs in spin order.
+/// Runs every deck of `req` with `opts` (two-pass: with the rigid joint's geometric stiffness;
+/// one-pass: the deck as written); returns the runs in spin order.
 fn run_ccx(
     ccx: &Path,
     dir: &Path,
     req: &AnalysisRequest,
     opts: &DeckOptions,
+    two_pass: bool,
 ) -> Result<(Vec<CcxRun>, String), String> {
     let deck = write_deck(req, opts).map_err(|e| e.to_string())?;
     let m = &deck.mesh;
@@ -63,7 +65,14 @@ fn run_ccx(
     let runs = deck
         .files
         .iter()
-        .map(|f| run_deck(ccx, dir, f, 1).map_err(|e| e.to_string()))
+        .map(|f| {
+            if two_pass {
+                run_deck_two_pass(ccx, dir, f, 1)
+            } else {
+                run_deck(ccx, dir, f, 1)
+            }
+            .map_err(|e| e.to_string())
+        })
         .collect::<Result<Vec<_>, _>>()?;
     Ok((runs, mesh))
 }
@@ -100,14 +109,27 @@ fn compare(
     let t = Instant::now();
     let ours = run(req).map_err(|e| e.to_string())?;
     let boomcuf_points_s = t.elapsed().as_secs_f64();
-    let (runs, mesh) = run_ccx(ccx, dir, req, &ccx_opts())?;
+    let (runs, mesh) = run_ccx(ccx, dir, req, &ccx_opts(), true)?;
+    let tip = req.tip_load.is_some();
+    // With a tip body, also the deck as written (one pass, no joint correction).
+    let plain = if tip {
+        Some(run_ccx(ccx, dir, req, &ccx_opts(), false)?.0)
+    } else {
+        None
+    };
     println!("### {name}\n\nccx mesh: {mesh}.\n");
-    println!(
-        "| spin [rad/s] | mode | boomcuf [Hz] | boomcuf class | ccx [Hz] | difference | note |"
-    );
-    println!("|---|---|---|---|---|---|---|");
+    if tip {
+        println!("ccx [Hz]: two-pass run, the rigid joint's geometric stiffness added; one-pass: the deck as written.\n");
+        println!("| spin [rad/s] | mode | boomcuf [Hz] | boomcuf class | ccx [Hz] | difference | ccx one-pass [Hz] | difference | note |");
+        println!("|---|---|---|---|---|---|---|---|---|");
+    } else {
+        println!(
+            "| spin [rad/s] | mode | boomcuf [Hz] | boomcuf class | ccx [Hz] | difference | note |"
+        );
+        println!("|---|---|---|---|---|---|---|");
+    }
     let mut notes = Vec::new();
-    for (p, r) in ours.spin_points.iter().zip(&runs) {
+    for (i, (p, r)) in ours.spin_points.iter().zip(&runs).enumerate() {
         let a: Vec<f64> = p.modes.iter().map(|m| m.frequency_hz).collect();
         let b = r.frequencies.best_hz();
         if p.spin_rad_s > 0.0 && r.frequencies.gyroscopic_hz.len() < CCX_MODES {
@@ -134,20 +156,41 @@ fn compare(
                 None => ("-".into(), "-".into(), "missing in ccx"),
             };
             let label: String = m.class.label.split(" (").next().unwrap_or("").to_string();
+            let one_pass = plain
+                .as_ref()
+                .and_then(|runs| runs.get(i))
+                .and_then(|r| r.frequencies.best_hz().get(k).copied())
+                .map(|f| {
+                    format!(
+                        " {f:.4} | {:+.2} % |",
+                        100.0 * (f - m.frequency_hz) / m.frequency_hz
+                    )
+                })
+                .unwrap_or_default();
             println!(
-                "| {} | {} | {:.4} | {} | {} | {} | {} |",
+                "| {} | {} | {:.4} | {} | {} | {} |{} {} |",
                 p.spin_rad_s,
                 k + 1,
                 m.frequency_hz,
                 label,
                 fc,
                 diff,
+                one_pass,
                 note
             );
         }
     }
     for n in notes {
         println!("\nNote: {n}.");
+    }
+    if let Some(k) = runs.last().and_then(|r| r.joint_stiffness) {
+        println!(
+            "\nThe joint's geometric stiffness at {} rad/s (diagonal, about x, y, z): {:.3e}, {:.3e}, {:.3e} N m/rad.",
+            SPINS_RAD_S[SPINS_RAD_S.len() - 1],
+            k[0][0],
+            k[1][1],
+            k[2][2]
+        );
     }
     let ccx_total: f64 = runs.iter().map(|r| r.wall_time_s).sum();
     let per_point: Vec<String> = runs
@@ -156,7 +199,8 @@ fn compare(
         .map(|(r, w)| format!("{w} rad/s: {:.2} s", r.wall_time_s))
         .collect();
     println!(
-        "\nTimes: ccx {} (total {:.2} s); boomcuf {:.2} s for the {} points together ({:.3} s per point).\n",
+        "\nTimes{}: ccx {} (total {:.2} s); boomcuf {:.2} s for the {} points together ({:.3} s per point).\n",
+        if tip { " (ccx two-pass)" } else { "" },
         per_point.join(", "),
         ccx_total,
         boomcuf_points_s,
@@ -178,10 +222,10 @@ fn compare(
     })
 }
 
-fn convergence(ccx: &Path, dir: &Path) -> Result<(), String> {
-    let mut req = request(false, None);
+fn convergence(ccx: &Path, dir: &Path, tip: bool, spin_rad_s: f64) -> Result<(), String> {
+    let mut req = request(tip, None);
     req.spin = SpinInput {
-        values_rad_s: Some(vec![0.0]),
+        values_rad_s: Some(vec![spin_rad_s]),
         ..SpinInput::default()
     };
     let ours = run(&req).map_err(|e| e.to_string())?;
@@ -190,7 +234,14 @@ fn convergence(ccx: &Path, dir: &Path) -> Result<(), String> {
         .iter()
         .map(|m| m.frequency_hz)
         .collect();
-    println!("## ccx mesh convergence (bare boom, 0 rad/s, S8R)\n");
+    println!(
+        "### {}, {spin_rad_s} rad/s\n",
+        if tip {
+            "tip body (two-pass)"
+        } else {
+            "bare boom"
+        }
+    );
     println!("| mesh (along x across) | nodes | f1..f5 [Hz] | largest change to the finest | largest difference to boomcuf | ccx time [s] |");
     println!("|---|---|---|---|---|---|");
     let meshes = [(20, 8), (40, 16), (80, 24)];
@@ -202,10 +253,10 @@ fn convergence(ccx: &Path, dir: &Path) -> Result<(), String> {
             ..ccx_opts()
         };
         let deck = write_deck(&req, &opts).map_err(|e| e.to_string())?;
-        let r = run_deck(ccx, dir, &deck.files[0], 1).map_err(|e| e.to_string())?;
+        let r = run_deck_two_pass(ccx, dir, &deck.files[0], 1).map_err(|e| e.to_string())?;
         let f: Vec<f64> = r
             .frequencies
-            .undamped_hz
+            .best_hz()
             .iter()
             .take(MODES)
             .copied()
@@ -296,7 +347,10 @@ fn main() -> ExitCode {
             "tip body, nu = 0 (both codes)",
             &request(true, Some(0.0)),
         )?;
-        convergence(&ccx, dir.path())?;
+        println!("## ccx mesh convergence (S8R; along x across)\n");
+        convergence(&ccx, dir.path(), false, 0.0)?;
+        convergence(&ccx, dir.path(), true, 0.0)?;
+        convergence(&ccx, dir.path(), true, 20.0)?;
         campbell_cost(&cases)?;
         Ok(())
     })();
