@@ -139,6 +139,19 @@ fn compare(
                 r.frequencies.gyroscopic_hz.len()
             ));
         }
+        // ccx's Coriolis step can skip a member of a close pair and return a higher mode in
+        // its place: every compared undamped mode should have a gyroscopic one within 1 %.
+        let g = &r.frequencies.gyroscopic_hz;
+        if !g.is_empty() {
+            for &u in r.frequencies.undamped_hz.iter().take(MODES) {
+                if !g.iter().any(|&x| (x - u).abs() < 0.01 * u) {
+                    notes.push(format!(
+                        "at {} rad/s the Coriolis step has no mode near the undamped {u:.4} Hz: the order match below is off from there",
+                        p.spin_rad_s
+                    ));
+                }
+            }
+        }
         for (k, m) in p.modes.iter().enumerate() {
             let (fc, diff, note) = match b.get(k) {
                 Some(&fc) => {
