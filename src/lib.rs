@@ -10,6 +10,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod analysis;
+pub mod export;
 pub mod service;
 pub mod solver;
 pub mod studies;
