@@ -662,12 +662,7 @@ fn num(v: f64) -> String {
 /// Writes the CalculiX decks for `req`, one per spin rate. The request is validated first
 /// (geometry, material, tip load, hub, spin; not the CUF model's size limits).
 pub fn write_deck(req: &AnalysisRequest, opts: &DeckOptions) -> Result<Deck, ExportError> {
-    let unlimited = Limits {
-        max_dofs: usize::MAX,
-        max_elements: usize::MAX,
-        max_modes: usize::MAX,
-        max_spin_points: usize::MAX,
-    };
+    let unlimited = Limits::unlimited();
     if let Err(errors) = validate(req, &unlimited) {
         if let Some(e) = errors.into_iter().next() {
             return Err(err(&e.pointer, e.message));

@@ -60,6 +60,22 @@ impl Default for Limits {
     }
 }
 
+impl Limits {
+    /// No size or cost limit (the field, physical and numerical checks remain).
+    pub fn unlimited() -> Limits {
+        Limits {
+            max_dofs: usize::MAX,
+            max_elements: usize::MAX,
+            max_modes: usize::MAX,
+            max_spin_points: usize::MAX,
+            max_job_memory_bytes: f64::INFINITY,
+            max_job_work_s: f64::INFINITY,
+            max_mesh_points: usize::MAX,
+            max_mesh_point_modes: usize::MAX,
+        }
+    }
+}
+
 /// One problem with a request.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct FieldError {
