@@ -163,7 +163,7 @@ pub struct ExpansionInput {
     #[serde(default)]
     pub family: ExpansionFamily,
     /// Taylor order N (all monomials x^a z^b, a + b <= N).
-    #[serde(default = "default_order")]
+    #[serde(default = "default_order", deserialize_with = "whole::number")]
     pub order: usize,
 }
 
@@ -190,7 +190,7 @@ pub enum ExpansionFamily {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ElementsInput {
-    #[serde(default = "default_elements")]
+    #[serde(default = "default_elements", deserialize_with = "whole::number")]
     pub count: usize,
     #[serde(default)]
     pub kind: ElementKindInput,
@@ -243,11 +243,11 @@ pub enum EigenSolverChoice {
 #[serde(deny_unknown_fields)]
 pub struct OutputInput {
     /// Number of lowest modes to report.
-    #[serde(default = "default_modes")]
+    #[serde(default = "default_modes", deserialize_with = "whole::number")]
     pub modes: usize,
     /// Engine orders EO of the excitation lines `f = EO * Omega / 2 pi` whose crossings with
     /// the branches are reported as resonance speeds.
-    #[serde(default = "default_engine_orders")]
+    #[serde(default = "default_engine_orders", deserialize_with = "whole::numbers")]
     pub engine_orders: Vec<u32>,
     /// Mode-shape meshes in the result; absent: none (the service computes them on demand).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -385,7 +385,11 @@ pub struct SpinInput {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub to_rad_s: Option<f64>,
     /// Number of points of the range, both ends included.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "whole::optional"
+    )]
     pub steps: Option<usize>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub values_rad_s: Option<Vec<f64>>,
@@ -415,10 +419,10 @@ pub struct ModeShapeOutput {
     #[serde(default)]
     pub spins_rad_s: Vec<f64>,
     /// Stations along the boom (root and tip included).
-    #[serde(default = "default_stations")]
+    #[serde(default = "default_stations", deserialize_with = "whole::number")]
     pub stations_along_boom: usize,
     /// Points across the section (along the arc for an open arc, around for a tube).
-    #[serde(default = "default_section_points")]
+    #[serde(default = "default_section_points", deserialize_with = "whole::number")]
     pub points_across_section: usize,
 }
 
@@ -455,5 +459,49 @@ pub fn paper_preset() -> AnalysisRequest {
         },
         model: ModelInput::default(),
         output: OutputInput::default(),
+    }
+}
+
+/// Whole numbers as JSON Schema reads them: `5` and `5.0` are the same integer (a fraction,
+/// a negative number or one beyond the type is an error naming what was found).
+mod whole {
+    use serde::de::{Deserializer, Error, Unexpected};
+    use serde::Deserialize;
+
+    /// Any JSON number that is a whole number of the target type.
+    fn convert<T: TryFrom<u64>, E: Error>(v: serde_json::Number) -> Result<T, E> {
+        let whole = if let Some(u) = v.as_u64() {
+            Some(u)
+        } else if let Some(f) = v.as_f64() {
+            (f.fract() == 0.0 && f >= 0.0 && f <= u64::MAX as f64).then_some(f as u64)
+        } else {
+            None
+        };
+        let expected = &"a non-negative whole number";
+        let u = whole.ok_or_else(|| match v.as_f64() {
+            Some(f) => E::invalid_type(Unexpected::Float(f), expected),
+            None => E::invalid_type(Unexpected::Other("number"), expected),
+        })?;
+        T::try_from(u)
+            .map_err(|_| E::invalid_value(Unexpected::Unsigned(u), &"a smaller whole number"))
+    }
+
+    pub fn number<'de, D: Deserializer<'de>, T: TryFrom<u64>>(d: D) -> Result<T, D::Error> {
+        convert(serde_json::Number::deserialize(d)?)
+    }
+
+    pub fn optional<'de, D: Deserializer<'de>, T: TryFrom<u64>>(
+        d: D,
+    ) -> Result<Option<T>, D::Error> {
+        Option::<serde_json::Number>::deserialize(d)?
+            .map(convert)
+            .transpose()
+    }
+
+    pub fn numbers<'de, D: Deserializer<'de>, T: TryFrom<u64>>(d: D) -> Result<Vec<T>, D::Error> {
+        Vec::<serde_json::Number>::deserialize(d)?
+            .into_iter()
+            .map(convert)
+            .collect()
     }
 }

@@ -14,6 +14,7 @@ pub(crate) mod dto;
 pub(crate) mod http;
 pub(crate) mod metrics;
 pub mod openapi;
+mod openapi_limits;
 pub(crate) mod problem;
 pub(crate) mod queue;
 pub(crate) mod store;

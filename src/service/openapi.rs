@@ -2,6 +2,7 @@
 //! `openapi/openapi.json` (`boomcuf openapi --out openapi/openapi.json`; `--check` compares).
 
 use super::http::{events, jobs, modes, submit, system};
+use crate::analysis::Limits;
 use utoipa::OpenApi;
 
 #[derive(OpenApi)]
@@ -37,9 +38,17 @@ SI units everywhere, named in the field. Errors are RFC 9457 problem details (`a
 )]
 pub struct ApiDoc;
 
-/// The document as committed (pretty JSON, trailing newline).
+/// The document for a server with `limits`: utoipa's, with every range and item count the
+/// validator enforces ([`super::openapi_limits`]).
+pub fn openapi_with(limits: &Limits) -> Result<utoipa::openapi::OpenApi, serde_json::Error> {
+    let mut value = serde_json::to_value(ApiDoc::openapi())?;
+    super::openapi_limits::apply(&mut value, limits);
+    serde_json::from_value(value)
+}
+
+/// The document as committed (the default limits; pretty JSON, trailing newline).
 pub fn document() -> Result<String, serde_json::Error> {
-    let mut text = serde_json::to_string_pretty(&ApiDoc::openapi())?;
+    let mut text = serde_json::to_string_pretty(&openapi_with(&Limits::default())?)?;
     text.push('\n');
     Ok(text)
 }

@@ -127,6 +127,11 @@ pub fn cors(origins: &[String]) -> Result<Option<CorsLayer>, String> {
 
 /// The whole application.
 pub fn router(ctx: AppState, max_body_bytes: usize, cors: Option<CorsLayer>) -> Router {
+    // The document with this server's limits; utoipa's own if that cannot be encoded.
+    let api_doc = super::openapi::openapi_with(&ctx.limits).unwrap_or_else(|e| {
+        tracing::error!(error = %e, "could not write the limits into the OpenAPI document");
+        ApiDoc::openapi()
+    });
     let api = Router::new()
         .route(
             "/v1/analyses",
@@ -143,7 +148,7 @@ pub fn router(ctx: AppState, max_body_bytes: usize, cors: Option<CorsLayer>) -> 
         .route("/readyz", get(system::readyz))
         .route("/metrics", get(system::metrics))
         .route("/", get(system::root))
-        .merge(SwaggerUi::new("/docs").url("/openapi.json", ApiDoc::openapi()))
+        .merge(SwaggerUi::new("/docs").url("/openapi.json", api_doc))
         .fallback(system::not_found)
         .method_not_allowed_fallback(system::method_not_allowed)
         .layer(DefaultBodyLimit::max(max_body_bytes))

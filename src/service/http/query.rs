@@ -141,7 +141,14 @@ impl ListQuery {
         let Some(s) = &self.status else {
             return Ok(states);
         };
-        for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        if s.trim().is_empty() {
+            return Err(ApiError::bad_parameter(
+                "query",
+                "status",
+                format!("is empty (allowed: {})", Self::allowed("status")),
+            ));
+        }
+        for part in s.split(',').map(str::trim) {
             let st = JobState::parse(part).ok_or_else(|| {
                 ApiError::bad_parameter(
                     "query",

@@ -1,0 +1,179 @@
+//! The OpenAPI document made the contract: every range and item count the validator
+//! enforces, written into the generated schemas (`analysis::validate::ranges` and the
+//! server's limits), so that a request valid by the schema is one the server takes (up to the
+//! cost limits, which involve several fields and are documented as `422`) and one it refuses
+//! is invalid by the schema.
+
+use crate::analysis::validate::ranges::{
+    FieldRange, MAX_ENGINE_ORDER, MAX_ENGINE_ORDERS, MAX_ORDER, MAX_SECTION_POINTS,
+    MAX_SHAPE_SPINS, MAX_STATIONS, SCHEMA_RANGES,
+};
+use crate::analysis::Limits;
+use serde_json::{json, Value};
+
+/// Writes the limits into a serialized OpenAPI document.
+pub fn apply(doc: &mut Value, limits: &Limits) {
+    for (schema, property, range) in SCHEMA_RANGES {
+        if let Some(p) = property_mut(doc, schema, property) {
+            set_range(p, range);
+        }
+    }
+    let ints: [(&str, &str, u64, u64); 7] = [
+        ("ExpansionInput", "order", 1, MAX_ORDER as u64),
+        ("ElementsInput", "count", 1, limits.max_elements as u64),
+        ("OutputInput", "modes", 1, limits.max_modes as u64),
+        ("SpinInput", "steps", 1, limits.max_spin_points as u64),
+        (
+            "ModeShapeOutput",
+            "stations_along_boom",
+            2,
+            MAX_STATIONS as u64,
+        ),
+        (
+            "ModeShapeOutput",
+            "points_across_section",
+            2,
+            MAX_SECTION_POINTS as u64,
+        ),
+        ("OutputInput", "engine_orders", 1, MAX_ENGINE_ORDER as u64),
+    ];
+    for (schema, property, lo, hi) in ints {
+        if let Some(p) = property_mut(doc, schema, property) {
+            set_integer(p, lo, hi);
+        }
+    }
+    let counts: [(&str, &str, u64, u64); 5] = [
+        ("HubInput", "spin_axis", 3, 3),
+        ("TipLoadInput", "offset_m", 3, 3),
+        (
+            "SpinInput",
+            "values_rad_s",
+            1,
+            limits.max_spin_points as u64,
+        ),
+        ("OutputInput", "engine_orders", 0, MAX_ENGINE_ORDERS as u64),
+        ("ModeShapeOutput", "spins_rad_s", 0, MAX_SHAPE_SPINS as u64),
+    ];
+    for (schema, property, lo, hi) in counts {
+        if let Some(p) = property_mut(doc, schema, property) {
+            p["minItems"] = json!(lo);
+            p["maxItems"] = json!(hi);
+        }
+    }
+    close_section_variants(doc);
+    parameters(doc, limits);
+}
+
+/// The schema of `property` in the component `schema` (`Name::variant` for a variant of a
+/// tagged `oneOf`, found by its `kind`).
+fn property_mut<'a>(doc: &'a mut Value, schema: &str, property: &str) -> Option<&'a mut Value> {
+    let (name, variant) = match schema.split_once("::") {
+        Some((n, v)) => (n, Some(v)),
+        None => (schema, None),
+    };
+    let s = doc.pointer_mut(&format!("/components/schemas/{name}"))?;
+    let object = match variant {
+        None => s,
+        Some(v) => s["oneOf"]
+            .as_array_mut()?
+            .iter_mut()
+            .find(|o| o.pointer("/properties/kind/enum/0").and_then(Value::as_str) == Some(v))?,
+    };
+    object.get_mut("properties")?.get_mut(property)
+}
+
+/// The numeric bounds on a number (or on the items of an array of numbers).
+fn set_range(p: &mut Value, range: &FieldRange) {
+    let target = if p.get("items").is_some() {
+        &mut p["items"]
+    } else {
+        p
+    };
+    if range.lo_open {
+        target["exclusiveMinimum"] = json!(range.lo);
+    } else {
+        target["minimum"] = json!(range.lo);
+    }
+    if range.hi_open {
+        target["exclusiveMaximum"] = json!(range.hi);
+    } else {
+        target["maximum"] = json!(range.hi);
+    }
+}
+
+fn set_integer(p: &mut Value, lo: u64, hi: u64) {
+    let target = if p.get("items").is_some() {
+        &mut p["items"]
+    } else {
+        p
+    };
+    target["minimum"] = json!(lo);
+    target["maximum"] = json!(hi);
+}
+
+/// The section's variants take no other property than theirs (`deny_unknown_fields`).
+fn close_section_variants(doc: &mut Value) {
+    if let Some(variants) = doc
+        .pointer_mut("/components/schemas/SectionInput/oneOf")
+        .and_then(Value::as_array_mut)
+    {
+        for v in variants {
+            v["additionalProperties"] = json!(false);
+        }
+    }
+}
+
+/// Path and query parameters: ids, mode numbers, resolutions, page sizes, cursors.
+fn parameters(doc: &mut Value, limits: &Limits) {
+    let statuses = "(queued|running|succeeded|failed|cancelled)";
+    let rules: Vec<(&str, Value)> = vec![
+        ("id", json!({"type": "string", "pattern": "^[0-9a-f]{16}$"})),
+        (
+            "k",
+            json!({"type": "integer", "minimum": 1, "maximum": limits.max_modes}),
+        ),
+        (
+            "stations",
+            json!({"type": "integer", "minimum": 2, "maximum": MAX_STATIONS}),
+        ),
+        (
+            "points",
+            json!({"type": "integer", "minimum": 2, "maximum": MAX_SECTION_POINTS}),
+        ),
+        (
+            "limit",
+            json!({"type": "integer", "minimum": 1, "maximum": 100}),
+        ),
+        (
+            "cursor",
+            json!({"type": "string", "pattern": "^[1-9][0-9]{0,17}$"}),
+        ),
+        (
+            "status",
+            json!({"type": "string", "pattern": format!("^{statuses}(,{statuses})*$")}),
+        ),
+        (
+            "spin",
+            json!({"type": "number", "format": "double", "minimum": 0.0, "maximum": crate::analysis::validate::MAX_SPIN_RAD_S}),
+        ),
+    ];
+    let Some(paths) = doc.get_mut("paths").and_then(Value::as_object_mut) else {
+        return;
+    };
+    for item in paths.values_mut() {
+        let Some(ops) = item.as_object_mut() else {
+            continue;
+        };
+        for op in ops.values_mut() {
+            let Some(params) = op.get_mut("parameters").and_then(Value::as_array_mut) else {
+                continue;
+            };
+            for p in params {
+                let name = p["name"].as_str().unwrap_or("").to_string();
+                if let Some((_, schema)) = rules.iter().find(|(n, _)| *n == name) {
+                    p["schema"] = schema.clone();
+                }
+            }
+        }
+    }
+}
