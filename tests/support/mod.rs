@@ -59,28 +59,67 @@ impl TestDir {
     pub fn start(&self, args: &[&str]) -> Server {
         Server::start(&self.data(), self.root.path(), args)
     }
+
+    /// Starts with extra environment variables (`BOOMCUF_*` ones included).
+    pub fn start_env(&self, args: &[&str], env: &[(&str, &str)]) -> Server {
+        Server::start_with(&self.data(), self.root.path(), args, env)
+    }
+
+    /// Runs `boomcuf serve` expecting it to fail at start-up: (exit status, stderr).
+    pub fn start_fails(&self, data_dir: &Path, args: &[&str]) -> (ExitStatus, String) {
+        let out = serve_command(data_dir, args, &[])
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .output()
+            .expect("run boomcuf serve");
+        (
+            out.status,
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    }
+}
+
+/// `boomcuf serve` on 127.0.0.1:0 (unless `args` has a `--bind`) with `data_dir`, a clean `BOOMCUF_*` environment plus `env`.
+pub fn serve_command(data_dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Command {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_boomcuf"));
+    for (k, _) in std::env::vars() {
+        if k.starts_with("BOOMCUF_") {
+            cmd.env_remove(k);
+        }
+    }
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    cmd.arg("serve");
+    if !args.contains(&"--bind") {
+        cmd.args(["--bind", "127.0.0.1:0"]);
+    }
+    cmd.arg("--data-dir")
+        .arg(data_dir)
+        .args(["--log", "info"])
+        .args(args)
+        .stdin(Stdio::null());
+    cmd
 }
 
 static STARTS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
 
 impl Server {
     pub fn start(data_dir: &Path, log_dir: &Path, args: &[&str]) -> Server {
+        Server::start_with(data_dir, log_dir, args, &[])
+    }
+
+    pub fn start_with(
+        data_dir: &Path,
+        log_dir: &Path,
+        args: &[&str],
+        env: &[(&str, &str)],
+    ) -> Server {
         let n = STARTS.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
         let log = log_dir.join(format!("server-{n}.log"));
         let log_file = std::fs::File::create(&log).expect("log file");
-        let mut cmd = Command::new(env!("CARGO_BIN_EXE_boomcuf"));
-        for (k, _) in std::env::vars() {
-            if k.starts_with("BOOMCUF_") {
-                cmd.env_remove(k);
-            }
-        }
-        cmd.args(["serve", "--bind", "127.0.0.1:0", "--data-dir"])
-            .arg(data_dir)
-            .args(["--log", "info"])
-            .args(args)
-            .stdin(Stdio::null())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::from(log_file));
+        let mut cmd = serve_command(data_dir, args, env);
+        cmd.stdout(Stdio::piped()).stderr(Stdio::from(log_file));
         let mut child = cmd.spawn().expect("spawn boomcuf serve");
         let stdout = child.stdout.take().expect("stdout");
         let (tx, rx) = mpsc::channel();
@@ -119,6 +158,20 @@ impl Server {
 
     /// SIGTERM (graceful shutdown); waits for the exit.
     pub fn terminate(&mut self, timeout: Duration) -> ExitStatus {
+        self.signal_term();
+        self.wait_exit(timeout)
+    }
+
+    /// `host:port` of the listener.
+    pub fn addr(&self) -> String {
+        self.base
+            .strip_prefix("http://")
+            .unwrap_or(&self.base)
+            .to_string()
+    }
+
+    /// Sends SIGTERM and returns at once (see [`Server::wait_exit`]).
+    pub fn signal_term(&self) {
         let pid = self.pid().to_string();
         let ok = Command::new("kill")
             .args(["-TERM", &pid])
@@ -126,6 +179,10 @@ impl Server {
             .expect("kill")
             .success();
         assert!(ok, "kill -TERM {pid} failed");
+    }
+
+    /// Waits for the process to exit (after a signal).
+    pub fn wait_exit(&mut self, timeout: Duration) -> ExitStatus {
         let mut child = self.child.take().expect("running");
         let t0 = Instant::now();
         loop {
@@ -134,9 +191,9 @@ impl Server {
             }
             if t0.elapsed() > timeout {
                 let _ = child.kill();
-                panic!("the server did not stop within {timeout:?} after SIGTERM");
+                panic!("the server did not exit within {timeout:?}");
             }
-            std::thread::sleep(Duration::from_millis(50));
+            std::thread::sleep(Duration::from_millis(20));
         }
     }
 
@@ -270,4 +327,71 @@ pub fn pointers(problem: &Value) -> Vec<String> {
                 .collect()
         })
         .unwrap_or_default()
+}
+
+/// Sends `request` as it is on a new TCP connection and reads until the server closes it or
+/// `timeout` passes; returns everything read (lossy UTF-8).
+pub fn raw_exchange(addr: &str, request: &[u8], timeout: Duration) -> String {
+    use std::io::{Read, Write};
+    let mut stream = std::net::TcpStream::connect(addr).expect("connect");
+    stream.set_read_timeout(Some(timeout)).expect("timeout");
+    // The server may answer (and close) before it has read everything: ignore write errors.
+    let _ = stream.write_all(request);
+    let mut out = Vec::new();
+    let mut buf = [0u8; 16384];
+    loop {
+        match stream.read(&mut buf) {
+            Ok(0) => break,
+            Ok(n) => out.extend_from_slice(&buf[..n]),
+            Err(_) => break,
+        }
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+/// One HTTP response read off the wire: status, lower-case headers, body.
+pub type RawResponse = (u16, Vec<(String, String)>, String);
+
+/// The HTTP responses in `raw` (as `raw_exchange` returns).
+pub fn parse_responses(raw: &str) -> Vec<RawResponse> {
+    let mut out = Vec::new();
+    let mut rest = raw;
+    while let Some(head_end) = rest.find("\r\n\r\n") {
+        let head = &rest[..head_end];
+        let mut lines = head.split("\r\n");
+        let status: u16 = lines
+            .next()
+            .and_then(|l| l.split(' ').nth(1))
+            .and_then(|c| c.parse().ok())
+            .unwrap_or(0);
+        let headers: Vec<(String, String)> = lines
+            .filter_map(|l| l.split_once(':'))
+            .map(|(k, v)| (k.trim().to_ascii_lowercase(), v.trim().to_string()))
+            .collect();
+        let len: usize = headers
+            .iter()
+            .find(|(k, _)| k == "content-length")
+            .and_then(|(_, v)| v.parse().ok())
+            .unwrap_or(0);
+        let body_start = head_end + 4;
+        let body_end = (body_start + len).min(rest.len());
+        out.push((status, headers, rest[body_start..body_end].to_string()));
+        rest = &rest[body_end..];
+    }
+    out
+}
+
+/// The value of header `name` (lower case) in a parsed response.
+pub fn header<'a>(headers: &'a [(String, String)], name: &str) -> Option<&'a str> {
+    headers
+        .iter()
+        .find(|(k, _)| k == name)
+        .map(|(_, v)| v.as_str())
+}
+
+/// The value of metric line `name` (exact series, e.g. `boomcuf_store_up`), if present.
+pub fn metric(text: &str, name: &str) -> Option<f64> {
+    text.lines()
+        .filter(|l| !l.starts_with('#'))
+        .find_map(|l| l.strip_prefix(name)?.strip_prefix(' ')?.trim().parse().ok())
 }
