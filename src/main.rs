@@ -46,6 +46,27 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         check: Option<std::path::PathBuf>,
     },
+    /// Copy the service's store into FILE (SQLite online backup: safe while a server runs).
+    Backup {
+        /// Data directory of the store (that of `serve --data-dir`).
+        #[arg(long, env = "BOOMCUF_DATA_DIR", default_value = "./data")]
+        data_dir: std::path::PathBuf,
+        /// The backup file to write (replaced atomically if it exists).
+        #[arg(long, value_name = "FILE")]
+        out: std::path::PathBuf,
+    },
+    /// Restore a backup FILE as the store of a data directory (refused while a server runs
+    /// on it).
+    Restore {
+        /// The backup file (written by `boomcuf backup`).
+        file: std::path::PathBuf,
+        /// Data directory to restore into (created if missing).
+        #[arg(long, env = "BOOMCUF_DATA_DIR", default_value = "./data")]
+        data_dir: std::path::PathBuf,
+        /// Replace a store that already has jobs.
+        #[arg(long)]
+        force: bool,
+    },
 }
 
 /// Overrides of a preset, for quick what-if studies.
@@ -160,6 +181,42 @@ fn main() -> ExitCode {
             }
         },
         Command::Openapi { out, check } => openapi(out, check),
+        Command::Backup { data_dir, out } => {
+            match boomcuf::service::backup::backup(&data_dir, &out) {
+                Ok(c) => {
+                    println!(
+                        "backed up {} jobs (schema version {}) to {}",
+                        c.jobs,
+                        c.schema_version,
+                        c.path.display()
+                    );
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("boomcuf backup: {e}");
+                    ExitCode::from(1)
+                }
+            }
+        }
+        Command::Restore {
+            file,
+            data_dir,
+            force,
+        } => match boomcuf::service::backup::restore(&file, &data_dir, force) {
+            Ok(c) => {
+                println!(
+                    "restored {} jobs (schema version {}) into {}",
+                    c.jobs,
+                    c.schema_version,
+                    c.path.display()
+                );
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("boomcuf restore: {e}");
+                ExitCode::from(1)
+            }
+        },
     }
 }
 

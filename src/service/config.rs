@@ -81,6 +81,33 @@ pub struct ServeArgs {
     /// Log format on stderr.
     #[arg(long, env = "BOOMCUF_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
     pub log_format: LogFormat,
+
+    // Reliability (docs/reliability.md): fairness, authentication, request limits.
+    /// Jobs one client may have waiting in the queue (the client: its token's name, or its
+    /// address without tokens); beyond it a submission gets 429 with Retry-After.
+    #[arg(long, env = "BOOMCUF_MAX_QUEUED_PER_CLIENT", default_value_t = 16,
+          value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    pub max_queued_per_client: u32,
+
+    /// Bearer tokens, one `name sha256hex` a line (`#` comments): the SHA-256 of each token,
+    /// never the token. With tokens, everything under /v1 needs `Authorization: Bearer`.
+    #[arg(long, env = "BOOMCUF_TOKENS_FILE", value_name = "FILE")]
+    pub tokens_file: Option<PathBuf>,
+
+    /// Bearer tokens as `name:sha256hex,...` (together with --tokens-file's).
+    #[arg(
+        long,
+        env = "BOOMCUF_TOKENS",
+        value_name = "NAME:SHA256,...",
+        hide_env_values = true
+    )]
+    pub tokens: Option<String>,
+
+    /// Longest request target (path and query) [bytes]; a longer one gets 414 before it is
+    /// parsed.
+    #[arg(long, env = "BOOMCUF_MAX_URI_BYTES", default_value_t = 8192,
+          value_parser = clap::value_parser!(u32).range(256..=65_000))]
+    pub max_uri_bytes: u32,
 }
 
 /// How jobs use the cores.

@@ -166,8 +166,24 @@ pub struct Readiness {
     pub store: bool,
     pub workers: usize,
     pub workers_alive: usize,
-    /// False while shutting down.
+    /// Would a new job be taken? False while shutting down, with the queue full or the
+    /// store unavailable.
     pub accepting_jobs: bool,
     pub queue_depth: usize,
     pub queue_capacity: usize,
+    /// Why it is not ready (empty when ready): `store_unavailable`, `workers_lost`,
+    /// `shutting_down`, `queue_full`.
+    pub reasons: Vec<String>,
+    /// What is wrong with the store, naming the database file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub store_error: Option<String>,
+}
+
+/// The data of a server-sent event: a `JobStatus` (`event: status`, the first and the last
+/// event of a stream) or a `ProgressEvent` (`event: progress`, the others).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(untagged)]
+pub enum EventData {
+    Status(Box<JobStatus>),
+    Progress(ProgressEvent),
 }

@@ -20,6 +20,14 @@ pub struct Metrics {
     pub reused: AtomicU64,
     pub rejected_full: AtomicU64,
     pub rejected_invalid: AtomicU64,
+    /// Submissions refused with 429 (the client's quota of queued jobs).
+    pub rejected_quota: AtomicU64,
+    /// Requests refused with 401 (no or an invalid token).
+    pub auth_failures: AtomicU64,
+    /// Cancellations refused with 403 (another client's job).
+    pub auth_forbidden: AtomicU64,
+    /// Requests refused before routing (414, 431, 400, 505).
+    pub requests_refused: AtomicU64,
 }
 
 /// What the pool and the store say at scrape time.
@@ -30,6 +38,11 @@ pub struct Snapshot {
     pub workers_alive: usize,
     pub workers_busy: usize,
     pub jobs: Vec<(JobState, u64)>,
+    /// The store is the file opened and writable.
+    pub store_up: bool,
+    pub max_queued_per_client: usize,
+    /// Bearer tokens configured (0: authentication off).
+    pub tokens: usize,
 }
 
 impl Metrics {
@@ -79,6 +92,24 @@ impl Metrics {
             "Worker threads computing a job.",
             snap.workers_busy,
         );
+        gauge(
+            &mut out,
+            "boomcuf_store_up",
+            "1 when the store is the database file opened at start and takes writes, else 0.",
+            usize::from(snap.store_up),
+        );
+        gauge(
+            &mut out,
+            "boomcuf_max_queued_per_client",
+            "Most jobs one client may have waiting; beyond it submissions get 429.",
+            snap.max_queued_per_client,
+        );
+        gauge(
+            &mut out,
+            "boomcuf_auth_tokens",
+            "Bearer tokens configured (0: authentication is off).",
+            snap.tokens,
+        );
         let _ = writeln!(
             out,
             "# HELP boomcuf_jobs Jobs in the store by status.\n# TYPE boomcuf_jobs gauge"
@@ -117,6 +148,30 @@ impl Metrics {
             "Submissions refused as invalid (400/413/415/422).",
             &self.rejected_invalid,
         );
+        counter(
+            &mut out,
+            "boomcuf_submissions_rejected_quota_total",
+            "Submissions refused with 429: the client had its quota of queued jobs.",
+            &self.rejected_quota,
+        );
+        counter(
+            &mut out,
+            "boomcuf_auth_failures_total",
+            "Requests refused with 401: no valid bearer token.",
+            &self.auth_failures,
+        );
+        counter(
+            &mut out,
+            "boomcuf_auth_forbidden_total",
+            "Cancellations refused with 403: the job belongs to another client.",
+            &self.auth_forbidden,
+        );
+        counter(
+            &mut out,
+            "boomcuf_requests_refused_total",
+            "Requests refused before routing (over-long target 414, head too large 431, malformed 400, HTTP version 505).",
+            &self.requests_refused,
+        );
         let name = "boomcuf_solve_duration_seconds";
         let _ = writeln!(
             out,
@@ -153,7 +208,12 @@ mod tests {
             workers_alive: 2,
             workers_busy: 1,
             jobs: vec![(JobState::Queued, 2)],
+            store_up: false,
+            max_queued_per_client: 16,
+            tokens: 0,
         });
+        assert!(text.contains("boomcuf_store_up 0\n"));
+        assert!(text.contains("boomcuf_max_queued_per_client 16\n"));
         assert!(text.contains("boomcuf_queue_depth 2\n"));
         assert!(text.contains("boomcuf_jobs{status=\"queued\"} 2\n"));
         assert!(text.contains("boomcuf_solve_duration_seconds_bucket{le=\"0.05\"} 0\n"));

@@ -6,8 +6,12 @@
 //! * `queue`: the bounded queue, the worker threads, cancellation and progress;
 //! * `http`: axum routing and thin handlers; `problem`: RFC 9457 errors;
 //!   `dto`: the service's JSON types; [`openapi`]: the OpenAPI document;
-//! * `metrics`: Prometheus text format; `canonical`: the identity of a request.
+//! * `metrics`: Prometheus text format; `canonical`: the identity of a request;
+//! * `auth`: bearer tokens and the client identity; `wire`: the connection guard (request
+//!   lines and heads checked before hyper parses them); [`backup`]: backup and restore.
 
+pub(crate) mod auth;
+pub mod backup;
 pub(crate) mod canonical;
 pub mod config;
 pub(crate) mod dto;
@@ -17,11 +21,18 @@ pub mod openapi;
 pub(crate) mod problem;
 pub(crate) mod queue;
 pub(crate) mod store;
+pub(crate) mod wire;
 
+use axum::serve::ListenerExt;
 use config::{LogFormat, ServeArgs};
+use std::future::IntoFuture;
+use std::net::SocketAddr;
 use std::sync::Arc;
 use std::time::Duration;
 use tokio::sync::{watch, Semaphore};
+
+/// After the drain, how long open connections get to finish before the process exits.
+const CLOSE_CONNECTIONS_S: u64 = 5;
 
 #[derive(Debug, thiserror::Error)]
 pub enum ServeError {
@@ -54,12 +65,27 @@ pub fn init_logging(args: &ServeArgs) -> Result<(), ServeError> {
     Ok(())
 }
 
-/// Runs the service until SIGTERM or SIGINT, then drains: no new jobs, running jobs get
-/// `--shutdown-grace-s` to finish and are otherwise stopped and re-queued for the next start.
+/// A path no client can guess: the synthetic requests of the connection guard use it.
+fn refused_path() -> String {
+    use std::hash::{BuildHasher, Hasher};
+    let word = |salt: u64| {
+        let mut h = std::collections::hash_map::RandomState::new().build_hasher();
+        h.write_u64(salt);
+        h.write_u32(std::process::id());
+        h.finish()
+    };
+    format!("/.boomcuf-refused/{:016x}{:016x}", word(1), word(2))
+}
+
+/// Runs the service until SIGTERM or SIGINT, then drains: no new jobs (503), running jobs
+/// get `--shutdown-grace-s` to finish and are otherwise stopped and re-queued for the next
+/// start; the listener stays open (status calls are answered) until the drain ends.
 pub fn serve(args: ServeArgs) -> Result<(), ServeError> {
     args.validate().map_err(ServeError::Config)?;
     let par = args.parallelism().map_err(ServeError::Config)?;
     let cors = http::cors(&args.cors_origins).map_err(ServeError::Config)?;
+    let tokens = auth::Tokens::load(args.tokens_file.as_deref(), args.tokens.as_deref())
+        .map_err(ServeError::Config)?;
     init_logging(&args)?;
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
@@ -83,7 +109,21 @@ pub fn serve(args: ServeArgs) -> Result<(), ServeError> {
                 source,
             })?;
         let addr = listener.local_addr()?;
+        if tokens.is_empty() && !addr.ip().is_loopback() {
+            tracing::warn!(
+                %addr,
+                "listening beyond the loopback without authentication: anyone who can reach \
+                 this address may submit and cancel jobs (configure --tokens-file or \
+                 BOOMCUF_TOKENS, and TLS in a reverse proxy; docs/reliability.md)"
+            );
+        }
         let (shutdown_tx, shutdown_rx) = watch::channel(false);
+        let refused_path = refused_path();
+        let access = Arc::new(auth::Access {
+            tokens,
+            max_queued_per_client: args.max_queued_per_client as usize,
+            metrics: metrics.clone(),
+        });
         let ctx = Arc::new(http::Ctx {
             store,
             pool: pool.clone(),
@@ -96,6 +136,8 @@ pub fn serve(args: ServeArgs) -> Result<(), ServeError> {
             retry_after_s: args.retry_after_s,
             max_wait: Duration::from_secs(args.max_wait_s),
             shutdown: shutdown_rx,
+            access: access.clone(),
+            refused_path: refused_path.clone(),
         });
         let app = http::router(ctx, args.max_body_bytes, cors);
         tracing::info!(
@@ -103,21 +145,60 @@ pub fn serve(args: ServeArgs) -> Result<(), ServeError> {
             workers = par.workers,
             solver_threads = par.run.threads,
             data_dir = %args.data_dir.display(),
+            tokens = access.tokens.len(),
+            max_queued_per_client = access.max_queued_per_client,
+            max_uri_bytes = args.max_uri_bytes,
             "boomcuf service started"
         );
         // The tests and the container check read this line.
         println!("listening on http://{addr}");
+        let listener = wire::GuardedListener::new(listener, args.max_uri_bytes as usize, &refused_path)
+            .tap_io(|io| {
+                // Small answers (status, events) go out at once.
+                let _ = io.inner().set_nodelay(true);
+            });
+        // SIGTERM/SIGINT: refuse new jobs at once, then drain with the listener still open;
+        // `drained` turns true when the running jobs are done or re-queued.
+        let (drained_tx, drained_rx) = watch::channel(false);
         let signal_pool = pool.clone();
-        let server = axum::serve(listener, app).with_graceful_shutdown(async move {
+        let grace_s = args.shutdown_grace_s;
+        tokio::spawn(async move {
             wait_for_signal().await;
-            tracing::info!("shutting down: no new jobs; draining");
+            tracing::info!(
+                grace_s,
+                "shutting down: no new jobs (503); running jobs drain, status calls are still answered"
+            );
             signal_pool.close();
             let _ = shutdown_tx.send(true);
+            drain(&signal_pool, grace_s).await;
+            let _ = drained_tx.send(true);
         });
-        server.await?;
-        drain(&pool, args.shutdown_grace_s).await;
+        let server = axum::serve(
+            listener,
+            app.into_make_service_with_connect_info::<SocketAddr>(),
+        )
+        .with_graceful_shutdown(until_true(drained_rx.clone()))
+        .into_future();
+        tokio::select! {
+            served = server => served?,
+            _ = async {
+                until_true(drained_rx).await;
+                tokio::time::sleep(Duration::from_secs(CLOSE_CONNECTIONS_S)).await;
+            } => {
+                tracing::warn!(
+                    seconds = CLOSE_CONNECTIONS_S,
+                    "connections still open after the drain; closing them"
+                );
+            }
+        }
+        tracing::info!("stopped");
         Ok(())
     })
+}
+
+/// Resolves when the channel holds `true` (or its sender is gone).
+async fn until_true(mut rx: watch::Receiver<bool>) {
+    let _ = rx.wait_for(|v| *v).await;
 }
 
 async fn drain(pool: &Arc<queue::Pool>, grace_s: f64) {
@@ -138,7 +219,7 @@ async fn drain(pool: &Arc<queue::Pool>, grace_s: f64) {
             tracing::warn!("a worker did not stop; its job will run again at the next start");
         }
     }
-    tracing::info!("stopped");
+    tracing::info!("drained: closing the listener");
 }
 
 async fn wait_for_signal() {

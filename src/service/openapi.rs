@@ -1,6 +1,7 @@
 //! The OpenAPI 3.1 document (utoipa), served at `/openapi.json` and committed as
 //! `openapi/openapi.json` (`boomcuf openapi --out openapi/openapi.json`; `--check` compares).
 
+use super::auth::SecurityAddon;
 use super::http::{events, jobs, modes, submit, system};
 use utoipa::OpenApi;
 
@@ -29,6 +30,7 @@ SI units everywhere, named in the field. Errors are RFC 9457 problem details (`a
         system::metrics,
     ),
     components(schemas(super::dto::JobStatus, super::problem::Problem)),
+    modifiers(&SecurityAddon),
     tags(
         (name = "analyses", description = "Analysis jobs: submit, follow, fetch, cancel"),
         (name = "presets", description = "Ready-made requests"),

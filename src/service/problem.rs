@@ -160,6 +160,14 @@ impl IntoResponse for ApiError {
 impl From<super::store::StoreError> for ApiError {
     fn from(e: super::store::StoreError) -> Self {
         tracing::error!(error = %e, "store error");
-        ApiError::internal(format!("the job store failed: {e}"))
+        match e {
+            super::store::StoreError::Unavailable { .. } => ApiError::new(
+                StatusCode::SERVICE_UNAVAILABLE,
+                "store-unavailable",
+                "The job store is unavailable",
+                e.to_string(),
+            ),
+            e => ApiError::internal(format!("the job store failed: {e}")),
+        }
     }
 }

@@ -8,6 +8,7 @@
 //! * Shutdown: [`Pool::close`] stops dequeuing; [`Pool::abort_running`] makes running jobs
 //!   stop at their next spin point and go back to the queue (they run again at the next start).
 
+use super::auth::Client;
 use super::metrics::Metrics;
 use super::store::{JobError, JobRecord, JobState, Store, StoreError};
 use crate::analysis::{run_with, AnalysisRequest, Control, RunError, RunSettings};
@@ -31,12 +32,14 @@ pub struct LiveState {
 
 pub struct LiveJob {
     pub id: String,
+    /// Who submitted it (`Client::id`): the key of the per-client quota.
+    pub owner: String,
     cancel: AtomicBool,
     tx: watch::Sender<LiveState>,
 }
 
 impl LiveJob {
-    fn new(id: &str, points_total: usize) -> Arc<LiveJob> {
+    fn new(id: &str, points_total: usize, owner: &str) -> Arc<LiveJob> {
         let (tx, _) = watch::channel(LiveState {
             state: JobState::Queued,
             points_done: 0,
@@ -45,6 +48,7 @@ impl LiveJob {
         });
         Arc::new(LiveJob {
             id: id.to_string(),
+            owner: owner.to_string(),
             cancel: AtomicBool::new(false),
             tx,
         })
@@ -67,6 +71,12 @@ impl LiveJob {
 pub enum SubmitError {
     #[error("the queue is full ({0} jobs waiting)")]
     Full(usize),
+    #[error("client {client} has {queued} jobs waiting (the most allowed: {limit})")]
+    Quota {
+        client: String,
+        queued: usize,
+        limit: usize,
+    },
     #[error("the service is shutting down")]
     ShuttingDown,
     #[error(transparent)]
@@ -140,7 +150,7 @@ impl Pool {
             closed: false,
         };
         for job in &recovered {
-            let live = LiveJob::new(&job.id, job.points_total);
+            let live = LiveJob::new(&job.id, job.points_total, &job.owner);
             state.live.insert(job.id.clone(), live.clone());
             state.queued.push_back(live);
         }
@@ -183,21 +193,33 @@ impl Pool {
         Ok(pool)
     }
 
-    /// Queues a validated request (canonical JSON), or returns the identical existing job.
-    /// Blocking (SQLite): call from a blocking thread.
+    /// Queues a validated request (canonical JSON) for `client`, or returns the identical
+    /// existing job. Refused when the store is gone, while shutting down, when the client has
+    /// its quota of jobs waiting, or the queue is full. Blocking (SQLite): call from a
+    /// blocking thread.
     pub fn submit(
         &self,
         canonical: &str,
         solver_version: &str,
         points_total: usize,
+        client: &Client,
     ) -> Result<Submitted, SubmitError> {
         let sh = &self.shared;
+        sh.store.check_identity()?;
         let mut st = lock(&sh.state);
         if let Some(existing) = sh.store.find_identical(canonical, solver_version)? {
             return Ok(Submitted::Existing(existing));
         }
         if st.closed {
             return Err(SubmitError::ShuttingDown);
+        }
+        let waiting = st.queued.iter().filter(|j| j.owner == client.id).count();
+        if waiting >= client.max_queued {
+            return Err(SubmitError::Quota {
+                client: client.id.clone(),
+                queued: waiting,
+                limit: client.max_queued,
+            });
         }
         if st.queued.len() >= sh.capacity {
             return Err(SubmitError::Full(st.queued.len()));
@@ -207,10 +229,10 @@ impl Pool {
             if sh.store.get(&id)?.is_none() {
                 break sh
                     .store
-                    .insert(&id, canonical, solver_version, points_total)?;
+                    .insert(&id, canonical, solver_version, points_total, &client.id)?;
             }
         };
-        let live = LiveJob::new(&record.id, points_total);
+        let live = LiveJob::new(&record.id, points_total, &client.id);
         st.live.insert(record.id.clone(), live.clone());
         st.queued.push_back(live);
         drop(st);

@@ -1,17 +1,62 @@
-//! The embedded SQLite store (WAL): jobs with their canonical input, result, error and
-//! timestamps, plus a cache of computed mode-shape meshes. One connection behind a mutex;
-//! every call is short, and the HTTP layer calls it from blocking threads only.
+//! The embedded SQLite store (WAL): jobs with their canonical input, result, error,
+//! timestamps and owner, plus a cache of computed mode-shape meshes. One connection behind a
+//! mutex; every call is short, and the HTTP layer calls it from blocking threads only.
+//!
+//! The store notices when it is gone: the database file's identity (device, inode) at open
+//! time is compared with the path's on every submission and readiness check, and readiness
+//! also takes (and drops) the write lock (`BEGIN IMMEDIATE; ROLLBACK`). A server holds an
+//! exclusive lock on `boomcuf.lock` in the data directory for its lifetime, so that a second
+//! server, or a restore, cannot open the same store.
 
 use rusqlite::{params, Connection, OptionalExtension, Row};
 use serde::{Deserialize, Serialize};
-use std::path::Path;
+use std::fs::File;
+use std::path::{Path, PathBuf};
 use std::sync::{Mutex, MutexGuard};
 use utoipa::ToSchema;
 
 /// File name of the database inside the data directory.
 pub const DB_FILE: &str = "boomcuf.sqlite3";
 
-const SCHEMA_VERSION: i64 = 1;
+/// File name of the lock a server holds on its data directory.
+pub const LOCK_FILE: &str = "boomcuf.lock";
+
+/// The schema this program writes; older stores are migrated in place at open.
+pub const SCHEMA_VERSION: i64 = 2;
+
+/// `MIGRATIONS[v]` takes a store from schema version `v` to `v + 1` (in one transaction).
+const MIGRATIONS: [&str; 2] = [
+    // 0 -> 1: the first schema.
+    "CREATE TABLE IF NOT EXISTS jobs (
+         seq            INTEGER PRIMARY KEY AUTOINCREMENT,
+         id             TEXT NOT NULL UNIQUE,
+         status         TEXT NOT NULL,
+         input_key      INTEGER NOT NULL,
+         input_json     TEXT NOT NULL,
+         solver_version TEXT NOT NULL,
+         points_done    INTEGER NOT NULL DEFAULT 0,
+         points_total   INTEGER NOT NULL,
+         created_at     TEXT NOT NULL,
+         started_at     TEXT,
+         finished_at    TEXT,
+         attempts       INTEGER NOT NULL DEFAULT 0,
+         solve_seconds  REAL,
+         result_json    TEXT,
+         error_json     TEXT
+     );
+     CREATE INDEX IF NOT EXISTS jobs_by_input ON jobs(input_key, solver_version);
+     CREATE INDEX IF NOT EXISTS jobs_by_status ON jobs(status, seq);
+     CREATE TABLE IF NOT EXISTS mode_shapes (
+         job_id      TEXT NOT NULL REFERENCES jobs(id) ON DELETE CASCADE,
+         spin_rad_s  REAL NOT NULL,
+         stations    INTEGER NOT NULL,
+         points      INTEGER NOT NULL,
+         shapes_json TEXT NOT NULL,
+         PRIMARY KEY (job_id, spin_rad_s, stations, points)
+     );",
+    // 1 -> 2: who submitted each job (`token:NAME` or `addr:IP`; '' for older jobs).
+    "ALTER TABLE jobs ADD COLUMN owner TEXT NOT NULL DEFAULT '';",
+];
 
 /// Where a job is in its life.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, ToSchema)]
@@ -83,6 +128,8 @@ pub struct JobRecord {
     pub attempts: u32,
     pub solve_seconds: Option<f64>,
     pub error: Option<JobError>,
+    /// Who submitted it (`token:NAME` or `addr:IP`); empty for jobs stored before owners were.
+    pub owner: String,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -94,18 +141,63 @@ pub enum StoreError {
         path: String,
         source: std::io::Error,
     },
+    #[error(
+        "data directory {path} is not writable: {source} (the store creates {DB_FILE} and its \
+         -wal and -shm files there; check the directory's owner and mode, or the volume's \
+         read-only flag)"
+    )]
+    NotWritable {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("cannot open the store {path}: {source}")]
+    Open {
+        path: String,
+        source: rusqlite::Error,
+    },
+    #[error(
+        "the store in {dir} is in use by another process (pid {pid}; lock file {dir}/{LOCK_FILE}): \
+         is a boomcuf server running on it?"
+    )]
+    Locked { dir: String, pid: String },
+    #[error("the store {path} is unavailable: {reason}")]
+    Unavailable { path: String, reason: String },
     #[error("stored data is inconsistent: {0}")]
     Corrupt(String),
 }
 
+/// Which file a path named when it was opened (device and inode).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct FileId(u64, u64);
+
+impl FileId {
+    #[cfg(unix)]
+    fn of(meta: &std::fs::Metadata) -> Option<FileId> {
+        use std::os::unix::fs::MetadataExt;
+        Some(FileId(meta.dev(), meta.ino()))
+    }
+
+    #[cfg(not(unix))]
+    fn of(_meta: &std::fs::Metadata) -> Option<FileId> {
+        None
+    }
+}
+
 pub struct Store {
     conn: Mutex<Connection>,
+    /// The database file.
+    path: PathBuf,
+    /// Its identity when it was opened (`None` where the platform has no inodes).
+    identity: Option<FileId>,
+    /// The exclusive lock on the data directory, held as long as the store is open.
+    _lock: File,
 }
 
 const NOW: &str = "strftime('%Y-%m-%dT%H:%M:%fZ','now')";
 
 const JOB_COLUMNS: &str = "id, seq, status, input_json, solver_version, points_done, \
-     points_total, created_at, started_at, finished_at, attempts, solve_seconds, error_json";
+     points_total, created_at, started_at, finished_at, attempts, solve_seconds, error_json, \
+     owner";
 
 fn job_from_row(row: &Row<'_>) -> rusqlite::Result<JobRecord> {
     let status: String = row.get(2)?;
@@ -125,7 +217,89 @@ fn job_from_row(row: &Row<'_>) -> rusqlite::Result<JobRecord> {
         attempts: row.get::<_, i64>(10)?.max(0) as u32,
         solve_seconds: row.get(11)?,
         error: error_json.and_then(|s| serde_json::from_str(&s).ok()),
+        owner: row.get(13)?,
     })
+}
+
+/// Takes the exclusive lock on `data_dir` (its `boomcuf.lock`), which a server holds while it
+/// runs and a restore while it writes; fails if another process holds it.
+pub fn lock_data_dir(data_dir: &Path) -> Result<File, StoreError> {
+    use std::io::{Read, Seek, Write};
+    let path = data_dir.join(LOCK_FILE);
+    let mut file = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(&path)
+        .map_err(|source| StoreError::NotWritable {
+            path: data_dir.display().to_string(),
+            source,
+        })?;
+    match file.try_lock() {
+        Ok(()) => {}
+        Err(std::fs::TryLockError::WouldBlock) => {
+            let mut pid = String::new();
+            let _ = file.read_to_string(&mut pid);
+            let pid = pid.trim();
+            return Err(StoreError::Locked {
+                dir: data_dir.display().to_string(),
+                pid: if pid.is_empty() { "unknown" } else { pid }.to_string(),
+            });
+        }
+        Err(std::fs::TryLockError::Error(source)) => {
+            return Err(StoreError::Io {
+                path: path.display().to_string(),
+                source,
+            })
+        }
+    }
+    // Informational: who holds it (read by the error above in another process).
+    let _ = file.set_len(0);
+    let _ = file.rewind();
+    let _ = write!(file, "{}", std::process::id());
+    let _ = file.flush();
+    Ok(file)
+}
+
+/// Creates `data_dir` if needed and checks that files can be created in it.
+pub fn prepare_data_dir(data_dir: &Path) -> Result<(), StoreError> {
+    let shown = data_dir.display().to_string();
+    std::fs::create_dir_all(data_dir).map_err(|source| StoreError::Io {
+        path: shown.clone(),
+        source: std::io::Error::new(
+            source.kind(),
+            format!("cannot create the directory: {source}"),
+        ),
+    })?;
+    let probe = data_dir.join(format!(".boomcuf-write-probe-{}", std::process::id()));
+    match std::fs::OpenOptions::new()
+        .write(true)
+        .create(true)
+        .truncate(true)
+        .open(&probe)
+    {
+        Ok(_) => {
+            let _ = std::fs::remove_file(&probe);
+            Ok(())
+        }
+        Err(source) => Err(StoreError::NotWritable {
+            path: shown,
+            source,
+        }),
+    }
+}
+
+/// Runs the migrations from `version` up to [`SCHEMA_VERSION`], one transaction each.
+pub(crate) fn migrate(conn: &Connection, version: i64) -> rusqlite::Result<()> {
+    for v in version.max(0)..SCHEMA_VERSION {
+        let step = MIGRATIONS[v as usize];
+        conn.execute_batch(&format!(
+            "BEGIN; {step} PRAGMA user_version = {}; COMMIT;",
+            v + 1
+        ))?;
+    }
+    Ok(())
 }
 
 /// 64-bit FNV-1a: an index key for the canonical input (equality is checked on the text).
@@ -139,13 +313,45 @@ pub fn input_key(canonical: &str) -> i64 {
 }
 
 impl Store {
-    /// Opens (creating if needed) the store in `data_dir`.
+    /// Opens (creating if needed) the store in `data_dir`, migrating an older schema in
+    /// place, and takes the data directory's lock. Errors name the directory or the file.
     pub fn open(data_dir: &Path) -> Result<Store, StoreError> {
-        std::fs::create_dir_all(data_dir).map_err(|source| StoreError::Io {
-            path: data_dir.display().to_string(),
+        prepare_data_dir(data_dir)?;
+        let lock = lock_data_dir(data_dir)?;
+        let path = data_dir.join(DB_FILE);
+        let shown = path.display().to_string();
+        let at = |source: rusqlite::Error| StoreError::Open {
+            path: shown.clone(),
             source,
+        };
+        let conn = Connection::open(&path).map_err(at)?;
+        let version = Store::set_up(&conn).map_err(|e| match e {
+            StoreError::Sql(source) => at(source),
+            StoreError::Corrupt(why) => StoreError::Corrupt(format!("{shown}: {why}")),
+            other => other,
         })?;
-        let conn = Connection::open(data_dir.join(DB_FILE))?;
+        if (1..SCHEMA_VERSION).contains(&version) {
+            tracing::info!(
+                path = %shown,
+                from = version,
+                to = SCHEMA_VERSION,
+                "migrated the store to the current schema"
+            );
+        }
+        // Can we write? (A read-only file or volume fails here, not at the first job.)
+        conn.execute_batch("BEGIN IMMEDIATE; ROLLBACK;")
+            .map_err(at)?;
+        let identity = std::fs::metadata(&path).ok().and_then(|m| FileId::of(&m));
+        Ok(Store {
+            conn: Mutex::new(conn),
+            path,
+            identity,
+            _lock: lock,
+        })
+    }
+
+    /// Pragmas and migrations; returns the schema version found.
+    fn set_up(conn: &Connection) -> Result<i64, StoreError> {
         conn.busy_timeout(std::time::Duration::from_secs(5))?;
         let mode: String = conn.query_row("PRAGMA journal_mode=WAL", [], |r| r.get(0))?;
         if !mode.eq_ignore_ascii_case("wal") {
@@ -160,55 +366,64 @@ impl Store {
                 "the database has schema version {version}, newer than this program's {SCHEMA_VERSION}"
             )));
         }
-        if version < 1 {
-            conn.execute_batch(
-                "BEGIN;
-                 CREATE TABLE IF NOT EXISTS jobs (
-                     seq            INTEGER PRIMARY KEY AUTOINCREMENT,
-                     id             TEXT NOT NULL UNIQUE,
-                     status         TEXT NOT NULL,
-                     input_key      INTEGER NOT NULL,
-                     input_json     TEXT NOT NULL,
-                     solver_version TEXT NOT NULL,
-                     points_done    INTEGER NOT NULL DEFAULT 0,
-                     points_total   INTEGER NOT NULL,
-                     created_at     TEXT NOT NULL,
-                     started_at     TEXT,
-                     finished_at    TEXT,
-                     attempts       INTEGER NOT NULL DEFAULT 0,
-                     solve_seconds  REAL,
-                     result_json    TEXT,
-                     error_json     TEXT
-                 );
-                 CREATE INDEX IF NOT EXISTS jobs_by_input ON jobs(input_key, solver_version);
-                 CREATE INDEX IF NOT EXISTS jobs_by_status ON jobs(status, seq);
-                 CREATE TABLE IF NOT EXISTS mode_shapes (
-                     job_id      TEXT NOT NULL REFERENCES jobs(id) ON DELETE CASCADE,
-                     spin_rad_s  REAL NOT NULL,
-                     stations    INTEGER NOT NULL,
-                     points      INTEGER NOT NULL,
-                     shapes_json TEXT NOT NULL,
-                     PRIMARY KEY (job_id, spin_rad_s, stations, points)
-                 );
-                 PRAGMA user_version = 1;
-                 COMMIT;",
-            )?;
+        migrate(conn, version)?;
+        Ok(version)
+    }
+
+    fn unavailable(&self, reason: impl Into<String>) -> StoreError {
+        StoreError::Unavailable {
+            path: self.path.display().to_string(),
+            reason: reason.into(),
         }
-        Ok(Store {
-            conn: Mutex::new(conn),
-        })
+    }
+
+    /// Is the path still the file the store opened? (Deleted or replaced: the service would
+    /// write into an unlinked file, lost at the next start.) One `stat`: cheap.
+    pub fn check_identity(&self) -> Result<(), StoreError> {
+        match std::fs::metadata(&self.path) {
+            Ok(meta) if FileId::of(&meta) == self.identity => Ok(()),
+            Ok(_) => Err(self.unavailable(
+                "the database file was replaced since the service opened it; restart the \
+                 service to use the new file",
+            )),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Err(self.unavailable(
+                "the database file was deleted while the service ran; what it stored since is \
+                 lost at the next start (restore a backup with `boomcuf restore`, then restart)",
+            )),
+            Err(e) => Err(self.unavailable(format!("cannot stat the database file: {e}"))),
+        }
+    }
+
+    /// Readiness: the file is the one opened and the write lock can be taken.
+    pub fn health(&self) -> Result<(), StoreError> {
+        self.check_identity()?;
+        self.conn()
+            .execute_batch("BEGIN IMMEDIATE; ROLLBACK;")
+            .map_err(|e| self.unavailable(format!("cannot write: {e}")))
+    }
+
+    /// A write error that means the store cannot take jobs (read-only, full, I/O) as
+    /// `Unavailable`; others unchanged.
+    fn write_error(&self, e: rusqlite::Error) -> StoreError {
+        use rusqlite::ErrorCode as C;
+        match e.sqlite_error_code() {
+            Some(
+                C::ReadOnly
+                | C::DiskFull
+                | C::CannotOpen
+                | C::SystemIoFailure
+                | C::NotADatabase
+                | C::DatabaseCorrupt
+                | C::PermissionDenied,
+            ) => self.unavailable(e.to_string()),
+            _ => StoreError::Sql(e),
+        }
     }
 
     fn conn(&self) -> MutexGuard<'_, Connection> {
         // A panic while holding the lock cannot leave SQLite inconsistent (transactions roll
         // back on drop), so a poisoned lock is still usable.
         self.conn.lock().unwrap_or_else(|e| e.into_inner())
-    }
-
-    /// Is the database answering?
-    pub fn ping(&self) -> Result<(), StoreError> {
-        let _: i64 = self.conn().query_row("SELECT 1", [], |r| r.get(0))?;
-        Ok(())
     }
 
     /// The newest job with this canonical input and solver version that is not failed or
@@ -233,28 +448,31 @@ impl Store {
             .optional()?)
     }
 
-    /// Inserts a new queued job.
+    /// Inserts a new queued job submitted by `owner`.
     pub fn insert(
         &self,
         id: &str,
         canonical: &str,
         solver_version: &str,
         points_total: usize,
+        owner: &str,
     ) -> Result<JobRecord, StoreError> {
         let conn = self.conn();
         conn.execute(
             &format!(
                 "INSERT INTO jobs (id, status, input_key, input_json, solver_version, \
-                 points_total, created_at) VALUES (?1, 'queued', ?2, ?3, ?4, ?5, {NOW})"
+                 points_total, created_at, owner) VALUES (?1, 'queued', ?2, ?3, ?4, ?5, {NOW}, ?6)"
             ),
             params![
                 id,
                 input_key(canonical),
                 canonical,
                 solver_version,
-                points_total as i64
+                points_total as i64,
+                owner
             ],
-        )?;
+        )
+        .map_err(|e| self.write_error(e))?;
         drop(conn);
         self.get(id)?
             .ok_or_else(|| StoreError::Corrupt(format!("job {id} vanished after insert")))
@@ -445,9 +663,12 @@ mod tests {
     fn lifecycle_dedup_and_recovery() {
         let dir = tempfile::tempdir().unwrap();
         let store = Store::open(dir.path()).unwrap();
-        let a = store.insert("a", "{\"x\":1}", "v1", 5).unwrap();
+        let a = store
+            .insert("a", "{\"x\":1}", "v1", 5, "addr:127.0.0.1")
+            .unwrap();
         assert_eq!(a.state, JobState::Queued);
         assert_eq!(a.points_total, 5);
+        assert_eq!(a.owner, "addr:127.0.0.1");
         assert_eq!(
             store.find_identical("{\"x\":1}", "v1").unwrap().unwrap().id,
             "a"
@@ -456,13 +677,26 @@ mod tests {
         assert!(store.find_identical("{\"x\":2}", "v1").unwrap().is_none());
         assert!(store.mark_running("a").unwrap());
         assert!(!store.mark_running("a").unwrap());
-        store.insert("b", "{\"x\":2}", "v1", 3).unwrap();
+        store
+            .insert("b", "{\"x\":2}", "v1", 3, "token:bob")
+            .unwrap();
         drop(store);
 
         // A new process: `a` was running, goes back to the queue with `b`.
         let store = Store::open(dir.path()).unwrap();
-        let queued: Vec<String> = store.recover().unwrap().into_iter().map(|j| j.id).collect();
-        assert_eq!(queued, ["a", "b"]);
+        let queued: Vec<(String, String)> = store
+            .recover()
+            .unwrap()
+            .into_iter()
+            .map(|j| (j.id, j.owner))
+            .collect();
+        assert_eq!(
+            queued,
+            [
+                ("a".to_string(), "addr:127.0.0.1".to_string()),
+                ("b".to_string(), "token:bob".to_string())
+            ]
+        );
         assert!(store.mark_running("a").unwrap());
         store.mark_succeeded("a", "{\"r\":1}", 5, 0.5).unwrap();
         let a = store.get("a").unwrap().unwrap();
@@ -490,5 +724,54 @@ mod tests {
         assert!(counts.contains(&(JobState::Succeeded, 1)));
         assert!(counts.contains(&(JobState::Cancelled, 1)));
         assert!(counts.contains(&(JobState::Running, 0)));
+    }
+
+    #[test]
+    fn a_version_1_store_is_migrated_in_place() {
+        let dir = tempfile::tempdir().unwrap();
+        {
+            let conn = Connection::open(dir.path().join(DB_FILE)).unwrap();
+            conn.execute_batch(MIGRATIONS[0]).unwrap();
+            conn.execute_batch("PRAGMA user_version = 1;").unwrap();
+            // Only the first migration ran: no owner column yet.
+            conn.execute(
+                "INSERT INTO jobs (id, status, input_key, input_json, solver_version, \
+                 points_total, created_at) VALUES ('old', 'queued', 1, '{}', 'v1', 2, 'then')",
+                [],
+            )
+            .unwrap();
+        }
+        let store = Store::open(dir.path()).unwrap();
+        let old = store.get("old").unwrap().unwrap();
+        assert_eq!((old.owner.as_str(), old.state), ("", JobState::Queued));
+        let version: i64 = store
+            .conn()
+            .query_row("PRAGMA user_version", [], |r| r.get(0))
+            .unwrap();
+        assert_eq!(version, SCHEMA_VERSION);
+        store.insert("new", "{}", "v2", 1, "token:a").unwrap();
+        drop(store);
+        // Opening again is a no-op.
+        let store = Store::open(dir.path()).unwrap();
+        assert_eq!(store.get("new").unwrap().unwrap().owner, "token:a");
+    }
+
+    #[test]
+    fn one_process_holds_the_store_and_a_deleted_file_is_noticed() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = Store::open(dir.path()).unwrap();
+        store.health().unwrap();
+        // flock is per open file description: a second open in this process conflicts too.
+        match Store::open(dir.path()) {
+            Err(StoreError::Locked { pid, .. }) => assert_eq!(pid, std::process::id().to_string()),
+            other => panic!("expected Locked, got {:?}", other.map(|_| ())),
+        }
+        std::fs::remove_file(dir.path().join(DB_FILE)).unwrap();
+        let e = store.health().unwrap_err();
+        assert!(matches!(e, StoreError::Unavailable { .. }), "{e}");
+        assert!(e
+            .to_string()
+            .contains(&dir.path().join(DB_FILE).display().to_string()));
+        assert!(store.check_identity().is_err());
     }
 }

@@ -1,82 +1,227 @@
-//! `GET /v1/analyses/{id}/events`: server-sent progress events.
+//! `GET /v1/analyses/{id}/events`: server-sent progress events, resumable with
+//! `Last-Event-ID`.
+//!
+//! Every event's `id` is the job's position `ATTEMPT-POINTS`: the attempt (how many times a
+//! worker started the job: 0 while it first waits, 2 after one restart) and the spin points
+//! done in it. Positions only grow within a stream (compared as number pairs), and the same
+//! state has the same id in every stream. A reconnection with `Last-Event-ID` gets no initial
+//! status and only progress past that position; the final status event always comes.
 
 use super::jobs::{job_status, record};
+use super::path::ApiPath;
 use super::{shutting_down, AppState};
-use crate::service::dto::{JobStatus, ProgressEvent};
+use crate::service::dto::{EventData, JobStatus, ProgressEvent};
 use crate::service::problem::{ApiError, Problem};
 use crate::service::queue::LiveState;
-use axum::extract::{Path, State};
+use crate::service::store::JobState;
+use axum::extract::State;
+use axum::http::HeaderMap;
 use axum::response::sse::{Event, KeepAlive, Sse};
+use futures_util::future;
 use futures_util::stream::{self, Stream, StreamExt};
 use std::convert::Infallible;
+use std::time::Duration;
 use tokio_stream::wrappers::WatchStream;
 
-/// Server-sent events of an analysis: a `status` event (the job) first, then `progress`
-/// events as spin points finish, then a final `status` event; the stream then ends.
+/// The reconnection delay suggested to clients (`retry:`).
+pub const RETRY_MS: u64 = 2000;
+
+/// Where a job is: the attempt and the spin points done in it (an event's id).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub struct Position {
+    pub attempt: u32,
+    pub points: usize,
+}
+
+impl Position {
+    fn id(self) -> String {
+        format!("{}-{}", self.attempt, self.points)
+    }
+
+    fn parse(text: &str) -> Option<Position> {
+        let (a, p) = text.trim().split_once('-')?;
+        let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+        if !digits(a) || !digits(p) {
+            return None;
+        }
+        Some(Position {
+            attempt: a.parse().ok()?,
+            points: p.parse().ok()?,
+        })
+    }
+
+    fn of(status: &JobStatus) -> Position {
+        Position {
+            attempt: status.attempts,
+            points: status.progress.points_done,
+        }
+    }
+}
+
+/// The `Last-Event-ID` of a reconnection (absent or empty: a new stream).
+fn last_event_id(headers: &HeaderMap) -> Result<Option<Position>, ApiError> {
+    let Some(value) = headers.get("last-event-id") else {
+        return Ok(None);
+    };
+    let text = value.to_str().unwrap_or("\u{fffd}");
+    if text.trim().is_empty() {
+        return Ok(None);
+    }
+    Position::parse(text).map(Some).ok_or_else(|| {
+        ApiError::bad_parameter(
+            "header",
+            "last-event-id",
+            format!(
+                "`{}` is not an event id of this stream (ATTEMPT-POINTS, e.g. `1-20`)",
+                crate::service::wire::printable(text, 40)
+            ),
+        )
+    })
+}
+
+/// Server-sent events of an analysis.
+///
+/// A `status` event (a `JobStatus`) first, then `progress` events (a `ProgressEvent` each) as
+/// spin points finish, then a final `status` event; the stream then ends (also when the
+/// service shuts down).
 #[utoipa::path(
     get,
     path = "/v1/analyses/{id}/events",
     tag = "analyses",
-    params(("id" = String, Path, description = "Job id")),
+    params(
+        ("id" = String, Path, description = "Job id"),
+        ("Last-Event-ID" = Option<String>, Header, description = "Reconnection: the `id` of the last event received. The stream then skips the initial status and the progress up to it; the final status always comes.", example = "1-20"),
+    ),
     responses(
-        (status = 200, description = "`text/event-stream`: `event: status` (data: a JobStatus), `event: progress` (data: a ProgressEvent), ..., `event: status` (final)", content_type = "text/event-stream", body = ProgressEvent),
+        (status = 200, description = "`text/event-stream`. The first and the last event are `event: status` with a JobStatus as `data`; the others are `event: progress` with a ProgressEvent. Every event has an `id` `ATTEMPT-POINTS` (the job's attempt, 0 while first queued, and the spin points done in it), growing along the stream; the first event carries `retry: 2000` (ms). Reconnect with `Last-Event-ID` to continue after the last event seen.",
+            content_type = "text/event-stream", body = inline(EventData)),
+        (status = 400, description = "`Last-Event-ID` is not an id of this stream", body = Problem, content_type = "application/problem+json"),
         (status = 404, description = "No such job", body = Problem, content_type = "application/problem+json"),
     )
 )]
 pub async fn events(
     State(ctx): State<AppState>,
-    Path(id): Path<String>,
+    ApiPath(id): ApiPath<String>,
+    headers: HeaderMap,
 ) -> Result<Sse<impl Stream<Item = Result<Event, Infallible>>>, ApiError> {
+    let resume = last_event_id(&headers)?;
     // Subscribe before reading the store, so no transition is missed in between.
     let live = ctx.pool.live(&id);
     let rx = live.as_ref().map(|l| l.subscribe());
     drop(live);
     let rec = record(&ctx, &id).await?;
-    let first = status_event(&job_status(&ctx, &rec));
+    let status = job_status(&ctx, &rec);
     let terminal = rec.state.is_terminal();
+    // The attempt of a running job; for a queued one, the attempt about to start.
+    let run_attempt = match rec.state {
+        JobState::Queued => rec.attempts + 1,
+        _ => rec.attempts,
+    };
+    let queued_attempt = rec.attempts;
+    let first_at = Position::of(&status);
+    // A resumed stream skips the initial status; a finished job's only event is the final one.
+    let (first, mut last) = match resume {
+        Some(seen) => (None, seen),
+        None if terminal => (None, first_at),
+        None => (Some(status_event(&status, first_at)), first_at),
+    };
     let progress = match (rx, terminal) {
         (Some(rx), false) => WatchStream::new(rx)
             .take_while(|s: &LiveState| {
                 let go = !s.state.is_terminal();
                 async move { go }
             })
-            .map(|s| {
-                let ev = ProgressEvent {
-                    status: s.state,
-                    points_done: s.points_done,
-                    points_total: s.points_total,
-                    spin_rad_s: s.spin_rad_s,
+            .filter_map(move |s| {
+                let at = Position {
+                    attempt: if s.state == JobState::Running {
+                        run_attempt
+                    } else {
+                        queued_attempt
+                    },
+                    points: s.points_done,
                 };
-                Ok(Event::default()
-                    .event("progress")
-                    .json_data(&ev)
-                    .unwrap_or_else(|_| Event::default().event("progress")))
+                let event = (at > last).then(|| {
+                    last = at;
+                    progress_event(&s, at)
+                });
+                future::ready(event)
             })
             .boxed(),
         _ => stream::empty().boxed(),
     };
-    let last = {
+    let fin = {
         let ctx = ctx.clone();
         let id = id.clone();
         stream::once(async move {
-            match (terminal, record(&ctx, &id).await) {
-                (true, _) => None,
-                (false, Ok(rec)) => Some(Ok(status_event(&job_status(&ctx, &rec)))),
-                (false, Err(_)) => None,
+            if terminal {
+                return Some(status_event(&status, first_at));
+            }
+            // The record is written before the live channel announces the end.
+            match record(&ctx, &id).await {
+                Ok(rec) => {
+                    let s = job_status(&ctx, &rec);
+                    Some(status_event(&s, Position::of(&s)))
+                }
+                Err(_) => None,
             }
         })
-        .filter_map(|e| async move { e })
+        .filter_map(future::ready)
     };
-    let stream = stream::once(async move { Ok(first) })
+    let stream = stream::iter(first)
         .chain(progress)
-        .chain(last)
-        .take_until(shutting_down(ctx.shutdown.clone()));
+        .chain(fin)
+        .take_until(shutting_down(ctx.shutdown.clone()))
+        .enumerate()
+        .map(|(i, ev)| {
+            Ok(if i == 0 {
+                ev.retry(Duration::from_millis(RETRY_MS))
+            } else {
+                ev
+            })
+        });
     Ok(Sse::new(stream).keep_alive(KeepAlive::default()))
 }
 
-fn status_event(status: &JobStatus) -> Event {
+fn status_event(status: &JobStatus, at: Position) -> Event {
     Event::default()
         .event("status")
+        .id(at.id())
         .json_data(status)
-        .unwrap_or_else(|_| Event::default().event("status"))
+        .unwrap_or_else(|_| Event::default().event("status").id(at.id()))
+}
+
+fn progress_event(s: &LiveState, at: Position) -> Event {
+    let ev = ProgressEvent {
+        status: s.state,
+        points_done: s.points_done,
+        points_total: s.points_total,
+        spin_rad_s: s.spin_rad_s,
+    };
+    Event::default()
+        .event("progress")
+        .id(at.id())
+        .json_data(&ev)
+        .unwrap_or_else(|_| Event::default().event("progress").id(at.id()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn positions_order_as_number_pairs() {
+        let p = |s: &str| Position::parse(s);
+        assert_eq!(
+            p("2-10"),
+            Some(Position {
+                attempt: 2,
+                points: 10
+            })
+        );
+        assert!(p("1-9") < p("1-10") && p("1-2000") < p("2-0"));
+        for bad in ["", "1", "1-", "-1", "a-1", "1-2-3", "1 -2", "+1-2"] {
+            assert_eq!(p(bad), None, "{bad}");
+        }
+        assert_eq!(p("3-7").map(|x| x.id()), Some("3-7".to_string()));
+    }
 }

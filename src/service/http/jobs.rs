@@ -1,17 +1,20 @@
 //! `/v1/analyses/{id}`: status, result, input, cancel, and the list; the helpers the other
 //! analysis handlers share.
 
+use super::path::ApiPath;
 use super::query::{in_range, ApiQuery, ListQuery};
 use super::{blocking, shutting_down, AppState};
 use crate::analysis::{AnalysisRequest, AnalysisResult};
+use crate::service::auth::Client;
 use crate::service::dto::{JobList, JobStatus};
 use crate::service::problem::{ApiError, Problem};
 use crate::service::queue::CancelOutcome;
 use crate::service::store::{JobRecord, JobState};
-use axum::extract::{Path, State};
+use axum::extract::State;
 use axum::http::{header, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
+use std::sync::atomic::Ordering;
 use std::time::Duration;
 
 pub(super) fn json_response(status: StatusCode, body: String) -> Response {
@@ -71,7 +74,7 @@ pub(super) async fn wait_terminal(ctx: &AppState, id: &str, timeout: Duration) {
 )]
 pub async fn status(
     State(ctx): State<AppState>,
-    Path(id): Path<String>,
+    ApiPath(id): ApiPath<String>,
 ) -> Result<Json<JobStatus>, ApiError> {
     let rec = record(&ctx, &id).await?;
     Ok(Json(job_status(&ctx, &rec)))
@@ -91,7 +94,7 @@ pub async fn status(
 )]
 pub async fn result(
     State(ctx): State<AppState>,
-    Path(id): Path<String>,
+    ApiPath(id): ApiPath<String>,
 ) -> Result<Response, ApiError> {
     let rec = record(&ctx, &id).await?;
     require_succeeded(&rec)?;
@@ -148,7 +151,7 @@ pub(super) fn require_succeeded(rec: &JobRecord) -> Result<(), ApiError> {
 )]
 pub async fn input(
     State(ctx): State<AppState>,
-    Path(id): Path<String>,
+    ApiPath(id): ApiPath<String>,
 ) -> Result<Response, ApiError> {
     let rec = record(&ctx, &id).await?;
     Ok(json_response(StatusCode::OK, rec.input_json))
@@ -158,7 +161,8 @@ pub async fn input(
 ///
 /// A queued job is cancelled at once (200). A running one stops at its next spin point:
 /// the answer waits up to 2 s for that (200 with the final status), else it is 202 and the
-/// job is still `running` for a moment.
+/// job is still `running` for a moment. With tokens configured, only the client (token) that
+/// submitted the job may cancel it.
 #[utoipa::path(
     delete,
     path = "/v1/analyses/{id}",
@@ -173,8 +177,20 @@ pub async fn input(
 )]
 pub async fn cancel(
     State(ctx): State<AppState>,
-    Path(id): Path<String>,
+    client: Client,
+    ApiPath(id): ApiPath<String>,
 ) -> Result<Response, ApiError> {
+    let owner = record(&ctx, &id).await?.owner;
+    if !client.may_cancel(&owner) {
+        ctx.metrics.auth_forbidden.fetch_add(1, Ordering::Relaxed);
+        tracing::warn!(job = %id, owner = %owner, "cancellation refused: another client's job");
+        return Err(ApiError::new(
+            StatusCode::FORBIDDEN,
+            "forbidden",
+            "Not this client's analysis",
+            format!("job `{id}` was submitted by another client; only its owner may cancel it"),
+        ));
+    }
     let pool = ctx.pool.clone();
     let key = id.clone();
     let outcome = blocking(move || pool.cancel(&key)).await??;

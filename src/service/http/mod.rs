@@ -3,11 +3,14 @@
 
 pub(crate) mod events;
 pub(crate) mod jobs;
+pub(crate) mod middleware;
 pub(crate) mod modes;
+pub(crate) mod path;
 pub(crate) mod query;
 pub(crate) mod submit;
 pub(crate) mod system;
 
+use super::auth::Access;
 use super::metrics::Metrics;
 use super::openapi::ApiDoc;
 use super::problem::ApiError;
@@ -28,7 +31,7 @@ use tower_http::request_id::{
 };
 use tower_http::trace::TraceLayer;
 use utoipa::OpenApi;
-use utoipa_swagger_ui::SwaggerUi;
+use utoipa_swagger_ui::{Config, SwaggerUi};
 
 /// Everything a handler may use.
 pub struct Ctx {
@@ -45,6 +48,10 @@ pub struct Ctx {
     pub max_wait: Duration,
     /// Turns true when the service starts shutting down (ends event streams and waits).
     pub shutdown: watch::Receiver<bool>,
+    /// Tokens and the per-client quota (`auth`).
+    pub access: Arc<Access>,
+    /// The secret path of the synthetic requests standing for refused ones (`wire`).
+    pub refused_path: String,
 }
 
 pub type AppState = Arc<Ctx>;
@@ -115,6 +122,7 @@ pub fn cors(origins: &[String]) -> Result<Option<CorsLayer>, String> {
             .allow_headers([
                 header::CONTENT_TYPE,
                 header::ACCEPT,
+                header::AUTHORIZATION,
                 HeaderName::from_static("prefer"),
                 HeaderName::from_static(X_REQUEST_ID),
                 HeaderName::from_static("last-event-id"),
@@ -122,6 +130,7 @@ pub fn cors(origins: &[String]) -> Result<Option<CorsLayer>, String> {
             .expose_headers([
                 header::LOCATION,
                 header::RETRY_AFTER,
+                header::WWW_AUTHENTICATE,
                 HeaderName::from_static(X_REQUEST_ID),
                 HeaderName::from_static("preference-applied"),
             ])
@@ -147,15 +156,30 @@ pub fn router(ctx: AppState, max_body_bytes: usize, cors: Option<CorsLayer>) -> 
         .route("/readyz", get(system::readyz))
         .route("/metrics", get(system::metrics))
         .route("/", get(system::root))
-        .merge(SwaggerUi::new("/docs").url("/openapi.json", ApiDoc::openapi()))
+        .merge(
+            SwaggerUi::new("/docs")
+                .url("/openapi.json", ApiDoc::openapi())
+                // The UI's default validator is an external service: a browser would call it.
+                .config(Config::from("/openapi.json").validator_url("none")),
+        )
         .fallback(system::not_found)
         .method_not_allowed_fallback(system::method_not_allowed)
         .layer(DefaultBodyLimit::max(max_body_bytes))
-        .with_state(ctx);
+        .layer(axum::middleware::from_fn_with_state(
+            ctx.access.clone(),
+            super::auth::authenticate,
+        ))
+        .with_state(ctx.clone());
     let api = match cors {
         Some(c) => api.layer(c),
         None => api,
     };
+    let api = api
+        .layer(axum::middleware::from_fn(middleware::problems_for_errors))
+        .layer(axum::middleware::from_fn_with_state(
+            ctx,
+            middleware::refused_requests,
+        ));
     let make_id = MakeId {
         counter: Arc::new(AtomicU64::new(1)),
         prefix: random_prefix(),
@@ -170,7 +194,22 @@ pub fn router(ctx: AppState, max_body_bytes: usize, cors: Option<CorsLayer>) -> 
                         .get(X_REQUEST_ID)
                         .and_then(|v| v.to_str().ok())
                         .unwrap_or("-");
-                    tracing::info_span!("request", request_id = %id, method = %req.method(), uri = %req.uri())
+                    let span = tracing::info_span!(
+                        "request",
+                        request_id = %id,
+                        method = %req.method(),
+                        uri = %req.uri(),
+                        client = tracing::field::Empty
+                    );
+                    if let Some(refused) = req.extensions().get::<middleware::RefusedRequestId>() {
+                        span.in_scope(|| {
+                            tracing::info!(
+                                refused_id = %refused.0,
+                                "client x-request-id refused (allowed: 1 to 64 of A-Z a-z 0-9 . _ : -); generated one"
+                            )
+                        });
+                    }
+                    span
                 })
                 .on_response(
                     |resp: &axum::http::Response<_>, latency: Duration, _span: &tracing::Span| {
@@ -185,4 +224,5 @@ pub fn router(ctx: AppState, max_body_bytes: usize, cors: Option<CorsLayer>) -> 
                 ),
         )
         .layer(SetRequestIdLayer::new(x_request_id, make_id))
+        .layer(axum::middleware::from_fn(middleware::sanitize_request_id))
 }

@@ -4,6 +4,7 @@
 use super::jobs::{job_status, location, record, wait_terminal};
 use super::{blocking, AppState};
 use crate::analysis::{paper_preset, parse_request, validate, AnalysisRequest, SOLVER_VERSION};
+use crate::service::auth::Client;
 use crate::service::canonical::canonical_json;
 use crate::service::dto::JobStatus;
 use crate::service::problem::{ApiError, Problem};
@@ -75,13 +76,14 @@ fn prefer_wait(headers: &HeaderMap) -> Option<u64> {
 )]
 pub async fn submit(
     State(ctx): State<AppState>,
+    client: Client,
     headers: HeaderMap,
     body: Result<Bytes, BytesRejection>,
 ) -> Result<Response, ApiError> {
     let request = checked_request(&ctx, &headers, body).inspect_err(|_| {
         ctx.metrics.rejected_invalid.fetch_add(1, Ordering::Relaxed);
     })?;
-    let mut rec = queue(&ctx, &request).await?;
+    let mut rec = queue(&ctx, &request, client).await?;
     let applied = prefer_wait(&headers).map(|w| w.min(ctx.max_wait.as_secs()));
     if let Some(wait) = applied {
         if !rec.state.is_terminal() && wait > 0 {
@@ -141,13 +143,18 @@ fn checked_request(
     Ok(request)
 }
 
-/// Queues the request (or finds the identical job).
-async fn queue(ctx: &AppState, request: &AnalysisRequest) -> Result<JobRecord, ApiError> {
+/// Queues the request for `client` (or finds the identical job).
+async fn queue(
+    ctx: &AppState,
+    request: &AnalysisRequest,
+    client: Client,
+) -> Result<JobRecord, ApiError> {
     let canonical = canonical_json(request)
         .map_err(|e| ApiError::internal(format!("could not encode the request: {e}")))?;
     let points = request.spin.rates().len();
     let pool = ctx.pool.clone();
-    let submitted = blocking(move || pool.submit(&canonical, SOLVER_VERSION, points)).await?;
+    let submitted =
+        blocking(move || pool.submit(&canonical, SOLVER_VERSION, points, &client)).await?;
     match submitted {
         Ok(Submitted::New(rec)) => {
             ctx.metrics.submitted.fetch_add(1, Ordering::Relaxed);
@@ -166,6 +173,23 @@ async fn queue(ctx: &AppState, request: &AnalysisRequest) -> Result<JobRecord, A
                 "queue-full",
                 "The job queue is full",
                 format!("{n} jobs are waiting (the limit); retry later"),
+            )
+            .retry_after(ctx.retry_after_s))
+        }
+        Err(SubmitError::Quota {
+            client,
+            queued,
+            limit,
+        }) => {
+            ctx.metrics.rejected_quota.fetch_add(1, Ordering::Relaxed);
+            Err(ApiError::new(
+                StatusCode::TOO_MANY_REQUESTS,
+                "quota-exceeded",
+                "Too many queued jobs for this client",
+                format!(
+                    "client `{client}` has {queued} queued jobs, the most allowed \
+                     (--max-queued-per-client {limit}); retry when one has started"
+                ),
             )
             .retry_after(ctx.retry_after_s))
         }

@@ -1,11 +1,12 @@
 //! Presets, health, readiness, metrics, fallbacks.
 
+use super::path::ApiPath;
 use super::{blocking, AppState};
 use crate::analysis::{paper_preset, AnalysisRequest, SOLVER_VERSION};
 use crate::service::dto::{Health, PresetInfo, Readiness};
 use crate::service::metrics::Snapshot;
 use crate::service::problem::{ApiError, Problem};
-use axum::extract::{Path, State};
+use axum::extract::State;
 use axum::http::{header, HeaderValue, StatusCode, Uri};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
@@ -51,7 +52,7 @@ pub async fn presets() -> Json<Vec<PresetInfo>> {
         (status = 404, description = "No such preset", body = Problem, content_type = "application/problem+json"),
     )
 )]
-pub async fn preset(Path(name): Path<String>) -> Result<Json<AnalysisRequest>, ApiError> {
+pub async fn preset(ApiPath(name): ApiPath<String>) -> Result<Json<AnalysisRequest>, ApiError> {
     presets_list()
         .into_iter()
         .find(|(n, _, _)| *n == name)
@@ -79,34 +80,57 @@ pub async fn healthz() -> Json<Health> {
     })
 }
 
-/// Readiness: the store answers, every worker thread is alive, and jobs are taken.
+/// The store's health (file still the one opened, writable); the error names the path.
+pub(super) async fn store_health(ctx: &AppState) -> Result<(), String> {
+    let store = ctx.store.clone();
+    match blocking(move || store.health()).await {
+        Ok(Ok(())) => Ok(()),
+        Ok(Err(e)) => Err(e.to_string()),
+        Err(e) => Err(e.problem.detail),
+    }
+}
+
+/// Readiness: the store is the file opened and writable, every worker thread is alive, jobs
+/// are taken (not shutting down) and the queue has room.
 #[utoipa::path(
     get,
     path = "/readyz",
     tag = "operations",
     responses(
         (status = 200, description = "Ready", body = Readiness),
-        (status = 503, description = "Not ready (store down, a worker lost, or shutting down)", body = Readiness),
+        (status = 503, description = "Not ready: `reasons` says why (`store_unavailable` with `store_error` naming the file, `workers_lost`, `shutting_down`, `queue_full`)", body = Readiness),
     )
 )]
 pub async fn readyz(State(ctx): State<AppState>) -> Response {
-    let store = ctx.store.clone();
-    let store_ok = matches!(blocking(move || store.ping()).await, Ok(Ok(())));
+    let store_error = store_health(&ctx).await.err();
+    if let Some(e) = &store_error {
+        tracing::warn!(error = %e, "not ready: the store is unavailable");
+    }
     let pool = &ctx.pool;
-    let accepting = !pool.is_closed() && !*ctx.shutdown.borrow();
-    let r = Readiness {
-        store: store_ok,
-        workers: pool.workers(),
-        workers_alive: pool.alive_workers(),
-        accepting_jobs: accepting,
-        queue_depth: pool.queue_depth(),
-        queue_capacity: pool.capacity(),
-        status: String::new(),
-    };
-    let ready = r.store && r.workers_alive == r.workers && r.workers > 0 && accepting;
+    let shutting_down = pool.is_closed() || *ctx.shutdown.borrow();
+    let (workers, alive) = (pool.workers(), pool.alive_workers());
+    let (depth, capacity) = (pool.queue_depth(), pool.capacity());
+    let reasons: Vec<String> = [
+        (store_error.is_some(), "store_unavailable"),
+        (workers == 0 || alive < workers, "workers_lost"),
+        (shutting_down, "shutting_down"),
+        (depth >= capacity, "queue_full"),
+    ]
+    .into_iter()
+    .filter(|(hit, _)| *hit)
+    .map(|(_, why)| why.to_string())
+    .collect();
+    let ready = reasons.is_empty();
     let r = Readiness {
         status: if ready { "ready" } else { "not_ready" }.to_string(),
-        ..r
+        store: store_error.is_none(),
+        workers,
+        workers_alive: alive,
+        accepting_jobs: !shutting_down && store_error.is_none() && depth < capacity,
+        queue_depth: depth,
+        queue_capacity: capacity,
+        reasons,
+        store_error,
     };
     let code = if ready {
         StatusCode::OK
@@ -117,7 +141,8 @@ pub async fn readyz(State(ctx): State<AppState>) -> Response {
 }
 
 /// Prometheus metrics (text exposition format 0.0.4): queue depth, workers, jobs by status,
-/// submissions, solve-time histogram.
+/// submissions, refusals (quota, authentication, malformed requests), store health,
+/// solve-time histogram.
 #[utoipa::path(
     get,
     path = "/metrics",
@@ -125,8 +150,10 @@ pub async fn readyz(State(ctx): State<AppState>) -> Response {
     responses((status = 200, description = "Metrics", content_type = "text/plain; version=0.0.4", body = String))
 )]
 pub async fn metrics(State(ctx): State<AppState>) -> Result<Response, ApiError> {
+    let store_up = store_health(&ctx).await.is_ok();
     let store = ctx.store.clone();
-    let jobs = blocking(move || store.counts()).await??;
+    // The job counts are left out (not an error) when the store cannot answer.
+    let jobs = blocking(move || store.counts()).await?.unwrap_or_default();
     let pool = &ctx.pool;
     let text = ctx.metrics.render(&Snapshot {
         queue_depth: pool.queue_depth(),
@@ -135,6 +162,9 @@ pub async fn metrics(State(ctx): State<AppState>) -> Result<Response, ApiError> 
         workers_alive: pool.alive_workers(),
         workers_busy: pool.busy_workers(),
         jobs,
+        store_up,
+        max_queued_per_client: ctx.access.max_queued_per_client,
+        tokens: ctx.access.tokens.len(),
     });
     let mut resp = text.into_response();
     resp.headers_mut().insert(
