@@ -30,6 +30,8 @@ use tokio::net::{TcpListener, TcpStream};
 pub const MAX_HEAD_BYTES: usize = 64 * 1024;
 /// Most header fields in a request head (hyper's limit too).
 pub const MAX_HEADERS: usize = 100;
+/// Largest `Content-Length` hyper represents (larger ones it refuses with a bare status).
+const MAX_CONTENT_LENGTH: u64 = u64::MAX - 2;
 /// A request line may be this much longer than its target (method, version, spaces).
 const REQUEST_LINE_SLACK: usize = 64;
 /// Longest chunk-size line or trailer field before the guard stops framing the connection
@@ -308,6 +310,12 @@ impl Tracker {
                         ),
                     )
                 })?;
+                if n > MAX_CONTENT_LENGTH {
+                    return Err(Refusal::new(
+                        400,
+                        format!("Content-Length {n} is larger than any body this server reads"),
+                    ));
+                }
                 if length.is_some_and(|m| m != n) {
                     return Err(Refusal::new(
                         400,
@@ -738,6 +746,10 @@ mod tests {
         assert_eq!(
             status(b"POST / HTTP/1.1\r\ncontent-length: 2, 2\r\n\r\nab"),
             None
+        );
+        assert_eq!(
+            status(b"POST / HTTP/1.1\r\ncontent-length: 18446744073709551615\r\n\r\n"),
+            Some(400)
         );
         assert_eq!(
             status(b"POST / HTTP/1.1\r\ntransfer-encoding: gzip\r\n\r\n"),
