@@ -48,7 +48,8 @@ pid=$!
 
 url=""
 for _ in $(seq 1 300); do
-    url="$(sed -n 's/^listening on //p' "$tmp/stdout" 2>/dev/null | head -n1)"
+    # The server may not have created its stdout file yet (set -e with pipefail would stop here).
+    url="$( { sed -n 's/^listening on //p' "$tmp/stdout" 2>/dev/null || true; } | head -n1)"
     [ -n "$url" ] && break
     kill -0 "$pid" 2>/dev/null || { echo "the server exited:"; cat "$tmp/stderr"; exit 1; }
     sleep 0.1
