@@ -135,3 +135,28 @@ fn an_invalid_override_is_refused_with_the_field() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("/spin/to_rad_s"), "{err}");
 }
+
+/// The README's configuration table is the user's reference: every flag of `serve --help`
+/// has a row, with its environment variable.
+#[test]
+fn readme_lists_every_serve_flag() {
+    let out = boomcuf().args(["serve", "--help"]).output().expect("run");
+    let help = String::from_utf8_lossy(&out.stdout);
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md"))
+        .expect("README.md");
+    let flags: Vec<&str> = help
+        .lines()
+        .filter_map(|l| l.trim_start().strip_prefix("--"))
+        .filter_map(|l| l.split([' ', '=']).next())
+        .filter(|f| *f != "help")
+        .collect();
+    assert!(flags.len() > 20, "serve --help lists its flags: {help}");
+    let missing: Vec<&&str> = flags
+        .iter()
+        .filter(|f| !readme.contains(&format!("| `--{f}` | `BOOMCUF_")))
+        .collect();
+    assert!(
+        missing.is_empty(),
+        "README configuration table lacks {missing:?}"
+    );
+}

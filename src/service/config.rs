@@ -60,10 +60,11 @@ pub struct ServeArgs {
     #[arg(long, env = "BOOMCUF_MAX_SPIN_POINTS", default_value_t = Limits::default().max_spin_points)]
     pub max_spin_points: usize,
 
-    /// Largest estimated peak memory of one job [MiB] (the cost model of docs/reliability.md;
-    /// `--workers` such jobs must fit the machine).
-    #[arg(long, env = "BOOMCUF_MAX_JOB_MEMORY_MIB", default_value_t = Limits::default().max_job_memory_bytes / 1048576.0)]
-    pub max_job_memory_mib: f64,
+    /// Largest estimated peak memory of one job [MiB] (the cost model of docs/reliability.md).
+    /// Default: 4096, or less so that `--workers` such jobs fit in 80 % of the machine's (or
+    /// the container's) memory; a larger value given here is taken, with a warning.
+    #[arg(long, env = "BOOMCUF_MAX_JOB_MEMORY_MIB")]
+    pub max_job_memory_mib: Option<f64>,
 
     /// Largest estimated work of one job on the reference machine [s].
     #[arg(long, env = "BOOMCUF_MAX_JOB_WORK_S", default_value_t = Limits::default().max_job_work_s)]
@@ -107,6 +108,33 @@ pub struct ServeArgs {
     /// Log format on stderr.
     #[arg(long, env = "BOOMCUF_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
     pub log_format: LogFormat,
+
+    // Reliability (docs/reliability.md): fairness, authentication, request limits.
+    /// Jobs one client may have waiting in the queue (the client: its token's name, or its
+    /// address without tokens); beyond it a submission gets 429 with Retry-After.
+    #[arg(long, env = "BOOMCUF_MAX_QUEUED_PER_CLIENT", default_value_t = 16,
+          value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    pub max_queued_per_client: u32,
+
+    /// Bearer tokens, one `name sha256hex` a line (`#` comments): the SHA-256 of each token,
+    /// never the token. With tokens, everything under /v1 needs `Authorization: Bearer`.
+    #[arg(long, env = "BOOMCUF_TOKENS_FILE", value_name = "FILE")]
+    pub tokens_file: Option<PathBuf>,
+
+    /// Bearer tokens as `name:sha256hex,...` (together with --tokens-file's).
+    #[arg(
+        long,
+        env = "BOOMCUF_TOKENS",
+        value_name = "NAME:SHA256,...",
+        hide_env_values = true
+    )]
+    pub tokens: Option<String>,
+
+    /// Longest request target (path and query) [bytes]; a longer one gets 414 before it is
+    /// parsed.
+    #[arg(long, env = "BOOMCUF_MAX_URI_BYTES", default_value_t = 8192,
+          value_parser = clap::value_parser!(u32).range(256..=65_000))]
+    pub max_uri_bytes: u32,
 }
 
 /// How jobs use the cores.
@@ -114,6 +142,69 @@ pub struct ServeArgs {
 pub struct Parallelism {
     pub workers: usize,
     pub run: RunSettings,
+}
+
+/// Share of the machine's memory the workers' jobs may take together (the rest: the HTTP
+/// side, the store's cache, the mode-shape meshes being encoded, the operating system).
+pub const JOB_MEMORY_SHARE: f64 = 0.8;
+
+/// The per-job memory limit: given, or the default fitted to the machine.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JobMemory {
+    pub limit_bytes: f64,
+    pub workers: usize,
+    /// The machine's or container's memory, when it could be read [bytes].
+    pub machine_bytes: Option<f64>,
+    /// The limit was given (`--max-job-memory-mib`), not chosen.
+    pub given: bool,
+}
+
+impl JobMemory {
+    pub fn choose(given_mib: Option<f64>, workers: usize, machine_bytes: Option<f64>) -> JobMemory {
+        let default = Limits::default().max_job_memory_bytes;
+        let fitted = |m: f64| JOB_MEMORY_SHARE * m / workers.max(1) as f64;
+        let limit_bytes = match (given_mib, machine_bytes) {
+            (Some(mib), _) => mib * 1048576.0,
+            (None, Some(m)) => default.min(fitted(m)),
+            (None, None) => default,
+        };
+        JobMemory {
+            limit_bytes,
+            workers,
+            machine_bytes,
+            given: given_mib.is_some(),
+        }
+    }
+
+    /// True when `workers` jobs at the limit would need more than the machine's share.
+    pub fn oversubscribed(&self) -> bool {
+        self.machine_bytes
+            .is_some_and(|m| self.limit_bytes * self.workers as f64 > JOB_MEMORY_SHARE * m)
+    }
+}
+
+/// The memory this process may use [bytes]: the smaller of the machine's (`MemTotal`) and the
+/// control group's limit (a container's `--memory`), if either can be read.
+pub fn machine_memory_bytes() -> Option<f64> {
+    let total = std::fs::read_to_string("/proc/meminfo").ok().and_then(|s| {
+        s.lines()
+            .find_map(|l| l.strip_prefix("MemTotal:"))
+            .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<f64>().ok())
+            .map(|kib| kib * 1024.0)
+    });
+    // cgroup v2, then v1 (whose "no limit" is a huge number).
+    let cgroup = [
+        "/sys/fs/cgroup/memory.max",
+        "/sys/fs/cgroup/memory/memory.limit_in_bytes",
+    ]
+    .iter()
+    .find_map(|p| std::fs::read_to_string(p).ok())
+    .and_then(|s| s.trim().parse::<f64>().ok())
+    .filter(|&b| b > 0.0 && b < 1e18);
+    match (total, cgroup) {
+        (Some(t), Some(c)) => Some(t.min(c)),
+        (t, c) => t.or(c),
+    }
 }
 
 pub fn cores() -> usize {
@@ -129,11 +220,17 @@ impl ServeArgs {
             max_elements: self.max_elements,
             max_modes: self.max_modes,
             max_spin_points: self.max_spin_points,
-            max_job_memory_bytes: self.max_job_memory_mib * 1048576.0,
+            max_job_memory_bytes: self.job_memory().limit_bytes,
             max_job_work_s: self.max_job_work_s,
             max_mesh_points: self.max_mesh_points,
             max_mesh_point_modes: self.max_mesh_point_modes,
         }
+    }
+
+    /// The per-job memory limit and what it was chosen from.
+    pub fn job_memory(&self) -> JobMemory {
+        let workers = self.parallelism().map_or(1, |p| p.workers);
+        JobMemory::choose(self.max_job_memory_mib, workers, machine_memory_bytes())
     }
 
     /// Workers and threads per job; refuses nested threading (several multi-threaded jobs).
@@ -167,8 +264,12 @@ impl ServeArgs {
         if !(self.shutdown_grace_s.is_finite() && self.shutdown_grace_s >= 0.0) {
             return Err("--shutdown-grace-s must be a non-negative number".to_string());
         }
-        if !(self.max_job_memory_mib.is_finite() && self.max_job_memory_mib > 0.0) {
-            return Err("--max-job-memory-mib must be a positive number".to_string());
+        if let Some(mib) = self.max_job_memory_mib {
+            if !(mib.is_finite() && mib > 0.0) {
+                return Err(format!(
+                    "--max-job-memory-mib must be a positive number of MiB, not {mib:?}"
+                ));
+            }
         }
         if !(self.max_job_work_s.is_finite() && self.max_job_work_s > 0.0) {
             return Err("--max-job-work-s must be a positive number of seconds".to_string());
@@ -214,5 +315,24 @@ mod tests {
             .parallelism()
             .is_err());
         assert!(T::try_parse_from(["t", "--workers", "0"]).is_err());
+    }
+
+    #[test]
+    fn job_memory_fits_the_workers_into_the_machine() {
+        const GIB: f64 = 1024.0 * 1024.0 * 1024.0;
+        // 24 GiB, 2 workers: the 4 GiB default fits (2 x 4 <= 0.8 x 24).
+        let m = JobMemory::choose(None, 2, Some(24.0 * GIB));
+        assert_eq!(m.limit_bytes, 4.0 * GIB);
+        assert!(!m.oversubscribed() && !m.given);
+        // 16 GiB, 8 workers: lowered to 0.8 x 16 / 8 = 1.6 GiB.
+        let m = JobMemory::choose(None, 8, Some(16.0 * GIB));
+        assert!((m.limit_bytes - 1.6 * GIB).abs() < 1.0);
+        assert!(!m.oversubscribed());
+        // Given: taken as is, and flagged when it does not fit.
+        let m = JobMemory::choose(Some(8192.0), 4, Some(16.0 * GIB));
+        assert_eq!(m.limit_bytes, 8.0 * GIB);
+        assert!(m.given && m.oversubscribed());
+        // Unknown machine: the default.
+        assert_eq!(JobMemory::choose(None, 64, None).limit_bytes, 4.0 * GIB);
     }
 }

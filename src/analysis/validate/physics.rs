@@ -87,7 +87,9 @@ fn check_strain(c: &mut Checker, req: &AnalysisRequest, boom_mass_kg: f64) {
         c.fail(
             "/spin",
             format!(
-                "at {omega:?} rad/s the centrifugal strain at the root would be {strain:.3e},                  more than the linear model's {MAX_CENTRIFUGAL_STRAIN:?}: spin this boom at most                  about {allowed:.4e} rad/s (or stiffen or shorten it)"
+                "at {omega:?} rad/s the centrifugal strain at the root would be {strain:.3e}, \
+                 more than the linear model's {MAX_CENTRIFUGAL_STRAIN:?}: spin this boom at most \
+                 about {allowed:.4e} rad/s (or stiffen or shorten it)"
             ),
         );
     }

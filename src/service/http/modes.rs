@@ -1,15 +1,16 @@
 //! `GET /v1/analyses/{id}/modes/{k}`: mode-shape meshes, computed on demand and cached.
 
 use super::jobs::{record, require_succeeded};
+use super::path::ApiPath;
 use super::query::{in_range, ApiQuery, ModeShapeQuery};
 use super::{blocking, AppState};
 use crate::analysis::request::ModeShapeOutput;
 use crate::analysis::result::ModeShapeSet;
-use crate::analysis::validate::check_mesh;
+use crate::analysis::validate::{check_mesh, MAX_SPIN_RAD_S};
 use crate::analysis::AnalysisRequest;
 use crate::service::problem::{ApiError, Problem, ProblemField};
-use crate::service::queue::{ShapeError, SubmitError};
-use axum::extract::{Path, State};
+use crate::service::queue::{ShapeError, ShapeRefused};
+use axum::extract::State;
 use axum::http::StatusCode;
 use axum::response::{IntoResponse, Response};
 use axum::Json;
@@ -38,7 +39,7 @@ use axum::Json;
 )]
 pub async fn mode_shape(
     State(ctx): State<AppState>,
-    Path((id, k)): Path<(String, String)>,
+    ApiPath((id, k)): ApiPath<(String, String)>,
     ApiQuery(q): ApiQuery<ModeShapeQuery>,
 ) -> Result<Response, ApiError> {
     let rec = record(&ctx, &id).await?;
@@ -112,7 +113,7 @@ fn mode_number(k: &str, modes: usize) -> Result<usize, ApiError> {
 fn sweep_point_near(rates: &[f64], want: Option<f64>) -> Result<f64, ApiError> {
     match want {
         None => Ok(rates.first().copied().unwrap_or(0.0)),
-        Some(want) if want.is_finite() => Ok(rates
+        Some(want) if (0.0..=MAX_SPIN_RAD_S).contains(&want) => Ok(rates
             .iter()
             .copied()
             .min_by(|a, b| (a - want).abs().total_cmp(&(b - want).abs()))
@@ -120,7 +121,7 @@ fn sweep_point_near(rates: &[f64], want: Option<f64>) -> Result<f64, ApiError> {
         Some(want) => Err(ApiError::bad_parameter(
             "query",
             "spin",
-            format!("`{want}` is not a finite number [rad/s]"),
+            format!("`{want:?}` is not a spin rate in [0, {MAX_SPIN_RAD_S:?}] rad/s"),
         )),
     }
 }
@@ -141,7 +142,7 @@ async fn compute_and_cache(
     };
     let ticket = match ctx.pool.solve_shapes(request, at.spin, output) {
         Ok(t) => t,
-        Err(SubmitError::Full(n)) => {
+        Err(ShapeRefused::Full(n)) => {
             return Err(ApiError::new(
                 StatusCode::SERVICE_UNAVAILABLE,
                 "shape-queue-full",
@@ -150,7 +151,7 @@ async fn compute_and_cache(
             )
             .retry_after(ctx.retry_after_s))
         }
-        Err(SubmitError::ShuttingDown) => {
+        Err(ShapeRefused::ShuttingDown) => {
             return Err(ApiError::new(
                 StatusCode::SERVICE_UNAVAILABLE,
                 "shutting-down",
@@ -159,7 +160,6 @@ async fn compute_and_cache(
             )
             .retry_after(ctx.retry_after_s))
         }
-        Err(SubmitError::Store(e)) => return Err(e.into()),
     };
     let set = ticket.result().await.map_err(|e| match e {
         ShapeError::Solver(msg) => ApiError::new(

@@ -89,7 +89,7 @@ pub fn in_range(name: &str, v: usize, lo: usize, hi: usize) -> Result<usize, Api
 #[serde(deny_unknown_fields)]
 #[into_params(parameter_in = Query)]
 pub struct ModeShapeQuery {
-    /// Spin rate [rad/s]; the nearest sweep point is used. Default: the first.
+    /// Spin rate [rad/s], in [0, 1e4]; the nearest sweep point is used. Default: the first.
     pub spin: Option<f64>,
     /// Stations along the boom, 2..=1001 (default 41).
     pub stations: Option<usize>,
@@ -101,7 +101,7 @@ impl QueryParams for ModeShapeQuery {
     const NAMES: &'static [&'static str] = &["spin", "stations", "points"];
     fn allowed(name: &str) -> &'static str {
         match name {
-            "spin" => "a finite number [rad/s]",
+            "spin" => "a spin rate in [0, 1e4] rad/s",
             "stations" => "2..=1001",
             "points" => "2..=201",
             _ => "",

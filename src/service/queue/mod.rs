@@ -14,8 +14,9 @@
 mod shapes;
 mod worker;
 
-pub use shapes::ShapeError;
+pub use shapes::{ShapeError, ShapeRefused};
 
+use super::auth::Client;
 use super::metrics::Metrics;
 use super::store::{JobRecord, JobState, Store, StoreError};
 use shapes::ShapeWork;
@@ -40,12 +41,14 @@ pub struct LiveState {
 
 pub struct LiveJob {
     pub id: String,
+    /// Who submitted it (`Client::id`): the key of the per-client quota.
+    pub owner: String,
     cancel: Arc<AtomicBool>,
     tx: watch::Sender<LiveState>,
 }
 
 impl LiveJob {
-    fn new(id: &str, points_total: usize) -> Arc<LiveJob> {
+    fn new(id: &str, points_total: usize, owner: &str) -> Arc<LiveJob> {
         let (tx, _) = watch::channel(LiveState {
             state: JobState::Queued,
             points_done: 0,
@@ -54,6 +57,7 @@ impl LiveJob {
         });
         Arc::new(LiveJob {
             id: id.to_string(),
+            owner: owner.to_string(),
             cancel: Arc::new(AtomicBool::new(false)),
             tx,
         })
@@ -86,6 +90,12 @@ impl LiveJob {
 pub enum SubmitError {
     #[error("the queue is full ({0} jobs waiting)")]
     Full(usize),
+    #[error("client {client} has {queued} jobs waiting (the most allowed: {limit})")]
+    Quota {
+        client: String,
+        queued: usize,
+        limit: usize,
+    },
     #[error("the service is shutting down")]
     ShuttingDown,
     #[error(transparent)]
@@ -193,7 +203,7 @@ impl Pool {
             closed: false,
         };
         for job in &recovered {
-            let live = LiveJob::new(&job.id, job.points_total);
+            let live = LiveJob::new(&job.id, job.points_total, &job.owner);
             state.live.insert(job.id.clone(), live.clone());
             state.queued.push_back(live);
         }
@@ -238,21 +248,33 @@ impl Pool {
         Ok(pool)
     }
 
-    /// Queues a validated request (canonical JSON), or returns the identical existing job.
-    /// Blocking (SQLite): call from a blocking thread.
+    /// Queues a validated request (canonical JSON) for `client`, or returns the identical
+    /// existing job. Refused when the store is gone, while shutting down, when the client has
+    /// its quota of jobs waiting, or the queue is full. Blocking (SQLite): call from a
+    /// blocking thread.
     pub fn submit(
         &self,
         canonical: &str,
         solver_version: &str,
         points_total: usize,
+        client: &Client,
     ) -> Result<Submitted, SubmitError> {
         let sh = &self.shared;
+        sh.store.check_identity()?;
         let mut st = lock(&sh.state);
         if let Some(existing) = sh.store.find_identical(canonical, solver_version)? {
             return Ok(Submitted::Existing(existing));
         }
         if st.closed {
             return Err(SubmitError::ShuttingDown);
+        }
+        let waiting = st.queued.iter().filter(|j| j.owner == client.id).count();
+        if waiting >= client.max_queued {
+            return Err(SubmitError::Quota {
+                client: client.id.clone(),
+                queued: waiting,
+                limit: client.max_queued,
+            });
         }
         if st.queued.len() >= sh.capacity {
             return Err(SubmitError::Full(st.queued.len()));
@@ -262,10 +284,10 @@ impl Pool {
             if sh.store.get(&id)?.is_none() {
                 break sh
                     .store
-                    .insert(&id, canonical, solver_version, points_total)?;
+                    .insert(&id, canonical, solver_version, points_total, &client.id)?;
             }
         };
-        let live = LiveJob::new(&record.id, points_total);
+        let live = LiveJob::new(&record.id, points_total, &client.id);
         st.live.insert(record.id.clone(), live.clone());
         st.queued.push_back(live);
         drop(st);

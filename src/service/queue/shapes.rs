@@ -3,7 +3,7 @@
 //! and stop when their client goes away: dropping the [`ShapeTicket`] cancels the solve.
 
 use super::worker::{panic_message, settings_for, StopReason};
-use super::{lock, Pool, Shared, SubmitError};
+use super::{lock, Pool, Shared};
 use crate::analysis::request::ModeShapeOutput;
 use crate::analysis::result::ModeShapeSet;
 use crate::analysis::{mode_shapes_at, AnalysisRequest, RunError};
@@ -27,6 +27,17 @@ pub enum ShapeError {
     /// The solver panicked.
     #[error("the solver stopped unexpectedly: {0}")]
     Internal(String),
+}
+
+/// Why a mode-shape solve was not queued (both answer 503 with Retry-After).
+#[derive(Debug, thiserror::Error)]
+pub enum ShapeRefused {
+    /// `--shape-queue-capacity` solves are waiting already.
+    #[error("{0} mode-shape solves are waiting")]
+    Full(usize),
+    /// The pool is closed: the service is shutting down.
+    #[error("the service is shutting down")]
+    ShuttingDown,
 }
 
 /// A mode-shape solve waiting for, or running on, a worker.
@@ -70,17 +81,17 @@ impl Pool {
         request: AnalysisRequest,
         spin_rad_s: f64,
         output: ModeShapeOutput,
-    ) -> Result<ShapeTicket, SubmitError> {
+    ) -> Result<ShapeTicket, ShapeRefused> {
         let sh = &self.shared;
         let (tx, rx) = oneshot::channel();
         let cancel = Arc::new(AtomicBool::new(false));
         {
             let mut st = lock(&sh.state);
             if st.closed {
-                return Err(SubmitError::ShuttingDown);
+                return Err(ShapeRefused::ShuttingDown);
             }
             if st.shapes.len() >= sh.shape_capacity {
-                return Err(SubmitError::Full(st.shapes.len()));
+                return Err(ShapeRefused::Full(st.shapes.len()));
             }
             st.shapes.push_back(Box::new(ShapeWork {
                 request,
