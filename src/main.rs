@@ -390,17 +390,34 @@ fn export(target: ExportTarget) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    if let Err(e) = std::fs::create_dir_all(&out) {
+    if let Err(code) = write_deck_files(&out, &deck) {
+        return code;
+    }
+    print_deck_summary(&out, &deck);
+    ExitCode::SUCCESS
+}
+
+/// Writes each deck to `<out>/<job>.inp`, creating `out`; the exit status on failure.
+fn write_deck_files(
+    out: &std::path::Path,
+    deck: &boomcuf::export::calculix::Deck,
+) -> Result<(), ExitCode> {
+    if let Err(e) = std::fs::create_dir_all(out) {
         eprintln!("boomcuf: cannot create {}: {e}", out.display());
-        return ExitCode::from(1);
+        return Err(ExitCode::from(1));
     }
     for f in &deck.files {
         let path = out.join(format!("{}.inp", f.job_name));
         if let Err(e) = std::fs::write(&path, &f.inp) {
             eprintln!("boomcuf: cannot write {}: {e}", path.display());
-            return ExitCode::from(1);
+            return Err(ExitCode::from(1));
         }
     }
+    Ok(())
+}
+
+/// The mesh, the decks written to `out` with the command that runs each, and the notes.
+fn print_deck_summary(out: &std::path::Path, deck: &boomcuf::export::calculix::Deck) {
     // A closed pipe on stdout is not a failure: the decks are written.
     use std::io::Write as _;
     let mut stdout = std::io::stdout().lock();
@@ -430,5 +447,4 @@ fn export(target: ExportTarget) -> ExitCode {
     for note in &deck.notes {
         let _ = writeln!(stdout, "note: {note}");
     }
-    ExitCode::SUCCESS
 }
