@@ -1,15 +1,25 @@
 //! The cost model (`boomcuf::analysis::cost`) against measurements: each case runs in a
 //! child process of its own (so that its peak RSS is its own), and the table prints the
 //! estimated and measured work per stage and in all, and the estimated and measured peak
-//! memory. Recorded in docs/reliability.md.
+//! memory, and the longest step: the longest time between two polls of the cancel check,
+//! which bounds how long a cancellation waits. Recorded in docs/reliability.md.
 //!
 //! `cargo run --release --example cost_calibration [-- CASE...]` (cases by number; default
-//! all but the largest, `--all` for every one).
+//! all but the three largest, `--all` for every one). The last two cases are found by
+//! search: the requests the default limits accept with the largest estimated memory (order
+//! 10, the most modes, the most elements accepted) and the largest estimated work (the
+//! issue's request: order 10, 60 modes, 2001 spin points, mode shapes at 50 spins, the most
+//! elements accepted).
 
 use boomcuf::analysis::cost::estimate;
 use boomcuf::analysis::request::{ModeShapeOutput, SpinInput};
-use boomcuf::analysis::{paper_preset, run, AnalysisRequest};
+use boomcuf::analysis::{
+    paper_preset, run_with, validate, AnalysisRequest, Control, Limits, RunSettings,
+};
+use boomcuf::solver::Cancel;
 use std::process::Command;
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
 
 /// `(name, order, elements, modes, spin points, mode-shape spins)`.
 const CASES: [(&str, usize, usize, usize, usize, usize); 9] = [
@@ -24,8 +34,62 @@ const CASES: [(&str, usize, usize, usize, usize, usize); 9] = [
     ("TE 10 / 101 B4, 60 modes, 201 points", 10, 101, 60, 201, 0),
 ];
 
+/// The searched cases after [`CASES`]: `(name, order, modes, spin points, mode-shape spins)`;
+/// the elements are the most the default limits accept.
+const LARGEST: [(&str, usize, usize, usize, usize); 2] = [
+    (
+        "largest memory accepted: TE 10, 60 modes, 21 points",
+        10,
+        60,
+        21,
+        0,
+    ),
+    (
+        "largest work accepted: TE 10, 60 modes, 2001 points, shapes at 50",
+        10,
+        60,
+        2001,
+        50,
+    ),
+];
+
+fn case_count() -> usize {
+    CASES.len() + LARGEST.len()
+}
+
+fn name(case: usize) -> String {
+    match case.checked_sub(CASES.len()) {
+        None => CASES[case].0.to_string(),
+        Some(i) => format!(
+            "{} ({} B4)",
+            LARGEST[i].0,
+            request(case).model.elements.count
+        ),
+    }
+}
+
 fn request(case: usize) -> AnalysisRequest {
-    let (_, order, elements, modes, points, shapes) = CASES[case];
+    let Some(i) = case.checked_sub(CASES.len()) else {
+        let (_, order, elements, modes, points, shapes) = CASES[case];
+        return build(order, elements, modes, points, shapes);
+    };
+    let (_, order, modes, points, shapes) = LARGEST[i];
+    let limits = Limits::default();
+    // Cost grows with the element count: the last one accepted.
+    let elements = (1..=limits.max_elements)
+        .rev()
+        .find(|&e| validate(&build(order, e, modes, points, shapes), &limits).is_ok())
+        .unwrap_or(1);
+    build(order, elements, modes, points, shapes)
+}
+
+fn build(
+    order: usize,
+    elements: usize,
+    modes: usize,
+    points: usize,
+    shapes: usize,
+) -> AnalysisRequest {
     let mut r = paper_preset();
     r.model.expansion.order = order;
     r.model.elements.count = elements;
@@ -63,7 +127,25 @@ fn peak_rss_bytes() -> f64 {
 /// The child: runs one case, prints `stage seconds` lines and the peak RSS.
 fn child(case: usize) -> Result<(), Box<dyn std::error::Error>> {
     let t0 = std::time::Instant::now();
-    let r = run(&request(case))?;
+    // Every poll of the cancel check is timed: the longest gap between two is the longest a
+    // cancellation can wait (the check never answers true here).
+    let polls = Arc::new(Mutex::new((t0, 0.0f64)));
+    let probe = polls.clone();
+    let settings = RunSettings {
+        cancel: Cancel::when(move || {
+            if let Ok(mut p) = probe.lock() {
+                let now = Instant::now();
+                p.1 = p.1.max(now.duration_since(p.0).as_secs_f64());
+                p.0 = now;
+            }
+            false
+        }),
+        ..RunSettings::default()
+    };
+    let r = run_with(&request(case), &settings, &mut |_| Control::Continue)?;
+    if let Ok(p) = polls.lock() {
+        println!("gap {}", p.1);
+    }
     let t = &r.model.timings_s;
     println!("section {}", t.section_integrals + t.assembly);
     println!("prestress {}", t.prestress);
@@ -85,13 +167,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let all = args.iter().any(|a| a == "--all");
     let mut cases: Vec<usize> = args.iter().filter_map(|a| a.parse().ok()).collect();
     if cases.is_empty() {
-        cases = (0..CASES.len())
-            .filter(|&c| all || c + 1 < CASES.len())
+        cases = (0..case_count())
+            .filter(|&c| all || c + 3 < case_count())
             .collect();
     }
     let exe = std::env::current_exe()?;
-    println!("| case | DOFs | basis | work est. [s] | measured [s] | ratio | memory est. [MB] | peak RSS [MB] | ratio |");
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("| case | DOFs | basis | work est. [s] | measured [s] | ratio | memory est. [MB] | peak RSS [MB] | ratio | longest step [s] |");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
     for c in cases {
         let cost = estimate(&request(c));
         let out = Command::new(&exe)
@@ -105,8 +187,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         };
         let (secs, rss) = (value("total "), value("rss "));
         println!(
-            "| {} | {} | {} | {:.2} | {:.2} | {:.2} | {:.0} | {:.0} | {:.2} |",
-            CASES[c].0,
+            "| {} | {} | {} | {:.2} | {:.2} | {:.2} | {:.0} | {:.0} | {:.2} | {:.2} |",
+            name(c),
             cost.dofs,
             cost.basis_vectors,
             cost.work_seconds,
@@ -114,7 +196,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             secs / cost.work_seconds,
             cost.memory_bytes / 1e6,
             rss / 1e6,
-            rss / cost.memory_bytes
+            rss / cost.memory_bytes,
+            value("gap ")
         );
         let stages: Vec<String> = cost
             .stages

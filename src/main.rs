@@ -338,30 +338,46 @@ fn preset(name: &str, what_if: &WhatIf) -> ExitCode {
 }
 
 fn analyze(file: &str) -> ExitCode {
-    let text = match read_input(file) {
-        Ok(t) => t,
-        Err(e) => {
-            eprintln!("boomcuf: cannot read {file}: {e}");
-            return ExitCode::from(2);
-        }
-    };
-    let request = match parse_request(&text) {
-        Ok(r) => r,
-        Err(e) => {
-            eprintln!("boomcuf: invalid request: {e}");
-            return ExitCode::from(2);
-        }
-    };
-    run_request(&request)
+    match load_request(file) {
+        Ok(request) => run_valid(&request),
+        Err(code) => code,
+    }
 }
 
-fn run_request(request: &analysis::AnalysisRequest) -> ExitCode {
-    if let Err(errors) = validate(request, &Limits::default()) {
+/// Reads, parses and validates a request file (`-`: standard input); the exit status (2) on
+/// failure, with every problem on stderr.
+fn load_request(file: &str) -> Result<analysis::AnalysisRequest, ExitCode> {
+    let text = read_input(file).map_err(|e| {
+        eprintln!("boomcuf: cannot read {file}: {e}");
+        ExitCode::from(2)
+    })?;
+    let request = parse_request(&text).map_err(|e| {
+        eprintln!("boomcuf: invalid request: {e}");
+        ExitCode::from(2)
+    })?;
+    check_request(&request)?;
+    Ok(request)
+}
+
+/// Validates a request against the default limits; the exit status (2) on failure.
+fn check_request(request: &analysis::AnalysisRequest) -> Result<(), ExitCode> {
+    validate(request, &Limits::default()).map_err(|errors| {
         for e in errors {
             eprintln!("boomcuf: invalid request: {e}");
         }
-        return ExitCode::from(2);
+        ExitCode::from(2)
+    })
+}
+
+fn run_request(request: &analysis::AnalysisRequest) -> ExitCode {
+    match check_request(request) {
+        Ok(()) => run_valid(request),
+        Err(code) => code,
     }
+}
+
+/// Runs a validated request and prints its result.
+fn run_valid(request: &analysis::AnalysisRequest) -> ExitCode {
     match analysis::run(request) {
         Ok(result) => print_json(&result),
         Err(e) => {
@@ -407,26 +423,10 @@ fn export(target: ExportTarget) -> ExitCode {
         grading,
         frd,
     } = target;
-    let text = match read_input(&file) {
-        Ok(t) => t,
-        Err(e) => {
-            eprintln!("boomcuf: cannot read {file}: {e}");
-            return ExitCode::from(2);
-        }
-    };
-    let request = match parse_request(&text) {
+    let request = match load_request(&file) {
         Ok(r) => r,
-        Err(e) => {
-            eprintln!("boomcuf: invalid request: {e}");
-            return ExitCode::from(2);
-        }
+        Err(code) => return code,
     };
-    if let Err(errors) = validate(&request, &Limits::default()) {
-        for e in errors {
-            eprintln!("boomcuf: invalid request: {e}");
-        }
-        return ExitCode::from(2);
-    }
     let opts = DeckOptions {
         element: match element {
             ExportElement::Shell => ElementFamily::Shell,

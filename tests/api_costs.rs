@@ -50,7 +50,7 @@ fn a_full_resolution_mesh_is_refused_before_any_work() {
         )))
         .send()
         .expect("GET");
-    let p = expect_problem(r, 400);
+    let p = expect_problem(r, 422);
     assert_eq!(pointers(&p), ["/query/stations"], "{p}");
     assert!(
         p["errors"][0]["message"]
@@ -246,4 +246,25 @@ fn physically_meaningless_values_are_refused_with_their_field_and_range() {
         );
         assert!(message.len() < 400, "a short message: {message}");
     }
+}
+
+#[test]
+fn a_job_over_its_time_limit_stops_and_fails_naming_the_limit() {
+    let dir = TestDir::new();
+    let s = dir.start(&["--workers", "1", "--job-time-limit-s", "0.5"]);
+    let c = client();
+    let (_, job) = submit(&c, &s, BASIS_HEAVY);
+    let id = job["id"].as_str().expect("id").to_string();
+    let t0 = Instant::now();
+    let done = wait_status(&c, &s, &id, "failed", T);
+    assert!(
+        t0.elapsed() < Duration::from_secs(5),
+        "stopped {:?} after submission",
+        t0.elapsed()
+    );
+    assert_eq!(done["error"]["kind"], "time-limit", "{done}");
+    let message = done["error"]["message"].as_str().unwrap_or("");
+    assert!(message.contains("--job-time-limit-s"), "{done}");
+    assert_eq!(metric(&c, &s, "boomcuf_runs_timed_out_total"), 1.0);
+    assert_eq!(metric(&c, &s, "boomcuf_workers_busy"), 0.0);
 }

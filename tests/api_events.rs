@@ -150,17 +150,25 @@ fn the_openapi_document_describes_the_event_stream() {
         "{text}"
     );
     let one_of = &ok["content"]["text/event-stream"]["schema"]["oneOf"];
-    let refs: Vec<&str> = one_of
+    // One event object per kind: its name, and its data as JSON of the event's schema.
+    let events: Vec<(&str, &str)> = one_of
         .as_array()
         .unwrap_or_else(|| panic!("{ok}"))
         .iter()
-        .map(|s| s["$ref"].as_str().unwrap())
+        .map(|s| {
+            let p = &s["properties"];
+            assert_eq!(p["data"]["contentMediaType"], "application/json", "{s}");
+            (
+                p["event"]["const"].as_str().unwrap(),
+                p["data"]["contentSchema"]["$ref"].as_str().unwrap(),
+            )
+        })
         .collect();
     assert_eq!(
-        refs,
+        events,
         [
-            "#/components/schemas/JobStatus",
-            "#/components/schemas/ProgressEvent"
+            ("status", "#/components/schemas/JobStatus"),
+            ("progress", "#/components/schemas/ProgressEvent")
         ]
     );
     let params = op["parameters"].as_array().unwrap();

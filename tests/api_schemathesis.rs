@@ -4,8 +4,10 @@
 //!
 //! Bounded in time (`--max-time`, default 120 s; `BOOMCUF_SCHEMATHESIS_MAX_TIME_S` to change)
 //! and reproducible (a fixed seed; `BOOMCUF_SCHEMATHESIS_SEED` to explore others). Settings,
-//! and the one check that does not apply, in `tests/schemathesis/schemathesis.toml`.
-//! schemathesis comes from PyPI (`pip install schemathesis`; `.ci/run` installs it).
+//! and the one check that does not apply, in `tests/schemathesis/schemathesis.toml` (every
+//! other check runs). schemathesis comes from PyPI (`pip install schemathesis`; `.ci/run`
+//! installs it, under Python 3.12 or newer where there is one: on 3.11.7 its coverage phase
+//! stops with a CPython SystemError that is no finding about the API).
 
 mod support;
 
@@ -39,7 +41,7 @@ fn schemathesis_finds_no_failure() {
         .arg(&config)
         .arg("run")
         .arg(s.url("/openapi.json"))
-        .args(["--checks", "all", "--workers", "2", "--max-time", &max_time])
+        .args(["--workers", "2", "--max-time", &max_time])
         .args(["--seed", &seed, "--generation-database", "none"])
         .args(["--suppress-health-check", "all", "--no-color"])
         .arg("--report-dir")
@@ -57,7 +59,10 @@ fn schemathesis_finds_no_failure() {
          server log:\n{}",
         out.status.code(),
         std::fs::read_to_string(&s.log)
-            .map(|l| l.lines().rev().take(40).collect::<Vec<_>>().join("\n"))
+            .map(|l| {
+                let lines: Vec<&str> = l.lines().collect();
+                lines[lines.len().saturating_sub(40)..].join("\n")
+            })
             .unwrap_or_default()
     );
 }

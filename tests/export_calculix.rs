@@ -105,8 +105,7 @@ fn cli_names_the_invalid_field_and_exits_with_2() {
 /// Euler-Bernoulli: `f1 = (1.8751^2 / 2 pi) sqrt(E I / (rho A L^4))`.
 #[test]
 fn coarse_rectangle_cantilever_in_ccx_matches_euler_bernoulli() {
-    let Some(ccx) = find_ccx() else {
-        println!("ccx is not installed: skipping the CalculiX run (apt-get install calculix-ccx)");
+    let Some(ccx) = ccx_or_skip() else {
         return;
     };
     let (l, b, h) = (0.5, 0.02, 0.004);
@@ -153,8 +152,7 @@ fn coarse_rectangle_cantilever_in_ccx_matches_euler_bernoulli() {
 /// The two-pass run (static pass, joint forces, springs) goes through ccx for a tip body.
 #[test]
 fn two_pass_run_with_a_tip_body_goes_through_ccx() {
-    let Some(ccx) = find_ccx() else {
-        println!("ccx is not installed: skipping the CalculiX run (apt-get install calculix-ccx)");
+    let Some(ccx) = ccx_or_skip() else {
         return;
     };
     let mut req = paper_preset();
@@ -194,4 +192,18 @@ fn two_pass_run_with_a_tip_body_goes_through_ccx() {
     {
         assert!(((a - b) / a).abs() < 0.05, "{a} {b}");
     }
+}
+
+/// `ccx`, or `None` (the run is skipped) where it is not installed; `.ci/run` installs it and
+/// sets `BOOMCUF_REQUIRE_CCX`, so there a missing `ccx` fails the test instead.
+fn ccx_or_skip() -> Option<std::path::PathBuf> {
+    let ccx = find_ccx();
+    if ccx.is_none() {
+        assert!(
+            std::env::var_os("BOOMCUF_REQUIRE_CCX").is_none(),
+            "BOOMCUF_REQUIRE_CCX is set but ccx is not installed (apt-get install calculix-ccx)"
+        );
+        println!("ccx is not installed: skipping the CalculiX run (apt-get install calculix-ccx)");
+    }
+    ccx
 }

@@ -142,6 +142,10 @@ fn random_requests_over_the_allowed_ranges_are_refused_or_run() {
             ));
         }
     }
+    eprintln!(
+        "{accepted} of 1500 random requests passed validation; {} of them failed to run",
+        failures.len()
+    );
     assert!(
         accepted >= 30,
         "only {accepted} of 1500 random requests were valid"

@@ -4,6 +4,7 @@
 use super::auth::SecurityAddon;
 use super::http::{events, jobs, modes, submit, system};
 use crate::analysis::Limits;
+use serde_json::{json, Value};
 use utoipa::OpenApi;
 
 #[derive(OpenApi)]
@@ -41,11 +42,56 @@ SI units everywhere, named in the field. Errors are RFC 9457 problem details (`a
 pub struct ApiDoc;
 
 /// The document for a server with `limits`: utoipa's, with every range and item count the
-/// validator enforces ([`super::openapi_limits`]).
-pub fn openapi_with(limits: &Limits) -> Result<utoipa::openapi::OpenApi, serde_json::Error> {
+/// validator enforces ([`super::openapi_limits`]) and the event stream's events described
+/// field by field (JSON Schema keywords utoipa has no type for, hence JSON).
+pub fn openapi_with(limits: &Limits) -> Result<Value, serde_json::Error> {
     let mut value = serde_json::to_value(ApiDoc::openapi())?;
     super::openapi_limits::apply(&mut value, limits);
-    serde_json::from_value(value)
+    describe_event_stream(&mut value);
+    Ok(value)
+}
+
+/// The `text/event-stream` schema of `GET /v1/analyses/{id}/events`: one event, as OpenAPI
+/// 3.1 reads a stream's `schema` (the fields `event`, `data`, `id`, `retry`), with `data` a
+/// JSON text whose `contentSchema` is the status or the progress.
+fn describe_event_stream(doc: &mut Value) {
+    let event = |name: &str, data: &str, description: &str| {
+        json!({
+            "type": "object",
+            "description": description,
+            "required": ["event", "data", "id"],
+            "properties": {
+                "event": {"type": "string", "const": name},
+                "data": {
+                    "type": "string",
+                    "contentMediaType": "application/json",
+                    "contentSchema": {"$ref": format!("#/components/schemas/{data}")},
+                },
+                "id": {
+                    "type": "string",
+                    "pattern": "^[0-9]+-[0-9]+$",
+                    "description": "ATTEMPT-POINTS: the job's attempt and the spin points done in it",
+                },
+                "retry": {
+                    "type": "integer",
+                    "minimum": 0,
+                    "description": "Reconnection delay [ms] (the first event)",
+                },
+            },
+        })
+    };
+    let schema = json!({
+        "description": "One server-sent event: `status` (a JobStatus; the first and the last event of a stream) or `progress` (a ProgressEvent; the others).",
+        "oneOf": [
+            event("status", "JobStatus", "The job's status"),
+            event("progress", "ProgressEvent", "A spin point finished"),
+        ],
+    });
+    if let Some(slot) = doc.pointer_mut(
+        "/paths/~1v1~1analyses~1{id}~1events/get/responses/200/content/text~1event-stream/schema",
+    ) {
+        *slot = schema;
+    }
 }
 
 /// The document as committed (the default limits; pretty JSON, trailing newline).

@@ -139,7 +139,7 @@ pub fn router(ctx: AppState, max_body_bytes: usize, cors: Option<CorsLayer>) -> 
     // The document with this server's limits; utoipa's own if that cannot be encoded.
     let api_doc = super::openapi::openapi_with(&ctx.limits).unwrap_or_else(|e| {
         tracing::error!(error = %e, "could not write the limits into the OpenAPI document");
-        ApiDoc::openapi()
+        serde_json::to_value(ApiDoc::openapi()).unwrap_or_default()
     });
     let api = Router::new()
         .route(
@@ -159,7 +159,7 @@ pub fn router(ctx: AppState, max_body_bytes: usize, cors: Option<CorsLayer>) -> 
         .route("/", get(system::root))
         .merge(
             SwaggerUi::new("/docs")
-                .url("/openapi.json", api_doc)
+                .external_url_unchecked("/openapi.json", api_doc)
                 // The UI's default validator is an external service: a browser would call it.
                 .config(Config::from("/openapi.json").validator_url("none")),
         )

@@ -34,7 +34,7 @@ use axum::Json;
         (status = 400, description = "A parameter is invalid", body = Problem, content_type = "application/problem+json"),
         (status = 404, description = "No such job, or no mode k", body = Problem, content_type = "application/problem+json"),
         (status = 409, description = "The job has not succeeded", body = Problem, content_type = "application/problem+json"),
-        (status = 422, description = "The solver could not compute the mode shapes", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "The mesh is over the server's limits (`--max-mesh-points`, `--max-mesh-point-modes`), or the solver could not compute the mode shapes", body = Problem, content_type = "application/problem+json"),
     )
 )]
 pub async fn mode_shape(
@@ -53,8 +53,20 @@ pub async fn mode_shape(
         points: in_range("points", q.points.unwrap_or(13), 2, 201)?,
     };
     // One set holds every mode of the point (cached for the other k).
-    check_mesh(at.stations, at.points, request.output.modes, &ctx.limits)
-        .map_err(|m| ApiError::bad_parameter("query", "stations", m))?;
+    // Within each parameter's range but over the server's size limits: 422 (as a request
+    // whose estimated cost is over the limits), naming the query.
+    check_mesh(at.stations, at.points, request.output.modes, &ctx.limits).map_err(|m| {
+        ApiError::new(
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "mesh-too-large",
+            "The mode-shape mesh is over the server's limits",
+            m.clone(),
+        )
+        .with_errors(vec![ProblemField {
+            pointer: "/query/stations".to_string(),
+            message: m,
+        }])
+    })?;
     let store = ctx.store.clone();
     let key = id.clone();
     let cached =
