@@ -7,9 +7,9 @@
 //! `cargo run --release --example cost_calibration [-- CASE...]` (cases by number; default
 //! all but the three largest, `--all` for every one). The last two cases are found by
 //! search: the requests the default limits accept with the largest estimated memory (order
-//! 10, the most modes, the most elements accepted) and the largest estimated work (the
-//! issue's request: order 10, 60 modes, 2001 spin points, mode shapes at 50 spins, the most
-//! elements accepted).
+//! 10, the most modes, the most elements accepted) and the largest estimated work (order 10,
+//! 60 modes, mode shapes at 5 spins, the paper's 20 elements, the most spin points accepted;
+//! mode shapes at 50 spins, as in the request, exceed the mesh limit of one answer).
 
 use boomcuf::analysis::cost::estimate;
 use boomcuf::analysis::request::{ModeShapeOutput, SpinInput};
@@ -34,22 +34,33 @@ const CASES: [(&str, usize, usize, usize, usize, usize); 9] = [
     ("TE 10 / 101 B4, 60 modes, 201 points", 10, 101, 60, 201, 0),
 ];
 
-/// The searched cases after [`CASES`]: `(name, order, modes, spin points, mode-shape spins)`;
-/// the elements are the most the default limits accept.
-const LARGEST: [(&str, usize, usize, usize, usize); 2] = [
+/// What a searched case grows until the default limits refuse it.
+#[derive(Clone, Copy)]
+enum Grow {
+    /// The element count (the memory grows with it).
+    Elements,
+    /// The spin points, at the paper's 20 elements (the sweep's work grows with them).
+    SpinPoints,
+}
+
+/// The searched cases after [`CASES`]: `(name, order, modes, spin points, mode-shape spins,
+/// what grows)`; the grown parameter is the largest the default limits accept.
+const LARGEST: [(&str, usize, usize, usize, usize, Grow); 2] = [
     (
         "largest memory accepted: TE 10, 60 modes, 21 points",
         10,
         60,
         21,
         0,
+        Grow::Elements,
     ),
     (
-        "largest work accepted: TE 10, 60 modes, 2001 points, shapes at 50",
+        "largest work accepted: TE 10, 60 modes, shapes at 5 spins",
         10,
         60,
         2001,
-        50,
+        5,
+        Grow::SpinPoints,
     ),
 ];
 
@@ -60,11 +71,15 @@ fn case_count() -> usize {
 fn name(case: usize) -> String {
     match case.checked_sub(CASES.len()) {
         None => CASES[case].0.to_string(),
-        Some(i) => format!(
-            "{} ({} B4)",
-            LARGEST[i].0,
-            request(case).model.elements.count
-        ),
+        Some(i) => {
+            let r = request(case);
+            format!(
+                "{} ({} B4, {} points)",
+                LARGEST[i].0,
+                r.model.elements.count,
+                r.spin.steps.unwrap_or(0)
+            )
+        }
     }
 }
 
@@ -73,14 +88,26 @@ fn request(case: usize) -> AnalysisRequest {
         let (_, order, elements, modes, points, shapes) = CASES[case];
         return build(order, elements, modes, points, shapes);
     };
-    let (_, order, modes, points, shapes) = LARGEST[i];
+    let (_, order, modes, points, shapes, grow) = LARGEST[i];
     let limits = Limits::default();
-    // Cost grows with the element count: the last one accepted.
-    let elements = (1..=limits.max_elements)
-        .rev()
-        .find(|&e| validate(&build(order, e, modes, points, shapes), &limits).is_ok())
-        .unwrap_or(1);
-    build(order, elements, modes, points, shapes)
+    let ok = |r: &AnalysisRequest| validate(r, &limits).is_ok();
+    // Cost grows with the parameter: the last value accepted.
+    match grow {
+        Grow::Elements => {
+            let e = (1..=limits.max_elements)
+                .rev()
+                .find(|&e| ok(&build(order, e, modes, points, shapes)))
+                .unwrap_or(1);
+            build(order, e, modes, points, shapes)
+        }
+        Grow::SpinPoints => {
+            let p = (2..=points)
+                .rev()
+                .find(|&p| ok(&build(order, 20, modes, p, shapes)))
+                .unwrap_or(2);
+            build(order, 20, modes, p, shapes)
+        }
+    }
 }
 
 fn build(
@@ -126,6 +153,9 @@ fn peak_rss_bytes() -> f64 {
 
 /// The child: runs one case, prints `stage seconds` lines and the peak RSS.
 fn child(case: usize) -> Result<(), Box<dyn std::error::Error>> {
+    // The request first: the searched cases validate many candidates (8 ms each at order
+    // 10), which is the example's work, not the job's.
+    let req = request(case);
     let t0 = std::time::Instant::now();
     // Every poll of the cancel check is timed: the longest gap between two is the longest a
     // cancellation can wait (the check never answers true here).
@@ -142,7 +172,7 @@ fn child(case: usize) -> Result<(), Box<dyn std::error::Error>> {
         }),
         ..RunSettings::default()
     };
-    let r = run_with(&request(case), &settings, &mut |_| Control::Continue)?;
+    let r = run_with(&req, &settings, &mut |_| Control::Continue)?;
     if let Ok(p) = polls.lock() {
         println!("gap {}", p.1);
     }
@@ -175,6 +205,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("| case | DOFs | basis | work est. [s] | measured [s] | ratio | memory est. [MB] | peak RSS [MB] | ratio | longest step [s] |");
     println!("|---|---|---|---|---|---|---|---|---|---|");
     for c in cases {
+        // A searched case must be accepted (the fixed ones may exceed the limits: they
+        // measure the model beyond them).
+        if let (true, Err(e)) = (c >= CASES.len(), validate(&request(c), &Limits::default())) {
+            println!("| {} | refused by the default limits: {} |", name(c), e[0]);
+            continue;
+        }
         let cost = estimate(&request(c));
         let out = Command::new(&exe)
             .args(["--child", &c.to_string()])

@@ -34,8 +34,9 @@ const MATRIX_COPIES: f64 = 13.0;
 /// Arrays of the size of the reduced basis `V` (n x r) alive at the residual QR (the
 /// Krylov vectors, `V`, `M V`, `G V`, `K V`, `K_2 V`, `W = [...]`, `L^-1 P W` and the QR).
 const BASIS_COPIES: f64 = 19.0;
-/// Flops of one dense QEP of reduced size `r` per `(2 r)^3` (fitted: 2.9 ms at r = 49 and
-/// 186 ms at r = 154 with the residuals and the tracking of every point; the larger is kept).
+/// Flops of one dense QEP of reduced size `r` per `(2 r)^3`, with the residuals and the
+/// tracking of every point (measured: 3.4-4.5 ms per point at r = 49, 11-14 per cube; 58 ms
+/// at r = 154, 6 per cube; 19 keeps the small sizes, where the sweep dominates, bounded).
 const QEP_FLOPS_PER_CUBE: f64 = 19.0;
 
 /// The estimated cost of a request.
@@ -198,10 +199,14 @@ pub fn estimate(req: &AnalysisRequest) -> Cost {
     );
     t.memory(matrices + BASIS_COPIES * F64 * r * n);
     let stations = sh.elements * (sh.k + 2.0);
+    // The forms per basis, then eight Hermitian forms `y^H Q y` per mode and point (16 s for
+    // 60 modes at 948 points and 224 vectors, which the first version of this model, counting
+    // the forms only, put at 1.9 s; `examples/cost_calibration`).
     t.add(
         "classification",
         Flops {
             scalar: stations * (r * 3.0 * sh.m * sh.m + r * r * 3.0 * sh.m),
+            dense: points * wanted * 32.0 * r * r,
             ..Flops::default()
         },
     );
@@ -213,6 +218,11 @@ pub fn estimate(req: &AnalysisRequest) -> Cost {
             ..Flops::default()
         },
     );
+    // Every point keeps its modes' reduced vectors (complex, `r` each) until the report: 430 MB
+    // at 2001 points x 60 modes x 224 vectors, which the first version of this model missed
+    // (479 MB measured against 205 MB estimated, `examples/cost_calibration`).
+    let sweep_vectors = 2.0 * F64 * points * wanted * r;
+    t.memory(matrices + F64 * r * n + sweep_vectors);
     // One factorization at the top of the sweep, a Newton step or two when a divergence is
     // found, and the engine-order crossings (measured: a few per engine order over the
     // paper's study) refined with about eight reduced solves each (a third of a sweep point).
@@ -237,7 +247,7 @@ pub fn estimate(req: &AnalysisRequest) -> Cost {
                 ..Flops::default()
             },
         );
-        t.memory(matrices + F64 * (mesh * sh.m + spins * wanted * mesh * 12.0));
+        t.memory(matrices + sweep_vectors + F64 * (mesh * sh.m + spins * wanted * mesh * 12.0));
     }
     let mut stages = t.stages;
     stages.sort_by(|a, b| b.1.total_cmp(&a.1));

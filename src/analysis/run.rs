@@ -288,10 +288,15 @@ pub(crate) fn sweep(
     let t1 = Instant::now();
     let rigid = RigidFields::new(&sys.model.basis, &sys.model.integrals.mass);
     let reduced = ReducedClassifier::for_basis(sys, &basis.rb, &rigid)?;
-    let classes: Vec<Vec<ModeClass>> = points
+    // A cancel check per point: classifying 60 modes at 948 points took 16 s at 224 basis
+    // vectors (`examples/cost_calibration`).
+    let classes = points
         .iter()
-        .map(|p| p.modes.iter().map(|m| reduced.classify_mode(m)).collect())
-        .collect();
+        .map(|p| {
+            crate::solver::cancel::checkpoint()?;
+            Ok(p.modes.iter().map(|m| reduced.classify_mode(m)).collect())
+        })
+        .collect::<Result<Vec<Vec<ModeClass>>, EigenError>>()?;
     let ordinals = classes.iter().map(|c| ordinals(c)).collect();
     Ok(Sweep {
         points,

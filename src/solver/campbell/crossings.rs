@@ -37,12 +37,14 @@ pub fn engine_order_crossings(
 ) -> Vec<Crossing> {
     let mut out = Vec::new();
     let branches = branch.iter().flatten().copied().max().map_or(0, |b| b + 1);
-    for b in 0..branches {
-        // A cancelled run stops here; the driver's next checkpoint reports it.
-        if crate::solver::cancel::requested() {
-            break;
-        }
+    // A cancelled run stops at the next bracket or refinement step (each a reduced solve:
+    // 0.15 s at 154 basis vectors; checking per branch only left 8.8 s between polls with
+    // 40 modes, `examples/cost_calibration`); the driver's next checkpoint reports it.
+    'branches: for b in 0..branches {
         for p in 1..points.len() {
+            if crate::solver::cancel::requested() {
+                break 'branches;
+            }
             let (Some(i), Some(j)) = (
                 branch[p - 1].iter().position(|x| *x == b),
                 branch[p].iter().position(|x| *x == b),
@@ -103,6 +105,9 @@ fn bisect_crossing(
     let mut side = 0i8;
     let mut mid = 0.5 * (lo + hi);
     for _ in 0..ILLINOIS_STEPS {
+        if crate::solver::cancel::requested() {
+            break;
+        }
         mid = if have_hi && f_lo != f_hi {
             (lo * f_hi - hi * f_lo) / (f_hi - f_lo)
         } else {

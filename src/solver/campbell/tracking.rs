@@ -3,7 +3,7 @@
 //! the physics through veering and crossings instead of the frequency order.
 
 use super::sweep::SweepPoint;
-use crate::solver::qep::reduced::ReducedBasis;
+use crate::solver::qep::reduced::{mac_of, ReducedBasis};
 
 /// Branch of every mode of every point: `branch[p][k]` for mode `k` of point `p`, and the
 /// smallest MAC seen along each branch.
@@ -14,15 +14,20 @@ pub fn track_branches(rb: &ReducedBasis, points: &[SweepPoint]) -> (Vec<Vec<usiz
     let n = first.modes.len();
     let mut assign: Vec<Vec<usize>> = vec![(0..n).collect()];
     let mut min_mac = vec![1.0f64; n];
+    let mass_products = |p: &SweepPoint| -> Vec<Vec<_>> {
+        p.modes.iter().map(|m| rb.mass_times(&m.vector)).collect()
+    };
+    let mut prev_m = mass_products(first);
     for p in 1..points.len() {
         let (prev, cur) = (&points[p - 1], &points[p]);
+        let cur_m = mass_products(cur);
         let size = prev.modes.len().max(cur.modes.len());
         // cost[i][j]: branch of previous mode i continued by current mode j.
         let mut cost = vec![vec![1.0; size]; size];
         let mut macs = vec![vec![0.0; size]; size];
         for (i, a) in prev.modes.iter().enumerate() {
             for (j, b) in cur.modes.iter().enumerate() {
-                let mac = rb.mac(&a.vector, &b.vector);
+                let mac = mac_of(&a.vector, &prev_m[i], &b.vector, &cur_m[j]);
                 macs[i][j] = mac;
                 cost[i][j] = 1.0 - mac;
             }
@@ -46,6 +51,7 @@ pub fn track_branches(rb: &ReducedBasis, points: &[SweepPoint]) -> (Vec<Vec<usiz
             }
         }
         assign.push(branch_of);
+        prev_m = cur_m;
     }
     (assign, min_mac)
 }

@@ -107,12 +107,13 @@ impl ReducedClassifier {
         rigid: &RigidFields,
     ) -> Result<Self, EigenError> {
         let model = sys.model;
-        let stations: Vec<Stations> = (0..rb.len())
+        let stations = (0..rb.len())
             .map(|j| {
+                checkpoint()?;
                 let nodes = model.node_coefficients(&sys.expand(&rb.basis_vector(j)));
-                sample_stations(model.mesh.kind, &model.mesh.ends, &nodes)
+                Ok(sample_stations(model.mesh.kind, &model.mesh.ends, &nodes))
             })
-            .collect();
+            .collect::<Result<Vec<Stations>, EigenError>>()?;
         ReducedClassifier::new(rigid, &stations)
     }
 

@@ -17,6 +17,9 @@ use faer::{c64, Mat, Par};
 /// A vector that keeps less than this fraction of its `M`-norm after the projections of the
 /// Gram-Schmidt passes is taken as dependent on the basis and dropped.
 const DEPENDENCE_TOLERANCE: f64 = 1e-8;
+/// Columns per block of the basis' sparse products (a cancel check after each block; 32
+/// columns of a 30,888-DOF product take about 1.3 s).
+const PRODUCT_BLOCK_COLUMNS: usize = 32;
 
 /// A reduced basis `V` for a spin sweep of one system.
 pub struct ReducedBasis {
@@ -94,15 +97,30 @@ impl ReducedBasis {
         par: Par,
     ) -> Result<ReducedBasis, EigenError> {
         checkpoint()?;
-        let v = m_orthonormalize(&sys.mass, cols);
+        let v = m_orthonormalize(&sys.mass, cols)?;
         let r = v.ncols();
-        // One sparse x dense product per matrix (all basis vectors at once).
-        let apply = |a: &Csc| sparse_times(a, v.as_ref(), par);
+        // Sparse x dense products by blocks of columns, a cancel check after each block: the
+        // four products took 7.5 s without a check at 23,760 DOFs and 84 vectors, one of them
+        // 9.3 s at 30,888 DOFs and 224 vectors (`examples/cost_calibration`, longest step).
+        // Each column of the product depends on its own column only: the blocks change no
+        // bit of the result.
+        let apply = |a: &Csc| -> Result<Mat<f64>, EigenError> {
+            let mut av = Mat::<f64>::zeros(a.nrows(), r);
+            let mut c0 = 0;
+            while c0 < r {
+                let w = PRODUCT_BLOCK_COLUMNS.min(r - c0);
+                let block = sparse_times(a, v.as_ref().subcols(c0, w), par);
+                av.as_mut().subcols_mut(c0, w).copy_from(block.as_ref());
+                checkpoint()?;
+                c0 += w;
+            }
+            Ok(av)
+        };
         let (mv, gv, kv, k2v) = (
-            apply(&sys.mass),
-            apply(&sys.g1),
-            apply(&sys.stiffness),
-            apply(&sys.k2),
+            apply(&sys.mass)?,
+            apply(&sys.g1)?,
+            apply(&sys.stiffness)?,
+            apply(&sys.k2)?,
         );
         let project = |av: &Mat<f64>| dense_transpose_times(v.as_ref(), av.as_ref(), Par::Seq);
         let w = Mat::<f64>::from_fn(v.nrows(), 4 * r, |i, c| {
@@ -221,36 +239,54 @@ impl ReducedBasis {
 
     /// Mass-weighted MAC of two reduced vectors, `|a^H M b|^2 / (a^H M a)(b^H M b)`.
     pub fn mac(&self, a: &[c64], b: &[c64]) -> f64 {
-        let inner = |x: &[c64], y: &[c64]| -> c64 {
-            let mut acc = c64::new(0.0, 0.0);
-            for i in 0..x.len() {
+        mac_of(a, &self.mass_times(a), b, &self.mass_times(b))
+    }
+
+    /// `M y` in the reduced coordinates (for [`mac_of`], once per vector).
+    pub fn mass_times(&self, y: &[c64]) -> Vec<c64> {
+        (0..self.m.nrows())
+            .map(|i| {
                 let mut row = c64::new(0.0, 0.0);
-                for j in 0..y.len() {
-                    row += y[j] * self.m[(i, j)];
+                for (j, yj) in y.iter().enumerate() {
+                    row += *yj * self.m[(i, j)];
                 }
-                acc += x[i].conj() * row;
-            }
-            acc
-        };
-        let ab = inner(a, b).norm();
-        let aa = inner(a, a).re;
-        let bb = inner(b, b).re;
-        if aa <= 0.0 || bb <= 0.0 {
-            0.0
-        } else {
-            ab * ab / (aa * bb)
+                row
+            })
+            .collect()
+    }
+}
+
+/// Mass-weighted MAC from the vectors and their mass products `ma = M a`, `mb = M b`
+/// ([`ReducedBasis::mass_times`]): `O(r)` per pair instead of `O(r^2)` (tracking 40 modes
+/// over 101 points spent 8 s in the pairs' products at 154 basis vectors).
+pub fn mac_of(a: &[c64], ma: &[c64], b: &[c64], mb: &[c64]) -> f64 {
+    let dot = |x: &[c64], mx: &[c64]| -> c64 {
+        let mut acc = c64::new(0.0, 0.0);
+        for (xi, mxi) in x.iter().zip(mx) {
+            acc += xi.conj() * *mxi;
         }
+        acc
+    };
+    let ab = dot(a, mb).norm();
+    let aa = dot(a, ma).re;
+    let bb = dot(b, mb).re;
+    if aa <= 0.0 || bb <= 0.0 {
+        0.0
+    } else {
+        ab * ab / (aa * bb)
     }
 }
 
 /// `M`-orthonormal basis of the span of `cols`: modified Gram-Schmidt in the `M` inner
 /// product, twice ("twice is enough"); a vector that keeps less than [`DEPENDENCE_TOLERANCE`]
 /// of its norm after the projections is dependent and dropped.
-fn m_orthonormalize(m: &Csc, cols: Vec<Vec<f64>>) -> Mat<f64> {
+fn m_orthonormalize(m: &Csc, cols: Vec<Vec<f64>>) -> Result<Mat<f64>, EigenError> {
     let n = cols.first().map_or(0, |c| c.len());
     let mut q: Vec<Vec<f64>> = Vec::new();
     let mut mq: Vec<Vec<f64>> = Vec::new();
     for mut v in cols {
+        // A cancel check per vector: the whole took 12.8 s at 30,888 DOFs and 224 vectors.
+        checkpoint()?;
         let norm0 = dot(&v, &sparse_times_vec(m, &v)).max(0.0).sqrt();
         if norm0 == 0.0 || !norm0.is_finite() {
             continue;
@@ -271,5 +307,5 @@ fn m_orthonormalize(m: &Csc, cols: Vec<Vec<f64>>) -> Mat<f64> {
         q.push(v);
         mq.push(mv);
     }
-    Mat::<f64>::from_fn(n, q.len(), |i, j| q[j][i])
+    Ok(Mat::<f64>::from_fn(n, q.len(), |i, j| q[j][i]))
 }
