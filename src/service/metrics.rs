@@ -68,69 +68,9 @@ impl Metrics {
 
     pub fn render(&self, snap: &Snapshot) -> String {
         let mut out = String::new();
-        let gauge = |out: &mut String, name: &str, help: &str, v: usize| {
+        for (name, help, v) in gauges(snap) {
             let _ = writeln!(out, "# HELP {name} {help}\n# TYPE {name} gauge\n{name} {v}");
-        };
-        gauge(
-            &mut out,
-            "boomcuf_queue_depth",
-            "Jobs waiting for a worker.",
-            snap.queue_depth,
-        );
-        gauge(
-            &mut out,
-            "boomcuf_queue_capacity",
-            "Most jobs that may wait; beyond it submissions get 503.",
-            snap.queue_capacity,
-        );
-        gauge(
-            &mut out,
-            "boomcuf_workers",
-            "Configured worker threads.",
-            snap.workers,
-        );
-        gauge(
-            &mut out,
-            "boomcuf_workers_alive",
-            "Worker threads running.",
-            snap.workers_alive,
-        );
-        gauge(
-            &mut out,
-            "boomcuf_workers_busy",
-            "Worker threads computing a job or a mode-shape solve.",
-            snap.workers_busy,
-        );
-        gauge(
-            &mut out,
-            "boomcuf_mode_shape_solves_running",
-            "Mode-shape solves on a worker now.",
-            snap.shapes_running,
-        );
-        gauge(
-            &mut out,
-            "boomcuf_mode_shape_solves_queued",
-            "Mode-shape solves waiting for a worker.",
-            snap.shapes_queued,
-        );
-        gauge(
-            &mut out,
-            "boomcuf_store_up",
-            "1 when the store is the database file opened at start and takes writes, else 0.",
-            usize::from(snap.store_up),
-        );
-        gauge(
-            &mut out,
-            "boomcuf_max_queued_per_client",
-            "Most jobs one client may have waiting; beyond it submissions get 429.",
-            snap.max_queued_per_client,
-        );
-        gauge(
-            &mut out,
-            "boomcuf_auth_tokens",
-            "Bearer tokens configured (0: authentication is off).",
-            snap.tokens,
-        );
+        }
         let _ = writeln!(
             out,
             "# HELP boomcuf_jobs Jobs in the store by status.\n# TYPE boomcuf_jobs gauge"
@@ -138,79 +78,80 @@ impl Metrics {
         for (state, n) in &snap.jobs {
             let _ = writeln!(out, "boomcuf_jobs{{status=\"{}\"}} {n}", state.as_str());
         }
-        let counter = |out: &mut String, name: &str, help: &str, v: &AtomicU64| {
+        for (name, help, v) in self.counters() {
             let _ = writeln!(
                 out,
                 "# HELP {name} {help}\n# TYPE {name} counter\n{name} {}",
                 v.load(Ordering::Relaxed)
             );
-        };
-        counter(
-            &mut out,
-            "boomcuf_jobs_submitted_total",
-            "New jobs queued since start.",
-            &self.submitted,
-        );
-        counter(
-            &mut out,
-            "boomcuf_jobs_reused_total",
-            "Submissions answered with an identical existing job.",
-            &self.reused,
-        );
-        counter(
-            &mut out,
-            "boomcuf_submissions_rejected_full_total",
-            "Submissions refused with 503 because the queue was full.",
-            &self.rejected_full,
-        );
-        counter(
-            &mut out,
-            "boomcuf_submissions_rejected_invalid_total",
-            "Submissions refused as invalid (400/413/415/422).",
-            &self.rejected_invalid,
-        );
-        counter(
-            &mut out,
-            "boomcuf_mode_shape_solves_total",
-            "Mode-shape solves answered.",
-            &self.shapes_solved,
-        );
-        counter(
-            &mut out,
-            "boomcuf_mode_shape_solves_cancelled_total",
-            "Mode-shape solves stopped because their client went away.",
-            &self.shapes_cancelled,
-        );
-        counter(
-            &mut out,
-            "boomcuf_runs_timed_out_total",
-            "Jobs and mode-shape solves stopped at the per-job time limit.",
-            &self.timed_out,
-        );
-        counter(
-            &mut out,
-            "boomcuf_submissions_rejected_quota_total",
-            "Submissions refused with 429: the client had its quota of queued jobs.",
-            &self.rejected_quota,
-        );
-        counter(
-            &mut out,
-            "boomcuf_auth_failures_total",
-            "Requests refused with 401: no valid bearer token.",
-            &self.auth_failures,
-        );
-        counter(
-            &mut out,
-            "boomcuf_auth_forbidden_total",
-            "Cancellations refused with 403: the job belongs to another client.",
-            &self.auth_forbidden,
-        );
-        counter(
-            &mut out,
-            "boomcuf_requests_refused_total",
-            "Requests refused before routing (over-long target 414, head too large 431, malformed 400, HTTP version 505).",
-            &self.requests_refused,
-        );
+        }
+        self.render_solve_histogram(&mut out);
+        out
+    }
+
+    /// The counters in the order they are rendered: name, help, value.
+    fn counters(&self) -> [(&'static str, &'static str, &AtomicU64); 11] {
+        [
+            (
+                "boomcuf_jobs_submitted_total",
+                "New jobs queued since start.",
+                &self.submitted,
+            ),
+            (
+                "boomcuf_jobs_reused_total",
+                "Submissions answered with an identical existing job.",
+                &self.reused,
+            ),
+            (
+                "boomcuf_submissions_rejected_full_total",
+                "Submissions refused with 503 because the queue was full.",
+                &self.rejected_full,
+            ),
+            (
+                "boomcuf_submissions_rejected_invalid_total",
+                "Submissions refused as invalid (400/413/415/422).",
+                &self.rejected_invalid,
+            ),
+            (
+                "boomcuf_mode_shape_solves_total",
+                "Mode-shape solves answered.",
+                &self.shapes_solved,
+            ),
+            (
+                "boomcuf_mode_shape_solves_cancelled_total",
+                "Mode-shape solves stopped because their client went away.",
+                &self.shapes_cancelled,
+            ),
+            (
+                "boomcuf_runs_timed_out_total",
+                "Jobs and mode-shape solves stopped at the per-job time limit.",
+                &self.timed_out,
+            ),
+            (
+                "boomcuf_submissions_rejected_quota_total",
+                "Submissions refused with 429: the client had its quota of queued jobs.",
+                &self.rejected_quota,
+            ),
+            (
+                "boomcuf_auth_failures_total",
+                "Requests refused with 401: no valid bearer token.",
+                &self.auth_failures,
+            ),
+            (
+                "boomcuf_auth_forbidden_total",
+                "Cancellations refused with 403: the job belongs to another client.",
+                &self.auth_forbidden,
+            ),
+            (
+                "boomcuf_requests_refused_total",
+                "Requests refused before routing (over-long target 414, head too large 431, malformed 400, HTTP version 505).",
+                &self.requests_refused,
+            ),
+        ]
+    }
+
+    /// The solve-time histogram: cumulative buckets, `+Inf`, sum and count.
+    fn render_solve_histogram(&self, out: &mut String) {
         let name = "boomcuf_solve_duration_seconds";
         let _ = writeln!(
             out,
@@ -227,8 +168,63 @@ impl Metrics {
         let _ = writeln!(out, "{name}_bucket{{le=\"+Inf\"}} {count}");
         let sum = self.solve_sum_us.load(Ordering::Relaxed) as f64 / 1e6;
         let _ = writeln!(out, "{name}_sum {sum}\n{name}_count {count}");
-        out
     }
+}
+
+/// The gauges before `boomcuf_jobs`, in the order they are rendered: name, help, value.
+fn gauges(snap: &Snapshot) -> [(&'static str, &'static str, usize); 10] {
+    [
+        (
+            "boomcuf_queue_depth",
+            "Jobs waiting for a worker.",
+            snap.queue_depth,
+        ),
+        (
+            "boomcuf_queue_capacity",
+            "Most jobs that may wait; beyond it submissions get 503.",
+            snap.queue_capacity,
+        ),
+        (
+            "boomcuf_workers",
+            "Configured worker threads.",
+            snap.workers,
+        ),
+        (
+            "boomcuf_workers_alive",
+            "Worker threads running.",
+            snap.workers_alive,
+        ),
+        (
+            "boomcuf_workers_busy",
+            "Worker threads computing a job or a mode-shape solve.",
+            snap.workers_busy,
+        ),
+        (
+            "boomcuf_mode_shape_solves_running",
+            "Mode-shape solves on a worker now.",
+            snap.shapes_running,
+        ),
+        (
+            "boomcuf_mode_shape_solves_queued",
+            "Mode-shape solves waiting for a worker.",
+            snap.shapes_queued,
+        ),
+        (
+            "boomcuf_store_up",
+            "1 when the store is the database file opened at start and takes writes, else 0.",
+            usize::from(snap.store_up),
+        ),
+        (
+            "boomcuf_max_queued_per_client",
+            "Most jobs one client may have waiting; beyond it submissions get 429.",
+            snap.max_queued_per_client,
+        ),
+        (
+            "boomcuf_auth_tokens",
+            "Bearer tokens configured (0: authentication is off).",
+            snap.tokens,
+        ),
+    ]
 }
 
 #[cfg(test)]

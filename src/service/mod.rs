@@ -33,6 +33,7 @@ use std::net::SocketAddr;
 use std::sync::Arc;
 use std::time::Duration;
 use tokio::sync::watch;
+use tower_http::cors::CorsLayer;
 
 /// After the drain, how long open connections get to finish before the process exits.
 const CLOSE_CONNECTIONS_S: u64 = 5;
@@ -110,123 +111,177 @@ fn log_job_memory(m: &config::JobMemory) {
 /// get `--shutdown-grace-s` to finish and are otherwise stopped and re-queued for the next
 /// start; the listener stays open (status calls are answered) until the drain ends.
 pub fn serve(args: ServeArgs) -> Result<(), ServeError> {
-    args.validate().map_err(ServeError::Config)?;
-    let par = args.parallelism().map_err(ServeError::Config)?;
-    let cors = http::cors(&args.cors_origins).map_err(ServeError::Config)?;
-    let tokens = auth::Tokens::load(args.tokens_file.as_deref(), args.tokens.as_deref())
-        .map_err(ServeError::Config)?;
+    let checked = check_config(&args)?;
     init_logging(&args)?;
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()
         .thread_name("boomcuf-http")
         .build()?;
-    runtime.block_on(async move {
-        let store = Arc::new(store::Store::open(&args.data_dir)?);
-        let metrics = Arc::new(metrics::Metrics::default());
-        let pool = queue::Pool::start(
-            store.clone(),
-            metrics.clone(),
-            queue::PoolConfig {
-                workers: par.workers,
-                settings: par.run.clone(),
-                capacity: args.queue_capacity,
-                shape_capacity: args.shape_queue_capacity,
-                time_limit: (args.job_time_limit_s > 0.0)
-                    .then(|| Duration::from_secs_f64(args.job_time_limit_s)),
-            },
-        )?;
-        let listener = tokio::net::TcpListener::bind(args.bind)
-            .await
-            .map_err(|source| ServeError::Bind {
-                addr: args.bind,
-                source,
-            })?;
-        let addr = listener.local_addr()?;
-        if tokens.is_empty() && !addr.ip().is_loopback() {
-            tracing::warn!(
-                %addr,
-                "listening beyond the loopback without authentication: anyone who can reach \
-                 this address may submit and cancel jobs (configure --tokens-file or \
-                 BOOMCUF_TOKENS, and TLS in a reverse proxy; docs/reliability.md)"
-            );
-        }
-        log_job_memory(&args.job_memory());
-        let (shutdown_tx, shutdown_rx) = watch::channel(false);
-        let refused_path = refused_path();
-        let access = Arc::new(auth::Access {
-            tokens,
-            max_queued_per_client: args.max_queued_per_client as usize,
-            metrics: metrics.clone(),
-        });
-        let ctx = Arc::new(http::Ctx {
-            store,
-            pool: pool.clone(),
-            metrics,
-            limits: args.limits(),
-            max_body_bytes: args.max_body_bytes,
-            // Mode-shape solves run beside the jobs: single-threaded, never nested threads.
-            retry_after_s: args.retry_after_s,
-            max_wait: Duration::from_secs(args.max_wait_s),
-            shutdown: shutdown_rx,
-            access: access.clone(),
-            refused_path: refused_path.clone(),
-        });
-        let app = http::router(ctx, args.max_body_bytes, cors);
-        tracing::info!(
+    runtime.block_on(run(args, checked))
+}
+
+/// What the configuration gives once checked (before logging, the store or the listener).
+struct Checked {
+    par: config::Parallelism,
+    cors: Option<CorsLayer>,
+    tokens: auth::Tokens,
+}
+
+/// Configuration and limits: every error here stops the service before it starts anything.
+fn check_config(args: &ServeArgs) -> Result<Checked, ServeError> {
+    args.validate().map_err(ServeError::Config)?;
+    let par = args.parallelism().map_err(ServeError::Config)?;
+    let cors = http::cors(&args.cors_origins).map_err(ServeError::Config)?;
+    let tokens = auth::Tokens::load(args.tokens_file.as_deref(), args.tokens.as_deref())
+        .map_err(ServeError::Config)?;
+    Ok(Checked { par, cors, tokens })
+}
+
+/// The stages of a running service: store, queue, listener, router, signal handler, server.
+async fn run(args: ServeArgs, checked: Checked) -> Result<(), ServeError> {
+    let Checked { par, cors, tokens } = checked;
+    let store = Arc::new(store::Store::open(&args.data_dir)?);
+    let metrics = Arc::new(metrics::Metrics::default());
+    let pool = start_pool(&args, &par, store.clone(), metrics.clone())?;
+    let (listener, addr) = bind(&args, tokens.is_empty()).await?;
+    log_job_memory(&args.job_memory());
+    let (shutdown_tx, shutdown_rx) = watch::channel(false);
+    let refused_path = refused_path();
+    let access = Arc::new(auth::Access {
+        tokens,
+        max_queued_per_client: args.max_queued_per_client as usize,
+        metrics: metrics.clone(),
+    });
+    let ctx = Arc::new(http::Ctx {
+        store,
+        pool: pool.clone(),
+        metrics,
+        limits: args.limits(),
+        max_body_bytes: args.max_body_bytes,
+        // Mode-shape solves run beside the jobs: single-threaded, never nested threads.
+        retry_after_s: args.retry_after_s,
+        max_wait: Duration::from_secs(args.max_wait_s),
+        shutdown: shutdown_rx,
+        access: access.clone(),
+        refused_path: refused_path.clone(),
+    });
+    let app = http::router(ctx, args.max_body_bytes, cors);
+    tracing::info!(
+        %addr,
+        workers = par.workers,
+        solver_threads = par.run.threads,
+        data_dir = %args.data_dir.display(),
+        tokens = access.tokens.len(),
+        max_queued_per_client = access.max_queued_per_client,
+        max_uri_bytes = args.max_uri_bytes,
+        "boomcuf service started"
+    );
+    // The tests and the container check read this line.
+    println!("listening on http://{addr}");
+    let listener = wire::GuardedListener::new(listener, args.max_uri_bytes as usize, &refused_path);
+    let drained_rx = drain_on_signal(pool, shutdown_tx, args.shutdown_grace_s);
+    serve_until_drained(listener, app, drained_rx).await
+}
+
+/// The queue and its worker threads (which re-queue the jobs the store says are waiting).
+fn start_pool(
+    args: &ServeArgs,
+    par: &config::Parallelism,
+    store: Arc<store::Store>,
+    metrics: Arc<metrics::Metrics>,
+) -> Result<Arc<queue::Pool>, ServeError> {
+    Ok(queue::Pool::start(
+        store,
+        metrics,
+        queue::PoolConfig {
+            workers: par.workers,
+            settings: par.run.clone(),
+            capacity: args.queue_capacity,
+            shape_capacity: args.shape_queue_capacity,
+            time_limit: (args.job_time_limit_s > 0.0)
+                .then(|| Duration::from_secs_f64(args.job_time_limit_s)),
+        },
+    )?)
+}
+
+/// The listening socket and its address; warns when it is reachable beyond the loopback
+/// without authentication.
+async fn bind(
+    args: &ServeArgs,
+    no_tokens: bool,
+) -> Result<(tokio::net::TcpListener, SocketAddr), ServeError> {
+    let listener = tokio::net::TcpListener::bind(args.bind)
+        .await
+        .map_err(|source| ServeError::Bind {
+            addr: args.bind,
+            source,
+        })?;
+    let addr = listener.local_addr()?;
+    if no_tokens && !addr.ip().is_loopback() {
+        tracing::warn!(
             %addr,
-            workers = par.workers,
-            solver_threads = par.run.threads,
-            data_dir = %args.data_dir.display(),
-            tokens = access.tokens.len(),
-            max_queued_per_client = access.max_queued_per_client,
-            max_uri_bytes = args.max_uri_bytes,
-            "boomcuf service started"
+            "listening beyond the loopback without authentication: anyone who can reach \
+             this address may submit and cancel jobs (configure --tokens-file or \
+             BOOMCUF_TOKENS, and TLS in a reverse proxy; docs/reliability.md)"
         );
-        // The tests and the container check read this line.
-        println!("listening on http://{addr}");
-        let listener = wire::GuardedListener::new(listener, args.max_uri_bytes as usize, &refused_path)
-            .tap_io(|io| {
-                // Small answers (status, events) go out at once.
-                let _ = io.inner().set_nodelay(true);
-            });
-        // SIGTERM/SIGINT: refuse new jobs at once, then drain with the listener still open;
-        // `drained` turns true when the running jobs are done or re-queued.
-        let (drained_tx, drained_rx) = watch::channel(false);
-        let signal_pool = pool.clone();
-        let grace_s = args.shutdown_grace_s;
-        tokio::spawn(async move {
-            wait_for_signal().await;
-            tracing::info!(
-                grace_s,
-                "shutting down: no new jobs (503); running jobs drain, status calls are still answered"
+    }
+    Ok((listener, addr))
+}
+
+/// SIGTERM/SIGINT: refuse new jobs at once, then drain with the listener still open; the
+/// returned channel turns true when the running jobs are done or re-queued.
+fn drain_on_signal(
+    pool: Arc<queue::Pool>,
+    shutdown_tx: watch::Sender<bool>,
+    grace_s: f64,
+) -> watch::Receiver<bool> {
+    let (drained_tx, drained_rx) = watch::channel(false);
+    tokio::spawn(async move {
+        wait_for_signal().await;
+        tracing::info!(
+            grace_s,
+            "shutting down: no new jobs (503); running jobs drain, status calls are still answered"
+        );
+        pool.close();
+        let _ = shutdown_tx.send(true);
+        drain(&pool, grace_s).await;
+        let _ = drained_tx.send(true);
+    });
+    drained_rx
+}
+
+/// Serves until the drain ends, then gives open connections [`CLOSE_CONNECTIONS_S`] to
+/// finish before returning.
+async fn serve_until_drained(
+    listener: wire::GuardedListener,
+    app: axum::Router,
+    drained_rx: watch::Receiver<bool>,
+) -> Result<(), ServeError> {
+    let listener = listener.tap_io(|io| {
+        // Small answers (status, events) go out at once.
+        let _ = io.inner().set_nodelay(true);
+    });
+    let server = axum::serve(
+        listener,
+        app.into_make_service_with_connect_info::<SocketAddr>(),
+    )
+    .with_graceful_shutdown(until_true(drained_rx.clone()))
+    .into_future();
+    tokio::select! {
+        served = server => served?,
+        _ = async {
+            until_true(drained_rx).await;
+            tokio::time::sleep(Duration::from_secs(CLOSE_CONNECTIONS_S)).await;
+        } => {
+            tracing::warn!(
+                seconds = CLOSE_CONNECTIONS_S,
+                "connections still open after the drain; closing them"
             );
-            signal_pool.close();
-            let _ = shutdown_tx.send(true);
-            drain(&signal_pool, grace_s).await;
-            let _ = drained_tx.send(true);
-        });
-        let server = axum::serve(
-            listener,
-            app.into_make_service_with_connect_info::<SocketAddr>(),
-        )
-        .with_graceful_shutdown(until_true(drained_rx.clone()))
-        .into_future();
-        tokio::select! {
-            served = server => served?,
-            _ = async {
-                until_true(drained_rx).await;
-                tokio::time::sleep(Duration::from_secs(CLOSE_CONNECTIONS_S)).await;
-            } => {
-                tracing::warn!(
-                    seconds = CLOSE_CONNECTIONS_S,
-                    "connections still open after the drain; closing them"
-                );
-            }
         }
-        tracing::info!("stopped");
-        Ok(())
-    })
+    }
+    tracing::info!("stopped");
+    Ok(())
 }
 
 /// Resolves when the channel holds `true` (or its sender is gone).

@@ -8,10 +8,17 @@
 //! exclusive lock on `boomcuf.lock` in the data directory for its lifetime, so that a second
 //! server, or a restore, cannot open the same store.
 
+mod schema;
+#[cfg(test)]
+mod tests;
+
+use schema::FileId;
+pub use schema::{lock_data_dir, prepare_data_dir, SCHEMA_VERSION};
+
 use rusqlite::{params, Connection, OptionalExtension, Row};
 use serde::{Deserialize, Serialize};
 use std::fs::File;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::{Mutex, MutexGuard};
 use utoipa::ToSchema;
 
@@ -20,43 +27,6 @@ pub const DB_FILE: &str = "boomcuf.sqlite3";
 
 /// File name of the lock a server holds on its data directory.
 pub const LOCK_FILE: &str = "boomcuf.lock";
-
-/// The schema this program writes; older stores are migrated in place at open.
-pub const SCHEMA_VERSION: i64 = 2;
-
-/// `MIGRATIONS[v]` takes a store from schema version `v` to `v + 1` (in one transaction).
-const MIGRATIONS: [&str; 2] = [
-    // 0 -> 1: the first schema.
-    "CREATE TABLE IF NOT EXISTS jobs (
-         seq            INTEGER PRIMARY KEY AUTOINCREMENT,
-         id             TEXT NOT NULL UNIQUE,
-         status         TEXT NOT NULL,
-         input_key      INTEGER NOT NULL,
-         input_json     TEXT NOT NULL,
-         solver_version TEXT NOT NULL,
-         points_done    INTEGER NOT NULL DEFAULT 0,
-         points_total   INTEGER NOT NULL,
-         created_at     TEXT NOT NULL,
-         started_at     TEXT,
-         finished_at    TEXT,
-         attempts       INTEGER NOT NULL DEFAULT 0,
-         solve_seconds  REAL,
-         result_json    TEXT,
-         error_json     TEXT
-     );
-     CREATE INDEX IF NOT EXISTS jobs_by_input ON jobs(input_key, solver_version);
-     CREATE INDEX IF NOT EXISTS jobs_by_status ON jobs(status, seq);
-     CREATE TABLE IF NOT EXISTS mode_shapes (
-         job_id      TEXT NOT NULL REFERENCES jobs(id) ON DELETE CASCADE,
-         spin_rad_s  REAL NOT NULL,
-         stations    INTEGER NOT NULL,
-         points      INTEGER NOT NULL,
-         shapes_json TEXT NOT NULL,
-         PRIMARY KEY (job_id, spin_rad_s, stations, points)
-     );",
-    // 1 -> 2: who submitted each job (`token:NAME` or `addr:IP`; '' for older jobs).
-    "ALTER TABLE jobs ADD COLUMN owner TEXT NOT NULL DEFAULT '';",
-];
 
 /// Where a job is in its life.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, ToSchema)]
@@ -166,23 +136,6 @@ pub enum StoreError {
     Corrupt(String),
 }
 
-/// Which file a path named when it was opened (device and inode).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-struct FileId(u64, u64);
-
-impl FileId {
-    #[cfg(unix)]
-    fn of(meta: &std::fs::Metadata) -> Option<FileId> {
-        use std::os::unix::fs::MetadataExt;
-        Some(FileId(meta.dev(), meta.ino()))
-    }
-
-    #[cfg(not(unix))]
-    fn of(_meta: &std::fs::Metadata) -> Option<FileId> {
-        None
-    }
-}
-
 pub struct Store {
     conn: Mutex<Connection>,
     /// The database file.
@@ -221,87 +174,6 @@ fn job_from_row(row: &Row<'_>) -> rusqlite::Result<JobRecord> {
     })
 }
 
-/// Takes the exclusive lock on `data_dir` (its `boomcuf.lock`), which a server holds while it
-/// runs and a restore while it writes; fails if another process holds it.
-pub fn lock_data_dir(data_dir: &Path) -> Result<File, StoreError> {
-    use std::io::{Read, Seek, Write};
-    let path = data_dir.join(LOCK_FILE);
-    let mut file = std::fs::OpenOptions::new()
-        .read(true)
-        .write(true)
-        .create(true)
-        .truncate(false)
-        .open(&path)
-        .map_err(|source| StoreError::NotWritable {
-            path: data_dir.display().to_string(),
-            source,
-        })?;
-    match file.try_lock() {
-        Ok(()) => {}
-        Err(std::fs::TryLockError::WouldBlock) => {
-            let mut pid = String::new();
-            let _ = file.read_to_string(&mut pid);
-            let pid = pid.trim();
-            return Err(StoreError::Locked {
-                dir: data_dir.display().to_string(),
-                pid: if pid.is_empty() { "unknown" } else { pid }.to_string(),
-            });
-        }
-        Err(std::fs::TryLockError::Error(source)) => {
-            return Err(StoreError::Io {
-                path: path.display().to_string(),
-                source,
-            })
-        }
-    }
-    // Informational: who holds it (read by the error above in another process).
-    let _ = file.set_len(0);
-    let _ = file.rewind();
-    let _ = write!(file, "{}", std::process::id());
-    let _ = file.flush();
-    Ok(file)
-}
-
-/// Creates `data_dir` if needed and checks that files can be created in it.
-pub fn prepare_data_dir(data_dir: &Path) -> Result<(), StoreError> {
-    let shown = data_dir.display().to_string();
-    std::fs::create_dir_all(data_dir).map_err(|source| StoreError::Io {
-        path: shown.clone(),
-        source: std::io::Error::new(
-            source.kind(),
-            format!("cannot create the directory: {source}"),
-        ),
-    })?;
-    let probe = data_dir.join(format!(".boomcuf-write-probe-{}", std::process::id()));
-    match std::fs::OpenOptions::new()
-        .write(true)
-        .create(true)
-        .truncate(true)
-        .open(&probe)
-    {
-        Ok(_) => {
-            let _ = std::fs::remove_file(&probe);
-            Ok(())
-        }
-        Err(source) => Err(StoreError::NotWritable {
-            path: shown,
-            source,
-        }),
-    }
-}
-
-/// Runs the migrations from `version` up to [`SCHEMA_VERSION`], one transaction each.
-pub(crate) fn migrate(conn: &Connection, version: i64) -> rusqlite::Result<()> {
-    for v in version.max(0)..SCHEMA_VERSION {
-        let step = MIGRATIONS[v as usize];
-        conn.execute_batch(&format!(
-            "BEGIN; {step} PRAGMA user_version = {}; COMMIT;",
-            v + 1
-        ))?;
-    }
-    Ok(())
-}
-
 /// 64-bit FNV-1a: an index key for the canonical input (equality is checked on the text).
 pub fn input_key(canonical: &str) -> i64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
@@ -313,63 +185,6 @@ pub fn input_key(canonical: &str) -> i64 {
 }
 
 impl Store {
-    /// Opens (creating if needed) the store in `data_dir`, migrating an older schema in
-    /// place, and takes the data directory's lock. Errors name the directory or the file.
-    pub fn open(data_dir: &Path) -> Result<Store, StoreError> {
-        prepare_data_dir(data_dir)?;
-        let lock = lock_data_dir(data_dir)?;
-        let path = data_dir.join(DB_FILE);
-        let shown = path.display().to_string();
-        let at = |source: rusqlite::Error| StoreError::Open {
-            path: shown.clone(),
-            source,
-        };
-        let conn = Connection::open(&path).map_err(at)?;
-        let version = Store::set_up(&conn).map_err(|e| match e {
-            StoreError::Sql(source) => at(source),
-            StoreError::Corrupt(why) => StoreError::Corrupt(format!("{shown}: {why}")),
-            other => other,
-        })?;
-        if (1..SCHEMA_VERSION).contains(&version) {
-            tracing::info!(
-                path = %shown,
-                from = version,
-                to = SCHEMA_VERSION,
-                "migrated the store to the current schema"
-            );
-        }
-        // Can we write? (A read-only file or volume fails here, not at the first job.)
-        conn.execute_batch("BEGIN IMMEDIATE; ROLLBACK;")
-            .map_err(at)?;
-        let identity = std::fs::metadata(&path).ok().and_then(|m| FileId::of(&m));
-        Ok(Store {
-            conn: Mutex::new(conn),
-            path,
-            identity,
-            _lock: lock,
-        })
-    }
-
-    /// Pragmas and migrations; returns the schema version found.
-    fn set_up(conn: &Connection) -> Result<i64, StoreError> {
-        conn.busy_timeout(std::time::Duration::from_secs(5))?;
-        let mode: String = conn.query_row("PRAGMA journal_mode=WAL", [], |r| r.get(0))?;
-        if !mode.eq_ignore_ascii_case("wal") {
-            return Err(StoreError::Corrupt(format!(
-                "could not switch the journal to WAL (got {mode})"
-            )));
-        }
-        conn.execute_batch("PRAGMA synchronous=NORMAL; PRAGMA foreign_keys=ON;")?;
-        let version: i64 = conn.query_row("PRAGMA user_version", [], |r| r.get(0))?;
-        if version > SCHEMA_VERSION {
-            return Err(StoreError::Corrupt(format!(
-                "the database has schema version {version}, newer than this program's {SCHEMA_VERSION}"
-            )));
-        }
-        migrate(conn, version)?;
-        Ok(version)
-    }
-
     fn unavailable(&self, reason: impl Into<String>) -> StoreError {
         StoreError::Unavailable {
             path: self.path.display().to_string(),
@@ -652,126 +467,5 @@ impl Store {
             params![id, spin_rad_s, stations as i64, points as i64, shapes_json],
         )?;
         Ok(())
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn lifecycle_dedup_and_recovery() {
-        let dir = tempfile::tempdir().unwrap();
-        let store = Store::open(dir.path()).unwrap();
-        let a = store
-            .insert("a", "{\"x\":1}", "v1", 5, "addr:127.0.0.1")
-            .unwrap();
-        assert_eq!(a.state, JobState::Queued);
-        assert_eq!(a.points_total, 5);
-        assert_eq!(a.owner, "addr:127.0.0.1");
-        assert_eq!(
-            store.find_identical("{\"x\":1}", "v1").unwrap().unwrap().id,
-            "a"
-        );
-        assert!(store.find_identical("{\"x\":1}", "v2").unwrap().is_none());
-        assert!(store.find_identical("{\"x\":2}", "v1").unwrap().is_none());
-        assert!(store.mark_running("a").unwrap());
-        assert!(!store.mark_running("a").unwrap());
-        store
-            .insert("b", "{\"x\":2}", "v1", 3, "token:bob")
-            .unwrap();
-        drop(store);
-
-        // A new process: `a` was running, goes back to the queue with `b`.
-        let store = Store::open(dir.path()).unwrap();
-        let queued: Vec<(String, String)> = store
-            .recover()
-            .unwrap()
-            .into_iter()
-            .map(|j| (j.id, j.owner))
-            .collect();
-        assert_eq!(
-            queued,
-            [
-                ("a".to_string(), "addr:127.0.0.1".to_string()),
-                ("b".to_string(), "token:bob".to_string())
-            ]
-        );
-        assert!(store.mark_running("a").unwrap());
-        store.mark_succeeded("a", "{\"r\":1}", 5, 0.5).unwrap();
-        let a = store.get("a").unwrap().unwrap();
-        assert_eq!(a.state, JobState::Succeeded);
-        assert_eq!(a.attempts, 2);
-        assert!(a.finished_at.is_some());
-        assert_eq!(store.result_json("a").unwrap().unwrap(), "{\"r\":1}");
-        assert!(store.mark_cancelled("b", 0).unwrap());
-        assert!(!store.mark_cancelled("a", 0).unwrap());
-        // A cancelled job is not reused.
-        assert!(store.find_identical("{\"x\":2}", "v1").unwrap().is_none());
-
-        let newest: Vec<String> = store
-            .list(&[], None, 10)
-            .unwrap()
-            .into_iter()
-            .map(|j| j.id)
-            .collect();
-        assert_eq!(newest, ["b", "a"]);
-        let only = store.list(&[JobState::Succeeded], None, 10).unwrap();
-        assert_eq!(only.len(), 1);
-        let older = store.list(&[], Some(only[0].seq), 10).unwrap();
-        assert!(older.is_empty());
-        let counts = store.counts().unwrap();
-        assert!(counts.contains(&(JobState::Succeeded, 1)));
-        assert!(counts.contains(&(JobState::Cancelled, 1)));
-        assert!(counts.contains(&(JobState::Running, 0)));
-    }
-
-    #[test]
-    fn a_version_1_store_is_migrated_in_place() {
-        let dir = tempfile::tempdir().unwrap();
-        {
-            let conn = Connection::open(dir.path().join(DB_FILE)).unwrap();
-            conn.execute_batch(MIGRATIONS[0]).unwrap();
-            conn.execute_batch("PRAGMA user_version = 1;").unwrap();
-            // Only the first migration ran: no owner column yet.
-            conn.execute(
-                "INSERT INTO jobs (id, status, input_key, input_json, solver_version, \
-                 points_total, created_at) VALUES ('old', 'queued', 1, '{}', 'v1', 2, 'then')",
-                [],
-            )
-            .unwrap();
-        }
-        let store = Store::open(dir.path()).unwrap();
-        let old = store.get("old").unwrap().unwrap();
-        assert_eq!((old.owner.as_str(), old.state), ("", JobState::Queued));
-        let version: i64 = store
-            .conn()
-            .query_row("PRAGMA user_version", [], |r| r.get(0))
-            .unwrap();
-        assert_eq!(version, SCHEMA_VERSION);
-        store.insert("new", "{}", "v2", 1, "token:a").unwrap();
-        drop(store);
-        // Opening again is a no-op.
-        let store = Store::open(dir.path()).unwrap();
-        assert_eq!(store.get("new").unwrap().unwrap().owner, "token:a");
-    }
-
-    #[test]
-    fn one_process_holds_the_store_and_a_deleted_file_is_noticed() {
-        let dir = tempfile::tempdir().unwrap();
-        let store = Store::open(dir.path()).unwrap();
-        store.health().unwrap();
-        // flock is per open file description: a second open in this process conflicts too.
-        match Store::open(dir.path()) {
-            Err(StoreError::Locked { pid, .. }) => assert_eq!(pid, std::process::id().to_string()),
-            other => panic!("expected Locked, got {:?}", other.map(|_| ())),
-        }
-        std::fs::remove_file(dir.path().join(DB_FILE)).unwrap();
-        let e = store.health().unwrap_err();
-        assert!(matches!(e, StoreError::Unavailable { .. }), "{e}");
-        assert!(e
-            .to_string()
-            .contains(&dir.path().join(DB_FILE).display().to_string()));
-        assert!(store.check_identity().is_err());
     }
 }
