@@ -322,36 +322,8 @@ pub struct SecurityAddon;
 
 impl utoipa::Modify for SecurityAddon {
     fn modify(&self, openapi: &mut utoipa::openapi::OpenApi) {
-        use utoipa::openapi::header::Header;
-        use utoipa::openapi::schema::{SchemaType, Type as OaType};
-        use utoipa::openapi::security::{
-            HttpAuthScheme, HttpBuilder, SecurityRequirement, SecurityScheme,
-        };
-        use utoipa::openapi::{Content, Object, Ref, ResponseBuilder};
         let components = openapi.components.get_or_insert_with(Default::default);
-        components.add_security_scheme(
-            "bearer",
-            SecurityScheme::Http(
-                HttpBuilder::new()
-                    .scheme(HttpAuthScheme::Bearer)
-                    .description(Some(
-                        "Needed under /v1 only when the server is started with tokens \
-                         (--tokens-file or BOOMCUF_TOKENS); without tokens the API is open.",
-                    ))
-                    .build(),
-            ),
-        );
-        let problem = |description: &str| {
-            ResponseBuilder::new().description(description).content(
-                "application/problem+json",
-                Content::new(Some(Ref::from_schema_name("Problem"))),
-            )
-        };
-        let retry_after = || {
-            let mut h = Header::new(Object::with_type(SchemaType::Type(OaType::Integer)));
-            h.description = Some("Seconds to wait before retrying".to_string());
-            h
-        };
+        components.add_security_scheme("bearer", bearer_scheme());
         for (path, item) in openapi.paths.paths.iter_mut() {
             if !needs_token(path) {
                 continue;
@@ -362,49 +334,90 @@ impl utoipa::Modify for SecurityAddon {
                 (&mut item.delete, "delete"),
             ];
             for (op, method) in ops {
-                let Some(op) = op.as_mut() else { continue };
-                op.security = Some(vec![
-                    SecurityRequirement::default(),
-                    SecurityRequirement::new("bearer", Vec::<String>::new()),
-                ]);
-                let responses = &mut op.responses.responses;
-                responses.insert(
-                    "401".to_string(),
-                    problem(
-                        "Tokens are configured and the request has no valid `Authorization: \
-                         Bearer` token (`WWW-Authenticate: Bearer`)",
-                    )
-                    .build()
-                    .into(),
-                );
-                if method == "delete" {
-                    responses.insert(
-                        "403".to_string(),
-                        problem("The job was submitted by another client (token)")
-                            .build()
-                            .into(),
-                    );
-                }
-                if method == "post" && path == "/v1/analyses" {
-                    if let Some(utoipa::openapi::RefOr::T(r)) = responses.get_mut("503") {
-                        r.description.push_str(
-                            "; or the store is unavailable (`store-unavailable`: the database \
-                             file was deleted or cannot be written; the detail names it)",
-                        );
-                    }
-                    responses.insert(
-                        "429".to_string(),
-                        problem(
-                            "This client already has `--max-queued-per-client` jobs waiting: \
-                             retry after `Retry-After` seconds",
-                        )
-                        .header("Retry-After", retry_after())
-                        .build()
-                        .into(),
-                    );
+                if let Some(op) = op.as_mut() {
+                    document_token_answers(op, method, path);
                 }
             }
         }
+    }
+}
+
+/// The optional bearer scheme.
+fn bearer_scheme() -> utoipa::openapi::security::SecurityScheme {
+    use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
+    SecurityScheme::Http(
+        HttpBuilder::new()
+            .scheme(HttpAuthScheme::Bearer)
+            .description(Some(
+                "Needed under /v1 only when the server is started with tokens \
+                 (--tokens-file or BOOMCUF_TOKENS); without tokens the API is open.",
+            ))
+            .build(),
+    )
+}
+
+/// A problem+json answer.
+fn problem_answer(description: &str) -> utoipa::openapi::ResponseBuilder {
+    use utoipa::openapi::{Content, Ref, ResponseBuilder};
+    ResponseBuilder::new().description(description).content(
+        "application/problem+json",
+        Content::new(Some(Ref::from_schema_name("Problem"))),
+    )
+}
+
+/// The `Retry-After` header of a `429`.
+fn retry_after() -> utoipa::openapi::header::Header {
+    use utoipa::openapi::header::Header;
+    use utoipa::openapi::schema::{SchemaType, Type as OaType};
+    use utoipa::openapi::Object;
+    let mut h = Header::new(Object::with_type(SchemaType::Type(OaType::Integer)));
+    h.description = Some("Seconds to wait before retrying".to_string());
+    h
+}
+
+/// One `/v1` operation: token optional in the security list, `401`; `403` for a cancel;
+/// `429` and the store's `503` for a submission.
+fn document_token_answers(op: &mut utoipa::openapi::path::Operation, method: &str, path: &str) {
+    use utoipa::openapi::security::SecurityRequirement;
+    op.security = Some(vec![
+        SecurityRequirement::default(),
+        SecurityRequirement::new("bearer", Vec::<String>::new()),
+    ]);
+    let responses = &mut op.responses.responses;
+    responses.insert(
+        "401".to_string(),
+        problem_answer(
+            "Tokens are configured and the request has no valid `Authorization: \
+             Bearer` token (`WWW-Authenticate: Bearer`)",
+        )
+        .build()
+        .into(),
+    );
+    if method == "delete" {
+        responses.insert(
+            "403".to_string(),
+            problem_answer("The job was submitted by another client (token)")
+                .build()
+                .into(),
+        );
+    }
+    if method == "post" && path == "/v1/analyses" {
+        if let Some(utoipa::openapi::RefOr::T(r)) = responses.get_mut("503") {
+            r.description.push_str(
+                "; or the store is unavailable (`store-unavailable`: the database \
+                 file was deleted or cannot be written; the detail names it)",
+            );
+        }
+        responses.insert(
+            "429".to_string(),
+            problem_answer(
+                "This client already has `--max-queued-per-client` jobs waiting: \
+                 retry after `Retry-After` seconds",
+            )
+            .header("Retry-After", retry_after())
+            .build()
+            .into(),
+        );
     }
 }
 

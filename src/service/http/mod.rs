@@ -136,12 +136,37 @@ pub fn cors(origins: &[String]) -> Result<Option<CorsLayer>, String> {
 
 /// The whole application.
 pub fn router(ctx: AppState, max_body_bytes: usize, cors: Option<CorsLayer>) -> Router {
-    // The document with this server's limits; utoipa's own if that cannot be encoded.
-    let api_doc = super::openapi::openapi_with(&ctx.limits).unwrap_or_else(|e| {
+    let api = routes(api_doc(&ctx.limits))
+        .layer(DefaultBodyLimit::max(max_body_bytes))
+        .layer(axum::middleware::from_fn_with_state(
+            ctx.access.clone(),
+            super::auth::authenticate,
+        ))
+        .with_state(ctx.clone());
+    let api = match cors {
+        Some(c) => api.layer(c),
+        None => api,
+    };
+    let api = api
+        .layer(axum::middleware::from_fn(middleware::problems_for_errors))
+        .layer(axum::middleware::from_fn_with_state(
+            ctx,
+            middleware::refused_requests,
+        ));
+    with_request_ids(api)
+}
+
+/// The document with this server's limits; utoipa's own if that cannot be encoded.
+fn api_doc(limits: &Limits) -> serde_json::Value {
+    super::openapi::openapi_with(limits).unwrap_or_else(|e| {
         tracing::error!(error = %e, "could not write the limits into the OpenAPI document");
         serde_json::to_value(ApiDoc::openapi()).unwrap_or_default()
-    });
-    let api = Router::new()
+    })
+}
+
+/// The routes, the Swagger UI and the fallbacks.
+fn routes(api_doc: serde_json::Value) -> Router<AppState> {
+    Router::new()
         .route(
             "/v1/analyses",
             axum::routing::post(submit::submit).get(jobs::list),
@@ -165,22 +190,11 @@ pub fn router(ctx: AppState, max_body_bytes: usize, cors: Option<CorsLayer>) -> 
         )
         .fallback(system::not_found)
         .method_not_allowed_fallback(system::method_not_allowed)
-        .layer(DefaultBodyLimit::max(max_body_bytes))
-        .layer(axum::middleware::from_fn_with_state(
-            ctx.access.clone(),
-            super::auth::authenticate,
-        ))
-        .with_state(ctx.clone());
-    let api = match cors {
-        Some(c) => api.layer(c),
-        None => api,
-    };
-    let api = api
-        .layer(axum::middleware::from_fn(middleware::problems_for_errors))
-        .layer(axum::middleware::from_fn_with_state(
-            ctx,
-            middleware::refused_requests,
-        ));
+}
+
+/// The outermost layers: request ids (sanitized, generated, propagated) and the request span
+/// with its response log line.
+fn with_request_ids(api: Router) -> Router {
     let make_id = MakeId {
         counter: Arc::new(AtomicU64::new(1)),
         prefix: random_prefix(),
