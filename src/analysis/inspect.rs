@@ -4,8 +4,12 @@
 use super::plan::Plan;
 use super::request::AnalysisRequest;
 use super::run::{reduced_basis, spinning_system, RunError, RunSettings};
+use crate::solver::campbell::divergence::divergence_speeds;
+use crate::solver::linalg::cholesky::SparseCholesky;
+use crate::solver::linalg::inertia::InertiaCounter;
 use crate::solver::post::classify::RigidFields;
 use crate::solver::{BeamModel, ModeClass, ReducedBasis, SpinningSystem};
+use crate::solver::{EigenError, EigenOptions};
 use faer::Mat;
 
 pub use super::plan::{base_radius_m, model_spec, tip_body};
@@ -51,4 +55,40 @@ pub fn classify_system_modes(sys: &SpinningSystem<'_>, vectors: &Mat<f64>) -> Ve
             rigid.classify_system_vector(sys, &v)
         })
         .collect()
+}
+
+/// Negative eigenvalues of `K(Omega)` (the exact inertia count the divergence search uses:
+/// one sparse Bunch-Kaufman factorization), for validation tests and the cost measurement.
+pub fn negative_eigenvalues(
+    sys: &SpinningSystem<'_>,
+    spin_rad_s: f64,
+    par: faer::Par,
+) -> Result<usize, EigenError> {
+    let counter = InertiaCounter::new(&sys.stiffness)?;
+    Ok(counter.count(&sys.stiffness_at(spin_rad_s)?, par)?.negative)
+}
+
+/// Whether the sparse Cholesky of `K(Omega)` succeeds (the definiteness test the divergence
+/// search used before the inertia count), for the cost comparison.
+pub fn cholesky_succeeds(
+    sys: &SpinningSystem<'_>,
+    spin_rad_s: f64,
+    par: faer::Par,
+) -> Result<bool, EigenError> {
+    Ok(SparseCholesky::new(&sys.stiffness_at(spin_rad_s)?, par).is_ok())
+}
+
+/// The divergence search of a run on `sys` up to `max_spin_rad_s`: every speed (ascending),
+/// the count at the top and how many inertia counts it took.
+pub fn divergence_search(
+    sys: &SpinningSystem<'_>,
+    max_spin_rad_s: f64,
+    opts: &EigenOptions,
+) -> Result<(Vec<f64>, usize, usize), EigenError> {
+    let s = divergence_speeds(sys, max_spin_rad_s, opts)?;
+    Ok((
+        s.speeds.iter().map(|d| d.spin_rad_s).collect(),
+        s.divergent_modes_at_max,
+        s.counts,
+    ))
 }

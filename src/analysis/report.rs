@@ -278,6 +278,7 @@ fn critical_speeds(critical: &Critical, sweep: &Sweep, branches: &[Branch]) -> C
                 to_rad_s: sweep.points[last].spin_rad_s,
             })
             .collect(),
+        divergent_modes_at_max_spin: critical.divergent_modes_at_max,
         searched_up_to_rad_s: critical.searched_up_to_rad_s,
     }
 }

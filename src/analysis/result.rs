@@ -197,8 +197,12 @@ pub struct Branch {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct CriticalSpeeds {
     /// Spin rates where `K(Omega)` is singular, from the pencil `K_e phi = -Omega^2 K_2 phi`
-    /// (inertia counts and bisection), up to `searched_up_to_rad_s`.
+    /// (exact inertia counts, bisection and Newton), every one up to `searched_up_to_rad_s`.
     pub divergence: Vec<DivergenceSpeed>,
+    /// Negative eigenvalues of `K(Omega)` at `searched_up_to_rad_s` (a sparse Bunch-Kaufman
+    /// inertia count): the number of statically divergent modes there.
+    #[serde(default)]
+    pub divergent_modes_at_max_spin: usize,
     /// Crossings of branches with engine-order lines `f = EO Omega / 2 pi`, refined by the
     /// Illinois method.
     pub resonances: Vec<Resonance>,

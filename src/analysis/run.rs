@@ -12,7 +12,7 @@ use super::request::{AnalysisRequest, ModeShapeOutput};
 use super::result::{AnalysisResult, ModeShapeSet};
 use super::shapes;
 use crate::solver::campbell::crossings::{engine_order_crossings, instability_ranges};
-use crate::solver::campbell::divergence::divergence_speeds;
+use crate::solver::campbell::divergence::{divergence_speeds, DivergenceSearch};
 use crate::solver::campbell::sweep::sweep_point;
 use crate::solver::campbell::tracking::track_branches;
 use crate::solver::campbell::{Crossing, Divergence, SweepPoint};
@@ -313,6 +313,8 @@ pub(crate) struct Critical {
     /// `(branch, verdict, first point, last point)`.
     pub unstable: Vec<(usize, Verdict, usize, usize)>,
     pub searched_up_to_rad_s: f64,
+    /// Negative eigenvalues of `K` at `searched_up_to_rad_s` (inertia count).
+    pub divergent_modes_at_max: usize,
     pub seconds: f64,
 }
 
@@ -325,12 +327,14 @@ pub(crate) fn critical_speeds(
 ) -> Result<Critical, RunError> {
     let t0 = Instant::now();
     let max_rate = plan.max_rate();
-    let divergences = if max_rate > 0.0 {
-        divergence_speeds(sys, &basis.rb, max_rate, &plan.eigen)?
+    let search = if max_rate > 0.0 {
+        divergence_speeds(sys, max_rate, &plan.eigen)?
     } else {
-        Vec::new()
+        DivergenceSearch::default()
     };
-    let divergences = divergences
+    let divergent_modes_at_max = search.divergent_modes_at_max;
+    let divergences = search
+        .speeds
         .into_iter()
         .map(|d| {
             let class = sweep.classifier.classify_system_vector(sys, &d.mode);
@@ -351,6 +355,7 @@ pub(crate) fn critical_speeds(
         crossings,
         unstable,
         searched_up_to_rad_s: max_rate,
+        divergent_modes_at_max,
         seconds: t0.elapsed().as_secs_f64(),
     })
 }

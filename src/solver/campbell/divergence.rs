@@ -1,23 +1,18 @@
-//! Divergence speeds (docs/theory.md section 7): `K(Omega)` is singular where the lowest
-//! eigenvalue `kappa` of `K(Omega) phi = kappa M phi` crosses zero. A Rayleigh-Ritz estimate
-//! from the reduced pencil `K_2 y = nu K_e y` starts a full-order Newton iteration on
-//! `kappa(Omega^2)` (its derivative is `phi^T K_2 phi`, Hellmann-Feynman); the count of
-//! negative eigenvalues just below and above the root confirms it (the inertia argument).
+//! Divergence speeds (docs/theory.md section 7.3): `K(Omega)` is singular where an eigenvalue
+//! `kappa` of `K(Omega) phi = kappa M phi` crosses zero. The number of negative eigenvalues of
+//! `K(Omega)` (its inertia, counted exactly from a sparse Bunch-Kaufman `L B L^T`,
+//! [`crate::solver::linalg::inertia`]) is the number of divergent modes at `Omega`; it never
+//! decreases with `Omega` (`K_e` SPD, `K_2` fixed), so bisection on the count brackets every
+//! speed below the top of the range, and a full-order Newton iteration on `kappa(Omega^2)`
+//! (its derivative is `phi^T K_2 phi`, Hellmann-Feynman) refines each bracket and yields the
+//! buckling mode.
 
 use crate::solver::cancel::checkpoint;
-use crate::solver::linalg::cholesky::SparseCholesky;
-use crate::solver::linalg::congruence::{congruence, symmetric_part};
+use crate::solver::linalg::inertia::InertiaCounter;
 use crate::solver::linalg::pencil::{EigenError, EigenOptions};
 use crate::solver::linalg::sparse::{bilinear, column};
-use crate::solver::qep::reduced::ReducedBasis;
 use crate::solver::spinning::system::SpinningSystem;
-use faer::Side;
 
-/// Ritz estimates up to this factor above the top of the sweep are followed by Newton (an
-/// estimate from a basis anchored at the lowest spin can lie a few percent high).
-const ESTIMATE_MARGIN: f64 = 1.05;
-/// At most this many Ritz estimates are refined.
-const MAX_ESTIMATES: usize = 8;
 /// Newton stops at this relative step in `Omega^2`.
 const NEWTON_STEP_TOLERANCE: f64 = 1e-8;
 /// A stalled Newton iterate is accepted if its last relative step is below this.
@@ -26,119 +21,192 @@ const NEWTON_ACCEPT_TOLERANCE: f64 = 1e-6;
 const NEWTON_ITERATIONS: usize = 8;
 /// The inertia is counted this far (relatively) below and above a root.
 const INERTIA_OFFSET: f64 = 1e-6;
-/// Modes computed beyond the root's index when probing the inertia.
+/// Modes computed beyond the root's index when looking for the crossing eigenvalue.
 const INERTIA_SPARES: usize = 3;
-/// Bisection on the Cholesky test stops at this relative bracket width.
+/// Bisection on the count hands a bracket holding one speed to Newton once it is this narrow
+/// (relative to its upper end). Why: one count is one factorization, one Newton step is an
+/// eigen-solve of several factorizations' cost; from a 1e-3 bracket Newton converges in two
+/// or three steps, while bisecting on to 1e-8 would take 17 more counts.
+const NEWTON_BRACKET: f64 = 1e-3;
+/// Bisection on the count stops at this relative bracket width (a bracket this narrow that
+/// still holds several speeds is reported as one multiple root).
 const BISECTION_TOLERANCE: f64 = 1e-10;
-/// Bisection steps at most.
-const BISECTION_STEPS: usize = 60;
 
 /// A divergence speed and its buckling mode (system DOFs, `M`-normalized).
 #[derive(Clone, Debug)]
 pub struct Divergence {
     pub spin_rad_s: f64,
     pub mode: Vec<f64>,
-    /// Negative eigenvalues of `K` just below and just above the speed (inertia check).
+    /// Negative eigenvalues of `K` just below and just above the speed (exact inertia counts
+    /// at `Omega_c (1 -+ 1e-6)`).
     pub negative_below: usize,
     pub negative_above: usize,
 }
 
-/// Rayleigh-Ritz estimates of the divergence speeds from the reduced pencil
-/// `K_2 y = nu K_e y` (`Omega_c = sqrt(-1 / nu)` for `nu < 0`), ascending.
-pub fn ritz_divergence_estimates(rb: &ReducedBasis) -> Vec<f64> {
-    let r = rb.len();
-    let Ok(llt) = rb.ke.llt(Side::Lower) else {
-        return Vec::new();
-    };
-    let l = llt.L().to_owned();
-    let sym = symmetric_part(congruence(l.as_ref(), rb.k2.as_ref(), faer::Par::Seq).as_ref());
-    let Ok(evd) = sym.self_adjoint_eigen(Side::Lower) else {
-        return Vec::new();
-    };
-    let mut out: Vec<f64> = (0..r)
-        .map(|i| evd.S().column_vector()[i])
-        .filter(|nu| *nu < 0.0)
-        .map(|nu| (-1.0 / nu).sqrt())
-        .collect();
-    out.sort_by(f64::total_cmp);
-    out
+/// Every divergence speed up to the top of the range, and the count there.
+#[derive(Clone, Debug, Default)]
+pub struct DivergenceSearch {
+    /// The speeds in `(0, Omega_max]`, ascending (a multiple root once).
+    pub speeds: Vec<Divergence>,
+    /// Negative eigenvalues of `K(Omega_max)`: the number of divergent modes at the top of
+    /// the range (the sum of the speeds' multiplicities when `K_e` is positive definite).
+    pub divergent_modes_at_max: usize,
+    /// Inertia counts (sparse Bunch-Kaufman factorizations) spent.
+    pub counts: usize,
 }
 
-/// Number of negative eigenvalues of `K(Omega)` (relative to `M`), counted among the lowest
-/// `probe` undamped modes (enough when few modes diverge, which the result reports).
-pub fn negative_count(
-    sys: &SpinningSystem<'_>,
-    spin_rad_s: f64,
-    probe: usize,
-    opts: &EigenOptions,
-) -> Result<usize, EigenError> {
-    let modes = sys.undamped_modes(spin_rad_s, &opts.with_modes(probe.min(sys.dim())))?;
-    Ok(modes.omega2.iter().filter(|w2| **w2 < 0.0).count())
+/// Negative eigenvalues of `K(Omega)` on one system, one factorization each.
+struct Counter<'s, 'a> {
+    sys: &'s SpinningSystem<'a>,
+    counter: InertiaCounter,
+    opts: &'s EigenOptions,
+    counts: usize,
 }
 
-/// Divergence speeds up to `max_spin_rad_s`, to the round-off floor of the undamped eigenvalue
-/// (about 1e-8 relative in `Omega`): full-order Newton on
-/// the undamped eigenvalue through zero, started from the Ritz estimates and verified by
-/// inertia counts. One Cholesky of `K(Omega_max)` tells whether any speed lies below the top
-/// of the range; if it does and no Ritz estimate found it, bisection on that test does.
+impl Counter<'_, '_> {
+    fn negative_at(&mut self, spin_rad_s: f64) -> Result<usize, EigenError> {
+        checkpoint()?;
+        self.counts += 1;
+        let k = self.sys.stiffness_at(spin_rad_s)?;
+        Ok(self.counter.count(&k, self.opts.par)?.negative)
+    }
+}
+
+/// A bracket `(lo, hi]` with the counts at its ends.
+#[derive(Clone, Copy, Debug)]
+struct Bracket {
+    lo: f64,
+    count_lo: usize,
+    hi: f64,
+    count_hi: usize,
+}
+
+/// Divergence speeds up to `max_spin_rad_s`: the exact count at the top (one Bunch-Kaufman
+/// factorization; nothing more when it is zero), bisection on the count down to one speed per
+/// bracket, Newton inside each bracket (to about 1e-8 relative in `Omega`, the round-off
+/// floor of the undamped eigenvalue), accepted only inside its bracket; otherwise bisection
+/// on to 1e-10. Every speed below `Omega_max` is found, whatever the spacing of the speeds.
 pub fn divergence_speeds(
     sys: &SpinningSystem<'_>,
-    rb: &ReducedBasis,
     max_spin_rad_s: f64,
     opts: &EigenOptions,
-) -> Result<Vec<Divergence>, EigenError> {
-    let definite_at = |spin: f64| -> Result<bool, EigenError> {
-        Ok(SparseCholesky::new(&sys.stiffness_at(spin)?, opts.par).is_ok())
+) -> Result<DivergenceSearch, EigenError> {
+    let mut c = Counter {
+        sys,
+        counter: InertiaCounter::new(&sys.stiffness)?,
+        opts,
+        counts: 0,
     };
-    let definite_at_max = definite_at(max_spin_rad_s)?;
-    let estimates: Vec<f64> = ritz_divergence_estimates(rb)
-        .into_iter()
-        .filter(|e| *e <= ESTIMATE_MARGIN * max_spin_rad_s)
-        .take(MAX_ESTIMATES)
-        .collect();
-    let mut found: Vec<Divergence> = Vec::new();
-    for (j, est) in estimates.iter().enumerate() {
-        let Some(root) = newton_divergence(sys, *est, j, opts)? else {
-            continue;
-        };
-        if root.spin_rad_s > max_spin_rad_s
-            || found
-                .iter()
-                .any(|d| (d.spin_rad_s - root.spin_rad_s).abs() < INERTIA_OFFSET * root.spin_rad_s)
-        {
-            continue;
-        }
-        found.push(root);
+    let at_max = c.negative_at(max_spin_rad_s)?;
+    if at_max == 0 {
+        return Ok(DivergenceSearch {
+            speeds: Vec::new(),
+            divergent_modes_at_max: 0,
+            counts: c.counts,
+        });
     }
-    if found.is_empty() && !definite_at_max {
-        let (mut lo, mut hi) = (0.0, max_spin_rad_s);
-        for _ in 0..BISECTION_STEPS {
-            checkpoint()?;
-            let mid = 0.5 * (lo + hi);
-            if definite_at(mid)? {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-            if hi - lo < BISECTION_TOLERANCE * hi {
-                break;
-            }
+    // 0 when K_e is positive definite (the clamped boom); counted rather than assumed so that a
+    // stiffness indefinite at rest is not reported as divergences.
+    let at_zero = c.negative_at(0.0)?;
+    let mut work = vec![Bracket {
+        lo: 0.0,
+        count_lo: at_zero,
+        hi: max_spin_rad_s,
+        count_hi: at_max,
+    }];
+    let mut speeds = Vec::new();
+    while let Some(b) = work.pop() {
+        if b.count_hi <= b.count_lo {
+            continue;
         }
-        if let Some(root) = newton_divergence(sys, hi, 0, opts)? {
-            found.push(root);
+        let width = b.hi - b.lo;
+        let single = b.count_hi - b.count_lo == 1;
+        if (single && width <= NEWTON_BRACKET * b.hi) || width <= BISECTION_TOLERANCE * b.hi {
+            speeds.push(refine(&mut c, b)?);
+            continue;
         }
+        let mid = 0.5 * (b.lo + b.hi);
+        // Monotone in exact arithmetic; round-off next to a root cannot move it outside the
+        // ends' counts.
+        let count_mid = c.negative_at(mid)?.clamp(b.count_lo, b.count_hi);
+        // Lower half last, so that it is taken first: speeds come out ascending.
+        work.push(Bracket {
+            lo: mid,
+            count_lo: count_mid,
+            ..b
+        });
+        work.push(Bracket {
+            hi: mid,
+            count_hi: count_mid,
+            ..b
+        });
     }
-    found.sort_by(|a, b| a.spin_rad_s.total_cmp(&b.spin_rad_s));
-    Ok(found)
+    speeds.sort_by(|a, b| a.spin_rad_s.total_cmp(&b.spin_rad_s));
+    Ok(DivergenceSearch {
+        speeds,
+        divergent_modes_at_max: at_max,
+        counts: c.counts,
+    })
 }
 
+/// The speed inside a bracket: Newton from its midpoint, accepted inside the bracket (with the
+/// Newton acceptance tolerance as slack); otherwise bisection on the count to 1e-10 and the
+/// crossing mode at the upper end.
+fn refine(c: &mut Counter<'_, '_>, mut b: Bracket) -> Result<Divergence, EigenError> {
+    let index = b.count_lo;
+    let start = 0.5 * (b.lo + b.hi);
+    let slack = NEWTON_ACCEPT_TOLERANCE * b.hi;
+    let newton = newton_divergence(c.sys, start, index, c.opts)?
+        .filter(|(spin, _)| *spin >= b.lo - slack && *spin <= b.hi + slack);
+    let (spin, mode) = match newton {
+        Some(root) => root,
+        None => {
+            while b.hi - b.lo > BISECTION_TOLERANCE * b.hi {
+                let mid = 0.5 * (b.lo + b.hi);
+                if c.negative_at(mid)? > b.count_lo {
+                    b.hi = mid;
+                } else {
+                    b.lo = mid;
+                }
+            }
+            (b.hi, crossing_mode(c.sys, b.hi, index, c.opts)?.1)
+        }
+    };
+    let below = c.negative_at(spin * (1.0 - INERTIA_OFFSET))?;
+    let above = c.negative_at(spin * (1.0 + INERTIA_OFFSET))?;
+    Ok(Divergence {
+        spin_rad_s: spin,
+        mode,
+        negative_below: below,
+        negative_above: above,
+    })
+}
+
+/// The undamped eigenvalue closest to zero among the lowest `index + 3` at `spin_rad_s`, with
+/// its `M`-normalized mode.
+fn crossing_mode(
+    sys: &SpinningSystem<'_>,
+    spin_rad_s: f64,
+    index: usize,
+    opts: &EigenOptions,
+) -> Result<(f64, Vec<f64>), EigenError> {
+    let probe = index + INERTIA_SPARES;
+    let modes = sys.undamped_modes(spin_rad_s, &opts.with_modes(probe.min(sys.dim())))?;
+    let k = (0..modes.omega2.len())
+        .min_by(|&a, &b| modes.omega2[a].abs().total_cmp(&modes.omega2[b].abs()))
+        .unwrap_or(0);
+    let kappa = modes.omega2.get(k).copied().unwrap_or(f64::NAN);
+    Ok((kappa, column(modes.vectors.as_ref(), k)))
+}
+
+/// Full-order Newton on the crossing eigenvalue in `s = Omega^2`; `None` when it leaves
+/// `s > 0`, meets a non-negative slope or does not settle.
 fn newton_divergence(
     sys: &SpinningSystem<'_>,
     estimate: f64,
     index: usize,
     opts: &EigenOptions,
-) -> Result<Option<Divergence>, EigenError> {
-    let probe = index + INERTIA_SPARES;
+) -> Result<Option<(f64, Vec<f64>)>, EigenError> {
     let mut s = estimate * estimate;
     let mut last_step = f64::INFINITY;
     let mut phi = Vec::new();
@@ -147,16 +215,10 @@ fn newton_divergence(
     // Omega^2, or accepts a stalled iterate whose step is below 1e-6.
     for _ in 0..NEWTON_ITERATIONS {
         checkpoint()?;
-        let spin = s.max(0.0).sqrt();
-        let modes = sys.undamped_modes(spin, &opts.with_modes(probe.min(sys.dim())))?;
-        // The eigenvalue closest to zero is the one crossing.
-        let k = (0..modes.omega2.len())
-            .min_by(|&a, &b| modes.omega2[a].abs().total_cmp(&modes.omega2[b].abs()))
-            .unwrap_or(0);
-        let kappa = modes.omega2[k];
-        phi = column(modes.vectors.as_ref(), k);
+        let (kappa, mode) = crossing_mode(sys, s.max(0.0).sqrt(), index, opts)?;
+        phi = mode;
         let slope = bilinear(&sys.k2, &phi, &phi);
-        if slope >= 0.0 {
+        if slope.is_nan() || slope >= 0.0 || !kappa.is_finite() {
             return Ok(None);
         }
         let step = -kappa / slope;
@@ -172,13 +234,5 @@ fn newton_divergence(
     if last_step > NEWTON_ACCEPT_TOLERANCE * s {
         return Ok(None);
     }
-    let spin = s.sqrt();
-    let below = negative_count(sys, spin * (1.0 - INERTIA_OFFSET), probe, opts)?;
-    let above = negative_count(sys, spin * (1.0 + INERTIA_OFFSET), probe, opts)?;
-    Ok(Some(Divergence {
-        spin_rad_s: spin,
-        mode: phi,
-        negative_below: below,
-        negative_above: above,
-    }))
+    Ok(Some((s.sqrt(), phi)))
 }
