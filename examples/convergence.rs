@@ -10,6 +10,7 @@ use boomcuf::analysis::validate::MAX_ORDER;
 use boomcuf::solver::ordinals;
 use boomcuf::solver::EigenOptions;
 use boomcuf::solver::Grading;
+use boomcuf::solver::MotionClass;
 use boomcuf::solver::{BeamModel, ModelSpec};
 use std::f64::consts::PI;
 
@@ -21,17 +22,22 @@ fn spec(order: usize, elements: usize, grading: Grading) -> ModelSpec {
 
 struct Row {
     freqs: Vec<f64>,
+    dominant: Vec<MotionClass>,
     labels: Vec<String>,
     dofs: usize,
     seconds: f64,
 }
 
 fn run(order: usize, elements: usize, grading: Grading) -> Row {
+    run_modes(order, elements, grading, 10)
+}
+
+fn run_modes(order: usize, elements: usize, grading: Grading, count: usize) -> Row {
     let t = std::time::Instant::now();
     let model = BeamModel::build(&spec(order, elements, grading)).expect("model");
     let modes = model
         .modes(&EigenOptions {
-            modes: 10,
+            modes: count,
             ..Default::default()
         })
         .expect("modes");
@@ -39,6 +45,7 @@ fn run(order: usize, elements: usize, grading: Grading) -> Row {
     let ords = ordinals(&classes);
     Row {
         freqs: modes.omega2.iter().map(|w| w.sqrt() / (2.0 * PI)).collect(),
+        dominant: classes.iter().map(|c| c.dominant).collect(),
         labels: classes
             .iter()
             .zip(&ords)
@@ -112,4 +119,50 @@ fn main() {
     println!(
         "\nThe test `tests/validation_tape.rs` pins the default model's first five within 1 %."
     );
+    torsion_against_order();
+}
+
+/// Modes searched per order for the first torsion mode (beyond the ten of the tables: at low
+/// orders torsion lies high or is missing).
+const TORSION_SEARCH_MODES: usize = 20;
+
+/// The first torsion frequency at every order on 40 graded B4 against the converged N = 10
+/// (the evidence for the order guard, `/model/expansion/order`, docs/theory.md section 2).
+fn torsion_against_order() {
+    println!("\n## Open-section torsion against the expansion order\n");
+    println!("The first mode whose dominant class is torsion among the lowest {TORSION_SEARCH_MODES}, on 40 graded B4,");
+    println!("against N = {MAX_ORDER} (the guard on `/model/expansion/order` for open sections rests on it).\n");
+    let rows: Vec<(usize, Row)> = (1..=MAX_ORDER)
+        .map(|n| (n, run_modes(n, 40, Grading::Root, TORSION_SEARCH_MODES)))
+        .collect();
+    let first_torsion = |r: &Row| {
+        r.dominant
+            .iter()
+            .position(|&d| d == MotionClass::Torsion)
+            .map(|k| (k, r.freqs[k]))
+    };
+    let Some((_, reference)) = rows.last().and_then(|(_, r)| first_torsion(r)) else {
+        return;
+    };
+    println!("| N | first torsion [Hz] | mode index | vs N = {MAX_ORDER} | class |");
+    println!("|---|---|---|---|---|");
+    for (n, r) in &rows {
+        match first_torsion(r) {
+            Some((k, f)) => println!(
+                "| {n} | {f:.4} | {} | {:+.2} % | {} |",
+                k + 1,
+                100.0 * (f / reference - 1.0),
+                r.labels[k]
+            ),
+            None => println!(
+                "| {n} | none below {:.1} Hz | - | missing | - |",
+                r.freqs.last().copied().unwrap_or(0.0)
+            ),
+        }
+    }
+    println!("\nRule (`MIN_OPEN_SECTION_TORSION_ORDER` = 5): on an open arc, orders below 5 are accepted");
+    println!("(bending is right at every order: f1 above differs by 0.01 % from N = 1 to 10) but the result");
+    println!("says torsion is not resolved: `model.expansion.torsion_resolved` is false and a note gives the");
+    println!("error of this table. Not refused: every request valid today stays valid, and low orders are the");
+    println!("quick models of bending studies and tests. Closed tubes and rectangles are not under this rule.");
 }

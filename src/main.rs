@@ -117,10 +117,12 @@ enum ExportElement {
 /// Overrides of a preset, for quick what-if studies.
 #[derive(clap::Args)]
 struct WhatIf {
-    /// Tip load mass as a ratio of the boom mass (`omega = m_t / m_B`); 0 removes the load.
+    /// Tip load mass as a ratio of the boom mass (`omega = m_t / m_B`); 0 removes the load
+    /// (also when `--tip-size` is given).
     #[arg(long, value_name = "R")]
     tip_mass_ratio: Option<f64>,
-    /// Tip load cuboid edges [m]: along the boom (y), out of plane (x), in plane (z).
+    /// Tip load cuboid edges [m]: along the boom (y), out of plane (x), in plane (z); without
+    /// `--tip-mass-ratio` on a preset without a tip load it adds one of ratio 1.
     #[arg(long, value_name = "L,W,H", value_parser = parse_triple)]
     tip_size: Option<[f64; 3]>,
     /// Base radius as a ratio of the boom length (`delta = r0 / L`).
@@ -178,7 +180,18 @@ fn parse_spin(s: &str) -> Result<SpinInput, String> {
 }
 
 impl WhatIf {
+    /// The overrides on a preset. `--tip-mass-ratio 0` removes the tip load whatever
+    /// `--tip-size` says (a sweep over the ratio starts at the bare boom, never at a silent
+    /// ratio of 1); `--tip-size` alone sizes the preset's tip load, or adds one of ratio 1.
     fn apply(&self, request: &mut analysis::AnalysisRequest) {
+        if let Some([l, w, h]) = self.tip_size {
+            let tip = request.tip_load.get_or_insert_with(TipLoadInput::default);
+            tip.size = TipSizeInput {
+                along_y_m: l,
+                along_x_m: w,
+                along_z_m: h,
+            };
+        }
         if let Some(ratio) = self.tip_mass_ratio {
             if ratio == 0.0 {
                 request.tip_load = None;
@@ -187,14 +200,6 @@ impl WhatIf {
                 tip.mass_kg = None;
                 tip.mass_ratio = Some(ratio);
             }
-        }
-        if let Some([l, w, h]) = self.tip_size {
-            let tip = request.tip_load.get_or_insert_with(TipLoadInput::default);
-            tip.size = TipSizeInput {
-                along_y_m: l,
-                along_x_m: w,
-                along_z_m: h,
-            };
         }
         if let Some(delta) = self.base_radius_ratio {
             request.hub.base_radius_m = None;

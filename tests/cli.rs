@@ -125,6 +125,40 @@ fn preset_what_if_overrides_reach_the_request() {
     );
 }
 
+/// `--tip-mass-ratio 0` is the bare boom, in either order with `--tip-size` (it used to
+/// become a ratio of 1 when a size was given: a sweep over the ratio started at the wrong boom).
+#[test]
+fn tip_mass_ratio_zero_means_no_tip_load_even_with_a_size() {
+    for args in [
+        ["--tip-mass-ratio", "0", "--tip-size", "0.03,0.03,0.015"],
+        ["--tip-size", "0.03,0.03,0.015", "--tip-mass-ratio", "0"],
+    ] {
+        let out = boomcuf()
+            .args(["preset", "paper"])
+            .args(args)
+            .output()
+            .expect("run");
+        assert!(out.status.success(), "{args:?}");
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
+        assert!(v.get("tip_load").is_none(), "{args:?}: {v}");
+    }
+    // A size alone adds the documented default mass (ratio 1); a negative ratio is refused.
+    let out = boomcuf()
+        .args(["preset", "paper", "--tip-size", "0.03,0.03,0.015"])
+        .output()
+        .expect("run");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
+    assert_eq!(v["tip_load"]["mass_ratio"], 1.0);
+    assert_eq!(v["tip_load"]["size"]["along_z_m"], 0.015);
+    let out = boomcuf()
+        .args(["preset", "paper", "--tip-mass-ratio=-1"])
+        .output()
+        .expect("run");
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("/tip_load/mass_ratio"), "{err}");
+}
+
 #[test]
 fn an_invalid_override_is_refused_with_the_field() {
     let out = boomcuf()

@@ -4,12 +4,21 @@
 use super::plan::Plan;
 use super::result::{CriticalSpeeds, Stability};
 use super::run::{Basis, Critical, RESIDUAL_TOLERANCE};
-use crate::solver::{ElementKind, Prestress, SpinningSystem, STABILITY_TOLERANCE};
+use crate::solver::{
+    BeamModel, CentrifugalStatics, ElementKind, Prestress, SpinningSystem, TipBody,
+    STABILITY_TOLERANCE,
+};
+use nalgebra::Vector3;
 use std::fmt;
 
 /// One note.
 enum Note {
     PoissonCorrection,
+    /// An open arc below the order that resolves its torsion.
+    OpenSectionTorsion {
+        order: usize,
+        min_order: usize,
+    },
     LinearElements,
     Solver {
         coriolis: bool,
@@ -18,7 +27,11 @@ enum Note {
     Prestress(Prestress),
     TipLoad {
         mass_kg: f64,
-        /// `m (h_F^2 - w_F^2) / 12` [kg m^2]: the torsional stiffness per `Omega^2`.
+        /// The body's extent along the spin axis `w` and across it in the rotation plane `h`
+        /// (normal to the spin axis and the boom) [m].
+        along_axis_m: f64,
+        across_axis_m: f64,
+        /// `m (h^2 - w^2) / 12` [kg m^2]: the torsional stiffness per `Omega^2`.
         torsional_per_omega2: f64,
     },
     MultipleRoot {
@@ -30,6 +43,55 @@ enum Note {
         spin_rad_s: f64,
         next_rad_s: f64,
     },
+    /// The static state under the centrifugal load: the linearization is doubtful.
+    Linearization(Linearization),
+}
+
+/// Why the linear static solve about the undeformed boom is doubtful at the top spin rate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Linearization {
+    /// `K(Omega)` is not positive definite: no stable state near the undeformed boom.
+    Unstable { spin_rad_s: f64 },
+    /// The spin-dependent stiffness changes the transverse tip deflection by `change` (a
+    /// fraction) of the linear `transverse_m`.
+    Stiffening {
+        spin_rad_s: f64,
+        transverse_m: f64,
+        stiffened_m: f64,
+        change: f64,
+    },
+}
+
+/// The transverse tip deflection counts once it reaches this fraction of the section's
+/// largest dimension (from the centroid): below it the deflection is too small to change the
+/// prestress at the section's scale (and round-off in a symmetric case is far below it).
+pub const DEFLECTION_FLOOR_OF_SECTION: f64 = 1e-2;
+/// Largest relative change of the transverse tip deflection when `Omega^2 K_2` is included
+/// before the linearization is called doubtful: that change is the first correction for the
+/// deformed shape (the tension straightening an eccentrically loaded boom, the load following
+/// it); beyond 10 % the prestress' bending part, and the frequencies' spin dependence through
+/// it, are uncertain by more than the model's 1 % accuracy is worth.
+pub const MAX_LINEARIZATION_CHANGE: f64 = 0.1;
+
+/// The rule of [`Linearization`]: `None` when the linear static solve is trustworthy.
+pub(crate) fn linearization(model: &BeamModel, s: &CentrifugalStatics) -> Option<Linearization> {
+    let spin_rad_s = s.spin_rad_s;
+    if spin_rad_s <= 0.0 {
+        return None;
+    }
+    let Some(stiff) = s.stiffened_tip_displacement_m else {
+        return Some(Linearization::Unstable { spin_rad_s });
+    };
+    let lin = CentrifugalStatics::transverse_m(&s.tip_displacement_m);
+    let floor = DEFLECTION_FLOOR_OF_SECTION * model.properties.max_distance_m;
+    let diff = (stiff - s.tip_displacement_m).xz().norm();
+    let change = diff / lin.max(f64::MIN_POSITIVE);
+    (lin >= floor && change > MAX_LINEARIZATION_CHANGE).then_some(Linearization::Stiffening {
+        spin_rad_s,
+        transverse_m: lin,
+        stiffened_m: CentrifugalStatics::transverse_m(&stiff),
+        change,
+    })
 }
 
 impl fmt::Display for Note {
@@ -39,6 +101,19 @@ impl fmt::Display for Note {
                 f,
                 "Taylor order <= 1: Poisson-locking correction applied (sigma_yy = E eps_yy, \
                  decoupled from the section strains; docs/theory.md section 2)."
+            ),
+            Note::OpenSectionTorsion { order, min_order } => write!(
+                f,
+                "Warning: Taylor order {order} does not resolve open-section torsion \
+                 (model.expansion.torsion_resolved = false; order {min_order} or higher does). \
+                 On the paper's arc the first torsion frequency is {} against order 10 \
+                 (docs/validation.md), so torsion frequencies, torsional divergence speeds and \
+                 crossings of torsion branches here are not to be trusted; bending is \
+                 unaffected.",
+                match order {
+                    4 => "10.7 % high",
+                    _ => "3.8 times or more too high (no torsion mode below 21 Hz instead of 5.54 Hz)",
+                }
             ),
             Note::LinearElements => write!(
                 f,
@@ -79,12 +154,17 @@ impl fmt::Display for Note {
             ),
             Note::TipLoad {
                 mass_kg,
+                along_axis_m,
+                across_axis_m,
                 torsional_per_omega2,
             } => write!(
                 f,
                 "Tip load: rigid cuboid of {mass_kg:.4e} kg on a rigid end section; its own \
-                 centrifugal torsional stiffness is Omega^2 m (h_F^2 - w_F^2) / 12 = \
-                 {torsional_per_omega2:.3e} Omega^2 N m."
+                 centrifugal torsional stiffness is Omega^2 m (h^2 - w^2) / 12 = \
+                 {torsional_per_omega2:.3e} Omega^2 N m, with w = {along_axis_m:.4e} m its \
+                 extent along the spin axis and h = {across_axis_m:.4e} m across it in the \
+                 rotation plane (negative when the body is wider along the spin axis: it \
+                 softens torsion)."
             ),
             Note::MultipleRoot {
                 spin_rad_s,
@@ -94,6 +174,31 @@ impl fmt::Display for Note {
                 f,
                 "Divergence at {spin_rad_s:.6} rad/s: the inertia count changes from {below} to \
                  {above} across it (a multiple or nearly multiple root)."
+            ),
+            Note::Linearization(Linearization::Unstable { spin_rad_s }) => write!(
+                f,
+                "Warning: at {spin_rad_s} rad/s K(Omega) is not positive definite, so the \
+                 undeformed boom is no stable static state: the static deflection and the \
+                 consistent prestress, both linear about it, describe an unstable equilibrium \
+                 (static_response.linearization_doubtful)."
+            ),
+            Note::Linearization(Linearization::Stiffening {
+                spin_rad_s,
+                transverse_m,
+                stiffened_m,
+                change,
+            }) => write!(
+                f,
+                "Warning: the linearization about the undeformed boom is doubtful at \
+                 {spin_rad_s} rad/s: the transverse tip deflection of the static solve is \
+                 {transverse_m:.3e} m (not below {:.0} % of the section's largest dimension), \
+                 and including the spin-dependent stiffness Omega^2 K_2 changes it by \
+                 {:.1} % (to {stiffened_m:.3e} m), more than {:.0} % \
+                 (static_response.linearization_doubtful; docs/theory.md section 4). The \
+                 prestress, and the frequencies' spin dependence, are then uncertain.",
+                100.0 * DEFLECTION_FLOOR_OF_SECTION,
+                100.0 * change,
+                100.0 * MAX_LINEARIZATION_CHANGE
             ),
             Note::DivergenceNotOnSweep {
                 spin_rad_s,
@@ -116,11 +221,19 @@ pub(crate) fn notes(
     basis: &Basis,
     critical: &Critical,
     speeds: &CriticalSpeeds,
+    linearization: &Option<Linearization>,
 ) -> Vec<String> {
     let model = sys.model;
     let mut notes = Vec::new();
     if model.poisson_correction {
         notes.push(Note::PoissonCorrection);
+    }
+    let min_order = super::report::torsion_min_order(model);
+    if model.spec.order < min_order {
+        notes.push(Note::OpenSectionTorsion {
+            order: model.spec.order,
+            min_order,
+        });
     }
     if model.spec.element_kind == ElementKind::B2 {
         notes.push(Note::LinearElements);
@@ -131,10 +244,12 @@ pub(crate) fn notes(
     });
     notes.push(Note::Prestress(sys.setup.prestress));
     if let Some(b) = sys.setup.tip {
-        let e = plan.tip_edges();
+        let t = tip_torsion(&b, &sys.setup.hub.unit_axis());
         notes.push(Note::TipLoad {
             mass_kg: b.mass_kg,
-            torsional_per_omega2: b.mass_kg * (e[2] * e[2] - e[1] * e[1]) / 12.0,
+            along_axis_m: t.along_axis_m,
+            across_axis_m: t.across_axis_m,
+            torsional_per_omega2: t.per_omega2,
         });
     }
     for (d, _) in &critical.divergences {
@@ -147,7 +262,35 @@ pub(crate) fn notes(
         }
     }
     notes.extend(divergence_cross_check(critical, speeds, &plan.rates));
+    if let Some(l) = linearization {
+        notes.push(Note::Linearization(*l));
+    }
     notes.into_iter().map(|n| n.to_string()).collect()
+}
+
+/// The tip body's own centrifugal torsional stiffness about the boom axis, per `Omega^2`.
+#[derive(Debug)]
+struct TipTorsion {
+    along_axis_m: f64,
+    across_axis_m: f64,
+    per_omega2: f64,
+}
+
+/// `m (h^2 - w^2) / 12` of a cuboid about its centre, with `w^2 / 12 = n^T S n / m` along the
+/// unit spin axis `n` and `h^2 / 12 = t^T S t / m` along `t = e_y x n` (the rotation plane's
+/// direction normal to the boom): for `n = e_x` these are the edges along x and z. The
+/// validator keeps `n` normal to the boom, so `t` is a unit vector.
+fn tip_torsion(body: &TipBody, axis: &Vector3<f64>) -> TipTorsion {
+    let s = &body.second_moment_about_centre;
+    let t = Vector3::y().cross(axis);
+    let t = t / t.norm().max(f64::MIN_POSITIVE);
+    let (s_nn, s_tt) = ((axis.transpose() * s * axis)[0], (t.transpose() * s * t)[0]);
+    let extent = |s: f64| (12.0 * s.max(0.0) / body.mass_kg).sqrt();
+    TipTorsion {
+        along_axis_m: extent(s_nn),
+        across_axis_m: extent(s_tt),
+        per_omega2: s_tt - s_nn,
+    }
 }
 
 /// Each divergence speed from the pencil must show on the sweep: a divergent range starting at
@@ -174,4 +317,35 @@ fn divergence_cross_check(
         }
     }
     notes
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The note's torsional stiffness is the body's own net rotational stiffness about the
+    /// boom axis (centrifugal stiffening plus softening, `TipBody`), for any axis normal to
+    /// the boom: with the spin axis along z the edge along z is the one along the axis.
+    #[test]
+    fn tip_torsion_follows_the_spin_axis() {
+        let (m, ly, lx, lz) = (0.2, 0.02, 0.01, 0.1);
+        let body = TipBody::cuboid(m, [ly, lx, lz], [0.0; 3]);
+        for (axis, w, h) in [
+            (Vector3::x(), lx, lz),
+            (Vector3::z(), lz, lx),
+            (Vector3::new(0.6, 0.0, 0.8), f64::NAN, f64::NAN),
+        ] {
+            let t = tip_torsion(&body, &axis);
+            let net = body.rotational_stiffening_per_omega2(&axis, 1.5)[(4, 4)]
+                + body.softening_per_omega2(&axis)[(4, 4)];
+            assert!(
+                (t.per_omega2 - net).abs() < 1e-15,
+                "{axis:?}: {t:?} vs {net}"
+            );
+            if w.is_finite() {
+                assert!((t.along_axis_m - w).abs() < 1e-12 && (t.across_axis_m - h).abs() < 1e-12);
+                assert!((t.per_omega2 - m * (h * h - w * w) / 12.0).abs() < 1e-15);
+            }
+        }
+    }
 }

@@ -5,10 +5,13 @@ use super::notes;
 use super::plan::Plan;
 use super::result::*;
 use super::run::{Basis, Critical, Sweep, SOLVER_VERSION};
+use super::validate::MIN_OPEN_SECTION_TORSION_ORDER;
 use crate::solver::campbell::SweepPoint;
 use crate::solver::post::classify::MotionClass;
 use crate::solver::qep::dense::Verdict;
-use crate::solver::{BeamModel, Grading, ModeClass, SpinningSystem, TipBody};
+use crate::solver::{
+    BeamModel, CentrifugalStatics, Grading, ModeClass, SectionShape, SpinningSystem, TipBody,
+};
 use std::f64::consts::PI;
 
 pub(crate) use super::result::Timings;
@@ -20,6 +23,7 @@ pub(crate) fn result(
     basis: &Basis,
     sweep: &Sweep,
     critical: &Critical,
+    statics: &CentrifugalStatics,
     mode_shapes: Vec<ModeShapeSet>,
     timings: Timings,
 ) -> AnalysisResult {
@@ -28,15 +32,31 @@ pub(crate) fn result(
         .collect();
     let branches = branches(sweep, &spin_points);
     let critical_speeds = critical_speeds(critical, sweep, &branches);
-    let notes = notes::notes(plan, sys, basis, critical, &critical_speeds);
+    let linearization = notes::linearization(sys.model, statics);
+    let notes = notes::notes(plan, sys, basis, critical, &critical_speeds, &linearization);
+    let static_response = static_response(statics, linearization.is_some());
     AnalysisResult {
         solver_version: SOLVER_VERSION.to_string(),
         model: model_facts(plan, sys, basis, sweep, timings),
         spin_points,
         branches,
         critical_speeds,
+        static_response: Some(static_response),
         mode_shapes,
         notes,
+    }
+}
+
+fn static_response(s: &CentrifugalStatics, doubtful: bool) -> StaticResponse {
+    let arr = |v: &nalgebra::Vector3<f64>| [v.x, v.y, v.z];
+    StaticResponse {
+        spin_rad_s: s.spin_rad_s,
+        tip_deflection_m: arr(&s.tip_displacement_m),
+        tip_deflection_transverse_m: CentrifugalStatics::transverse_m(&s.tip_displacement_m),
+        tip_deflection_stiffened_m: s.stiffened_tip_displacement_m.as_ref().map(arr),
+        root_reaction_force_n: arr(&s.root_force_n),
+        root_reaction_moment_n_m: arr(&s.root_moment_n_m),
+        linearization_doubtful: doubtful,
     }
 }
 
@@ -115,7 +135,18 @@ impl From<&BeamModel> for ExpansionFacts {
             functions: model.basis.len,
             poisson_locking_fix_applied: model.poisson_correction,
             gram_condition: model.basis.gram_condition,
+            torsion_min_order: torsion_min_order(model),
+            torsion_resolved: model.spec.order >= torsion_min_order(model),
         }
+    }
+}
+
+/// The lowest order that resolves the section's torsion
+/// ([`MIN_OPEN_SECTION_TORSION_ORDER`] on an open arc, 1 elsewhere).
+pub(crate) fn torsion_min_order(model: &BeamModel) -> usize {
+    match model.spec.section.shape {
+        SectionShape::OpenArc { .. } => MIN_OPEN_SECTION_TORSION_ORDER,
+        SectionShape::ClosedTube { .. } | SectionShape::Rectangle { .. } => 1,
     }
 }
 

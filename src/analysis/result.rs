@@ -14,6 +14,10 @@ pub struct AnalysisResult {
     /// neighbouring spin rates, solved as an assignment).
     pub branches: Vec<Branch>,
     pub critical_speeds: CriticalSpeeds,
+    /// The static deflection and root reactions under the centrifugal load at the top spin
+    /// rate (docs/theory.md section 4); absent in results made before it was reported.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub static_response: Option<StaticResponse>,
     /// Mode-shape meshes, when `output.mode_shapes` asked for them.
     pub mode_shapes: Vec<ModeShapeSet>,
     /// Things the user should know about how the numbers were obtained.
@@ -61,6 +65,23 @@ pub struct ExpansionFacts {
     /// Condition number of the monomial Gram matrix (the basis is orthonormalized in
     /// double-double arithmetic; orders whose basis is unreliable are refused).
     pub gram_condition: f64,
+    /// Lowest order that resolves this section's torsion: 5 on an open arc
+    /// (docs/validation.md, "Open-section torsion against the expansion order"), 1 on closed
+    /// tubes and rectangles (not under the rule).
+    #[serde(default = "one")]
+    pub torsion_min_order: usize,
+    /// `order >= torsion_min_order`. False: torsion frequencies, torsional divergence and
+    /// torsion crossings are not to be trusted (a note says by how much).
+    #[serde(default = "yes")]
+    pub torsion_resolved: bool,
+}
+
+fn one() -> usize {
+    1
+}
+
+fn yes() -> bool {
+    true
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
@@ -88,6 +109,9 @@ pub struct Timings {
     pub sweep: f64,
     /// Divergence search and crossing refinement.
     pub critical_speeds: f64,
+    /// Static deflection and root reactions at the top spin rate.
+    #[serde(default)]
+    pub statics: f64,
     pub total: f64,
 }
 
@@ -205,6 +229,35 @@ pub struct CriticalSpeeds {
     /// Spin ranges where some eigenvalue has `Re(lambda) > 0` on the sweep.
     pub instability_ranges: Vec<InstabilityRange>,
     pub searched_up_to_rad_s: f64,
+}
+
+/// The static response to the centrifugal load at the top spin rate of the sweep, in the boom
+/// frame (`y` along the boom from the root, `x`, `z` about the section's centroid). The
+/// linear solve `K_e q = Omega^2 F` about the undeformed boom is the one the consistent
+/// prestress rests on; it scales with `Omega^2`, so the top spin rate gives the largest
+/// deflection and reactions of the sweep (docs/theory.md section 4).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct StaticResponse {
+    /// The spin rate these values are for: the top of the sweep [rad/s].
+    pub spin_rad_s: f64,
+    /// Mean displacement of the tip section, linear about the undeformed boom [m]
+    /// (`[x, y, z]`; with a tip body, the rigid end section's centroid).
+    pub tip_deflection_m: [f64; 3],
+    /// Its part normal to the boom, `|(x, z)|` [m].
+    pub tip_deflection_transverse_m: f64,
+    /// The same with the spin-dependent stiffness of this rate included,
+    /// `(K_e + Omega^2 K_2) q = Omega^2 F` (prestress stiffening and spin softening: the first
+    /// correction for the deformed shape) [m]; absent when `K(Omega)` is not positive definite
+    /// (beyond a divergence speed the undeformed boom is no stable state).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tip_deflection_stiffened_m: Option<[f64; 3]>,
+    /// Force of the hub on the boom at the clamp [N] (minus the whole centrifugal load).
+    pub root_reaction_force_n: [f64; 3],
+    /// Moment of the hub on the boom about the root-section centroid [N m].
+    pub root_reaction_moment_n_m: [f64; 3],
+    /// True when the linearization about the undeformed shape is doubtful (the rule is in
+    /// the note that says so, and in docs/theory.md section 4).
+    pub linearization_doubtful: bool,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]

@@ -20,7 +20,8 @@ use crate::solver::post::classify::{ordinals, RigidFields};
 use crate::solver::post::reduced_classifier::ReducedClassifier;
 use crate::solver::qep::dense::Verdict;
 use crate::solver::{
-    BeamModel, Cancel, EigenError, ModeClass, ModelError, ReducedBasis, SpinningSystem,
+    centrifugal_statics, BeamModel, Cancel, EigenError, ModeClass, ModelError, ReducedBasis,
+    SpinningSystem,
 };
 use std::time::Instant;
 
@@ -163,6 +164,9 @@ fn run_stages(
     let basis_seconds = t_basis.elapsed().as_secs_f64() - sys.prestress_seconds;
     let sweep = sweep(&plan, &sys, &basis, on_progress)?;
     let critical = critical_speeds(&plan, &sys, &basis, &sweep)?;
+    let t_statics = Instant::now();
+    let statics = centrifugal_statics(&sys, plan.max_rate(), plan.eigen.par)?;
+    let statics_seconds = t_statics.elapsed().as_secs_f64();
     let shapes = mode_shapes(&plan, &sys, &basis, &sweep)?;
     let timings = Timings {
         section_integrals: model.timings.section_seconds,
@@ -172,10 +176,11 @@ fn run_stages(
         prestress: sys.prestress_seconds,
         sweep: sweep.seconds,
         critical_speeds: critical.seconds,
+        statics: statics_seconds,
         total: t0.elapsed().as_secs_f64(),
     };
     Ok(report::result(
-        &plan, &sys, &basis, &sweep, &critical, shapes, timings,
+        &plan, &sys, &basis, &sweep, &critical, &statics, shapes, timings,
     ))
 }
 

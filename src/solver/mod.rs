@@ -38,6 +38,6 @@ pub use qep::{
     QepMode, ReducedBasis, Verdict, STABILITY_TOLERANCE,
 };
 pub use spinning::{
-    analytic_geometric, analytic_stress_geometric, Hub, Prestress, SpinSetup, SpinningSystem,
-    TipBody,
+    analytic_geometric, analytic_stress_geometric, centrifugal_statics, CentrifugalStatics, Hub,
+    Prestress, SpinSetup, SpinningSystem, TipBody,
 };

@@ -11,7 +11,9 @@ mod physics;
 pub mod ranges;
 
 pub use parse::parse_request;
-pub use ranges::{FieldRange, MAX_ORDER, MAX_SPIN_RAD_S};
+pub use ranges::{
+    FieldRange, MAX_AXIAL_AXIS_COMPONENT, MAX_ORDER, MAX_SPIN_RAD_S, MIN_OPEN_SECTION_TORSION_ORDER,
+};
 
 use super::cost::{estimate, Cost};
 use super::request::{AnalysisRequest, SectionInput};
@@ -361,6 +363,19 @@ fn check_hub(c: &mut Checker, req: &AnalysisRequest) {
         c.fail(
             "/hub/spin_axis",
             format!("must be a non-zero vector (its length {norm:?} is below {MIN_AXIS_NORM:?}; it is normalized)"),
+        );
+    } else if c.is_clean() && a[1].abs() > MAX_AXIAL_AXIS_COMPONENT * norm {
+        c.fail(
+            "/hub/spin_axis",
+            format!(
+                "must be perpendicular to the boom (y): its component along the boom is {:.3e} \
+                 of its length, allowed |spin_axis[1]| / |spin_axis| <= {MAX_AXIAL_AXIS_COMPONENT:e} \
+                 (with a component along the boom the base radius is no longer the root's \
+                 distance from the axis, the analytic prestress drops the transverse load and \
+                 the undeformed boom is not an equilibrium; turn the section with \
+                 rotation_rad instead)",
+                a[1].abs() / norm
+            ),
         );
     }
 }

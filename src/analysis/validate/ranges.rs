@@ -23,6 +23,18 @@ pub const MAX_SECTION_POINTS: usize = 201;
 pub const MAX_SHAPE_SPINS: usize = 50;
 /// A spin axis shorter than this cannot be normalized reliably.
 pub const MIN_AXIS_NORM: f64 = 1e-6;
+/// Lowest expansion order that resolves open-section (open arc) torsion: on the paper's arc the
+/// first torsion frequency is +0.10 % off the converged N = 10 at N = 5, +10.7 % at N = 4 and
+/// missing below 21 Hz at N <= 3 (`cargo run --release --example convergence`,
+/// docs/validation.md, "Open-section torsion against the expansion order"). Lower orders are
+/// accepted with `torsion_resolved: false` and a note in the result, not refused.
+pub const MIN_OPEN_SECTION_TORSION_ORDER: usize = 5;
+/// Largest component of the spin axis along the boom (y), relative to the axis' length: the
+/// model assumes an axis normal to the boom (the base radius along the boom, the analytic
+/// tension `T(y)` of the radial load only, the undeformed boom an equilibrium). `1e-9` admits
+/// an axis computed in floating point (a rotation's round-off is about 1e-16) and refuses any
+/// tilt a user means (1e-9 rad is far below any mounting tolerance).
+pub const MAX_AXIAL_AXIS_COMPONENT: f64 = 1e-9;
 
 /// An interval of allowed values with its unit.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -79,6 +79,18 @@ impl TipCondensation {
         out
     }
 
+    /// A load on the model's free DOFs as a system load, `T^T f` (the tip node's share onto
+    /// the masters).
+    pub fn restrict(&self, f: &[f64]) -> Vec<f64> {
+        let mut out = f[..self.first].to_vec();
+        out.extend((0..6).map(|k| {
+            (0..self.t.nrows())
+                .map(|r| self.t[(r, k)] * f[self.first + r])
+                .sum::<f64>()
+        }));
+        out
+    }
+
     /// The master DOFs `[a; v]` of a system vector.
     pub fn masters(&self, v: &[f64]) -> Vector6<f64> {
         Vector6::from_column_slice(&v[self.first..self.first + 6])

@@ -8,8 +8,10 @@
 pub(crate) mod condense;
 pub(crate) mod prestress;
 pub(crate) mod rigid_body;
+pub(crate) mod statics;
 pub(crate) mod system;
 
 pub use prestress::{analytic_geometric, analytic_stress_geometric};
 pub use rigid_body::TipBody;
+pub use statics::{centrifugal_statics, CentrifugalStatics};
 pub use system::{Hub, Prestress, SpinSetup, SpinningSystem};

@@ -140,12 +140,26 @@ pub fn analytic_tension_per_omega2(
 /// Centrifugal load per `Omega^2` on the model's free DOFs (before any tip condensation):
 /// `F = int rho N^T (I - n n^T) P0 dV`, `P0 = (x, r0 + y, z)` [N / (rad/s)^2].
 pub fn centrifugal_load_per_omega2(model: &BeamModel, axis: &Vector3<f64>, r0: f64) -> Vec<f64> {
+    let moments = section_load_moments(model);
+    let mut load = vec![0.0; model.dof_count()];
+    for e in 0..model.mesh.elements() {
+        let map = model.dofs.element_map(&model.mesh, e);
+        let local = element_centrifugal_load(model, &moments, axis, r0, e);
+        for (d, f) in map.iter().zip(&local) {
+            if let Some(d) = d {
+                load[*d] += f;
+            }
+        }
+    }
+    load
+}
+
+/// Section moments `<rho F_tau>`, `<rho F_tau x>`, `<rho F_tau z>` of the load integrals.
+pub(crate) fn section_load_moments(model: &BeamModel) -> Vec<[f64; 3]> {
     let basis = &model.basis;
     let quad = &model.quadrature;
     let m = basis.len;
     let rho = model.spec.material.density_kg_m3;
-    let proj = perpendicular_projector(axis);
-    // Section moments <rho F_tau>, <rho F_tau x>, <rho F_tau z>.
     let mut moments = vec![[0.0; 3]; m];
     for p in 0..quad.len() {
         let w = rho * quad.w[p];
@@ -156,31 +170,40 @@ pub fn centrifugal_load_per_omega2(model: &BeamModel, axis: &Vector3<f64>, r0: f
             mom[2] += f * quad.z[p];
         }
     }
+    moments
+}
+
+/// The centrifugal load per `Omega^2` of element `e` in its local order
+/// `(i * M + tau) * 3 + comp`, clamped DOFs included (the root reactions need them).
+pub(crate) fn element_centrifugal_load(
+    model: &BeamModel,
+    moments: &[[f64; 3]],
+    axis: &Vector3<f64>,
+    r0: f64,
+    e: usize,
+) -> Vec<f64> {
+    let m = model.basis.len;
+    let proj = perpendicular_projector(axis);
     let kind = model.spec.element_kind;
     let (xs, ws) = axial_rule(kind);
-    let mut load = vec![0.0; model.dof_count()];
-    for e in 0..model.mesh.elements() {
-        let (ya, yb) = (model.mesh.ends[e], model.mesh.ends[e + 1]);
-        let jac = 0.5 * (yb - ya);
-        let map = model.dofs.element_map(&model.mesh, e);
-        for (xi, wg) in xs.iter().zip(&ws) {
-            let y = ya + (xi + 1.0) * jac;
-            let (nv, _) = kind.shape(*xi);
-            for (i, ni) in nv.iter().enumerate() {
-                for (tau, mom) in moments.iter().enumerate() {
-                    // (I - n n^T) (x, r0 + y, z) integrated against rho F_tau over the section.
-                    let field = [mom[1], mom[0] * (r0 + y), mom[2]];
-                    for comp in 0..3 {
-                        let f: f64 = (0..3).map(|k| proj[(comp, k)] * field[k]).sum();
-                        if let Some(d) = map[(i * m + tau) * 3 + comp] {
-                            load[d] += wg * jac * ni * f;
-                        }
-                    }
+    let mut local = vec![0.0; kind.nodes() * m * 3];
+    let (ya, yb) = (model.mesh.ends[e], model.mesh.ends[e + 1]);
+    let jac = 0.5 * (yb - ya);
+    for (xi, wg) in xs.iter().zip(&ws) {
+        let y = ya + (xi + 1.0) * jac;
+        let (nv, _) = kind.shape(*xi);
+        for (i, ni) in nv.iter().enumerate() {
+            for (tau, mom) in moments.iter().enumerate() {
+                // (I - n n^T) (x, r0 + y, z) integrated against rho F_tau over the section.
+                let field = [mom[1], mom[0] * (r0 + y), mom[2]];
+                for comp in 0..3 {
+                    let f: f64 = (0..3).map(|k| proj[(comp, k)] * field[k]).sum();
+                    local[(i * m + tau) * 3 + comp] += wg * jac * ni * f;
                 }
             }
         }
     }
-    load
+    local
 }
 
 /// The stress field `C eps(q)` of a displacement `q` on the model's free DOFs, tabulated per

@@ -102,7 +102,7 @@ pub struct SpinningSystem<'a> {
     /// Coriolis matrix per `Omega` (skew-symmetric) [kg].
     pub g1: Csc,
     /// The tip node's condensation onto the rigid body, when there is one.
-    tip: Option<TipCondensation>,
+    pub(crate) tip: Option<TipCondensation>,
     /// Time spent on the prestress (static solve and stress integrals for `consistent`) [s].
     pub prestress_seconds: f64,
 }
