@@ -356,7 +356,8 @@ pub struct HubInput {
     /// `delta = r0 / L` (the paper's 0, 1, 2, 3).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub base_radius_ratio: Option<f64>,
-    /// Spin axis in the hub frame (normalized); default `x`, out of the rotation plane.
+    /// Spin axis in the hub frame (normalized); default `x`, out of the rotation plane. Must be
+    /// normal to the boom: `|spin_axis[1]| / |spin_axis| <= 1e-9`.
     #[serde(default = "default_axis")]
     pub spin_axis: [f64; 3],
 }
