@@ -16,7 +16,8 @@ use std::f64::consts::PI;
 
 pub(crate) use super::result::Timings;
 
-/// The whole result of a run.
+/// The whole result of a run: one argument per stage's output.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn result(
     plan: &Plan<'_>,
     sys: &SpinningSystem<'_>,
