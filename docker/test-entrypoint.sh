@@ -59,8 +59,11 @@ echo "serving on $url"
 
 fail() { echo "FAIL: $*"; echo "--- server log"; cat "$tmp/stderr"; exit 1; }
 
-curl -fsS "$url/healthz" | grep -q '"status":"ok"' || fail "/healthz"
-curl -fsS "$url/readyz" | grep -q '"status":"ready"' || fail "/readyz"
+# The whole body first, then grep: `curl | grep -q` fails under pipefail when grep stops
+# reading at its match before curl has written everything (curl exit 23).
+body() { curl -fsS "$url$1" || true; }
+grep -q '"status":"ok"' <<<"$(body /healthz)" || fail "/healthz"
+grep -q '"status":"ready"' <<<"$(body /readyz)" || fail "/readyz"
 
 # The HEALTHCHECK command of the image, pointed at this address.
 hc="$(sed -n 's/^HEALTHCHECK .* CMD \(.*\)$/\1/p' "$dockerfile")"
@@ -70,8 +73,8 @@ bash -c "${hc//http:\/\/127.0.0.1:8080/$url}" || fail "HEALTHCHECK command: $hc"
 job='{"boom":{"length_m":1.0,"section":{"kind":"rectangle","width_m":0.01,"height_m":0.005}},"model":{"expansion":{"order":1},"elements":{"count":4}},"spin":{"from_rad_s":0,"to_rad_s":10,"steps":5},"output":{"modes":3}}'
 answer="$(curl -fsS -H 'content-type: application/json' -H 'prefer: wait=60' -d "$job" "$url/v1/analyses")" || fail "POST /v1/analyses"
 echo "$answer" | grep -q '"status":"succeeded"' || fail "the job did not succeed: $answer"
-curl -fsS "$url/docs/" | grep -qi swagger || fail "/docs/"
-curl -fsS "$url/metrics" | grep -q '^boomcuf_jobs{status="succeeded"} 1$' || fail "/metrics"
+grep -qi swagger <<<"$(body /docs/)" || fail "/docs/"
+grep -q '^boomcuf_jobs{status="succeeded"} 1$' <<<"$(body /metrics)" || fail "/metrics"
 
 head -n1 "$tmp/stderr" | grep -q '^{' || fail "the log is not JSON (BOOMCUF_LOG_FORMAT)"
 

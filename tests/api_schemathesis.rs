@@ -23,9 +23,17 @@ fn schemathesis_finds_no_failure() {
         .output();
     match version {
         Ok(out) if out.status.success() => {}
-        _ => panic!(
-            "schemathesis is not installed: `pip install schemathesis` (.ci/run installs it)"
-        ),
+        // `.ci/run` installs it and sets BOOMCUF_REQUIRE_SCHEMATHESIS: there it may not skip.
+        _ if std::env::var_os("BOOMCUF_REQUIRE_SCHEMATHESIS").is_some() => {
+            panic!("schemathesis is not installed (BOOMCUF_REQUIRE_SCHEMATHESIS is set)")
+        }
+        _ => {
+            eprintln!(
+                "skipped: schemathesis is not installed (`pip install schemathesis`, Python \
+                 3.12 or newer; .ci/run installs it)"
+            );
+            return;
+        }
     }
     let dir = TestDir::new();
     // Small jobs finish quickly: at most 2 s of estimated work each, so the queue drains

@@ -27,23 +27,31 @@ impl std::fmt::Debug for SparseCholesky {
     }
 }
 
+/// The supernodal symbolic factorization of `a`'s lower triangle in its own order, shared by
+/// the Cholesky factor and the inertia count: the node-by-node numbering is already banded,
+/// and AMD only adds fill on this 1-D chain (measured: 82 ms vs 34 ms for the paper's boom
+/// at TE 6 / 20 B4). Supernodal always: faer's simplicial LBL^T is an unpivoted,
+/// regularized LDL^T, which can neither be trusted on an indefinite matrix nor report 2x2
+/// pivots.
+pub(crate) fn banded_symbolic(a: &Csc) -> Result<SymbolicCholesky<usize>, EigenError> {
+    factorize_symbolic_cholesky(
+        a.symbolic(),
+        Side::Lower,
+        SymmetricOrdering::Identity,
+        CholeskySymbolicParams {
+            supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
+            ..Default::default()
+        },
+    )
+    .map_err(|e| EigenError::Factorization(format!("{e:?}")))
+}
+
 impl SparseCholesky {
     /// Factors `a`; [`EigenError::NotPositiveDefinite`] (with a NaN shift: the caller knows
     /// the shift) when a pivot is not positive.
     pub fn new(a: &Csc, par: Par) -> Result<Self, EigenError> {
         let n = a.nrows();
-        let symbolic = factorize_symbolic_cholesky(
-            a.symbolic(),
-            Side::Lower,
-            // The node-by-node numbering is already banded; AMD only adds fill on this 1-D
-            // chain (measured: 82 ms vs 34 ms for the paper's boom at TE 6 / 20 B4).
-            SymmetricOrdering::Identity,
-            CholeskySymbolicParams {
-                supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
-                ..Default::default()
-            },
-        )
-        .map_err(|e| EigenError::Factorization(format!("{e:?}")))?;
+        let symbolic = banded_symbolic(a)?;
         let mut values = vec![0.0; symbolic.len_val()];
         {
             let mut mem = MemBuffer::new(

@@ -8,14 +8,11 @@
 //! on that pattern is one numeric factorization, so a bisection on `K(Omega)` (whose pattern is
 //! `K_e`'s at every rate) never repeats the symbolic step.
 
+use super::cholesky::banded_symbolic;
 use super::pencil::EigenError;
 use super::sparse::Csc;
 use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, CholeskySymbolicParams, SymbolicCholesky, SymbolicCholeskyRaw,
-    SymmetricOrdering,
-};
-use faer::sparse::linalg::SupernodalThreshold;
+use faer::sparse::linalg::cholesky::{SymbolicCholesky, SymbolicCholeskyRaw};
 use faer::{Par, Side};
 
 /// The inertia of a symmetric matrix.
@@ -85,21 +82,7 @@ impl InertiaCounter {
                 pattern.ncols()
             )));
         }
-        let symbolic = factorize_symbolic_cholesky(
-            pattern.symbolic(),
-            Side::Lower,
-            // The same ordering as the Cholesky factor (`cholesky.rs`): the node-by-node
-            // numbering is banded and AMD only adds fill on this 1-D chain.
-            SymmetricOrdering::Identity,
-            CholeskySymbolicParams {
-                // faer's simplicial path of the intranodal LBL^T is an unpivoted LDL^T with
-                // regularization, which can neither be trusted on an indefinite matrix nor
-                // report 2x2 pivots: the factorization is forced supernodal.
-                supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
-                ..Default::default()
-            },
-        )
-        .map_err(|e| EigenError::Factorization(format!("{e:?}")))?;
+        let symbolic = banded_symbolic(pattern)?;
         Ok(InertiaCounter { symbolic, n })
     }
 
