@@ -116,3 +116,40 @@ fn the_divergence_speed_from_the_pencil_is_the_zero_of_its_branch_on_the_sweep()
         first_divergent.from_rad_s >= omega_c && first_divergent.from_rad_s - omega_c < 0.25 + 1e-9
     );
 }
+
+#[test]
+fn the_result_states_the_largest_residual_of_the_sweep_and_where() {
+    // A sweep well beyond the paper's (base radius 10 L, to 100 rad/s: the residual grows
+    // with the distance from the basis' anchor at 0) on a small model.
+    let mut r = paper_preset();
+    r.model.expansion.order = 3;
+    r.model.elements.count = 10;
+    r.hub.base_radius_ratio = Some(10.0);
+    r.spin = SpinInput {
+        from_rad_s: Some(0.0),
+        to_rad_s: Some(60.0),
+        steps: Some(13),
+        values_rad_s: None,
+    };
+    validate(&r, &Limits::default()).expect("valid");
+    let out = run(&r).expect("runs");
+    let rot = &out.model.rotation;
+    let (worst, at) = out
+        .spin_points
+        .iter()
+        .flat_map(|p| p.modes.iter().map(move |m| (m.residual, p.spin_rad_s)))
+        .fold((0.0f64, f64::NAN), |a, b| if b.0 > a.0 { b } else { a });
+    assert_eq!(
+        rot.max_residual, worst,
+        "the largest residual of every point"
+    );
+    assert_eq!(rot.max_residual_spin_rad_s, at, "and where it is");
+    assert!(
+        worst > 0.0 && worst <= 1e-2,
+        "within the tolerance: {worst:e}"
+    );
+    assert!(
+        !out.notes.iter().any(|n| n.contains("largest residual")),
+        "no warning within the tolerance"
+    );
+}

@@ -14,6 +14,9 @@ use std::fmt;
 /// One note.
 enum Note {
     PoissonCorrection,
+    /// The reduced basis' largest residual over the sweep, above the tolerance after every
+    /// enrichment: `(residual, spin rate [rad/s])`.
+    ResidualAboveTolerance(f64, f64),
     /// An open arc below the order that resolves its torsion.
     OpenSectionTorsion {
         order: usize,
@@ -97,6 +100,14 @@ pub(crate) fn linearization(model: &BeamModel, s: &CentrifugalStatics) -> Option
 impl fmt::Display for Note {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
+            Note::ResidualAboveTolerance(r, spin) => write!(
+                f,
+                "The reduced basis' largest residual is {r:.1e} at {spin} rad/s, above the \
+                 tolerance {RESIDUAL_TOLERANCE:.0e} after every enrichment: the frequencies \
+                 near that spin rate may be off by the order of its square, {:.0e} relative \
+                 (`model.rotation.max_residual_spin_rad_s`).",
+                r * r
+            ),
             Note::PoissonCorrection => write!(
                 f,
                 "Taylor order <= 1: Poisson-locking correction applied (sigma_yy = E eps_yy, \
@@ -132,8 +143,8 @@ impl fmt::Display for Note {
                  reduced problem (a structure-preserving Hermitian solve while K is positive \
                  definite, so no spurious real parts). Residuals are relative full-order \
                  residuals of the Ritz pairs in the energy (K_e^-1) norm, checked at the ends \
-                 and the middle of the sweep before it runs (the basis is enriched above \
-                 {RESIDUAL_TOLERANCE:.0e}); the frequency error is of the order of their square \
+                 and the middle of the sweep before it runs and at every point during it (the \
+                 basis is enriched above {RESIDUAL_TOLERANCE:.0e}); the frequency error is of the order of their square \
                  (docs/performance.md).",
                 if *coriolis {
                     "Coriolis included (gyroscopic eigenproblem)."
@@ -242,6 +253,12 @@ pub(crate) fn notes(
         coriolis: plan.coriolis,
         basis_vectors: basis.rb.len(),
     });
+    if basis.worst_residual.0 > RESIDUAL_TOLERANCE {
+        notes.push(Note::ResidualAboveTolerance(
+            basis.worst_residual.0,
+            basis.worst_residual.1,
+        ));
+    }
     notes.push(Note::Prestress(sys.setup.prestress));
     if let Some(b) = sys.setup.tip {
         let t = tip_torsion(&b, &sys.setup.hub.unit_axis());

@@ -72,11 +72,15 @@ fn model_facts(
     let rb = &basis.rb;
     let r0 = plan.hub.base_radius_m;
     let axis = sys.setup.hub.unit_axis();
-    let max_residual = sweep
-        .points
-        .iter()
-        .flat_map(|p| p.residuals.iter().copied())
-        .fold(0.0f64, f64::max);
+    let (max_residual, max_residual_spin_rad_s) = basis.worst_residual;
+    debug_assert_eq!(
+        max_residual,
+        sweep
+            .points
+            .iter()
+            .flat_map(|p| p.residuals.iter().copied())
+            .fold(0.0f64, f64::max)
+    );
     ModelFacts {
         dofs: sys.dim(),
         boom_mass_kg: model.boom_mass_kg(),
@@ -93,6 +97,7 @@ fn model_facts(
             reduced_basis_vectors: rb.len(),
             reduced_basis_anchors_rad_s: rb.anchors_rad_s.clone(),
             max_residual,
+            max_residual_spin_rad_s,
         },
         tip_load: sys
             .setup

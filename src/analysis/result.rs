@@ -189,6 +189,9 @@ pub struct RotationFacts {
     pub reduced_basis_anchors_rad_s: Vec<f64>,
     /// Largest relative full-order residual of a reported mode over the sweep.
     pub max_residual: f64,
+    /// The spin rate of [`Self::max_residual`] [rad/s].
+    #[serde(default)]
+    pub max_residual_spin_rad_s: f64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]

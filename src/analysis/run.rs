@@ -160,9 +160,9 @@ fn run_stages(
     let model = build_model(&plan)?;
     let t_basis = Instant::now();
     let sys = spinning_system(&plan, &model)?;
-    let basis = reduced_basis(&plan, &sys)?;
+    let mut basis = reduced_basis(&plan, &sys)?;
     let basis_seconds = t_basis.elapsed().as_secs_f64() - sys.prestress_seconds;
-    let sweep = sweep(&plan, &sys, &basis, on_progress)?;
+    let sweep = sweep(&plan, &sys, &mut basis, on_progress)?;
     let critical = critical_speeds(&plan, &sys, &basis, &sweep)?;
     let t_statics = Instant::now();
     let statics = centrifugal_statics(&sys, plan.max_rate(), plan.eigen.par)?;
@@ -206,6 +206,38 @@ pub(crate) struct Basis {
     pub rb: ReducedBasis,
     /// Modes kept per spin point.
     pub wanted: usize,
+    /// Undamped modes computed per anchor.
+    per_anchor: usize,
+    /// Enrichments left (before and during the sweep, [`ENRICHMENT_ROUNDS`] in all).
+    enrichments_left: usize,
+    /// The largest residual of a kept pair over the sweep and its spin rate [rad/s] (set by
+    /// [`sweep`]).
+    pub worst_residual: (f64, f64),
+}
+
+impl Basis {
+    /// Adds the undamped modes at `spin_rad_s` to the basis (one enrichment); false when none
+    /// is left or `spin_rad_s` is an anchor already.
+    fn enrich(
+        &mut self,
+        plan: &Plan<'_>,
+        sys: &SpinningSystem<'_>,
+        spin_rad_s: f64,
+    ) -> Result<bool, RunError> {
+        if self.enrichments_left == 0 || self.rb.anchors_rad_s.contains(&spin_rad_s) {
+            return Ok(false);
+        }
+        let mut anchors = self.rb.anchors_rad_s.clone();
+        anchors.push(spin_rad_s);
+        self.rb = ReducedBasis::build(sys, &anchors, self.per_anchor, plan.coriolis, &plan.eigen)?;
+        self.enrichments_left -= 1;
+        Ok(true)
+    }
+}
+
+/// Largest residual of a sweep point's kept pairs.
+fn worst_of(point: &SweepPoint) -> f64 {
+    point.residuals.iter().copied().fold(0.0f64, f64::max)
 }
 
 /// Stage 3: the reduced basis for the plan's spin rates, anchored at the lowest; checked a
@@ -214,28 +246,35 @@ pub(crate) struct Basis {
 pub(crate) fn reduced_basis(plan: &Plan<'_>, sys: &SpinningSystem<'_>) -> Result<Basis, RunError> {
     let wanted = plan.modes.min(sys.dim());
     let per_anchor = (wanted + SPARE_ANCHOR_MODES).min(sys.dim());
-    let build =
-        |anchors: &[f64]| ReducedBasis::build(sys, anchors, per_anchor, plan.coriolis, &plan.eigen);
     let rates = &plan.rates;
-    let mut anchors = vec![plan.min_rate()];
-    let mut rb = build(&anchors)?;
+    let rb = ReducedBasis::build(
+        sys,
+        &[plan.min_rate()],
+        per_anchor,
+        plan.coriolis,
+        &plan.eigen,
+    )?;
+    let mut basis = Basis {
+        rb,
+        wanted,
+        per_anchor,
+        enrichments_left: ENRICHMENT_ROUNDS,
+        worst_residual: (0.0, plan.min_rate()),
+    };
     let probes = [rates[0], rates[rates.len() / 2], rates[rates.len() - 1]];
-    for _ in 0..ENRICHMENT_ROUNDS {
+    while basis.enrichments_left > 0 {
         let mut worst = (0.0f64, rates[0]);
         for &spin in &probes {
-            let point = sweep_point(&rb, spin, plan.coriolis, wanted)?;
-            let r = point.residuals.iter().copied().fold(0.0f64, f64::max);
+            let r = worst_of(&sweep_point(&basis.rb, spin, plan.coriolis, wanted)?);
             if r > worst.0 {
                 worst = (r, spin);
             }
         }
-        if worst.0 <= RESIDUAL_TOLERANCE || anchors.contains(&worst.1) {
+        if worst.0 <= RESIDUAL_TOLERANCE || !basis.enrich(plan, sys, worst.1)? {
             break;
         }
-        anchors.push(worst.1);
-        rb = build(&anchors)?;
     }
-    Ok(Basis { rb, wanted })
+    Ok(basis)
 }
 
 /// The sweep: one point per spin rate, the branches through it, and every mode's class.
@@ -258,22 +297,33 @@ pub(crate) struct Sweep {
 pub(crate) fn sweep(
     plan: &Plan<'_>,
     sys: &SpinningSystem<'_>,
-    basis: &Basis,
+    basis: &mut Basis,
     on_progress: &mut dyn FnMut(Progress) -> Control,
 ) -> Result<Sweep, RunError> {
     let t0 = Instant::now();
     let total = plan.rates.len();
-    let mut points = Vec::with_capacity(total);
+    let mut points: Vec<SweepPoint> = Vec::with_capacity(total);
+    // The sweep's own enrichments, as many as before it.
+    basis.enrichments_left = ENRICHMENT_ROUNDS;
     for (done, &spin) in plan.rates.iter().enumerate() {
-        let point = sweep_point(&basis.rb, spin, plan.coriolis, basis.wanted).map_err(|e| {
-            match RunError::from(e) {
-                RunError::Cancelled { .. } => RunError::Cancelled {
-                    points_done: done,
-                    points_total: total,
-                },
-                e => e,
+        let cancelled_at = |e: EigenError| match RunError::from(e) {
+            RunError::Cancelled { .. } => RunError::Cancelled {
+                points_done: done,
+                points_total: total,
+            },
+            e => e,
+        };
+        let solve = |b: &Basis, at: f64| sweep_point(&b.rb, at, plan.coriolis, b.wanted);
+        let mut point = solve(basis, spin).map_err(cancelled_at)?;
+        // Every point is checked, not only the probes: above the tolerance its undamped modes
+        // join the basis (while enrichments are left) and the points before are solved again,
+        // so that the whole sweep is on one basis (progress does not go back).
+        if worst_of(&point) > RESIDUAL_TOLERANCE && basis.enrich(plan, sys, spin)? {
+            for (k, &s) in plan.rates[..done].iter().enumerate() {
+                points[k] = solve(basis, s).map_err(cancelled_at)?;
             }
-        })?;
+            point = solve(basis, spin).map_err(cancelled_at)?;
+        }
         points.push(point);
         let progress = Progress {
             points_done: done + 1,
@@ -287,6 +337,12 @@ pub(crate) fn sweep(
             });
         }
     }
+    basis.worst_residual = plan
+        .rates
+        .iter()
+        .zip(&points)
+        .map(|(&spin, p)| (worst_of(p), spin))
+        .fold((0.0, plan.min_rate()), |a, b| if b.0 > a.0 { b } else { a });
     let (branch, min_mac) = track_branches(&basis.rb, &points);
     let seconds = t0.elapsed().as_secs_f64();
 
@@ -415,8 +471,8 @@ pub fn mode_shapes_at(
         let plan = Plan::new(req, settings).at_rates(vec![spin_rad_s]);
         let model = build_model(&plan)?;
         let sys = spinning_system(&plan, &model)?;
-        let basis = reduced_basis(&plan, &sys)?;
-        let sweep = sweep(&plan, &sys, &basis, &mut |_| Control::Continue)?;
+        let mut basis = reduced_basis(&plan, &sys)?;
+        let sweep = sweep(&plan, &sys, &mut basis, &mut |_| Control::Continue)?;
         shapes::shape_set(&plan, &sys, &basis.rb, &sweep, 0, output)
     })
 }
