@@ -198,6 +198,57 @@ pub fn estimate(req: &AnalysisRequest) -> Cost {
         },
     );
     t.memory(matrices + BASIS_COPIES * F64 * r * n);
+    let sizes = Sizes {
+        n,
+        wanted,
+        r,
+        points,
+        qep,
+        solve,
+        matrices,
+    };
+    after_basis(&mut t, req, &sh, &sizes);
+    let mut stages = t.stages;
+    stages.sort_by(|a, b| b.1.total_cmp(&a.1));
+    Cost {
+        dofs: n as usize,
+        basis_vectors: r as usize,
+        memory_bytes: t.peak_bytes,
+        work_seconds: stages.iter().map(|s| s.1).sum(),
+        stages,
+    }
+}
+
+/// The sizes the stages after the basis count with.
+#[derive(Clone, Copy)]
+struct Sizes {
+    /// DOFs.
+    n: f64,
+    /// Modes kept per point.
+    wanted: f64,
+    /// Reduced-basis vectors.
+    r: f64,
+    /// Spin points.
+    points: f64,
+    /// Flops of one dense QEP.
+    qep: f64,
+    /// Flops of one pair of triangular solves.
+    solve: f64,
+    /// Bytes of the matrices alive throughout.
+    matrices: f64,
+}
+
+/// The classification, the sweep, the critical speeds and the mode shapes.
+fn after_basis(t: &mut Tally, req: &AnalysisRequest, sh: &Shape, z: &Sizes) {
+    let Sizes {
+        n,
+        wanted,
+        r,
+        points,
+        qep,
+        solve,
+        matrices,
+    } = *z;
     let stations = sh.elements * (sh.k + 2.0);
     // The forms per basis, then eight Hermitian forms `y^H Q y` per mode and point (16 s for
     // 60 modes at 948 points and 224 vectors, which the first version of this model, counting
@@ -248,15 +299,6 @@ pub fn estimate(req: &AnalysisRequest) -> Cost {
             },
         );
         t.memory(matrices + sweep_vectors + F64 * (mesh * sh.m + spins * wanted * mesh * 12.0));
-    }
-    let mut stages = t.stages;
-    stages.sort_by(|a, b| b.1.total_cmp(&a.1));
-    Cost {
-        dofs: n as usize,
-        basis_vectors: r as usize,
-        memory_bytes: t.peak_bytes,
-        work_seconds: stages.iter().map(|s| s.1).sum(),
-        stages,
     }
 }
 

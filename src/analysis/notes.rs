@@ -65,6 +65,38 @@ pub(crate) enum Linearization {
     },
 }
 
+impl fmt::Display for Linearization {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Linearization::Unstable { spin_rad_s } => write!(
+                f,
+                "Warning: at {spin_rad_s} rad/s K(Omega) is not positive definite, so the \
+             undeformed boom is no stable static state: the static deflection and the \
+             consistent prestress, both linear about it, describe an unstable equilibrium \
+             (static_response.linearization_doubtful)."
+            ),
+            Linearization::Stiffening {
+                spin_rad_s,
+                transverse_m,
+                stiffened_m,
+                change,
+            } => write!(
+                f,
+                "Warning: the linearization about the undeformed boom is doubtful at \
+             {spin_rad_s} rad/s: the transverse tip deflection of the static solve is \
+             {transverse_m:.3e} m (not below {:.0} % of the section's largest dimension), \
+             and including the spin-dependent stiffness Omega^2 K_2 changes it by \
+             {:.1} % (to {stiffened_m:.3e} m), more than {:.0} % \
+             (static_response.linearization_doubtful; docs/theory.md section 4). The \
+             prestress, and the frequencies' spin dependence, are then uncertain.",
+                100.0 * DEFLECTION_FLOOR_OF_SECTION,
+                100.0 * change,
+                100.0 * MAX_LINEARIZATION_CHANGE
+            ),
+        }
+    }
+}
+
 /// The transverse tip deflection counts once it reaches this fraction of the section's
 /// largest dimension (from the centroid): below it the deflection is too small to change the
 /// prestress at the section's scale (and round-off in a symmetric case is far below it).
@@ -186,31 +218,7 @@ impl fmt::Display for Note {
                 "Divergence at {spin_rad_s:.6} rad/s: the inertia count changes from {below} to \
                  {above} across it (a multiple or nearly multiple root)."
             ),
-            Note::Linearization(Linearization::Unstable { spin_rad_s }) => write!(
-                f,
-                "Warning: at {spin_rad_s} rad/s K(Omega) is not positive definite, so the \
-                 undeformed boom is no stable static state: the static deflection and the \
-                 consistent prestress, both linear about it, describe an unstable equilibrium \
-                 (static_response.linearization_doubtful)."
-            ),
-            Note::Linearization(Linearization::Stiffening {
-                spin_rad_s,
-                transverse_m,
-                stiffened_m,
-                change,
-            }) => write!(
-                f,
-                "Warning: the linearization about the undeformed boom is doubtful at \
-                 {spin_rad_s} rad/s: the transverse tip deflection of the static solve is \
-                 {transverse_m:.3e} m (not below {:.0} % of the section's largest dimension), \
-                 and including the spin-dependent stiffness Omega^2 K_2 changes it by \
-                 {:.1} % (to {stiffened_m:.3e} m), more than {:.0} % \
-                 (static_response.linearization_doubtful; docs/theory.md section 4). The \
-                 prestress, and the frequencies' spin dependence, are then uncertain.",
-                100.0 * DEFLECTION_FLOOR_OF_SECTION,
-                100.0 * change,
-                100.0 * MAX_LINEARIZATION_CHANGE
-            ),
+            Note::Linearization(l) => write!(f, "{l}"),
             Note::DivergenceNotOnSweep {
                 spin_rad_s,
                 next_rad_s,
