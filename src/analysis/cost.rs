@@ -287,6 +287,16 @@ fn after_basis(t: &mut Tally, req: &AnalysisRequest, sh: &Shape, z: &Sizes) {
             ..Flops::default()
         },
     );
+    // The static response at the top rate: `K_e` and `K_e + Omega^2 K_2` factored and solved
+    // once each (the inertia count at the top is in the critical speeds' factorizations).
+    t.add(
+        "static response",
+        Flops {
+            factor: 2.0 * sh.factor_flops,
+            solve: 2.0 * solve,
+            ..Flops::default()
+        },
+    );
     if let Some(shapes) = &req.output.mode_shapes {
         let spins = shapes.spins_rad_s.len().max(1) as f64;
         let mesh = (shapes.stations_along_boom * shapes.points_across_section) as f64;
