@@ -163,6 +163,17 @@ pub fn validate(req: &AnalysisRequest, limits: &Limits) -> Result<(), Vec<FieldE
     }
 }
 
+/// The ranges of a thin wall's fields (open arc and closed tube alike).
+fn check_wall(c: &mut Checker, radius_m: f64, thickness_m: f64, rotation_rad: f64) {
+    c.check("/boom/section/radius_m", radius_m, &WALL_RADIUS);
+    c.check("/boom/section/thickness_m", thickness_m, &WALL_THICKNESS);
+    c.check(
+        "/boom/section/rotation_rad",
+        rotation_rad,
+        &SECTION_ROTATION,
+    );
+}
+
 /// The ranges of single fields.
 fn check_fields(c: &mut Checker, req: &AnalysisRequest, limits: &Limits) {
     c.check("/boom/length_m", req.boom.length_m, &BOOM_LENGTH);
@@ -174,27 +185,13 @@ fn check_fields(c: &mut Checker, req: &AnalysisRequest, limits: &Limits) {
             rotation_rad,
         } => {
             c.check("/boom/section/angle_rad", angle_rad, &ARC_ANGLE);
-            c.check("/boom/section/radius_m", radius_m, &WALL_RADIUS);
-            c.check("/boom/section/thickness_m", thickness_m, &WALL_THICKNESS);
-            c.check(
-                "/boom/section/rotation_rad",
-                rotation_rad,
-                &SECTION_ROTATION,
-            );
+            check_wall(c, radius_m, thickness_m, rotation_rad);
         }
         SectionInput::ClosedTube {
             radius_m,
             thickness_m,
             rotation_rad,
-        } => {
-            c.check("/boom/section/radius_m", radius_m, &WALL_RADIUS);
-            c.check("/boom/section/thickness_m", thickness_m, &WALL_THICKNESS);
-            c.check(
-                "/boom/section/rotation_rad",
-                rotation_rad,
-                &SECTION_ROTATION,
-            );
-        }
+        } => check_wall(c, radius_m, thickness_m, rotation_rad),
         SectionInput::Rectangle {
             width_m,
             height_m,
