@@ -24,6 +24,7 @@ pub(crate) mod discretization;
 pub(crate) mod linalg;
 pub(crate) mod post;
 pub(crate) mod qep;
+pub mod satellite;
 pub(crate) mod spinning;
 
 pub use cancel::Cancel;

@@ -51,6 +51,20 @@ impl ReducedBasis {
         coriolis: bool,
         opts: &EigenOptions,
     ) -> Result<ReducedBasis, EigenError> {
+        Self::build_with_loads(sys, anchors_rad_s, modes_per_anchor, coriolis, opts, &[])
+    }
+
+    /// [`ReducedBasis::build`] plus the static responses `K_e^-1 f` to `loads` (a satellite's
+    /// boom: the root couplings, so that the component model carries the boom's quasi-static
+    /// response to the hub's motion, docs/satellite.md section 6).
+    pub fn build_with_loads(
+        sys: &SpinningSystem<'_>,
+        anchors_rad_s: &[f64],
+        modes_per_anchor: usize,
+        coriolis: bool,
+        opts: &EigenOptions,
+        loads: &[Vec<f64>],
+    ) -> Result<ReducedBasis, EigenError> {
         let n = sys.dim();
         let mut cols: Vec<Vec<f64>> = Vec::new();
         let mut first_modes: Vec<Vec<f64>> = Vec::new();
@@ -85,6 +99,10 @@ impl ReducedBasis {
             if coriolis {
                 cols.push(solve_of(&sys.g1, v));
             }
+        }
+        for f in loads {
+            checkpoint()?;
+            cols.push(chol.solve(f));
         }
         Self::from_vectors(sys, &chol, cols, anchors_rad_s, opts.par)
     }

@@ -1,0 +1,152 @@
+//! The satellite built from its parts in one call: each distinct boom's clamped system, its
+//! couplings and its component basis once, reused by every boom that uses it
+//! (docs/satellite.md section 6).
+
+use super::assembly::{BoomMount, Component, Layout, SatelliteError, SatelliteSystem, SpinModel};
+use super::coupling::{boom_properties, BoomCoupling};
+use super::hub::MassProperties;
+use crate::solver::discretization::model::BeamModel;
+use crate::solver::linalg::pencil::EigenOptions;
+use crate::solver::linalg::sparse::column;
+use crate::solver::qep::reduced::ReducedBasis;
+use crate::solver::spinning::rigid_body::TipBody;
+use crate::solver::spinning::system::{Hub, Prestress, SpinSetup, SpinningSystem};
+use faer::Par;
+use nalgebra::Vector3;
+use std::time::Instant;
+
+/// Base radii of equal booms may differ by this fraction of the largest before they are
+/// different components (round-off of a symmetric pattern's trigonometry).
+const EQUAL_BOOM_TOLERANCE: f64 = 1e-9;
+
+/// A distinct boom: its model, tip body and prestress model.
+#[derive(Clone, Copy)]
+pub struct BoomKind<'a> {
+    /// The clamped beam model.
+    pub model: &'a BeamModel,
+    /// The tip body, if any.
+    pub tip: Option<TipBody>,
+    /// The prestress model.
+    pub prestress: Prestress,
+}
+
+/// How each component is represented.
+#[derive(Clone, Debug)]
+pub enum ComponentBasis {
+    /// Every DOF of the clamped boom (dense; small models, checks).
+    FullOrder,
+    /// The sweep's reduced basis: undamped clamped modes at the anchors, the static Krylov
+    /// vectors of `ReducedBasis::build`, and the static responses to the six root couplings
+    /// of each matrix.
+    Reduced {
+        /// Anchor spin rates [rad/s].
+        anchors_rad_s: Vec<f64>,
+        /// Clamped modes per anchor.
+        modes: usize,
+        /// Coriolis Krylov vectors.
+        coriolis: bool,
+        /// Eigen options of the clamped solves.
+        opts: EigenOptions,
+    },
+}
+
+/// A built satellite.
+pub struct Satellite {
+    /// The coupled system.
+    pub system: SatelliteSystem,
+    /// The distinct components, in the order of `kinds`.
+    pub components: Vec<Component>,
+    /// Seconds spent on each component (system, couplings, basis).
+    pub component_seconds: Vec<f64>,
+}
+
+/// Builds the satellite: `hub` about the satellite frame's origin, `kinds` the distinct booms,
+/// `booms[b] = (kind index, mount)`.
+pub fn build_satellite(
+    hub: &MassProperties,
+    kinds: &[BoomKind<'_>],
+    booms: &[(usize, BoomMount)],
+    axis: &Vector3<f64>,
+    spin: SpinModel,
+    basis: &ComponentBasis,
+    par: Par,
+) -> Result<Satellite, SatelliteError> {
+    let props: Vec<MassProperties> = kinds
+        .iter()
+        .map(|k| {
+            let mut p = boom_properties(k.model);
+            if let Some(t) = &k.tip {
+                p = p.plus(&MassProperties::of_tip(
+                    t,
+                    Vector3::new(0.0, k.model.spec.length_m, 0.0),
+                ));
+            }
+            p
+        })
+        .collect();
+    let parts: Vec<(MassProperties, BoomMount)> =
+        booms.iter().map(|(k, m)| (props[*k], *m)).collect();
+    let layout = Layout::new(hub, &parts, axis)?;
+    // Each kind is one component only if all its booms see the same hub (radius, axis).
+    let mut components = Vec::with_capacity(kinds.len());
+    let mut component_seconds = Vec::with_capacity(kinds.len());
+    for (k, kind) in kinds.iter().enumerate() {
+        let first = booms.iter().position(|(kk, _)| *kk == k);
+        let Some(first) = first else {
+            return Err(SatelliteError::UnusedKind { kind: k });
+        };
+        let (r0, axis_b) = (layout.base_radius_m[first], layout.axis_in_boom[first]);
+        for (b, (kk, _)) in booms.iter().enumerate() {
+            let same = (layout.base_radius_m[b] - r0).abs()
+                <= EQUAL_BOOM_TOLERANCE * r0.abs().max(1.0)
+                && (layout.axis_in_boom[b] - axis_b).norm() <= EQUAL_BOOM_TOLERANCE;
+            if *kk == k && !same {
+                return Err(SatelliteError::UnequalBooms { kind: k, boom: b });
+            }
+        }
+        let t0 = Instant::now();
+        let setup = SpinSetup {
+            hub: Hub {
+                base_radius_m: r0,
+                axis: axis_b,
+            },
+            tip: kind.tip,
+            prestress: kind.prestress,
+        };
+        let sys = SpinningSystem::assemble(kind.model, &setup, par)?;
+        let coupling = BoomCoupling::new(&sys);
+        let component = match basis {
+            ComponentBasis::FullOrder => Component::full_order(&sys, &coupling),
+            ComponentBasis::Reduced {
+                anchors_rad_s,
+                modes,
+                coriolis,
+                opts,
+            } => {
+                let mut loads = Vec::with_capacity(18);
+                for c in [&coupling.mass, &coupling.k2, &coupling.g1] {
+                    for j in 0..6 {
+                        loads.push(column(c.as_ref(), j));
+                    }
+                }
+                let rb = ReducedBasis::build_with_loads(
+                    &sys,
+                    anchors_rad_s,
+                    *modes,
+                    *coriolis,
+                    opts,
+                    &loads,
+                )?;
+                Component::reduced(&coupling, &rb)
+            }
+        };
+        component_seconds.push(t0.elapsed().as_secs_f64());
+        components.push(component);
+    }
+    let system = SatelliteSystem::assemble(&layout, &components, booms, spin);
+    Ok(Satellite {
+        system,
+        components,
+        component_seconds,
+    })
+}

@@ -1,0 +1,31 @@
+//! The satellite: a rigid hub of finite mass and inertia, free in its six rigid degrees of
+//! freedom, carrying one or more booms, linearized about steady spin in the frame spinning
+//! with it (docs/satellite.md).
+//!
+//! In data-flow order: [`hub`] (mass properties, the rigid satellite's matrices about its
+//! centre of mass) -> [`coupling`] (each boom's root tied rigidly to the hub: six coupling
+//! columns per matrix, once per distinct boom) -> [`assembly`] (the component models of the
+//! booms and the hub in one gyroscopic system; centre of mass held, spin angle eliminated)
+//! -> [`rigid_roots`] (which roots are the rigid satellite's, symmetry families, whirl, the
+//! undamped and energy-sink stability verdicts).
+//!
+//! Invariant: depends on `spinning`, `qep` and `linalg`; the booms' clamped systems and
+//! reduced bases are built by the caller exactly as for a prescribed spin.
+
+pub(crate) mod assembly;
+pub(crate) mod build;
+pub(crate) mod coupling;
+pub(crate) mod hub;
+pub(crate) mod rigid_roots;
+
+pub use assembly::{
+    BoomMount, Component, Layout, Routh, SatelliteError, SatelliteMode, SatelliteModes,
+    SatelliteSystem, SpinModel, PRINCIPAL_AXIS_TOLERANCE, RADIAL_TOLERANCE,
+};
+pub use build::{build_satellite, BoomKind, ComponentBasis, Satellite};
+pub use coupling::{affine_load, boom_properties, BoomCoupling};
+pub use hub::{root_map, MassProperties, RigidMatrices};
+pub use rigid_roots::{
+    damping_matrix, general_roots, identify, inertial_frequency, stability, symmetry_family, whirl,
+    Damping, RigidRoots, Stability, Whirl,
+};

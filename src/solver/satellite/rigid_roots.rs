@@ -1,0 +1,295 @@
+//! Which roots are the rigid satellite's, what the others are, and the spin-stability verdicts
+//! (docs/satellite.md sections 4-5).
+//!
+//! After the exact reductions of [`super::assembly`] (centre of mass held, spin angle and rate
+//! eliminated by Routh) two rigid-body roots remain for a spinning free hub: the inertially
+//! fixed tilt of the angular momentum, at exactly `lambda = +-i Omega` in the spinning frame
+//! (a steady spin about a tilted axis seen from the reference frame), and the nutation. Both
+//! strain the booms only quasi-statically (smallest elastic share); the tilt is the one at
+//! `Omega`. At zero spin
+//! the tilts are eliminated as well (free rotations): no rigid root remains.
+
+use super::assembly::{Component, SatelliteModes, SatelliteSystem, SpinModel};
+use crate::solver::linalg::congruence::symmetric_part;
+use crate::solver::linalg::pencil::EigenError;
+use faer::linalg::matmul::matmul;
+use faer::linalg::solvers::Solve;
+use faer::{c64, Accum, Mat, Par, Side};
+
+/// The rigid-body roots among the pairs of one spin rate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct RigidRoots {
+    /// Index of the inertially fixed tilt (`+-i Omega`).
+    pub tilt: Option<usize>,
+    /// Index of the nutation root.
+    pub nutation: Option<usize>,
+}
+
+impl RigidRoots {
+    /// Whether pair `i` is a rigid-body root.
+    pub fn contains(&self, i: usize) -> bool {
+        self.tilt == Some(i) || self.nutation == Some(i)
+    }
+}
+
+/// The two pairs with the smallest elastic share (the rigid satellite's roots strain the
+/// booms only quasi-statically); of them the one nearer `i Omega` is the tilt. Why not the
+/// largest tilt share: a hub of small inertia about a boom's axis takes part strongly in the
+/// booms' torsion (measured: a 107,764 rad/s torsion-hub mode ahead of the nutation in
+/// `tests/validation_satellite.rs` `rigid_booms_reproduce_eulers_equations`).
+pub fn identify(modes: &SatelliteModes, sys: &SatelliteSystem) -> RigidRoots {
+    if sys.spin == SpinModel::Prescribed || modes.spin_rad_s == 0.0 || modes.modes.len() < 2 {
+        return RigidRoots::default();
+    }
+    let mut order: Vec<usize> = (0..modes.modes.len()).collect();
+    order.sort_by(|&a, &b| {
+        modes.modes[a]
+            .elastic_share
+            .total_cmp(&modes.modes[b].elastic_share)
+    });
+    let (a, b) = (order[0], order[1]);
+    let spin = c64::new(0.0, modes.spin_rad_s);
+    let da = (modes.modes[a].lambda - spin).norm();
+    let db = (modes.modes[b].lambda - spin).norm();
+    let (tilt, nutation) = if da <= db { (a, b) } else { (b, a) };
+    RigidRoots {
+        tilt: Some(tilt),
+        nutation: Some(nutation),
+    }
+}
+
+/// Sense of a mode's tilt `(theta_1, theta_2)` about the spin axis in the spinning frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Whirl {
+    /// In the sense of the spin.
+    Forward,
+    /// Against the spin.
+    Backward,
+    /// No tilt, or a real root.
+    Undefined,
+}
+
+/// The whirl of a pair's tilt: `theta = Re(y e^{i w t})` turns forward with amplitude
+/// `|y_1 + i y_2| / 2` and backward with `|y_1 - i y_2| / 2` (`e_1, e_2, n` right-handed).
+pub fn whirl(y: &[c64], lambda: c64) -> Whirl {
+    if y.len() < 2 || lambda.im <= 0.0 {
+        return Whirl::Undefined;
+    }
+    let i = c64::new(0.0, 1.0);
+    let fwd = (y[0] + i * y[1]).norm();
+    let bwd = (y[0] - i * y[1]).norm();
+    if fwd.max(bwd) == 0.0 {
+        Whirl::Undefined
+    } else if fwd >= bwd {
+        Whirl::Forward
+    } else {
+        Whirl::Backward
+    }
+}
+
+/// Frequency in the inertial frame of a tilt whirling at `w` in the spinning frame [rad/s]:
+/// `w + Omega` forward, `|w - Omega|` backward.
+pub fn inertial_frequency(w_rad_s: f64, spin_rad_s: f64, whirl: Whirl) -> Option<f64> {
+    match whirl {
+        Whirl::Forward => Some(w_rad_s + spin_rad_s),
+        Whirl::Backward => Some((w_rad_s - spin_rad_s).abs()),
+        Whirl::Undefined => None,
+    }
+}
+
+/// For `N` equal booms in a symmetric pattern: the cyclic harmonic `k` (0 = collective; `k`
+/// and `N - k` are one family for real motion) carrying the largest share of the booms'
+/// relative motion, `c_k = sum_b exp(-2 pi i k b / N) eta_b`, weighted by the component's
+/// mass. `None` unless every boom uses the same component.
+pub fn symmetry_family(
+    sys: &SatelliteSystem,
+    components: &[Component],
+    y: &[c64],
+) -> Option<usize> {
+    let nb = sys.blocks.len();
+    let c0 = sys.blocks.first()?.0;
+    if nb < 2 || sys.blocks.iter().any(|(c, _)| *c != c0) {
+        return None;
+    }
+    let m = &components[c0].m;
+    let r = m.nrows();
+    let mut best = (0usize, -1.0f64);
+    for k in 0..=nb / 2 {
+        let mut ck = vec![c64::new(0.0, 0.0); r];
+        for (b, (_, range)) in sys.blocks.iter().enumerate() {
+            let ph = -2.0 * std::f64::consts::PI * (k * b) as f64 / nb as f64;
+            let w = c64::new(ph.cos(), ph.sin());
+            for i in 0..r {
+                ck[i] += w * y[range.start + i];
+            }
+        }
+        let mut e = c64::new(0.0, 0.0);
+        for i in 0..r {
+            for j in 0..r {
+                e += ck[i].conj() * ck[j] * m[(i, j)];
+            }
+        }
+        // k and N - k are the same family: count both (k = 0 and k = N/2 once).
+        let mult = if k == 0 || 2 * k == nb { 1.0 } else { 2.0 };
+        if e.re * mult > best.1 {
+            best = (k, e.re * mult);
+        }
+    }
+    Some(best.0)
+}
+
+/// Structural damping of the booms' motion relative to their roots (the hub is rigid).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Damping {
+    /// The same ratio on every clamped boom mode: `D = M Psi diag(2 zeta w_i) Psi^T M`.
+    ModalRatio(f64),
+    /// `D = alpha M + beta K_e` on each boom's relative coordinates [1/s, s].
+    Rayleigh {
+        /// Mass coefficient [1/s].
+        alpha: f64,
+        /// Stiffness coefficient [s].
+        beta: f64,
+    },
+}
+
+/// The damping matrix on the satellite's coordinates (zero on the hub's).
+pub fn damping_matrix(
+    sys: &SatelliteSystem,
+    components: &[Component],
+    damping: Damping,
+) -> Mat<f64> {
+    let n = sys.dim();
+    let mut d = Mat::<f64>::zeros(n, n);
+    let per_component: Vec<Mat<f64>> = components
+        .iter()
+        .map(|c| component_damping(c, damping))
+        .collect();
+    for (c, range) in &sys.blocks {
+        let dc = &per_component[*c];
+        for i in 0..range.len() {
+            for j in 0..range.len() {
+                d[(range.start + i, range.start + j)] = dc[(i, j)];
+            }
+        }
+    }
+    d
+}
+
+fn component_damping(c: &Component, damping: Damping) -> Mat<f64> {
+    let r = c.len();
+    match damping {
+        Damping::Rayleigh { alpha, beta } => {
+            Mat::from_fn(r, r, |i, j| alpha * c.m[(i, j)] + beta * c.ke[(i, j)])
+        }
+        Damping::ModalRatio(zeta) => {
+            let Ok(llt) = c.m.llt(Side::Lower) else {
+                return Mat::zeros(r, r);
+            };
+            let l = llt.L().to_owned();
+            let a =
+                crate::solver::linalg::congruence::congruence(l.as_ref(), c.ke.as_ref(), Par::Seq);
+            let Ok(evd) = symmetric_part(a.as_ref()).self_adjoint_eigen(Side::Lower) else {
+                return Mat::zeros(r, r);
+            };
+            // M Psi = L Q with Psi = L^-T Q: D = L Q diag(2 zeta w) Q^T L^T.
+            let mut lq = Mat::<f64>::zeros(r, r);
+            matmul(
+                lq.as_mut(),
+                Accum::Replace,
+                l.as_ref(),
+                evd.U(),
+                1.0,
+                Par::Seq,
+            );
+            let w: Vec<f64> = (0..r)
+                .map(|i| 2.0 * zeta * evd.S().column_vector()[i].max(0.0).sqrt())
+                .collect();
+            Mat::from_fn(r, r, |i, j| {
+                (0..r).map(|k| lq[(i, k)] * w[k] * lq[(j, k)]).sum()
+            })
+        }
+    }
+}
+
+/// All `2n` roots of `lambda^2 M + lambda C + K` (any `C`), from the companion form
+/// `[[0, I], [-M^-1 K, -M^-1 C]]` (dense general eigen-solve).
+pub fn general_roots(k: &Mat<f64>, c: &Mat<f64>, m: &Mat<f64>) -> Result<Vec<c64>, EigenError> {
+    let n = k.nrows();
+    let llt = m
+        .llt(Side::Lower)
+        .map_err(|_| EigenError::NotPositiveDefinite { shift: 0.0 })?;
+    let mk = llt.solve(k.as_ref());
+    let mc = llt.solve(c.as_ref());
+    let a = Mat::<f64>::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+        (true, true) => 0.0,
+        (true, false) => f64::from(u8::from(j - n == i)),
+        (false, true) => -mk[(i - n, j)],
+        (false, false) => -mc[(i - n, j - n)],
+    });
+    let evd = a.eigen().map_err(|_| EigenError::Dense)?;
+    Ok((0..2 * n).map(|i| evd.S().column_vector()[i]).collect())
+}
+
+/// The spin-stability verdicts at one spin rate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stability {
+    /// The undamped gyroscopic problem has a root with `Re(lambda) >` its tolerance
+    /// (divergence or flutter of any root, the nutation of an intermediate-axis spin included).
+    pub undamped_unstable: bool,
+    /// The nutation root of the damped problem [rad/s], if there is damping and a nutation.
+    pub damped_nutation: Option<c64>,
+    /// The energy-sink estimate: the first-order change of the nutation root by the damping,
+    /// `d lambda = -lambda y^H D y / (y^H (2 lambda M + G) y)` [rad/s].
+    pub energy_sink_real_part: Option<f64>,
+}
+
+/// The undamped verdict and, with damping, the nutation root of the damped problem (the one
+/// nearest the undamped nutation) and its energy-sink estimate.
+pub fn stability(
+    sys: &SatelliteSystem,
+    modes: &SatelliteModes,
+    rigid: &RigidRoots,
+    damping: Option<&Mat<f64>>,
+) -> Result<Stability, EigenError> {
+    let undamped_unstable = modes.modes.iter().any(|m| m.lambda.re > modes.tolerance);
+    let (Some(d), Some(nut)) = (damping, rigid.nutation) else {
+        return Ok(Stability {
+            undamped_unstable,
+            damped_nutation: None,
+            energy_sink_real_part: None,
+        });
+    };
+    let undamped = &modes.modes[nut];
+    let routh = sys.reduced_at(modes.spin_rad_s, Some(d));
+    let roots = general_roots(&routh.k, &routh.g, &routh.m)?;
+    let target = undamped.lambda;
+    let damped = roots
+        .iter()
+        .copied()
+        .filter(|r| r.im >= -modes.tolerance)
+        .min_by(|a, b| (*a - target).norm().total_cmp(&(*b - target).norm()));
+    // First-order estimate on the reduced coordinates (the spin angle is not damped).
+    let kept: Vec<usize> = (0..sys.dim())
+        .filter(|i| !sys.cyclic(modes.spin_rad_s).contains(i))
+        .collect();
+    let y: Vec<c64> = kept.iter().map(|&i| undamped.vector[i]).collect();
+    let plain = sys.reduced_at(modes.spin_rad_s, None);
+    let quad = |a: &Mat<f64>| -> c64 {
+        let mut s = c64::new(0.0, 0.0);
+        for i in 0..y.len() {
+            for j in 0..y.len() {
+                s += y[i].conj() * y[j] * a[(i, j)];
+            }
+        }
+        s
+    };
+    let dm = Mat::from_fn(y.len(), y.len(), |i, j| routh.g[(i, j)] - plain.g[(i, j)]);
+    let l = target;
+    let denom = l * 2.0 * quad(&plain.m) + quad(&plain.g);
+    let estimate = (denom.norm() > 0.0).then(|| (-(l * quad(&dm)) / denom).re);
+    Ok(Stability {
+        undamped_unstable,
+        damped_nutation: damped,
+        energy_sink_real_part: estimate,
+    })
+}

@@ -1,0 +1,599 @@
+//! The satellite with a free hub (docs/satellite.md, validation table): the rigid limit
+//! (Euler's equations linearized about steady spin), the infinite hub (the prescribed-spin
+//! model), zero spin against the Euler-Bernoulli frequency equations of a cantilever on a free
+//! rigid body, four equal booms, the component-mode model against the full-order coupled
+//! model, angular-momentum, energy and energy-sink checks. Tolerances are stated at each
+//! assertion; every model is TE 1 with the Poisson fix on a slender solid rectangle unless
+//! said otherwise.
+#![allow(clippy::needless_range_loop)]
+
+mod common;
+use boomcuf::solver::satellite::{
+    build_satellite, damping_matrix, identify, inertial_frequency, stability, symmetry_family,
+    whirl, BoomKind, BoomMount, ComponentBasis, Damping, MassProperties, Satellite, SpinModel,
+    Whirl,
+};
+use boomcuf::solver::TipBody;
+use boomcuf::solver::{
+    BeamModel, EigenOptions, Grading, Isotropic, Prestress, Section, SectionShape,
+};
+use common::*;
+use nalgebra::{Matrix3, Vector3};
+use std::f64::consts::PI;
+
+const WIDTH_M: f64 = 0.010;
+const HEIGHT_M: f64 = 0.006;
+const LENGTH_M: f64 = 1.0;
+
+fn rectangle_model(material: Isotropic, elements: usize) -> BeamModel {
+    let section = Section {
+        shape: SectionShape::Rectangle {
+            width_m: WIDTH_M,
+            height_m: HEIGHT_M,
+        },
+        rotation_rad: 0.0,
+    };
+    BeamModel::build(&spec(
+        section,
+        material,
+        LENGTH_M,
+        1,
+        elements,
+        Grading::Uniform,
+    ))
+    .expect("model")
+}
+
+/// Boom `b` of `n` at angle `2 pi b / n` about the spin axis `e_z`, root at `radius`: boom x
+/// along the spin axis (out of plane), y radial, z tangential (in plane).
+fn mount(b: usize, n: usize, radius: f64) -> BoomMount {
+    let phi = 2.0 * PI * b as f64 / n as f64;
+    let radial = Vector3::new(phi.cos(), phi.sin(), 0.0);
+    let axis = Vector3::z();
+    BoomMount {
+        root_m: radial * radius,
+        frame: Matrix3::from_columns(&[axis, radial, axis.cross(&radial)]),
+    }
+}
+
+fn hub(mass: f64, inertia: [f64; 3]) -> MassProperties {
+    MassProperties::from_inertia(
+        mass,
+        Vector3::zeros(),
+        Matrix3::from_diagonal(&inertia.into()),
+    )
+}
+
+fn reduced_basis(modes: usize) -> ComponentBasis {
+    ComponentBasis::Reduced {
+        anchors_rad_s: vec![0.0],
+        modes,
+        coriolis: true,
+        opts: EigenOptions::default(),
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn satellite(
+    model: &BeamModel,
+    tip: Option<TipBody>,
+    prestress: Prestress,
+    hub: &MassProperties,
+    booms: usize,
+    radius: f64,
+    spin: SpinModel,
+    basis: &ComponentBasis,
+) -> Satellite {
+    let kinds = [BoomKind {
+        model,
+        tip,
+        prestress,
+    }];
+    let mounts: Vec<(usize, BoomMount)> =
+        (0..booms).map(|b| (0, mount(b, booms, radius))).collect();
+    build_satellite(
+        hub,
+        &kinds,
+        &mounts,
+        &Vector3::z(),
+        spin,
+        basis,
+        faer::Par::Seq,
+    )
+    .expect("satellite")
+}
+
+fn stiff(material: Isotropic, factor: f64) -> Isotropic {
+    Isotropic {
+        youngs_modulus_pa: material.youngs_modulus_pa * factor,
+        ..material
+    }
+}
+
+/// Rigid booms (E x 1e6): the nutation root in the spinning frame is
+/// `Omega sqrt((I3 - I1)(I3 - I2) / (I1 I2))` of the whole satellite's principal inertias (to
+/// 1e-6: the booms' flexibility moves it by `(Omega / w_boom)^2 ~ 1e-9`), the tilt root is at
+/// `Omega` (1e-9), both for a major- and a minor-axis spin; about the intermediate axis a real
+/// root appears (divergence of the rigid body).
+#[test]
+fn rigid_booms_reproduce_eulers_equations() {
+    let model = rectangle_model(stiff(aluminium(), 1e6), 4);
+    let spin = 3.0;
+    // (hub inertias, expected kind of spin axis)
+    for (inertia, major_or_minor) in [
+        ([0.02, 0.03, 0.09], "major"),
+        ([0.40, 0.30, 0.01], "minor"),
+        ([0.30, 0.01, 0.05], "intermediate"),
+    ] {
+        let sat = satellite(
+            &model,
+            None,
+            Prestress::Consistent,
+            &hub(4.0, inertia),
+            2,
+            0.05,
+            SpinModel::Free,
+            &ComponentBasis::FullOrder,
+        );
+        let sys = &sat.system;
+        let [i1, i2, i3] = sys.layout.inertias_kg_m2;
+        let modes = sys.modes_at(spin).expect("modes");
+        let p = (i3 - i1) * (i3 - i2) / (i1 * i2);
+        if major_or_minor == "intermediate" {
+            assert!(p < 0.0, "{i1} {i2} {i3}");
+            let real = modes
+                .modes
+                .iter()
+                .filter(|m| m.lambda.re > modes.tolerance)
+                .count();
+            assert_eq!(real, 1, "one divergent pair");
+            let divergent = modes
+                .modes
+                .iter()
+                .find(|m| m.lambda.re > modes.tolerance)
+                .unwrap();
+            let expected = spin * (-p).sqrt();
+            assert!(
+                rel(divergent.lambda.re, expected) < 1e-6,
+                "{} vs {expected}",
+                divergent.lambda
+            );
+            continue;
+        }
+        let rigid = identify(&modes, sys);
+        let nut = &modes.modes[rigid.nutation.unwrap()];
+        let tilt = &modes.modes[rigid.tilt.unwrap()];
+        let expected = spin * p.sqrt();
+        println!(
+            "{major_or_minor}: I = {i1:.5} {i2:.5} {i3:.5}, nutation {} vs {expected}, tilt {}",
+            nut.lambda, tilt.lambda
+        );
+        assert!(
+            rel(nut.lambda.im, expected) < 1e-6,
+            "{major_or_minor}: {} vs {expected}",
+            nut.lambda
+        );
+        assert!(rel(tilt.lambda.im, spin) < 1e-9, "{}", tilt.lambda);
+        assert!(
+            modes.modes.iter().all(|m| m.lambda.re <= modes.tolerance),
+            "stable when undamped"
+        );
+        // The tilt of the angular momentum is fixed in inertial space: backward whirl at Omega.
+        assert_eq!(whirl(&tilt.vector, tilt.lambda), Whirl::Backward);
+        let inertial = inertial_frequency(tilt.lambda.im, spin, Whirl::Backward).unwrap();
+        assert!(inertial < 1e-9 * spin);
+    }
+}
+
+/// The spin angle is cyclic: its column of `K(Omega)` (before Routh's elimination) vanishes to
+/// round-off (1e-12 of the largest rotation stiffness), for flexible booms with tip bodies
+/// on either prestress model: the rotated-prestress coupling cancels the softening exactly.
+#[test]
+fn the_spin_angle_has_no_stiffness() {
+    let model = rectangle_model(aluminium(), 6);
+    let tip = TipBody::cuboid(0.05, [0.02, 0.02, 0.02], [0.0; 3]);
+    for prestress in [Prestress::Consistent, Prestress::Analytic] {
+        let sat = satellite(
+            &model,
+            Some(tip),
+            prestress,
+            &hub(4.0, [0.04, 0.04, 0.01]),
+            3,
+            0.05,
+            SpinModel::Free,
+            &ComponentBasis::FullOrder,
+        );
+        let sys = &sat.system;
+        let scale = (0..2).map(|i| sys.k2[(i, i)].abs()).fold(0.0, f64::max);
+        let col = (0..sys.dim())
+            .map(|i| sys.k2[(i, 2)].abs())
+            .fold(0.0, f64::max);
+        assert!(col < 1e-12 * scale, "{prestress:?}: {col} vs {scale}");
+    }
+}
+
+/// The frequencies of the spinning frame's boom roots (rigid-body roots left out), ascending
+/// [rad/s].
+fn boom_roots(sat: &Satellite, spin: f64) -> Vec<f64> {
+    let modes = sat.system.modes_at(spin).expect("modes");
+    let rigid = identify(&modes, &sat.system);
+    modes
+        .modes
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| !rigid.contains(*i))
+        .map(|(_, m)| m.lambda.im)
+        .collect()
+}
+
+/// Hub mass and inertia to infinity (1e9 kg, 1e9 kg m^2): every boom frequency of the free
+/// satellite equals the prescribed-spin (clamped) one at the same spin rate, to 1e-6 (the
+/// coupling scales with the boom-to-hub inertia ratio, about 1e-10 here), with a tip body,
+/// consistent prestress and Coriolis, on the sweep's reduced basis.
+#[test]
+fn an_infinite_hub_reproduces_the_prescribed_spin() {
+    let model = rectangle_model(aluminium(), 8);
+    let tip = TipBody::cuboid(0.05, [0.02, 0.02, 0.02], [0.0; 3]);
+    let basis = reduced_basis(12);
+    let big = hub(1e9, [1e9, 1e9, 1.2e9]);
+    let free = satellite(
+        &model,
+        Some(tip),
+        Prestress::Consistent,
+        &big,
+        2,
+        0.1,
+        SpinModel::Free,
+        &basis,
+    );
+    let clamped = satellite(
+        &model,
+        Some(tip),
+        Prestress::Consistent,
+        &big,
+        2,
+        0.1,
+        SpinModel::Prescribed,
+        &basis,
+    );
+    for spin in [0.0, 5.0, 15.0] {
+        let f = boom_roots(&free, spin);
+        let c = boom_roots(&clamped, spin);
+        assert_eq!(f.len(), c.len(), "spin {spin}");
+        for k in 0..16 {
+            assert!(
+                rel(f[k], c[k]) < 1e-6,
+                "spin {spin} mode {k}: {} vs {}",
+                f[k],
+                c[k]
+            );
+        }
+    }
+}
+
+/// Roots `beta L` of the Euler-Bernoulli cantilever whose root is fixed to a free rigid body
+/// (docs/satellite.md section 7.2), by the determinant of the five conditions on
+/// `W = c1 cosh + c2 sinh + c3 cos + c4 sin (beta y)` and the body coordinate `q`:
+/// in plane (`q` = rotation `theta` about the axis, root at radius `R`):
+/// `W(0) = R theta, W'(0) = theta, W''(L) = W'''(L) = 0,
+///  J w^2 theta + N EI (W''(0) - R W'''(0)) = 0`;
+/// out of plane (`q` = translation `a` along the axis):
+/// `W(0) = a, W'(0) = 0, W''(L) = W'''(L) = 0, m w^2 a - N EI W'''(0) = 0`.
+fn frequency_equation_roots(
+    in_plane: bool,
+    body: f64,
+    n: f64,
+    radius: f64,
+    ei: f64,
+    mpl: f64,
+    count: usize,
+) -> Vec<f64> {
+    let l = LENGTH_M;
+    let det = |bl: f64| -> f64 {
+        let b = bl / l;
+        let w2 = ei * b.powi(4) / mpl;
+        let (ch, sh, c, s) = ((b * l).cosh(), (b * l).sinh(), (b * l).cos(), (b * l).sin());
+        // Rows: W(0), W'(0), W''(L), W'''(L), body equation; columns c1..c4, q. Scaled by
+        // cosh to keep the determinant finite.
+        let (q0, q1) = if in_plane {
+            (-radius, -1.0)
+        } else {
+            (-1.0, 0.0)
+        };
+        let body_row = if in_plane {
+            // J w^2 theta + N EI (b^2 (c1 - c3) - R b^3 (c2 - c4)).
+            [
+                n * ei * b * b,
+                -n * ei * radius * b.powi(3),
+                -n * ei * b * b,
+                n * ei * radius * b.powi(3),
+                body * w2,
+            ]
+        } else {
+            // m w^2 a - N EI b^3 (c2 - c4).
+            [0.0, -n * ei * b.powi(3), 0.0, n * ei * b.powi(3), body * w2]
+        };
+        let m = nalgebra::Matrix5::from_rows(&[
+            nalgebra::RowVector5::new(1.0, 0.0, 1.0, 0.0, q0),
+            nalgebra::RowVector5::new(0.0, b, 0.0, b, q1),
+            nalgebra::RowVector5::new(ch, sh, -c, -s, 0.0) / ch,
+            nalgebra::RowVector5::new(sh, ch, s, -c, 0.0) / ch,
+            nalgebra::RowVector5::from_row_slice(&body_row) / (ei * b.powi(3)),
+        ]);
+        m.determinant()
+    };
+    let mut roots = Vec::new();
+    let mut x = 0.05;
+    let step = 0.01;
+    let mut fx = det(x);
+    while roots.len() < count && x < 40.0 {
+        let x2 = x + step;
+        let f2 = det(x2);
+        if fx.signum() != f2.signum() {
+            let (mut a, mut bb, mut fa) = (x, x2, fx);
+            for _ in 0..100 {
+                let mid = 0.5 * (a + bb);
+                let fm = det(mid);
+                if fm.signum() == fa.signum() {
+                    a = mid;
+                    fa = fm;
+                } else {
+                    bb = mid;
+                }
+            }
+            roots.push(0.5 * (a + bb));
+        }
+        x = x2;
+        fx = f2;
+    }
+    roots
+        .iter()
+        .map(|bl| (ei * (bl / l).powi(4) / mpl).sqrt())
+        .collect()
+}
+
+/// Zero spin, free hub, N = 2 and 4 equal booms: the collective modes (symmetry family 0) are
+/// the roots of the frequency equations of a cantilever on a free rigid body, in plane with
+/// the hub's rotation, out of plane with its translation, over hub-to-boom inertia ratios
+/// from 0.1 to 100 (0.2 %, the TE 1 beam against Euler-Bernoulli as in
+/// tests/validation_rotating.rs).
+#[test]
+fn zero_spin_collective_modes_match_the_free_body_frequency_equations() {
+    let mat = aluminium();
+    let model = rectangle_model(mat, 20);
+    let mpl = mat.density_kg_m3 * WIDTH_M * HEIGHT_M;
+    let boom_mass = mpl * LENGTH_M;
+    let radius = 0.1;
+    // In plane: bending along the boom z (tangential), I = w h^3 / 12; out of plane along x.
+    let ei_in = mat.youngs_modulus_pa * WIDTH_M * HEIGHT_M.powi(3) / 12.0;
+    let ei_out = mat.youngs_modulus_pa * HEIGHT_M * WIDTH_M.powi(3) / 12.0;
+    for n in [2usize, 4] {
+        // Boom inertia about the axis and boom mass, for the ratios.
+        let boom_inertia = mpl * ((radius + LENGTH_M).powi(3) - radius.powi(3)) / 3.0;
+        for ratio in [0.1, 1.0, 10.0, 100.0] {
+            let j = ratio * n as f64 * boom_inertia;
+            let m = ratio * n as f64 * boom_mass;
+            // A hub with those: spin-axis inertia j, the other two such that e_z is principal.
+            let h = hub(m, [0.6 * j, 0.7 * j, j]);
+            let sat = satellite(
+                &model,
+                None,
+                Prestress::Consistent,
+                &h,
+                n,
+                radius,
+                SpinModel::Free,
+                &reduced_basis(16),
+            );
+            let modes = sat.system.modes_at(0.0).expect("modes");
+            let mut collective: Vec<f64> = modes
+                .modes
+                .iter()
+                .filter(|md| symmetry_family(&sat.system, &sat.components, &md.vector) == Some(0))
+                .map(|md| md.lambda.im)
+                .collect();
+            collective.sort_by(f64::total_cmp);
+            let mut expected = frequency_equation_roots(true, j, n as f64, radius, ei_in, mpl, 3);
+            expected.extend(frequency_equation_roots(
+                false, m, n as f64, radius, ei_out, mpl, 3,
+            ));
+            expected.sort_by(f64::total_cmp);
+            println!(
+                "N={n} ratio={ratio}: collective {:?}\n  expected {:?}",
+                &collective[..6],
+                &expected[..6]
+            );
+            for k in 0..4 {
+                assert!(
+                    rel(collective[k], expected[k]) < 2e-3,
+                    "N={n} ratio={ratio} mode {k}: {} vs {}",
+                    collective[k],
+                    expected[k]
+                );
+            }
+        }
+    }
+}
+
+/// Four equal booms: the modes of symmetry family 2 (neighbouring booms in opposition) put no
+/// force or moment on the hub, so they are the clamped boom's modes at the same spin rate
+/// (1e-7 relative), with tip bodies, Coriolis and consistent prestress.
+#[test]
+fn four_booms_modes_without_hub_participation_are_the_clamped_ones() {
+    let model = rectangle_model(aluminium(), 8);
+    let tip = TipBody::cuboid(0.05, [0.02, 0.02, 0.02], [0.0; 3]);
+    let basis = reduced_basis(12);
+    let h = hub(4.0, [0.04, 0.04, 0.05]);
+    let free = satellite(
+        &model,
+        Some(tip),
+        Prestress::Consistent,
+        &h,
+        4,
+        0.1,
+        SpinModel::Free,
+        &basis,
+    );
+    let clamped = satellite(
+        &model,
+        Some(tip),
+        Prestress::Consistent,
+        &h,
+        4,
+        0.1,
+        SpinModel::Prescribed,
+        &basis,
+    );
+    for spin in [0.0, 8.0] {
+        let modes = free.system.modes_at(spin).expect("modes");
+        let family2: Vec<f64> = modes
+            .modes
+            .iter()
+            .filter(|m| symmetry_family(&free.system, &free.components, &m.vector) == Some(2))
+            .map(|m| m.lambda.im)
+            .collect();
+        let c = boom_roots(&clamped, spin);
+        assert!(family2.len() >= 8, "{}", family2.len());
+        for w in family2.iter().take(8) {
+            let nearest = c.iter().map(|x| rel(*x, *w)).fold(f64::INFINITY, f64::min);
+            assert!(
+                nearest < 1e-7,
+                "spin {spin}: {w} has no clamped twin ({nearest})"
+            );
+        }
+        // The eight lowest of the family (the ones compared above; at 51,553 rad/s a pair of
+        // nearly coincident stiff modes mixes families at 1e-6).
+        let lowest: Vec<_> = modes
+            .modes
+            .iter()
+            .filter(|m| symmetry_family(&free.system, &free.components, &m.vector) == Some(2))
+            .take(8)
+            .collect();
+        for m in lowest {
+            {
+                let share = m.tilt_share + m.spin_angle_share;
+                assert!(
+                    share < 1e-10,
+                    "spin {spin}: {} has hub share {share}",
+                    m.lambda
+                );
+            }
+        }
+    }
+}
+
+/// The component-mode model (reduced basis per distinct boom, with the static responses to
+/// the root couplings) against the full-order coupled model: the 12 lowest roots of a free
+/// satellite with three equal booms and tip bodies at three spin rates to 1e-6 relative.
+#[test]
+fn component_modes_match_the_full_order_coupled_model() {
+    let model = rectangle_model(aluminium(), 6);
+    let tip = TipBody::cuboid(0.05, [0.02, 0.02, 0.02], [0.0; 3]);
+    let h = hub(2.0, [0.03, 0.03, 0.05]);
+    let full = satellite(
+        &model,
+        Some(tip),
+        Prestress::Consistent,
+        &h,
+        3,
+        0.1,
+        SpinModel::Free,
+        &ComponentBasis::FullOrder,
+    );
+    let cms = satellite(
+        &model,
+        Some(tip),
+        Prestress::Consistent,
+        &h,
+        3,
+        0.1,
+        SpinModel::Free,
+        &reduced_basis(12),
+    );
+    for spin in [0.0, 6.0, 12.0] {
+        let a = full.system.modes_at(spin).expect("full");
+        let b = cms.system.modes_at(spin).expect("cms");
+        for k in 0..12 {
+            let (x, y) = (a.modes[k].lambda.im, b.modes[k].lambda.im);
+            assert!(
+                rel(x, y) < 1e-6,
+                "spin {spin} root {k}: full {x} vs component modes {y}"
+            );
+        }
+    }
+}
+
+/// Flexible booms, consistent prestress, no tip body (the case in which the discrete
+/// prestress is in exact equilibrium with the load the coupling rotates): the inertially
+/// fixed tilt is a root at `i Omega` to 1e-8, a check of the angular momentum's conservation
+/// in the linearized model (its perturbation normal to the spin axis is fixed in inertial
+/// space).
+#[test]
+fn the_tilt_of_the_angular_momentum_is_at_the_spin_rate_with_flexible_booms() {
+    let model = rectangle_model(aluminium(), 8);
+    let h = hub(4.0, [0.02, 0.03, 0.05]);
+    let sat = satellite(
+        &model,
+        None,
+        Prestress::Consistent,
+        &h,
+        2,
+        0.05,
+        SpinModel::Free,
+        &ComponentBasis::FullOrder,
+    );
+    for spin in [2.0, 10.0, 20.0] {
+        let modes = sat.system.modes_at(spin).expect("modes");
+        let nearest = modes
+            .modes
+            .iter()
+            .map(|m| (m.lambda.im - spin).abs() + m.lambda.re.abs())
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            nearest < 1e-8 * spin,
+            "spin {spin}: nearest root off by {nearest}"
+        );
+    }
+}
+
+/// The energy-sink verdict: with structural damping in the booms (modal ratio 1 %), the
+/// nutation of a minor-axis spinner grows and that of a major-axis spinner decays, both
+/// stable when undamped; the first-order energy-sink estimate of `Re(lambda)` has the sign
+/// and, for this light damping, the size of the damped solve's (within 20 %).
+#[test]
+fn energy_sink_flags_the_minor_axis_spinner() {
+    let model = rectangle_model(aluminium(), 8);
+    let tip = TipBody::cuboid(0.05, [0.02, 0.02, 0.02], [0.0; 3]);
+    for (inertia, unstable) in [([0.02, 0.03, 0.30], false), ([0.40, 0.35, 0.01], true)] {
+        let h = hub(4.0, inertia);
+        let sat = satellite(
+            &model,
+            Some(tip),
+            Prestress::Consistent,
+            &h,
+            2,
+            0.05,
+            SpinModel::Free,
+            &reduced_basis(12),
+        );
+        let d = damping_matrix(&sat.system, &sat.components, Damping::ModalRatio(0.01));
+        let spin = 6.0;
+        let modes = sat.system.modes_lowest(spin, 20).expect("modes");
+        let rigid = identify(&modes, &sat.system);
+        let s = stability(&sat.system, &modes, &rigid, Some(&d)).expect("stability");
+        let damped = s.damped_nutation.unwrap();
+        let estimate = s.energy_sink_real_part.unwrap();
+        println!(
+            "{inertia:?}: undamped unstable {}, damped nutation {damped}, estimate {estimate}",
+            s.undamped_unstable
+        );
+        assert!(!s.undamped_unstable);
+        assert_eq!(damped.re > 0.0, unstable, "{damped}");
+        assert_eq!(estimate > 0.0, unstable, "{estimate}");
+        assert!(
+            rel(estimate, damped.re) < 0.2,
+            "{estimate} vs {}",
+            damped.re
+        );
+    }
+}
