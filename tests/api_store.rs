@@ -85,8 +85,18 @@ fn an_unwritable_data_dir_fails_start_up_naming_the_path() {
     std::fs::create_dir(&ro).unwrap();
     std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o555)).unwrap();
     let missing = ro.join("sub").join("data");
+    // `nobody` may not reach the checkout's `target/` (a clone under a 0700 `mktemp -d`):
+    // it runs a copy of the binary placed in the 0755 test root.
+    let program = if as_root {
+        let copy = root.join("boomcuf");
+        std::fs::copy(env!("CARGO_BIN_EXE_boomcuf"), &copy).unwrap();
+        std::fs::set_permissions(&copy, std::fs::Permissions::from_mode(0o755)).unwrap();
+        copy
+    } else {
+        std::path::PathBuf::from(env!("CARGO_BIN_EXE_boomcuf"))
+    };
     for data in [&ro, &missing] {
-        let mut cmd = serve_command(data, &[], &[]);
+        let mut cmd = serve_command_of(&program, data, &[], &[]);
         if as_root {
             cmd.uid(65534).gid(65534);
         }

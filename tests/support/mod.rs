@@ -83,7 +83,23 @@ impl TestDir {
 
 /// `boomcuf serve` on 127.0.0.1:0 (unless `args` has a `--bind`) with `data_dir`, a clean `BOOMCUF_*` environment plus `env`.
 pub fn serve_command(data_dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Command {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_boomcuf"));
+    serve_command_of(
+        Path::new(env!("CARGO_BIN_EXE_boomcuf")),
+        data_dir,
+        args,
+        env,
+    )
+}
+
+/// `serve_command` running the binary at `program` (a copy of the one under test, for a
+/// test that runs it as another user who may not reach the checkout's `target/`).
+pub fn serve_command_of(
+    program: &Path,
+    data_dir: &Path,
+    args: &[&str],
+    env: &[(&str, &str)],
+) -> Command {
+    let mut cmd = Command::new(program);
     for (k, _) in std::env::vars() {
         if k.starts_with("BOOMCUF_") {
             cmd.env_remove(k);
