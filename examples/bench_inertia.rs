@@ -6,10 +6,11 @@
 //!
 //! `cargo run --release --example bench_inertia [-- REPEATS]`
 
+use boomcuf::analysis::inspect;
 use boomcuf::analysis::inspect::{
     cholesky_succeeds, model_spec, negative_eigenvalues, reduced_system,
 };
-use boomcuf::analysis::request::{AnalysisRequest, TipLoadInput, TipSizeInput};
+use boomcuf::analysis::request::AnalysisRequest;
 use boomcuf::analysis::{paper_preset, RunSettings};
 use boomcuf::solver::BeamModel;
 use faer::Par;
@@ -54,15 +55,6 @@ fn main() {
     measure("paper preset", &paper, 20.0, repeats);
     let mut three = paper_preset();
     three.hub.base_radius_ratio = Some(1.0);
-    three.tip_load = Some(TipLoadInput {
-        mass_ratio: Some(5.0),
-        size: TipSizeInput {
-            along_y_m: 0.01,
-            along_x_m: 0.2,
-            along_z_m: 0.01,
-        },
-        offset_m: [0.0, -0.3, 0.0],
-        ..TipLoadInput::default()
-    });
+    three.tip_load = Some(inspect::three_divergence_tip_load());
     measure("three-speed box (TE 6 / 20)", &three, 31.5, repeats);
 }

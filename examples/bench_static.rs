@@ -8,19 +8,8 @@ use boomcuf::solver::{BeamModel, ModelSpec};
 use boomcuf::solver::{EigenMethod, EigenOptions};
 use std::time::Instant;
 
-fn peak_rss_mib() -> f64 {
-    std::fs::read_to_string("/proc/self/status")
-        .ok()
-        .and_then(|s| {
-            s.lines().find(|l| l.starts_with("VmHWM:")).and_then(|l| {
-                l.split_whitespace()
-                    .nth(1)
-                    .and_then(|v| v.parse::<f64>().ok())
-            })
-        })
-        .map(|kb| kb / 1024.0)
-        .unwrap_or(f64::NAN)
-}
+#[path = "common/mod.rs"]
+mod common;
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -56,7 +45,7 @@ fn main() {
         last = Some((model, modes));
     }
     let Some((model, sparse)) = last else { return };
-    let rss_sparse = peak_rss_mib();
+    let rss_sparse = common::peak_rss_bytes() / (1024.0 * 1024.0);
     println!(
         "paper boom, TE {order}, {elements} root-graded B4, 10 lowest modes, median of {repeats}"
     );
@@ -101,5 +90,8 @@ fn main() {
         .map(|(a, b)| ((a.sqrt() - b.sqrt()) / b.sqrt()).abs())
         .fold(0.0, f64::max);
     println!("max |f_sparse/f_dense-1| {worst:8.1e}");
-    println!("peak RSS (with dense)   {:8.1} MiB", peak_rss_mib());
+    println!(
+        "peak RSS (with dense)   {:8.1} MiB",
+        common::peak_rss_bytes() / (1024.0 * 1024.0)
+    );
 }

@@ -21,6 +21,9 @@ use std::process::Command;
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
+#[path = "common/mod.rs"]
+mod common;
+
 /// `(name, order, elements, modes, spin points, mode-shape spins)`.
 const CASES: [(&str, usize, usize, usize, usize, usize); 9] = [
     ("paper preset", 6, 20, 10, 21, 0),
@@ -138,19 +141,6 @@ fn build(
     r
 }
 
-fn peak_rss_bytes() -> f64 {
-    std::fs::read_to_string("/proc/self/status")
-        .ok()
-        .and_then(|s| {
-            s.lines().find(|l| l.starts_with("VmHWM:")).and_then(|l| {
-                l.split_whitespace()
-                    .nth(1)
-                    .and_then(|v| v.parse::<f64>().ok())
-            })
-        })
-        .map_or(f64::NAN, |kb| kb * 1024.0)
-}
-
 /// The child: runs one case, prints `stage seconds` lines and the peak RSS.
 fn child(case: usize) -> Result<(), Box<dyn std::error::Error>> {
     // The request first: the searched cases validate many candidates (8 ms each at order
@@ -184,7 +174,7 @@ fn child(case: usize) -> Result<(), Box<dyn std::error::Error>> {
     println!("sweep {}", t.sweep);
     println!("critical {}", t.critical_speeds);
     println!("total {}", t0.elapsed().as_secs_f64());
-    println!("rss {}", peak_rss_bytes());
+    println!("rss {}", common::peak_rss_bytes());
     Ok(())
 }
 

@@ -17,10 +17,11 @@
 //! eigenvalues of `K(Omega)` for the counts; neither uses the sparse Bunch-Kaufman factor,
 //! the bisection or Newton.
 
+use boomcuf::analysis::inspect;
 use boomcuf::analysis::inspect::{
     divergence_search, model_spec, negative_eigenvalues, reduced_system,
 };
-use boomcuf::analysis::request::{AnalysisRequest, SpinInput, TipLoadInput, TipSizeInput};
+use boomcuf::analysis::request::{AnalysisRequest, SpinInput};
 use boomcuf::analysis::{paper_preset, run, RunSettings, Stability};
 use boomcuf::solver::{BeamModel, EigenOptions, SpinningSystem};
 use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
@@ -38,16 +39,7 @@ fn three_divergence_request() -> AnalysisRequest {
     r.model.coriolis = false;
     r.output.modes = 4;
     r.hub.base_radius_ratio = Some(1.0);
-    r.tip_load = Some(TipLoadInput {
-        mass_ratio: Some(5.0),
-        size: TipSizeInput {
-            along_y_m: 0.01,
-            along_x_m: 0.2,
-            along_z_m: 0.01,
-        },
-        offset_m: [0.0, -0.3, 0.0],
-        ..TipLoadInput::default()
-    });
+    r.tip_load = Some(inspect::three_divergence_tip_load());
     r.spin = SpinInput {
         from_rad_s: Some(0.0),
         to_rad_s: Some(MAX_SPIN_RAD_S),

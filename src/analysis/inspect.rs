@@ -92,3 +92,21 @@ pub fn divergence_search(
         s.counts,
     ))
 }
+
+/// The tip box of the validation configuration with three divergence speeds (with `base_radius_ratio` 1 on the paper's boom:
+/// 4.35, 7.94 and 31.75 rad/s at TE 3 / 6 elements; `tests/validation_divergence.rs`,
+/// `examples/bench_inertia`): five boom masses in a box 0.2 m wide along the spin axis, its
+/// centre 0.3 m inboard of the tip, so that the body's negative centrifugal stiffness
+/// softens in-plane modes past zero one after the other.
+pub fn three_divergence_tip_load() -> super::request::TipLoadInput {
+    super::request::TipLoadInput {
+        mass_ratio: Some(5.0),
+        size: super::request::TipSizeInput {
+            along_y_m: 0.01,
+            along_x_m: 0.2,
+            along_z_m: 0.01,
+        },
+        offset_m: [0.0, -0.3, 0.0],
+        ..super::request::TipLoadInput::default()
+    }
+}
