@@ -9,6 +9,7 @@ pub(crate) mod cholesky;
 pub(crate) mod congruence;
 pub(crate) mod inertia;
 pub(crate) mod krylov;
+pub(crate) mod lanczos;
 pub(crate) mod pencil;
 pub(crate) mod sparse;
 
