@@ -269,10 +269,23 @@ fn after_basis(t: &mut Tally, req: &AnalysisRequest, sh: &Shape, z: &Sizes) {
             ..Flops::default()
         },
     );
+    // The branch tracking: each point's reported and spare modes (`tracked`) times `M` in
+    // reduced coordinates (4 r^2 flops each, complex times real), and the MAC table with the
+    // previous point (8 r flops per entry) and its assignment (`(2 tracked)^3`).
+    let tracked = (wanted + super::run::SPARE_TRACKING_MODES as f64).min(r);
+    t.add(
+        "tracking",
+        Flops {
+            dense: points
+                * (tracked * 4.0 * r * r + tracked * tracked * 8.0 * r + (2.0 * tracked).powi(3)),
+            ..Flops::default()
+        },
+    );
     // Every point keeps its modes' reduced vectors (complex, `r` each) until the report: 430 MB
     // at 2001 points x 60 modes x 224 vectors, which the first version of this model missed
-    // (479 MB measured against 205 MB estimated, `examples/cost_calibration`).
-    let sweep_vectors = 2.0 * F64 * points * wanted * r;
+    // (479 MB measured against 205 MB estimated, `examples/cost_calibration`); the spare
+    // modes' vectors too.
+    let sweep_vectors = 2.0 * F64 * points * tracked * r;
     t.memory(matrices + F64 * r * n + sweep_vectors);
     // One factorization at the top of the sweep, a Newton step or two when a divergence is
     // found, and the engine-order crossings (measured: a few per engine order over the
@@ -284,6 +297,16 @@ fn after_basis(t: &mut Tally, req: &AnalysisRequest, sh: &Shape, z: &Sizes) {
             factor: 3.0 * sh.factor_flops,
             solve: 2.0 * 8.0 * 8.0 * solve,
             dense: 0.05 * wanted * orders * 8.0 * qep / 3.0,
+            ..Flops::default()
+        },
+    );
+    // The flutter refinement: at most its budget of reduced solves, each matched by MAC
+    // against one or two followed modes (`campbell::flutter::solve_budget`).
+    let budget = crate::solver::campbell::flutter::solve_budget(points as usize) as f64;
+    t.add(
+        "flutter refinement",
+        Flops {
+            dense: budget * (qep + tracked * 4.0 * r * r),
             ..Flops::default()
         },
     );

@@ -3,7 +3,8 @@
 
 use super::plan::Plan;
 use super::request::AnalysisRequest;
-use super::run::{reduced_basis, spinning_system, RunError, RunSettings};
+use super::run::{build_model, reduced_basis, spinning_system, sweep, Control, RunError, RunSettings};
+use crate::solver::campbell::tracking::BranchEnd;
 use crate::solver::campbell::divergence::divergence_speeds;
 use crate::solver::linalg::cholesky::SparseCholesky;
 use crate::solver::linalg::inertia::InertiaCounter;
@@ -91,4 +92,167 @@ pub fn divergence_search(
         s.divergent_modes_at_max,
         s.counts,
     ))
+}
+
+/// The branch tracking of a request's sweep, seen from the inside (the tracking study and
+/// `tests/validation_tracking.rs`).
+#[derive(Clone, Debug, Default)]
+pub struct TrackingCheck {
+    /// The MAC of every join of a reported mode with its branch's mode at the previous point.
+    pub join_macs: Vec<f64>,
+    /// Where a branch leaves the reported window at point `p` and another enters it there:
+    /// the MAC between the leaving branch's last reported mode (point `p - 1`) and the
+    /// entering branch's first (point `p`): the join a perfect assignment on the reported
+    /// modes alone would have made.
+    pub forced_join_macs: Vec<f64>,
+    /// Branches, and how many start or end inside the sweep by leaving the window or at the
+    /// MAC floor.
+    pub branches: usize,
+    pub window_ends: usize,
+    pub floor_ends: usize,
+}
+
+/// Runs a request's sweep (as a run does) and reports its tracking.
+pub fn tracking_check(
+    req: &AnalysisRequest,
+    settings: &RunSettings,
+) -> Result<TrackingCheck, RunError> {
+    crate::solver::cancel::scope(&settings.cancel, || {
+        let plan = Plan::new(req, settings);
+        let model = build_model(&plan)?;
+        let sys = spinning_system(&plan, &model)?;
+        let mut basis = reduced_basis(&plan, &sys)?;
+        let sw = sweep(&plan, &sys, &mut basis, &mut |_| Control::Continue)?;
+        let t = &sw.tracking;
+        let mut out = TrackingCheck {
+            branches: t.count(),
+            ..TrackingCheck::default()
+        };
+        for ends in [&t.starts, &t.ends] {
+            out.window_ends += ends.iter().filter(|e| **e == BranchEnd::Window).count();
+            out.floor_ends += ends.iter().filter(|e| **e == BranchEnd::MacFloor).count();
+        }
+        out.join_macs = t.join_mac.iter().flatten().flatten().copied().collect();
+        for p in 1..sw.points.len() {
+            let at = |q: usize, b: usize| t.branch[q].iter().position(|&x| x == b);
+            for b in (0..t.count()).filter(|&b| t.last_point[b] == p - 1) {
+                for c in (0..t.count()).filter(|&c| t.first_point[c] == p) {
+                    if let (Some(i), Some(j)) = (at(p - 1, b), at(p, c)) {
+                        out.forced_join_macs.push(basis.rb.mac(
+                            &sw.points[p - 1].modes[i].vector,
+                            &sw.points[p].modes[j].vector,
+                        ));
+                    }
+                }
+            }
+        }
+        Ok(out)
+    })
+}
+
+/// One flutter or divergent range of [`small_gyroscopic_sweep`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct SmallRange {
+    /// `true`: flutter; `false`: divergence.
+    pub flutter: bool,
+    pub branch: usize,
+    pub partner: Option<usize>,
+    /// First and last sweep point [rad/s], refined onset and end.
+    pub from_rad_s: f64,
+    pub to_rad_s: f64,
+    pub onset_rad_s: Option<f64>,
+    pub end_rad_s: Option<f64>,
+    pub between_points: bool,
+}
+
+/// What [`small_gyroscopic_sweep`] found.
+#[derive(Clone, Debug, Default)]
+pub struct SmallSweep {
+    /// Per point, per mode: `(Re, Im)` of `lambda` [rad/s], the verdict as the result writes
+    /// it (`stable`, `divergent`, `flutter`), the branch and the partner's branch.
+    pub modes: Vec<Vec<((f64, f64), &'static str, usize, Option<usize>)>>,
+    pub ranges: Vec<SmallRange>,
+    /// Reduced solves of the flutter refinement.
+    pub refinement_solves: usize,
+}
+
+/// The sweep's stages (solve with spare modes, tracking, instability ranges, flutter
+/// refinement) on the gyroscopic system `(lambda^2 M + lambda Omega G_1 + K_e + Omega^2 K_2)`
+/// given by small dense matrices, as a run applies them to its reduced basis; `wanted` modes
+/// reported per point, `indefinite_above_rad_s` the lowest divergence speed (where a run takes
+/// it from the inertia count).
+pub fn small_gyroscopic_sweep(
+    ke: Mat<f64>,
+    k2: Mat<f64>,
+    g1: Mat<f64>,
+    m: Mat<f64>,
+    rates_rad_s: &[f64],
+    wanted: usize,
+    indefinite_above_rad_s: Option<f64>,
+) -> Result<SmallSweep, EigenError> {
+    use crate::solver::campbell::crossings::instability_ranges;
+    use crate::solver::campbell::flutter::refine_flutter;
+    use crate::solver::campbell::sweep::sweep_point_with_spare;
+    use crate::solver::campbell::tracking::track;
+    use crate::solver::qep::dense::Verdict;
+    let rb = ReducedBasis::from_matrices(ke, k2, g1, m);
+    let spare = super::run::SPARE_TRACKING_MODES;
+    let points = rates_rad_s
+        .iter()
+        .map(|&s| sweep_point_with_spare(&rb, s, true, wanted, spare))
+        .collect::<Result<Vec<_>, _>>()?;
+    let tracking = track(&rb, &points);
+    let mut ranges = instability_ranges(&points, &tracking);
+    let refinement = refine_flutter(
+        &rb,
+        true,
+        &points,
+        &tracking,
+        &mut ranges,
+        indefinite_above_rad_s,
+    );
+    let name = |v: Verdict| match v {
+        Verdict::Stable => "stable",
+        Verdict::Divergent => "divergent",
+        Verdict::Flutter => "flutter",
+    };
+    let modes = points
+        .iter()
+        .enumerate()
+        .map(|(p, pt)| {
+            (0..pt.modes.len())
+                .map(|k| {
+                    let partner = pt.partners[k].and_then(|j| {
+                        if j < pt.modes.len() {
+                            Some(tracking.branch[p][j])
+                        } else {
+                            tracking.spare_branch[p]
+                                .get(j - pt.modes.len())
+                                .copied()
+                                .flatten()
+                        }
+                    });
+                    let l = pt.modes[k].lambda;
+                    ((l.re, l.im), name(pt.verdicts[k]), tracking.branch[p][k], partner)
+                })
+                .collect()
+        })
+        .collect();
+    Ok(SmallSweep {
+        modes,
+        ranges: ranges
+            .into_iter()
+            .map(|r| SmallRange {
+                flutter: r.verdict == Verdict::Flutter,
+                branch: r.branch,
+                partner: r.partner,
+                from_rad_s: rates_rad_s[r.first],
+                to_rad_s: rates_rad_s[r.last],
+                onset_rad_s: r.onset_rad_s,
+                end_rad_s: r.end_rad_s,
+                between_points: r.between_points,
+            })
+            .collect(),
+        refinement_solves: refinement.solves,
+    })
 }

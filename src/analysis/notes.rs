@@ -3,7 +3,7 @@
 
 use super::plan::Plan;
 use super::result::{CriticalSpeeds, Stability};
-use super::run::{Basis, Critical, RESIDUAL_TOLERANCE};
+use super::run::{Basis, Critical, Sweep, RESIDUAL_TOLERANCE};
 use crate::solver::{
     BeamModel, CentrifugalStatics, ElementKind, Prestress, SpinningSystem, TipBody,
     STABILITY_TOLERANCE,
@@ -342,6 +342,65 @@ fn divergence_cross_check(
         }
     }
     notes
+}
+
+/// The branch tracking's and the flutter refinement's notes (docs/validation.md, "Branch
+/// tracking"), after [`notes`].
+pub(crate) fn tracking_notes(sweep: &Sweep, critical: &Critical) -> Vec<String> {
+    use crate::solver::campbell::flutter::{solve_budget, FLUTTER_EDGE_TOLERANCE, NARROW_BAND_GAP};
+    use crate::solver::campbell::tracking::{BranchEnd, MAC_FLOOR};
+    let mut out = Vec::new();
+    let t = &sweep.tracking;
+    let breaks = t.starts.iter().filter(|e| **e == BranchEnd::MacFloor).count()
+        + t.ends.iter().filter(|e| **e == BranchEnd::MacFloor).count();
+    if breaks > 0 {
+        out.push(format!(
+            "Branch tracking: {breaks} branch start(s) or end(s) inside the sweep where no mode \
+             of the neighbouring spin point matches with MAC >= {MAC_FLOOR} (branches[].starts \
+             / ends = mac_floor): the modes change too much between the points to be followed \
+             there; a finer spin step resolves them."
+        ));
+    }
+    if critical.rejected_crossings > 0 {
+        out.push(format!(
+            "{} sign change(s) of a frequency-order curve with an engine-order line were not \
+             reported as crossings: they lie where a branch ends or starts (a join forced \
+             through would have made a crossing of two unrelated modes), or the mode was lost \
+             inside the bracket (MAC below {MAC_FLOOR}); critical_speeds.rejected_crossings.",
+            critical.rejected_crossings
+        ));
+    }
+    let f = &critical.flutter;
+    let flutter_ranges = critical
+        .unstable
+        .iter()
+        .filter(|r| r.verdict == crate::solver::qep::dense::Verdict::Flutter)
+        .count();
+    if flutter_ranges > 0 || f.probed > 0 {
+        let budget = if f.exhausted {
+            format!(
+                ", the budget of {} ran out: some edges are only the sweep points around them",
+                solve_budget(sweep.points.len())
+            )
+        } else {
+            String::new()
+        };
+        out.push(format!(
+            "Flutter: both partners of a pair +-s + i w are labelled flutter \
+             (spin_points[].modes[].flutter_partner_branch). {flutter_ranges} flutter \
+             range(s); their onset and end are bisected between sweep points on the reduced \
+             QEP's verdict to {FLUTTER_EDGE_TOLERANCE:.0e} of the rate (onset_rad_s, \
+             end_rad_s). Above the lowest divergence speed (below it K is positive definite \
+             and no flutter is possible), {} interval(s) where two branches come within {:.0} % \
+             of each other were probed for bands narrower than the step, {} found; {} reduced \
+             solves{budget}.",
+            f.probed,
+            100.0 * NARROW_BAND_GAP,
+            f.narrow_bands,
+            f.solves,
+        ));
+    }
+    out
 }
 
 #[cfg(test)]

@@ -34,7 +34,8 @@ pub(crate) fn result(
     let branches = branches(sweep, &spin_points);
     let critical_speeds = critical_speeds(critical, sweep, &branches);
     let linearization = notes::linearization(sys.model, statics);
-    let notes = notes::notes(plan, sys, basis, critical, &critical_speeds, &linearization);
+    let mut notes = notes::notes(plan, sys, basis, critical, &critical_speeds, &linearization);
+    notes.extend(notes::tracking_notes(sweep, critical));
     let static_response = static_response(statics, linearization.is_some());
     AnalysisResult {
         solver_version: SOLVER_VERSION.to_string(),
@@ -240,6 +241,14 @@ fn spin_point(sweep: &Sweep, p: usize) -> SpinPoint {
                 real_part_rad_s: m.lambda.re,
                 stability: point.verdicts[k].into(),
                 branch: sweep.branch[p][k],
+                flutter_partner_branch: point.partners[k].and_then(|j| {
+                    let n = point.modes.len();
+                    if j < n {
+                        Some(sweep.branch[p][j])
+                    } else {
+                        sweep.tracking.spare_branch[p].get(j - n).copied().flatten()
+                    }
+                }),
                 residual: point.residuals[k],
                 class: ModeClassResult::of(&sweep.classes[p][k], sweep.ordinals[p][k]),
             })
@@ -247,10 +256,24 @@ fn spin_point(sweep: &Sweep, p: usize) -> SpinPoint {
     }
 }
 
-/// Each branch through the sweep, labelled by the short label of its first mode.
+impl From<crate::solver::campbell::tracking::BranchEnd> for BranchEnd {
+    fn from(e: crate::solver::campbell::tracking::BranchEnd) -> Self {
+        use crate::solver::campbell::tracking::BranchEnd as E;
+        match e {
+            E::Sweep => BranchEnd::Sweep,
+            E::Window => BranchEnd::Window,
+            E::MacFloor => BranchEnd::MacFloor,
+        }
+    }
+}
+
+/// Each branch through the sweep, labelled by the short label of its first reported mode and
+/// of its mode at every point.
 fn branches(sweep: &Sweep, points: &[SpinPoint]) -> Vec<Branch> {
+    let t = &sweep.tracking;
     (0..sweep.min_mac.len())
         .map(|b| {
+            let (first, last) = (t.first_point[b], t.last_point[b]);
             let mut br = Branch {
                 id: b,
                 label: String::new(),
@@ -258,20 +281,33 @@ fn branches(sweep: &Sweep, points: &[SpinPoint]) -> Vec<Branch> {
                 real_part_rad_s: Vec::with_capacity(points.len()),
                 mode_index: Vec::with_capacity(points.len()),
                 min_mac: sweep.min_mac[b],
+                labels: Vec::with_capacity(points.len()),
+                join_mac: Vec::with_capacity(points.len()),
+                first_point: first,
+                last_point: last,
+                from_rad_s: points[first].spin_rad_s,
+                to_rad_s: points[last].spin_rad_s,
+                starts: t.starts[b].into(),
+                ends: t.ends[b].into(),
             };
             for (p, point) in points.iter().enumerate() {
                 if let Some(k) = point.modes.iter().position(|m| m.branch == b) {
                     let m = &point.modes[k];
+                    let short = sweep.classes[p][k].short_label(sweep.ordinals[p][k]);
                     if br.label.is_empty() {
-                        br.label = sweep.classes[p][k].short_label(sweep.ordinals[p][k]);
+                        br.label = short.clone();
                     }
+                    br.labels.push(short);
                     br.frequency_hz.push(m.frequency_hz);
                     br.real_part_rad_s.push(m.real_part_rad_s);
                     br.mode_index.push(m.index);
+                    br.join_mac.push(t.join_mac[p][k].unwrap_or(f64::NAN));
                 } else {
+                    br.labels.push(String::new());
                     br.frequency_hz.push(f64::NAN);
                     br.real_part_rad_s.push(f64::NAN);
                     br.mode_index.push(0);
+                    br.join_mac.push(f64::NAN);
                 }
             }
             br
@@ -308,13 +344,18 @@ fn critical_speeds(critical: &Critical, sweep: &Sweep, branches: &[Branch]) -> C
         instability_ranges: critical
             .unstable
             .iter()
-            .map(|&(b, v, first, last)| InstabilityRange {
-                kind: v.into(),
-                branch: b,
-                from_rad_s: sweep.points[first].spin_rad_s,
-                to_rad_s: sweep.points[last].spin_rad_s,
+            .map(|r| InstabilityRange {
+                kind: r.verdict.into(),
+                branch: r.branch,
+                from_rad_s: sweep.points[r.first].spin_rad_s,
+                to_rad_s: sweep.points[r.last].spin_rad_s,
+                partner_branch: r.partner,
+                onset_rad_s: r.onset_rad_s,
+                end_rad_s: r.end_rad_s,
+                between_sweep_points: r.between_points,
             })
             .collect(),
+        rejected_crossings: critical.rejected_crossings,
         divergent_modes_at_max_spin: critical.divergent_modes_at_max,
         searched_up_to_rad_s: critical.searched_up_to_rad_s,
     }

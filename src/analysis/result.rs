@@ -11,7 +11,8 @@ pub struct AnalysisResult {
     /// One entry per spin rate, modes sorted by frequency: the "order k" curves the paper plots.
     pub spin_points: Vec<SpinPoint>,
     /// Physical branches through veering and crossings (mass-weighted MAC tracking between
-    /// neighbouring spin rates, solved as an assignment).
+    /// neighbouring spin rates, solved as an assignment on the reported and a few spare modes,
+    /// no join below a MAC floor: branches may start and end inside the sweep).
     pub branches: Vec<Branch>,
     pub critical_speeds: CriticalSpeeds,
     /// The static deflection and root reactions under the centrifugal load at the top spin
@@ -132,6 +133,11 @@ pub struct ModeResult {
     pub stability: Stability,
     /// Physical branch (index into `branches`) this mode belongs to.
     pub branch: usize,
+    /// For a flutter pair (`stability` flutter): the branch of the partner, `-s + i w` for
+    /// `s + i w` (absent when the partner is above the reported modes, or in results made
+    /// before partners were paired).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub flutter_partner_branch: Option<usize>,
     /// Relative eigen-residual `|K phi - w^2 M phi| / (|K phi| + w^2 |M phi|)`.
     pub residual: f64,
     pub class: ModeClassResult,
@@ -169,7 +175,8 @@ pub enum Stability {
     Stable,
     /// A real pair `+- a`: static buckling under the centrifugal field (`K` indefinite).
     Divergent,
-    /// A complex pair with positive real part.
+    /// A flutter quadruple `+-s +- i w`: the pair with positive real part and its partner
+    /// with `Re = -s` (the same coalescence of two modes; see `flutter_partner_branch`).
     Flutter,
 }
 
@@ -209,16 +216,69 @@ pub struct TipLoadFacts {
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct Branch {
-    /// 0-based, in order of frequency at the first spin rate.
+    /// 0-based, in order of first appearance: by frequency at the first spin rate, then the
+    /// branches that start later.
     pub id: usize,
-    /// Class label at the first spin rate, e.g. `bending-z 1`.
+    /// Class label at the first spin rate where the branch is reported, e.g. `bending-z 1`
+    /// (modes change character along a branch: see `labels`).
     pub label: String,
-    /// Per spin point: the frequency [Hz], `Re(lambda)` [rad/s] and the 1-based mode index.
+    /// Per spin point: the frequency [Hz], `Re(lambda)` [rad/s] and the 1-based mode index;
+    /// `null` and 0 where the branch is not among the reported modes (outside the window, or
+    /// before its start / after its end): the gaps a plot leaves.
+    #[serde(deserialize_with = "nan_for_null")]
+    #[schema(value_type = Vec<Option<f64>>)]
     pub frequency_hz: Vec<f64>,
+    #[serde(deserialize_with = "nan_for_null")]
+    #[schema(value_type = Vec<Option<f64>>)]
     pub real_part_rad_s: Vec<f64>,
     pub mode_index: Vec<usize>,
-    /// Smallest MAC between neighbouring points along the branch (low values: ambiguous).
+    /// Smallest MAC between neighbouring points along the branch (low values: ambiguous;
+    /// never below the tracking's floor, 0.5).
     pub min_mac: f64,
+    /// Per spin point: the short class label of the branch's mode there (empty where it is
+    /// not reported).
+    #[serde(default)]
+    pub labels: Vec<String>,
+    /// Per spin point: the MAC of the join with the previous point (`null` where the branch
+    /// starts or is not reported).
+    #[serde(default, deserialize_with = "nan_for_null")]
+    #[schema(value_type = Vec<Option<f64>>)]
+    pub join_mac: Vec<f64>,
+    /// First and last spin point where the branch is reported (0-based indices into
+    /// `spin_points`) and their spin rates [rad/s].
+    #[serde(default)]
+    pub first_point: usize,
+    #[serde(default)]
+    pub last_point: usize,
+    #[serde(default)]
+    pub from_rad_s: f64,
+    #[serde(default)]
+    pub to_rad_s: f64,
+    /// How the branch starts and ends.
+    #[serde(default)]
+    pub starts: BranchEnd,
+    #[serde(default)]
+    pub ends: BranchEnd,
+}
+
+/// How a branch starts or ends (docs/validation.md, "Branch tracking").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum BranchEnd {
+    /// At the first (last) spin rate of the sweep.
+    #[default]
+    Sweep,
+    /// It enters (leaves) the reported modes: a spare mode above them continues it.
+    Window,
+    /// No mode of the neighbouring spin rate matches it with a MAC of at least 0.5 (the
+    /// tracking's floor): an ambiguous region; a finer spin step helps.
+    MacFloor,
+}
+
+/// `null` (how `serde_json` writes NaN) read back as NaN.
+fn nan_for_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+    let v: Vec<Option<f64>> = Deserialize::deserialize(d)?;
+    Ok(v.into_iter().map(|x| x.unwrap_or(f64::NAN)).collect())
 }
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, ToSchema)]
@@ -231,8 +291,13 @@ pub struct CriticalSpeeds {
     #[serde(default)]
     pub divergent_modes_at_max_spin: usize,
     /// Crossings of branches with engine-order lines `f = EO Omega / 2 pi`, refined by the
-    /// Illinois method.
+    /// Illinois method; only on joins of a branch (MAC at least the tracking's floor).
     pub resonances: Vec<Resonance>,
+    /// Sign changes of a frequency-order curve with an engine-order line that are not
+    /// reported as crossings: across a break of the branch (it ends or starts there), or where
+    /// the refinement lost the mode (a note says how many).
+    #[serde(default)]
+    pub rejected_crossings: usize,
     /// Spin ranges where some eigenvalue has `Re(lambda) > 0` on the sweep.
     pub instability_ranges: Vec<InstabilityRange>,
     pub searched_up_to_rad_s: f64,
@@ -286,10 +351,26 @@ pub struct Resonance {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct InstabilityRange {
     pub kind: Stability,
+    /// The branch (for a flutter pair, the lower id of the two).
     pub branch: usize,
-    /// First and last sweep point of the range [rad/s].
+    /// First and last sweep point of the range [rad/s]; for a band found between two sweep
+    /// points (`between_sweep_points`), the two stable points around it.
     pub from_rad_s: f64,
     pub to_rad_s: f64,
+    /// Flutter: the partner's branch (the pair's other mode), when it is reported.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub partner_branch: Option<usize>,
+    /// Flutter: the onset and end bisected between sweep points on the reduced QEP's
+    /// verdict, to 1e-5 of the rate [rad/s]; absent at the ends of the sweep, for divergence
+    /// (whose exact speeds are `divergence`) and where the refinement's budget ran out.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub onset_rad_s: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub end_rad_s: Option<f64>,
+    /// A flutter band narrower than the sweep step, found by probing between two stable
+    /// points where two branches nearly meet.
+    #[serde(default)]
+    pub between_sweep_points: bool,
 }
 
 /// The modes at one spin rate sampled on a surface mesh (docs/theory.md section 8).

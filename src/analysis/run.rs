@@ -11,14 +11,14 @@ use super::report::{self, Timings};
 use super::request::{AnalysisRequest, ModeShapeOutput};
 use super::result::{AnalysisResult, ModeShapeSet};
 use super::shapes;
-use crate::solver::campbell::crossings::{engine_order_crossings, instability_ranges};
+use crate::solver::campbell::crossings::{engine_order_crossings, instability_ranges, UnstableRange};
 use crate::solver::campbell::divergence::{divergence_speeds, DivergenceSearch};
-use crate::solver::campbell::sweep::sweep_point;
-use crate::solver::campbell::tracking::track_branches;
+use crate::solver::campbell::flutter::{refine_flutter, FlutterRefinement};
+use crate::solver::campbell::sweep::{sweep_point, sweep_point_with_spare};
+use crate::solver::campbell::tracking::{track, Tracking};
 use crate::solver::campbell::{Crossing, Divergence, SweepPoint};
 use crate::solver::post::classify::{ordinals, RigidFields};
 use crate::solver::post::reduced_classifier::ReducedClassifier;
-use crate::solver::qep::dense::Verdict;
 use crate::solver::{
     centrifugal_statics, BeamModel, Cancel, EigenError, ModeClass, ModelError, ReducedBasis,
     SpinningSystem,
@@ -37,6 +37,15 @@ const ENRICHMENT_ROUNDS: usize = 2;
 /// Undamped modes computed per anchor beyond the wanted ones, so that the Ritz values of the
 /// wanted ones converge.
 const SPARE_ANCHOR_MODES: usize = 4;
+
+/// Pairs solved per sweep point above the reported ones, as candidates for the branch
+/// tracking only (docs/validation.md, "Branch tracking"): a branch near the top of the window
+/// is matched against them rather than against a mode entering the window. They come from the
+/// same dense QEP (which returns all pairs of the basis), so they cost their MACs only. As many
+/// as the anchors' spare modes: those are in the basis at the anchors (their Ritz vectors are
+/// shapes of the model, good enough to be matched by MAC); pairs further up are combinations
+/// of Krylov vectors whose shapes are not converged.
+pub(crate) const SPARE_TRACKING_MODES: usize = SPARE_ANCHOR_MODES;
 
 /// How far a running analysis has got (reported after every spin point).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -284,6 +293,8 @@ pub(crate) struct Sweep {
     pub branch: Vec<Vec<usize>>,
     /// Smallest MAC along each branch.
     pub min_mac: Vec<f64>,
+    /// The whole tracking: spare modes' branches, join MACs, where branches start and end.
+    pub tracking: Tracking,
     /// `classes[p][k]` and its ordinal within its class at that point.
     pub classes: Vec<Vec<ModeClass>>,
     pub ordinals: Vec<Vec<usize>>,
@@ -313,7 +324,9 @@ pub(crate) fn sweep(
             },
             e => e,
         };
-        let solve = |b: &Basis, at: f64| sweep_point(&b.rb, at, plan.coriolis, b.wanted);
+        let solve = |b: &Basis, at: f64| {
+            sweep_point_with_spare(&b.rb, at, plan.coriolis, b.wanted, SPARE_TRACKING_MODES)
+        };
         let mut point = solve(basis, spin).map_err(cancelled_at)?;
         // Every point is checked, not only the probes: above the tolerance its undamped modes
         // join the basis (while enrichments are left) and the points before are solved again,
@@ -343,7 +356,8 @@ pub(crate) fn sweep(
         .zip(&points)
         .map(|(&spin, p)| (worst_of(p), spin))
         .fold((0.0, plan.min_rate()), |a, b| if b.0 > a.0 { b } else { a });
-    let (branch, min_mac) = track_branches(&basis.rb, &points);
+    let tracking = track(&basis.rb, &points);
+    let (branch, min_mac) = (tracking.branch.clone(), tracking.min_mac.clone());
     let seconds = t0.elapsed().as_secs_f64();
 
     let t1 = Instant::now();
@@ -363,6 +377,7 @@ pub(crate) fn sweep(
         points,
         branch,
         min_mac,
+        tracking,
         classes,
         ordinals,
         classifier: rigid,
@@ -376,8 +391,13 @@ pub(crate) fn sweep(
 pub(crate) struct Critical {
     pub divergences: Vec<(Divergence, ModeClass)>,
     pub crossings: Vec<Crossing>,
-    /// `(branch, verdict, first point, last point)`.
-    pub unstable: Vec<(usize, Verdict, usize, usize)>,
+    /// Sign changes not reported as crossings (across a break of the branch, or the mode lost
+    /// inside the bracket).
+    pub rejected_crossings: usize,
+    /// Divergent and flutter ranges (flutter edges bisected between sweep points).
+    pub unstable: Vec<UnstableRange>,
+    /// What the flutter refinement did.
+    pub flutter: FlutterRefinement,
     pub searched_up_to_rad_s: f64,
     /// Negative eigenvalues of `K` at `searched_up_to_rad_s` (inertia count).
     pub divergent_modes_at_max: usize,
@@ -399,6 +419,8 @@ pub(crate) fn critical_speeds(
         DivergenceSearch::default()
     };
     let divergent_modes_at_max = search.divergent_modes_at_max;
+    // Flutter needs an indefinite K(Omega): above the lowest divergence speed.
+    let indefinite_above_rad_s = search.speeds.first().map(|d| d.spin_rad_s);
     let divergences = search
         .speeds
         .into_iter()
@@ -410,16 +432,27 @@ pub(crate) fn critical_speeds(
     let crossings = engine_order_crossings(
         &basis.rb,
         &sweep.points,
-        &sweep.branch,
+        &sweep.tracking,
         plan.coriolis,
         &plan.req.output.engine_orders,
     );
     crate::solver::cancel::checkpoint()?;
-    let unstable = instability_ranges(&sweep.points, &sweep.branch);
+    let mut unstable = instability_ranges(&sweep.points, &sweep.tracking);
+    let flutter = refine_flutter(
+        &basis.rb,
+        plan.coriolis,
+        &sweep.points,
+        &sweep.tracking,
+        &mut unstable,
+        indefinite_above_rad_s,
+    );
+    crate::solver::cancel::checkpoint()?;
     Ok(Critical {
         divergences,
-        crossings,
+        crossings: crossings.found,
+        rejected_crossings: crossings.rejected,
         unstable,
+        flutter,
         searched_up_to_rad_s: max_rate,
         divergent_modes_at_max,
         seconds: t0.elapsed().as_secs_f64(),

@@ -1,8 +1,11 @@
 //! Resonance crossings and instability ranges (docs/theory.md section 7): sign changes of
 //! `f_b(Omega) - EO Omega / 2 pi` along a branch, refined by the Illinois method with extra
-//! reduced solves; spin ranges where a branch is divergent or flutters on the sweep.
+//! reduced solves; spin ranges where a branch is divergent or flutters on the sweep. A
+//! bracket is taken only on a join of its branch (MAC at least [`MAC_FLOOR`]), and a crossing
+//! whose refinement loses the mode (MAC below the floor between iterates) is rejected.
 
 use super::sweep::SweepPoint;
+use super::tracking::{Tracking, MAC_FLOOR};
 use crate::solver::qep::dense::{QepMode, Verdict};
 use crate::solver::qep::reduced::ReducedBasis;
 use faer::c64;
@@ -26,21 +29,34 @@ pub struct Crossing {
     pub frequency_hz: f64,
 }
 
+/// The crossings found, and how many sign changes were not reported as crossings.
+#[derive(Clone, Debug, Default)]
+pub struct Crossings {
+    /// Ascending spin rate.
+    pub found: Vec<Crossing>,
+    /// Sign changes of the frequency-order curve across a break of its branch (the branch
+    /// ends or starts there: what a join forced through would have called a crossing), and
+    /// brackets whose refinement lost the mode (MAC below the floor between iterates).
+    pub rejected: usize,
+}
+
 /// Crossings of every branch with the lines `f = EO Omega / 2 pi`, bracketed on the sweep and
 /// refined by the Illinois method (each step a reduced solve, the mode followed by MAC).
 pub fn engine_order_crossings(
     rb: &ReducedBasis,
     points: &[SweepPoint],
-    branch: &[Vec<usize>],
+    tracking: &Tracking,
     coriolis: bool,
     engine_orders: &[u32],
-) -> Vec<Crossing> {
-    let mut out = Vec::new();
-    let branches = branch.iter().flatten().copied().max().map_or(0, |b| b + 1);
+) -> Crossings {
+    let mut out = Crossings::default();
+    let branch = &tracking.branch;
+    let g_of = |eo: u32, p: &SweepPoint, k: usize| p.modes[k].omega() - eo as f64 * p.spin_rad_s;
+    let opposite = |ga: f64, gb: f64| ga != 0.0 && ga.signum() != gb.signum();
     // A cancelled run stops at the next bracket or refinement step (each a reduced solve:
     // 0.15 s at 154 basis vectors; checking per branch only left 8.8 s between polls with
     // 40 modes, `examples/cost_calibration`); the driver's next checkpoint reports it.
-    'branches: for b in 0..branches {
+    'branches: for b in 0..tracking.count() {
         for p in 1..points.len() {
             if crate::solver::cancel::requested() {
                 break 'branches;
@@ -56,16 +72,18 @@ pub fn engine_order_crossings(
             if pa.verdicts[i] == Verdict::Divergent || pb.verdicts[j] == Verdict::Divergent {
                 continue;
             }
+            // Both reported and on one branch: joined directly, at or above the floor (a
+            // branch through a spare mode in between has no frequency to bracket).
+            if !tracking.join_mac[p][j].is_some_and(|m| m >= MAC_FLOOR) {
+                continue;
+            }
             for &eo in engine_orders {
-                let g = |spin: f64, omega: f64| omega - eo as f64 * spin;
-                let (ga, gb) = (
-                    g(pa.spin_rad_s, pa.modes[i].omega()),
-                    g(pb.spin_rad_s, pb.modes[j].omega()),
-                );
-                if ga == 0.0 || ga.signum() == gb.signum() {
+                let (ga, gb) = (g_of(eo, pa, i), g_of(eo, pb, j));
+                if !opposite(ga, gb) {
                     continue;
                 }
-                let refined = bisect_crossing(
+                let g = |spin: f64, omega: f64| omega - eo as f64 * spin;
+                let Some(refined) = bisect_crossing(
                     rb,
                     coriolis,
                     &pa.modes[i],
@@ -73,8 +91,11 @@ pub fn engine_order_crossings(
                     pb.spin_rad_s,
                     ga,
                     &g,
-                );
-                out.push(Crossing {
+                ) else {
+                    out.rejected += 1;
+                    continue;
+                };
+                out.found.push(Crossing {
                     engine_order: eo,
                     branch: b,
                     spin_rad_s: refined.0,
@@ -83,12 +104,35 @@ pub fn engine_order_crossings(
             }
         }
     }
-    out.sort_by(|a, b| a.spin_rad_s.total_cmp(&b.spin_rad_s));
+    // The frequency-order curves across breaks: mode k changes branch between two points and
+    // one of the two branches ends or starts there.
+    for p in 1..points.len() {
+        let (pa, pb) = (&points[p - 1], &points[p]);
+        for k in 0..pa.modes.len().min(pb.modes.len()) {
+            let (ba, bb) = (branch[p - 1][k], branch[p][k]);
+            let broken = ba != bb
+                && (tracking.last_point[ba] == p - 1 || tracking.first_point[bb] == p);
+            if !broken
+                || pa.verdicts[k] == Verdict::Divergent
+                || pb.verdicts[k] == Verdict::Divergent
+            {
+                continue;
+            }
+            out.rejected += engine_orders
+                .iter()
+                .filter(|&&eo| opposite(g_of(eo, pa, k), g_of(eo, pb, k)))
+                .count();
+        }
+    }
+    out.found
+        .sort_by(|a, b| a.spin_rad_s.total_cmp(&b.spin_rad_s));
     out
 }
 
 /// Illinois (modified regula falsi) on the bracket, following the mode by MAC: converges
-/// superlinearly, a handful of reduced solves per crossing.
+/// superlinearly, a handful of reduced solves per crossing. `None` when the followed mode's
+/// MAC with the previous iterate falls below [`MAC_FLOOR`] (the mode changed identity inside
+/// the bracket: no crossing of this branch can be claimed).
 fn bisect_crossing(
     rb: &ReducedBasis,
     coriolis: bool,
@@ -97,7 +141,7 @@ fn bisect_crossing(
     mut hi: f64,
     g_lo: f64,
     g: &dyn Fn(f64, f64) -> f64,
-) -> (f64, f64) {
+) -> Option<(f64, f64)> {
     let mut omega = reference.omega();
     let mut reference: Vec<c64> = reference.vector.clone();
     let (mut f_lo, mut f_hi) = (g_lo, -g_lo);
@@ -119,16 +163,17 @@ fn bisect_crossing(
         let Ok((modes, _)) = rb.solve(mid, coriolis) else {
             break;
         };
-        let Some(best) = modes
+        let Some((mac, best)) = modes
             .iter()
             .take(reference.len().min(modes.len()))
-            .max_by(|a, b| {
-                rb.mac(&reference, &a.vector)
-                    .total_cmp(&rb.mac(&reference, &b.vector))
-            })
+            .map(|m| (rb.mac(&reference, &m.vector), m))
+            .max_by(|a, b| a.0.total_cmp(&b.0))
         else {
             break;
         };
+        if mac < MAC_FLOOR {
+            return None;
+        }
         omega = best.omega();
         reference = best.vector.clone();
         let f_mid = g(mid, omega);
@@ -155,39 +200,93 @@ fn bisect_crossing(
             side = 1;
         }
     }
-    (mid, omega)
+    Some((mid, omega))
 }
 
-/// Spin ranges where a branch is unstable: `(branch, verdict, first point, last point)`.
-pub fn instability_ranges(
-    points: &[SweepPoint],
-    branch: &[Vec<usize>],
-) -> Vec<(usize, Verdict, usize, usize)> {
-    let mut out: Vec<(usize, Verdict, usize, usize)> = Vec::new();
-    // Open ranges: (branch, verdict) -> first point.
-    let mut open: std::collections::BTreeMap<(usize, Verdict), usize> = Default::default();
+/// A spin range where a branch is unstable on the sweep.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UnstableRange {
+    /// The branch (for a flutter pair: the lower id of the two).
+    pub branch: usize,
+    /// Flutter: the partner's branch, when it is reported.
+    pub partner: Option<usize>,
+    pub verdict: Verdict,
+    /// First and last sweep point of the range (for a band found between two points, the
+    /// stable points around it).
+    pub first: usize,
+    pub last: usize,
+    /// Flutter: the onset and the end bisected between sweep points [rad/s] (`None`: at the
+    /// ends of the sweep, for divergence, or not refined).
+    pub onset_rad_s: Option<f64>,
+    pub end_rad_s: Option<f64>,
+    /// Found by probing between two stable sweep points (narrower than the step).
+    pub between_points: bool,
+}
+
+/// Spin ranges where a branch is unstable, per branch and verdict; a flutter pair (both
+/// partners [`Verdict::Flutter`]) gives one range, keyed by the lower branch id of the two.
+pub fn instability_ranges(points: &[SweepPoint], tracking: &Tracking) -> Vec<UnstableRange> {
+    let mut out: Vec<UnstableRange> = Vec::new();
+    let branch_of = |p: usize, idx: usize| -> Option<usize> {
+        let n = points[p].modes.len();
+        if idx < n {
+            Some(tracking.branch[p][idx])
+        } else {
+            tracking.spare_branch[p].get(idx - n).copied().flatten()
+        }
+    };
+    // Open ranges: (branch, verdict) -> (first point, partner).
+    let mut open: std::collections::BTreeMap<(usize, Verdict), (usize, Option<usize>)> =
+        Default::default();
     for (p, point) in points.iter().enumerate() {
-        let present: std::collections::BTreeSet<(usize, Verdict)> = point
-            .verdicts
-            .iter()
-            .enumerate()
-            .filter(|(_, v)| **v != Verdict::Stable)
-            .map(|(k, v)| (branch[p][k], *v))
-            .collect();
-        open.retain(|&(b, v), start| {
-            let still = present.contains(&(b, v));
+        let mut present: std::collections::BTreeMap<(usize, Verdict), Option<usize>> =
+            Default::default();
+        for (k, v) in point.verdicts.iter().enumerate() {
+            if *v == Verdict::Stable {
+                continue;
+            }
+            let b = tracking.branch[p][k];
+            let partner = point.partners[k].and_then(|j| branch_of(p, j));
+            let (key, other) = match partner {
+                Some(q) if q < b => (q, Some(b)),
+                q => (b, q),
+            };
+            let slot = present.entry((key, *v)).or_insert(None);
+            *slot = slot.or(other);
+        }
+        open.retain(|&(b, v), (start, partner)| {
+            let still = present.contains_key(&(b, v));
             if !still {
-                out.push((b, v, *start, p - 1));
+                out.push(UnstableRange {
+                    branch: b,
+                    partner: *partner,
+                    verdict: v,
+                    first: *start,
+                    last: p - 1,
+                    onset_rad_s: None,
+                    end_rad_s: None,
+                    between_points: false,
+                });
             }
             still
         });
-        for key in present {
-            open.entry(key).or_insert(p);
+        for (key, partner) in present {
+            let slot = open.entry(key).or_insert((p, None));
+            slot.1 = slot.1.or(partner);
         }
     }
-    for ((b, v), start) in open {
-        out.push((b, v, start, points.len() - 1));
+    for ((b, v), (start, partner)) in open {
+        out.push(UnstableRange {
+            branch: b,
+            partner,
+            verdict: v,
+            first: start,
+            last: points.len() - 1,
+            onset_rad_s: None,
+            end_rad_s: None,
+            between_points: false,
+        });
     }
-    out.sort_by_key(|r| r.2);
+    out.sort_by_key(|r| r.first);
     out
 }

@@ -1,59 +1,202 @@
-//! Branch tracking (docs/theory.md section 7): modes of neighbouring spin points are matched
+//! Branch tracking (docs/theory.md section 7.2): modes of neighbouring spin points are matched
 //! by the mass-weighted MAC, solved as an assignment (Hungarian algorithm), so branches follow
-//! the physics through veering and crossings instead of the frequency order.
+//! the physics through veering and crossings instead of the frequency order. The candidates
+//! are the reported modes and the spare ones just above them, and no join is made below
+//! [`MAC_FLOOR`]: a branch leaving the window continues among the spare modes (and is no
+//! longer reported) instead of being joined to an unrelated mode entering it, and a mode that
+//! matches nothing well enough starts a new branch.
 
 use super::sweep::SweepPoint;
 use crate::solver::qep::reduced::{mac_of, ReducedBasis};
 
-/// Branch of every mode of every point: `branch[p][k]` for mode `k` of point `p`, and the
-/// smallest MAC seen along each branch.
-pub fn track_branches(rb: &ReducedBasis, points: &[SweepPoint]) -> (Vec<Vec<usize>>, Vec<f64>) {
-    let Some(first) = points.first() else {
-        return (Vec::new(), Vec::new());
-    };
-    let n = first.modes.len();
-    let mut assign: Vec<Vec<usize>> = vec![(0..n).collect()];
-    let mut min_mac = vec![1.0f64; n];
-    let mass_products = |p: &SweepPoint| -> Vec<Vec<_>> {
-        p.modes.iter().map(|m| rb.mass_times(&m.vector)).collect()
-    };
-    let mut prev_m = mass_products(first);
-    for p in 1..points.len() {
-        let (prev, cur) = (&points[p - 1], &points[p]);
-        let cur_m = mass_products(cur);
-        let size = prev.modes.len().max(cur.modes.len());
-        // cost[i][j]: branch of previous mode i continued by current mode j.
-        let mut cost = vec![vec![1.0; size]; size];
-        let mut macs = vec![vec![0.0; size]; size];
-        for (i, a) in prev.modes.iter().enumerate() {
-            for (j, b) in cur.modes.iter().enumerate() {
-                let mac = mac_of(&a.vector, &prev_m[i], &b.vector, &cur_m[j]);
-                macs[i][j] = mac;
-                cost[i][j] = 1.0 - mac;
-            }
-        }
-        let matching = hungarian(&cost);
-        let mut branch_of = vec![usize::MAX; cur.modes.len()];
-        for (i, &j) in matching.iter().enumerate() {
-            if i < prev.modes.len() && j < cur.modes.len() {
-                let b = assign[p - 1][i];
-                branch_of[j] = b;
-                if b < min_mac.len() {
-                    min_mac[b] = min_mac[b].min(macs[i][j]);
-                }
-            }
-        }
-        // Modes that continue no previous one (the kept count changed) open new branches.
-        for b in branch_of.iter_mut() {
-            if *b == usize::MAX {
-                *b = min_mac.len();
-                min_mac.push(1.0);
-            }
-        }
-        assign.push(branch_of);
-        prev_m = cur_m;
+/// No branch is continued through a join whose MAC is below this. Measured on the paper's
+/// study (`cargo run --release --example tracking_study`, docs/validation.md "Branch
+/// tracking"): the true joins of the five configurations have MAC >= 0.93 at the default
+/// 0.25 rad/s step, the worst at a veering; the false joins the perfect assignment made
+/// where a branch left the window had MAC below 0.1 (unrelated shapes are nearly
+/// M-orthogonal). 0.5 sits between the two with a wide margin on both sides, and is the
+/// usual threshold of "the same mode" in modal correlation practice.
+pub const MAC_FLOOR: f64 = 0.5;
+
+/// Cost of leaving one side of a possible join unmatched in the assignment: half of
+/// `1 - MAC_FLOOR`, so that a pair is matched exactly when its MAC reaches the floor.
+const UNMATCHED_COST: f64 = 0.5 * (1.0 - MAC_FLOOR);
+/// Cost of a join below the floor (never chosen: every assignment has a cheaper completion).
+const FORBIDDEN_COST: f64 = 1e6;
+
+/// How a reported branch starts or ends.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BranchEnd {
+    /// At the first (or last) spin point of the sweep.
+    Sweep,
+    /// It enters (leaves) the reported window: its mode is a spare one next door.
+    Window,
+    /// No mode of the neighbouring point matches it with a MAC of at least [`MAC_FLOOR`].
+    MacFloor,
+}
+
+/// The branches through a sweep.
+#[derive(Clone, Debug, Default)]
+pub struct Tracking {
+    /// `branch[p][k]`: branch of reported mode `k` of point `p` (branches are numbered in the
+    /// order they first appear among the reported modes: by frequency at the first point).
+    pub branch: Vec<Vec<usize>>,
+    /// `spare_branch[p][s]`: the branch of spare mode `s` of point `p`, if that branch is
+    /// reported somewhere.
+    pub spare_branch: Vec<Vec<Option<usize>>>,
+    /// `join_mac[p][k]`: MAC of reported mode `k` of point `p` with its branch's mode at
+    /// point `p - 1` (reported or spare); `None` where the branch starts.
+    pub join_mac: Vec<Vec<Option<f64>>>,
+    /// Per branch: the smallest MAC of its joins between its first and last reported point.
+    pub min_mac: Vec<f64>,
+    /// Per branch: first and last point where it is reported, and how it starts and ends.
+    pub first_point: Vec<usize>,
+    pub last_point: Vec<usize>,
+    pub starts: Vec<BranchEnd>,
+    pub ends: Vec<BranchEnd>,
+}
+
+impl Tracking {
+    /// Number of reported branches.
+    pub fn count(&self) -> usize {
+        self.min_mac.len()
     }
-    (assign, min_mac)
+}
+
+/// The branches through `points`, tracked on each point's reported and spare modes.
+pub fn track(rb: &ReducedBasis, points: &[SweepPoint]) -> Tracking {
+    fn candidates(p: &SweepPoint) -> Vec<&[faer::c64]> {
+        p.modes
+            .iter()
+            .chain(p.spare.iter())
+            .map(|m| m.vector.as_slice())
+            .collect()
+    }
+    // Internal tracks over all candidates: `track[p][k]`, and per point the MAC of each
+    // candidate's join with point p - 1 (`None`: its track starts there).
+    let mut tracks: Vec<Vec<usize>> = Vec::with_capacity(points.len());
+    let mut macs: Vec<Vec<Option<f64>>> = Vec::with_capacity(points.len());
+    let mut next_track = 0usize;
+    let mut prev: Option<(Vec<&[faer::c64]>, Vec<Vec<faer::c64>>)> = None;
+    for point in points {
+        let cur = candidates(point);
+        let cur_m: Vec<Vec<faer::c64>> = cur.iter().map(|v| rb.mass_times(v)).collect();
+        let mut ids = vec![usize::MAX; cur.len()];
+        let mut join = vec![None; cur.len()];
+        if let Some((pv, pm)) = &prev {
+            let mac = |i: usize, j: usize| mac_of(pv[i], &pm[i], cur[j], &cur_m[j]);
+            let table: Vec<Vec<f64>> = (0..pv.len())
+                .map(|i| (0..cur.len()).map(|j| mac(i, j)).collect())
+                .collect();
+            let p_last = tracks.last().map_or(&[][..], |t| t.as_slice());
+            for (i, j) in match_above_floor(&table) {
+                ids[j] = p_last[i];
+                join[j] = Some(table[i][j]);
+            }
+        }
+        for id in ids.iter_mut().filter(|id| **id == usize::MAX) {
+            *id = next_track;
+            next_track += 1;
+        }
+        tracks.push(ids);
+        macs.push(join);
+        prev = Some((cur, cur_m));
+    }
+    compact(points, &tracks, &macs, next_track)
+}
+
+/// The reported branches from the internal tracks: numbered by first reported appearance,
+/// with their extent, ends and smallest join MAC.
+fn compact(
+    points: &[SweepPoint],
+    tracks: &[Vec<usize>],
+    macs: &[Vec<Option<f64>>],
+    n_tracks: usize,
+) -> Tracking {
+    let mut id_of = vec![usize::MAX; n_tracks];
+    let mut out = Tracking::default();
+    for (p, point) in points.iter().enumerate() {
+        for k in 0..point.modes.len() {
+            let t = tracks[p][k];
+            if id_of[t] == usize::MAX {
+                id_of[t] = out.min_mac.len();
+                out.min_mac.push(1.0);
+                out.first_point.push(p);
+                out.last_point.push(p);
+            }
+            out.last_point[id_of[t]] = p;
+        }
+    }
+    for (p, point) in points.iter().enumerate() {
+        let reported = point.modes.len();
+        out.branch.push(tracks[p][..reported].iter().map(|&t| id_of[t]).collect());
+        out.spare_branch.push(
+            tracks[p][reported..]
+                .iter()
+                .map(|&t| (id_of[t] != usize::MAX).then_some(id_of[t]))
+                .collect(),
+        );
+        out.join_mac.push(macs[p][..reported].to_vec());
+        for (k, &t) in tracks[p].iter().enumerate() {
+            let b = id_of[t];
+            if b == usize::MAX || p <= out.first_point[b] || p > out.last_point[b] {
+                continue;
+            }
+            if let Some(m) = macs[p][k] {
+                out.min_mac[b] = out.min_mac[b].min(m);
+            }
+        }
+    }
+    let present = |p: usize, b: usize| -> bool {
+        tracks
+            .get(p)
+            .is_some_and(|ts| ts.iter().any(|&t| id_of[t] == b))
+    };
+    for b in 0..out.min_mac.len() {
+        let (first, last) = (out.first_point[b], out.last_point[b]);
+        out.starts.push(if first == 0 {
+            BranchEnd::Sweep
+        } else if present(first - 1, b) {
+            BranchEnd::Window
+        } else {
+            BranchEnd::MacFloor
+        });
+        out.ends.push(if last + 1 == points.len() {
+            BranchEnd::Sweep
+        } else if present(last + 1, b) {
+            BranchEnd::Window
+        } else {
+            BranchEnd::MacFloor
+        });
+    }
+    out
+}
+
+/// The joins `(i, j)` of the best assignment between the rows (previous point) and columns
+/// (this point) of a MAC table in which no join is below [`MAC_FLOOR`] and any row or column
+/// may stay unmatched: the square problem `[[C, U], [U, 0]]` (`C = 1 - MAC`, forbidden below
+/// the floor; `U` the cost of leaving a row or a column alone).
+fn match_above_floor(table: &[Vec<f64>]) -> Vec<(usize, usize)> {
+    let rows = table.len();
+    let cols = table.first().map_or(0, |r| r.len());
+    let size = rows + cols;
+    let cost: Vec<Vec<f64>> = (0..size)
+        .map(|i| {
+            (0..size)
+                .map(|j| match (i < rows, j < cols) {
+                    (true, true) if table[i][j] >= MAC_FLOOR => 1.0 - table[i][j],
+                    (true, true) => FORBIDDEN_COST,
+                    (false, false) => 0.0,
+                    _ => UNMATCHED_COST,
+                })
+                .collect()
+        })
+        .collect();
+    hungarian(&cost)
+        .into_iter()
+        .enumerate()
+        .filter(|&(i, j)| i < rows && j < cols && table[i][j] >= MAC_FLOOR)
+        .collect()
 }
 
 /// Minimum-cost perfect matching of a square cost matrix (Hungarian algorithm, O(n^3)):
@@ -122,7 +265,22 @@ pub fn hungarian(cost: &[Vec<f64>]) -> Vec<usize> {
 
 #[cfg(test)]
 mod tests {
-    use super::hungarian;
+    use super::{hungarian, match_above_floor, MAC_FLOOR};
+
+    #[test]
+    fn no_join_below_the_floor_and_unmatched_sides_are_allowed() {
+        // Row 0 continues as column 1; row 1 matches nothing above the floor (it left), and
+        // column 0 (an entering mode) starts a new branch: a perfect assignment would have
+        // joined row 1 to column 0 at MAC 0.05.
+        let table = vec![vec![0.01, 0.98], vec![0.05, 0.02]];
+        assert_eq!(match_above_floor(&table), vec![(0, 1)]);
+        // Exactly at the floor a join is made.
+        let table = vec![vec![MAC_FLOOR]];
+        assert_eq!(match_above_floor(&table), vec![(0, 0)]);
+        // Rectangular: more candidates now than before.
+        let table = vec![vec![0.1, 0.9, 0.0]];
+        assert_eq!(match_above_floor(&table), vec![(0, 1)]);
+    }
 
     #[test]
     fn hungarian_finds_the_optimal_assignment_not_the_greedy_one() {

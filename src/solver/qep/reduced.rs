@@ -147,6 +147,22 @@ impl ReducedBasis {
         })
     }
 
+    /// A "basis" given by its reduced matrices alone (`V` the identity, no residuals: they
+    /// read 0), for checks of the sweep's stages on small systems with known eigenvalues
+    /// (`analysis::inspect::small_gyroscopic_sweep`).
+    pub fn from_matrices(ke: Mat<f64>, k2: Mat<f64>, g1: Mat<f64>, m: Mat<f64>) -> ReducedBasis {
+        let r = ke.nrows();
+        ReducedBasis {
+            v: Mat::<f64>::identity(r, r),
+            ke: symmetric_part(ke.as_ref()),
+            k2: symmetric_part(k2.as_ref()),
+            g1: skew_part(g1.as_ref()),
+            m: symmetric_part(m.as_ref()),
+            r_factor: Mat::<f64>::zeros(0, 4 * r),
+            anchors_rad_s: Vec::new(),
+        }
+    }
+
     /// Number of basis vectors.
     pub fn len(&self) -> usize {
         self.v.ncols()
