@@ -43,11 +43,19 @@ fn a_branch_leaving_the_window_is_not_joined_to_one_entering_it() {
     let mut left = 0;
     let mut entered = 0;
     for b in &result.branches {
-        assert!(b.min_mac >= MAC_FLOOR, "branch {}: min MAC {}", b.id, b.min_mac);
+        assert!(
+            b.min_mac >= MAC_FLOOR,
+            "branch {}: min MAC {}",
+            b.id,
+            b.min_mac
+        );
         for (p, m) in b.join_mac.iter().enumerate() {
             if m.is_finite() {
                 assert!(*m >= MAC_FLOOR, "branch {} point {p}: join MAC {m}", b.id);
-                assert!(b.mode_index[p] > 0, "a join only where the branch is reported");
+                assert!(
+                    b.mode_index[p] > 0,
+                    "a join only where the branch is reported"
+                );
             }
         }
         // Reported exactly between its first and last point, outside only as a gap.
@@ -65,7 +73,11 @@ fn a_branch_leaving_the_window_is_not_joined_to_one_entering_it() {
             if b.mode_index[p] > 0 {
                 let m = &result.spin_points[p].modes[b.mode_index[p] - 1];
                 assert_eq!(m.branch, b.id);
-                assert!(m.class.label.starts_with(label.as_str()), "{label} vs {}", m.class.label);
+                assert!(
+                    m.class.label.starts_with(label.as_str()),
+                    "{label} vs {}",
+                    m.class.label
+                );
             }
         }
     }
@@ -118,15 +130,23 @@ fn both_flutter_partners_are_flagged_and_the_onset_is_refined() {
             // Both reported modes are the pair: lambda = +-s + i w.
             assert_eq!(fl.len(), 2, "at {spin}: {modes:?}");
             let (a, b) = (fl[0], fl[1]);
-            assert!((a.0 .0 + b.0 .0).abs() < 1e-6 * a.0 .1 && (a.0 .1 - b.0 .1).abs() < 1e-6 * a.0 .1);
-            assert!(a.0 .0 * b.0 .0 < 0.0, "one growing, one decaying: {a:?} {b:?}");
+            assert!(
+                (a.0 .0 + b.0 .0).abs() < 1e-6 * a.0 .1 && (a.0 .1 - b.0 .1).abs() < 1e-6 * a.0 .1
+            );
+            assert!(
+                a.0 .0 * b.0 .0 < 0.0,
+                "one growing, one decaying: {a:?} {b:?}"
+            );
             assert_eq!(a.3, Some(b.2), "partner of {a:?}");
             assert_eq!(b.3, Some(a.2), "partner of {b:?}");
         } else {
             assert!(fl.is_empty(), "no flutter at {spin}: {modes:?}");
         }
         if spin > 1.0 + 1e-9 && spin < 2.0 - 1e-9 {
-            assert!(modes.iter().any(|m| m.1 == "divergent"), "divergent at {spin}");
+            assert!(
+                modes.iter().any(|m| m.1 == "divergent"),
+                "divergent at {spin}"
+            );
         }
     }
     let flutter: Vec<_> = s.ranges.iter().filter(|r| r.flutter).collect();
@@ -155,5 +175,10 @@ fn both_flutter_partners_are_flagged_and_the_onset_is_refined() {
         .iter()
         .position(|modes| modes.iter().any(|m| m.1 == "flutter"))
         .expect("flutter on the fine sweep");
-    assert!(fine[first - 1] <= refined && refined <= fine[first], "{} {refined} {}", fine[first - 1], fine[first]);
+    assert!(
+        fine[first - 1] <= refined && refined <= fine[first],
+        "{} {refined} {}",
+        fine[first - 1],
+        fine[first]
+    );
 }

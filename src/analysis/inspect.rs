@@ -3,9 +3,11 @@
 
 use super::plan::Plan;
 use super::request::AnalysisRequest;
-use super::run::{build_model, reduced_basis, spinning_system, sweep, Control, RunError, RunSettings};
-use crate::solver::campbell::tracking::BranchEnd;
+use super::run::{
+    build_model, reduced_basis, spinning_system, sweep, Control, RunError, RunSettings,
+};
 use crate::solver::campbell::divergence::divergence_speeds;
+use crate::solver::campbell::tracking::BranchEnd;
 use crate::solver::linalg::cholesky::SparseCholesky;
 use crate::solver::linalg::inertia::InertiaCounter;
 use crate::solver::post::classify::RigidFields;
@@ -233,7 +235,12 @@ pub fn small_gyroscopic_sweep(
                         }
                     });
                     let l = pt.modes[k].lambda;
-                    ((l.re, l.im), name(pt.verdicts[k]), tracking.branch[p][k], partner)
+                    (
+                        (l.re, l.im),
+                        name(pt.verdicts[k]),
+                        tracking.branch[p][k],
+                        partner,
+                    )
                 })
                 .collect()
         })

@@ -351,7 +351,11 @@ pub(crate) fn tracking_notes(sweep: &Sweep, critical: &Critical) -> Vec<String> 
     use crate::solver::campbell::tracking::{BranchEnd, MAC_FLOOR};
     let mut out = Vec::new();
     let t = &sweep.tracking;
-    let breaks = t.starts.iter().filter(|e| **e == BranchEnd::MacFloor).count()
+    let breaks = t
+        .starts
+        .iter()
+        .filter(|e| **e == BranchEnd::MacFloor)
+        .count()
         + t.ends.iter().filter(|e| **e == BranchEnd::MacFloor).count();
     if breaks > 0 {
         out.push(format!(

@@ -11,7 +11,9 @@ use super::report::{self, Timings};
 use super::request::{AnalysisRequest, ModeShapeOutput};
 use super::result::{AnalysisResult, ModeShapeSet};
 use super::shapes;
-use crate::solver::campbell::crossings::{engine_order_crossings, instability_ranges, UnstableRange};
+use crate::solver::campbell::crossings::{
+    engine_order_crossings, instability_ranges, UnstableRange,
+};
 use crate::solver::campbell::divergence::{divergence_speeds, DivergenceSearch};
 use crate::solver::campbell::flutter::{refine_flutter, FlutterRefinement};
 use crate::solver::campbell::sweep::{sweep_point, sweep_point_with_spare};

@@ -110,8 +110,8 @@ pub fn engine_order_crossings(
         let (pa, pb) = (&points[p - 1], &points[p]);
         for k in 0..pa.modes.len().min(pb.modes.len()) {
             let (ba, bb) = (branch[p - 1][k], branch[p][k]);
-            let broken = ba != bb
-                && (tracking.last_point[ba] == p - 1 || tracking.first_point[bb] == p);
+            let broken =
+                ba != bb && (tracking.last_point[ba] == p - 1 || tracking.first_point[bb] == p);
             if !broken
                 || pa.verdicts[k] == Verdict::Divergent
                 || pb.verdicts[k] == Verdict::Divergent

@@ -94,7 +94,12 @@ impl<'a> Refiner<'a> {
 
     /// The mode of `modes` closest by MAC to `reference`, and whether it flutters (both
     /// partners of a quadruple do: `|Re| > tol` with a frequency).
-    fn best_match(&self, modes: &[QepMode], tol: f64, reference: &[c64]) -> Option<(QepMode, bool)> {
+    fn best_match(
+        &self,
+        modes: &[QepMode],
+        tol: f64,
+        reference: &[c64],
+    ) -> Option<(QepMode, bool)> {
         let m_ref = self.rb.mass_times(reference);
         let best = modes
             .iter()
@@ -229,7 +234,9 @@ fn vector_of(point: &SweepPoint, tracking: &Tracking, p: usize, b: usize) -> Opt
     if let Some(k) = tracking.branch[p].iter().position(|&x| x == b) {
         return Some(point.modes[k].vector.clone());
     }
-    let s = tracking.spare_branch[p].iter().position(|&x| x == Some(b))?;
+    let s = tracking.spare_branch[p]
+        .iter()
+        .position(|&x| x == Some(b))?;
     Some(point.spare[s].vector.clone())
 }
 
@@ -245,9 +252,7 @@ pub fn refine_flutter(
     ranges: &mut Vec<UnstableRange>,
     indefinite_above_rad_s: Option<f64>,
 ) -> FlutterRefinement {
-    let candidates = points
-        .first()
-        .map_or(0, |p| p.modes.len() + p.spare.len());
+    let candidates = points.first().map_or(0, |p| p.modes.len() + p.spare.len());
     let mut r = Refiner::new(rb, coriolis, candidates, points.len());
     let mut report = FlutterRefinement::default();
     for range in ranges.iter_mut() {
@@ -290,9 +295,14 @@ pub fn refine_flutter(
                 let (Some(ia), Some(ib)) = (at_b(a), at_b(b)) else {
                     continue;
                 };
-                let stable = [pa.verdicts[k], pa.verdicts[k + 1], pb.verdicts[ia], pb.verdicts[ib]]
-                    .iter()
-                    .all(|v| *v == Verdict::Stable);
+                let stable = [
+                    pa.verdicts[k],
+                    pa.verdicts[k + 1],
+                    pb.verdicts[ia],
+                    pb.verdicts[ib],
+                ]
+                .iter()
+                .all(|v| *v == Verdict::Stable);
                 let (wa0, wb0) = (pa.modes[k].omega(), pa.modes[k + 1].omega());
                 let (wa1, wb1) = (pb.modes[ia].omega(), pb.modes[ib].omega());
                 let near = relative_gap(wa0, wb0) < NARROW_BAND_GAP

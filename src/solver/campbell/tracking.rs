@@ -9,17 +9,18 @@
 use super::sweep::SweepPoint;
 use crate::solver::qep::reduced::{mac_of, ReducedBasis};
 
-/// No branch is continued through a join whose MAC is below this. Measured on the paper's
-/// study (`cargo run --release --example tracking_study`, docs/validation.md "Branch
-/// tracking"): the true joins of the five configurations have MAC >= 0.93 at the default
-/// 0.25 rad/s step, the worst at a veering; the false joins the perfect assignment made
-/// where a branch left the window had MAC below 0.1 (unrelated shapes are nearly
-/// M-orthogonal). 0.5 sits between the two with a wide margin on both sides, and is the
-/// usual threshold of "the same mode" in modal correlation practice.
+/// No branch is continued through a join whose MAC is below this. Measured
+/// (`cargo run --release --example tracking_study`, docs/validation.md "Branch tracking"): the
+/// joins the tracking makes on the paper's twelve configurations (201 points, 0.1 rad/s
+/// steps) have MAC >= 0.967 (the heaviest tip body at the largest base radius), while the
+/// joins a perfect assignment on the reported modes forced where a branch left the window
+/// (six of the twelve, and the 3-mode test sweep) had MAC below 1e-4: unrelated shapes are
+/// nearly M-orthogonal. 0.5 sits between the two with a wide margin on both sides.
 pub const MAC_FLOOR: f64 = 0.5;
 
 /// Cost of leaving one side of a possible join unmatched in the assignment: half of
-/// `1 - MAC_FLOOR`, so that a pair is matched exactly when its MAC reaches the floor.
+/// `1 - MAC_FLOOR`, so that a pair is matched when its MAC is above the floor (at the floor
+/// itself, joining and leaving both alone cost the same).
 const UNMATCHED_COST: f64 = 0.5 * (1.0 - MAC_FLOOR);
 /// Cost of a join below the floor (never chosen: every assignment has a cheaper completion).
 const FORBIDDEN_COST: f64 = 1e6;
@@ -129,7 +130,8 @@ fn compact(
     }
     for (p, point) in points.iter().enumerate() {
         let reported = point.modes.len();
-        out.branch.push(tracks[p][..reported].iter().map(|&t| id_of[t]).collect());
+        out.branch
+            .push(tracks[p][..reported].iter().map(|&t| id_of[t]).collect());
         out.spare_branch.push(
             tracks[p][reported..]
                 .iter()
@@ -274,9 +276,11 @@ mod tests {
         // joined row 1 to column 0 at MAC 0.05.
         let table = vec![vec![0.01, 0.98], vec![0.05, 0.02]];
         assert_eq!(match_above_floor(&table), vec![(0, 1)]);
-        // Exactly at the floor a join is made.
-        let table = vec![vec![MAC_FLOOR]];
+        // Just above the floor a join is made, just below it none.
+        let table = vec![vec![MAC_FLOOR + 1e-9]];
         assert_eq!(match_above_floor(&table), vec![(0, 0)]);
+        let table = vec![vec![MAC_FLOOR - 1e-9]];
+        assert_eq!(match_above_floor(&table), vec![]);
         // Rectangular: more candidates now than before.
         let table = vec![vec![0.1, 0.9, 0.0]];
         assert_eq!(match_above_floor(&table), vec![(0, 1)]);
