@@ -269,6 +269,16 @@ fn after_basis(t: &mut Tally, req: &AnalysisRequest, sh: &Shape, z: &Sizes) {
             ..Flops::default()
         },
     );
+    // The sensitivity to the spin-dependent stiffness (post/sensitivity.rs): `V^T K_part V`
+    // once (a sparse product with the basis and its projection), then six `r x r` forms per
+    // mode and point.
+    t.add(
+        "spin-stiffness sensitivity",
+        Flops {
+            dense: 2.0 * sh.nnz_k * r + 2.0 * n * r * r + points * wanted * 12.0 * r * r,
+            ..Flops::default()
+        },
+    );
     // Every point keeps its modes' reduced vectors (complex, `r` each) until the report: 430 MB
     // at 2001 points x 60 modes x 224 vectors, which the first version of this model missed
     // (479 MB measured against 205 MB estimated, `examples/cost_calibration`).

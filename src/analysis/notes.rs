@@ -2,7 +2,7 @@
 //! built from the values of this run.
 
 use super::plan::Plan;
-use super::result::{CriticalSpeeds, Stability};
+use super::result::{CriticalSpeeds, SpinPoint, Stability};
 use super::run::{Basis, Critical, RESIDUAL_TOLERANCE};
 use crate::solver::{
     BeamModel, CentrifugalStatics, ElementKind, Prestress, SpinningSystem, TipBody,
@@ -193,6 +193,10 @@ impl fmt::Display for Note {
                     Prestress::Consistent =>
                         "consistent (static CUF solve of the centrifugal load, full-stress \
                          geometric stiffness)",
+                    Prestress::ConsistentRigidSection =>
+                        "consistent (static CUF solve of the centrifugal load, full-stress \
+                         geometric stiffness; the tip body's load through the rigid end \
+                         section, with the rigid-link term of its reactions)",
                 }
             ),
             Note::TipLoad {
@@ -342,6 +346,50 @@ fn divergence_cross_check(
         }
     }
     notes
+}
+
+/// `|d ln f / d ln s_part|` from which the result warns that a mode hinges on nearly
+/// cancelling parts of the spin-dependent stiffness: a 1 % error in one part then moves the
+/// frequency by 1 % or more, the accuracy the model holds otherwise (docs/validation.md).
+/// Without cancellation the figure stays near or below 1/2 (a mode dominated by one
+/// centrifugal part has `f ~ Omega`); the near-cancellation boxes of docs/validation.md reach
+/// several units.
+pub(crate) const SPIN_SENSITIVITY_WARNING: f64 = 1.0;
+
+/// The warning on the most sensitive mode of the sweep, if any mode is at or above
+/// [`SPIN_SENSITIVITY_WARNING`].
+pub(crate) fn spin_sensitivity(points: &[SpinPoint]) -> Option<String> {
+    let mut worst: Option<(f64, usize, &str, &super::result::SpinSensitivityResult)> = None;
+    let mut count = 0;
+    for p in points {
+        for m in &p.modes {
+            let Some(s) = &m.spin_stiffness_sensitivity else {
+                continue;
+            };
+            if s.largest_part_sensitivity.abs() >= SPIN_SENSITIVITY_WARNING {
+                count += 1;
+                if worst.is_none_or(|w| {
+                    s.largest_part_sensitivity.abs() > w.3.largest_part_sensitivity.abs()
+                }) {
+                    worst = Some((p.spin_rad_s, m.index, &m.class.label, s));
+                }
+            }
+        }
+    }
+    worst.map(|(spin, index, label, s)| {
+        format!(
+            "Sensitive frequencies: {count} reported mode(s) hinge on nearly cancelling parts of \
+             the spin-dependent stiffness (|d ln f / d ln s_part| >= {SPIN_SENSITIVITY_WARNING}). \
+             The largest: mode {index} at {spin} rad/s ({label}), whose {} stiffness is {:.2} \
+             times its net stiffness, so that a 1 % change of that part moves its frequency by \
+             {:.2} %. Small modelling differences in that part (how the tip load is introduced, \
+             the prestress model) move the answer by as much; see `spin_stiffness_sensitivity` \
+             per mode and docs/validation.md, \"Near-cancellation study\".",
+            s.largest_part.replace('_', " "),
+            s.largest_part_over_net_stiffness,
+            s.largest_part_sensitivity
+        )
+    })
 }
 
 #[cfg(test)]

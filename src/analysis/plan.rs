@@ -3,7 +3,7 @@
 
 use super::request::{
     AnalysisRequest, EigenSolverChoice, ElementKindInput, GradingInput, PrestressModel,
-    SectionInput,
+    SectionInput, TipLoadIntroduction,
 };
 use super::RunSettings;
 use crate::solver::{
@@ -47,9 +47,14 @@ impl<'r> Plan<'r> {
                 base_radius_m: base_radius_m(req),
                 axis: Vector3::from(req.hub.spin_axis),
             },
-            prestress: match req.model.prestress {
-                PrestressModel::Analytic => Prestress::Analytic,
-                PrestressModel::Consistent => Prestress::Consistent,
+            prestress: match (req.model.prestress, req.model.tip_load_introduction) {
+                (PrestressModel::Analytic, _) => Prestress::Analytic,
+                (PrestressModel::Consistent, TipLoadIntroduction::FreeSectionTraction) => {
+                    Prestress::Consistent
+                }
+                (PrestressModel::Consistent, TipLoadIntroduction::RigidSection) => {
+                    Prestress::ConsistentRigidSection
+                }
             },
         }
     }

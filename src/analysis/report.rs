@@ -34,7 +34,8 @@ pub(crate) fn result(
     let branches = branches(sweep, &spin_points);
     let critical_speeds = critical_speeds(critical, sweep, &branches);
     let linearization = notes::linearization(sys.model, statics);
-    let notes = notes::notes(plan, sys, basis, critical, &critical_speeds, &linearization);
+    let mut notes = notes::notes(plan, sys, basis, critical, &critical_speeds, &linearization);
+    notes.extend(notes::spin_sensitivity(&spin_points));
     let static_response = static_response(statics, linearization.is_some());
     AnalysisResult {
         solver_version: SOLVER_VERSION.to_string(),
@@ -93,6 +94,11 @@ fn model_facts(
             base_radius_ratio: r0 / model.spec.length_m,
             spin_axis: [axis.x, axis.y, axis.z],
             prestress: sys.setup.prestress.name().to_string(),
+            tip_load_introduction: sys
+                .setup
+                .tip
+                .and(sys.setup.prestress.tip_load_introduction())
+                .map(str::to_string),
             coriolis: plan.coriolis,
             reduced_basis_vectors: rb.len(),
             reduced_basis_anchors_rad_s: rb.anchors_rad_s.clone(),
@@ -242,6 +248,14 @@ fn spin_point(sweep: &Sweep, p: usize) -> SpinPoint {
                 branch: sweep.branch[p][k],
                 residual: point.residuals[k],
                 class: ModeClassResult::of(&sweep.classes[p][k], sweep.ordinals[p][k]),
+                spin_stiffness_sensitivity: sweep.sensitivities[p][k].map(|s| {
+                    SpinSensitivityResult {
+                        total: s.total,
+                        largest_part: s.largest_part.name().to_string(),
+                        largest_part_sensitivity: s.largest_part_sensitivity,
+                        largest_part_over_net_stiffness: s.largest_part_over_net,
+                    }
+                }),
             })
             .collect(),
     }

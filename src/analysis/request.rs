@@ -138,6 +138,11 @@ pub struct ModelInput {
     pub coriolis: bool,
     #[serde(default)]
     pub prestress: PrestressModel,
+    /// How the consistent prestress's static solve takes the tip body's load (ignored by the
+    /// analytic prestress and without a tip load; docs/validation.md, "Near-cancellation
+    /// study").
+    #[serde(default)]
+    pub tip_load_introduction: TipLoadIntroduction,
 }
 
 fn default_true() -> bool {
@@ -153,6 +158,7 @@ impl Default for ModelInput {
             eigen_solver: EigenSolverChoice::default(),
             coriolis: true,
             prestress: PrestressModel::default(),
+            tip_load_introduction: TipLoadIntroduction::default(),
         }
     }
 }
@@ -282,6 +288,19 @@ pub enum PrestressModel {
     /// restores the half of the propeller moment that the analytic model drops.
     #[default]
     Consistent,
+}
+
+/// How the tip body's centrifugal load enters the consistent prestress's static solve
+/// (docs/theory.md sections 4.4 and 4.7).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum TipLoadIntroduction {
+    /// Beam-theory tractions on a free tip section (no boundary layer at the tip).
+    #[default]
+    FreeSectionTraction,
+    /// Through the rigid end section: its boundary-layer stress with the matching rigid-link
+    /// term of the fitting's reactions on the body's rotations.
+    RigidSection,
 }
 
 /// The rigid tip body: a homogeneous cuboid on a rigid end section (docs/theory.md section 5).

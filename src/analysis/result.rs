@@ -135,6 +135,27 @@ pub struct ModeResult {
     /// Relative eigen-residual `|K phi - w^2 M phi| / (|K phi| + w^2 |M phi|)`.
     pub residual: f64,
     pub class: ModeClassResult,
+    /// How much the frequency hinges on the spin-dependent stiffness (stable modes while
+    /// spinning; docs/theory.md section 7.8).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spin_stiffness_sensitivity: Option<SpinSensitivityResult>,
+}
+
+/// The sensitivity of a mode's frequency to the spin-dependent stiffness `Omega^2 K_2` and
+/// to its largest part (docs/theory.md section 7.8).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct SpinSensitivityResult {
+    /// `d ln f / d ln s`, `s` scaling all of the spin-dependent stiffness.
+    pub total: f64,
+    /// The part with the largest `|d ln f / d ln s_part|`: `prestress`, `spin_softening` or
+    /// `tip_body`.
+    pub largest_part: String,
+    /// Its `d ln f / d ln s_part`: a 1 % change of that part moves the frequency by this
+    /// many per cent.
+    pub largest_part_sensitivity: f64,
+    /// That part's stiffness over the mode's net stiffness, `Omega^2 x^H K_part x / x^H
+    /// K(Omega) x` (large when the parts nearly cancel).
+    pub largest_part_over_net_stiffness: f64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
@@ -182,6 +203,10 @@ pub struct RotationFacts {
     pub spin_axis: [f64; 3],
     /// `analytic` or `consistent`.
     pub prestress: String,
+    /// With a tip load and the consistent prestress: how its static solve takes the body's
+    /// load, `free_section_traction` or `rigid_section`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tip_load_introduction: Option<String>,
     pub coriolis: bool,
     /// Size of the reduced basis the sweep was solved on (0: full-order solves).
     pub reduced_basis_vectors: usize,

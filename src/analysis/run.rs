@@ -18,6 +18,7 @@ use crate::solver::campbell::tracking::track_branches;
 use crate::solver::campbell::{Crossing, Divergence, SweepPoint};
 use crate::solver::post::classify::{ordinals, RigidFields};
 use crate::solver::post::reduced_classifier::ReducedClassifier;
+use crate::solver::post::sensitivity::{ReducedSpinParts, SpinSensitivity};
 use crate::solver::qep::dense::Verdict;
 use crate::solver::{
     centrifugal_statics, BeamModel, Cancel, EigenError, ModeClass, ModelError, ReducedBasis,
@@ -287,6 +288,9 @@ pub(crate) struct Sweep {
     /// `classes[p][k]` and its ordinal within its class at that point.
     pub classes: Vec<Vec<ModeClass>>,
     pub ordinals: Vec<Vec<usize>>,
+    /// `sensitivities[p][k]`: how much mode `k` of point `p` hinges on the spin-dependent
+    /// stiffness (`None` for a divergent or fluttering pair, and at rest).
+    pub sensitivities: Vec<Vec<Option<SpinSensitivity>>>,
     pub classifier: RigidFields,
     pub seconds: f64,
     pub classification_seconds: f64,
@@ -359,12 +363,27 @@ pub(crate) fn sweep(
         })
         .collect::<Result<Vec<Vec<ModeClass>>, EigenError>>()?;
     let ordinals = classes.iter().map(|c| ordinals(c)).collect();
+    let parts = ReducedSpinParts::for_basis(sys, &basis.rb, plan.eigen.par);
+    let sensitivities = points
+        .iter()
+        .map(|p| {
+            p.modes
+                .iter()
+                .zip(&p.verdicts)
+                .map(|(m, v)| {
+                    let stable = *v == Verdict::Stable;
+                    parts.sensitivity(&basis.rb, p.spin_rad_s, plan.coriolis, m, stable)
+                })
+                .collect()
+        })
+        .collect();
     Ok(Sweep {
         points,
         branch,
         min_mac,
         classes,
         ordinals,
+        sensitivities,
         classifier: rigid,
         seconds,
         classification_seconds: t1.elapsed().as_secs_f64(),

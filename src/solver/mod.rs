@@ -32,12 +32,12 @@ pub use discretization::{
     ModelSpec, Section, SectionProperties, SectionShape,
 };
 pub use linalg::{EigenError, EigenMethod, EigenOptions, Modes};
-pub use post::{ordinals, ModeClass, MotionClass, Shares};
+pub use post::{ordinals, ModeClass, MotionClass, ReducedSpinParts, Shares, SpinSensitivity};
 pub use qep::{
     dense_full_order, dense_inverted_linearization, full_order_qep, solve_dense_qep, verdict,
     QepMode, ReducedBasis, Verdict, STABILITY_TOLERANCE,
 };
 pub use spinning::{
     analytic_geometric, analytic_stress_geometric, centrifugal_statics, CentrifugalStatics, Hub,
-    Prestress, SpinSetup, SpinningSystem, TipBody,
+    Prestress, SpinSetup, SpinStiffnessPart, SpinningSystem, TipBody,
 };

@@ -8,6 +8,18 @@
 //! in-plane and out-of-plane groups are orthogonal and each group is orthonormalized, so the
 //! shares add up to one exactly. A share "in expansion terms of order >= 2" would depend on
 //! the basis, which is why it is not used.
+//!
+//! With a tip body its kinetic energy joins the classes ([`BodyFields`]): its six rigid
+//! motions, orthonormalized in its mass matrix in the same order (translations x, z, rotation
+//! about y, translation y, rotations about x and z), split it exactly (Konig: the centre of
+//! mass's translation is bending or axial motion, the rotation about the centre of mass
+//! torsion or section rotation). Distributed, not a separate `tip_body` share: a heavy tip
+//! then labels a mode by what the body does (a box twisting on the boom is torsion), and the
+//! shares stay a split of the whole kinetic energy.
+//!
+//! Torsion is measured about the mass centre (of each section, and of the body), not the
+//! shear centre: only about the mass centre is the kinetic energy a sum of translation and
+//! rotation without a cross term (docs/theory.md section 7.6 gives the measured effect).
 
 use crate::solver::discretization::element::ElementKind;
 use crate::solver::discretization::expansion::SectionBasis;
@@ -15,6 +27,7 @@ use crate::solver::discretization::model::BeamModel;
 use crate::solver::discretization::quadrature::gauss_legendre;
 use crate::solver::spinning::system::SpinningSystem;
 use faer::Mat;
+use nalgebra::{Matrix6, Vector6};
 use std::ops::Index;
 
 /// Shares below this are left out of a label.
@@ -322,11 +335,79 @@ impl RigidFields {
     }
 }
 
+/// The tip body's six rigid motions (its master DOFs `[a; v]`), orthonormalized in its mass
+/// matrix in [`RigidField`] order.
+pub(crate) struct BodyFields {
+    mass: Matrix6<f64>,
+    fields: Vec<Vector6<f64>>,
+}
+
+impl BodyFields {
+    /// The fields of a body with mass matrix `mass` on its masters (positive definite).
+    pub(crate) fn new(mass: &Matrix6<f64>) -> Self {
+        // Master index of each RigidField: a_x, a_z, v_y, a_y, v_x, v_z.
+        let order = [0, 2, 4, 1, 3, 5];
+        let mut fields: Vec<Vector6<f64>> = Vec::with_capacity(6);
+        for k in order {
+            let mut g = Vector6::zeros();
+            g[k] = 1.0;
+            for h in &fields {
+                let c = (g.transpose() * mass * h)[0];
+                g -= h * c;
+            }
+            let n = (g.transpose() * mass * g)[0].max(0.0).sqrt();
+            if n > 0.0 {
+                g /= n;
+            }
+            fields.push(g);
+        }
+        BodyFields {
+            mass: *mass,
+            fields,
+        }
+    }
+
+    /// The body's fields of a system, if it has a tip body.
+    pub(crate) fn of(sys: &SpinningSystem<'_>) -> Option<Self> {
+        sys.setup.tip.map(|b| BodyFields::new(&b.mass_matrix()))
+    }
+
+    /// Amplitudes `g_f^T M_b m` of master displacements `m` on the fields.
+    pub(crate) fn amplitudes(&self, masters: &Vector6<f64>) -> RigidAmplitudes {
+        let mm = self.mass * masters;
+        std::array::from_fn(|f| self.fields[f].dot(&mm))
+    }
+
+    /// `m1^T M_b m2`.
+    pub(crate) fn energy(&self, a: &Vector6<f64>, b: &Vector6<f64>) -> f64 {
+        (a.transpose() * self.mass * b)[0]
+    }
+
+    /// Class energies of products `sq[f]` of amplitudes (the body has no distortion or
+    /// warping: its in-plane group is exactly translations x, z and the rotation about y).
+    pub(crate) fn class_energies(sq: &RigidAmplitudes) -> ClassEnergies {
+        let inplane = sq[0] + sq[1] + sq[2];
+        let outplane = sq[3] + sq[4] + sq[5];
+        station_energies(sq, inplane, outplane).0
+    }
+}
+
 impl RigidFields {
     /// Class of a real vector on the system DOFs of `sys` (the tip masters expanded back onto
-    /// the tip section), sampled at the Gauss stations of every element.
+    /// the tip section), sampled at the Gauss stations of every element, with the tip body's
+    /// kinetic energy.
     pub fn classify_system_vector(&self, sys: &SpinningSystem<'_>, v: &[f64]) -> ModeClass {
-        self.classify_model_vector(sys.model, &sys.expand(v))
+        let model = sys.model;
+        let nodes = model.node_coefficients(&sys.expand(v));
+        let stations = [sample_stations(model.mesh.kind, &model.mesh.ends, &nodes)];
+        let body = match (BodyFields::of(sys), sys.tip_masters(v)) {
+            (Some(b), Some(m)) => {
+                let sq = b.amplitudes(&m).map(|a| a * a);
+                Some((BodyFields::class_energies(&sq), b.energy(&m, &m)))
+            }
+            _ => None,
+        };
+        classify_with_body(self, &stations, body)
     }
 
     /// Class of a real vector on the model's free DOFs.
@@ -375,8 +456,16 @@ pub fn sample_stations(kind: ElementKind, ends: &[f64], nodes: &[Vec<f64>]) -> S
 
 /// Classifies a mode given as one or more real parts (a complex mode: real and imaginary).
 pub fn classify(rigid: &RigidFields, parts: &[Stations]) -> ModeClass {
-    let mut energy = ClassEnergies::default();
-    let mut total = 0.0;
+    classify_with_body(rigid, parts, None)
+}
+
+/// [`classify`] with the tip body's class energies and kinetic energy added.
+pub(crate) fn classify_with_body(
+    rigid: &RigidFields,
+    parts: &[Stations],
+    body: Option<(ClassEnergies, f64)>,
+) -> ModeClass {
+    let (mut energy, mut total) = body.unwrap_or_default();
     for stations in parts {
         for (w, u) in stations.weights.iter().zip(&stations.coefficients) {
             let (amps, inplane, outplane) = rigid.split(u);
@@ -436,4 +525,133 @@ pub(crate) fn sign_changes(signal: &[f64]) -> usize {
         last_sign = sign;
     }
     changes
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solver::discretization::element::Grading;
+    use crate::solver::discretization::model::ModelSpec;
+    use crate::solver::linalg::cholesky::SparseCholesky;
+    use crate::solver::linalg::pencil::EigenOptions;
+    use crate::solver::post::reduced_classifier::ReducedClassifier;
+    use crate::solver::qep::reduced::ReducedBasis;
+    use crate::solver::spinning::condense::TipCondensation;
+    use crate::solver::spinning::rigid_body::TipBody;
+    use crate::solver::spinning::system::{Hub, Prestress, SpinSetup};
+    use faer::Par;
+
+    /// Thin-walled open circular arc of mid-surface radius `r` and half-angle `a`: the shear
+    /// centre's distance from the centre of curvature, on the arc's side.
+    fn thin_wall_shear_centre(r: f64, a: f64) -> f64 {
+        2.0 * r * (a.sin() - a * a.cos()) / (a - a.sin() * a.cos())
+    }
+
+    /// The shear centre from the CUF model itself (3-D elasticity on the section, clamped
+    /// root, rigid tip section): a force along x at the tip centroid twists the boom by
+    /// `theta_F`, a unit torque by `theta_T`; a force at the shear centre does not twist it, so
+    /// the shear centre is `z_s = -theta_F / theta_T` from the centroid (the force at the
+    /// centroid is the force at the shear centre plus the couple `-z_s F` about y).
+    #[test]
+    fn the_arcs_shear_centre_from_the_cuf_model_matches_the_thin_wall_formula() {
+        let model =
+            BeamModel::build(&ModelSpec::paper_boom(6, 10, Grading::Uniform)).expect("model");
+        let tip = TipCondensation::new(&model);
+        let k = tip.condense(&model.stiffness, None, true);
+        let chol = SparseCholesky::new(&k, Par::Seq).expect("definite");
+        let n = k.nrows();
+        let twist = |master: usize| {
+            let mut f = vec![0.0; n];
+            f[n - 6 + master] = 1.0;
+            chol.solve(&f)[n - 6 + 4]
+        };
+        let z_s = -twist(0) / twist(4);
+        let (r, a): (f64, f64) = (13.3e-3, 0.5 * 1.85);
+        let centroid = r * a.sin() / a;
+        let expected = thin_wall_shear_centre(r, a) - centroid;
+        eprintln!(
+            "shear centre beyond the centroid: CUF {:.4} mm, thin-wall formula {:.4} mm",
+            1e3 * z_s,
+            1e3 * expected
+        );
+        // 2 %: the formula is for the mid-surface of a wall of zero thickness, the CUF model
+        // a 3-D wall of h / r = 0.0075 with restrained warping at both ends.
+        assert!(
+            (z_s - expected).abs() < 0.02 * expected,
+            "{z_s} vs {expected}"
+        );
+    }
+
+    /// A pure twist about the shear centre, classified about the mass centre (the choice of
+    /// this module): the bending-x share is the shear-centre offset's `A z_s^2 / I_p,s`
+    /// exactly, the rest torsion.
+    #[test]
+    fn a_twist_about_the_shear_centre_shows_the_offset_as_bending_x() {
+        let model =
+            BeamModel::build(&ModelSpec::paper_boom(6, 2, Grading::Uniform)).expect("model");
+        let rigid = RigidFields::new(&model.basis, &model.integrals.mass);
+        let (r, a): (f64, f64) = (13.3e-3, 0.5 * 1.85);
+        let z_s = thin_wall_shear_centre(r, a) - r * a.sin() / a;
+        let ux = model.basis.coefficients_of_linear_field(-z_s, 0.0, 1.0);
+        let uz = model.basis.coefficients_of_linear_field(0.0, -1.0, 0.0);
+        let m = model.basis.len;
+        let mut u = vec![0.0; 3 * m];
+        for tau in 0..m {
+            u[tau * 3] = ux[tau];
+            u[tau * 3 + 2] = uz[tau];
+        }
+        let stations = Stations {
+            weights: vec![1.0],
+            coefficients: vec![u],
+        };
+        let class = classify(&rigid, &[stations]);
+        let p = model.properties;
+        let ip_c = p.second_moment_x_m4 + p.second_moment_z_m4;
+        let offset = p.area_m2 * z_s * z_s / (ip_c + p.area_m2 * z_s * z_s);
+        eprintln!(
+            "twist about the shear centre: {:.4} bending-x, {:.4} torsion (offset share {offset:.4})",
+            class.shares[MotionClass::BendingX],
+            class.shares[MotionClass::Torsion]
+        );
+        assert!((class.shares[MotionClass::BendingX] - offset).abs() < 1e-9);
+        assert!((class.shares[MotionClass::Torsion] - (1.0 - offset)).abs() < 1e-9);
+    }
+
+    /// With a tip body both classifiers add its kinetic energy the same way, the shares add
+    /// up to one, and a heavy box turns the twist mode's body energy into torsion.
+    #[test]
+    fn the_tip_bodys_energy_is_in_both_classifiers() {
+        let model = BeamModel::build(&ModelSpec::paper_boom(5, 4, Grading::Root)).expect("model");
+        let body = TipBody::cuboid(0.1, [0.02, 0.06, 0.01], [0.0; 3]);
+        let setup = SpinSetup {
+            hub: Hub::default(),
+            tip: Some(body),
+            prestress: Prestress::Consistent,
+        };
+        let sys = SpinningSystem::assemble(&model, &setup, Par::Seq).expect("system");
+        let opts = EigenOptions::default().with_modes(6);
+        let rb = ReducedBasis::build(&sys, &[0.0], 8, false, &opts).expect("basis");
+        let rigid = RigidFields::new(&model.basis, &model.integrals.mass);
+        let reduced = ReducedClassifier::for_basis(&sys, &rb, &rigid).expect("classifier");
+        let (modes, _) = rb.solve(0.0, false).expect("modes");
+        let mut torsion_seen = false;
+        for mode in modes.iter().take(6) {
+            let a = reduced.classify_mode(mode);
+            let (re, im) = rb.lift(&mode.vector);
+            let scale = re.iter().chain(&im).fold(0.0f64, |s, v| s.max(v.abs()));
+            let v: Vec<f64> = if re.iter().any(|x| x.abs() > 1e-6 * scale) {
+                re
+            } else {
+                im
+            };
+            let b = rigid.classify_system_vector(&sys, &v);
+            let sum: f64 = a.shares.iter().map(|(_, s)| s).sum();
+            assert!((sum - 1.0).abs() < 1e-9, "{sum}");
+            for ((c, x), (_, y)) in a.shares.iter().zip(b.shares.iter()) {
+                assert!((x - y).abs() < 1e-6, "{c:?}: {x} vs {y}");
+            }
+            torsion_seen |= a.dominant == MotionClass::Torsion;
+        }
+        assert!(torsion_seen);
+    }
 }

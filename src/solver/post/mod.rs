@@ -1,5 +1,6 @@
 //! After the solve: what each mode is ([`classify`], and [`reduced_classifier`] for modes in a
-//! reduced basis) and how it looks ([`mode_shape`]).
+//! reduced basis), how much its frequency hinges on the spin-dependent stiffness
+//! ([`sensitivity`]) and how it looks ([`mode_shape`]).
 //!
 //! Invariant: depends on [`crate::solver::discretization`] and the rigid body of
 //! [`crate::solver::spinning`]; knows nothing of eigen-solvers.
@@ -7,5 +8,7 @@
 pub(crate) mod classify;
 pub(crate) mod mode_shape;
 pub(crate) mod reduced_classifier;
+pub(crate) mod sensitivity;
 
 pub use classify::{ordinals, ModeClass, MotionClass, Shares};
+pub use sensitivity::{ReducedSpinParts, SpinSensitivity};

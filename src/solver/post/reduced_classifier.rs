@@ -5,8 +5,8 @@
 //! clamping of round-off aside).
 
 use super::classify::{
-    sample_stations, sign_changes, station_energies, ClassEnergies, ModeClass, RigidAmplitudes,
-    RigidFields, Stations,
+    sample_stations, sign_changes, station_energies, BodyFields, ClassEnergies, ModeClass,
+    RigidAmplitudes, RigidFields, Stations,
 };
 use crate::solver::cancel::checkpoint;
 use crate::solver::linalg::pencil::EigenError;
@@ -114,7 +114,31 @@ impl ReducedClassifier {
                 Ok(sample_stations(model.mesh.kind, &model.mesh.ends, &nodes))
             })
             .collect::<Result<Vec<Stations>, EigenError>>()?;
-        ReducedClassifier::new(rigid, &stations)
+        let mut classifier = ReducedClassifier::new(rigid, &stations)?;
+        if let Some(body) = BodyFields::of(sys) {
+            let masters: Vec<_> = (0..rb.len())
+                .filter_map(|j| sys.tip_masters(&rb.basis_vector(j)))
+                .collect();
+            classifier.add_body(&body, &masters);
+        }
+        Ok(classifier)
+    }
+
+    /// Adds the tip body's class energies of the basis vectors' masters `masters[j]`.
+    fn add_body(&mut self, body: &BodyFields, masters: &[nalgebra::Vector6<f64>]) {
+        let r = self.r.min(masters.len());
+        let amps: Vec<RigidAmplitudes> = masters.iter().map(|m| body.amplitudes(m)).collect();
+        for i in 0..r {
+            for j in 0..r {
+                let sq: RigidAmplitudes = std::array::from_fn(|f| amps[i][f] * amps[j][f]);
+                let ClassEnergies(e) = BodyFields::class_energies(&sq);
+                let idx = i * self.r + j;
+                for (form, e) in self.forms.iter_mut().zip(e) {
+                    form[idx] += e;
+                }
+                self.total[idx] += body.energy(&masters[i], &masters[j]);
+            }
+        }
     }
 
     /// Class of a reduced QEP mode (turned in phase first, so that the real part carries the

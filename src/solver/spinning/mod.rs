@@ -14,4 +14,4 @@ pub(crate) mod system;
 pub use prestress::{analytic_geometric, analytic_stress_geometric};
 pub use rigid_body::TipBody;
 pub use statics::{centrifugal_statics, CentrifugalStatics};
-pub use system::{Hub, Prestress, SpinSetup, SpinningSystem};
+pub use system::{Hub, Prestress, SpinSetup, SpinStiffnessPart, SpinningSystem};

@@ -12,6 +12,7 @@
 //! Both go through [`stress_geometric`], so feeding it the analytic `T / A` reproduces the
 //! analytic matrix (tested).
 
+use super::condense::TipCondensation;
 use super::rigid_body::perpendicular_projector;
 use super::system::Hub;
 use crate::solver::cancel::checkpoint;
@@ -21,8 +22,9 @@ use crate::solver::discretization::model::BeamModel;
 use crate::solver::discretization::quadrature::gauss_legendre;
 use crate::solver::linalg::cholesky::SparseCholesky;
 use crate::solver::linalg::pencil::EigenError;
+use crate::solver::linalg::sparse::sparse_times_vec;
 use faer::{Mat, Par};
-use nalgebra::{Matrix3, Vector3, Vector6};
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
 /// Stress `[xx, yy, zz, xy, xz, yz]` [Pa] at element `e`, station `y` [m] (Gauss point `g` of
 /// the element) and section quadrature point `p`.
@@ -308,6 +310,73 @@ pub fn add_consistent_geometric(
     let geo = stress_geometric(model, &|e, g, _, p| stress[e][g][p])?;
     k2.iter_mut().zip(&geo).for_each(|(a, b)| *a += b);
     Ok(())
+}
+
+/// The consistent prestress with the tip body's load introduced through the rigid end section
+/// (docs/theory.md section 4.7), added to `k2` (per `Omega^2`, pattern order); returns the
+/// matching rigid-link stiffness per `Omega^2` on the masters (rotation block).
+///
+/// The static problem is solved on the condensed system (the tip node follows the body's
+/// masters, which carry the body's force and moment), so the stress has the rigid fitting's
+/// boundary layer. Its geometric stiffness is large at the tip (the restrained Poisson
+/// contraction's in-plane stresses); the consistent counterpart is the work of the fitting's
+/// reactions on the second-order motion of the rigid section, `u2 = 1/2 v x (v x p)`:
+/// `R . u2 = 1/2 v^T (sym(Q) - tr(Q) I) v`, `Q = sum_tau R_tau (x) p_tau`, `R` the
+/// fitting's force on the boom's tip node. (On the body, the reaction is `-R`: the issue's
+/// `tr(Q) I - sym(Q)` with `Q` of the reaction on the body.)
+pub fn add_rigid_section_geometric(
+    model: &BeamModel,
+    axis: &Vector3<f64>,
+    r0: f64,
+    body_load: &Vector6<f64>,
+    par: Par,
+    k2: &mut [f64],
+) -> Result<Matrix6<f64>, EigenError> {
+    let load = centrifugal_load_per_omega2(model, axis, r0);
+    let tip = TipCondensation::new(model);
+    let condensed = tip.condense(&model.stiffness, None, true);
+    let mut f = tip.restrict(&load);
+    let first = f.len() - 6;
+    for k in 0..6 {
+        f[first + k] += body_load[k];
+    }
+    checkpoint()?;
+    let static_q = tip.expand(&SparseCholesky::new(&condensed, par)?.solve(&f));
+    checkpoint()?;
+    let stress = stress_of_displacement(model, &static_q)?;
+    let geo = stress_geometric(model, &|e, g, _, p| stress[e][g][p])?;
+    k2.iter_mut().zip(&geo).for_each(|(a, b)| *a += b);
+    // The fitting's force on the tip node: what the node's equations need beyond the boom's
+    // own load there.
+    let kq = sparse_times_vec(&model.stiffness, &static_q);
+    let basis = &model.basis;
+    let lever = [
+        basis.coefficients_of_linear_field(0.0, 1.0, 0.0),
+        vec![0.0; basis.len],
+        basis.coefficients_of_linear_field(0.0, 0.0, 1.0),
+    ];
+    let node = model.mesh.nodes() - 1;
+    let mut q = Matrix3::zeros();
+    for tau in 0..basis.len {
+        for c in 0..3 {
+            if let Some(d) = model.dofs.dof(node, tau, c) {
+                let r = kq[d] - load[d];
+                for (k, arm) in lever.iter().enumerate() {
+                    q[(c, k)] += r * arm[tau];
+                }
+            }
+        }
+    }
+    Ok(rigid_link_stiffness(&q))
+}
+
+/// `[[0, 0], [0, sym(Q) - tr(Q) I]]`: the stiffness of the work `R . u2` of forces with
+/// moments `Q = sum R (x) p` on a rigid section's second-order motion (docs/theory.md 4.7).
+pub fn rigid_link_stiffness(q: &Matrix3<f64>) -> Matrix6<f64> {
+    let block = (q + q.transpose()) * 0.5 - Matrix3::identity() * q.trace();
+    let mut out = Matrix6::zeros();
+    out.fixed_view_mut::<3, 3>(3, 3).copy_from(&block);
+    out
 }
 
 /// The analytic prestress `<F F> / A * int T(y) N_i,y N_j,y dy * I_3` added to `k2`.

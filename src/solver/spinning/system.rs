@@ -11,13 +11,16 @@
 //! `[a_x, a_y, a_z, v_x, v_y, v_z]`.
 
 use super::condense::TipCondensation;
-use super::prestress::{add_analytic_geometric, add_consistent_geometric};
+use super::prestress::{
+    add_analytic_geometric, add_consistent_geometric, add_rigid_section_geometric,
+};
 use super::rigid_body::{perpendicular_projector, TipBody};
 use crate::solver::discretization::assembly::element_product;
 use crate::solver::discretization::element::AxialIntegrals;
 use crate::solver::discretization::model::BeamModel;
 use crate::solver::linalg::pencil::{lowest_modes, EigenError, EigenOptions, Modes};
-use crate::solver::linalg::sparse::{combine, Csc};
+use crate::solver::linalg::sparse::{combine, Csc, PatternMismatch};
+use faer::sparse::Triplet;
 use faer::Par;
 use nalgebra::{Matrix6, Vector3, Vector6};
 use std::time::Instant;
@@ -52,8 +55,13 @@ impl Hub {
 pub enum Prestress {
     /// The paper's axial tension `T(y)` as `sigma_yy = T / A`.
     Analytic,
-    /// Static CUF solve of the centrifugal load, full-stress geometric stiffness.
+    /// Static CUF solve of the centrifugal load, full-stress geometric stiffness; the tip
+    /// body's load as beam-theory tractions on a free tip section (docs/theory.md 4.4).
     Consistent,
+    /// The same static solve with the tip body's load through the rigid end section, its
+    /// boundary-layer stress and the matching rigid-link term of the fitting's reactions
+    /// (docs/theory.md 4.7). Without a tip body it is [`Prestress::Consistent`].
+    ConsistentRigidSection,
 }
 
 impl Prestress {
@@ -61,7 +69,17 @@ impl Prestress {
     pub fn name(self) -> &'static str {
         match self {
             Prestress::Analytic => "analytic",
-            Prestress::Consistent => "consistent",
+            Prestress::Consistent | Prestress::ConsistentRigidSection => "consistent",
+        }
+    }
+
+    /// How the tip body's load enters the static solve (`free_section_traction` or
+    /// `rigid_section`, as in requests and results); `None` for the analytic tension.
+    pub fn tip_load_introduction(self) -> Option<&'static str> {
+        match self {
+            Prestress::Analytic => None,
+            Prestress::Consistent => Some("free_section_traction"),
+            Prestress::ConsistentRigidSection => Some("rigid_section"),
         }
     }
 }
@@ -105,6 +123,51 @@ pub struct SpinningSystem<'a> {
     pub(crate) tip: Option<TipCondensation>,
     /// Time spent on the prestress (static solve and stress integrals for `consistent`) [s].
     pub prestress_seconds: f64,
+    /// `K_2`'s parts, for the sensitivity of each mode to them (`post/sensitivity.rs`).
+    pub(crate) k2_parts: SpinStiffnessParts,
+}
+
+/// The parts of the spin-dependent stiffness `Omega^2 K_2`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SpinStiffnessPart {
+    /// The boom's prestress geometric stiffness (with the rigid-link term when the tip load
+    /// goes through the rigid end section: the two are one stress field's).
+    Prestress,
+    /// The boom's spin softening `-Omega^2 <rho F F> (I - n n^T)`.
+    SpinSoftening,
+    /// The tip body's softening and centrifugal rotational stiffening.
+    TipBody,
+}
+
+impl SpinStiffnessPart {
+    /// Every part.
+    pub const ALL: [SpinStiffnessPart; 3] = [
+        SpinStiffnessPart::Prestress,
+        SpinStiffnessPart::SpinSoftening,
+        SpinStiffnessPart::TipBody,
+    ];
+
+    /// `prestress`, `spin_softening` or `tip_body`, as in results.
+    pub fn name(self) -> &'static str {
+        match self {
+            SpinStiffnessPart::Prestress => "prestress",
+            SpinStiffnessPart::SpinSoftening => "spin_softening",
+            SpinStiffnessPart::TipBody => "tip_body",
+        }
+    }
+}
+
+/// The parts of `K_2` (per `Omega^2`, on the system's DOFs): the boom's prestress geometric
+/// stiffness (with the rigid-link term of [`Prestress::ConsistentRigidSection`]), the tip
+/// body's centrifugal terms on its masters; the boom's spin softening is the rest.
+pub(crate) struct SpinStiffnessParts {
+    /// The prestress's geometric stiffness.
+    pub prestress: Csc,
+    /// The rigid-link term of the fitting's reactions (masters' rotation block), zero unless
+    /// the load goes through the rigid section.
+    pub rigid_link: Matrix6<f64>,
+    /// The body's softening and rotational stiffening on its masters.
+    pub tip_body: Option<Matrix6<f64>>,
 }
 
 /// The body's spin-dependent matrices on its 6 master DOFs.
@@ -136,38 +199,67 @@ impl<'a> SpinningSystem<'a> {
         let axis = setup.hub.unit_axis();
         let r0 = setup.hub.base_radius_m;
         let tip_radius = r0 + model.spec.length_m;
-        let (mut k2, g1) = softening_and_coriolis(model, &axis);
+        let (softening, g1) = softening_and_coriolis(model, &axis);
+        let mut prestress = model.pattern.zeros();
+        let mut rigid_link = Matrix6::zeros();
 
         let t0 = Instant::now();
-        match setup.prestress {
-            Prestress::Analytic => {
+        let body_load = setup
+            .tip
+            .map(|b| b.centrifugal_load_per_omega2(&axis, tip_radius));
+        match (setup.prestress, &body_load) {
+            (Prestress::Analytic, _) => {
                 // The body's radial pull is the y component of its centrifugal load.
-                let tip_pull = setup
-                    .tip
-                    .map_or(0.0, |b| b.centrifugal_load_per_omega2(&axis, tip_radius)[1]);
-                add_analytic_geometric(model, &axis, r0, tip_pull, &mut k2);
+                let tip_pull = body_load.map_or(0.0, |f| f[1]);
+                add_analytic_geometric(model, &axis, r0, tip_pull, &mut prestress);
             }
-            Prestress::Consistent => {
-                let body_load = setup
-                    .tip
-                    .map(|b| b.centrifugal_load_per_omega2(&axis, tip_radius));
-                add_consistent_geometric(model, &axis, r0, body_load.as_ref(), par, &mut k2)?;
+            (Prestress::ConsistentRigidSection, Some(fm)) => {
+                rigid_link =
+                    add_rigid_section_geometric(model, &axis, r0, fm, par, &mut prestress)?;
+            }
+            (Prestress::Consistent | Prestress::ConsistentRigidSection, _) => {
+                add_consistent_geometric(
+                    model,
+                    &axis,
+                    r0,
+                    body_load.as_ref(),
+                    par,
+                    &mut prestress,
+                )?;
             }
         }
         let prestress_seconds = t0.elapsed().as_secs_f64();
+        let k2: Vec<f64> = softening
+            .iter()
+            .zip(&prestress)
+            .map(|(a, b)| a + b)
+            .collect();
 
         let k2 = model.pattern.to_sparse_pruned(&k2);
+        let prestress = model.pattern.to_sparse_pruned(&prestress);
         let g1 = model.pattern.to_sparse_pruned(&g1);
         let tip = setup.tip.map(|_| TipCondensation::new(model));
         let body = setup.tip.map(|b| BodyMatrices::of(&b, &axis, tip_radius));
-        let (stiffness, mass, k2, g1) = match (&tip, &body) {
+        let (stiffness, mass, k2, g1, prestress) = match (&tip, &body) {
             (Some(t), Some(b)) => (
                 t.condense(&model.stiffness, None, true),
                 t.condense(&model.mass, Some(&b.mass), false),
-                t.condense(&k2, Some(&b.k2), false),
+                t.condense(&k2, Some(&(b.k2 + rigid_link)), false),
                 t.condense(&g1, Some(&b.g1), false),
+                t.condense(&prestress, None, false),
             ),
-            _ => (model.stiffness.clone(), model.mass.clone(), k2, g1),
+            _ => (
+                model.stiffness.clone(),
+                model.mass.clone(),
+                k2,
+                g1,
+                prestress,
+            ),
+        };
+        let k2_parts = SpinStiffnessParts {
+            prestress,
+            rigid_link,
+            tip_body: body.as_ref().map(|b| b.k2),
         };
         Ok(SpinningSystem {
             model,
@@ -178,6 +270,7 @@ impl<'a> SpinningSystem<'a> {
             g1,
             tip,
             prestress_seconds,
+            k2_parts,
         })
     }
 
@@ -220,6 +313,64 @@ impl<'a> SpinningSystem<'a> {
             }
         }
         Err(last.unwrap_or(EigenError::NotPositiveDefinite { shift: opts.shift }))
+    }
+
+    /// Scales one part of `K_2` by `factor` (what the sensitivity of
+    /// `post/sensitivity.rs` linearizes; checked against it by finite differences in
+    /// `tests/validation_near_cancellation.rs`).
+    pub fn scale_spin_part(
+        &mut self,
+        part: SpinStiffnessPart,
+        factor: f64,
+    ) -> Result<(), PatternMismatch> {
+        let n = self.dim();
+        let masters = |b: &Matrix6<f64>| -> Csc {
+            let first = n - 6;
+            let t: Vec<Triplet<usize, usize, f64>> = (0..36)
+                .map(|k| Triplet::new(first + k / 6, first + k % 6, b[(k / 6, k % 6)]))
+                .collect();
+            Csc::try_new_from_triplets(n, n, &t)
+                .unwrap_or_else(|_| unreachable!("indices are in range by construction"))
+        };
+        let parts = &mut self.k2_parts;
+        let link = self.tip.as_ref().map(|_| masters(&parts.rigid_link));
+        let body = match (&self.tip, &parts.tip_body) {
+            (Some(_), Some(b)) => Some(masters(b)),
+            _ => None,
+        };
+        let d = factor - 1.0;
+        let mut terms: Vec<(f64, &Csc)> = Vec::new();
+        match part {
+            SpinStiffnessPart::Prestress => {
+                terms.push((d, &parts.prestress));
+                terms.extend(link.iter().map(|l| (d, l)));
+            }
+            SpinStiffnessPart::TipBody => terms.extend(body.iter().map(|b| (d, b))),
+            SpinStiffnessPart::SpinSoftening => {
+                // Softening = K_2 - prestress - link - body.
+                terms.push((-d, &parts.prestress));
+                terms.extend(link.iter().map(|l| (-d, l)));
+                terms.extend(body.iter().map(|b| (-d, b)));
+            }
+        }
+        let mut k2 = combine(&self.k2, &terms)?;
+        if part == SpinStiffnessPart::SpinSoftening {
+            k2 = combine(&k2, &[(d, &self.k2)])?;
+        }
+        self.k2 = k2;
+        match part {
+            SpinStiffnessPart::Prestress => {
+                parts.prestress = combine(&parts.prestress, &[(d, &parts.prestress)])?;
+                parts.rigid_link *= factor;
+            }
+            SpinStiffnessPart::TipBody => {
+                if let Some(b) = parts.tip_body.as_mut() {
+                    *b *= factor;
+                }
+            }
+            SpinStiffnessPart::SpinSoftening => {}
+        }
+        Ok(())
     }
 
     /// A system vector on the model's free DOFs (the tip node's coefficients restored).

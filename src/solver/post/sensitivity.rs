@@ -1,0 +1,155 @@
+//! How much a mode's frequency hinges on the spin-dependent stiffness (docs/theory.md
+//! section 7.8).
+//!
+//! `K(Omega) = K_e + Omega^2 K_2` with `K_2` the sum of three parts: the boom's prestress
+//! geometric stiffness (the tension's Wagner stiffening of torsion among it), the boom's spin
+//! softening and the tip body's centrifugal terms. Scale one part by `s`; for a stable pair
+//! `lambda = i w` of `(lambda^2 M + lambda Omega G_1 + K) x = 0`, `x^H (.) x` gives
+//! `-w^2 m + w Omega g + k = 0` (`m = x^H M x`, `g = i x^H G_1 x` real, `k = x^H K x`), and
+//! since the gyroscopic problem's left eigenvector is the right one conjugated, the first
+//! variation is exact to first order:
+//!
+//! `d ln w / d ln s = Omega^2 x^H K_part x / (w (2 w m - Omega g))`
+//!
+//! (without Coriolis `1/2 Omega^2 k_part / k`). When large parts of opposite sign nearly
+//! cancel (a heavy tip box wide along the spin axis: its negative centrifugal torsional
+//! stiffness against the tension's stiffening), a small relative error in one part moves the
+//! frequency by many times as much: that is the figure reported per mode.
+
+use crate::solver::linalg::sparse::{dense_transpose_times, sparse_times};
+use crate::solver::qep::dense::QepMode;
+use crate::solver::qep::reduced::ReducedBasis;
+use crate::solver::spinning::system::{SpinStiffnessPart, SpinningSystem};
+use faer::{c64, Mat, Par};
+
+/// The sensitivity of one mode's frequency to the spin-dependent stiffness.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpinSensitivity {
+    /// `d ln f / d ln s` with `s` scaling all of `K_2`.
+    pub total: f64,
+    /// The part with the largest `|d ln f / d ln s_part|`.
+    pub largest_part: SpinStiffnessPart,
+    /// Its `d ln f / d ln s_part`: a 1 % error in that part moves the frequency by this many
+    /// per cent.
+    pub largest_part_sensitivity: f64,
+    /// That part's stiffness over the mode's net stiffness, `Omega^2 x^H K_part x / x^H
+    /// K(Omega) x`.
+    pub largest_part_over_net: f64,
+    /// `d ln f / d ln s_part` of every part, in [`SpinStiffnessPart::ALL`] order.
+    pub parts: [f64; 3],
+}
+
+/// The parts of `K_2` projected on a reduced basis (`r x r`; the softening is the rest).
+pub struct ReducedSpinParts {
+    prestress: Mat<f64>,
+    tip_body: Mat<f64>,
+}
+
+impl ReducedSpinParts {
+    /// `V^T K_part V` of the system's parts (one sparse product with the basis).
+    pub fn for_basis(sys: &SpinningSystem<'_>, rb: &ReducedBasis, par: Par) -> Self {
+        let parts = &sys.k2_parts;
+        let v = rb.v.as_ref();
+        let prestress =
+            dense_transpose_times(v, sparse_times(&parts.prestress, v, par).as_ref(), par);
+        let r = rb.len();
+        let n = v.nrows();
+        // Master block: the body's terms and the rigid link, on the system's last 6 DOFs.
+        let masters = |b: &nalgebra::Matrix6<f64>| {
+            Mat::from_fn(r, r, |i, j| {
+                let mut s = 0.0;
+                for a in 0..6 {
+                    for c in 0..6 {
+                        s += v[(n - 6 + a, i)] * b[(a, c)] * v[(n - 6 + c, j)];
+                    }
+                }
+                s
+            })
+        };
+        let (prestress, tip_body) = match (&sys.tip, &parts.tip_body) {
+            (Some(_), Some(body)) => (&prestress + masters(&parts.rigid_link), masters(body)),
+            _ => (prestress, Mat::zeros(r, r)),
+        };
+        ReducedSpinParts {
+            prestress,
+            tip_body,
+        }
+    }
+
+    /// The sensitivity of a stable reduced pair at `spin_rad_s`; `None` for a divergent or
+    /// fluttering pair (no frequency to move) or at rest.
+    pub fn sensitivity(
+        &self,
+        rb: &ReducedBasis,
+        spin_rad_s: f64,
+        coriolis: bool,
+        mode: &QepMode,
+        stable: bool,
+    ) -> Option<SpinSensitivity> {
+        let w = mode.omega();
+        if !stable || w <= 0.0 || spin_rad_s == 0.0 {
+            return None;
+        }
+        let y = &mode.vector;
+        let form = |a: &Mat<f64>| hermitian_form(a, y);
+        let m = form(&rb.m);
+        let g = if coriolis {
+            // i y^H G y for a real skew G: -2 re^T G im.
+            -2.0 * bilinear_parts(&rb.g1, y)
+        } else {
+            0.0
+        };
+        let denom = w * (2.0 * w * m - spin_rad_s * g);
+        let w2 = spin_rad_s * spin_rad_s;
+        let k2 = form(&rb.k2);
+        let net = form(&rb.ke) + w2 * k2;
+        if denom <= 0.0 || !denom.is_finite() {
+            return None;
+        }
+        let prestress = form(&self.prestress);
+        let tip_body = form(&self.tip_body);
+        let stiffness = [prestress, k2 - prestress - tip_body, tip_body];
+        let parts = stiffness.map(|k| w2 * k / denom);
+        let (i, largest) = parts
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+            .map_or((0, 0.0), |(i, s)| (i, *s));
+        Some(SpinSensitivity {
+            total: w2 * k2 / denom,
+            largest_part: SpinStiffnessPart::ALL[i],
+            largest_part_sensitivity: largest,
+            largest_part_over_net: w2 * stiffness[i] / net,
+            parts,
+        })
+    }
+}
+
+/// `y^H A y` for a real symmetric `A`.
+fn hermitian_form(a: &Mat<f64>, y: &[c64]) -> f64 {
+    let r = y.len();
+    let mut s = 0.0;
+    for i in 0..r {
+        let (mut re, mut im) = (0.0, 0.0);
+        for (j, yj) in y.iter().enumerate() {
+            re += a[(i, j)] * yj.re;
+            im += a[(i, j)] * yj.im;
+        }
+        s += y[i].re * re + y[i].im * im;
+    }
+    s
+}
+
+/// `re^T A im` of a complex vector.
+fn bilinear_parts(a: &Mat<f64>, y: &[c64]) -> f64 {
+    let r = y.len();
+    let mut s = 0.0;
+    for i in 0..r {
+        let mut acc = 0.0;
+        for (j, yj) in y.iter().enumerate() {
+            acc += a[(i, j)] * yj.im;
+        }
+        s += y[i].re * acc;
+    }
+    s
+}
