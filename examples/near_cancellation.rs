@@ -31,6 +31,8 @@ const ALONG_X_M: [f64; 3] = [0.02, 0.025, 0.03];
 /// The first torsion frequency [Hz] at each spin, and the sensitivity the result reports.
 struct Curve {
     f_hz: Vec<Option<f64>>,
+    /// The lowest divergence speed up to 40 rad/s [rad/s].
+    divergence_rad_s: Option<f64>,
     sensitivity: Vec<Option<(f64, String)>>,
 }
 
@@ -67,13 +69,16 @@ fn cuf(req: &AnalysisRequest) -> Curve {
     let res = run(req).expect("run");
     let mut curve = Curve {
         f_hz: Vec::new(),
+        divergence_rad_s: res.critical_speeds.divergence.first().map(|d| d.spin_rad_s),
         sensitivity: Vec::new(),
     };
     for p in &res.spin_points {
+        // The first torsion mode; a divergent one has no frequency.
         let t = p
             .modes
             .iter()
-            .find(|m| m.class.dominant == "torsion" && m.real_part_rad_s.abs() < 1e-9);
+            .find(|m| m.class.dominant == "torsion")
+            .filter(|m| m.real_part_rad_s.abs() < 1e-9);
         curve.f_hz.push(t.map(|m| m.frequency_hz));
         curve.sensitivity.push(t.and_then(|m| {
             m.spin_stiffness_sensitivity
@@ -116,10 +121,10 @@ fn main() {
         );
         let header: Vec<String> = SPINS.iter().map(|w| format!("{w} rad/s")).collect();
         println!(
-            "| model | mesh | {} | d ln f / d ln s_part at 40 rad/s |",
+            "| model | mesh | {} | divergence [rad/s] | d ln f / d ln s_part at 40 rad/s |",
             header.join(" | ")
         );
-        println!("|---|---|{}---|", "---|".repeat(SPINS.len()));
+        println!("|---|---|{}---|---|", "---|".repeat(SPINS.len()));
         for (intro, name) in [
             (
                 TipLoadIntroduction::FreeSectionTraction,
@@ -139,7 +144,10 @@ fn main() {
                     .cloned()
                     .flatten()
                     .map_or("-".to_string(), |(v, p)| format!("{v:+.2} ({p})"));
-                println!("| {name} | {mesh} | {} | {sens} |", f.join(" | "));
+                let div = c
+                    .divergence_rad_s
+                    .map_or("-".to_string(), |d| format!("{d:.4}"));
+                println!("| {name} | {mesh} | {} | {div} | {sens} |", f.join(" | "));
             }
         }
         for elements in [40, 160] {
@@ -152,8 +160,11 @@ fn main() {
                 .map_or("-".to_string(), |(tip, boom)| {
                     format!("{boom:+.2} (boom: tension, Wagner), {tip:+.2} (tip_body)")
                 });
+            let div =
+                vlasov::divergence_speed([ALONG_Y_M, lx, ALONG_Z_M], MASS_RATIO, elements, 40.0)
+                    .map_or("-".to_string(), |d| format!("{d:.4}"));
             println!(
-                "| (c) Vlasov | {elements} Hermite | {} | {s40} |",
+                "| (c) Vlasov | {elements} Hermite | {} | {div} | {s40} |",
                 f.join(" | ")
             );
         }

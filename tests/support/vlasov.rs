@@ -68,16 +68,19 @@ pub fn arc() -> Arc {
     }
 }
 
-/// The first torsion frequency [Hz] at each spin (None when it diverged) of a box with edges
-/// `[y, x, z]` [m] of `mass_ratio` times the boom's mass, flush on the boom axis, with its
-/// `d ln f / d ln s` for the tip body's centrifugal terms and for the boom's (tension, Wagner,
-/// softening and section stress).
-pub fn vlasov(
+/// The reduced model's matrices on the kept DOFs: `(K_e, K_2, the tip body's part of K_2, M,
+/// the kept DOFs)`.
+fn assemble(
     box_m: [f64; 3],
     mass_ratio: f64,
-    spins_rad_s: &[f64],
     elements: usize,
-) -> (Vec<Option<f64>>, Vec<Option<(f64, f64)>>) {
+) -> (
+    DMatrix<f64>,
+    DMatrix<f64>,
+    DMatrix<f64>,
+    DMatrix<f64>,
+    Vec<usize>,
+) {
     let s = arc();
     let g = E / (2.0 * (1.0 + NU));
     let mpl = RHO * s.area;
@@ -170,7 +173,45 @@ pub fn vlasov(
     let keep: Vec<usize> = (4..n).filter(|&i| i != tip + 3).collect();
     let sub =
         |a: &DMatrix<f64>| DMatrix::from_fn(keep.len(), keep.len(), |i, j| a[(keep[i], keep[j])]);
-    let (ke, k2, kb, mm) = (sub(&ke), sub(&k2), sub(&kb), sub(&mm));
+    (sub(&ke), sub(&k2), sub(&kb), sub(&mm), keep)
+}
+
+/// The lowest spin rate below `max_rad_s` where the reduced model's `K(Omega)` becomes
+/// singular (bisection to 1e-9 rad/s), if any.
+pub fn divergence_speed(
+    box_m: [f64; 3],
+    mass_ratio: f64,
+    elements: usize,
+    max_rad_s: f64,
+) -> Option<f64> {
+    let (ke, k2, _, _, _) = assemble(box_m, mass_ratio, elements);
+    let definite = |om: f64| (&ke + &k2 * (om * om)).cholesky().is_some();
+    if definite(max_rad_s) {
+        return None;
+    }
+    let (mut lo, mut hi) = (0.0, max_rad_s);
+    while hi - lo > 1e-9 {
+        let mid = 0.5 * (lo + hi);
+        if definite(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Some(0.5 * (lo + hi))
+}
+
+/// The first torsion frequency [Hz] at each spin (None when it diverged) of a box with edges
+/// `[y, x, z]` [m] of `mass_ratio` times the boom's mass, flush on the boom axis, with its
+/// `d ln f / d ln s` for the tip body's centrifugal terms and for the boom's (tension, Wagner,
+/// softening and section stress).
+pub fn vlasov(
+    box_m: [f64; 3],
+    mass_ratio: f64,
+    spins_rad_s: &[f64],
+    elements: usize,
+) -> (Vec<Option<f64>>, Vec<Option<(f64, f64)>>) {
+    let (ke, k2, kb, mm, keep) = assemble(box_m, mass_ratio, elements);
     let chol = mm.clone().cholesky().expect("mass is positive definite");
     let linv = chol.l().try_inverse().expect("invertible");
     let mut freqs = Vec::new();
