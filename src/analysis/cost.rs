@@ -208,6 +208,9 @@ pub fn estimate(req: &AnalysisRequest) -> Cost {
         matrices,
     };
     after_basis(&mut t, req, &sh, &sizes);
+    if req.output.error_estimate {
+        error_estimate(&mut t, req, wanted);
+    }
     let mut stages = t.stages;
     stages.sort_by(|a, b| b.1.total_cmp(&a.1));
     Cost {
@@ -312,6 +315,41 @@ fn after_basis(t: &mut Tally, req: &AnalysisRequest, sh: &Shape, z: &Sizes) {
     }
 }
 
+/// The error estimate (`analysis::accuracy`): each coarser model (Taylor order N - 1, half
+/// the elements) is three Galerkin products `P^T (A P)` (`P` has at most `k` entries per row
+/// for the mesh, one for the order; six times that at the tip masters), then at each of the
+/// two check spin rates one factorization and one solve per mode, and the projections; the
+/// run's modes there are lifted from the reduced basis (`n r wanted` each).
+fn error_estimate(t: &mut Tally, req: &AnalysisRequest, wanted: f64) {
+    let mut coarser = Vec::new();
+    if req.model.expansion.order >= 2 {
+        let mut lower = req.clone();
+        lower.model.expansion.order -= 1;
+        coarser.push((Shape::of(&lower), 1.0));
+    }
+    if req.model.elements.count >= 2 {
+        let mut merged = req.clone();
+        merged.model.elements.count = req.model.elements.count.div_ceil(2);
+        let k = element_kind(req.model.elements.kind).nodes() as f64;
+        coarser.push((Shape::of(&merged), k));
+    }
+    let sh = Shape::of(req);
+    let checks = 2.0;
+    let r = sh.n.min(4.0 * (wanted + 4.0));
+    let mut f = Flops {
+        dense: checks * 2.0 * sh.n * r * wanted,
+        solve: checks * 2.0 * sh.nnz_k * wanted,
+        ..Flops::default()
+    };
+    for (c, per_row) in coarser {
+        f.factor += checks * c.factor_flops;
+        f.solve += checks * (wanted * c.solve_flops() + 4.0 * c.nnz_k * wanted);
+        f.dense += checks * 4.0 * c.n * wanted * wanted;
+        f.scalar += 3.0 * 2.0 * per_row * per_row * sh.nnz_k;
+    }
+    t.add("error estimate", f);
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -347,5 +385,16 @@ mod tests {
         assert!(more_modes.work_seconds > more_points.work_seconds);
         assert!(more_modes.memory_bytes > base.memory_bytes);
         assert_eq!(base.dofs, 5040);
+    }
+
+    #[test]
+    fn the_error_estimate_is_counted_and_can_be_turned_off() {
+        let mut req = paper_preset();
+        let on = estimate(&req);
+        assert!(on.stages.iter().any(|s| s.0 == "error estimate" && s.1 > 0.0));
+        req.output.error_estimate = false;
+        let off = estimate(&req);
+        assert!(off.work_seconds < on.work_seconds);
+        assert!(!off.stages.iter().any(|s| s.0 == "error estimate"));
     }
 }

@@ -5,6 +5,7 @@
 //! Data flow: [`request`] -> [`validate`] -> `plan` (the request in solver terms) -> [`run`]
 //! (the stages) -> `report` and `notes` (the [`result`]).
 
+mod accuracy;
 pub mod cost;
 mod notes;
 mod plan;

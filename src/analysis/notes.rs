@@ -2,7 +2,7 @@
 //! built from the values of this run.
 
 use super::plan::Plan;
-use super::result::{CriticalSpeeds, Stability};
+use super::result::{CriticalSpeeds, ErrorEstimateFacts, Stability};
 use super::run::{Basis, Critical, RESIDUAL_TOLERANCE};
 use crate::solver::{
     BeamModel, CentrifugalStatics, ElementKind, Prestress, SpinningSystem, TipBody,
@@ -291,6 +291,45 @@ pub(crate) fn notes(
         notes.push(Note::Linearization(*l));
     }
     notes.into_iter().map(|n| n.to_string()).collect()
+}
+
+/// The error estimate's sentence: the largest estimate, its mode and spin rate, and what
+/// it rests on (docs/theory.md section 6.7).
+pub(crate) fn error_estimate(e: &ErrorEstimateFacts) -> String {
+    let mut from = Vec::new();
+    if let Some(order) = e.lower_order {
+        from.push(format!("Taylor order {order}"));
+    }
+    if let Some(elements) = e.coarser_elements {
+        from.push(format!("{elements} elements (neighbours merged)"));
+    }
+    let spins = e
+        .check_spins_rad_s
+        .iter()
+        .map(|s| format!("{s}"))
+        .collect::<Vec<_>>()
+        .join(" and ");
+    if e.largest_mode_index == 0 {
+        return format!(
+            "Error estimate: no reported mode has one (divergent modes only, or no coarser \
+             model: {}).",
+            if from.is_empty() { "order 1 on one element".to_string() } else { from.join(", ") }
+        );
+    }
+    format!(
+        "Error estimate (discretization only, not the modelling): the largest is {:.3} % \
+         ({:.2e} Hz) on mode {} ({}) at {} rad/s, from the coarser models {} solved at {} \
+         rad/s; each frequency's error_estimate says how stiff it is expected to be. It \
+         bounded the difference from converged models (N = 10, 80 elements) on the paper's \
+         configurations (docs/validation.md).",
+        100.0 * e.largest_relative,
+        e.largest_hz,
+        e.largest_mode_index,
+        e.largest_label,
+        e.largest_spin_rad_s,
+        from.join(" and "),
+        spins
+    )
 }
 
 /// The tip body's own centrifugal torsional stiffness about the boom axis, per `Omega^2`.

@@ -133,12 +133,23 @@ pub fn model_spec(req: &AnalysisRequest) -> ModelSpec {
         elements: req.model.elements.count,
         element_kind: element_kind(req.model.elements.kind),
         grading: match req.model.elements.grading {
+            GradingInput::Auto if has_tip_body(req) => Grading::Ends,
+            GradingInput::Auto => Grading::Root,
             GradingInput::Root => Grading::Root,
             GradingInput::Uniform => Grading::Uniform,
+            GradingInput::Ends => Grading::Ends,
         },
         quadrature_refinement: 0,
         poisson_locking_fix: req.model.poisson_locking_fix,
     }
+}
+
+/// Whether the request attaches a tip body (a tip load of positive mass, as [`tip_body`]).
+fn has_tip_body(req: &AnalysisRequest) -> bool {
+    req.tip_load
+        .as_ref()
+        .and_then(|t| t.mass_kg.or(t.mass_ratio))
+        .is_some_and(|m| m > 0.0)
 }
 
 /// The solver's element kind of a request's.

@@ -1,6 +1,7 @@
 //! The result assembled from the driver's stages: solver values converted into the result
 //! schema (`From` conversions), then the notes.
 
+use super::accuracy::Accuracy;
 use super::notes;
 use super::plan::Plan;
 use super::result::*;
@@ -27,18 +28,26 @@ pub(crate) fn result(
     statics: &CentrifugalStatics,
     mode_shapes: Vec<ModeShapeSet>,
     timings: Timings,
+    accuracy: Option<&Accuracy>,
 ) -> AnalysisResult {
-    let spin_points: Vec<SpinPoint> = (0..sweep.points.len())
+    let mut spin_points: Vec<SpinPoint> = (0..sweep.points.len())
         .map(|p| spin_point(sweep, p))
         .collect();
+    if let Some(a) = accuracy {
+        a.annotate(&mut spin_points);
+    }
+    let error_estimate = accuracy.map(|a| a.facts(&spin_points));
     let branches = branches(sweep, &spin_points);
     let critical_speeds = critical_speeds(critical, sweep, &branches);
     let linearization = notes::linearization(sys.model, statics);
-    let notes = notes::notes(plan, sys, basis, critical, &critical_speeds, &linearization);
+    let mut notes = notes::notes(plan, sys, basis, critical, &critical_speeds, &linearization);
+    notes.extend(error_estimate.as_ref().map(notes::error_estimate));
     let static_response = static_response(statics, linearization.is_some());
+    let mut model = model_facts(plan, sys, basis, sweep, timings);
+    model.error_estimate = error_estimate;
     AnalysisResult {
         solver_version: SOLVER_VERSION.to_string(),
-        model: model_facts(plan, sys, basis, sweep, timings),
+        model,
         spin_points,
         branches,
         critical_speeds,
@@ -116,6 +125,7 @@ fn model_facts(
             }
         ),
         timings_s: timings,
+        error_estimate: None,
     }
 }
 
@@ -167,6 +177,7 @@ impl From<&BeamModel> for ElementFacts {
             grading: match model.spec.grading {
                 Grading::Root => "root",
                 Grading::Uniform => "uniform",
+                Grading::Ends => "ends",
             }
             .to_string(),
             nodes: model.mesh.nodes(),
@@ -242,6 +253,7 @@ fn spin_point(sweep: &Sweep, p: usize) -> SpinPoint {
                 branch: sweep.branch[p][k],
                 residual: point.residuals[k],
                 class: ModeClassResult::of(&sweep.classes[p][k], sweep.ordinals[p][k]),
+                error_estimate: None,
             })
             .collect(),
     }

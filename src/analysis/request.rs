@@ -220,13 +220,19 @@ pub enum ElementKindInput {
     B4,
 }
 
-/// `root`: element ends at `L (e / n)^2`, short elements at the clamp; `uniform`: equal.
+/// `auto` (default): `ends` with a tip body, `root` without; `root`: element ends at
+/// `L (e / n)^2`, short elements at the clamp; `uniform`: equal; `ends`: short elements at
+/// both ends (`2 L (e / n)^2` up to the middle, mirrored): a tip body's rigid end section
+/// restrains warping as the clamp does (docs/validation.md, "Tip body: convergence with the
+/// mesh").
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum GradingInput {
     #[default]
+    Auto,
     Root,
     Uniform,
+    Ends,
 }
 
 /// `auto`: dense reference below a small size, sparse shift-invert Lanczos above it.
@@ -252,6 +258,10 @@ pub struct OutputInput {
     /// Mode-shape meshes in the result; absent: none (the service computes them on demand).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mode_shapes: Option<ModeShapeOutput>,
+    /// An error estimate per reported frequency from two coarser models (Taylor order N - 1,
+    /// half the elements) at the lowest and highest spin rate (docs/theory.md section 6.7).
+    #[serde(default = "default_true")]
+    pub error_estimate: bool,
 }
 
 fn default_engine_orders() -> Vec<u32> {
@@ -268,6 +278,7 @@ impl Default for OutputInput {
             modes: default_modes(),
             engine_orders: default_engine_orders(),
             mode_shapes: None,
+            error_estimate: true,
         }
     }
 }

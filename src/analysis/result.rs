@@ -39,6 +39,51 @@ pub struct ModelFacts {
     /// Algorithm used for the eigenvalues.
     pub eigen_solver: String,
     pub timings_s: Timings,
+    /// How the frequencies' error estimates were made and the largest of them (absent when
+    /// `output.error_estimate` is false, and in results made before it was reported).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error_estimate: Option<ErrorEstimateFacts>,
+}
+
+/// The error estimate of a run (docs/theory.md section 6.7): the undamped frequencies of two
+/// coarser models that are exact subspaces of the run's (Taylor order N - 1; neighbouring
+/// elements merged pairwise) at the check spin rates, against the run's, index by index.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct ErrorEstimateFacts {
+    /// The spin rates the coarser models were solved at: the lowest and the highest of the
+    /// sweep [rad/s]. Every sweep point takes, per mode index, the larger of their values.
+    pub check_spins_rad_s: Vec<f64>,
+    /// The coarser Taylor order, N - 1 (absent at N = 1: no order part).
+    pub lower_order: Option<usize>,
+    /// The coarser mesh's element count, ceil(n / 2) (absent on one element: no mesh part).
+    pub coarser_elements: Option<usize>,
+    /// The largest relative estimate over the reported modes.
+    pub largest_relative: f64,
+    /// The same in Hz [Hz].
+    pub largest_hz: f64,
+    /// Its mode index (1-based; 0 when no mode has an estimate).
+    pub largest_mode_index: usize,
+    /// Its spin rate [rad/s].
+    pub largest_spin_rad_s: f64,
+    /// Its mode's class label.
+    pub largest_label: String,
+    /// Wall time of the estimate [s].
+    pub seconds: f64,
+}
+
+/// The estimated discretization error of one reported frequency.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct ErrorEstimate {
+    /// `order_relative + mesh_relative`: the estimated relative error of `frequency_hz`
+    /// (the model is stiff: the converged frequency is expected lower).
+    pub relative: f64,
+    /// `relative * frequency_hz` [Hz].
+    pub hz: f64,
+    /// `(f^{N-1} - f) / f`, Taylor order N - 1 against the run's N (absent at N = 1).
+    pub order_relative: Option<f64>,
+    /// `(f^{n/2} - f) / f`, the mesh with neighbouring elements merged against the run's
+    /// (absent on one element).
+    pub mesh_relative: Option<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
@@ -112,6 +157,9 @@ pub struct Timings {
     /// Static deflection and root reactions at the top spin rate.
     #[serde(default)]
     pub statics: f64,
+    /// The error estimate (coarser models at the check spin rates).
+    #[serde(default)]
+    pub error_estimate: f64,
     pub total: f64,
 }
 
@@ -135,6 +183,10 @@ pub struct ModeResult {
     /// Relative eigen-residual `|K phi - w^2 M phi| / (|K phi| + w^2 |M phi|)`.
     pub residual: f64,
     pub class: ModeClassResult,
+    /// Estimated discretization error of `frequency_hz` (absent for a divergent mode, when
+    /// `output.error_estimate` is false, and in results made before it was reported).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error_estimate: Option<ErrorEstimate>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]

@@ -4,8 +4,10 @@
 //! `Plan` (the request in solver terms) -> [`build_model`] (`BeamModel`) ->
 //! [`spinning_system`] (`SpinningSystem`, with the prestress) -> [`reduced_basis`] (`Basis`) ->
 //! [`sweep`] (`Sweep`: points, branches, classes) -> [`critical_speeds`] (`Critical`) ->
+//! centrifugal statics -> the error estimate (`super::accuracy`, coarser models) ->
 //! [`mode_shapes`] -> [`super::report`] (the result).
 
+use super::accuracy::error_estimate;
 use super::plan::Plan;
 use super::report::{self, Timings};
 use super::request::{AnalysisRequest, ModeShapeOutput};
@@ -167,6 +169,18 @@ fn run_stages(
     let t_statics = Instant::now();
     let statics = centrifugal_statics(&sys, plan.max_rate(), plan.eigen.par)?;
     let statics_seconds = t_statics.elapsed().as_secs_f64();
+    let accuracy = if req.output.error_estimate {
+        match error_estimate(&plan, &sys, &basis) {
+            Ok(a) => Some(a),
+            Err(e @ RunError::Cancelled { .. }) => return Err(e),
+            // An estimate that cannot be made (a coarser model's factorization or dense solve
+            // failing) does not take the answer with it: the result then has no
+            // `error_estimate` (docs/theory.md section 6.7).
+            Err(_) => None,
+        }
+    } else {
+        None
+    };
     let shapes = mode_shapes(&plan, &sys, &basis, &sweep)?;
     let timings = Timings {
         section_integrals: model.timings.section_seconds,
@@ -177,10 +191,19 @@ fn run_stages(
         sweep: sweep.seconds,
         critical_speeds: critical.seconds,
         statics: statics_seconds,
+        error_estimate: accuracy.as_ref().map_or(0.0, |a| a.seconds),
         total: t0.elapsed().as_secs_f64(),
     };
     Ok(report::result(
-        &plan, &sys, &basis, &sweep, &critical, &statics, shapes, timings,
+        &plan,
+        &sys,
+        &basis,
+        &sweep,
+        &critical,
+        &statics,
+        shapes,
+        timings,
+        accuracy.as_ref(),
     ))
 }
 

@@ -151,8 +151,10 @@ pub(super) fn check_section(c: &mut Checker, req: &AnalysisRequest) {
 /// count that would do.
 fn check_elements(c: &mut Checker, req: &AnalysisRequest, thinnest_m: f64) {
     let length = req.boom.length_m;
-    let graded = req.model.elements.grading == GradingInput::Root;
-    // Root grading: ends at L (e/n)^2, the last element L (2n - 1) / n^2.
+    let graded = req.model.elements.grading != GradingInput::Uniform;
+    // Root grading: ends at L (e/n)^2, the last element L (2n - 1) / n^2; `ends` grading:
+    // its longest (middle) element is 2 L (n - 1) / n^2 for even n and L (2n - 1) / n^2 for
+    // odd n, never longer.
     let longest = |n: f64| {
         if graded {
             length * (2.0 * n - 1.0) / (n * n)

@@ -73,6 +73,11 @@ pub enum Grading {
     /// Element ends at `y_e = L (e / n_e)^2`: short elements at the clamped root, where the
     /// restrained warping and Poisson contraction make a boundary layer (docs/theory.md section 3).
     Root,
+    /// Short elements at both ends, mirrored: `y_e = 2 L s^2` for `s = e / n_e <= 1/2` and
+    /// `L (1 - 2 (1 - s)^2)` above. For a tip body: its rigid end section restrains warping
+    /// and Poisson contraction as the clamp does, a second boundary layer
+    /// (docs/validation.md, "Tip body: convergence with the mesh").
+    Ends,
 }
 
 /// Element end stations along the boom [m], from 0 (root) to `length_m` (tip).
@@ -83,6 +88,8 @@ pub fn element_ends(length_m: f64, elements: usize, grading: Grading) -> Vec<f64
             match grading {
                 Grading::Uniform => length_m * s,
                 Grading::Root => length_m * s * s,
+                Grading::Ends if 2 * e <= elements => 2.0 * length_m * s * s,
+                Grading::Ends => length_m * (1.0 - 2.0 * (1.0 - s) * (1.0 - s)),
             }
         })
         .collect()
@@ -194,5 +201,21 @@ mod tests {
         assert_eq!(ends.len(), 21);
         assert!((ends[20] - 1.2).abs() < 1e-15);
         assert!(ends[1] - ends[0] < ends[20] - ends[19]);
+    }
+
+    #[test]
+    fn ends_grading_is_symmetric_and_monotone() {
+        for n in [1, 2, 7, 20] {
+            let ends = element_ends(1.2, n, Grading::Ends);
+            assert_eq!(ends[0], 0.0);
+            assert!((ends[n] - 1.2).abs() < 1e-15);
+            for e in 0..n {
+                assert!(ends[e + 1] > ends[e], "n = {n}: {ends:?}");
+                let (a, b) = (ends[e + 1] - ends[e], ends[n - e] - ends[n - e - 1]);
+                assert!((a - b).abs() < 1e-12, "n = {n}, e = {e}: {a} vs {b}");
+            }
+        }
+        let ends = element_ends(1.2, 20, Grading::Ends);
+        assert!((ends[1] - 2.0 * 1.2 / 400.0).abs() < 1e-15);
     }
 }

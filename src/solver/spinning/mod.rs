@@ -5,6 +5,7 @@
 //! Invariant: depends on [`crate::solver::discretization`] and [`crate::solver::linalg`];
 //! knows nothing of eigenproblems beyond the undamped solve at one spin rate.
 
+pub(crate) mod coarse;
 pub(crate) mod condense;
 pub(crate) mod prestress;
 pub(crate) mod rigid_body;

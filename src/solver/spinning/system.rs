@@ -202,24 +202,7 @@ impl<'a> SpinningSystem<'a> {
         spin_rad_s: f64,
         opts: &EigenOptions,
     ) -> Result<Modes, EigenError> {
-        let k = self.stiffness_at(spin_rad_s)?;
-        let mut last = None;
-        let omega2 = spin_rad_s * spin_rad_s;
-        let ladder = std::iter::once(0.0).chain((0..=MAX_SHIFT_STEPS).map(|k| 4f64.powi(k)));
-        for scale in ladder {
-            if scale > 0.0 && omega2 == 0.0 {
-                break;
-            }
-            let shifted = EigenOptions {
-                shift: opts.shift - scale * omega2,
-                ..*opts
-            };
-            match lowest_modes(&k, &self.mass, &shifted) {
-                Err(e @ EigenError::NotPositiveDefinite { .. }) => last = Some(e),
-                other => return other,
-            }
-        }
-        Err(last.unwrap_or(EigenError::NotPositiveDefinite { shift: opts.shift }))
+        undamped_modes_of(&self.stiffness, &self.k2, &self.mass, spin_rad_s, opts)
     }
 
     /// A system vector on the model's free DOFs (the tip node's coefficients restored).
@@ -234,6 +217,37 @@ impl<'a> SpinningSystem<'a> {
     pub fn tip_masters(&self, v: &[f64]) -> Option<Vector6<f64>> {
         self.tip.as_ref().map(|t| t.masters(v))
     }
+}
+
+/// Lowest modes of `(K_e + Omega^2 K_2) phi = w^2 M phi` for any matrices on one system's
+/// DOFs (`K_2`'s pattern inside `K_e`'s): the spinning system's, or a coarser Galerkin model
+/// of it ([`super::coarse`]). Beyond a divergence speed the solve is shifted below the negative
+/// eigenvalues (`-4^k Omega^2`, [`MAX_SHIFT_STEPS`]), which come out as `w^2 < 0`.
+pub(crate) fn undamped_modes_of(
+    stiffness: &Csc,
+    k2: &Csc,
+    mass: &Csc,
+    spin_rad_s: f64,
+    opts: &EigenOptions,
+) -> Result<Modes, EigenError> {
+    let omega2 = spin_rad_s * spin_rad_s;
+    let k = combine(stiffness, &[(omega2, k2)])?;
+    let mut last = None;
+    let ladder = std::iter::once(0.0).chain((0..=MAX_SHIFT_STEPS).map(|k| 4f64.powi(k)));
+    for scale in ladder {
+        if scale > 0.0 && omega2 == 0.0 {
+            break;
+        }
+        let shifted = EigenOptions {
+            shift: opts.shift - scale * omega2,
+            ..*opts
+        };
+        match lowest_modes(&k, mass, &shifted) {
+            Err(e @ EigenError::NotPositiveDefinite { .. }) => last = Some(e),
+            other => return other,
+        }
+    }
+    Err(last.unwrap_or(EigenError::NotPositiveDefinite { shift: opts.shift }))
 }
 
 /// Spin softening `-<rho F F> (I - n n^T)` and Coriolis `2 <rho F F> n~` (per `Omega^2`,

@@ -1,0 +1,475 @@
+//! Coarser models of a spinning system, obtained by Galerkin restriction instead of a new
+//! assembly (docs/theory.md section 6.7): the error estimate compares the system's undamped
+//! frequencies with theirs.
+//!
+//! Both coarser spaces are exact subspaces of the system's, so `A_c = P^T A P` for each of
+//! `K_e`, `M`, `K_2` *is* the coarser model (same section integrals, same prestress field,
+//! same tip body), and by the Courant-Fischer theorem each undamped frequency of the coarser
+//! model is an upper bound of the system's with the same index:
+//!
+//! * **Order N - 1.** The expansion is the hierarchical orthonormal Taylor basis (`F~ = L^-1 m`
+//!   with `L` lower-triangular, functions ordered by degree, `expansion.rs`): its first
+//!   `M' = N (N + 1) / 2` functions span exactly the monomials of degree `<= N - 1`. Keeping the
+//!   DOFs with `tau < M'` is TE N-1 (on TE N's section quadrature). The tip body's rigid end
+//!   section only moves the constant and linear functions (`tau < 3`), so its six master DOFs
+//!   are kept as they are.
+//! * **Half the elements.** Neighbouring elements merged pairwise (the last one alone when the
+//!   count is odd): a Lagrange polynomial on the union of two elements is one on each, so the
+//!   merged mesh's space lies in the system's; `P` interpolates the merged elements' shape
+//!   functions at the system's nodes. The element ends kept are every other one of the
+//!   system's, whatever the grading.
+
+use super::rigid_body::rigid_section_map;
+use super::system::SpinningSystem;
+use crate::solver::linalg::cholesky::SparseCholesky;
+use crate::solver::linalg::congruence::{congruence, symmetric_part};
+use crate::solver::linalg::pencil::EigenError;
+use crate::solver::linalg::sparse::{combine, dense_transpose_times, sparse_times, Csc};
+use faer::sparse::linalg::matmul::sparse_sparse_matmul;
+use faer::sparse::{SymbolicSparseColMat, Triplet};
+use faer::{Mat, MatRef, Par, Side};
+
+/// Interpolation weights below this are the round-off of a shape function at another node
+/// (exactly 0 in exact arithmetic; measured at most 4e-16 on B4): dropped from `P`.
+const SHAPE_ROUND_OFF: f64 = 1e-12;
+
+/// Which coarser space.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Coarsening {
+    /// The Taylor order one lower (the DOFs of the first `N (N + 1) / 2` functions).
+    Order {
+        /// The coarser order, `N - 1`.
+        order: usize,
+    },
+    /// Neighbouring elements merged pairwise.
+    Mesh {
+        /// Elements of the coarser mesh, `ceil(n_e / 2)`.
+        elements: usize,
+    },
+}
+
+/// Shifts tried, in units of `-Omega^2`, when the coarser `K(Omega)` is not positive definite
+/// (beyond a divergence speed): 1, 4, 16, ..., as the system's undamped solve does.
+const MAX_SHIFT_STEPS: i32 = 30;
+
+/// A coarser model of a spinning system: `P^T K_e P`, `P^T M P`, `P^T K_2 P`.
+pub struct CoarseSystem {
+    /// What was coarsened.
+    pub coarsening: Coarsening,
+    stiffness: Csc,
+    mass: Csc,
+    k2: Csc,
+    /// `P^T` (coarser DOFs x system DOFs).
+    pt: Csc,
+}
+
+impl CoarseSystem {
+    /// TE N-1 of the system (none at order 1).
+    pub fn lower_order(sys: &SpinningSystem<'_>, par: Par) -> Result<Option<Self>, EigenError> {
+        let order = sys.model.spec.order;
+        if order < 2 {
+            return Ok(None);
+        }
+        let rows = order_prolongation(sys, order * (order + 1) / 2);
+        Self::restrict(sys, Coarsening::Order { order: order - 1 }, &rows, par).map(Some)
+    }
+
+    /// The system on half its elements (none on one element).
+    pub fn coarser_mesh(sys: &SpinningSystem<'_>, par: Par) -> Result<Option<Self>, EigenError> {
+        let elements = sys.model.mesh.elements();
+        if elements < 2 {
+            return Ok(None);
+        }
+        let rows = mesh_prolongation(sys);
+        let coarsening = Coarsening::Mesh {
+            elements: elements.div_ceil(2),
+        };
+        Self::restrict(sys, coarsening, &rows, par).map(Some)
+    }
+
+    /// Number of DOFs of the coarser model.
+    #[cfg(test)]
+    pub fn dim(&self) -> usize {
+        self.stiffness.nrows()
+    }
+
+    /// Lowest undamped modes at one spin rate, as [`SpinningSystem::undamped_modes`].
+    #[cfg(test)]
+    pub fn undamped_modes(
+        &self,
+        spin_rad_s: f64,
+        opts: &crate::solver::linalg::pencil::EigenOptions,
+    ) -> Result<crate::solver::linalg::pencil::Modes, EigenError> {
+        super::system::undamped_modes_of(&self.stiffness, &self.k2, &self.mass, spin_rad_s, opts)
+    }
+
+    /// Upper bounds of the coarser model's lowest undamped `w^2` at one spin rate, one per
+    /// column of `mass_modes = M Phi` (the system's modes times its mass): the Ritz values of
+    /// the coarser pencil on `X = K_c(Omega)^-1 P^T M Phi`. For an exact mode
+    /// `P^T M phi w^2 = P^T K phi`, so each column is the energy projection of a system mode
+    /// onto the coarser space, its best approximation there: the Ritz values are close to the
+    /// coarser model's eigenvalues and never below them (Courant-Fischer), at the cost of one
+    /// factorization and one solve per mode instead of an eigen-solve. Beyond a divergence
+    /// speed `K_c(Omega)` is shifted as in the system's undamped solve.
+    pub fn projected_omega2(
+        &self,
+        spin_rad_s: f64,
+        mass_modes: MatRef<'_, f64>,
+        par: Par,
+    ) -> Result<Vec<f64>, EigenError> {
+        crate::solver::cancel::checkpoint()?;
+        let omega2 = spin_rad_s * spin_rad_s;
+        let k = combine(&self.stiffness, &[(omega2, &self.k2)])?;
+        let rhs = sparse_times(&self.pt, mass_modes, par);
+        let mut factor = SparseCholesky::new(&k, par);
+        let mut step = 0;
+        while factor.is_err() && omega2 > 0.0 && step <= MAX_SHIFT_STEPS {
+            let sigma = -(4f64.powi(step)) * omega2;
+            factor = SparseCholesky::new(&combine(&k, &[(-sigma, &self.mass)])?, par);
+            step += 1;
+        }
+        let x = factor?.solve_columns(&rhs, par);
+        crate::solver::cancel::checkpoint()?;
+        let project = |a: &Csc| {
+            let ax = sparse_times(a, x.as_ref(), par);
+            symmetric_part(dense_transpose_times(x.as_ref(), ax.as_ref(), par).as_ref())
+        };
+        dense_pencil_values(&project(&k), &project(&self.mass))
+    }
+
+    fn restrict(
+        sys: &SpinningSystem<'_>,
+        coarsening: Coarsening,
+        rows: &Prolongation,
+        par: Par,
+    ) -> Result<Self, EigenError> {
+        let (p, pt) = rows.matrices()?;
+        let galerkin = |a: &Csc| -> Result<Csc, EigenError> {
+            crate::solver::cancel::checkpoint()?;
+            if let Some(map) = &rows.selection {
+                return select(a, map, rows.cols);
+            }
+            let ap = sparse_sparse_matmul(a.as_ref(), p.as_ref(), 1.0, par)
+                .map_err(|e| EigenError::Factorization(format!("{e:?}")))?;
+            let c = sparse_sparse_matmul(pt.as_ref(), ap.as_ref(), 1.0, par)
+                .map_err(|e| EigenError::Factorization(format!("{e:?}")))?;
+            sorted(&c)
+        };
+        // The patterns nest as the system's do (`K_2`'s and `M`'s inside `K_e`'s): a
+        // product's pattern depends only on its factors' patterns.
+        Ok(CoarseSystem {
+            coarsening,
+            stiffness: galerkin(&sys.stiffness)?,
+            mass: galerkin(&sys.mass)?,
+            k2: galerkin(&sys.k2)?,
+            pt,
+        })
+    }
+}
+
+/// The rows and columns of `a` kept by a selection (`map[i]`: the new index of `i`, in
+/// increasing order), directly: no product, the rows stay sorted.
+fn select(a: &Csc, map: &[Option<usize>], n: usize) -> Result<Csc, EigenError> {
+    let (sym, vals) = a.parts();
+    let mut col_ptr = Vec::with_capacity(n + 1);
+    let mut row_idx = Vec::new();
+    let mut values = Vec::new();
+    col_ptr.push(0);
+    for (c, new_c) in map.iter().enumerate() {
+        if new_c.is_none() {
+            continue;
+        }
+        for p in sym.col_ptr()[c]..sym.col_ptr()[c + 1] {
+            if let Some(r) = map[sym.row_idx()[p]] {
+                row_idx.push(r);
+                values.push(vals[p]);
+            }
+        }
+        col_ptr.push(row_idx.len());
+    }
+    let symbolic = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
+    Ok(Csc::new(symbolic, values))
+}
+
+/// A product's columns with their rows sorted (faer's sparse product leaves them in the
+/// order found; the factorization and `combine` want them sorted). Column by column, in
+/// place of a global triplet sort (which took most of the estimate's time: 3 million
+/// triplets per matrix at the paper's default).
+fn sorted(a: &Csc) -> Result<Csc, EigenError> {
+    let n = a.ncols();
+    let mut col_ptr = Vec::with_capacity(n + 1);
+    let mut row_idx = Vec::with_capacity(a.compute_nnz());
+    let mut values = Vec::with_capacity(a.compute_nnz());
+    let mut column: Vec<(usize, f64)> = Vec::new();
+    col_ptr.push(0);
+    for c in 0..n {
+        column.clear();
+        column.extend(
+            a.symbolic()
+                .row_idx_of_col(c)
+                .zip(a.val_of_col(c).iter().copied()),
+        );
+        column.sort_unstable_by_key(|e| e.0);
+        for &(r, v) in &column {
+            row_idx.push(r);
+            values.push(v);
+        }
+        col_ptr.push(row_idx.len());
+    }
+    let symbolic = SymbolicSparseColMat::new_checked(a.nrows(), n, col_ptr, None, row_idx);
+    Ok(Csc::new(symbolic, values))
+}
+
+/// Eigenvalues of the dense pencil `A y = w^2 B y` (`B` positive definite), ascending.
+pub(crate) fn dense_pencil_values(a: &Mat<f64>, b: &Mat<f64>) -> Result<Vec<f64>, EigenError> {
+    let llt = b.llt(Side::Lower).map_err(|_| EigenError::Dense)?;
+    let c = congruence(llt.L(), a.as_ref(), Par::Seq);
+    let mut values = symmetric_part(c.as_ref())
+        .self_adjoint_eigenvalues(Side::Lower)
+        .map_err(|_| EigenError::Dense)?;
+    values.sort_by(f64::total_cmp);
+    Ok(values)
+}
+
+/// The lowest `wanted` pairs of the dense pencil `A y = w^2 B y` (`B` positive definite):
+/// `w^2` ascending and the `B`-orthonormal vectors as columns.
+pub(crate) fn dense_pencil(
+    a: &Mat<f64>,
+    b: &Mat<f64>,
+    wanted: usize,
+) -> Result<(Vec<f64>, Mat<f64>), EigenError> {
+    let llt = b.llt(Side::Lower).map_err(|_| EigenError::Dense)?;
+    let l = llt.L().to_owned();
+    let c = symmetric_part(congruence(l.as_ref(), a.as_ref(), Par::Seq).as_ref());
+    let evd = c.self_adjoint_eigen(Side::Lower).map_err(|_| EigenError::Dense)?;
+    let s = evd.S().column_vector();
+    let mut order: Vec<usize> = (0..c.nrows()).collect();
+    order.sort_by(|&i, &j| s[i].total_cmp(&s[j]));
+    order.truncate(wanted);
+    let mut y = Mat::<f64>::from_fn(c.nrows(), order.len(), |r, col| evd.U()[(r, order[col])]);
+    faer::linalg::triangular_solve::solve_upper_triangular_in_place(
+        l.transpose(),
+        y.as_mut(),
+        Par::Seq,
+    );
+    Ok((order.iter().map(|&i| s[i]).collect(), y))
+}
+
+/// `P` by rows: the coarser DOFs (and weights) each system DOF interpolates.
+struct Prolongation {
+    rows: Vec<Vec<(usize, f64)>>,
+    cols: usize,
+    /// For a selection (every row one unit entry or none): the new index of each DOF.
+    selection: Option<Vec<Option<usize>>>,
+}
+
+impl Prolongation {
+    /// `P` and `P^T` as sparse matrices.
+    fn matrices(&self) -> Result<(Csc, Csc), EigenError> {
+        let mut t = Vec::new();
+        let mut tt = Vec::new();
+        for (r, row) in self.rows.iter().enumerate() {
+            for &(c, w) in row {
+                t.push(Triplet::new(r, c, w));
+                tt.push(Triplet::new(c, r, w));
+            }
+        }
+        let n = self.rows.len();
+        let err = |e: faer::sparse::CreationError| EigenError::Factorization(format!("{e:?}"));
+        Ok((
+            Csc::try_new_from_triplets(n, self.cols, &t).map_err(err)?,
+            Csc::try_new_from_triplets(self.cols, n, &tt).map_err(err)?,
+        ))
+    }
+}
+
+/// Free nodes of the system that keep their own coefficients (all but the tip node when the
+/// tip body's masters replace it), and whether there are masters.
+fn own_nodes(sys: &SpinningSystem<'_>) -> (usize, bool) {
+    let free_nodes = sys.model.mesh.nodes() - 1;
+    match sys.tip {
+        Some(_) => (free_nodes - 1, true),
+        None => (free_nodes, false),
+    }
+}
+
+/// Selection of the DOFs of the first `m_coarse` expansion functions.
+fn order_prolongation(sys: &SpinningSystem<'_>, m_coarse: usize) -> Prolongation {
+    let m = sys.model.basis.len;
+    let (nodes, masters) = own_nodes(sys);
+    let mut rows = Vec::with_capacity(sys.dim());
+    for node in 0..nodes {
+        for tau in 0..m {
+            for comp in 0..3 {
+                rows.push(if tau < m_coarse {
+                    vec![((node * m_coarse + tau) * 3 + comp, 1.0)]
+                } else {
+                    Vec::new()
+                });
+            }
+        }
+    }
+    let first = nodes * m_coarse * 3;
+    if masters {
+        rows.extend((0..6).map(|k| vec![(first + k, 1.0)]));
+    }
+    let selection = rows.iter().map(|r| r.first().map(|e| e.0)).collect();
+    Prolongation {
+        rows,
+        cols: first + if masters { 6 } else { 0 },
+        selection: Some(selection),
+    }
+}
+
+/// Interpolation from the mesh with neighbouring elements merged pairwise.
+fn mesh_prolongation(sys: &SpinningSystem<'_>) -> Prolongation {
+    let model = sys.model;
+    let mesh = &model.mesh;
+    let kind = mesh.kind;
+    let k = kind.nodes() - 1;
+    let m = model.basis.len;
+    let fine_elements = mesh.elements();
+    let coarse_elements = fine_elements.div_ceil(2);
+    let coarse_nodes = coarse_elements * k + 1;
+    let (nodes, masters) = own_nodes(sys);
+    // The coarse system's own nodes are its free nodes but the tip when there are masters.
+    let coarse_own = coarse_nodes - 1 - usize::from(masters);
+    let first = coarse_own * m * 3;
+    let tip_map = masters.then(|| rigid_section_map(&model.basis));
+    let reference = kind.reference_nodes();
+    let mut rows = Vec::with_capacity(sys.dim());
+    for node in 1..=nodes {
+        // The fine element holding the node (its last node for a node on an element end).
+        let e = ((node - 1) / k).min(fine_elements - 1);
+        let local = node - e * k;
+        let (ya, yb) = (mesh.ends[e], mesh.ends[e + 1]);
+        let y = ya + 0.5 * (reference[local] + 1.0) * (yb - ya);
+        let c = e / 2;
+        let (ca, cb) = (mesh.ends[2 * c], mesh.ends[(2 * c + 2).min(fine_elements)]);
+        let xi = 2.0 * (y - ca) / (cb - ca) - 1.0;
+        let (shape, _) = kind.shape(xi);
+        for tau in 0..m {
+            for comp in 0..3 {
+                let mut row = Vec::new();
+                for (j, &w) in shape.iter().enumerate() {
+                    let coarse = c * k + j;
+                    if w.abs() < SHAPE_ROUND_OFF || coarse == 0 {
+                        continue;
+                    }
+                    match &tip_map {
+                        Some(t) if coarse == coarse_nodes - 1 => {
+                            for master in 0..6 {
+                                let tw = t[(tau * 3 + comp, master)];
+                                if tw != 0.0 {
+                                    row.push((first + master, w * tw));
+                                }
+                            }
+                        }
+                        _ => row.push((((coarse - 1) * m + tau) * 3 + comp, w)),
+                    }
+                }
+                rows.push(row);
+            }
+        }
+    }
+    if masters {
+        rows.extend((0..6).map(|k| vec![(first + k, 1.0)]));
+    }
+    Prolongation {
+        rows,
+        cols: first + if masters { 6 } else { 0 },
+        selection: None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solver::discretization::element::Grading;
+    use crate::solver::discretization::model::{BeamModel, ModelSpec};
+    use crate::solver::spinning::rigid_body::TipBody;
+    use crate::solver::spinning::system::{Hub, Prestress, SpinSetup};
+
+    fn setup(tip: bool, prestress: Prestress) -> SpinSetup {
+        SpinSetup {
+            hub: Hub {
+                base_radius_m: 0.6,
+                ..Hub::default()
+            },
+            tip: tip.then(|| TipBody::cuboid(0.02, [0.02, 0.02, 0.02], [0.0; 3])),
+            prestress,
+        }
+    }
+
+    fn frequencies(modes: &crate::solver::linalg::pencil::Modes) -> Vec<f64> {
+        modes.omega2.iter().map(|w| w.sqrt()).collect()
+    }
+
+    /// The Galerkin restrictions are the coarser models themselves: the same frequencies as
+    /// TE N-1 (on TE N's section quadrature) and as the merged mesh assembled from scratch
+    /// (root grading keeps every other end: `(2e / 2n)^2 = (e / n)^2`), with and without a
+    /// tip body, at rest and spinning. The analytic prestress is the same field on every
+    /// model; the consistent one is the finer model's static solve (not the coarser one's), so
+    /// there only the bounds are checked.
+    #[test]
+    fn restrictions_equal_the_coarser_models_assembled() {
+        let opts = crate::solver::linalg::pencil::EigenOptions::default().with_modes(6);
+        let fine = BeamModel::build(&ModelSpec::paper_boom(3, 8, Grading::Root)).unwrap();
+        let mut te2 = ModelSpec::paper_boom(2, 8, Grading::Root);
+        te2.quadrature_refinement = 1;
+        let te2 = BeamModel::build(&te2).unwrap();
+        let half = BeamModel::build(&ModelSpec::paper_boom(3, 4, Grading::Root)).unwrap();
+        for tip in [false, true] {
+            let s = setup(tip, Prestress::Analytic);
+            let sys = SpinningSystem::assemble(&fine, &s, Par::Seq).unwrap();
+            let lower = CoarseSystem::lower_order(&sys, Par::Seq).unwrap().unwrap();
+            let merged = CoarseSystem::coarser_mesh(&sys, Par::Seq).unwrap().unwrap();
+            let te2_sys = SpinningSystem::assemble(&te2, &s, Par::Seq).unwrap();
+            let half_sys = SpinningSystem::assemble(&half, &s, Par::Seq).unwrap();
+            assert_eq!(lower.dim(), te2_sys.dim());
+            assert_eq!(merged.dim(), half_sys.dim());
+            for spin in [0.0, 15.0] {
+                let pairs = [
+                    (lower.undamped_modes(spin, &opts), te2_sys.undamped_modes(spin, &opts)),
+                    (merged.undamped_modes(spin, &opts), half_sys.undamped_modes(spin, &opts)),
+                ];
+                for (a, b) in pairs {
+                    let (a, b) = (frequencies(&a.unwrap()), frequencies(&b.unwrap()));
+                    for (x, y) in a.iter().zip(&b) {
+                        assert!((x - y).abs() < 1e-9 * y, "tip {tip}, {spin} rad/s: {x} vs {y}");
+                    }
+                }
+            }
+        }
+        // Upper bounds of the system's frequencies, index by index (consistent prestress).
+        for tip in [false, true] {
+            let sys =
+                SpinningSystem::assemble(&fine, &setup(tip, Prestress::Consistent), Par::Seq)
+                    .unwrap();
+            let f = frequencies(&sys.undamped_modes(15.0, &opts).unwrap());
+            let fine_modes = sys.undamped_modes(15.0, &opts).unwrap();
+            let mass_modes = sparse_times(&sys.mass, fine_modes.vectors.as_ref(), Par::Seq);
+            for c in [
+                CoarseSystem::lower_order(&sys, Par::Seq).unwrap().unwrap(),
+                CoarseSystem::coarser_mesh(&sys, Par::Seq).unwrap().unwrap(),
+            ] {
+                let g = frequencies(&c.undamped_modes(15.0, &opts).unwrap());
+                // The projected Ritz values: above the coarser model's, and close to them
+                // (within a tenth of its distance from the system's, or 1e-9).
+                let projected = c
+                    .projected_omega2(15.0, mass_modes.as_ref(), Par::Seq)
+                    .unwrap();
+                for ((x, y), p) in g.iter().zip(&f).zip(&projected) {
+                    assert!(*x >= *y * (1.0 - 1e-12), "{:?}: {x} < {y}", c.coarsening);
+                    let p = p.sqrt();
+                    assert!(p >= *x * (1.0 - 1e-12), "{:?}: {p} < {x}", c.coarsening);
+                    assert!(
+                        p - x <= 0.1 * (x - y) + 1e-9 * x,
+                        "{:?}: projected {p}, coarser {x}, system {y}",
+                        c.coarsening
+                    );
+                }
+            }
+        }
+    }
+}
