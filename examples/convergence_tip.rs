@@ -6,7 +6,9 @@
 //! `cargo run --release --example convergence_tip`
 
 use boomcuf::analysis::inspect::{base_radius_m, model_spec, tip_body};
-use boomcuf::solver::{BeamModel, EigenOptions, Grading, Hub, Prestress, SpinSetup, SpinningSystem};
+use boomcuf::solver::{
+    BeamModel, EigenOptions, Grading, Hub, Prestress, SpinSetup, SpinningSystem,
+};
 use boomcuf::studies::paper::request;
 use nalgebra::Vector3;
 use std::f64::consts::PI;
@@ -76,11 +78,8 @@ fn main() {
                     } else {
                         frequencies(omega, n, ne, g)
                     };
-                    let dev: Vec<f64> = f
-                        .iter()
-                        .zip(&reference)
-                        .map(|(a, b)| (a - b) / b)
-                        .collect();
+                    let dev: Vec<f64> =
+                        f.iter().zip(&reference).map(|(a, b)| (a - b) / b).collect();
                     let (worst, k) = dev
                         .iter()
                         .enumerate()

@@ -53,14 +53,16 @@ fn the_estimate_bounds_the_error_against_converged_models() {
         let req = at_spins(request(omega, 0.0, 2));
         let default = run(&req).expect("default run");
         let reference = converged(&req, omega > 0.0);
-        let facts = default.model.error_estimate.as_ref().expect("estimate facts");
+        let facts = default
+            .model
+            .error_estimate
+            .as_ref()
+            .expect("estimate facts");
         assert_eq!(facts.check_spins_rad_s, vec![0.0, 20.0]);
         assert_eq!(facts.lower_order, Some(5));
         assert_eq!(facts.coarser_elements, Some(10));
-        assert!(default
-            .notes
-            .iter()
-            .any(|n| n.starts_with("Error estimate") && n.contains(&format!("mode {}", facts.largest_mode_index))));
+        assert!(default.notes.iter().any(|n| n.starts_with("Error estimate")
+            && n.contains(&format!("mode {}", facts.largest_mode_index))));
         for (p, q) in default.spin_points.iter().zip(&reference.spin_points) {
             assert_eq!(p.spin_rad_s, q.spin_rad_s);
             for (m, c) in p.modes.iter().zip(&q.modes) {

@@ -133,7 +133,9 @@ pub(crate) fn error_estimate(
     // Per check spin: the run's undamped w^2 and M Phi of its modes.
     let mut fine = Vec::with_capacity(spins.len());
     for &s in &spins {
-        let k = Mat::from_fn(rb.len(), rb.len(), |i, j| rb.ke[(i, j)] + s * s * rb.k2[(i, j)]);
+        let k = Mat::from_fn(rb.len(), rb.len(), |i, j| {
+            rb.ke[(i, j)] + s * s * rb.k2[(i, j)]
+        });
         let (omega2, y) = dense_pencil(&k, &rb.m, basis.wanted)?;
         let mut phi = Mat::<f64>::zeros(rb.v.nrows(), y.ncols());
         faer::linalg::matmul::matmul(

@@ -391,7 +391,10 @@ mod tests {
     fn the_error_estimate_is_counted_and_can_be_turned_off() {
         let mut req = paper_preset();
         let on = estimate(&req);
-        assert!(on.stages.iter().any(|s| s.0 == "error estimate" && s.1 > 0.0));
+        assert!(on
+            .stages
+            .iter()
+            .any(|s| s.0 == "error estimate" && s.1 > 0.0));
         req.output.error_estimate = false;
         let off = estimate(&req);
         assert!(off.work_seconds < on.work_seconds);

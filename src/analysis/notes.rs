@@ -313,7 +313,11 @@ pub(crate) fn error_estimate(e: &ErrorEstimateFacts) -> String {
         return format!(
             "Error estimate: no reported mode has one (divergent modes only, or no coarser \
              model: {}).",
-            if from.is_empty() { "order 1 on one element".to_string() } else { from.join(", ") }
+            if from.is_empty() {
+                "order 1 on one element".to_string()
+            } else {
+                from.join(", ")
+            }
         );
     }
     format!(

@@ -82,7 +82,8 @@ impl PaperStudy {
              paper_study > docs/paper-reproduction.md` (plots in `docs/img/`; \
              `tests/docs_generated.rs` checks every table but the timings). Model: the paper's \
              boom (L = 1.2 m, r1 = 13.3 mm, theta = 1.85 rad, h = 0.1 mm, steel), TE 6 on 20 \
-             root-graded B4 elements, consistent prestress, Coriolis on, tip load a 20 mm cube \
+             B4 elements (graded at the root, and at both ends with a tip load), consistent \
+             prestress, Coriolis on, tip load a 20 mm cube \
              of mass omega m_B (m_B = {:.4} g) on a rigid end section, spin axis x (out of the \
              rotation plane), {POINTS} spin rates 0-20 rad/s. No parameter was tuned to the \
              paper.\n",
