@@ -466,20 +466,27 @@ mod tests {
                 CoarseSystem::coarser_mesh(&sys, Par::Seq).unwrap().unwrap(),
             ] {
                 let g = frequencies(&c.undamped_modes(15.0, &opts).unwrap());
-                // The projected Ritz values: above the coarser model's, and close to them
-                // (within a tenth of its distance from the system's, or 1e-9).
+                // The projected Ritz values: above the coarser model's (to the eigen-solver's
+                // 1e-9), and for the merged mesh close to them (within a tenth of its distance
+                // from the system's). Not for TE 2 against TE 3: on the open arc TE 2 has no
+                // low torsion (docs/validation.md, open-section torsion), its modes are not the
+                // system's, and the projections of the system's modes then only bound its
+                // frequencies (measured: 1903 against 689 rad/s) -- the estimate is then large,
+                // as it should be below the order that resolves torsion.
                 let projected = c
                     .projected_omega2(15.0, mass_modes.as_ref(), Par::Seq)
                     .unwrap();
                 for ((x, y), p) in g.iter().zip(&f).zip(&projected) {
-                    assert!(*x >= *y * (1.0 - 1e-12), "{:?}: {x} < {y}", c.coarsening);
+                    assert!(*x >= *y * (1.0 - 1e-8), "{:?}: {x} < {y}", c.coarsening);
                     let p = p.sqrt();
-                    assert!(p >= *x * (1.0 - 1e-12), "{:?}: {p} < {x}", c.coarsening);
-                    assert!(
-                        p - x <= 0.1 * (x - y) + 1e-9 * x,
-                        "{:?}: projected {p}, coarser {x}, system {y}",
-                        c.coarsening
-                    );
+                    assert!(p >= *x * (1.0 - 1e-8), "{:?}: {p} < {x}", c.coarsening);
+                    if matches!(c.coarsening, Coarsening::Mesh { .. }) {
+                        assert!(
+                            p - x <= 0.1 * (x - y) + 1e-8 * x,
+                            "{:?}: projected {p}, coarser {x}, system {y}",
+                            c.coarsening
+                        );
+                    }
                 }
             }
         }
