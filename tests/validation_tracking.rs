@@ -59,8 +59,7 @@ fn a_branch_leaving_the_window_is_not_joined_to_one_entering_it() {
             }
         }
         // Reported exactly between its first and last point, outside only as a gap.
-        assert_eq!(b.mode_index[b.first_point] > 0, true);
-        assert_eq!(b.mode_index[b.last_point] > 0, true);
+        assert!(b.mode_index[b.first_point] > 0 && b.mode_index[b.last_point] > 0);
         assert!(b.frequency_hz[..b.first_point].iter().all(|f| f.is_nan()));
         assert_eq!(b.labels.len(), result.spin_points.len());
         left += usize::from(b.ends == BranchEnd::Window);
@@ -125,26 +124,21 @@ fn both_flutter_partners_are_flagged_and_the_onset_is_refined() {
     let s = small_gyroscopic_sweep(ke, k2, g1, m, &rates, 2, Some(1.0)).expect("sweep");
     for (p, modes) in s.modes.iter().enumerate() {
         let spin = rates[p];
-        let fl: Vec<_> = modes.iter().filter(|m| m.1 == "flutter").collect();
+        let fl: Vec<_> = modes.iter().filter(|m| m.stability == "flutter").collect();
         if spin > onset {
             // Both reported modes are the pair: lambda = +-s + i w.
             assert_eq!(fl.len(), 2, "at {spin}: {modes:?}");
             let (a, b) = (fl[0], fl[1]);
-            assert!(
-                (a.0 .0 + b.0 .0).abs() < 1e-6 * a.0 .1 && (a.0 .1 - b.0 .1).abs() < 1e-6 * a.0 .1
-            );
-            assert!(
-                a.0 .0 * b.0 .0 < 0.0,
-                "one growing, one decaying: {a:?} {b:?}"
-            );
-            assert_eq!(a.3, Some(b.2), "partner of {a:?}");
-            assert_eq!(b.3, Some(a.2), "partner of {b:?}");
+            assert!((a.re + b.re).abs() < 1e-6 * a.im && (a.im - b.im).abs() < 1e-6 * a.im);
+            assert!(a.re * b.re < 0.0, "one growing, one decaying: {a:?} {b:?}");
+            assert_eq!(a.partner, Some(b.branch), "partner of {a:?}");
+            assert_eq!(b.partner, Some(a.branch), "partner of {b:?}");
         } else {
             assert!(fl.is_empty(), "no flutter at {spin}: {modes:?}");
         }
         if spin > 1.0 + 1e-9 && spin < 2.0 - 1e-9 {
             assert!(
-                modes.iter().any(|m| m.1 == "divergent"),
+                modes.iter().any(|m| m.stability == "divergent"),
                 "divergent at {spin}"
             );
         }
@@ -173,7 +167,7 @@ fn both_flutter_partners_are_flagged_and_the_onset_is_refined() {
     let first = f
         .modes
         .iter()
-        .position(|modes| modes.iter().any(|m| m.1 == "flutter"))
+        .position(|modes| modes.iter().any(|m| m.stability == "flutter"))
         .expect("flutter on the fine sweep");
     assert!(
         fine[first - 1] <= refined && refined <= fine[first],

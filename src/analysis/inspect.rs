@@ -167,12 +167,24 @@ pub struct SmallRange {
     pub between_points: bool,
 }
 
+/// One mode of a point of [`small_gyroscopic_sweep`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct SmallMode {
+    /// `Re(lambda)`, `Im(lambda)` [rad/s].
+    pub re: f64,
+    pub im: f64,
+    /// The verdict as the result writes it: `stable`, `divergent`, `flutter`.
+    pub stability: &'static str,
+    pub branch: usize,
+    /// The flutter partner's branch.
+    pub partner: Option<usize>,
+}
+
 /// What [`small_gyroscopic_sweep`] found.
 #[derive(Clone, Debug, Default)]
 pub struct SmallSweep {
-    /// Per point, per mode: `(Re, Im)` of `lambda` [rad/s], the verdict as the result writes
-    /// it (`stable`, `divergent`, `flutter`), the branch and the partner's branch.
-    pub modes: Vec<Vec<((f64, f64), &'static str, usize, Option<usize>)>>,
+    /// Per point, per reported mode.
+    pub modes: Vec<Vec<SmallMode>>,
     pub ranges: Vec<SmallRange>,
     /// Reduced solves of the flutter refinement.
     pub refinement_solves: usize,
@@ -235,12 +247,13 @@ pub fn small_gyroscopic_sweep(
                         }
                     });
                     let l = pt.modes[k].lambda;
-                    (
-                        (l.re, l.im),
-                        name(pt.verdicts[k]),
-                        tracking.branch[p][k],
+                    SmallMode {
+                        re: l.re,
+                        im: l.im,
+                        stability: name(pt.verdicts[k]),
+                        branch: tracking.branch[p][k],
                         partner,
-                    )
+                    }
                 })
                 .collect()
         })

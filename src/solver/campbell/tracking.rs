@@ -117,8 +117,7 @@ fn compact(
     let mut id_of = vec![usize::MAX; n_tracks];
     let mut out = Tracking::default();
     for (p, point) in points.iter().enumerate() {
-        for k in 0..point.modes.len() {
-            let t = tracks[p][k];
+        for &t in &tracks[p][..point.modes.len()] {
             if id_of[t] == usize::MAX {
                 id_of[t] = out.min_mac.len();
                 out.min_mac.push(1.0);
