@@ -23,12 +23,12 @@ use faer::c64;
 pub const FLUTTER_EDGE_TOLERANCE: f64 = 1e-5;
 
 /// Two neighbouring branches whose frequencies come within this fraction of the higher one at
-/// a sweep point (or cross between two points) in the indefinite region are probed between
-/// those points for a flutter band narrower than the step. A band exists only around a
-/// coalescence, where the gap is zero; over one sweep step of the tests' and the paper's
-/// sweeps (1 % of the top rate) the branches' frequencies move by a few percent at most
-/// (`tests/validation_tracking.rs` flutter case: 3 % per step), so a coalescence inside a
-/// step leaves a gap below 5 % at one of its ends.
+/// a sweep point (or change order between two points) in the indefinite region are probed
+/// between those points for a flutter band narrower than the step. A band exists only around
+/// a coalescence, where the gap is zero, so a band inside a step leaves a small gap at one of
+/// its ends when the branches move by less than this over a step. The value is a judgement,
+/// not a measurement (no narrow band was constructed to test it: docs/theory.md section 7.5);
+/// the probes it allows are bounded by [`solve_budget`].
 pub const NARROW_BAND_GAP: f64 = 0.05;
 
 /// Reduced solves per probed interval: a golden-section search of the smallest gap between the

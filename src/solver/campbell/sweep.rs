@@ -10,10 +10,11 @@ use crate::solver::qep::reduced::ReducedBasis;
 
 /// Two pairs `lambda_i = s + i w` and `lambda_j` are the partners of one flutter quadruple
 /// `+-s +- i w` when `|lambda_j + conj(lambda_i)|` is below this fraction of `|lambda_i|`.
-/// The indefinite path's general eigen-solve does not keep the Hamiltonian symmetry exactly;
-/// measured on `tests/validation_tracking.rs`'s flutter case the mismatch is about 1e-12 of
-/// `|lambda|` away from the coalescence and about `sqrt(eps)` = 1e-8 next to it (a Jordan
-/// block), so 1e-6 pairs every quadruple and no two distinct modes.
+/// The indefinite path's general eigen-solve does not keep the Hamiltonian symmetry exactly:
+/// its error is of order `eps` times the conditioning, up to `sqrt(eps)` = 1e-8 next to a
+/// coalescence (a Jordan block), so 1e-6 leaves two decades of margin there while distinct
+/// modes of a reduced problem are much further apart (the pairs of
+/// `tests/validation_tracking.rs`'s flutter case are paired at every flutter point).
 pub const FLUTTER_PARTNER_TOLERANCE: f64 = 1e-6;
 
 /// The modes kept at one spin point.
