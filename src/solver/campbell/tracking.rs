@@ -64,6 +64,9 @@ impl Tracking {
     }
 }
 
+/// A point's candidate vectors (reported, then spare modes) and their `M` products.
+type Candidates<'a> = (Vec<&'a [faer::c64]>, Vec<Vec<faer::c64>>);
+
 /// The branches through `points`, tracked on each point's reported and spare modes.
 pub fn track(rb: &ReducedBasis, points: &[SweepPoint]) -> Tracking {
     fn candidates(p: &SweepPoint) -> Vec<&[faer::c64]> {
@@ -78,7 +81,7 @@ pub fn track(rb: &ReducedBasis, points: &[SweepPoint]) -> Tracking {
     let mut tracks: Vec<Vec<usize>> = Vec::with_capacity(points.len());
     let mut macs: Vec<Vec<Option<f64>>> = Vec::with_capacity(points.len());
     let mut next_track = 0usize;
-    let mut prev: Option<(Vec<&[faer::c64]>, Vec<Vec<faer::c64>>)> = None;
+    let mut prev: Option<Candidates<'_>> = None;
     for point in points {
         let cur = candidates(point);
         let cur_m: Vec<Vec<faer::c64>> = cur.iter().map(|v| rb.mass_times(v)).collect();
