@@ -14,6 +14,17 @@ use nalgebra::{DMatrix, SymmetricEigen};
 use std::f64::consts::PI;
 
 // The paper's boom (docs/theory.md section 1).
+/// `(K_e, K_2, the tip body's part of K_2, M, the kept DOFs)`.
+type Matrices = (
+    DMatrix<f64>,
+    DMatrix<f64>,
+    DMatrix<f64>,
+    DMatrix<f64>,
+    Vec<usize>,
+);
+/// The first torsion frequency [Hz] per spin, and its `(tip body, boom)` sensitivities.
+pub type Frequencies = (Vec<Option<f64>>, Vec<Option<(f64, f64)>>);
+
 pub const L: f64 = 1.2;
 pub const R: f64 = 13.3e-3;
 pub const HALF_ANGLE: f64 = 0.925;
@@ -70,17 +81,7 @@ pub fn arc() -> Arc {
 
 /// The reduced model's matrices on the kept DOFs: `(K_e, K_2, the tip body's part of K_2, M,
 /// the kept DOFs)`.
-fn assemble(
-    box_m: [f64; 3],
-    mass_ratio: f64,
-    elements: usize,
-) -> (
-    DMatrix<f64>,
-    DMatrix<f64>,
-    DMatrix<f64>,
-    DMatrix<f64>,
-    Vec<usize>,
-) {
+fn assemble(box_m: [f64; 3], mass_ratio: f64, elements: usize) -> Matrices {
     let s = arc();
     let g = E / (2.0 * (1.0 + NU));
     let mpl = RHO * s.area;
@@ -210,7 +211,7 @@ pub fn vlasov(
     mass_ratio: f64,
     spins_rad_s: &[f64],
     elements: usize,
-) -> (Vec<Option<f64>>, Vec<Option<(f64, f64)>>) {
+) -> Frequencies {
     let (ke, k2, kb, mm, keep) = assemble(box_m, mass_ratio, elements);
     let chol = mm.clone().cholesky().expect("mass is positive definite");
     let linv = chol.l().try_inverse().expect("invertible");
