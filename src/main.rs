@@ -34,6 +34,8 @@ enum Command {
         /// Run a preset instead of a file (e.g. `paper`).
         #[arg(long, conflicts_with = "file")]
         preset: Option<String>,
+        #[command(flatten)]
+        files: OutputFiles,
     },
     /// Run the HTTP service (asynchronous analysis jobs; see README, "The service").
     Serve(boomcuf::service::config::ServeArgs),
@@ -72,6 +74,20 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
+}
+
+/// Files written beside the result JSON of `analyze`.
+#[derive(clap::Args, Default)]
+struct OutputFiles {
+    /// Write the Campbell diagram to DIR: `campbell.svg` (rad/s), `campbell-rpm.svg` and
+    /// `campbell.csv` (the same as the service's `campbell.svg` / `campbell.csv`).
+    #[arg(long, value_name = "DIR")]
+    plots: Option<std::path::PathBuf>,
+    /// Write every mode's shape as VTK XML files to DIR (`mode-KK-spin-Srad_s.vtu`, for
+    /// ParaView): at the request's `output.mode_shapes` spin rates, or else at the first and
+    /// the last spin rate of the sweep (41 stations, 13 points across).
+    #[arg(long, value_name = "DIR")]
+    vtk: Option<std::path::PathBuf>,
 }
 
 #[derive(Subcommand)]
@@ -215,12 +231,16 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Preset { name, what_if } => preset(&name, &what_if),
-        Command::Analyze { file, preset } => match (file, preset) {
+        Command::Analyze {
+            file,
+            preset,
+            files,
+        } => match (file, preset) {
             (_, Some(name)) => match preset_request(&name) {
-                Some(request) => run_request(&request),
+                Some(request) => run_request(&request, &files),
                 None => unknown_preset(&name),
             },
-            (Some(file), None) => analyze(&file),
+            (Some(file), None) => analyze(&file, &files),
             (None, None) => unknown_preset(""),
         },
         Command::Serve(args) => match boomcuf::service::serve(args) {
@@ -342,9 +362,9 @@ fn preset(name: &str, what_if: &WhatIf) -> ExitCode {
     print_json(&request)
 }
 
-fn analyze(file: &str) -> ExitCode {
+fn analyze(file: &str, files: &OutputFiles) -> ExitCode {
     match load_request(file) {
-        Ok(request) => run_valid(&request),
+        Ok(request) => run_valid(&request, files),
         Err(code) => code,
     }
 }
@@ -374,22 +394,104 @@ fn check_request(request: &analysis::AnalysisRequest) -> Result<(), ExitCode> {
     })
 }
 
-fn run_request(request: &analysis::AnalysisRequest) -> ExitCode {
+fn run_request(request: &analysis::AnalysisRequest, files: &OutputFiles) -> ExitCode {
     match check_request(request) {
-        Ok(()) => run_valid(request),
+        Ok(()) => run_valid(request, files),
         Err(code) => code,
     }
 }
 
-/// Runs a validated request and prints its result.
-fn run_valid(request: &analysis::AnalysisRequest) -> ExitCode {
+/// Runs a validated request and prints its result (and writes the files asked for).
+fn run_valid(request: &analysis::AnalysisRequest, files: &OutputFiles) -> ExitCode {
     match analysis::run(request) {
-        Ok(result) => print_json(&result),
+        Ok(result) => match write_files(request, &result, files) {
+            Ok(()) => print_json(&result),
+            Err(code) => code,
+        },
         Err(e) => {
             eprintln!("boomcuf: analysis failed: {e}");
             ExitCode::from(1)
         }
     }
+}
+
+/// The `--plots` and `--vtk` files of a result; the exit status (1) on failure. Each file
+/// written is named on stderr (stdout is the result JSON).
+fn write_files(
+    request: &analysis::AnalysisRequest,
+    result: &analysis::AnalysisResult,
+    files: &OutputFiles,
+) -> Result<(), ExitCode> {
+    use boomcuf::export::campbell::{csv::campbell_csv, svg::campbell_svg};
+    use boomcuf::export::campbell::{CampbellOptions, SpinUnit};
+    let write = |dir: &std::path::Path, name: &str, text: &str| {
+        let path = dir.join(name);
+        std::fs::create_dir_all(dir)
+            .and_then(|()| std::fs::write(&path, text))
+            .map_err(|e| {
+                eprintln!("boomcuf: cannot write {}: {e}", path.display());
+                ExitCode::from(1)
+            })?;
+        eprintln!("boomcuf: wrote {}", path.display());
+        Ok::<(), ExitCode>(())
+    };
+    if let Some(dir) = &files.plots {
+        let options = CampbellOptions {
+            engine_orders: request.output.engine_orders.clone(),
+            ..CampbellOptions::default()
+        };
+        let rpm = CampbellOptions {
+            spin_unit: SpinUnit::Rpm,
+            ..options.clone()
+        };
+        write(dir, "campbell.svg", &campbell_svg(result, &options))?;
+        write(dir, "campbell-rpm.svg", &campbell_svg(result, &rpm))?;
+        write(dir, "campbell.csv", &campbell_csv(result, &options))?;
+    }
+    if let Some(dir) = &files.vtk {
+        for set in mode_shape_sets(request, result)? {
+            for mode in &set.modes {
+                let text = boomcuf::export::vtu::mode_vtu(&set.mesh, mode, set.spin_rad_s)
+                    .map_err(|e| {
+                        eprintln!("boomcuf: cannot write the mode shape: {e}");
+                        ExitCode::from(1)
+                    })?;
+                let name = boomcuf::export::vtu::file_name(mode.index, set.spin_rad_s);
+                write(dir, &name, &text)?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The result's mode-shape sets, or (when the request asked for none) those at the first and
+/// the last spin rate of the sweep, solved now.
+fn mode_shape_sets(
+    request: &analysis::AnalysisRequest,
+    result: &analysis::AnalysisResult,
+) -> Result<Vec<analysis::result::ModeShapeSet>, ExitCode> {
+    if !result.mode_shapes.is_empty() {
+        return Ok(result.mode_shapes.clone());
+    }
+    let rates = request.spin.rates();
+    let mut spins: Vec<f64> = rates
+        .first()
+        .into_iter()
+        .chain(rates.last())
+        .copied()
+        .collect();
+    spins.dedup();
+    let output = analysis::request::ModeShapeOutput::default();
+    spins
+        .into_iter()
+        .map(|spin| {
+            analysis::mode_shapes_at(request, spin, &output, &analysis::RunSettings::default())
+                .map_err(|e| {
+                    eprintln!("boomcuf: mode shapes at {spin} rad/s failed: {e}");
+                    ExitCode::from(1)
+                })
+        })
+        .collect()
 }
 
 fn read_input(file: &str) -> std::io::Result<String> {

@@ -1,12 +1,20 @@
-//! Input decks for other finite-element codes, for independent cross-checks of an answer.
+//! Input decks for other finite-element codes, for independent cross-checks of an answer,
+//! and the result as pictures and files other tools read.
 //!
 //! * [`calculix`]: CalculiX `ccx` 2.20 decks (shell S8R or solid C3D20R), one per spin rate,
 //!   and a parser for the frequencies in the `.dat` file it writes (see docs/calculix.md).
 //! * [`ccx_run`]: finding and running `ccx`, also in two passes that add the tip joint's
 //!   geometric stiffness (the only I/O here; the writer has none).
+//! * [`campbell`]: the Campbell diagram of a result as SVG (`campbell::svg`) and CSV
+//!   (`campbell::csv`), for the service's `campbell.svg` / `campbell.csv` and
+//!   `boomcuf analyze --plots`.
+//! * [`vtu`]: a mode shape as a VTK XML UnstructuredGrid (`.vtu`) for ParaView, for the
+//!   service's `modes/{k}.vtu` and `boomcuf analyze --vtk`.
 
 pub mod calculix;
+pub mod campbell;
 pub mod ccx_run;
+pub mod vtu;
 
 pub use calculix::{
     parse_dat, parse_node_forces, rigid_joint_stiffness_kg_m2_s2, static_pass,

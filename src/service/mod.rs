@@ -14,6 +14,7 @@ pub(crate) mod auth;
 pub mod backup;
 pub(crate) mod canonical;
 pub mod config;
+pub(crate) mod dashboard;
 pub(crate) mod dto;
 pub(crate) mod http;
 pub(crate) mod metrics;

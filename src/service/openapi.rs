@@ -2,7 +2,7 @@
 //! `openapi/openapi.json` (`boomcuf openapi --out openapi/openapi.json`; `--check` compares).
 
 use super::auth::SecurityAddon;
-use super::http::{events, jobs, modes, submit, system};
+use super::http::{campbell, events, jobs, modes, submit, system};
 use crate::analysis::Limits;
 use serde_json::{json, Value};
 use utoipa::OpenApi;
@@ -24,6 +24,9 @@ SI units everywhere, named in the field. Errors are RFC 9457 problem details (`a
         jobs::result,
         jobs::input,
         modes::mode_shape,
+        modes::mode_shape_vtu,
+        campbell::campbell_svg_file,
+        campbell::campbell_csv_file,
         events::events,
         system::presets,
         system::preset,

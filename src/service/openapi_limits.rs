@@ -161,6 +161,35 @@ fn parameters(doc: &mut Value, limits: &Limits) {
             "spin",
             json!({"type": "number", "format": "double", "minimum": 0.0, "maximum": crate::analysis::validate::MAX_SPIN_RAD_S}),
         ),
+        // The Campbell diagram's options (crate::export::campbell).
+        (
+            "spin_unit",
+            json!({"type": "string", "enum": ["rad_s", "rpm"]}),
+        ),
+        (
+            "frame",
+            json!({"type": "string", "enum": crate::export::campbell::FRAMES}),
+        ),
+        (
+            "f_min_hz",
+            json!({"type": "number", "format": "double", "minimum": 0.0}),
+        ),
+        (
+            "f_max_hz",
+            json!({"type": "number", "format": "double", "minimum": 0.0}),
+        ),
+        (
+            "modes",
+            json!({"type": "integer", "minimum": 1, "maximum": limits.max_modes}),
+        ),
+        (
+            "width",
+            json!({"type": "number", "minimum": crate::export::campbell::MIN_SIZE_PX, "maximum": crate::export::campbell::MAX_SIZE_PX}),
+        ),
+        (
+            "height",
+            json!({"type": "number", "minimum": crate::export::campbell::MIN_SIZE_PX, "maximum": crate::export::campbell::MAX_SIZE_PX}),
+        ),
     ];
     let Some(paths) = doc.get_mut("paths").and_then(Value::as_object_mut) else {
         return;

@@ -1,6 +1,7 @@
 //! The HTTP layer (axum): routing, middleware (request ids, tracing, CORS, body limit) and
 //! thin handlers over the queue and the store.
 
+pub(crate) mod campbell;
 pub(crate) mod events;
 pub(crate) mod jobs;
 pub(crate) mod middleware;
@@ -176,12 +177,21 @@ fn routes(api_doc: serde_json::Value) -> Router<AppState> {
         .route("/v1/analyses/{id}/input", get(jobs::input))
         .route("/v1/analyses/{id}/events", get(events::events))
         .route("/v1/analyses/{id}/modes/{k}", get(modes::mode_shape))
+        .route(
+            "/v1/analyses/{id}/campbell.svg",
+            get(campbell::campbell_svg_file),
+        )
+        .route(
+            "/v1/analyses/{id}/campbell.csv",
+            get(campbell::campbell_csv_file),
+        )
         .route("/v1/presets", get(system::presets))
         .route("/v1/presets/{name}", get(system::preset))
         .route("/healthz", get(system::healthz))
         .route("/readyz", get(system::readyz))
         .route("/metrics", get(system::metrics))
-        .route("/", get(system::root))
+        .route("/", get(super::dashboard::root))
+        .route("/dashboard/{file}", get(super::dashboard::asset))
         .merge(
             SwaggerUi::new("/docs")
                 .external_url_unchecked("/openapi.json", api_doc)

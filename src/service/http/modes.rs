@@ -1,4 +1,7 @@
-//! `GET /v1/analyses/{id}/modes/{k}`: mode-shape meshes, computed on demand and cached.
+//! `GET /v1/analyses/{id}/modes/{k}`: mode-shape meshes, computed on demand and cached; and
+//! `GET /v1/analyses/{id}/modes/{k}.vtu`, the same mode as a VTK XML file
+//! (`crate::export::vtu`). The router cannot match a suffix after a parameter, so
+//! [`mode_shape`] sends a `k` ending in `.vtu` to [`mode_shape_vtu`].
 
 use super::jobs::{record, require_succeeded};
 use super::path::ApiPath;
@@ -8,10 +11,11 @@ use crate::analysis::request::ModeShapeOutput;
 use crate::analysis::result::ModeShapeSet;
 use crate::analysis::validate::{check_mesh, MAX_SPIN_RAD_S};
 use crate::analysis::AnalysisRequest;
+use crate::export::vtu::{file_name, mode_vtu};
 use crate::service::problem::{ApiError, Problem, ProblemField};
 use crate::service::queue::{ShapeError, ShapeRefused};
 use axum::extract::State;
-use axum::http::StatusCode;
+use axum::http::{header, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
 
@@ -42,11 +46,80 @@ pub async fn mode_shape(
     ApiPath((id, k)): ApiPath<(String, String)>,
     ApiQuery(q): ApiQuery<ModeShapeQuery>,
 ) -> Result<Response, ApiError> {
-    let rec = record(&ctx, &id).await?;
+    if let Some(number) = k.strip_suffix(VTU_SUFFIX) {
+        let k = number.to_string();
+        return mode_shape_vtu(State(ctx), ApiPath((id, k)), ApiQuery(q)).await;
+    }
+    Ok(Json(one_mode(&ctx, &id, &k, &q).await?).into_response())
+}
+
+/// The suffix of the VTK file's path.
+const VTU_SUFFIX: &str = ".vtu";
+/// The media type of the VTK file: no type is registered for VTK XML, so the registered
+/// generic one (RFC 7303), with the file name in `Content-Disposition`.
+pub const VTU_MEDIA_TYPE: &str = "application/xml";
+
+/// Mode shape k as a VTK XML UnstructuredGrid (`.vtu`, ASCII) for ParaView.
+///
+/// The boom's mid-surface quadrilaterals and the tip body's faces (cell data `part`: 0 boom,
+/// 1 tip), point data `displacement_re`, `displacement_im` (3 components, the displacement
+/// at time t is `Re((re + i im) e^{i w t})`, largest modulus 1) and `displacement_modulus`,
+/// field data `frequency_hz`, `spin_rad_s`, `mode_index`. Same sweep point, mesh and cache as
+/// `GET /v1/analyses/{id}/modes/{k}`.
+#[utoipa::path(
+    get,
+    path = "/v1/analyses/{id}/modes/{k}.vtu",
+    tag = "analyses",
+    params(
+        ("id" = String, Path, description = "Job id"),
+        ("k" = usize, Path, description = "Mode number, 1-based, ascending frequency"),
+        ModeShapeQuery,
+    ),
+    responses(
+        (status = 200, description = "The VTK file (`Content-Disposition` names it `mode-K-spin-Srad_s.vtu`)", content_type = "application/xml", body = String),
+        (status = 400, description = "A parameter is invalid", body = Problem, content_type = "application/problem+json"),
+        (status = 404, description = "No such job, or no mode k", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "The job has not succeeded", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "The mesh is over the server's limits, or the solver could not compute the mode shapes", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+pub async fn mode_shape_vtu(
+    State(ctx): State<AppState>,
+    ApiPath((id, k)): ApiPath<(String, String)>,
+    ApiQuery(q): ApiQuery<ModeShapeQuery>,
+) -> Result<Response, ApiError> {
+    let set = one_mode(&ctx, &id, &k, &q).await?;
+    let Some(mode) = set.modes.first() else {
+        return Err(ApiError::internal("the mode-shape set is empty"));
+    };
+    let text = mode_vtu(&set.mesh, mode, set.spin_rad_s)
+        .map_err(|e| ApiError::internal(format!("the mode-shape mesh is inconsistent: {e}")))?;
+    let mut resp = (StatusCode::OK, text).into_response();
+    let headers = resp.headers_mut();
+    headers.insert(
+        header::CONTENT_TYPE,
+        HeaderValue::from_static(VTU_MEDIA_TYPE),
+    );
+    let name = file_name(mode.index, set.spin_rad_s);
+    if let Ok(v) = HeaderValue::from_str(&format!("attachment; filename=\"{name}\"")) {
+        headers.insert(header::CONTENT_DISPOSITION, v);
+    }
+    Ok(resp)
+}
+
+/// The mesh and mode `k` of job `id` at the sweep point nearest the query's spin (the one
+/// mode in `modes`): from the cache, else one solve.
+async fn one_mode(
+    ctx: &AppState,
+    id: &str,
+    k: &str,
+    q: &ModeShapeQuery,
+) -> Result<ModeShapeSet, ApiError> {
+    let rec = record(ctx, id).await?;
     require_succeeded(&rec)?;
     let request: AnalysisRequest = serde_json::from_str(&rec.input_json)
         .map_err(|e| ApiError::internal(format!("the stored input no longer parses: {e}")))?;
-    let k = mode_number(&k, request.output.modes)?;
+    let k = mode_number(k, request.output.modes)?;
     let at = Resolution {
         spin: sweep_point_near(&request.spin.rates(), q.spin)?,
         stations: in_range("stations", q.stations.unwrap_or(41), 2, 1001)?,
@@ -68,12 +141,12 @@ pub async fn mode_shape(
         }])
     })?;
     let store = ctx.store.clone();
-    let key = id.clone();
+    let key = id.to_string();
     let cached =
         blocking(move || store.cached_shapes(&key, at.spin, at.stations, at.points)).await??;
     let set = match cached.and_then(|t| serde_json::from_str::<ModeShapeSet>(&t).ok()) {
         Some(set) => set,
-        None => compute_and_cache(&ctx, &id, request, at).await?,
+        None => compute_and_cache(ctx, id, request, at).await?,
     };
     let ModeShapeSet {
         spin_rad_s,
@@ -88,12 +161,11 @@ pub async fn mode_shape(
             format!("the solver returned no mode {k} at {} rad/s", at.spin),
         )
     })?;
-    Ok(Json(ModeShapeSet {
+    Ok(ModeShapeSet {
         spin_rad_s,
         mesh,
         modes: vec![mode],
     })
-    .into_response())
 }
 
 /// Where and how finely the meshes are sampled.

@@ -109,6 +109,70 @@ impl QueryParams for ModeShapeQuery {
     }
 }
 
+/// Query of `GET /v1/analyses/{id}/campbell.svg`.
+#[derive(Debug, Default, Deserialize, IntoParams)]
+#[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
+pub struct CampbellQuery {
+    /// Spin-rate unit of the abscissa: `rad_s` (default) or `rpm`.
+    pub spin_unit: Option<String>,
+    /// Frame of the frequencies: `rotating` (default; the only frame a result holds).
+    pub frame: Option<String>,
+    /// Lower end of the frequency axis [Hz], >= 0 (default 0).
+    pub f_min_hz: Option<f64>,
+    /// Upper end of the frequency axis [Hz], above `f_min_hz` (default: the highest
+    /// frequency drawn, rounded up).
+    pub f_max_hz: Option<f64>,
+    /// Only the branches that hold one of the `modes` lowest modes at some spin point,
+    /// 1..=the result's modes (default: every branch).
+    pub modes: Option<usize>,
+    /// Picture width [px], 240..=4000 (default 720).
+    pub width: Option<f64>,
+    /// Picture height [px], 240..=4000 (default 480).
+    pub height: Option<f64>,
+}
+
+impl QueryParams for CampbellQuery {
+    const NAMES: &'static [&'static str] = &[
+        "spin_unit",
+        "frame",
+        "f_min_hz",
+        "f_max_hz",
+        "modes",
+        "width",
+        "height",
+    ];
+    fn allowed(name: &str) -> &'static str {
+        match name {
+            "spin_unit" => "rad_s or rpm",
+            "frame" => "rotating",
+            "f_min_hz" | "f_max_hz" => "a frequency >= 0 Hz",
+            "modes" => "1..=the result's modes",
+            "width" | "height" => "240..=4000 px",
+            _ => "",
+        }
+    }
+}
+
+/// Query of `GET /v1/analyses/{id}/campbell.csv`.
+#[derive(Debug, Default, Deserialize, IntoParams)]
+#[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
+pub struct CampbellCsvQuery {
+    /// Frame of the frequencies: `rotating` (default; the only frame a result holds).
+    pub frame: Option<String>,
+    /// Only the branches that hold one of the `modes` lowest modes at some spin point,
+    /// 1..=the result's modes (default: every branch).
+    pub modes: Option<usize>,
+}
+
+impl QueryParams for CampbellCsvQuery {
+    const NAMES: &'static [&'static str] = &["frame", "modes"];
+    fn allowed(name: &str) -> &'static str {
+        CampbellQuery::allowed(name)
+    }
+}
+
 /// Query of `GET /v1/analyses`.
 #[derive(Debug, Default, Deserialize, IntoParams)]
 #[serde(deny_unknown_fields)]

@@ -1,0 +1,265 @@
+//! The Campbell diagram of a result as pictures and tables: [`svg`] (the plot) and [`csv`]
+//! (the same data, one row per spin point and branch).
+//!
+//! Both read only the result JSON's `spin_points`, `branches` and `critical_speeds` (and the
+//! request's engine orders), as they are: a branch point whose frequency is not finite, or
+//! that a branch does not have (a shorter vector), is a gap, never an error. How branches are
+//! made (tracking) is not known here.
+
+pub mod csv;
+pub mod svg;
+
+use crate::analysis::result::{AnalysisResult, Branch, ModeResult};
+use std::f64::consts::PI;
+
+/// rad/s to rpm: `60 / 2 pi`.
+pub const RPM_PER_RAD_S: f64 = 60.0 / (2.0 * PI);
+
+/// The spin-rate unit of the abscissa (the CSV has both).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum SpinUnit {
+    #[default]
+    RadPerS,
+    Rpm,
+}
+
+impl SpinUnit {
+    /// `rad_s` or `rpm` (the query's spelling).
+    pub fn parse(s: &str) -> Option<SpinUnit> {
+        match s {
+            "rad_s" | "rad/s" => Some(SpinUnit::RadPerS),
+            "rpm" => Some(SpinUnit::Rpm),
+            _ => None,
+        }
+    }
+
+    /// A spin rate [rad/s] in this unit.
+    pub fn of(self, spin_rad_s: f64) -> f64 {
+        match self {
+            SpinUnit::RadPerS => spin_rad_s,
+            SpinUnit::Rpm => spin_rad_s * RPM_PER_RAD_S,
+        }
+    }
+
+    /// The axis unit as printed.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            SpinUnit::RadPerS => "rad/s",
+            SpinUnit::Rpm => "rpm",
+        }
+    }
+}
+
+/// The frames a result can be shown in. A result holds the rotating (boom) frame's
+/// frequencies only: the inertial-frame frequency of a mode is `f +- k Omega / 2 pi` with the
+/// mode's whirl direction and circumferential order, which a single boom on a hub does not
+/// have; so `rotating` is the one frame offered, and asking for another is an error naming
+/// the field.
+pub const FRAMES: &[&str] = &["rotating"];
+
+/// What to draw or tabulate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CampbellOptions {
+    pub spin_unit: SpinUnit,
+    /// Frequency axis [Hz]: `None` from 0 (or the lowest frequency, if negative... never:
+    /// frequencies are `|Im lambda| / 2 pi`) to the highest drawn frequency, rounded up.
+    pub frequency_min_hz: Option<f64>,
+    pub frequency_max_hz: Option<f64>,
+    /// Only the branches holding one of the `modes` lowest modes at some spin point
+    /// (`None`: every branch).
+    pub modes: Option<usize>,
+    /// Engine orders of the excitation lines `f = EO Omega / 2 pi` (the request's
+    /// `output.engine_orders`).
+    pub engine_orders: Vec<u32>,
+    /// Picture size [px] (the SVG's `width`/`height`; it scales, the text stays this size
+    /// relative to it).
+    pub width_px: f64,
+    pub height_px: f64,
+}
+
+/// Default picture size: readable as it is and at dashboard-tile size (480 x 320, where the
+/// 11 px text is still 7 px on a 1x screen... measured by eye in Chromium: labels legible
+/// down to 400 px wide).
+pub const DEFAULT_WIDTH_PX: f64 = 720.0;
+pub const DEFAULT_HEIGHT_PX: f64 = 480.0;
+/// Allowed picture sizes [px] (below, the labels overlap the curves; above, nothing gains).
+pub const MIN_SIZE_PX: f64 = 240.0;
+pub const MAX_SIZE_PX: f64 = 4000.0;
+
+impl Default for CampbellOptions {
+    fn default() -> Self {
+        CampbellOptions {
+            spin_unit: SpinUnit::RadPerS,
+            frequency_min_hz: None,
+            frequency_max_hz: None,
+            modes: None,
+            engine_orders: vec![1, 2, 3],
+            width_px: DEFAULT_WIDTH_PX,
+            height_px: DEFAULT_HEIGHT_PX,
+        }
+    }
+}
+
+/// A bad option: the field (query parameter name) and what it allows.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OptionError {
+    pub field: &'static str,
+    pub message: String,
+    /// True when the value is valid alone but not with this result or another option
+    /// (more modes than the result has, `f_max_hz <= f_min_hz`): the service answers `422`
+    /// for these, `400` for a value out of its own range.
+    pub conflicts: bool,
+}
+
+impl std::fmt::Display for OptionError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "`{}`: {}", self.field, self.message)
+    }
+}
+
+impl CampbellOptions {
+    /// Checks the options against the result: sizes in range, a frequency range that is an
+    /// interval of finite non-negative numbers, a mode count the result has.
+    pub fn check(&self, result: &AnalysisResult) -> Result<(), OptionError> {
+        let size = |field, v: f64| {
+            if (MIN_SIZE_PX..=MAX_SIZE_PX).contains(&v) {
+                Ok(())
+            } else {
+                Err(OptionError {
+                    field,
+                    message: format!(
+                        "{v} px is out of range: allowed {MIN_SIZE_PX}..={MAX_SIZE_PX}"
+                    ),
+                    conflicts: false,
+                })
+            }
+        };
+        size("width", self.width_px)?;
+        size("height", self.height_px)?;
+        for (field, v) in [
+            ("f_min_hz", self.frequency_min_hz),
+            ("f_max_hz", self.frequency_max_hz),
+        ] {
+            if let Some(v) = v {
+                if !(v.is_finite() && v >= 0.0) {
+                    return Err(OptionError {
+                        field,
+                        message: format!("`{v}` is not a frequency >= 0 Hz"),
+                        conflicts: false,
+                    });
+                }
+            }
+        }
+        if let (Some(lo), Some(hi)) = (self.frequency_min_hz, self.frequency_max_hz) {
+            if hi <= lo {
+                return Err(OptionError {
+                    field: "f_max_hz",
+                    message: format!("{hi} Hz is not above f_min_hz = {lo} Hz"),
+                    conflicts: true,
+                });
+            }
+        }
+        let available = result
+            .spin_points
+            .iter()
+            .map(|p| p.modes.len())
+            .max()
+            .unwrap_or(0);
+        if let Some(n) = self.modes {
+            if n == 0 || n > available {
+                return Err(OptionError {
+                    field: "modes",
+                    message: format!("{n} is out of range: this result has modes 1..={available}"),
+                    conflicts: n > 0,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One point of a branch that is drawn: sweep point `p`, spin [rad/s], frequency [Hz].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BranchPoint {
+    pub point: usize,
+    pub spin_rad_s: f64,
+    pub frequency_hz: f64,
+    pub real_part_rad_s: f64,
+    /// 1-based mode index at that point (0: unknown).
+    pub mode_index: usize,
+}
+
+/// The class of a branch: its label's first word (`bending-z 1` -> `bending-z`).
+pub fn class_of(label: &str) -> &str {
+    label.split_whitespace().next().unwrap_or("")
+}
+
+/// Whether the branch is shown under `options.modes`.
+pub fn branch_selected(branch: &Branch, options: &CampbellOptions) -> bool {
+    match options.modes {
+        None => true,
+        Some(n) => branch.mode_index.iter().any(|&k| (1..=n).contains(&k)),
+    }
+}
+
+/// The branch's point at sweep point `p`, or `None` for a gap (no value, or not finite).
+pub fn branch_point(result: &AnalysisResult, branch: &Branch, p: usize) -> Option<BranchPoint> {
+    let spin = result.spin_points.get(p)?.spin_rad_s;
+    let f = *branch.frequency_hz.get(p)?;
+    if !(f.is_finite() && spin.is_finite()) {
+        return None;
+    }
+    Some(BranchPoint {
+        point: p,
+        spin_rad_s: spin,
+        frequency_hz: f,
+        real_part_rad_s: branch.real_part_rad_s.get(p).copied().unwrap_or(f64::NAN),
+        mode_index: branch.mode_index.get(p).copied().unwrap_or(0),
+    })
+}
+
+/// The mode of the branch's point, if the sweep point lists it.
+pub fn mode_at<'a>(result: &'a AnalysisResult, point: &BranchPoint) -> Option<&'a ModeResult> {
+    result
+        .spin_points
+        .get(point.point)?
+        .modes
+        .iter()
+        .find(|m| m.index == point.mode_index)
+}
+
+#[cfg(test)]
+pub(crate) mod fixture {
+    //! A real result of a small model (TE 1 on 4 B4 elements, 3 modes, 5 spin points; a few
+    //! milliseconds), with a gap put into branch 2 and a divergence speed, a resonance and an
+    //! instability range added, so that every mark is drawn.
+    use crate::analysis::result::*;
+    use crate::analysis::{parse_request, run};
+
+    pub const SMALL: &str = r#"{"boom":{"length_m":1.0,"section":{"kind":"rectangle","width_m":0.01,"height_m":0.005}},"model":{"expansion":{"order":1},"elements":{"count":4}},"spin":{"from_rad_s":0,"to_rad_s":10,"steps":5},"output":{"modes":3}}"#;
+
+    pub fn result() -> AnalysisResult {
+        let request = parse_request(SMALL).expect("the small request parses");
+        let mut r = run(&request).expect("the small model solves");
+        r.branches[2].frequency_hz[2] = f64::NAN;
+        r.branches[1].frequency_hz.truncate(4);
+        r.critical_speeds.divergence.push(DivergenceSpeed {
+            spin_rad_s: 8.25,
+            label: "bending-z 1 (100 % bending-z)".into(),
+        });
+        r.critical_speeds.resonances.push(Resonance {
+            engine_order: 2,
+            branch: 0,
+            label: r.branches[0].label.clone(),
+            spin_rad_s: 6.0,
+            frequency_hz: r.branches[0].frequency_hz[3],
+        });
+        r.critical_speeds.instability_ranges.push(InstabilityRange {
+            kind: Stability::Divergent,
+            branch: 0,
+            from_rad_s: 7.5,
+            to_rad_s: 10.0,
+        });
+        r
+    }
+}

@@ -1,0 +1,246 @@
+//! Mode shapes as VTK XML UnstructuredGrid files (`.vtu`, ASCII), which ParaView, VisIt and
+//! the Python `vtk` and `meshio` packages read (checked with both in
+//! `tests/export_vtu.rs`).
+//!
+//! One file holds one mode at one spin rate: the boom's mid-surface quadrilaterals and the
+//! tip body's six faces (VTK_QUAD, cell type 9), in the boom frame [m] (docs/theory.md
+//! section 8), with
+//!
+//! * point data `displacement_re`, `displacement_im` (3 components each: the displacement at
+//!   time t is `Re((re + i im) e^{i w t})`, normalized so that the largest modulus is 1) and
+//!   `displacement_modulus` (`|re + i im|` per point, for colouring);
+//! * cell data `part` (0 boom, 1 tip body);
+//! * field data `frequency_hz`, `spin_rad_s`, `mode_index` (one value each).
+//!
+//! In ParaView: "Warp By Vector" on `displacement_re` shows the shape at phase 0.
+
+use crate::analysis::result::{ModeShape, SurfaceMesh};
+use std::fmt::Write as _;
+
+/// VTK's cell type of a linear quadrilateral.
+const VTK_QUAD: u8 = 9;
+
+/// Why a mesh and a mode do not fit together.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum VtuError {
+    #[error("the mode has {values} {part} displacements for {points} mesh points")]
+    Length {
+        part: &'static str,
+        values: usize,
+        points: usize,
+    },
+    #[error("a {part} quadrilateral refers to point {index} of {points}")]
+    Index {
+        part: &'static str,
+        index: usize,
+        points: usize,
+    },
+}
+
+/// The `.vtu` text of `mode` on `mesh` at `spin_rad_s`.
+pub fn mode_vtu(mesh: &SurfaceMesh, mode: &ModeShape, spin_rad_s: f64) -> Result<String, VtuError> {
+    check(mesh, mode)?;
+    let nb = mesh.boom_points_m.len();
+    let points: Vec<[f64; 3]> = mesh
+        .boom_points_m
+        .iter()
+        .chain(&mesh.tip_points_m)
+        .copied()
+        .collect();
+    let cells: Vec<[usize; 4]> = mesh
+        .boom_quads
+        .iter()
+        .copied()
+        .chain(mesh.tip_quads.iter().map(|q| q.map(|i| i + nb)))
+        .collect();
+    let re: Vec<[f64; 3]> = mode.boom_re.iter().chain(&mode.tip_re).copied().collect();
+    let im: Vec<[f64; 3]> = mode.boom_im.iter().chain(&mode.tip_im).copied().collect();
+    let mut out = String::with_capacity(120 * points.len() + 40 * cells.len());
+    out.push_str(
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n<UnstructuredGrid>\n",
+    );
+    out.push_str("<FieldData>\n");
+    scalar_field(
+        &mut out,
+        "frequency_hz",
+        "Float64",
+        &mode.frequency_hz.to_string(),
+    );
+    scalar_field(&mut out, "spin_rad_s", "Float64", &spin_rad_s.to_string());
+    scalar_field(&mut out, "mode_index", "Int64", &mode.index.to_string());
+    out.push_str("</FieldData>\n");
+    let _ = writeln!(
+        out,
+        "<Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">",
+        points.len(),
+        cells.len()
+    );
+    out.push_str("<PointData Vectors=\"displacement_re\">\n");
+    vectors(&mut out, "displacement_re", &re);
+    vectors(&mut out, "displacement_im", &im);
+    out.push_str("<DataArray type=\"Float64\" Name=\"displacement_modulus\" format=\"ascii\">\n");
+    for (a, b) in re.iter().zip(&im) {
+        let m = (0..3)
+            .map(|c| a[c] * a[c] + b[c] * b[c])
+            .sum::<f64>()
+            .sqrt();
+        let _ = writeln!(out, "{m}");
+    }
+    out.push_str("</DataArray>\n</PointData>\n");
+    out.push_str(
+        "<CellData Scalars=\"part\">\n<DataArray type=\"UInt8\" Name=\"part\" format=\"ascii\">\n",
+    );
+    for (c, _) in cells.iter().enumerate() {
+        out.push_str(if c < mesh.boom_quads.len() {
+            "0\n"
+        } else {
+            "1\n"
+        });
+    }
+    out.push_str("</DataArray>\n</CellData>\n");
+    out.push_str("<Points>\n");
+    vectors(&mut out, "points_m", &points);
+    out.push_str("</Points>\n<Cells>\n");
+    out.push_str("<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");
+    for q in &cells {
+        let _ = writeln!(out, "{} {} {} {}", q[0], q[1], q[2], q[3]);
+    }
+    out.push_str("</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n");
+    for c in 1..=cells.len() {
+        let _ = writeln!(out, "{}", 4 * c);
+    }
+    out.push_str("</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n");
+    for _ in &cells {
+        let _ = writeln!(out, "{VTK_QUAD}");
+    }
+    out.push_str("</DataArray>\n</Cells>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n");
+    Ok(out)
+}
+
+/// A file name for mode `k` at `spin_rad_s`: `mode-03-spin-12.5rad_s.vtu`.
+pub fn file_name(k: usize, spin_rad_s: f64) -> String {
+    format!("mode-{k:02}-spin-{spin_rad_s}rad_s.vtu")
+}
+
+fn check(mesh: &SurfaceMesh, mode: &ModeShape) -> Result<(), VtuError> {
+    let parts = [
+        (
+            "boom",
+            &mesh.boom_points_m,
+            &mesh.boom_quads,
+            &mode.boom_re,
+            &mode.boom_im,
+        ),
+        (
+            "tip",
+            &mesh.tip_points_m,
+            &mesh.tip_quads,
+            &mode.tip_re,
+            &mode.tip_im,
+        ),
+    ];
+    for (part, points, quads, re, im) in parts {
+        for values in [re.len(), im.len()] {
+            if values != points.len() {
+                return Err(VtuError::Length {
+                    part,
+                    values,
+                    points: points.len(),
+                });
+            }
+        }
+        if let Some(&index) = quads.iter().flatten().find(|&&i| i >= points.len()) {
+            return Err(VtuError::Index {
+                part,
+                index,
+                points: points.len(),
+            });
+        }
+    }
+    Ok(())
+}
+
+fn scalar_field(out: &mut String, name: &str, ty: &str, value: &str) {
+    let _ = writeln!(
+        out,
+        "<DataArray type=\"{ty}\" Name=\"{name}\" NumberOfTuples=\"1\" format=\"ascii\">{value}</DataArray>"
+    );
+}
+
+fn vectors(out: &mut String, name: &str, values: &[[f64; 3]]) {
+    let _ = writeln!(
+        out,
+        "<DataArray type=\"Float64\" Name=\"{name}\" NumberOfComponents=\"3\" format=\"ascii\">"
+    );
+    for v in values {
+        let _ = writeln!(out, "{} {} {}", v[0], v[1], v[2]);
+    }
+    out.push_str("</DataArray>\n");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square() -> (SurfaceMesh, ModeShape) {
+        let mesh = SurfaceMesh {
+            boom_points_m: vec![
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                [1.0, 1.0, 0.0],
+                [0.0, 1.0, 0.0],
+            ],
+            boom_quads: vec![[0, 1, 2, 3]],
+            tip_points_m: vec![
+                [0.0, 1.0, 0.0],
+                [1.0, 1.0, 0.0],
+                [1.0, 2.0, 0.0],
+                [0.0, 2.0, 0.0],
+            ],
+            tip_quads: vec![[0, 1, 2, 3]],
+        };
+        let mode = ModeShape {
+            index: 2,
+            frequency_hz: 1.5,
+            label: "bending-z 1".into(),
+            boom_re: vec![[0.0, 0.0, 0.5]; 4],
+            boom_im: vec![[0.0, 0.0, 0.0]; 4],
+            tip_re: vec![[0.0, 0.0, 1.0]; 4],
+            tip_im: vec![[0.0, 0.1, 0.0]; 4],
+        };
+        (mesh, mode)
+    }
+
+    #[test]
+    fn the_tip_cells_are_offset_and_tagged() {
+        let (mesh, mode) = square();
+        let text = mode_vtu(&mesh, &mode, 4.0).expect("fits");
+        assert!(text.contains("NumberOfPoints=\"8\" NumberOfCells=\"2\""));
+        assert!(text.contains("\n4 5 6 7\n"), "{text}");
+        assert!(text.contains("Name=\"frequency_hz\" NumberOfTuples=\"1\" format=\"ascii\">1.5<"));
+        assert!(text.contains("Name=\"part\" format=\"ascii\">\n0\n1\n"));
+        // |(0, 0, 1) + i (0, 0.1, 0)|
+        assert!(text.contains(&format!("\n{}\n", (1.0f64 + 0.01).sqrt())));
+        assert_eq!(file_name(3, 12.5), "mode-03-spin-12.5rad_s.vtu");
+    }
+
+    #[test]
+    fn mismatched_meshes_are_refused() {
+        let (mesh, mut mode) = square();
+        mode.tip_im.pop();
+        assert!(matches!(
+            mode_vtu(&mesh, &mode, 0.0),
+            Err(VtuError::Length { part: "tip", .. })
+        ));
+        let (mut mesh, mode) = square();
+        mesh.boom_quads[0][2] = 9;
+        assert!(matches!(
+            mode_vtu(&mesh, &mode, 0.0),
+            Err(VtuError::Index {
+                part: "boom",
+                index: 9,
+                ..
+            })
+        ));
+    }
+}

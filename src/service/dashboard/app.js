@@ -1,0 +1,260 @@
+// The dashboard: the job list (live), a form from a preset with the what-if fields, and the
+// job page (progress from the event stream, Campbell diagram, mode view, critical speeds,
+// downloads). Plain ES modules, no framework; every number comes from the API.
+
+import { ApiProblem, download, getJson, getText, postJson, setToken, streamEvents, token } from "./api.js";
+import { showCampbell } from "./campbell.js";
+import { ModeView } from "./modeview.js";
+
+const $ = (sel) => document.querySelector(sel);
+const RPM_PER_RAD_S = 60 / (2 * Math.PI);
+/** How often the job list is refreshed [ms] while the home page shows. */
+const LIST_REFRESH_MS = 2000;
+
+let listTimer = null;
+let jobAbort = null;
+let modeView = null;
+let current = { id: null, result: null, pick: null };
+
+function fmt(v, digits = 4) {
+  return typeof v === "number" && Number.isFinite(v) ? Number(v.toPrecision(digits)).toString() : "–";
+}
+
+function el(tag, attrs = {}, ...children) {
+  const e = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, v);
+  for (const c of children) e.append(c);
+  return e;
+}
+
+// ---- the token -------------------------------------------------------------------------
+
+function initToken() {
+  $("#token").value = token();
+  $("#token-form").addEventListener("submit", (ev) => {
+    ev.preventDefault();
+    setToken($("#token").value.trim());
+    route();
+  });
+}
+
+// ---- home: the form and the list ---------------------------------------------------------
+
+function number(form, name) {
+  const raw = form.elements[name].value.trim();
+  // Not a number: sent as the text, so that the server names the field.
+  if (raw === "") return raw;
+  const v = Number(raw);
+  return Number.isFinite(v) ? v : raw;
+}
+
+/** The preset with the form's what-if fields. */
+function requestOf(preset, form) {
+  const r = structuredClone(preset);
+  const ratio = number(form, "tip_mass_ratio");
+  if (ratio === 0) {
+    delete r.tip_load;
+  } else {
+    r.tip_load = r.tip_load || {};
+    delete r.tip_load.mass_kg;
+    r.tip_load.mass_ratio = ratio;
+    r.tip_load.size = {
+      along_y_m: number(form, "tip_y"),
+      along_x_m: number(form, "tip_x"),
+      along_z_m: number(form, "tip_z"),
+    };
+  }
+  r.hub = r.hub || {};
+  delete r.hub.base_radius_m;
+  r.hub.base_radius_ratio = number(form, "base_radius_ratio");
+  r.spin = { from_rad_s: number(form, "spin_from"), to_rad_s: number(form, "spin_to"), steps: number(form, "spin_steps") };
+  r.output = r.output || {};
+  r.output.modes = number(form, "modes");
+  return r;
+}
+
+function clearErrors(form) {
+  for (const e of form.querySelectorAll(".field-error")) e.remove();
+  for (const i of form.querySelectorAll("[aria-invalid]")) i.removeAttribute("aria-invalid");
+  $("#form-errors").textContent = "";
+}
+
+/** Each problem pointer at its field (or the box below the form). */
+function showErrors(form, problem) {
+  const rest = [];
+  for (const e of problem.errors || []) {
+    const input = form.querySelector(`[data-pointer="${CSS.escape(e.pointer)}"]`);
+    if (input) {
+      input.setAttribute("aria-invalid", "true");
+      input.after(el("span", { class: "field-error", "data-pointer": e.pointer }, e.message));
+    } else {
+      rest.push(`${e.pointer}: ${e.message}`);
+    }
+  }
+  $("#form-errors").textContent = [problem.detail, ...rest].filter(Boolean).join(" — ");
+}
+
+function initForm() {
+  const form = $("#new-form");
+  form.addEventListener("submit", async (ev) => {
+    ev.preventDefault();
+    clearErrors(form);
+    try {
+      const preset = await getJson(`/v1/presets/${encodeURIComponent(form.elements.preset.value)}`);
+      const job = await postJson("/v1/analyses", requestOf(preset, form));
+      location.hash = `#/jobs/${job.id}`;
+    } catch (e) {
+      if (e instanceof ApiProblem) showErrors(form, e.problem);
+      else $("#form-errors").textContent = String(e);
+    }
+  });
+}
+
+async function refreshList() {
+  try {
+    const page = await getJson("/v1/analyses?limit=20");
+    const body = $("#jobs tbody");
+    body.replaceChildren(
+      ...page.items.map((j) => {
+        const p = j.progress || {};
+        const done = p.points_total ? `${p.points_done}/${p.points_total}` : "";
+        return el(
+          "tr",
+          { "data-job": j.id },
+          el("td", {}, el("a", { href: `#/jobs/${j.id}` }, j.id)),
+          el("td", {}, el("span", { class: `status ${j.status}` }, j.status)),
+          el("td", { class: "num" }, done),
+          el("td", {}, (j.created_at || "").replace("T", " ").replace("Z", "")),
+        );
+      }),
+    );
+    $("#jobs-error").textContent = "";
+  } catch (e) {
+    $("#jobs-error").textContent = e instanceof ApiProblem && e.status === 401 ? "this server needs a token (top right)" : String(e.message || e);
+  }
+}
+
+// ---- the job page --------------------------------------------------------------------------
+
+function showStatus(s) {
+  $("#job-status").textContent = s.status;
+  $("#job-status").className = `status ${s.status}`;
+  const p = s.progress || {};
+  if (p.points_total) {
+    $("#job-progress").max = p.points_total;
+    $("#job-progress").value = p.points_done;
+    $("#job-progress-text").textContent = `${p.points_done} of ${p.points_total} spin points`;
+  }
+  if (s.error) $("#job-error").textContent = `${s.error.kind}: ${s.error.message}`;
+}
+
+async function openJob(id) {
+  current = { id, result: null, pick: null };
+  $("#job-id").textContent = id;
+  $("#job-error").textContent = "";
+  $("#job-result").hidden = true;
+  $("#job-progress").value = 0;
+  $("#job-progress-text").textContent = "";
+  jobAbort = new AbortController();
+  const signal = jobAbort.signal;
+  let last = null;
+  try {
+    last = await getJson(`/v1/analyses/${id}`);
+    showStatus(last);
+    if (last.status === "queued" || last.status === "running") {
+      await streamEvents(`/v1/analyses/${id}/events`, (name, data) => {
+        const v = JSON.parse(data);
+        if (name === "status") { last = v; showStatus(v); }
+        else if (name === "progress") showStatus({ status: v.status, progress: v });
+      }, signal);
+      last = await getJson(`/v1/analyses/${id}`);
+      showStatus(last);
+    }
+    if (last.status === "succeeded" && !signal.aborted) await showResult(id);
+  } catch (e) {
+    if (!signal.aborted) $("#job-error").textContent = String(e.message || e);
+  }
+}
+
+async function showResult(id) {
+  const result = await getJson(`/v1/analyses/${id}/result`);
+  current.result = result;
+  $("#job-result").hidden = false;
+  await drawCampbell();
+  criticalTable(result);
+  $("#notes").replaceChildren(...result.notes.map((n) => el("li", {}, n)));
+  // The first mode at the first spin point until a point is clicked.
+  const b0 = result.branches[0];
+  if (b0) await pick({ branch: b0.id, label: b0.label, mode: b0.mode_index[0] || 1, spin: result.spin_points[0].spin_rad_s, hz: b0.frequency_hz[0] });
+}
+
+async function drawCampbell() {
+  const { id, result } = current;
+  const unit = $("#spin-unit").value;
+  const svg = await getText(`/v1/analyses/${id}/campbell.svg?spin_unit=${unit}`);
+  showCampbell($("#campbell"), $("#tooltip"), svg, result, (p) => pick(p));
+}
+
+async function pick(p) {
+  current.pick = p;
+  $("#mode-info").textContent = `mode ${p.mode} at ${fmt(p.spin)} rad/s (${p.label}, ${fmt(p.hz)} Hz)`;
+  const set = await getJson(`/v1/analyses/${current.id}/modes/${p.mode}?spin=${p.spin}`);
+  modeView = modeView || new ModeView($("#mode-canvas"));
+  modeView.show(set);
+  $("#mode-canvas").setAttribute("data-mode", String(p.mode));
+  $("#mode-canvas").setAttribute("data-spin", String(set.spin_rad_s));
+}
+
+function criticalTable(result) {
+  const cs = result.critical_speeds;
+  const row = (kind, spin, what) =>
+    el("tr", {}, el("td", {}, kind), el("td", { class: "num" }, fmt(spin)), el("td", { class: "num" }, fmt(spin * RPM_PER_RAD_S)), el("td", {}, what));
+  const rows = [
+    ...cs.divergence.map((d) => row("divergence", d.spin_rad_s, d.label)),
+    ...cs.resonances.map((r) => row(`resonance EO ${r.engine_order}`, r.spin_rad_s, `branch ${r.branch} ${r.label} at ${fmt(r.frequency_hz)} Hz`)),
+    ...cs.instability_ranges.map((u) => row(`${u.kind} range`, u.from_rad_s, `to ${fmt(u.to_rad_s)} rad/s, branch ${u.branch}`)),
+  ];
+  if (!rows.length) rows.push(el("tr", {}, el("td", { colspan: "4" }, `none up to ${fmt(cs.searched_up_to_rad_s)} rad/s`)));
+  $("#critical tbody").replaceChildren(...rows);
+}
+
+function initJobPage() {
+  $("#spin-unit").addEventListener("change", () => current.result && drawCampbell());
+  $("#downloads").addEventListener("click", async (ev) => {
+    const kind = ev.target.getAttribute("data-download");
+    if (!kind || !current.id) return;
+    ev.preventDefault();
+    const id = current.id;
+    const p = current.pick;
+    const files = {
+      result: [`/v1/analyses/${id}/result`, `result-${id}.json`],
+      csv: [`/v1/analyses/${id}/campbell.csv`, `campbell-${id}.csv`],
+      svg: [`/v1/analyses/${id}/campbell.svg?spin_unit=${$("#spin-unit").value}`, `campbell-${id}.svg`],
+      vtu: p ? [`/v1/analyses/${id}/modes/${p.mode}.vtu?spin=${p.spin}`, `mode-${p.mode}-${id}.vtu`] : null,
+    };
+    if (!files[kind]) return;
+    try { await download(...files[kind]); } catch (e) { $("#job-error").textContent = String(e.message || e); }
+  });
+}
+
+// ---- routing ---------------------------------------------------------------------------------
+
+function route() {
+  if (jobAbort) jobAbort.abort();
+  clearInterval(listTimer);
+  const m = location.hash.match(/^#\/jobs\/([^/]+)$/);
+  $("#home").hidden = !!m;
+  $("#job").hidden = !m;
+  if (m) {
+    openJob(decodeURIComponent(m[1]));
+  } else {
+    refreshList();
+    listTimer = setInterval(refreshList, LIST_REFRESH_MS);
+  }
+}
+
+initToken();
+initForm();
+initJobPage();
+window.addEventListener("hashchange", route);
+route();

@@ -1,0 +1,105 @@
+// The service's Campbell SVG inlined, with hover (frequency, branch, class) and click (the
+// mode at that point). The picture's root element publishes its plot box and axis ranges as
+// data-* attributes; the points come from the result JSON, so nothing here depends on how
+// the branches were tracked. A point that is missing or not finite is a gap.
+
+const SVG_NS = "http://www.w3.org/2000/svg";
+/** How near [picture px] the pointer must be to a point to pick it. */
+const PICK_RADIUS_PX = 14;
+
+function classOf(label) {
+  return (label || "").split(/\s+/)[0] || "";
+}
+
+/** The plot's map from data to picture coordinates, read from the root element. */
+function frameOf(svg) {
+  const n = (name) => parseFloat(svg.getAttribute(`data-${name}`));
+  const f = {
+    left: n("plot-left"), top: n("plot-top"), width: n("plot-width"), height: n("plot-height"),
+    s0: n("spin-min"), s1: n("spin-max"), f0: n("frequency-min-hz"), f1: n("frequency-max-hz"),
+    unit: svg.getAttribute("data-spin-unit"),
+  };
+  const perRad = f.unit === "rpm" ? 60 / (2 * Math.PI) : 1;
+  f.x = (spinRadS) => f.left + ((spinRadS * perRad - f.s0) / (f.s1 - f.s0)) * f.width;
+  f.y = (hz) => f.top + f.height - ((hz - f.f0) / (f.f1 - f.f0)) * f.height;
+  f.perRad = perRad;
+  return f;
+}
+
+/** Every drawn branch point in picture coordinates. */
+function pointsOf(result, frame, shown) {
+  const out = [];
+  for (const b of result.branches) {
+    if (!shown.has(String(b.id))) continue;
+    result.spin_points.forEach((p, i) => {
+      const hz = b.frequency_hz[i];
+      if (typeof hz !== "number" || !Number.isFinite(hz)) return;
+      out.push({
+        branch: b.id, label: b.label, cls: classOf(b.label), point: i,
+        spin: p.spin_rad_s, hz, mode: (b.mode_index || [])[i] || 0,
+        x: frame.x(p.spin_rad_s), y: frame.y(hz),
+      });
+    });
+  }
+  return out;
+}
+
+/**
+ * Puts `svgText` into `host` and wires the pointer: `tooltip` follows it, `onPick(point)`
+ * gets {branch, label, cls, point, spin, hz, mode} on click.
+ */
+export function showCampbell(host, tooltip, svgText, result, onPick) {
+  host.innerHTML = svgText;
+  const svg = host.querySelector("svg");
+  if (!svg) return;
+  const frame = frameOf(svg);
+  const shown = new Set([...svg.querySelectorAll("path.branch")].map((p) => p.getAttribute("data-branch")));
+  const points = pointsOf(result, frame, shown);
+  const marker = document.createElementNS(SVG_NS, "circle");
+  marker.setAttribute("r", "5");
+  marker.setAttribute("fill", "none");
+  marker.setAttribute("stroke", "#111");
+  marker.setAttribute("stroke-width", "2");
+  marker.setAttribute("visibility", "hidden");
+  marker.setAttribute("class", "pick");
+  svg.append(marker);
+
+  const nearest = (ev) => {
+    const ctm = svg.getScreenCTM();
+    if (!ctm) return null;
+    const pt = new DOMPoint(ev.clientX, ev.clientY).matrixTransform(ctm.inverse());
+    let best = null;
+    let bestD = PICK_RADIUS_PX;
+    for (const p of points) {
+      const d = Math.hypot(p.x - pt.x, p.y - pt.y);
+      if (d < bestD) { bestD = d; best = p; }
+    }
+    return best;
+  };
+  const unit = frame.unit;
+  svg.addEventListener("mousemove", (ev) => {
+    const p = nearest(ev);
+    if (!p) {
+      marker.setAttribute("visibility", "hidden");
+      tooltip.hidden = true;
+      return;
+    }
+    marker.setAttribute("cx", p.x.toFixed(2));
+    marker.setAttribute("cy", p.y.toFixed(2));
+    marker.setAttribute("visibility", "visible");
+    tooltip.textContent =
+      `${p.hz.toPrecision(4)} Hz at ${(p.spin * frame.perRad).toPrecision(4)} ${unit} · branch ${p.branch} ${p.label} · class ${p.cls} · mode ${p.mode}`;
+    const box = host.parentElement.getBoundingClientRect();
+    tooltip.style.left = `${ev.clientX - box.left + 12}px`;
+    tooltip.style.top = `${ev.clientY - box.top + 12}px`;
+    tooltip.hidden = false;
+  });
+  svg.addEventListener("mouseleave", () => {
+    marker.setAttribute("visibility", "hidden");
+    tooltip.hidden = true;
+  });
+  svg.addEventListener("click", (ev) => {
+    const p = nearest(ev);
+    if (p && p.mode > 0) onPick(p);
+  });
+}

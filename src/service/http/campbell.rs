@@ -1,0 +1,185 @@
+//! `GET /v1/analyses/{id}/campbell.svg` and `.csv`: the Campbell diagram of a succeeded
+//! analysis as a picture and as a table (`crate::export::campbell`), drawn from the stored
+//! result on a blocking thread (the work is linear in the result's size, which the analysis
+//! limits bound).
+
+use super::jobs::{record, require_succeeded};
+use super::path::ApiPath;
+use super::query::{ApiQuery, CampbellCsvQuery, CampbellQuery};
+use super::{blocking, AppState};
+use crate::analysis::{AnalysisRequest, AnalysisResult};
+use crate::export::campbell::csv::campbell_csv;
+use crate::export::campbell::svg::campbell_svg;
+use crate::export::campbell::{CampbellOptions, OptionError, SpinUnit, FRAMES};
+use crate::service::problem::{ApiError, Problem, ProblemField};
+use axum::extract::State;
+use axum::http::{header, HeaderValue, StatusCode};
+use axum::response::{IntoResponse, Response};
+
+/// The media type of the picture.
+pub const SVG: &str = "image/svg+xml";
+/// The media type of the table (RFC 4180 with its `header` parameter).
+pub const CSV: &str = "text/csv; charset=utf-8; header=present";
+
+/// Campbell diagram (SVG): rotating-frame frequencies against spin rate.
+///
+/// One curve per branch (`result.branches`), coloured by its class (the first word of its
+/// label: bending-x blue, bending-z orange, torsion green, axial brown, section-rotation
+/// purple, distortion pink, warping cyan, any other grey) and labelled at its end; the
+/// engine-order lines `f = EO Omega / 2 pi` of the request's `output.engine_orders`, labelled
+/// `EO n`; divergence speeds (red dashed vertical lines), resonance crossings (circles) and
+/// unstable ranges (shaded bands). A branch point that is missing or not finite is a gap.
+/// The root element's `data-*` attributes give the plot box [px] and the axis ranges.
+#[utoipa::path(
+    get,
+    path = "/v1/analyses/{id}/campbell.svg",
+    tag = "analyses",
+    params(("id" = String, Path, description = "Job id"), CampbellQuery),
+    responses(
+        (status = 200, description = "The diagram", content_type = "image/svg+xml", body = String),
+        (status = 400, description = "A parameter is invalid (`errors[].pointer` names it, e.g. `/query/frame`)", body = Problem, content_type = "application/problem+json"),
+        (status = 404, description = "No such job", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "The job has not succeeded", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "A parameter does not fit this result (`modes` above its modes, `f_max_hz` not above `f_min_hz`)", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+pub async fn campbell_svg_file(
+    State(ctx): State<AppState>,
+    ApiPath(id): ApiPath<String>,
+    ApiQuery(q): ApiQuery<CampbellQuery>,
+) -> Result<Response, ApiError> {
+    let spin_unit = match q.spin_unit.as_deref() {
+        None => SpinUnit::RadPerS,
+        Some(s) => SpinUnit::parse(s).ok_or_else(|| {
+            ApiError::bad_parameter(
+                "query",
+                "spin_unit",
+                format!("`{s}` is not a spin unit (allowed: rad_s, rpm)"),
+            )
+        })?,
+    };
+    check_frame(q.frame.as_deref())?;
+    let options = CampbellOptions {
+        spin_unit,
+        frequency_min_hz: q.f_min_hz,
+        frequency_max_hz: q.f_max_hz,
+        modes: q.modes,
+        width_px: q.width.unwrap_or(CampbellOptions::default().width_px),
+        height_px: q.height.unwrap_or(CampbellOptions::default().height_px),
+        ..CampbellOptions::default()
+    };
+    let text = render(&ctx, &id, options, campbell_svg).await?;
+    Ok(file(text, SVG, None))
+}
+
+/// Campbell diagram data (CSV): one row per spin point and branch.
+///
+/// Columns: `spin_rad_s`, `spin_rpm`, `branch` (id), `branch_label`, `class`, `mode_index`
+/// (1-based, at that point), `frequency_hz` (rotating frame), `real_part_rad_s`, `stability`
+/// (`stable`, `divergent`, `flutter`), `mode_label` (the mode's class label with its shares).
+/// The last five are empty where the branch has no point (a gap). RFC 4180 (CRLF, quoted text
+/// fields); numbers in shortest round-trip form.
+#[utoipa::path(
+    get,
+    path = "/v1/analyses/{id}/campbell.csv",
+    tag = "analyses",
+    params(("id" = String, Path, description = "Job id"), CampbellCsvQuery),
+    responses(
+        (status = 200, description = "The table", content_type = "text/csv", body = String),
+        (status = 400, description = "A parameter is invalid (`errors[].pointer` names it)", body = Problem, content_type = "application/problem+json"),
+        (status = 404, description = "No such job", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "The job has not succeeded", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "`modes` is above the result's modes", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+pub async fn campbell_csv_file(
+    State(ctx): State<AppState>,
+    ApiPath(id): ApiPath<String>,
+    ApiQuery(q): ApiQuery<CampbellCsvQuery>,
+) -> Result<Response, ApiError> {
+    check_frame(q.frame.as_deref())?;
+    let options = CampbellOptions {
+        modes: q.modes,
+        ..CampbellOptions::default()
+    };
+    let text = render(&ctx, &id, options, campbell_csv).await?;
+    let name = format!("campbell-{id}.csv");
+    Ok(file(text, CSV, Some(&name)))
+}
+
+/// `rotating` or nothing: a result has no other frame (`crate::export::campbell::FRAMES`).
+fn check_frame(frame: Option<&str>) -> Result<(), ApiError> {
+    match frame {
+        None => Ok(()),
+        Some(f) if FRAMES.contains(&f) => Ok(()),
+        Some(f) => Err(ApiError::bad_parameter(
+            "query",
+            "frame",
+            format!(
+                "`{f}` is not available: the result holds the rotating-frame frequencies only \
+                 (allowed: {})",
+                FRAMES.join(", ")
+            ),
+        )),
+    }
+}
+
+/// The stored result and request of a succeeded job, the options checked against them
+/// (`400` naming `/query/NAME`), and `draw` run on a blocking thread.
+async fn render(
+    ctx: &AppState,
+    id: &str,
+    mut options: CampbellOptions,
+    draw: fn(&AnalysisResult, &CampbellOptions) -> String,
+) -> Result<String, ApiError> {
+    let rec = record(ctx, id).await?;
+    require_succeeded(&rec)?;
+    let store = ctx.store.clone();
+    let key = id.to_string();
+    let input = rec.input_json;
+    blocking(move || {
+        let text = store
+            .result_json(&key)?
+            .ok_or_else(|| ApiError::internal("the stored result is missing"))?;
+        let result: AnalysisResult = serde_json::from_str(&text)
+            .map_err(|e| ApiError::internal(format!("the stored result no longer parses: {e}")))?;
+        let request: AnalysisRequest = serde_json::from_str(&input)
+            .map_err(|e| ApiError::internal(format!("the stored input no longer parses: {e}")))?;
+        options.engine_orders = request.output.engine_orders;
+        options.check(&result).map_err(option_problem)?;
+        Ok::<_, ApiError>(draw(&result, &options))
+    })
+    .await?
+}
+
+/// `400` for a value out of its own range, `422` for one that conflicts with the result or
+/// another option; both name `/query/NAME`.
+fn option_problem(e: OptionError) -> ApiError {
+    if e.conflicts {
+        ApiError::new(
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "invalid-parameter",
+            "A parameter does not fit this result",
+            format!("query parameter `{}`: {}", e.field, e.message),
+        )
+        .with_errors(vec![ProblemField {
+            pointer: format!("/query/{}", e.field),
+            message: e.message,
+        }])
+    } else {
+        ApiError::bad_parameter("query", e.field, e.message)
+    }
+}
+
+/// A `200` with the body, its media type and, for a download, its file name.
+fn file(body: String, media_type: &'static str, download: Option<&str>) -> Response {
+    let mut resp = (StatusCode::OK, body).into_response();
+    let headers = resp.headers_mut();
+    headers.insert(header::CONTENT_TYPE, HeaderValue::from_static(media_type));
+    if let Some(name) = download {
+        if let Ok(v) = HeaderValue::from_str(&format!("attachment; filename=\"{name}\"")) {
+            headers.insert(header::CONTENT_DISPOSITION, v);
+        }
+    }
+    resp
+}
