@@ -324,6 +324,17 @@ async fn the_dashboard_runs_the_preset_and_shows_the_diagram_and_the_mode() {
     assert_ne!(a[1], b[1], "the mode view is not animated: {a} then {b}");
 
     if let Some(dir) = std::env::var_os("BOOMCUF_SCREENSHOT_DIR") {
+        // The whole job page from its top, the pointer off the diagram (no tooltip).
+        let away = MouseActions::new("mouse".to_string()).then(PointerAction::MoveTo {
+            duration: None,
+            x: 1.0,
+            y: 1.0,
+        });
+        c.perform_actions(away).await.expect("move away");
+        c.execute("window.scrollTo(0, 0);", vec![])
+            .await
+            .expect("scroll");
+        tokio::time::sleep(Duration::from_millis(300)).await;
         let dir = PathBuf::from(dir);
         std::fs::create_dir_all(&dir).expect("screenshot directory");
         let png = c.screenshot().await.expect("screenshot");

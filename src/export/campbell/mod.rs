@@ -61,8 +61,8 @@ pub const FRAMES: &[&str] = &["rotating"];
 #[derive(Clone, Debug, PartialEq)]
 pub struct CampbellOptions {
     pub spin_unit: SpinUnit,
-    /// Frequency axis [Hz]: `None` from 0 (or the lowest frequency, if negative... never:
-    /// frequencies are `|Im lambda| / 2 pi`) to the highest drawn frequency, rounded up.
+    /// Frequency axis [Hz]; `None`: from 0 (frequencies are `|Im lambda| / 2 pi`, never
+    /// negative), and to the highest drawn frequency with 5 % headroom, rounded up to a tick.
     pub frequency_min_hz: Option<f64>,
     pub frequency_max_hz: Option<f64>,
     /// Only the branches holding one of the `modes` lowest modes at some spin point
@@ -77,9 +77,10 @@ pub struct CampbellOptions {
     pub height_px: f64,
 }
 
-/// Default picture size: readable as it is and at dashboard-tile size (480 x 320, where the
-/// 11 px text is still 7 px on a 1x screen... measured by eye in Chromium: labels legible
-/// down to 400 px wide).
+/// Default picture size [px]. The text is 11 px in picture units whatever the size, so a
+/// picture asked for at the dashboard's tile size (`width=480&height=320`) keeps 11 px text;
+/// the 720 x 480 default shown in a 480 px tile scales it to 7.3 px (docs/service.md, "Plots
+/// and files", has both rendered).
 pub const DEFAULT_WIDTH_PX: f64 = 720.0;
 pub const DEFAULT_HEIGHT_PX: f64 = 480.0;
 /// Allowed picture sizes [px] (below, the labels overlap the curves; above, nothing gains).

@@ -320,16 +320,34 @@ fn engine_order_lines(out: &mut String, frame: &Frame) {
 }
 
 fn engine_order_labels(out: &mut String, frame: &Frame) {
-    for &eo in &frame.engine_orders {
-        let Some((x, y)) = frame.engine_order_end(eo) else {
-            continue;
-        };
-        // Inside the box, just below and left of where the line leaves it.
+    // Inside the box, just below and left of where each line leaves it; lines that leave
+    // close together (low orders at the right edge) get their labels stacked upwards.
+    let mut labels: Vec<(u32, f64, f64)> = frame
+        .engine_orders
+        .iter()
+        .filter_map(|&eo| {
+            let (x, y) = frame.engine_order_end(eo)?;
+            Some((
+                eo,
+                (x - 3.0).min(frame.right() - 2.0),
+                (y + FONT_PX + 1.0).min(frame.bottom() - 3.0),
+            ))
+        })
+        .collect();
+    labels.sort_by(|a, b| b.2.total_cmp(&a.2));
+    let mut previous: Option<(f64, f64)> = None;
+    for (eo, x, y) in &mut labels {
+        if let Some((px_, py)) = previous {
+            if (*x - px_).abs() < 40.0 && *y > py - LABEL_SPACING_PX {
+                *y = py - LABEL_SPACING_PX;
+            }
+        }
+        previous = Some((*x, *y));
         let _ = write!(
             out,
             "<text class=\"engine-order-label\" x=\"{}\" y=\"{}\" text-anchor=\"end\" fill=\"{ENGINE_ORDER_COLOUR}\">EO {eo}</text>",
-            px((x - 3.0).min(frame.right() - 2.0)),
-            px((y + FONT_PX + 1.0).min(frame.bottom() - 3.0)),
+            px(*x),
+            px(*y),
         );
     }
 }
@@ -708,6 +726,8 @@ mod tests {
             .iter()
             .map(|e| e.2.as_str())
             .collect();
+        let mut eo = eo;
+        eo.sort_unstable();
         assert_eq!(eo, ["EO 1", "EO 2", "EO 3"]);
         assert_eq!(with_class(&els, "engine-order").len(), 3);
         // The critical-speed marks.
