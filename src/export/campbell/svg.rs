@@ -714,7 +714,7 @@ mod tests {
         assert_eq!(attr(paths[1], "d").expect("d").matches('L').count(), 3);
         // Sub-pixel coordinates: some have decimals, none more than two.
         let coords: Vec<&str> = d2
-            .split(|c: char| c == ' ' || c == 'M' || c == 'L')
+            .split([' ', 'M', 'L'])
             .filter(|s| !s.is_empty())
             .collect();
         assert!(coords.iter().any(|c| c.contains('.')), "{d2}");
