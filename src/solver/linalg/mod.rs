@@ -9,7 +9,6 @@ pub(crate) mod cholesky;
 pub(crate) mod congruence;
 pub(crate) mod inertia;
 pub(crate) mod krylov;
-pub(crate) mod lanczos;
 pub(crate) mod pencil;
 pub(crate) mod sparse;
 

@@ -15,7 +15,6 @@
 use super::cholesky::SparseCholesky;
 use super::congruence::congruence;
 use super::krylov::{params, start_vector, KrylovOp, RealOperator, KRYLOV_TOLERANCE};
-use super::lanczos;
 use super::sparse::{column, combine, dot, sparse_times, Csc, PatternMismatch};
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::triangular_solve::solve_upper_triangular_in_place;
@@ -246,20 +245,7 @@ fn sparse_shift_invert(
     })?;
     let factor_seconds = t0.elapsed().as_secs_f64();
     let t1 = std::time::Instant::now();
-    let pencil = InvertedPencil { chol: &chol, m };
-    if let Some(found) = lanczos_first(&pencil, wanted, opts)? {
-        let (omega2, vectors, applications) = found;
-        return Ok(Modes {
-            omega2,
-            vectors,
-            residuals: vec![],
-            method: EigenMethod::SparseShiftInvertLanczos,
-            factor_seconds,
-            iterate_seconds: t1.elapsed().as_secs_f64(),
-            operator_applications: applications,
-        });
-    }
-    let op = KrylovOp::new(pencil);
+    let op = KrylovOp::new(InvertedPencil { chol: &chol, m });
     let nev = (wanted + spare_vectors(wanted)).min(n);
     let params = params(nev, n);
     let mut eigvecs = Mat::<f64>::zeros(n, nev);
@@ -300,8 +286,11 @@ fn sparse_shift_invert(
         .iter()
         .map(|&idx| opts.shift + 1.0 / eigvals[idx])
         .collect();
-    let y = Mat::<f64>::from_fn(n, wanted, |r, col| eigvecs[(r, order[col])]);
-    let vectors = back_transform(&chol, m, y, opts.par);
+    let mut y = Mat::<f64>::from_fn(n, wanted, |r, col| eigvecs[(r, order[col])]);
+    let mut mem = MemBuffer::new(chol.scratch(wanted));
+    chol.lt_solve(y.as_mut(), opts.par, MemStack::new(&mut mem));
+    let mut vectors = chol.unpermute(&y);
+    mass_normalize(m, vectors.as_mut());
     Ok(Modes {
         omega2,
         vectors,
@@ -311,54 +300,6 @@ fn sparse_shift_invert(
         iterate_seconds: t1.elapsed().as_secs_f64(),
         operator_applications: op.applications(),
     })
-}
-
-/// The mode shapes `P^T L^-T y` of the inverted pencil's eigenvectors `y`, `M`-normalized.
-fn back_transform(chol: &SparseCholesky, m: &Csc, mut y: Mat<f64>, par: Par) -> Mat<f64> {
-    let mut mem = MemBuffer::new(chol.scratch(y.ncols()));
-    chol.lt_solve(y.as_mut(), par, MemStack::new(&mut mem));
-    let mut vectors = chol.unpermute(&y);
-    mass_normalize(m, vectors.as_mut());
-    vectors
-}
-
-/// The block Lanczos's space for `wanted` pairs before the Krylov-Schur fallback: four
-/// times the pairs and two blocks (measured on the paper's boom: 10 modes converge at
-/// 40 vectors, the cap is 56; a fallback costs the cap on top of the 64 of Krylov-Schur).
-fn lanczos_cap(wanted: usize) -> usize {
-    4 * wanted + 2 * lanczos::BLOCK
-}
-
-/// The `wanted` lowest pairs by block Lanczos (`omega^2`, `M`-normalized shapes, operator
-/// applications), or `None` when they did not converge in [`lanczos_cap`] vectors.
-#[allow(clippy::type_complexity)]
-fn lanczos_first(
-    pencil: &InvertedPencil<'_>,
-    wanted: usize,
-    opts: &EigenOptions,
-) -> Result<Option<(Vec<f64>, Mat<f64>, usize)>, EigenError> {
-    let pairs = lanczos::largest_pairs(
-        pencil,
-        wanted,
-        lanczos_cap(wanted),
-        lanczos::TOLERANCE,
-        opts.par,
-        &mut || crate::solver::cancel::checkpoint().is_ok(),
-    );
-    crate::solver::cancel::checkpoint()?;
-    let Some(pairs) = pairs else {
-        return Ok(None);
-    };
-    if pairs.values.iter().any(|&theta| theta <= 0.0) {
-        return Ok(None);
-    }
-    let omega2 = pairs
-        .values
-        .iter()
-        .map(|&theta| opts.shift + 1.0 / theta)
-        .collect();
-    let vectors = back_transform(pencil.chol, pencil.m, pairs.vectors, opts.par);
-    Ok(Some((omega2, vectors, pairs.applications)))
 }
 
 /// Scales each column to `phi^T M phi = 1`, with its largest entry positive so that results
