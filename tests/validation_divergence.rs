@@ -21,7 +21,7 @@ use boomcuf::analysis::inspect;
 use boomcuf::analysis::inspect::{
     divergence_search, model_spec, negative_eigenvalues, reduced_system,
 };
-use boomcuf::analysis::request::{AnalysisRequest, SpinInput};
+use boomcuf::analysis::request::{AnalysisRequest, GradingInput, SpinInput};
 use boomcuf::analysis::{paper_preset, run, RunSettings, Stability};
 use boomcuf::solver::{BeamModel, EigenOptions, SpinningSystem};
 use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
@@ -34,6 +34,10 @@ fn three_divergence_request() -> AnalysisRequest {
     let mut r = paper_preset();
     r.model.expansion.order = 3;
     r.model.elements.count = 6;
+    // The configuration was constructed on the root-graded mesh (the default before `auto`,
+    // which grades both ends when a tip body is attached): graded at both ends the three
+    // speeds are 4.31, 7.79 and 31.03 rad/s, and the third falls below the top of the sweep.
+    r.model.elements.grading = GradingInput::Root;
     // Without Coriolis every zero of K(Omega) is a divergence on the sweep too (no gyroscopic
     // stabilization), so the sweep can cross-check the count.
     r.model.coriolis = false;

@@ -96,7 +96,8 @@ pub fn divergence_search(
     ))
 }
 
-/// The tip box of the validation configuration with three divergence speeds (with `base_radius_ratio` 1 on the paper's boom:
+/// The tip box of the validation configuration with three divergence speeds (with
+/// `base_radius_ratio` 1 on the paper's boom, root-graded:
 /// 4.35, 7.94 and 31.75 rad/s at TE 3 / 6 elements; `tests/validation_divergence.rs`,
 /// `examples/bench_inertia`): five boom masses in a box 0.2 m wide along the spin axis, its
 /// centre 0.3 m inboard of the tip, so that the body's negative centrifugal stiffness
