@@ -16,6 +16,7 @@ use boomcuf::solver::EigenOptions;
 use boomcuf::solver::Grading;
 use boomcuf::solver::TipBody;
 use boomcuf::solver::{Hub, Prestress, SpinSetup, SpinningSystem};
+use boomcuf::solver::{ModeClass, MotionClass};
 use boomcuf::solver::{Section, SectionShape};
 use common::*;
 
@@ -159,11 +160,26 @@ fn nondimensional(
                 .omega2
                 .iter()
                 .zip(&classes)
-                .filter(|(_, c)| c.dominant_name() == class)
+                .filter(|(_, c)| is_bending(c, class))
                 .map(|(w2, _)| w2.sqrt() * scale)
                 .collect()
         })
         .collect()
+}
+
+/// A bending mode of the direction `class` (`bending-x` or `bending-z`). With a tip body of
+/// large rotary inertia the body's rocking (section rotation) can hold more of the kinetic
+/// energy than the boom's bending (the tip body's energy is in the classification, issue 14
+/// item 8): such a mode counts by the larger of its two bending shares.
+fn is_bending(c: &ModeClass, class: &str) -> bool {
+    let (x, z) = (
+        c.shares[MotionClass::BendingX],
+        c.shares[MotionClass::BendingZ],
+    );
+    match c.dominant_name() {
+        "section-rotation" => (class == "bending-x" && x > z) || (class == "bending-z" && z > x),
+        name => name == class,
+    }
 }
 
 fn check_tip(table: &[[f64; 3]], class: &str) {
