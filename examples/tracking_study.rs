@@ -6,9 +6,8 @@
 //!
 //! `cargo run --release --example tracking_study`
 
-use boomcuf::analysis::inspect::{tracking_check, TrackingCheck};
-use boomcuf::analysis::request::SpinInput;
-use boomcuf::analysis::{paper_preset, RunSettings};
+use boomcuf::analysis::inspect::{leaving_window_request, tracking_check, TrackingCheck};
+use boomcuf::analysis::RunSettings;
 use boomcuf::studies::paper::{request, DELTAS, OMEGAS, POINTS};
 
 fn summary(name: &str, c: &TrackingCheck) {
@@ -44,17 +43,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             summary(&format!("paper omega {omega}, delta {delta}"), &c);
         }
     }
-    let mut r = paper_preset();
-    r.model.expansion.order = 3;
-    r.model.elements.count = 10;
-    r.output.modes = 3;
-    r.hub.base_radius_ratio = Some(10.0);
-    r.spin = SpinInput {
-        from_rad_s: Some(0.0),
-        to_rad_s: Some(60.0),
-        steps: Some(61),
-        values_rad_s: None,
-    };
+    let r = leaving_window_request();
     let c = tracking_check(&r, &settings)?;
     summary("3 modes, delta 10, 0-60 rad/s (TE 3, 10 B4)", &c);
     Ok(())

@@ -3,34 +3,15 @@
 //! not joined to an unrelated one entering it; both partners of a flutter pair labelled as
 //! such, and the flutter onset bisected between sweep points.
 
-use boomcuf::analysis::inspect::{small_gyroscopic_sweep, tracking_check};
-use boomcuf::analysis::request::SpinInput;
+use boomcuf::analysis::inspect::{leaving_window_request, small_gyroscopic_sweep, tracking_check};
 use boomcuf::analysis::result::BranchEnd;
-use boomcuf::analysis::{paper_preset, run, AnalysisRequest, RunSettings};
+use boomcuf::analysis::{run, RunSettings};
 use faer::Mat;
 
 /// The tracking's floor (`campbell::tracking::MAC_FLOOR`).
 const MAC_FLOOR: f64 = 0.5;
 /// The flutter edges' bisection tolerance (`campbell::flutter::FLUTTER_EDGE_TOLERANCE`).
 const FLUTTER_EDGE_TOLERANCE: f64 = 1e-5;
-
-/// Three modes reported on a hub of ten boom lengths up to 60 rad/s: the out-of-plane bending
-/// branch rises steeply with spin (centrifugal stiffening grows with the base radius) and
-/// leaves the window of three modes while others enter it.
-fn leaving_window_request() -> AnalysisRequest {
-    let mut r = paper_preset();
-    r.model.expansion.order = 3;
-    r.model.elements.count = 10;
-    r.output.modes = 3;
-    r.hub.base_radius_ratio = Some(10.0);
-    r.spin = SpinInput {
-        from_rad_s: Some(0.0),
-        to_rad_s: Some(60.0),
-        steps: Some(61),
-        values_rad_s: None,
-    };
-    r
-}
 
 /// (a) No join below the floor; branches end where they leave the window and others start
 /// where they enter it. The joins a perfect assignment on the three reported modes would have

@@ -295,3 +295,22 @@ pub fn small_gyroscopic_sweep(
         refinement_solves: refinement.solves,
     })
 }
+
+/// The sweep where a branch leaves the reported window (`tests/validation_tracking.rs`,
+/// `examples/tracking_study`): three modes on a hub of ten boom lengths up to 60 rad/s, TE 3
+/// on 10 B4; the out-of-plane bending branch rises steeply with spin (centrifugal stiffening
+/// grows with the base radius) and leaves the window of three modes while others enter it.
+pub fn leaving_window_request() -> AnalysisRequest {
+    let mut r = super::paper_preset();
+    r.model.expansion.order = 3;
+    r.model.elements.count = 10;
+    r.output.modes = 3;
+    r.hub.base_radius_ratio = Some(10.0);
+    r.spin = super::request::SpinInput {
+        from_rad_s: Some(0.0),
+        to_rad_s: Some(60.0),
+        steps: Some(61),
+        values_rad_s: None,
+    };
+    r
+}
