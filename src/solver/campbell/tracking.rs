@@ -12,7 +12,7 @@ use crate::solver::qep::reduced::{mac_of, ReducedBasis};
 /// No branch is continued through a join whose MAC is below this. Measured
 /// (`cargo run --release --example tracking_study`, docs/validation.md "Branch tracking"): the
 /// joins the tracking makes on the paper's twelve configurations (201 points, 0.1 rad/s
-/// steps) have MAC >= 0.967 (the heaviest tip body at the largest base radius), while the
+/// steps) have MAC >= 0.962 (the heaviest tip body at the largest base radius), while the
 /// joins a perfect assignment on the reported modes forced where a branch left the window
 /// (six of the twelve, and the 3-mode test sweep) had MAC below 1e-4: unrelated shapes are
 /// nearly M-orthogonal. 0.5 sits between the two with a wide margin on both sides.
