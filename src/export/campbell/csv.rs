@@ -17,6 +17,10 @@
 //! | `stability` | `stable`, `divergent` or `flutter`; empty in a gap |
 //! | `mode_label` | the mode's own class label at this point, with its shares |
 //!
+//! A gap is a spin point where the branch has no point: its `frequency_hz` is `null` in the
+//! result JSON (the branch is outside the reported modes there, has not started or has
+//! ended), not finite, or missing; the row is still written, with the last five cells empty
+//! (never a 0).
 //! Numbers are written in Rust's shortest round-trip form (they read back bit for bit).
 //! The options' `modes` selects branches as the plot does; the frequency range and the spin
 //! unit do not filter rows (both units are columns).

@@ -2,14 +2,19 @@
 //! (the same data, one row per spin point and branch).
 //!
 //! Both read only the result JSON's `spin_points`, `branches` and `critical_speeds` (and the
-//! request's engine orders), as they are: a branch point whose frequency is not finite, or
-//! that a branch does not have (a shorter vector), is a gap, never an error. How branches are
-//! made (tracking) is not known here.
+//! request's engine orders), as they are: a branch point whose frequency is `null` in the JSON
+//! (the branch is not among the reported modes there: outside the window, before its start or
+//! after its end; NaN once read), not finite, or that a branch does not have (a shorter
+//! vector), is a gap, never an error: the plot breaks the branch's path there and the CSV
+//! leaves the point's cells empty. An instability range is drawn over its bisected
+//! `onset_rad_s`..`end_rad_s` where the result has them (flutter), over its sweep points
+//! `from_rad_s`..`to_rad_s` otherwise ([`range_extent`]). How branches are made (tracking) is
+//! not known here.
 
 pub mod csv;
 pub mod svg;
 
-use crate::analysis::result::{AnalysisResult, Branch, ModeResult};
+use crate::analysis::result::{AnalysisResult, Branch, InstabilityRange, ModeResult};
 use std::f64::consts::PI;
 
 /// rad/s to rpm: `60 / 2 pi`.
@@ -219,6 +224,18 @@ pub fn branch_point(result: &AnalysisResult, branch: &Branch, p: usize) -> Optio
     })
 }
 
+/// The spin rates [rad/s] an instability range covers: the bisected onset and end where the
+/// result has them (finite), each end falling back to the range's sweep point
+/// (`from_rad_s`, `to_rad_s`) otherwise (at the ends of the sweep, for divergence, or where
+/// the refinement's budget ran out).
+pub fn range_extent(range: &InstabilityRange) -> (f64, f64) {
+    let or = |v: Option<f64>, sweep: f64| v.filter(|v| v.is_finite()).unwrap_or(sweep);
+    (
+        or(range.onset_rad_s, range.from_rad_s),
+        or(range.end_rad_s, range.to_rad_s),
+    )
+}
+
 /// The mode of the branch's point, if the sweep point lists it.
 pub fn mode_at<'a>(result: &'a AnalysisResult, point: &BranchPoint) -> Option<&'a ModeResult> {
     result
@@ -230,10 +247,48 @@ pub fn mode_at<'a>(result: &'a AnalysisResult, point: &BranchPoint) -> Option<&'
 }
 
 #[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::result::Stability;
+
+    fn range(onset: Option<f64>, end: Option<f64>) -> InstabilityRange {
+        InstabilityRange {
+            kind: Stability::Flutter,
+            branch: 0,
+            from_rad_s: 2.0,
+            to_rad_s: 4.0,
+            partner_branch: Some(1),
+            onset_rad_s: onset,
+            end_rad_s: end,
+            between_sweep_points: false,
+        }
+    }
+
+    #[test]
+    fn range_extent_prefers_the_bisected_ends() {
+        assert_eq!(range_extent(&range(Some(1.5), Some(4.5))), (1.5, 4.5));
+        assert_eq!(range_extent(&range(None, Some(4.5))), (2.0, 4.5));
+        assert_eq!(range_extent(&range(Some(1.5), None)), (1.5, 4.0));
+        assert_eq!(range_extent(&range(Some(f64::NAN), None)), (2.0, 4.0));
+    }
+
+    #[test]
+    fn a_null_frequency_read_back_is_a_gap() {
+        let r = fixture::result();
+        let json = serde_json::to_string(&r).expect("the result serializes");
+        let back: AnalysisResult = serde_json::from_str(&json).expect("and reads back");
+        assert!(back.branches[2].frequency_hz[2].is_nan());
+        assert_eq!(branch_point(&back, &back.branches[2], 2), None);
+        assert!(branch_point(&back, &back.branches[2], 1).is_some());
+    }
+}
+
+#[cfg(test)]
 pub(crate) mod fixture {
     //! A real result of a small model (TE 1 on 4 B4 elements, 3 modes, 5 spin points; a few
-    //! milliseconds), with a gap put into branch 2 and a divergence speed, a resonance and an
-    //! instability range added, so that every mark is drawn.
+    //! milliseconds), with a gap put into branch 2 and a divergence speed, a resonance, a
+    //! divergent range and a flutter range (with its partner and bisected onset and end)
+    //! added, so that every mark is drawn.
     use crate::analysis::result::*;
     use crate::analysis::{parse_request, run};
 
@@ -260,6 +315,20 @@ pub(crate) mod fixture {
             branch: 0,
             from_rad_s: 7.5,
             to_rad_s: 10.0,
+            partner_branch: None,
+            onset_rad_s: None,
+            end_rad_s: None,
+            between_sweep_points: false,
+        });
+        r.critical_speeds.instability_ranges.push(InstabilityRange {
+            kind: Stability::Flutter,
+            branch: 1,
+            from_rad_s: 2.5,
+            to_rad_s: 5.0,
+            partner_branch: Some(2),
+            onset_rad_s: Some(1.75),
+            end_rad_s: Some(5.5),
+            between_sweep_points: false,
         });
         r
     }

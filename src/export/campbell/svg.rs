@@ -9,7 +9,9 @@
 //! plot box and the axis ranges as `data-*` attributes, so that a page can map a mouse
 //! position to a spin rate and a frequency (the dashboard's hover).
 
-use super::{branch_point, branch_selected, class_of, BranchPoint, CampbellOptions, SpinUnit};
+use super::{
+    branch_point, branch_selected, class_of, range_extent, BranchPoint, CampbellOptions, SpinUnit,
+};
 use crate::analysis::result::{AnalysisResult, Stability};
 use std::f64::consts::PI;
 use std::fmt::Write as _;
@@ -266,7 +268,8 @@ impl Frame {
 
 fn instability_bands(out: &mut String, frame: &Frame, result: &AnalysisResult) {
     for r in &result.critical_speeds.instability_ranges {
-        let (x0, x1) = (frame.x(r.from_rad_s), frame.x(r.to_rad_s));
+        let (from, to) = range_extent(r);
+        let (x0, x1) = (frame.x(from), frame.x(to));
         // A range of one sweep point is still seen: 4 px wide about it.
         let (x0, x1) = if x1 - x0 < 4.0 {
             ((x0 + x1) / 2.0 - 2.0, (x0 + x1) / 2.0 + 2.0)
@@ -277,22 +280,32 @@ fn instability_bands(out: &mut String, frame: &Frame, result: &AnalysisResult) {
             Stability::Flutter => (FLUTTER_COLOUR, "flutter"),
             _ => (DIVERGENCE_COLOUR, "divergent"),
         };
-        let label = result
-            .branches
-            .get(r.branch)
-            .map_or(String::new(), |b| b.label.clone());
+        let label_of = |id: usize| {
+            result
+                .branches
+                .get(id)
+                .map_or(String::new(), |b| b.label.clone())
+        };
+        let partner = r.partner_branch.map_or(String::new(), |p| {
+            format!(" with branch {p} {}", escape(&label_of(p)))
+        });
+        let between = if r.between_sweep_points {
+            " (between sweep points)"
+        } else {
+            ""
+        };
         let _ = write!(
             out,
             "<rect class=\"unstable\" x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"{colour}\" fill-opacity=\"0.12\">\
-             <title>{what}: branch {} {} from {} to {} {}</title></rect>",
+             <title>{what}: branch {} {}{partner} from {} to {} {}{between}</title></rect>",
             px(x0),
             px(frame.top),
             px(x1 - x0),
             px(frame.plot_h),
             r.branch,
-            escape(&label),
-            num(frame.unit.of(r.from_rad_s)),
-            num(frame.unit.of(r.to_rad_s)),
+            escape(&label_of(r.branch)),
+            num(frame.unit.of(from)),
+            num(frame.unit.of(to)),
             frame.unit.symbol(),
         );
     }
@@ -772,6 +785,24 @@ mod tests {
         let s1: f64 = attr(root, "data-spin-max").expect("s1").parse().expect("n");
         let back = s0 + (cx - left) / width * (s1 - s0);
         assert!((back - res.spin_rad_s).abs() < 1e-3 * (s1 - s0), "{back}");
+        // The flutter band spans its bisected onset and end, not its sweep points, and names
+        // its partner; the divergent range (no onset or end) spans its sweep points.
+        let bands = with_class(&els, "unstable");
+        for (band, range) in bands.iter().zip(&r.critical_speeds.instability_ranges) {
+            let x: f64 = attr(band, "x").expect("x").parse().expect("n");
+            let w: f64 = attr(band, "width").expect("w").parse().expect("n");
+            let (from, to) = match range.kind {
+                Stability::Flutter => (
+                    range.onset_rad_s.expect("the fixture's onset"),
+                    range.end_rad_s.expect("the fixture's end"),
+                ),
+                _ => (range.from_rad_s, range.to_rad_s),
+            };
+            assert!((x - frame.x(from)).abs() <= 0.005, "{x} vs {from}");
+            assert!((x + w - frame.x(to)).abs() <= 0.01, "{w} vs {to}");
+        }
+        assert!(svg.contains("flutter: branch 1 "), "{svg}");
+        assert!(svg.contains(" with branch 2 "), "{svg}");
     }
 
     #[test]

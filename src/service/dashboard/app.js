@@ -212,7 +212,13 @@ function criticalTable(result) {
   const rows = [
     ...cs.divergence.map((d) => row("divergence", d.spin_rad_s, d.label)),
     ...cs.resonances.map((r) => row(`resonance EO ${r.engine_order}`, r.spin_rad_s, `branch ${r.branch} ${r.label} at ${fmt(r.frequency_hz)} Hz`)),
-    ...cs.instability_ranges.map((u) => row(`${u.kind} range`, u.from_rad_s, `to ${fmt(u.to_rad_s)} rad/s, branch ${u.branch}`)),
+    ...cs.instability_ranges.map((u) => {
+      // The bisected onset and end where the result has them (flutter), the sweep points otherwise.
+      const from = typeof u.onset_rad_s === "number" ? u.onset_rad_s : u.from_rad_s;
+      const to = typeof u.end_rad_s === "number" ? u.end_rad_s : u.to_rad_s;
+      const partner = typeof u.partner_branch === "number" ? ` with branch ${u.partner_branch}` : "";
+      return row(`${u.kind} range`, from, `to ${fmt(to)} rad/s, branch ${u.branch}${partner}`);
+    }),
   ];
   if (!rows.length) rows.push(el("tr", {}, el("td", { colspan: "4" }, `none up to ${fmt(cs.searched_up_to_rad_s)} rad/s`)));
   $("#critical tbody").replaceChildren(...rows);

@@ -77,8 +77,9 @@ pub async fn campbell_svg_file(
 /// Columns: `spin_rad_s`, `spin_rpm`, `branch` (id), `branch_label`, `class`, `mode_index`
 /// (1-based, at that point), `frequency_hz` (rotating frame), `real_part_rad_s`, `stability`
 /// (`stable`, `divergent`, `flutter`), `mode_label` (the mode's class label with its shares).
-/// The last five are empty where the branch has no point (a gap). RFC 4180 (CRLF, quoted text
-/// fields); numbers in shortest round-trip form.
+/// The last five are empty where the branch has no point (a gap: its `frequency_hz` is `null`
+/// in the result there, outside the reported modes, before its start or after its end).
+/// RFC 4180 (CRLF, quoted text fields); numbers in shortest round-trip form.
 #[utoipa::path(
     get,
     path = "/v1/analyses/{id}/campbell.csv",
