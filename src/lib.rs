@@ -4,6 +4,8 @@
 //! * [`analysis`]: the request/result schema shared by the command line and the HTTP API,
 //!   validation, and the driver that runs an analysis on the solver.
 //! * [`service`]: the HTTP service (`boomcuf serve`): jobs, queue, store, API.
+//! * [`trade`]: trade studies: a base request and parameter values, one analysis per point,
+//!   a table of chosen outputs (`POST /v1/studies`, `boomcuf study`).
 
 // Index loops mirror the equations of docs/theory.md (K[(i,tau,a),(j,s,b)] ...); iterator
 // chains would hide them.
@@ -14,3 +16,4 @@ pub mod export;
 pub mod service;
 pub mod solver;
 pub mod studies;
+pub mod trade;

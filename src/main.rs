@@ -35,6 +35,19 @@ enum Command {
         #[arg(long, conflicts_with = "file")]
         preset: Option<String>,
     },
+    /// Run a trade study (JSON file, or `-` for stdin; the body of `POST /v1/studies`) in
+    /// this process and print its table (JSON, or CSV with --csv); progress on stderr.
+    Study {
+        /// Path of the study request, or `-` for standard input.
+        file: String,
+        /// Print the table as CSV instead of JSON.
+        #[arg(long)]
+        csv: bool,
+        /// Analyses computed at the same time, each single-threaded [default: the number of
+        /// cores].
+        #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+        workers: Option<u16>,
+    },
     /// Run the HTTP service (asynchronous analysis jobs; see README, "The service").
     Serve(boomcuf::service::config::ServeArgs),
     /// Write input decks for another FE code, to cross-check an answer independently.
@@ -223,6 +236,7 @@ fn main() -> ExitCode {
             (Some(file), None) => analyze(&file),
             (None, None) => unknown_preset(""),
         },
+        Command::Study { file, csv, workers } => study(&file, csv, workers),
         Command::Serve(args) => match boomcuf::service::serve(args) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
@@ -390,6 +404,67 @@ fn run_valid(request: &analysis::AnalysisRequest) -> ExitCode {
             ExitCode::from(1)
         }
     }
+}
+
+/// `boomcuf study FILE`: the study validated as the service validates it (default limits),
+/// its points computed here, the table on stdout; exit status 2 for an invalid study, 1 when
+/// a point failed (the table is printed all the same).
+fn study(file: &str, csv: bool, workers: Option<u16>) -> ExitCode {
+    use boomcuf::trade::{expand, run_study, StudyLimits, StudyProgress, StudyRequest};
+    let text = match read_input(file) {
+        Ok(t) => t,
+        Err(e) => {
+            eprintln!("boomcuf: cannot read {file}: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let mut de = serde_json::Deserializer::from_str(&text);
+    let spec: StudyRequest = match serde_path_to_error::deserialize(&mut de) {
+        Ok(s) => s,
+        Err(e) => {
+            let at = e.path().to_string();
+            eprintln!("boomcuf: invalid study: {at}: {}", e.into_inner());
+            return ExitCode::from(2);
+        }
+    };
+    let points = match expand(&spec, &StudyLimits::default()) {
+        Ok(p) => p,
+        Err(errors) => {
+            for e in errors {
+                eprintln!("boomcuf: invalid study: {e}");
+            }
+            return ExitCode::from(2);
+        }
+    };
+    let workers = workers.map_or_else(boomcuf::service::config::cores, usize::from);
+    let bar = |p: StudyProgress| {
+        const WIDTH: usize = 30;
+        let filled = (WIDTH * p.done).checked_div(p.total).unwrap_or(WIDTH);
+        eprint!(
+            "\r[{}{}] {}/{} analyses done, {} running",
+            "#".repeat(filled),
+            ".".repeat(WIDTH - filled),
+            p.done,
+            p.total,
+            p.running
+        );
+        if p.done == p.total {
+            eprintln!();
+        }
+    };
+    let table = run_study(&spec, &points, workers, &bar);
+    let failed = table.rows.iter().any(|r| r.status != "succeeded");
+    let code = if csv {
+        print!("{}", boomcuf::trade::csv(&table));
+        ExitCode::SUCCESS
+    } else {
+        print_json(&table)
+    };
+    if failed {
+        eprintln!("boomcuf: some points failed (see their `error`)");
+        return ExitCode::from(1);
+    }
+    code
 }
 
 fn read_input(file: &str) -> std::io::Result<String> {

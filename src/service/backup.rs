@@ -179,7 +179,7 @@ pub fn restore(file: &Path, data_dir: &Path, force: bool) -> Result<Copied, Stor
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::service::store::Store;
+    use crate::service::store::SqliteStore as Store;
 
     #[test]
     fn backup_of_an_open_store_restores_elsewhere() {

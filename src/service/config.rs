@@ -18,9 +18,21 @@ pub struct ServeArgs {
     #[arg(long, env = "BOOMCUF_BIND", default_value = "127.0.0.1:8080")]
     pub bind: SocketAddr,
 
-    /// Directory of the SQLite job store (created if missing).
+    /// Directory of the SQLite job store (created if missing). Unused with a PostgreSQL
+    /// `--store`.
     #[arg(long, env = "BOOMCUF_DATA_DIR", default_value = "./data")]
     pub data_dir: PathBuf,
+
+    /// The job store: `sqlite` (in --data-dir; one server) or a PostgreSQL connection string
+    /// `postgres://USER:PASSWORD@HOST:PORT/DB` (several servers share its queue; README,
+    /// "Which store").
+    #[arg(long, env = "BOOMCUF_STORE", default_value = "sqlite", hide_env_values = true)]
+    pub store: String,
+
+    /// With a PostgreSQL store: the lease of a running job [s]. Its server renews it twice a
+    /// second; a job whose server died is taken by another once its lease has expired.
+    #[arg(long, env = "BOOMCUF_LEASE_S", default_value_t = 10.0)]
+    pub lease_s: f64,
 
     /// Jobs computed at the same time [default: the number of cores, or 1 when
     /// --solver-threads is above 1].
@@ -135,6 +147,22 @@ pub struct ServeArgs {
     #[arg(long, env = "BOOMCUF_MAX_URI_BYTES", default_value_t = 8192,
           value_parser = clap::value_parser!(u32).range(256..=65_000))]
     pub max_uri_bytes: u32,
+
+    // Trade studies (`POST /v1/studies`, docs/service.md).
+    /// Most points of one study.
+    #[arg(long, env = "BOOMCUF_MAX_STUDY_POINTS", default_value_t = 1000,
+          value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    pub max_study_points: u32,
+
+    /// Largest estimated work of one study, its points together, on the reference machine
+    /// [s] (the cost model of docs/reliability.md, summed).
+    #[arg(long, env = "BOOMCUF_MAX_STUDY_WORK_S", default_value_t = 86_400.0)]
+    pub max_study_work_s: f64,
+
+    /// Study points that may wait for a worker, all studies together; a study that does not
+    /// fit gets 503 with Retry-After.
+    #[arg(long, env = "BOOMCUF_STUDY_QUEUE_CAPACITY", default_value_t = 2000)]
+    pub study_queue_capacity: usize,
 }
 
 /// How jobs use the cores.
@@ -227,6 +255,21 @@ impl ServeArgs {
         }
     }
 
+    /// The PostgreSQL connection string of `--store`, if it is one.
+    pub fn postgres_url(&self) -> Option<&str> {
+        let s = self.store.trim();
+        (s.starts_with("postgres://") || s.starts_with("postgresql://")).then_some(s)
+    }
+
+    /// The limits of one study (those of each point, its point count, its summed work).
+    pub fn study_limits(&self) -> crate::trade::StudyLimits {
+        crate::trade::StudyLimits {
+            analysis: self.limits(),
+            max_points: self.max_study_points as usize,
+            max_work_s: self.max_study_work_s,
+        }
+    }
+
     /// The per-job memory limit and what it was chosen from.
     pub fn job_memory(&self) -> JobMemory {
         let workers = self.parallelism().map_or(1, |p| p.workers);
@@ -279,6 +322,26 @@ impl ServeArgs {
         }
         if self.shape_queue_capacity == 0 {
             return Err("--shape-queue-capacity must be at least 1".to_string());
+        }
+        if !(self.lease_s.is_finite() && (2.0..=3600.0).contains(&self.lease_s)) {
+            return Err("--lease-s must be between 2 and 3600 seconds".to_string());
+        }
+        if self.postgres_url().is_none() && self.store != "sqlite" {
+            return Err(format!(
+                "--store must be `sqlite` or a `postgres://` (or `postgresql://`) connection \
+                 string, not `{}`",
+                if self.store.contains('@') { "<hidden>" } else { self.store.as_str() }
+            ));
+        }
+        if !(self.max_study_work_s.is_finite() && self.max_study_work_s > 0.0) {
+            return Err("--max-study-work-s must be a positive number of seconds".to_string());
+        }
+        if self.study_queue_capacity < self.max_study_points as usize {
+            return Err(format!(
+                "--study-queue-capacity {} is below --max-study-points {}: no study of the \
+                 largest size could be queued",
+                self.study_queue_capacity, self.max_study_points
+            ));
         }
         if self.max_body_bytes < 1024 {
             return Err("--max-body-bytes must be at least 1024".to_string());

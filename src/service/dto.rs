@@ -187,3 +187,72 @@ pub enum EventData {
     Status(Box<JobStatus>),
     Progress(ProgressEvent),
 }
+
+/// Where a study is: `running` while any point is queued or running; then `succeeded`
+/// (every point did), `failed` (some point failed or was cancelled on its own) or
+/// `cancelled` (the study was).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum StudyState {
+    Running,
+    Succeeded,
+    Failed,
+    Cancelled,
+}
+
+/// How many of a study's points are in each state.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct StudyCounts {
+    pub total: usize,
+    pub queued: usize,
+    pub running: usize,
+    pub succeeded: usize,
+    pub failed: usize,
+    pub cancelled: usize,
+}
+
+/// Related resources of a study.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct StudyLinks {
+    #[serde(rename = "self")]
+    pub self_: String,
+    /// The table, JSON.
+    pub table: String,
+    /// The table, CSV.
+    pub table_csv: String,
+}
+
+/// A trade study: its progress over all points.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+#[schema(example = json!({
+    "id": "9c1e07a2b34f5d68",
+    "status": "running",
+    "created_at": "2025-06-01T12:00:00.000Z",
+    "cancelled_at": null,
+    "points": {"total": 6, "queued": 3, "running": 2, "succeeded": 1, "failed": 0, "cancelled": 0},
+    "fraction": 0.4,
+    "links": {"self": "/v1/studies/9c1e07a2b34f5d68", "table": "/v1/studies/9c1e07a2b34f5d68/table",
+              "table_csv": "/v1/studies/9c1e07a2b34f5d68/table?format=csv"}
+}))]
+pub struct StudyStatus {
+    pub id: String,
+    pub status: StudyState,
+    pub created_at: String,
+    pub cancelled_at: Option<String>,
+    pub points: StudyCounts,
+    /// Spin points done over all points' spin points, 0 to 1 (finished points count whole).
+    pub fraction: f64,
+    pub links: StudyLinks,
+}
+
+/// A study's table: one row per point, its parameters and chosen outputs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct StudyTableAnswer {
+    pub id: String,
+    pub status: StudyState,
+    /// The parameters' names, in column order.
+    pub parameters: Vec<String>,
+    /// What the rows report.
+    pub outputs: crate::trade::StudyOutputs,
+    pub rows: Vec<crate::trade::StudyRow>,
+}

@@ -141,7 +141,8 @@ fn check_config(args: &ServeArgs) -> Result<Checked, ServeError> {
 /// The stages of a running service: store, queue, listener, router, signal handler, server.
 async fn run(args: ServeArgs, checked: Checked) -> Result<(), ServeError> {
     let Checked { par, cors, tokens } = checked;
-    let store = Arc::new(store::Store::open(&args.data_dir)?);
+    let store = open_store(&args).await?;
+    let store_shown = store.describe();
     let metrics = Arc::new(metrics::Metrics::default());
     let pool = start_pool(&args, &par, store.clone(), metrics.clone())?;
     let (listener, addr) = bind(&args, tokens.is_empty()).await?;
@@ -158,6 +159,7 @@ async fn run(args: ServeArgs, checked: Checked) -> Result<(), ServeError> {
         pool: pool.clone(),
         metrics,
         limits: args.limits(),
+        study_limits: args.study_limits(),
         max_body_bytes: args.max_body_bytes,
         // Mode-shape solves run beside the jobs: single-threaded, never nested threads.
         retry_after_s: args.retry_after_s,
@@ -171,7 +173,7 @@ async fn run(args: ServeArgs, checked: Checked) -> Result<(), ServeError> {
         %addr,
         workers = par.workers,
         solver_threads = par.run.threads,
-        data_dir = %args.data_dir.display(),
+        store = %store_shown,
         tokens = access.tokens.len(),
         max_queued_per_client = access.max_queued_per_client,
         max_uri_bytes = args.max_uri_bytes,
@@ -182,6 +184,26 @@ async fn run(args: ServeArgs, checked: Checked) -> Result<(), ServeError> {
     let listener = wire::GuardedListener::new(listener, args.max_uri_bytes as usize, &refused_path);
     let drained_rx = drain_on_signal(pool, shutdown_tx, args.shutdown_grace_s);
     serve_until_drained(listener, app, drained_rx).await
+}
+
+/// The store `--store` names: SQLite in `--data-dir` (the default) or PostgreSQL (opened on
+/// a blocking thread: its client runs a runtime of its own).
+async fn open_store(args: &ServeArgs) -> Result<Arc<store::Store>, ServeError> {
+    match args.postgres_url() {
+        None => Ok(Arc::new(store::SqliteStore::open(&args.data_dir)?)),
+        Some(url) => {
+            let url = url.to_string();
+            let opened = tokio::task::spawn_blocking(move || store::PgStore::open(&url))
+                .await
+                .map_err(|e| ServeError::Config(format!("opening the store: {e}")))??;
+            tracing::info!(
+                store = %opened.describe_store(),
+                worker = opened.worker(),
+                "PostgreSQL store: the queue is shared with the other servers of this database"
+            );
+            Ok(Arc::new(opened))
+        }
+    }
 }
 
 /// The queue and its worker threads (which re-queue the jobs the store says are waiting).
@@ -201,6 +223,8 @@ fn start_pool(
             shape_capacity: args.shape_queue_capacity,
             time_limit: (args.job_time_limit_s > 0.0)
                 .then(|| Duration::from_secs_f64(args.job_time_limit_s)),
+            study_capacity: args.study_queue_capacity,
+            lease: Duration::from_secs_f64(args.lease_s),
         },
     )?)
 }

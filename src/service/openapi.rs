@@ -2,7 +2,7 @@
 //! `openapi/openapi.json` (`boomcuf openapi --out openapi/openapi.json`; `--check` compares).
 
 use super::auth::SecurityAddon;
-use super::http::{events, jobs, modes, submit, system};
+use super::http::{events, jobs, modes, studies, submit, system};
 use crate::analysis::Limits;
 use serde_json::{json, Value};
 use utoipa::OpenApi;
@@ -25,6 +25,10 @@ SI units everywhere, named in the field. Errors are RFC 9457 problem details (`a
         jobs::input,
         modes::mode_shape,
         events::events,
+        studies::submit,
+        studies::status,
+        studies::table,
+        studies::cancel,
         system::presets,
         system::preset,
         system::healthz,
@@ -35,6 +39,7 @@ SI units everywhere, named in the field. Errors are RFC 9457 problem details (`a
     modifiers(&SecurityAddon),
     tags(
         (name = "analyses", description = "Analysis jobs: submit, follow, fetch, cancel"),
+        (name = "studies", description = "Trade studies: a base request over a grid or list of parameter values, one analysis per point, a table of the chosen outputs"),
         (name = "presets", description = "Ready-made requests"),
         (name = "operations", description = "Health, readiness, metrics"),
     )

@@ -47,6 +47,14 @@ pub(super) fn location(id: &str) -> HeaderValue {
 /// Waits until the job leaves the queued/running states, the timeout, or shutdown.
 pub(super) async fn wait_terminal(ctx: &AppState, id: &str, timeout: Duration) {
     let Some(live) = ctx.pool.live(id) else {
+        if ctx.pool.is_shared() {
+            // Queued in the database or running on another server: poll the store.
+            let polled = poll_terminal(ctx, id);
+            tokio::select! {
+                _ = tokio::time::timeout(timeout, polled) => {}
+                _ = shutting_down(ctx.shutdown.clone()) => {}
+            }
+        }
         return;
     };
     let mut rx = live.subscribe();
@@ -57,6 +65,26 @@ pub(super) async fn wait_terminal(ctx: &AppState, id: &str, timeout: Duration) {
     tokio::select! {
         _ = tokio::time::timeout(timeout, finished) => {}
         _ = shutting_down(ctx.shutdown.clone()) => {}
+    }
+}
+
+/// Polls a shared store until the job is finished (or gone), at the lease renewal's pace;
+/// switches to this server's live channel if one of its workers claims the job.
+async fn poll_terminal(ctx: &AppState, id: &str) {
+    loop {
+        if let Some(live) = ctx.pool.live(id) {
+            let mut rx = live.subscribe();
+            drop(live);
+            let _ = rx.wait_for(|s| s.state.is_terminal()).await;
+            return;
+        }
+        let store = ctx.store.clone();
+        let key = id.to_string();
+        match blocking(move || store.get(&key)).await {
+            Ok(Ok(Some(rec))) if !rec.state.is_terminal() => {}
+            _ => return,
+        }
+        tokio::time::sleep(crate::service::queue::RENEW_EVERY).await;
     }
 }
 
@@ -198,6 +226,9 @@ pub async fn cancel(
         CancelOutcome::Cancelled => {}
         CancelOutcome::Requested(live) => {
             drop(live);
+            wait_terminal(&ctx, &id, Duration::from_secs(2)).await;
+        }
+        CancelOutcome::Remote => {
             wait_terminal(&ctx, &id, Duration::from_secs(2)).await;
         }
         CancelOutcome::NotActive => {

@@ -7,6 +7,7 @@ pub(crate) mod middleware;
 pub(crate) mod modes;
 pub(crate) mod path;
 pub(crate) mod query;
+pub(crate) mod studies;
 pub(crate) mod submit;
 pub(crate) mod system;
 
@@ -39,6 +40,8 @@ pub struct Ctx {
     pub pool: Arc<Pool>,
     pub metrics: Arc<Metrics>,
     pub limits: Limits,
+    /// The limits of a study (`POST /v1/studies`).
+    pub study_limits: crate::trade::StudyLimits,
     pub max_body_bytes: usize,
     pub retry_after_s: u64,
     pub max_wait: Duration,
@@ -176,6 +179,12 @@ fn routes(api_doc: serde_json::Value) -> Router<AppState> {
         .route("/v1/analyses/{id}/input", get(jobs::input))
         .route("/v1/analyses/{id}/events", get(events::events))
         .route("/v1/analyses/{id}/modes/{k}", get(modes::mode_shape))
+        .route("/v1/studies", axum::routing::post(studies::submit))
+        .route(
+            "/v1/studies/{id}",
+            get(studies::status).delete(studies::cancel),
+        )
+        .route("/v1/studies/{id}/table", get(studies::table))
         .route("/v1/presets", get(system::presets))
         .route("/v1/presets/{name}", get(system::preset))
         .route("/healthz", get(system::healthz))

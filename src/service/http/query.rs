@@ -187,6 +187,52 @@ impl ListQuery {
     }
 }
 
+/// Query of `GET /v1/studies/{id}/table`.
+#[derive(Debug, Default, Deserialize, IntoParams)]
+#[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
+pub struct StudyTableQuery {
+    /// `json` or `csv`. Default: `csv` when `Accept` names `text/csv`, else `json`.
+    pub format: Option<String>,
+}
+
+impl QueryParams for StudyTableQuery {
+    const NAMES: &'static [&'static str] = &["format"];
+    fn allowed(name: &str) -> &'static str {
+        match name {
+            "format" => "json, csv",
+            _ => "",
+        }
+    }
+}
+
+impl StudyTableQuery {
+    /// CSV rather than JSON: `format`, else the `Accept` header.
+    pub fn csv(&self, headers: &axum::http::HeaderMap) -> Result<bool, ApiError> {
+        match self.format.as_deref().map(str::trim) {
+            Some("csv") => Ok(true),
+            Some("json") => Ok(false),
+            Some(other) => Err(ApiError::bad_parameter(
+                "query",
+                "format",
+                format!("`{other}` is not a format (allowed: json, csv)"),
+            )),
+            None => Ok(headers
+                .get_all(axum::http::header::ACCEPT)
+                .iter()
+                .filter_map(|v| v.to_str().ok())
+                .flat_map(|v| v.split(','))
+                .any(|t| {
+                    t.split(';')
+                        .next()
+                        .unwrap_or("")
+                        .trim()
+                        .eq_ignore_ascii_case("text/csv")
+                })),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

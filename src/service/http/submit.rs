@@ -101,6 +101,20 @@ fn checked_request(
     headers: &HeaderMap,
     body: Result<Bytes, BytesRejection>,
 ) -> Result<AnalysisRequest, ApiError> {
+    let body = json_body(ctx, headers, body)?;
+    let text = std::str::from_utf8(&body).unwrap_or_default();
+    let request = parse_request(text).map_err(|e| ApiError::malformed(e.pointer, e.message))?;
+    validate(&request, &ctx.limits).map_err(ApiError::invalid)?;
+    Ok(request)
+}
+
+/// The body checked to be a UTF-8 JSON object within the size limit, sent as JSON (the
+/// checks of every JSON body: analyses and studies).
+pub(super) fn json_body(
+    ctx: &AppState,
+    headers: &HeaderMap,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Bytes, ApiError> {
     let body = body.map_err(|e| {
         if e.status() == StatusCode::PAYLOAD_TOO_LARGE {
             ApiError::new(
@@ -144,9 +158,7 @@ fn checked_request(
             "the request must be a JSON object".to_string(),
         ));
     }
-    let request = parse_request(text).map_err(|e| ApiError::malformed(e.pointer, e.message))?;
-    validate(&request, &ctx.limits).map_err(ApiError::invalid)?;
-    Ok(request)
+    Ok(body)
 }
 
 /// Queues the request for `client` (or finds the identical job).

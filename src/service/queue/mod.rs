@@ -18,7 +18,7 @@ pub use shapes::{ShapeError, ShapeRefused};
 
 use super::auth::Client;
 use super::metrics::Metrics;
-use super::store::{JobRecord, JobState, Store, StoreError};
+use super::store::{CancelRequest, JobRecord, JobState, Store, StoreError};
 use shapes::ShapeWork;
 use std::collections::{HashMap, VecDeque};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -43,12 +43,15 @@ pub struct LiveJob {
     pub id: String,
     /// Who submitted it (`Client::id`): the key of the per-client quota.
     pub owner: String,
+    /// A point of a study: not counted in the client's quota of waiting jobs nor in the
+    /// queue capacity, but in the study queue's (`--study-queue-capacity`).
+    pub in_study: bool,
     cancel: Arc<AtomicBool>,
     tx: watch::Sender<LiveState>,
 }
 
 impl LiveJob {
-    fn new(id: &str, points_total: usize, owner: &str) -> Arc<LiveJob> {
+    fn new(id: &str, points_total: usize, owner: &str, in_study: bool) -> Arc<LiveJob> {
         let (tx, _) = watch::channel(LiveState {
             state: JobState::Queued,
             points_done: 0,
@@ -58,6 +61,7 @@ impl LiveJob {
         Arc::new(LiveJob {
             id: id.to_string(),
             owner: owner.to_string(),
+            in_study,
             cancel: Arc::new(AtomicBool::new(false)),
             tx,
         })
@@ -113,6 +117,9 @@ pub enum CancelOutcome {
     Cancelled,
     /// It is running; the worker stops within one solver step.
     Requested(Arc<LiveJob>),
+    /// It is running on another server sharing the store; that server stops it at its next
+    /// lease renewal ([`RENEW_EVERY`]), then within one solver step.
+    Remote,
     /// Not queued or running (finished, or unknown).
     NotActive,
 }
@@ -132,6 +139,8 @@ struct QueueState {
 /// What a worker takes next.
 enum Work {
     Analysis(Arc<LiveJob>),
+    /// A job this server claimed from a shared store (already `running` there).
+    Claimed(Arc<LiveJob>, Box<JobRecord>),
     Shapes(Box<ShapeWork>),
 }
 
@@ -148,7 +157,20 @@ pub struct PoolConfig {
     pub shape_capacity: usize,
     /// Wall-time limit of one run (job or mode-shape solve); `None`: none.
     pub time_limit: Option<Duration>,
+    /// Queued study points beyond the running ones (all studies together).
+    pub study_capacity: usize,
+    /// The lease of a claimed job in a shared store (renewed every [`RENEW_EVERY`]).
+    pub lease: Duration,
 }
+
+/// How often a server renews the leases of its running jobs in a shared store, records
+/// their progress and reads their cancellation flags: the latency of a cancellation or of
+/// progress seen from another server (docs/service.md, "Several servers").
+pub const RENEW_EVERY: Duration = Duration::from_millis(500);
+
+/// How often an idle worker asks a shared store for a job (a submission to this server
+/// wakes it at once; one to another server is seen within this).
+pub const IDLE_POLL: Duration = Duration::from_millis(250);
 
 struct Shared {
     state: Mutex<QueueState>,
@@ -164,6 +186,10 @@ struct Shared {
     capacity: usize,
     shape_capacity: usize,
     time_limit: Option<Duration>,
+    study_capacity: usize,
+    lease: Duration,
+    /// Queued jobs in a shared store (all servers), refreshed with the lease renewals.
+    shared_depth: AtomicU64,
     id_counter: AtomicU64,
 }
 
@@ -192,6 +218,8 @@ impl Pool {
             capacity,
             shape_capacity,
             time_limit,
+            study_capacity,
+            lease,
         } = config;
         let recovered = store.recover()?;
         let mut state = QueueState {
@@ -203,7 +231,8 @@ impl Pool {
             closed: false,
         };
         for job in &recovered {
-            let live = LiveJob::new(&job.id, job.points_total, &job.owner);
+            let in_study = store.job_in_other_live_study(&job.id, "")?;
+            let live = LiveJob::new(&job.id, job.points_total, &job.owner, in_study);
             state.live.insert(job.id.clone(), live.clone());
             state.queued.push_back(live);
         }
@@ -222,6 +251,9 @@ impl Pool {
             capacity,
             shape_capacity,
             time_limit,
+            study_capacity,
+            lease,
+            shared_depth: AtomicU64::new(0),
             id_counter: AtomicU64::new(0),
         });
         let pool = Arc::new(Pool {
@@ -244,6 +276,20 @@ impl Pool {
                 }
             }
         }
+        if shared.store.is_shared() {
+            let sh = shared.clone();
+            *lock(&shared.alive) += 1;
+            let spawned = std::thread::Builder::new()
+                .name("boomcuf-leases".to_string())
+                .spawn(move || worker::lease_loop(sh));
+            match spawned {
+                Ok(h) => handles.push(h),
+                Err(e) => {
+                    *lock(&pool.shared.alive) -= 1;
+                    tracing::error!(error = %e, "could not start the lease thread");
+                }
+            }
+        }
         drop(handles);
         Ok(pool)
     }
@@ -261,6 +307,9 @@ impl Pool {
     ) -> Result<Submitted, SubmitError> {
         let sh = &self.shared;
         sh.store.check_identity()?;
+        if sh.store.is_shared() {
+            return self.submit_shared(canonical, solver_version, points_total, client);
+        }
         let mut st = lock(&sh.state);
         if let Some(existing) = sh.store.find_identical(canonical, solver_version)? {
             return Ok(Submitted::Existing(existing));
@@ -268,7 +317,11 @@ impl Pool {
         if st.closed {
             return Err(SubmitError::ShuttingDown);
         }
-        let waiting = st.queued.iter().filter(|j| j.owner == client.id).count();
+        let waiting = st
+            .queued
+            .iter()
+            .filter(|j| j.owner == client.id && !j.in_study)
+            .count();
         if waiting >= client.max_queued {
             return Err(SubmitError::Quota {
                 client: client.id.clone(),
@@ -276,8 +329,9 @@ impl Pool {
                 limit: client.max_queued,
             });
         }
-        if st.queued.len() >= sh.capacity {
-            return Err(SubmitError::Full(st.queued.len()));
+        let ordinary = st.queued.iter().filter(|j| !j.in_study).count();
+        if ordinary >= sh.capacity {
+            return Err(SubmitError::Full(ordinary));
         }
         let record = loop {
             let id = new_id(&sh.id_counter);
@@ -287,12 +341,171 @@ impl Pool {
                     .insert(&id, canonical, solver_version, points_total, &client.id)?;
             }
         };
-        let live = LiveJob::new(&record.id, points_total, &client.id);
+        let live = LiveJob::new(&record.id, points_total, &client.id, false);
         st.live.insert(record.id.clone(), live.clone());
         st.queued.push_back(live);
         drop(st);
         sh.work.notify_one();
         Ok(Submitted::New(record))
+    }
+
+    /// [`Pool::submit`] on a shared store: the quota and the capacity counted in the
+    /// database (all servers' waiting jobs), the identity check and the insert atomic there.
+    fn submit_shared(
+        &self,
+        canonical: &str,
+        solver_version: &str,
+        points_total: usize,
+        client: &Client,
+    ) -> Result<Submitted, SubmitError> {
+        let sh = &self.shared;
+        if let Some(existing) = sh.store.find_identical(canonical, solver_version)? {
+            return Ok(Submitted::Existing(existing));
+        }
+        if self.is_closed() {
+            return Err(SubmitError::ShuttingDown);
+        }
+        let waiting = sh.store.count_queued(Some(&client.id), false)?;
+        if waiting >= client.max_queued {
+            return Err(SubmitError::Quota {
+                client: client.id.clone(),
+                queued: waiting,
+                limit: client.max_queued,
+            });
+        }
+        let ordinary = sh.store.count_queued(None, false)?;
+        if ordinary >= sh.capacity {
+            return Err(SubmitError::Full(ordinary));
+        }
+        let id = new_id(&sh.id_counter);
+        let (record, new) =
+            sh.store
+                .insert_unless_identical(&id, canonical, solver_version, points_total, &client.id)?;
+        sh.work.notify_one();
+        Ok(if new {
+            Submitted::New(record)
+        } else {
+            Submitted::Existing(record)
+        })
+    }
+
+    /// [`Pool::submit_study`] on a shared store.
+    fn submit_study_shared(
+        &self,
+        points: &[(String, usize)],
+        solver_version: &str,
+        client: &Client,
+    ) -> Result<Vec<Submitted>, SubmitError> {
+        let sh = &self.shared;
+        if self.is_closed() {
+            return Err(SubmitError::ShuttingDown);
+        }
+        let waiting = sh.store.count_queued(None, true)?;
+        let mut missing = 0usize;
+        for (i, (canonical, _)) in points.iter().enumerate() {
+            let repeated = points[..i].iter().any(|(c, _)| c == canonical);
+            if !repeated && sh.store.find_identical(canonical, solver_version)?.is_none() {
+                missing += 1;
+            }
+        }
+        if waiting + missing > sh.study_capacity {
+            return Err(SubmitError::Full(waiting));
+        }
+        let mut out = Vec::with_capacity(points.len());
+        for (canonical, points_total) in points {
+            let id = new_id(&sh.id_counter);
+            let (record, new) = sh.store.insert_unless_identical(
+                &id,
+                canonical,
+                solver_version,
+                *points_total,
+                &client.id,
+            )?;
+            out.push(if new {
+                Submitted::New(record)
+            } else {
+                Submitted::Existing(record)
+            });
+        }
+        sh.work.notify_all();
+        Ok(out)
+    }
+
+    /// Queues the points of a study (canonical JSON and spin points of each) for `client`,
+    /// each as [`Pool::submit`] would (an identical job is reused), all under one lock: either
+    /// every new point fits the study queue (`--study-queue-capacity` waiting study points in
+    /// all) or none is queued. The per-client quota and `--queue-capacity` count single
+    /// submissions only; a study is bounded by `--max-study-points` and its summed cost.
+    /// Blocking (SQLite).
+    pub fn submit_study(
+        &self,
+        points: &[(String, usize)],
+        solver_version: &str,
+        client: &Client,
+    ) -> Result<Vec<Submitted>, SubmitError> {
+        let sh = &self.shared;
+        sh.store.check_identity()?;
+        if sh.store.is_shared() {
+            return self.submit_study_shared(points, solver_version, client);
+        }
+        let mut st = lock(&sh.state);
+        if st.closed {
+            return Err(SubmitError::ShuttingDown);
+        }
+        let mut found = Vec::with_capacity(points.len());
+        let mut new = 0usize;
+        for (canonical, _) in points {
+            // Two identical points of one study are one job too.
+            let earlier = points
+                .iter()
+                .take(found.len())
+                .position(|(c, _)| c == canonical);
+            let existing = match earlier {
+                Some(_) => None,
+                None => sh.store.find_identical(canonical, solver_version)?,
+            };
+            if existing.is_none() && earlier.is_none() {
+                new += 1;
+            }
+            found.push((existing, earlier));
+        }
+        let waiting = st.queued.iter().filter(|j| j.in_study).count();
+        if waiting + new > sh.study_capacity {
+            return Err(SubmitError::Full(waiting));
+        }
+        let mut out: Vec<Submitted> = Vec::with_capacity(points.len());
+        for ((canonical, points_total), (existing, earlier)) in points.iter().zip(found) {
+            if let Some(i) = earlier {
+                let rec = match &out[i] {
+                    Submitted::New(r) | Submitted::Existing(r) => r.clone(),
+                };
+                out.push(Submitted::Existing(rec));
+                continue;
+            }
+            if let Some(rec) = existing {
+                out.push(Submitted::Existing(rec));
+                continue;
+            }
+            let record = loop {
+                let id = new_id(&sh.id_counter);
+                if sh.store.get(&id)?.is_none() {
+                    break sh.store.insert(
+                        &id,
+                        canonical,
+                        solver_version,
+                        *points_total,
+                        &client.id,
+                    )?;
+                }
+            };
+            let live = LiveJob::new(&record.id, *points_total, &client.id, true);
+            st.live.insert(record.id.clone(), live.clone());
+            st.queued.push_back(live);
+            out.push(Submitted::New(record));
+        }
+        drop(st);
+        sh.work.notify_all();
+        Ok(out)
     }
 
     /// Cancels a queued job at once, or asks a running one to stop. Blocking (SQLite).
@@ -316,8 +529,29 @@ impl Pool {
                 tracing::info!(job = %id, "cancellation requested");
                 Ok(CancelOutcome::Requested(job.clone()))
             }
+            None if sh.store.is_shared() => {
+                drop(st);
+                // Queued in the database, or running on another server (whose lease
+                // renewal reads the flag).
+                Ok(match sh.store.request_cancel(id)? {
+                    CancelRequest::Cancelled => {
+                        tracing::info!(job = %id, "cancelled while queued");
+                        CancelOutcome::Cancelled
+                    }
+                    CancelRequest::Requested => {
+                        tracing::info!(job = %id, "cancellation requested from the job's server");
+                        CancelOutcome::Remote
+                    }
+                    CancelRequest::NotActive => CancelOutcome::NotActive,
+                })
+            }
             None => Ok(CancelOutcome::NotActive),
         }
+    }
+
+    /// Several servers share the store's queue (PostgreSQL).
+    pub fn is_shared(&self) -> bool {
+        self.shared.store.is_shared()
     }
 
     /// The live handle of a queued or running job.
@@ -326,6 +560,9 @@ impl Pool {
     }
 
     pub fn queue_depth(&self) -> usize {
+        if self.shared.store.is_shared() {
+            return self.shared.shared_depth.load(Ordering::Relaxed) as usize;
+        }
         lock(&self.shared.state).queued.len()
     }
 
@@ -383,7 +620,7 @@ impl Pool {
 }
 
 /// A job id: 16 hex digits, unpredictable (hashed time, counter and process randomness).
-fn new_id(counter: &AtomicU64) -> String {
+pub(crate) fn new_id(counter: &AtomicU64) -> String {
     use std::hash::{BuildHasher, Hasher};
     let mut h = std::collections::hash_map::RandomState::new().build_hasher();
     h.write_u64(counter.fetch_add(1, Ordering::Relaxed));

@@ -3,9 +3,9 @@
 //! the shutdown abort flag and the per-job time limit.
 
 use super::shapes::run_shapes;
-use super::{lock, LiveJob, Shared, Work};
+use super::{lock, LiveJob, Shared, Work, IDLE_POLL, RENEW_EVERY};
 use crate::analysis::{run_with, AnalysisRequest, AnalysisResult, Control, RunError, RunSettings};
-use crate::service::store::{JobError, JobState, StoreError};
+use crate::service::store::{JobError, JobRecord, JobState, StoreError};
 use crate::solver::Cancel;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -33,6 +33,29 @@ fn next_work(shared: &Shared) -> Option<Work> {
             st.shapes_running += 1;
             return Some(Work::Shapes(w));
         }
+        if shared.store.is_shared() {
+            // The database is the queue: claim outside the lock, then wait a poll interval
+            // (or a local submission's signal) if there was nothing.
+            drop(st);
+            let claimed = shared.store.claim(shared.lease);
+            st = lock(&shared.state);
+            match claimed {
+                Ok(Some(rec)) => {
+                    let job = LiveJob::new(&rec.id, rec.points_total, &rec.owner, false);
+                    job.set(|s| s.state = JobState::Running);
+                    st.live.insert(rec.id.clone(), job.clone());
+                    st.busy += 1;
+                    return Some(Work::Claimed(job, Box::new(rec)));
+                }
+                Ok(None) => {}
+                Err(e) => tracing::warn!(error = %e, "could not claim a job from the store"),
+            }
+            st = match shared.work.wait_timeout(st, IDLE_POLL) {
+                Ok((g, _)) => g,
+                Err(e) => e.into_inner().0,
+            };
+            continue;
+        }
         if let Some(job) = st.queued.pop_front() {
             st.busy += 1;
             return Some(Work::Analysis(job));
@@ -41,6 +64,50 @@ fn next_work(shared: &Shared) -> Option<Work> {
             Ok(g) => g,
             Err(e) => e.into_inner(),
         };
+    }
+}
+
+/// A shared store's lease keeper (one thread per server): every [`RENEW_EVERY`] it renews
+/// the leases of this server's running jobs, writes their progress, and sets the cancel flag
+/// of a job a client cancelled on another server, or whose lease was lost; it also refreshes
+/// the queue depth shown by `/readyz` and `/metrics`. Exits with the last worker.
+pub(super) fn lease_loop(shared: Arc<Shared>) {
+    let _guard = ExitGuard(shared.clone());
+    loop {
+        std::thread::sleep(RENEW_EVERY);
+        let running: Vec<Arc<LiveJob>> = {
+            let st = lock(&shared.state);
+            if st.closed && st.busy == 0 {
+                return;
+            }
+            st.live
+                .values()
+                .filter(|j| j.state().state == JobState::Running)
+                .cloned()
+                .collect()
+        };
+        for job in running {
+            match shared
+                .store
+                .renew(&job.id, job.state().points_done, shared.lease)
+            {
+                Ok(Some(false)) => {}
+                Ok(Some(true)) => {
+                    if !job.is_cancel_requested() {
+                        tracing::info!(job = %job.id, "cancellation requested on another server");
+                    }
+                    job.cancel.store(true, Ordering::SeqCst);
+                }
+                Ok(None) => {
+                    tracing::warn!(job = %job.id, "lease lost (another server took the job); stopping it");
+                    job.cancel.store(true, Ordering::SeqCst);
+                }
+                Err(e) => tracing::warn!(job = %job.id, error = %e, "could not renew the lease"),
+            }
+        }
+        if let Ok(n) = shared.store.count_queued(None, false) {
+            shared.shared_depth.store(n as u64, Ordering::Relaxed);
+        }
     }
 }
 
@@ -53,6 +120,15 @@ pub(super) fn worker_loop(shared: Arc<Shared>) {
                 let mut st = lock(&shared.state);
                 st.busy -= 1;
                 st.shapes_running -= 1;
+            }
+            Work::Claimed(job, rec) => {
+                let final_state = run_claimed(&shared, &job, *rec);
+                {
+                    let mut st = lock(&shared.state);
+                    st.busy -= 1;
+                    st.live.remove(&job.id);
+                }
+                job.set(|s| s.state = final_state);
             }
             Work::Analysis(job) => {
                 let final_state = run_job(&shared, &job);
@@ -126,6 +202,20 @@ fn run_job(shared: &Arc<Shared>, job: &Arc<LiveJob>) -> JobState {
         s.state = JobState::Running;
         s.points_done = 0;
     });
+    run_record(shared, job, record)
+}
+
+/// Runs a job claimed from a shared store (already `running` there, `attempts` counted).
+fn run_claimed(shared: &Arc<Shared>, job: &Arc<LiveJob>, mut record: JobRecord) -> JobState {
+    // The claim counted this attempt; the log line counts from the previous ones.
+    record.attempts = record.attempts.saturating_sub(1);
+    run_record(shared, job, record)
+}
+
+/// Runs a job that is running in the store, from its record.
+fn run_record(shared: &Arc<Shared>, job: &Arc<LiveJob>, record: JobRecord) -> JobState {
+    let id = job.id.as_str();
+    let store = &shared.store;
     let request: AnalysisRequest = match serde_json::from_str(&record.input_json) {
         Ok(r) => r,
         Err(e) => {

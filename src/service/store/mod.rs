@@ -8,12 +8,18 @@
 //! exclusive lock on `boomcuf.lock` in the data directory for its lifetime, so that a second
 //! server, or a restore, cannot open the same store.
 
+mod api;
+mod postgres;
 mod schema;
+mod studies;
 #[cfg(test)]
 mod tests;
 
+pub use api::{CancelRequest, JobStore, Store};
+pub use postgres::{PgStore, PG_SCHEMA_VERSION};
 use schema::FileId;
 pub use schema::{lock_data_dir, prepare_data_dir, SCHEMA_VERSION};
+pub use studies::{NewStudyPoint, StudyPointRecord, StudyRecord};
 
 use rusqlite::{params, Connection, OptionalExtension, Row};
 use serde::{Deserialize, Serialize};
@@ -134,9 +140,11 @@ pub enum StoreError {
     Unavailable { path: String, reason: String },
     #[error("stored data is inconsistent: {0}")]
     Corrupt(String),
+    #[error("database (PostgreSQL): {0}")]
+    Postgres(String),
 }
 
-pub struct Store {
+pub struct SqliteStore {
     conn: Mutex<Connection>,
     /// The database file.
     path: PathBuf,
@@ -184,7 +192,7 @@ pub fn input_key(canonical: &str) -> i64 {
     h as i64
 }
 
-impl Store {
+impl SqliteStore {
     fn unavailable(&self, reason: impl Into<String>) -> StoreError {
         StoreError::Unavailable {
             path: self.path.display().to_string(),

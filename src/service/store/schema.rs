@@ -2,17 +2,17 @@
 //! lifetime), the database's pragmas (WAL), the schema version and its in-place migrations,
 //! and the file's identity, compared later to notice a deleted or replaced database.
 
-use super::{Store, StoreError, DB_FILE, LOCK_FILE};
+use super::{SqliteStore, StoreError, DB_FILE, LOCK_FILE};
 use rusqlite::Connection;
 use std::fs::File;
 use std::path::Path;
 use std::sync::Mutex;
 
 /// The schema this program writes; older stores are migrated in place at open.
-pub const SCHEMA_VERSION: i64 = 2;
+pub const SCHEMA_VERSION: i64 = 3;
 
 /// `MIGRATIONS[v]` takes a store from schema version `v` to `v + 1` (in one transaction).
-pub(super) const MIGRATIONS: [&str; 2] = [
+pub(super) const MIGRATIONS: [&str; 3] = [
     // 0 -> 1: the first schema.
     "CREATE TABLE IF NOT EXISTS jobs (
          seq            INTEGER PRIMARY KEY AUTOINCREMENT,
@@ -43,6 +43,24 @@ pub(super) const MIGRATIONS: [&str; 2] = [
      );",
     // 1 -> 2: who submitted each job (`token:NAME` or `addr:IP`; '' for older jobs).
     "ALTER TABLE jobs ADD COLUMN owner TEXT NOT NULL DEFAULT '';",
+    // 2 -> 3: trade studies; each point refers to an ordinary job (shared when identical).
+    "CREATE TABLE IF NOT EXISTS studies (
+         seq          INTEGER PRIMARY KEY AUTOINCREMENT,
+         id           TEXT NOT NULL UNIQUE,
+         owner        TEXT NOT NULL,
+         spec_json    TEXT NOT NULL,
+         points_total INTEGER NOT NULL,
+         created_at   TEXT NOT NULL,
+         cancelled_at TEXT
+     );
+     CREATE TABLE IF NOT EXISTS study_points (
+         study_id        TEXT NOT NULL REFERENCES studies(id) ON DELETE CASCADE,
+         idx             INTEGER NOT NULL,
+         job_id          TEXT NOT NULL REFERENCES jobs(id),
+         parameters_json TEXT NOT NULL,
+         PRIMARY KEY (study_id, idx)
+     );
+     CREATE INDEX IF NOT EXISTS study_points_by_job ON study_points(job_id);",
 ];
 
 /// Which file a path named when it was opened (device and inode).
@@ -143,10 +161,10 @@ pub(crate) fn migrate(conn: &Connection, version: i64) -> rusqlite::Result<()> {
     Ok(())
 }
 
-impl Store {
+impl SqliteStore {
     /// Opens (creating if needed) the store in `data_dir`, migrating an older schema in
     /// place, and takes the data directory's lock. Errors name the directory or the file.
-    pub fn open(data_dir: &Path) -> Result<Store, StoreError> {
+    pub fn open(data_dir: &Path) -> Result<SqliteStore, StoreError> {
         prepare_data_dir(data_dir)?;
         let lock = lock_data_dir(data_dir)?;
         let path = data_dir.join(DB_FILE);
@@ -156,7 +174,7 @@ impl Store {
             source,
         };
         let conn = Connection::open(&path).map_err(at)?;
-        let version = Store::set_up(&conn).map_err(|e| match e {
+        let version = SqliteStore::set_up(&conn).map_err(|e| match e {
             StoreError::Sql(source) => at(source),
             StoreError::Corrupt(why) => StoreError::Corrupt(format!("{shown}: {why}")),
             other => other,
@@ -173,7 +191,7 @@ impl Store {
         conn.execute_batch("BEGIN IMMEDIATE; ROLLBACK;")
             .map_err(at)?;
         let identity = std::fs::metadata(&path).ok().and_then(|m| FileId::of(&m));
-        Ok(Store {
+        Ok(SqliteStore {
             conn: Mutex::new(conn),
             path,
             identity,

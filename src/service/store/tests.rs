@@ -4,7 +4,7 @@ use super::*;
 #[test]
 fn lifecycle_dedup_and_recovery() {
     let dir = tempfile::tempdir().unwrap();
-    let store = Store::open(dir.path()).unwrap();
+    let store = SqliteStore::open(dir.path()).unwrap();
     let a = store
         .insert("a", "{\"x\":1}", "v1", 5, "addr:127.0.0.1")
         .unwrap();
@@ -25,7 +25,7 @@ fn lifecycle_dedup_and_recovery() {
     drop(store);
 
     // A new process: `a` was running, goes back to the queue with `b`.
-    let store = Store::open(dir.path()).unwrap();
+    let store = SqliteStore::open(dir.path()).unwrap();
     let queued: Vec<(String, String)> = store
         .recover()
         .unwrap()
@@ -83,7 +83,7 @@ fn a_version_1_store_is_migrated_in_place() {
         )
         .unwrap();
     }
-    let store = Store::open(dir.path()).unwrap();
+    let store = SqliteStore::open(dir.path()).unwrap();
     let old = store.get("old").unwrap().unwrap();
     assert_eq!((old.owner.as_str(), old.state), ("", JobState::Queued));
     let version: i64 = store
@@ -94,17 +94,17 @@ fn a_version_1_store_is_migrated_in_place() {
     store.insert("new", "{}", "v2", 1, "token:a").unwrap();
     drop(store);
     // Opening again is a no-op.
-    let store = Store::open(dir.path()).unwrap();
+    let store = SqliteStore::open(dir.path()).unwrap();
     assert_eq!(store.get("new").unwrap().unwrap().owner, "token:a");
 }
 
 #[test]
 fn one_process_holds_the_store_and_a_deleted_file_is_noticed() {
     let dir = tempfile::tempdir().unwrap();
-    let store = Store::open(dir.path()).unwrap();
+    let store = SqliteStore::open(dir.path()).unwrap();
     store.health().unwrap();
     // flock is per open file description: a second open in this process conflicts too.
-    match Store::open(dir.path()) {
+    match SqliteStore::open(dir.path()) {
         Err(StoreError::Locked { pid, .. }) => assert_eq!(pid, std::process::id().to_string()),
         other => panic!("expected Locked, got {:?}", other.map(|_| ())),
     }

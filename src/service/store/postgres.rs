@@ -1,0 +1,797 @@
+//! The PostgreSQL store (`--store postgres://...`): the same tables as SQLite's, shared by
+//! several `boomcuf serve` processes, with the database as the queue.
+//!
+//! * Client: `tokio-postgres` with the `deadpool-postgres` pool (well kept, async, no
+//!   compile-time database needed as `sqlx`'s checked queries would be). The store's methods
+//!   are blocking like SQLite's (called from blocking threads), so the store has a small
+//!   runtime of its own and runs each query with `block_on` on it.
+//! * Claims: `UPDATE ... WHERE seq = (SELECT ... FOR UPDATE SKIP LOCKED LIMIT 1)`: a queued
+//!   job, or a running one whose lease expired (its server died), goes to exactly one
+//!   server, with a lease (`lease_until`) that the server renews while it runs the job.
+//! * Every write of an outcome is conditioned on `worker` = this server and the job
+//!   running: a server that lost its lease cannot overwrite the new owner's result.
+//! * Cancellation and progress across servers by polling: the lease renewal writes
+//!   `points_done` and reads `cancel_requested` (docs/service.md, "Several servers").
+//! * Migrations: `boomcuf_schema(version)`, `PG_MIGRATIONS[v]` takes version `v` to `v + 1`,
+//!   each in one transaction under an advisory lock (servers starting together migrate once).
+
+use super::api::{CancelRequest, JobStore};
+use super::{
+    input_key, JobError, JobRecord, JobState, NewStudyPoint, StoreError, StudyPointRecord,
+    StudyRecord,
+};
+use deadpool_postgres::{GenericClient, Manager, ManagerConfig, Pool, RecyclingMethod};
+use std::future::Future;
+use std::time::Duration;
+use tokio_postgres::{NoTls, Row};
+
+/// The schema this program writes in PostgreSQL.
+pub const PG_SCHEMA_VERSION: i64 = 1;
+
+/// `PG_MIGRATIONS[v]` takes the database from version `v` to `v + 1`.
+const PG_MIGRATIONS: [&str; 1] = [
+    // 0 -> 1: jobs (with the lease columns), mode shapes, studies: SQLite's schema 3.
+    "CREATE TABLE jobs (
+         seq              BIGSERIAL PRIMARY KEY,
+         id               TEXT NOT NULL UNIQUE,
+         status           TEXT NOT NULL,
+         input_key        BIGINT NOT NULL,
+         input_json       TEXT NOT NULL,
+         solver_version   TEXT NOT NULL,
+         points_done      BIGINT NOT NULL DEFAULT 0,
+         points_total     BIGINT NOT NULL,
+         created_at       TEXT NOT NULL,
+         started_at       TEXT,
+         finished_at      TEXT,
+         attempts         BIGINT NOT NULL DEFAULT 0,
+         solve_seconds    DOUBLE PRECISION,
+         result_json      TEXT,
+         error_json       TEXT,
+         owner            TEXT NOT NULL DEFAULT '',
+         worker           TEXT,
+         lease_until      TIMESTAMPTZ,
+         cancel_requested BOOLEAN NOT NULL DEFAULT FALSE
+     );
+     CREATE INDEX jobs_by_input ON jobs(input_key, solver_version);
+     CREATE INDEX jobs_by_status ON jobs(status, seq);
+     CREATE TABLE mode_shapes (
+         job_id      TEXT NOT NULL REFERENCES jobs(id) ON DELETE CASCADE,
+         spin_rad_s  DOUBLE PRECISION NOT NULL,
+         stations    BIGINT NOT NULL,
+         points      BIGINT NOT NULL,
+         shapes_json TEXT NOT NULL,
+         PRIMARY KEY (job_id, spin_rad_s, stations, points)
+     );
+     CREATE TABLE studies (
+         seq          BIGSERIAL PRIMARY KEY,
+         id           TEXT NOT NULL UNIQUE,
+         owner        TEXT NOT NULL,
+         spec_json    TEXT NOT NULL,
+         points_total BIGINT NOT NULL,
+         created_at   TEXT NOT NULL,
+         cancelled_at TEXT
+     );
+     CREATE TABLE study_points (
+         study_id        TEXT NOT NULL REFERENCES studies(id) ON DELETE CASCADE,
+         idx             BIGINT NOT NULL,
+         job_id          TEXT NOT NULL REFERENCES jobs(id),
+         parameters_json TEXT NOT NULL,
+         PRIMARY KEY (study_id, idx)
+     );
+     CREATE INDEX study_points_by_job ON study_points(job_id);",
+];
+
+/// The advisory lock key of the migrations (any constant; "boomcuf" in ASCII).
+const MIGRATION_LOCK: i64 = 0x626f_6f6d_6375_66;
+
+/// Connections of one server: its workers' claims and renewals plus the HTTP side's
+/// queries (SQLite's single connection serializes them all; here up to this many at once).
+const POOL_SIZE: usize = 8;
+
+/// How long to wait for a connection from the pool (or a new one) before the store counts
+/// as unavailable [s].
+const CONNECT_TIMEOUT_S: u64 = 5;
+
+/// The time of a write, as SQLite writes it (RFC 3339, milliseconds, UTC).
+const NOW: &str = "to_char(clock_timestamp() AT TIME ZONE 'UTC', 'YYYY-MM-DD\"T\"HH24:MI:SS.MS\"Z\"')";
+
+const JOB_COLUMNS: &str = "id, seq, status, input_json, solver_version, points_done, \
+     points_total, created_at, started_at, finished_at, attempts, solve_seconds, error_json, \
+     owner";
+
+fn job_from_row(row: &Row) -> Result<JobRecord, tokio_postgres::Error> {
+    let status: String = row.try_get(2)?;
+    let error_json: Option<String> = row.try_get(12)?;
+    Ok(JobRecord {
+        id: row.try_get(0)?,
+        seq: row.try_get(1)?,
+        state: JobState::parse(&status).unwrap_or(JobState::Failed),
+        input_json: row.try_get(3)?,
+        solver_version: row.try_get(4)?,
+        points_done: row.try_get::<_, i64>(5)?.max(0) as usize,
+        points_total: row.try_get::<_, i64>(6)?.max(0) as usize,
+        created_at: row.try_get(7)?,
+        started_at: row.try_get(8)?,
+        finished_at: row.try_get(9)?,
+        attempts: row.try_get::<_, i64>(10)?.max(0) as u32,
+        solve_seconds: row.try_get(11)?,
+        error: error_json.and_then(|s| serde_json::from_str(&s).ok()),
+        owner: row.try_get(13)?,
+    })
+}
+
+pub struct PgStore {
+    pool: Pool,
+    /// The store's own runtime (the connections' tasks run on it); `None` only while
+    /// dropping.
+    rt: Option<tokio::runtime::Runtime>,
+    /// This server's name in `jobs.worker`: host, process id and a random word.
+    worker: String,
+    /// `postgres://host:port/db`, without user or password.
+    shown: String,
+}
+
+impl Drop for PgStore {
+    fn drop(&mut self) {
+        // A runtime may not be dropped inside another's async context (the service drops
+        // its store there): shut it down without waiting.
+        if let Some(rt) = self.rt.take() {
+            rt.shutdown_background();
+        }
+    }
+}
+
+/// A connection failure (no server error code: refused, closed, timed out) means the store
+/// is unavailable; a server's error is a database error.
+fn pg_error(shown: &str, e: tokio_postgres::Error) -> StoreError {
+    if e.code().is_none() {
+        StoreError::Unavailable {
+            path: shown.to_string(),
+            reason: e.to_string(),
+        }
+    } else {
+        StoreError::Postgres(e.to_string())
+    }
+}
+
+impl PgStore {
+    /// Connects to `url` (`postgres://user:password@host:port/db` or the key=value form),
+    /// migrates the schema, and returns the store. Blocking: not on an async thread.
+    pub fn open(url: &str) -> Result<PgStore, StoreError> {
+        let mut config: tokio_postgres::Config = url.parse().map_err(|e| StoreError::Unavailable {
+            path: "--store".to_string(),
+            reason: format!("not a PostgreSQL connection string: {e}"),
+        })?;
+        config.application_name("boomcuf");
+        config.connect_timeout(Duration::from_secs(CONNECT_TIMEOUT_S));
+        let shown = describe(&config);
+        let rt = tokio::runtime::Builder::new_multi_thread()
+            .worker_threads(2)
+            .thread_name("boomcuf-postgres")
+            .enable_all()
+            .build()
+            .map_err(|e| StoreError::Io {
+                path: shown.clone(),
+                source: e,
+            })?;
+        let manager = Manager::from_config(
+            config,
+            NoTls,
+            ManagerConfig {
+                recycling_method: RecyclingMethod::Fast,
+            },
+        );
+        let pool = rt
+            .block_on(async {
+                Pool::builder(manager)
+                    .max_size(POOL_SIZE)
+                    .runtime(deadpool_postgres::Runtime::Tokio1)
+                    .wait_timeout(Some(Duration::from_secs(CONNECT_TIMEOUT_S)))
+                    .create_timeout(Some(Duration::from_secs(CONNECT_TIMEOUT_S)))
+                    .build()
+            })
+            .map_err(|e| StoreError::Unavailable {
+                path: shown.clone(),
+                reason: format!("cannot set up the connection pool: {e}"),
+            })?;
+        let store = PgStore {
+            pool,
+            rt: Some(rt),
+            worker: worker_name(),
+            shown,
+        };
+        let from = store.block(store.migrate())?;
+        if from < PG_SCHEMA_VERSION {
+            tracing::info!(store = %store.shown, from, to = PG_SCHEMA_VERSION, "migrated the PostgreSQL schema");
+        }
+        Ok(store)
+    }
+
+    /// `postgres://host:port/db` (no user or password).
+    pub fn describe_store(&self) -> &str {
+        &self.shown
+    }
+
+    /// This server's name in the `worker` column.
+    pub fn worker(&self) -> &str {
+        &self.worker
+    }
+
+    fn block<T>(&self, f: impl Future<Output = Result<T, StoreError>>) -> Result<T, StoreError> {
+        match &self.rt {
+            Some(rt) => rt.block_on(f),
+            None => Err(StoreError::Unavailable {
+                path: self.shown.clone(),
+                reason: "the store is closing".to_string(),
+            }),
+        }
+    }
+
+    async fn client(&self) -> Result<deadpool_postgres::Client, StoreError> {
+        self.pool.get().await.map_err(|e| StoreError::Unavailable {
+            path: self.shown.clone(),
+            reason: format!("no connection: {e}"),
+        })
+    }
+
+    fn err(&self, e: tokio_postgres::Error) -> StoreError {
+        pg_error(&self.shown, e)
+    }
+
+    /// Runs the migrations under the advisory lock; returns the version found.
+    async fn migrate(&self) -> Result<i64, StoreError> {
+        let mut c = self.client().await?;
+        let e = |e| pg_error(&self.shown, e);
+        let tx = c.transaction().await.map_err(e)?;
+        tx.execute("SELECT pg_advisory_xact_lock($1)", &[&MIGRATION_LOCK])
+            .await
+            .map_err(e)?;
+        tx.batch_execute("CREATE TABLE IF NOT EXISTS boomcuf_schema (version BIGINT NOT NULL)")
+            .await
+            .map_err(e)?;
+        let found: Option<i64> = tx
+            .query_opt("SELECT version FROM boomcuf_schema", &[])
+            .await
+            .map_err(e)?
+            .map(|r| r.try_get(0))
+            .transpose()
+            .map_err(e)?;
+        let version = found.unwrap_or(0);
+        if version > PG_SCHEMA_VERSION {
+            return Err(StoreError::Corrupt(format!(
+                "{}: the database has schema version {version}, newer than this program's \
+                 {PG_SCHEMA_VERSION}",
+                self.shown
+            )));
+        }
+        for step in PG_MIGRATIONS.iter().skip(version.max(0) as usize) {
+            tx.batch_execute(step).await.map_err(e)?;
+        }
+        if found.is_none() {
+            tx.execute("INSERT INTO boomcuf_schema (version) VALUES ($1)", &[&PG_SCHEMA_VERSION])
+                .await
+                .map_err(e)?;
+        } else {
+            tx.execute("UPDATE boomcuf_schema SET version = $1", &[&PG_SCHEMA_VERSION])
+                .await
+                .map_err(e)?;
+        }
+        tx.commit().await.map_err(e)?;
+        Ok(version)
+    }
+
+    async fn job<C: GenericClient>(&self, c: &C, id: &str) -> Result<Option<JobRecord>, StoreError> {
+        let sql = format!("SELECT {JOB_COLUMNS} FROM jobs WHERE id = $1");
+        let row = c.query_opt(sql.as_str(), &[&id]).await.map_err(|e| self.err(e))?;
+        row.map(|r| job_from_row(&r)).transpose().map_err(|e| self.err(e))
+    }
+
+    async fn identical<C: GenericClient>(
+        &self,
+        c: &C,
+        canonical: &str,
+        solver_version: &str,
+    ) -> Result<Option<JobRecord>, StoreError> {
+        let sql = format!(
+            "SELECT {JOB_COLUMNS} FROM jobs WHERE input_key = $1 AND solver_version = $2 \
+             AND input_json = $3 AND status IN ('queued','running','succeeded') \
+             ORDER BY seq DESC LIMIT 1"
+        );
+        let row = c
+            .query_opt(sql.as_str(), &[&input_key(canonical), &solver_version, &canonical])
+            .await
+            .map_err(|e| self.err(e))?;
+        row.map(|r| job_from_row(&r)).transpose().map_err(|e| self.err(e))
+    }
+
+    async fn insert_job<C: GenericClient>(
+        &self,
+        c: &C,
+        id: &str,
+        canonical: &str,
+        solver_version: &str,
+        points_total: usize,
+        owner: &str,
+    ) -> Result<JobRecord, StoreError> {
+        let sql = format!(
+            "INSERT INTO jobs (id, status, input_key, input_json, solver_version, points_total, \
+             created_at, owner) VALUES ($1, 'queued', $2, $3, $4, $5, {NOW}, $6) \
+             RETURNING {JOB_COLUMNS}"
+        );
+        let row = c
+            .query_one(
+                sql.as_str(),
+                &[&id, &input_key(canonical), &canonical, &solver_version, &(points_total as i64), &owner],
+            )
+            .await
+            .map_err(|e| self.err(e))?;
+        job_from_row(&row).map_err(|e| self.err(e))
+    }
+
+    /// Executes one statement; the number of rows changed.
+    fn exec(&self, sql: &str, params: &[&(dyn tokio_postgres::types::ToSql + Sync)]) -> Result<u64, StoreError> {
+        self.block(async {
+            let c = self.client().await?;
+            c.execute(sql, params).await.map_err(|e| self.err(e))
+        })
+    }
+}
+
+fn describe(config: &tokio_postgres::Config) -> String {
+    use tokio_postgres::config::Host;
+    let host = match config.get_hosts().first() {
+        Some(Host::Tcp(h)) => h.clone(),
+        #[cfg(unix)]
+        Some(Host::Unix(p)) => p.display().to_string(),
+        None => "localhost".to_string(),
+    };
+    let port = config.get_ports().first().copied().unwrap_or(5432);
+    let db = config.get_dbname().or(config.get_user()).unwrap_or("");
+    format!("postgres://{host}:{port}/{db}")
+}
+
+/// `host-pid-random`: unique among the servers of one database.
+fn worker_name() -> String {
+    use std::hash::{BuildHasher, Hasher};
+    let host = std::fs::read_to_string("/etc/hostname")
+        .ok()
+        .map(|s| s.trim().to_string())
+        .filter(|s| !s.is_empty())
+        .or_else(|| std::env::var("HOSTNAME").ok())
+        .unwrap_or_else(|| "host".to_string());
+    let mut h = std::collections::hash_map::RandomState::new().build_hasher();
+    h.write_u32(std::process::id());
+    format!("{host}-{}-{:08x}", std::process::id(), h.finish() as u32)
+}
+
+impl JobStore for PgStore {
+    fn describe(&self) -> String {
+        self.shown.clone()
+    }
+
+    fn check_identity(&self) -> Result<(), StoreError> {
+        // No file to be replaced; the connection is checked by the query itself.
+        Ok(())
+    }
+
+    fn health(&self) -> Result<(), StoreError> {
+        self.block(async {
+            let c = self.client().await?;
+            let row = c
+                .query_one("SELECT pg_is_in_recovery()", &[])
+                .await
+                .map_err(|e| self.err(e))?;
+            let standby: bool = row.try_get(0).map_err(|e| self.err(e))?;
+            if standby {
+                return Err(StoreError::Unavailable {
+                    path: self.shown.clone(),
+                    reason: "the database is a read-only standby".to_string(),
+                });
+            }
+            Ok(())
+        })
+    }
+
+    fn find_identical(&self, canonical: &str, v: &str) -> Result<Option<JobRecord>, StoreError> {
+        self.block(async {
+            let c = self.client().await?;
+            self.identical(&c, canonical, v).await
+        })
+    }
+
+    fn insert(
+        &self,
+        id: &str,
+        canonical: &str,
+        v: &str,
+        points_total: usize,
+        owner: &str,
+    ) -> Result<JobRecord, StoreError> {
+        self.block(async {
+            let c = self.client().await?;
+            self.insert_job(&c, id, canonical, v, points_total, owner).await
+        })
+    }
+
+    fn insert_unless_identical(
+        &self,
+        id: &str,
+        canonical: &str,
+        v: &str,
+        points_total: usize,
+        owner: &str,
+    ) -> Result<(JobRecord, bool), StoreError> {
+        self.block(async {
+            let mut c = self.client().await?;
+            let tx = c.transaction().await.map_err(|e| self.err(e))?;
+            // Two servers given the same request at once: one job (the lock is per identity
+            // key, held to the commit).
+            tx.execute("SELECT pg_advisory_xact_lock($1)", &[&input_key(canonical)])
+                .await
+                .map_err(|e| self.err(e))?;
+            let out = match self.identical(&tx, canonical, v).await? {
+                Some(existing) => (existing, false),
+                None => (self.insert_job(&tx, id, canonical, v, points_total, owner).await?, true),
+            };
+            tx.commit().await.map_err(|e| self.err(e))?;
+            Ok(out)
+        })
+    }
+
+    fn get(&self, id: &str) -> Result<Option<JobRecord>, StoreError> {
+        self.block(async {
+            let c = self.client().await?;
+            self.job(&c, id).await
+        })
+    }
+
+    fn result_json(&self, id: &str) -> Result<Option<String>, StoreError> {
+        self.block(async {
+            let c = self.client().await?;
+            let row = c
+                .query_opt("SELECT result_json FROM jobs WHERE id = $1", &[&id])
+                .await
+                .map_err(|e| self.err(e))?;
+            Ok(row.and_then(|r| r.try_get::<_, Option<String>>(0).ok().flatten()))
+        })
+    }
+
+    fn list(
+        &self,
+        states: &[JobState],
+        before_seq: Option<i64>,
+        limit: usize,
+    ) -> Result<Vec<JobRecord>, StoreError> {
+        let names: Vec<String> = states.iter().map(|s| s.as_str().to_string()).collect();
+        self.block(async {
+            let c = self.client().await?;
+            let sql = format!(
+                "SELECT {JOB_COLUMNS} FROM jobs WHERE seq < $1 \
+                 AND (cardinality($2::text[]) = 0 OR status = ANY($2)) \
+                 ORDER BY seq DESC LIMIT $3"
+            );
+            let rows = c
+                .query(sql.as_str(), &[&before_seq.unwrap_or(i64::MAX), &names, &(limit as i64)])
+                .await
+                .map_err(|e| self.err(e))?;
+            rows.iter()
+                .map(job_from_row)
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(|e| self.err(e))
+        })
+    }
+
+    fn mark_running(&self, id: &str) -> Result<bool, StoreError> {
+        let sql = format!(
+            "UPDATE jobs SET status = 'running', started_at = {NOW}, points_done = 0, \
+             attempts = attempts + 1, worker = $2, lease_until = now() + interval '60 seconds' \
+             WHERE id = $1 AND status = 'queued'"
+        );
+        Ok(self.exec(sql.as_str(), &[&id, &self.worker])? == 1)
+    }
+
+    fn mark_succeeded(&self, id: &str, result: &str, n: usize, s: f64) -> Result<(), StoreError> {
+        let sql = format!(
+            "UPDATE jobs SET status = 'succeeded', finished_at = {NOW}, result_json = $2, \
+             points_done = $3, solve_seconds = $4, error_json = NULL, lease_until = NULL \
+             WHERE id = $1 AND status = 'running' AND worker = $5"
+        );
+        let changed = self.exec(sql.as_str(), &[&id, &result, &(n as i64), &s, &self.worker])?;
+        if changed == 0 {
+            tracing::warn!(job = %id, "result not recorded: this server's lease on the job was lost");
+        }
+        Ok(())
+    }
+
+    fn mark_failed(
+        &self,
+        id: &str,
+        error: &JobError,
+        n: usize,
+        s: Option<f64>,
+    ) -> Result<(), StoreError> {
+        let error_json = serde_json::to_string(error).unwrap_or_else(|_| "{}".to_string());
+        let sql = format!(
+            "UPDATE jobs SET status = 'failed', finished_at = {NOW}, error_json = $2, \
+             points_done = $3, solve_seconds = $4, lease_until = NULL \
+             WHERE id = $1 AND status = 'running' AND worker = $5"
+        );
+        self.exec(sql.as_str(), &[&id, &error_json, &(n as i64), &s, &self.worker])?;
+        Ok(())
+    }
+
+    fn mark_cancelled(&self, id: &str, n: usize) -> Result<bool, StoreError> {
+        let sql = format!(
+            "UPDATE jobs SET status = 'cancelled', finished_at = {NOW}, points_done = $2, \
+             lease_until = NULL WHERE id = $1 AND (status = 'queued' OR \
+             (status = 'running' AND worker = $3))"
+        );
+        Ok(self.exec(sql.as_str(), &[&id, &(n as i64), &self.worker])? == 1)
+    }
+
+    fn requeue(&self, id: &str) -> Result<(), StoreError> {
+        self.exec(
+            "UPDATE jobs SET status = 'queued', started_at = NULL, points_done = 0, \
+             worker = NULL, lease_until = NULL WHERE id = $1 AND status = 'running' \
+             AND worker = $2",
+            &[&id, &self.worker],
+        )?;
+        Ok(())
+    }
+
+    fn recover(&self) -> Result<Vec<JobRecord>, StoreError> {
+        // The database is the queue: a dead server's jobs are claimed again when their
+        // leases expire; nothing is put in this server's memory.
+        Ok(Vec::new())
+    }
+
+    fn counts(&self) -> Result<Vec<(JobState, u64)>, StoreError> {
+        self.block(async {
+            let c = self.client().await?;
+            let rows = c
+                .query("SELECT status, COUNT(*) FROM jobs GROUP BY status", &[])
+                .await
+                .map_err(|e| self.err(e))?;
+            let mut out: Vec<(JobState, u64)> = JobState::ALL.iter().map(|&s| (s, 0)).collect();
+            for r in rows {
+                let status: String = r.try_get(0).map_err(|e| self.err(e))?;
+                let n: i64 = r.try_get(1).map_err(|e| self.err(e))?;
+                if let Some(slot) = out.iter_mut().find(|(s, _)| s.as_str() == status) {
+                    slot.1 = n.max(0) as u64;
+                }
+            }
+            Ok(out)
+        })
+    }
+
+    fn cached_shapes(
+        &self,
+        id: &str,
+        w: f64,
+        stations: usize,
+        points: usize,
+    ) -> Result<Option<String>, StoreError> {
+        self.block(async {
+            let c = self.client().await?;
+            let row = c
+                .query_opt(
+                    "SELECT shapes_json FROM mode_shapes WHERE job_id = $1 AND spin_rad_s = $2 \
+                     AND stations = $3 AND points = $4",
+                    &[&id, &w, &(stations as i64), &(points as i64)],
+                )
+                .await
+                .map_err(|e| self.err(e))?;
+            row.map(|r| r.try_get(0)).transpose().map_err(|e| self.err(e))
+        })
+    }
+
+    fn cache_shapes(
+        &self,
+        id: &str,
+        w: f64,
+        stations: usize,
+        points: usize,
+        json: &str,
+    ) -> Result<(), StoreError> {
+        self.exec(
+            "INSERT INTO mode_shapes (job_id, spin_rad_s, stations, points, shapes_json) \
+             VALUES ($1, $2, $3, $4, $5) ON CONFLICT (job_id, spin_rad_s, stations, points) \
+             DO UPDATE SET shapes_json = EXCLUDED.shapes_json",
+            &[&id, &w, &(stations as i64), &(points as i64), &json],
+        )?;
+        Ok(())
+    }
+
+    fn insert_study(
+        &self,
+        id: &str,
+        owner: &str,
+        spec: &str,
+        points: &[NewStudyPoint],
+    ) -> Result<(), StoreError> {
+        self.block(async {
+            let mut c = self.client().await?;
+            let tx = c.transaction().await.map_err(|e| self.err(e))?;
+            let sql = format!(
+                "INSERT INTO studies (id, owner, spec_json, points_total, created_at) \
+                 VALUES ($1, $2, $3, $4, {NOW})"
+            );
+            tx.execute(
+                sql.as_str(),
+                &[&id, &owner, &spec, &(points.len() as i64)],
+            )
+            .await
+            .map_err(|e| self.err(e))?;
+            let stmt = tx
+                .prepare(
+                    "INSERT INTO study_points (study_id, idx, job_id, parameters_json) \
+                     VALUES ($1, $2, $3, $4)",
+                )
+                .await
+                .map_err(|e| self.err(e))?;
+            for p in points {
+                tx.execute(&stmt, &[&id, &(p.index as i64), &p.job_id, &p.parameters_json])
+                    .await
+                    .map_err(|e| self.err(e))?;
+            }
+            tx.commit().await.map_err(|e| self.err(e))
+        })
+    }
+
+    fn get_study(&self, id: &str) -> Result<Option<StudyRecord>, StoreError> {
+        self.block(async {
+            let c = self.client().await?;
+            let row = c
+                .query_opt(
+                    "SELECT id, seq, owner, spec_json, points_total, created_at, cancelled_at \
+                     FROM studies WHERE id = $1",
+                    &[&id],
+                )
+                .await
+                .map_err(|e| self.err(e))?;
+            let Some(r) = row else { return Ok(None) };
+            let get = || -> Result<StudyRecord, tokio_postgres::Error> {
+                Ok(StudyRecord {
+                    id: r.try_get(0)?,
+                    seq: r.try_get(1)?,
+                    owner: r.try_get(2)?,
+                    spec_json: r.try_get(3)?,
+                    points_total: r.try_get::<_, i64>(4)?.max(0) as usize,
+                    created_at: r.try_get(5)?,
+                    cancelled_at: r.try_get(6)?,
+                })
+            };
+            get().map(Some).map_err(|e| self.err(e))
+        })
+    }
+
+    fn study_points(&self, id: &str) -> Result<Vec<StudyPointRecord>, StoreError> {
+        self.block(async {
+            let c = self.client().await?;
+            let rows = c
+                .query(
+                    "SELECT p.idx, p.job_id, p.parameters_json, j.status, j.points_done, \
+                     j.points_total, j.error_json FROM study_points p JOIN jobs j \
+                     ON j.id = p.job_id WHERE p.study_id = $1 ORDER BY p.idx",
+                    &[&id],
+                )
+                .await
+                .map_err(|e| self.err(e))?;
+            let point = |r: &Row| -> Result<StudyPointRecord, tokio_postgres::Error> {
+                let status: String = r.try_get(3)?;
+                let error_json: Option<String> = r.try_get(6)?;
+                Ok(StudyPointRecord {
+                    index: r.try_get::<_, i64>(0)?.max(0) as usize,
+                    job_id: r.try_get(1)?,
+                    parameters_json: r.try_get(2)?,
+                    state: JobState::parse(&status).unwrap_or(JobState::Failed),
+                    points_done: r.try_get::<_, i64>(4)?.max(0) as usize,
+                    points_total: r.try_get::<_, i64>(5)?.max(0) as usize,
+                    error: error_json.and_then(|s| serde_json::from_str(&s).ok()),
+                })
+            };
+            rows.iter()
+                .map(point)
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(|e| self.err(e))
+        })
+    }
+
+    fn mark_study_cancelled(&self, id: &str) -> Result<bool, StoreError> {
+        let sql = format!(
+            "UPDATE studies SET cancelled_at = {NOW} WHERE id = $1 AND cancelled_at IS NULL"
+        );
+        Ok(self.exec(sql.as_str(), &[&id])? == 1)
+    }
+
+    fn job_in_other_live_study(&self, job: &str, except: &str) -> Result<bool, StoreError> {
+        self.block(async {
+            let c = self.client().await?;
+            let row = c
+                .query_opt(
+                    "SELECT 1 FROM study_points p JOIN studies s ON s.id = p.study_id \
+                     WHERE p.job_id = $1 AND p.study_id <> $2 AND s.cancelled_at IS NULL LIMIT 1",
+                    &[&job, &except],
+                )
+                .await
+                .map_err(|e| self.err(e))?;
+            Ok(row.is_some())
+        })
+    }
+
+    fn is_shared(&self) -> bool {
+        true
+    }
+
+    fn claim(&self, lease: Duration) -> Result<Option<JobRecord>, StoreError> {
+        let sql = format!(
+            "UPDATE jobs SET status = 'running', started_at = {NOW}, points_done = 0, \
+             attempts = attempts + 1, worker = $1, \
+             lease_until = now() + make_interval(secs => $2) \
+             WHERE seq = (SELECT seq FROM jobs WHERE status = 'queued' \
+                          OR (status = 'running' AND lease_until < now()) \
+                          ORDER BY seq FOR UPDATE SKIP LOCKED LIMIT 1) \
+             RETURNING {JOB_COLUMNS}"
+        );
+        self.block(async {
+            let c = self.client().await?;
+            let row = c
+                .query_opt(sql.as_str(), &[&self.worker, &lease.as_secs_f64()])
+                .await
+                .map_err(|e| self.err(e))?;
+            row.map(|r| job_from_row(&r)).transpose().map_err(|e| self.err(e))
+        })
+    }
+
+    fn renew(&self, id: &str, points_done: usize, lease: Duration) -> Result<Option<bool>, StoreError> {
+        self.block(async {
+            let c = self.client().await?;
+            let row = c
+                .query_opt(
+                    "UPDATE jobs SET lease_until = now() + make_interval(secs => $3), \
+                     points_done = $2 WHERE id = $1 AND status = 'running' AND worker = $4 \
+                     RETURNING cancel_requested",
+                    &[&id, &(points_done as i64), &lease.as_secs_f64(), &self.worker],
+                )
+                .await
+                .map_err(|e| self.err(e))?;
+            row.map(|r| r.try_get(0)).transpose().map_err(|e| self.err(e))
+        })
+    }
+
+    fn request_cancel(&self, id: &str) -> Result<CancelRequest, StoreError> {
+        let sql = format!(
+            "UPDATE jobs SET status = 'cancelled', finished_at = {NOW}, cancel_requested = TRUE \
+             WHERE id = $1 AND status = 'queued'"
+        );
+        if self.exec(sql.as_str(), &[&id])? == 1 {
+            return Ok(CancelRequest::Cancelled);
+        }
+        let n = self.exec(
+            "UPDATE jobs SET cancel_requested = TRUE WHERE id = $1 AND status = 'running'",
+            &[&id],
+        )?;
+        Ok(if n == 1 {
+            CancelRequest::Requested
+        } else {
+            CancelRequest::NotActive
+        })
+    }
+
+    fn count_queued(&self, owner: Option<&str>, in_study: bool) -> Result<usize, StoreError> {
+        self.block(async {
+            let c = self.client().await?;
+            let row = c
+                .query_one(
+                    "SELECT COUNT(*) FROM jobs j WHERE j.status = 'queued' \
+                     AND ($1::text IS NULL OR j.owner = $1) \
+                     AND EXISTS (SELECT 1 FROM study_points p WHERE p.job_id = j.id) = $2",
+                    &[&owner, &in_study],
+                )
+                .await
+                .map_err(|e| self.err(e))?;
+            let n: i64 = row.try_get(0).map_err(|e| self.err(e))?;
+            Ok(n.max(0) as usize)
+        })
+    }
+}

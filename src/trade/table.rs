@@ -1,0 +1,289 @@
+//! A study's table: one row per point with its parameter values and the chosen outputs read
+//! from its result; written as JSON (the types here) or CSV ([`csv`]).
+
+use super::expand::sweep_index;
+use super::spec::StudyOutputs;
+use crate::analysis::AnalysisResult;
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+use utoipa::ToSchema;
+
+/// The lowest frequencies at one spin rate.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct SpinFrequencies {
+    /// The sweep's spin rate [rad/s].
+    pub spin_rad_s: f64,
+    /// The lowest `outputs.modes` frequencies there, ascending [Hz].
+    pub frequencies_hz: Vec<f64>,
+}
+
+/// The first crossing of one engine order.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct EngineOrderCrossing {
+    pub engine_order: u32,
+    /// The lowest spin rate at which a branch crosses `engine_order x spin`; `null`: none in
+    /// the sweep [rad/s].
+    pub spin_rad_s: Option<f64>,
+}
+
+/// The outputs of one succeeded point.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct PointOutputs {
+    /// One entry per `outputs.frequencies_at_spin_rad_s`.
+    pub frequencies: Vec<SpinFrequencies>,
+    /// Every divergence speed found, ascending [rad/s] (when `outputs.divergence`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub divergence_rad_s: Option<Vec<f64>>,
+    /// The first crossing of each engine order the point's analysis asked for (when
+    /// `outputs.crossings`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub first_crossings: Option<Vec<EngineOrderCrossing>>,
+}
+
+/// One point of the table.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct StudyRow {
+    /// The point's index.
+    pub index: usize,
+    /// The point's value of each parameter, by name.
+    #[schema(value_type = Object)]
+    pub parameters: serde_json::Map<String, Value>,
+    /// The analysis job of this point.
+    pub job_id: String,
+    /// The job's status: `queued`, `running`, `succeeded`, `failed` or `cancelled`.
+    pub status: String,
+    /// The outputs, once the job has succeeded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub outputs: Option<PointOutputs>,
+    /// Why the job failed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+}
+
+/// The whole table.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct StudyTable {
+    /// The parameters' names, in column order.
+    pub parameters: Vec<String>,
+    /// What the rows report.
+    pub outputs: StudyOutputs,
+    pub rows: Vec<StudyRow>,
+}
+
+/// The chosen outputs of a succeeded point whose analysis asked for `engine_orders`
+/// (`output.engine_orders`). A rate with no sweep point in the result gives no frequencies
+/// (the study is validated so that every rate is on every point's sweep).
+pub fn row_outputs(
+    outputs: &StudyOutputs,
+    engine_orders: &[u32],
+    result: &AnalysisResult,
+) -> PointOutputs {
+    let rates: Vec<f64> = result.spin_points.iter().map(|p| p.spin_rad_s).collect();
+    let frequencies = outputs
+        .frequencies_at_spin_rad_s
+        .iter()
+        .map(|&w| {
+            let mut f: Vec<f64> = sweep_index(&rates, w)
+                .map(|i| {
+                    result.spin_points[i]
+                        .modes
+                        .iter()
+                        .map(|m| m.frequency_hz)
+                        .collect()
+                })
+                .unwrap_or_default();
+            f.sort_by(f64::total_cmp);
+            f.truncate(outputs.modes);
+            SpinFrequencies {
+                spin_rad_s: sweep_index(&rates, w).map_or(w, |i| rates[i]),
+                frequencies_hz: f,
+            }
+        })
+        .collect();
+    let divergence_rad_s = outputs.divergence.then(|| {
+        let mut d: Vec<f64> = result
+            .critical_speeds
+            .divergence
+            .iter()
+            .map(|d| d.spin_rad_s)
+            .collect();
+        d.sort_by(f64::total_cmp);
+        d
+    });
+    let first_crossings = outputs.crossings.then(|| {
+        let mut orders: Vec<u32> = result
+            .critical_speeds
+            .resonances
+            .iter()
+            .map(|r| r.engine_order)
+            .chain(engine_orders.iter().copied())
+            .collect();
+        orders.sort_unstable();
+        orders.dedup();
+        orders
+            .into_iter()
+            .map(|n| EngineOrderCrossing {
+                engine_order: n,
+                spin_rad_s: result
+                    .critical_speeds
+                    .resonances
+                    .iter()
+                    .filter(|r| r.engine_order == n)
+                    .map(|r| r.spin_rad_s)
+                    .min_by(f64::total_cmp),
+            })
+            .collect()
+    });
+    PointOutputs {
+        frequencies,
+        divergence_rad_s,
+        first_crossings,
+    }
+}
+
+/// The table as CSV (RFC 4180, `\r\n` line ends): `index`, the parameters, `status`,
+/// `job_id`, then `f{m}_hz_at_{w}_rad_s` for each rate and mode, `first_divergence_rad_s`
+/// and `divergence_count`, and `eo{n}_first_crossing_rad_s` for every engine order of any
+/// row. An empty cell: not (yet) known, or none.
+pub fn csv(table: &StudyTable) -> String {
+    let o = &table.outputs;
+    let mut orders: Vec<u32> = table
+        .rows
+        .iter()
+        .filter_map(|r| r.outputs.as_ref()?.first_crossings.as_ref())
+        .flatten()
+        .map(|c| c.engine_order)
+        .collect();
+    orders.sort_unstable();
+    orders.dedup();
+    let mut header: Vec<String> = vec!["index".into()];
+    header.extend(table.parameters.iter().cloned());
+    header.extend(["status".to_string(), "job_id".to_string()]);
+    for w in &o.frequencies_at_spin_rad_s {
+        for m in 1..=o.modes {
+            header.push(format!("f{m}_hz_at_{w}_rad_s"));
+        }
+    }
+    if o.divergence {
+        header.extend(["first_divergence_rad_s".into(), "divergence_count".into()]);
+    }
+    if o.crossings {
+        header.extend(orders.iter().map(|n| format!("eo{n}_first_crossing_rad_s")));
+    }
+    let mut out = String::new();
+    line(&mut out, &header);
+    for r in &table.rows {
+        let mut cells = vec![r.index.to_string()];
+        for name in &table.parameters {
+            cells.push(match r.parameters.get(name) {
+                Some(Value::String(s)) => s.clone(),
+                Some(v) => v.to_string(),
+                None => String::new(),
+            });
+        }
+        cells.extend([r.status.clone(), r.job_id.clone()]);
+        let outs = r.outputs.as_ref();
+        for k in 0..o.frequencies_at_spin_rad_s.len() {
+            for m in 0..o.modes {
+                cells.push(
+                    outs.and_then(|x| x.frequencies.get(k)?.frequencies_hz.get(m).copied())
+                        .map_or_else(String::new, |f| f.to_string()),
+                );
+            }
+        }
+        if o.divergence {
+            let d = outs.and_then(|x| x.divergence_rad_s.as_ref());
+            cells.push(
+                d.and_then(|d| d.first().copied())
+                    .map_or_else(String::new, |w| w.to_string()),
+            );
+            cells.push(d.map_or_else(String::new, |d| d.len().to_string()));
+        }
+        if o.crossings {
+            for n in &orders {
+                cells.push(
+                    outs.and_then(|x| x.first_crossings.as_ref())
+                        .and_then(|c| c.iter().find(|c| c.engine_order == *n)?.spin_rad_s)
+                        .map_or_else(String::new, |w| w.to_string()),
+                );
+            }
+        }
+        line(&mut out, &cells);
+    }
+    out
+}
+
+fn line(out: &mut String, cells: &[String]) {
+    let quoted: Vec<String> = cells
+        .iter()
+        .map(|c| {
+            if c.contains([',', '"', '\n', '\r']) {
+                format!("\"{}\"", c.replace('"', "\"\""))
+            } else {
+                c.clone()
+            }
+        })
+        .collect();
+    out.push_str(&quoted.join(","));
+    out.push_str("\r\n");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    #[test]
+    fn csv_quotes_and_leaves_unknown_cells_empty() {
+        let table = StudyTable {
+            parameters: vec!["grading".into(), "length_m".into()],
+            outputs: StudyOutputs {
+                frequencies_at_spin_rad_s: vec![0.0],
+                modes: 2,
+                divergence: true,
+                crossings: true,
+            },
+            rows: vec![
+                StudyRow {
+                    index: 0,
+                    parameters: json!({"grading": "a,b", "length_m": 1.5})
+                        .as_object()
+                        .unwrap()
+                        .clone(),
+                    job_id: "j0".into(),
+                    status: "succeeded".into(),
+                    outputs: Some(PointOutputs {
+                        frequencies: vec![SpinFrequencies {
+                            spin_rad_s: 0.0,
+                            frequencies_hz: vec![1.25, 3.5],
+                        }],
+                        divergence_rad_s: Some(vec![]),
+                        first_crossings: Some(vec![EngineOrderCrossing {
+                            engine_order: 1,
+                            spin_rad_s: Some(7.0),
+                        }]),
+                    }),
+                    error: None,
+                },
+                StudyRow {
+                    index: 1,
+                    parameters: json!({"grading": "root", "length_m": 2})
+                        .as_object()
+                        .unwrap()
+                        .clone(),
+                    job_id: "j1".into(),
+                    status: "queued".into(),
+                    outputs: None,
+                    error: None,
+                },
+            ],
+        };
+        assert_eq!(
+            csv(&table),
+            "index,grading,length_m,status,job_id,f1_hz_at_0_rad_s,f2_hz_at_0_rad_s,\
+             first_divergence_rad_s,divergence_count,eo1_first_crossing_rad_s\r\n\
+             0,\"a,b\",1.5,succeeded,j0,1.25,3.5,,0,7\r\n\
+             1,root,2,queued,j1,,,,,\r\n"
+        );
+    }
+}

@@ -1,0 +1,283 @@
+//! The PostgreSQL store against a real PostgreSQL server: a throw-away cluster (initdb into
+//! a temporary directory, `pg_ctl` on a free local port, run as `nobody` when the tests run
+//! as root) shared by several `boomcuf serve` processes. Skipped when the PostgreSQL
+//! binaries are missing, unless `BOOMCUF_REQUIRE_POSTGRES=1` (set by `.ci/run`, which
+//! installs them).
+
+mod support;
+
+use serde_json::{json, Value};
+use std::os::unix::process::CommandExt;
+use std::path::PathBuf;
+use std::process::Command;
+use std::time::{Duration, Instant};
+use support::*;
+
+const T: Duration = Duration::from_secs(120);
+
+/// The directory of `initdb` and `pg_ctl`: `pg_config --bindir`, Debian's versioned
+/// directories, or the PATH.
+fn pg_bindir() -> Option<PathBuf> {
+    let from_config = Command::new("pg_config")
+        .arg("--bindir")
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map(|o| PathBuf::from(String::from_utf8_lossy(&o.stdout).trim()));
+    let mut candidates: Vec<PathBuf> = from_config.into_iter().collect();
+    if let Ok(dirs) = std::fs::read_dir("/usr/lib/postgresql") {
+        let mut v: Vec<PathBuf> = dirs.filter_map(|d| d.ok()).map(|d| d.path().join("bin")).collect();
+        v.sort();
+        candidates.extend(v.into_iter().rev());
+    }
+    if let Ok(path) = std::env::var("PATH") {
+        candidates.extend(std::env::split_paths(&path));
+    }
+    candidates
+        .into_iter()
+        .find(|d| d.join("initdb").is_file() && d.join("pg_ctl").is_file())
+}
+
+/// A throw-away PostgreSQL cluster; stopped (immediate) and removed on drop.
+struct Cluster {
+    bin: PathBuf,
+    dir: tempfile::TempDir,
+    port: u16,
+    as_nobody: bool,
+}
+
+impl Cluster {
+    /// `None` (the test skips) without PostgreSQL, unless it is required.
+    fn start() -> Option<Cluster> {
+        let Some(bin) = pg_bindir() else {
+            assert!(
+                std::env::var("BOOMCUF_REQUIRE_POSTGRES").as_deref() != Ok("1"),
+                "BOOMCUF_REQUIRE_POSTGRES=1 but no initdb/pg_ctl found (apt-get install postgresql)"
+            );
+            eprintln!("skipped: PostgreSQL binaries not found (apt-get install postgresql)");
+            return None;
+        };
+        let dir = tempfile::tempdir().expect("tempdir");
+        use std::os::unix::fs::PermissionsExt;
+        // initdb refuses to run as root: then the cluster belongs to `nobody`.
+        let as_nobody = nix_uid() == 0;
+        std::fs::set_permissions(dir.path(), std::fs::Permissions::from_mode(0o777)).unwrap();
+        let port = std::net::TcpListener::bind("127.0.0.1:0")
+            .unwrap()
+            .local_addr()
+            .unwrap()
+            .port();
+        let c = Cluster { bin, dir, port, as_nobody };
+        let data = c.data();
+        let out = c
+            .cmd("initdb")
+            .arg("-D")
+            .arg(&data)
+            .args(["-A", "trust", "-U", "boomcuf", "-E", "UTF8", "--no-sync", "--no-instructions"])
+            .output()
+            .expect("initdb");
+        assert!(out.status.success(), "initdb: {}", String::from_utf8_lossy(&out.stderr));
+        let opts = format!(
+            "-p {} -k {} -c listen_addresses=127.0.0.1 -c fsync=off -c max_connections=100",
+            c.port,
+            c.dir.path().display()
+        );
+        let out = c
+            .cmd("pg_ctl")
+            .arg("-D")
+            .arg(&data)
+            .args(["-o", &opts, "-l"])
+            .arg(c.dir.path().join("postgres.log"))
+            .args(["-w", "-t", "60", "start"])
+            .output()
+            .expect("pg_ctl start");
+        assert!(
+            out.status.success(),
+            "pg_ctl start: {} {}",
+            String::from_utf8_lossy(&out.stderr),
+            std::fs::read_to_string(c.dir.path().join("postgres.log")).unwrap_or_default()
+        );
+        Some(c)
+    }
+
+    fn data(&self) -> PathBuf {
+        self.dir.path().join("pg")
+    }
+
+    fn cmd(&self, tool: &str) -> Command {
+        let mut cmd = Command::new(self.bin.join(tool));
+        if self.as_nobody {
+            cmd.uid(65534).gid(65534);
+        }
+        cmd
+    }
+
+    fn url(&self) -> String {
+        format!("postgres://boomcuf@127.0.0.1:{}/postgres", self.port)
+    }
+}
+
+impl Drop for Cluster {
+    fn drop(&mut self) {
+        let _ = self
+            .cmd("pg_ctl")
+            .arg("-D")
+            .arg(self.data())
+            .args(["-m", "immediate", "-w", "stop"])
+            .output();
+    }
+}
+
+fn nix_uid() -> u32 {
+    use std::os::unix::fs::MetadataExt;
+    std::fs::metadata("/proc/self").map(|m| m.uid()).unwrap_or(1)
+}
+
+/// A server on the cluster: one single-threaded worker, a short lease for the tests.
+fn server(dir: &TestDir, c: &Cluster, n: usize) -> Server {
+    let data = dir.root.path().join(format!("unused-{n}"));
+    Server::start_with(
+        &data,
+        dir.root.path(),
+        &["--workers", "1", "--lease-s", "3"],
+        &[("BOOMCUF_STORE", &c.url())],
+    )
+}
+
+fn started_jobs(log: &str) -> Vec<String> {
+    log.lines()
+        .filter(|l| l.contains("job started"))
+        .filter_map(|l| l.split("job=").nth(1))
+        .map(|s| s.split_whitespace().next().unwrap_or("").to_string())
+        .collect()
+}
+
+fn all_started(servers: &[&Server]) -> Vec<Vec<String>> {
+    servers.iter().map(|s| started_jobs(&s.log_text())).collect()
+}
+
+#[test]
+fn three_servers_share_one_queue_and_a_study() {
+    let Some(pg) = Cluster::start() else { return };
+    let dir = TestDir::new();
+    let servers: Vec<Server> = (0..3).map(|n| server(&dir, &pg, n)).collect();
+    let c = client();
+    for s in &servers {
+        let (code, ready) = get_json(&c, &s.url("/readyz"));
+        assert_eq!(code, 200, "{ready}");
+    }
+    // Nine distinct jobs, submitted round-robin.
+    let mut ids = Vec::new();
+    for k in 0..9 {
+        let (code, job) = submit(&c, &servers[k % 3], &small(5, 10.0 + k as f64));
+        assert_eq!(code, 202, "{job}");
+        ids.push(job["id"].as_str().unwrap().to_string());
+    }
+    // The same request again, to another server: the same job.
+    let (_, again) = submit(&c, &servers[2], &small(5, 10.0));
+    assert_eq!(again["id"], ids[0]);
+    for (k, id) in ids.iter().enumerate() {
+        // Read from a server other than the one it was submitted to.
+        let done = wait_status(&c, &servers[(k + 1) % 3], id, "succeeded", T);
+        assert_eq!(done["attempts"], 1, "{done}");
+    }
+    // Each computed exactly once, over all servers.
+    let started: Vec<String> = all_started(&[&servers[0], &servers[1], &servers[2]]).concat();
+    for id in &ids {
+        assert_eq!(started.iter().filter(|s| *s == id).count(), 1, "{id}: {started:?}");
+    }
+
+    // A study submitted to one server runs on all of them; its table is read from another.
+    let study = json!({
+        "base": serde_json::from_str::<Value>(&medium(41)).unwrap(),
+        "parameters": [{"name": "length_m", "pointer": "/boom/length_m"}],
+        "grid": [[0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6]],
+        "outputs": {"frequencies_at_spin_rad_s": [0.0], "modes": 1}
+    });
+    let before = all_started(&[&servers[0], &servers[1], &servers[2]]);
+    let r = post_json(&c, &servers[0].url("/v1/studies"), &study.to_string());
+    assert_eq!(r.status().as_u16(), 201);
+    let sid = r.json::<Value>().unwrap()["id"].as_str().unwrap().to_string();
+    let t0 = Instant::now();
+    loop {
+        let (_, v) = get_json(&c, &servers[1].url(&format!("/v1/studies/{sid}")));
+        if v["status"] != "running" {
+            assert_eq!(v["status"], "succeeded", "{v}");
+            break;
+        }
+        assert!(t0.elapsed() < T, "{v}");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let (_, table) = get_json(&c, &servers[2].url(&format!("/v1/studies/{sid}/table")));
+    let rows = table["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 9);
+    let after = all_started(&[&servers[0], &servers[1], &servers[2]]);
+    let per_server: Vec<usize> = after.iter().zip(&before).map(|(a, b)| a.len() - b.len()).collect();
+    assert_eq!(per_server.iter().sum::<usize>(), 9, "every point once: {per_server:?}");
+    assert!(
+        per_server.iter().filter(|&&n| n > 0).count() >= 2,
+        "the study should spread over the servers: {per_server:?}"
+    );
+    let f1: Vec<f64> = rows
+        .iter()
+        .map(|r| r["outputs"]["frequencies"][0]["frequencies_hz"][0].as_f64().unwrap())
+        .collect();
+    assert!(f1.windows(2).all(|w| w[1] < w[0]), "longer booms are lower: {f1:?}");
+}
+
+#[test]
+fn a_killed_servers_job_finishes_on_another_and_cancellation_crosses_servers() {
+    let Some(pg) = Cluster::start() else { return };
+    let dir = TestDir::new();
+    let a = server(&dir, &pg, 0);
+    let b = server(&dir, &pg, 1);
+    let c = client();
+    // Occupy b first, so that the job of interest goes to a: submit to b, wait until it
+    // runs there.
+    let (_, busy) = submit(&c, &b, &long(7));
+    let busy_id = busy["id"].as_str().unwrap().to_string();
+    let t0 = Instant::now();
+    let on = |s: &Server, id: &str| started_jobs(&s.log_text()).iter().any(|j| j == id);
+    while !(on(&a, &busy_id) || on(&b, &busy_id)) {
+        assert!(t0.elapsed() < T);
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let busy_on_a = on(&a, &busy_id);
+    // Cancel it through the server that does not run it: the flag crosses by the lease
+    // renewal.
+    let other = if busy_on_a { &b } else { &a };
+    wait_running(&c, other, &busy_id);
+    let t_cancel = Instant::now();
+    let (code, v) = cancel(&c, other, &busy_id);
+    assert!(matches!(code, 200 | 202), "{v}");
+    wait_status(&c, other, &busy_id, "cancelled", Duration::from_secs(30));
+    let latency = t_cancel.elapsed();
+    eprintln!("cross-server cancellation took {latency:?}");
+    assert!(latency < Duration::from_secs(10), "{latency:?}");
+
+    // A job of about ten seconds; kill -9 its server mid-job, the other finishes it.
+    let (_, job) = submit(&c, &a, &medium(401));
+    let id = job["id"].as_str().unwrap().to_string();
+    let running = wait_running(&c, &b, &id);
+    assert_eq!(running["attempts"], 1);
+    let victim_is_a = {
+        let t0 = Instant::now();
+        loop {
+            if on(&a, &id) {
+                break true;
+            }
+            if on(&b, &id) {
+                break false;
+            }
+            assert!(t0.elapsed() < T);
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    };
+    let (mut victim, survivor) = if victim_is_a { (a, b) } else { (b, a) };
+    victim.kill();
+    let done = wait_status(&c, &survivor, &id, "succeeded", T);
+    assert_eq!(done["attempts"], 2, "claimed again after the lease expired: {done}");
+    assert!(on(&survivor, &id), "{}", survivor.log_text());
+    let (code, _) = get_json(&c, &survivor.url(&format!("/v1/analyses/{id}/result")));
+    assert_eq!(code, 200);
+}
