@@ -313,7 +313,8 @@ fn a_version_1_store_is_migrated_in_place() {
         s.log_text()
     );
     drop(s);
-    assert_eq!(user_version(&db), 2);
+    // Migrated to the current schema (3 since the study tables).
+    assert_eq!(user_version(&db), 3);
     let conn = rusqlite::Connection::open(&db).unwrap();
     let owners: Vec<String> = conn
         .prepare("SELECT owner FROM jobs ORDER BY seq")

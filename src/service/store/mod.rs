@@ -16,7 +16,7 @@ mod studies;
 mod tests;
 
 pub use api::{CancelRequest, JobStore, Store};
-pub use postgres::{PgStore, PG_SCHEMA_VERSION};
+pub use postgres::PgStore;
 use schema::FileId;
 pub use schema::{lock_data_dir, prepare_data_dir, SCHEMA_VERSION};
 pub use studies::{NewStudyPoint, StudyPointRecord, StudyRecord};
