@@ -26,7 +26,10 @@ fn pg_bindir() -> Option<PathBuf> {
         .map(|o| PathBuf::from(String::from_utf8_lossy(&o.stdout).trim()));
     let mut candidates: Vec<PathBuf> = from_config.into_iter().collect();
     if let Ok(dirs) = std::fs::read_dir("/usr/lib/postgresql") {
-        let mut v: Vec<PathBuf> = dirs.filter_map(|d| d.ok()).map(|d| d.path().join("bin")).collect();
+        let mut v: Vec<PathBuf> = dirs
+            .filter_map(|d| d.ok())
+            .map(|d| d.path().join("bin"))
+            .collect();
         v.sort();
         candidates.extend(v.into_iter().rev());
     }
@@ -67,16 +70,34 @@ impl Cluster {
             .local_addr()
             .unwrap()
             .port();
-        let c = Cluster { bin, dir, port, as_nobody };
+        let c = Cluster {
+            bin,
+            dir,
+            port,
+            as_nobody,
+        };
         let data = c.data();
         let out = c
             .cmd("initdb")
             .arg("-D")
             .arg(&data)
-            .args(["-A", "trust", "-U", "boomcuf", "-E", "UTF8", "--no-sync", "--no-instructions"])
+            .args([
+                "-A",
+                "trust",
+                "-U",
+                "boomcuf",
+                "-E",
+                "UTF8",
+                "--no-sync",
+                "--no-instructions",
+            ])
             .output()
             .expect("initdb");
-        assert!(out.status.success(), "initdb: {}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "initdb: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         let opts = format!(
             "-p {} -k {} -c listen_addresses=127.0.0.1 -c fsync=off -c max_connections=100",
             c.port,
@@ -130,7 +151,9 @@ impl Drop for Cluster {
 
 fn nix_uid() -> u32 {
     use std::os::unix::fs::MetadataExt;
-    std::fs::metadata("/proc/self").map(|m| m.uid()).unwrap_or(1)
+    std::fs::metadata("/proc/self")
+        .map(|m| m.uid())
+        .unwrap_or(1)
 }
 
 /// A server on the cluster: one single-threaded worker, a short lease for the tests.
@@ -153,7 +176,10 @@ fn started_jobs(log: &str) -> Vec<String> {
 }
 
 fn all_started(servers: &[&Server]) -> Vec<Vec<String>> {
-    servers.iter().map(|s| started_jobs(&s.log_text())).collect()
+    servers
+        .iter()
+        .map(|s| started_jobs(&s.log_text()))
+        .collect()
 }
 
 #[test]
@@ -184,7 +210,11 @@ fn three_servers_share_one_queue_and_a_study() {
     // Each computed exactly once, over all servers.
     let started: Vec<String> = all_started(&[&servers[0], &servers[1], &servers[2]]).concat();
     for id in &ids {
-        assert_eq!(started.iter().filter(|s| *s == id).count(), 1, "{id}: {started:?}");
+        assert_eq!(
+            started.iter().filter(|s| *s == id).count(),
+            1,
+            "{id}: {started:?}"
+        );
     }
 
     // A study submitted to one server runs on all of them; its table is read from another.
@@ -197,7 +227,10 @@ fn three_servers_share_one_queue_and_a_study() {
     let before = all_started(&[&servers[0], &servers[1], &servers[2]]);
     let r = post_json(&c, &servers[0].url("/v1/studies"), &study.to_string());
     assert_eq!(r.status().as_u16(), 201);
-    let sid = r.json::<Value>().unwrap()["id"].as_str().unwrap().to_string();
+    let sid = r.json::<Value>().unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
     let t0 = Instant::now();
     loop {
         let (_, v) = get_json(&c, &servers[1].url(&format!("/v1/studies/{sid}")));
@@ -212,17 +245,32 @@ fn three_servers_share_one_queue_and_a_study() {
     let rows = table["rows"].as_array().unwrap();
     assert_eq!(rows.len(), 9);
     let after = all_started(&[&servers[0], &servers[1], &servers[2]]);
-    let per_server: Vec<usize> = after.iter().zip(&before).map(|(a, b)| a.len() - b.len()).collect();
-    assert_eq!(per_server.iter().sum::<usize>(), 9, "every point once: {per_server:?}");
+    let per_server: Vec<usize> = after
+        .iter()
+        .zip(&before)
+        .map(|(a, b)| a.len() - b.len())
+        .collect();
+    assert_eq!(
+        per_server.iter().sum::<usize>(),
+        9,
+        "every point once: {per_server:?}"
+    );
     assert!(
         per_server.iter().filter(|&&n| n > 0).count() >= 2,
         "the study should spread over the servers: {per_server:?}"
     );
     let f1: Vec<f64> = rows
         .iter()
-        .map(|r| r["outputs"]["frequencies"][0]["frequencies_hz"][0].as_f64().unwrap())
+        .map(|r| {
+            r["outputs"]["frequencies"][0]["frequencies_hz"][0]
+                .as_f64()
+                .unwrap()
+        })
         .collect();
-    assert!(f1.windows(2).all(|w| w[1] < w[0]), "longer booms are lower: {f1:?}");
+    assert!(
+        f1.windows(2).all(|w| w[1] < w[0]),
+        "longer booms are lower: {f1:?}"
+    );
 }
 
 #[test]
@@ -276,7 +324,10 @@ fn a_killed_servers_job_finishes_on_another_and_cancellation_crosses_servers() {
     let (mut victim, survivor) = if victim_is_a { (a, b) } else { (b, a) };
     victim.kill();
     let done = wait_status(&c, &survivor, &id, "succeeded", T);
-    assert_eq!(done["attempts"], 2, "claimed again after the lease expired: {done}");
+    assert_eq!(
+        done["attempts"], 2,
+        "claimed again after the lease expired: {done}"
+    );
     assert!(on(&survivor, &id), "{}", survivor.log_text());
     let (code, _) = get_json(&c, &survivor.url(&format!("/v1/analyses/{id}/result")));
     assert_eq!(code, 200);

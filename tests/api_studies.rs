@@ -21,7 +21,11 @@ fn grid_study() -> Value {
     })
 }
 
-fn post_study(c: &reqwest::blocking::Client, s: &Server, body: &Value) -> reqwest::blocking::Response {
+fn post_study(
+    c: &reqwest::blocking::Client,
+    s: &Server,
+    body: &Value,
+) -> reqwest::blocking::Response {
     post_json(c, &s.url("/v1/studies"), &body.to_string())
 }
 
@@ -52,7 +56,13 @@ fn a_grid_study_runs_to_its_table_in_json_and_csv() {
     assert_eq!(st["points"]["total"], 6);
     let done = wait_study(&c, &s, &id, T);
     assert_eq!(done["status"], "succeeded", "{done}");
-    assert_eq!((done["points"]["succeeded"].as_u64(), done["fraction"].as_f64()), (Some(6), Some(1.0)));
+    assert_eq!(
+        (
+            done["points"]["succeeded"].as_u64(),
+            done["fraction"].as_f64()
+        ),
+        (Some(6), Some(1.0))
+    );
 
     let (code, table) = get_json(&c, &s.url(&format!("/v1/studies/{id}/table")));
     assert_eq!(code, 200, "{table}");
@@ -65,7 +75,11 @@ fn a_grid_study_runs_to_its_table_in_json_and_csv() {
     assert_eq!(rows[1]["job_id"], rows[5]["job_id"]);
     assert_ne!(rows[0]["job_id"], rows[1]["job_id"]);
     let (_, jobs) = get_json(&c, &s.url("/v1/analyses?limit=100"));
-    assert_eq!(jobs["items"].as_array().unwrap().len(), 4, "four distinct analyses");
+    assert_eq!(
+        jobs["items"].as_array().unwrap().len(),
+        4,
+        "four distinct analyses"
+    );
     // Each row's frequencies are its job's result, the lowest two at the asked rates.
     for row in rows {
         let job = row["job_id"].as_str().unwrap();
@@ -78,11 +92,21 @@ fn a_grid_study_runs_to_its_table_in_json_and_csv() {
                 .iter()
                 .find(|p| p["spin_rad_s"] == json!(w))
                 .unwrap();
-            let mut f: Vec<f64> = point["modes"].as_array().unwrap().iter().map(|m| m["frequency_hz"].as_f64().unwrap()).collect();
+            let mut f: Vec<f64> = point["modes"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|m| m["frequency_hz"].as_f64().unwrap())
+                .collect();
             f.sort_by(f64::total_cmp);
             assert_eq!(out["frequencies"][k]["spin_rad_s"], json!(w));
             assert_eq!(out["frequencies"][k]["frequency_hz"], Value::Null);
-            let got: Vec<f64> = out["frequencies"][k]["frequencies_hz"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+            let got: Vec<f64> = out["frequencies"][k]["frequencies_hz"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap())
+                .collect();
             assert_eq!(got, f[..2].to_vec());
         }
         assert!(out["divergence_rad_s"].is_array(), "{out}");
@@ -90,13 +114,26 @@ fn a_grid_study_runs_to_its_table_in_json_and_csv() {
     }
     // Physics: the longer boom (row 2, 1.5 m) is lower than the shorter (row 0, 1 m), and a
     // heavier tip lowers the first frequency (row 1 below row 0).
-    let f1 = |r: &Value| r["outputs"]["frequencies"][0]["frequencies_hz"][0].as_f64().unwrap();
-    assert!(f1(&rows[2]) < f1(&rows[0]) && f1(&rows[1]) < f1(&rows[0]), "{rows:?}");
+    let f1 = |r: &Value| {
+        r["outputs"]["frequencies"][0]["frequencies_hz"][0]
+            .as_f64()
+            .unwrap()
+    };
+    assert!(
+        f1(&rows[2]) < f1(&rows[0]) && f1(&rows[1]) < f1(&rows[0]),
+        "{rows:?}"
+    );
 
     // CSV: by query and by Accept, the same cells as the JSON.
-    let csv = c.get(s.url(&format!("/v1/studies/{id}/table?format=csv"))).send().unwrap();
+    let csv = c
+        .get(s.url(&format!("/v1/studies/{id}/table?format=csv")))
+        .send()
+        .unwrap();
     assert_eq!(csv.status().as_u16(), 200);
-    assert!(csv.headers()["content-type"].to_str().unwrap().starts_with("text/csv"));
+    assert!(csv.headers()["content-type"]
+        .to_str()
+        .unwrap()
+        .starts_with("text/csv"));
     let text = csv.text().unwrap();
     let by_accept = c
         .get(s.url(&format!("/v1/studies/{id}/table")))
@@ -112,9 +149,15 @@ fn a_grid_study_runs_to_its_table_in_json_and_csv() {
         "index,length_m,tip_mass_kg,status,job_id,f1_hz_at_0_rad_s,f2_hz_at_0_rad_s,f1_hz_at_10_rad_s,f2_hz_at_10_rad_s,first_divergence_rad_s,divergence_count"
     ), "{}", lines[0]);
     let cells: Vec<&str> = lines[3].split(',').collect();
-    assert_eq!((cells[0], cells[1], cells[2], cells[3]), ("2", "1.5", "0.01", "succeeded"));
+    assert_eq!(
+        (cells[0], cells[1], cells[2], cells[3]),
+        ("2", "1.5", "0.01", "succeeded")
+    );
     assert_eq!(cells[5].parse::<f64>().unwrap(), f1(&rows[2]));
-    let r = c.get(s.url(&format!("/v1/studies/{id}/table?format=xml"))).send().unwrap();
+    let r = c
+        .get(s.url(&format!("/v1/studies/{id}/table?format=xml")))
+        .send()
+        .unwrap();
     assert_eq!(pointers(&expect_problem(r, 400)), ["/query/format"]);
 
     // The same study in process: the same table (job ids aside).
@@ -124,9 +167,16 @@ fn a_grid_study_runs_to_its_table_in_json_and_csv() {
         .args(["study", file.to_str().unwrap(), "--workers", "2"])
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("4/4 analyses done"), "progress bar: {stderr}");
+    assert!(
+        stderr.contains("4/4 analyses done"),
+        "progress bar: {stderr}"
+    );
     let local: Value = serde_json::from_slice(&out.stdout).unwrap();
     for (a, b) in local["rows"].as_array().unwrap().iter().zip(rows) {
         assert_eq!(a["parameters"], b["parameters"]);
@@ -139,7 +189,14 @@ fn a_grid_study_runs_to_its_table_in_json_and_csv() {
 #[test]
 fn a_study_is_validated_as_a_whole() {
     let dir = TestDir::new();
-    let s = dir.start(&["--workers", "1", "--max-study-points", "6", "--study-queue-capacity", "6"]);
+    let s = dir.start(&[
+        "--workers",
+        "1",
+        "--max-study-points",
+        "6",
+        "--study-queue-capacity",
+        "6",
+    ]);
     let c = client();
     // A negative length (second value of the first list: points 2 and 3) and a negative
     // mass (second value of the second list: points 1 and 3), each point named.
@@ -148,33 +205,58 @@ fn a_study_is_validated_as_a_whole() {
     let p = expect_problem(post_study(&c, &s, &bad), 422);
     let errors = p["errors"].as_array().unwrap();
     let at = |ptr: &str| -> Vec<String> {
-        errors.iter().filter(|e| e["pointer"] == ptr).map(|e| e["message"].as_str().unwrap().to_string()).collect()
+        errors
+            .iter()
+            .filter(|e| e["pointer"] == ptr)
+            .map(|e| e["message"].as_str().unwrap().to_string())
+            .collect()
     };
     let length = at("/grid/0/1");
     assert_eq!(length.len(), 2, "{p}");
-    assert!(length[0].starts_with("point 2 (length_m=-1.0, tip_mass_kg=0.01)"), "{}", length[0]);
+    assert!(
+        length[0].starts_with("point 2 (length_m=-1.0, tip_mass_kg=0.01)"),
+        "{}",
+        length[0]
+    );
     assert!(length[1].starts_with("point 3 "), "{}", length[1]);
-    assert!(length[0].contains("(field /boom/length_m)"), "{}", length[0]);
+    assert!(
+        length[0].contains("(field /boom/length_m)"),
+        "{}",
+        length[0]
+    );
     let mass = at("/grid/1/1");
     assert!(mass.len() >= 2 && mass[0].starts_with("point 1 "), "{p}");
     // A problem of the base names the base's field.
     let mut bad = grid_study();
     bad["base"]["output"]["modes"] = json!(0);
     let p = expect_problem(post_study(&c, &s, &bad), 422);
-    assert!(pointers(&p).iter().all(|q| q == "/base/output/modes"), "{p}");
+    assert!(
+        pointers(&p).iter().all(|q| q == "/base/output/modes"),
+        "{p}"
+    );
     // A rate off the sweep, too many points, a wrong type, an unknown field.
     let mut bad = grid_study();
     bad["outputs"]["frequencies_at_spin_rad_s"] = json!([3.0]);
     let p = expect_problem(post_study(&c, &s, &bad), 422);
-    assert_eq!(pointers(&p)[0], "/outputs/frequencies_at_spin_rad_s/0", "{p}");
+    assert_eq!(
+        pointers(&p)[0],
+        "/outputs/frequencies_at_spin_rad_s/0",
+        "{p}"
+    );
     let mut bad = grid_study();
     bad["grid"] = json!([[1.0, 1.1, 1.2, 1.3], [0.01, 0.02]]);
     let p = expect_problem(post_study(&c, &s, &bad), 422);
     assert_eq!(pointers(&p), ["/grid"], "{p}");
-    assert!(p["errors"][0]["message"].as_str().unwrap().contains("8 points: allowed 1..=6"));
+    assert!(p["errors"][0]["message"]
+        .as_str()
+        .unwrap()
+        .contains("8 points: allowed 1..=6"));
     let mut bad = grid_study();
     bad["parameters"][0]["pointer"] = json!(3);
-    assert_eq!(pointers(&expect_problem(post_study(&c, &s, &bad), 400)), ["/parameters/0/pointer"]);
+    assert_eq!(
+        pointers(&expect_problem(post_study(&c, &s, &bad), 400)),
+        ["/parameters/0/pointer"]
+    );
     let mut bad = grid_study();
     bad["colour"] = json!("red");
     assert_eq!(expect_problem(post_study(&c, &s, &bad), 400)["status"], 400);
@@ -194,14 +276,20 @@ fn cancelling_a_study_cancels_its_points() {
     });
     let r = post_study(&c, &s, &study);
     assert_eq!(r.status().as_u16(), 201);
-    let id = r.json::<Value>().unwrap()["id"].as_str().unwrap().to_string();
+    let id = r.json::<Value>().unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
     // Wait for the first point to be running.
     let t0 = Instant::now();
     while get_json(&c, &s.url(&format!("/v1/studies/{id}"))).1["points"]["running"] != 1 {
         assert!(t0.elapsed() < T);
         std::thread::sleep(Duration::from_millis(50));
     }
-    let r = c.delete(s.url(&format!("/v1/studies/{id}"))).send().unwrap();
+    let r = c
+        .delete(s.url(&format!("/v1/studies/{id}")))
+        .send()
+        .unwrap();
     assert!(matches!(r.status().as_u16(), 200 | 202));
     let v = wait_study(&c, &s, &id, T);
     assert_eq!(v["status"], "cancelled");
@@ -214,9 +302,16 @@ fn cancelling_a_study_cancels_its_points() {
         assert!(t0.elapsed() < T, "{v}");
         std::thread::sleep(Duration::from_millis(50));
     }
-    let r = c.delete(s.url(&format!("/v1/studies/{id}"))).send().unwrap();
+    let r = c
+        .delete(s.url(&format!("/v1/studies/{id}")))
+        .send()
+        .unwrap();
     expect_problem(r, 409);
     let (_, table) = get_json(&c, &s.url(&format!("/v1/studies/{id}/table")));
     assert_eq!(table["status"], "cancelled");
-    assert!(table["rows"].as_array().unwrap().iter().all(|r| r["status"] == "cancelled"));
+    assert!(table["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|r| r["status"] == "cancelled"));
 }

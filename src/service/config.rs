@@ -26,7 +26,12 @@ pub struct ServeArgs {
     /// The job store: `sqlite` (in --data-dir; one server) or a PostgreSQL connection string
     /// `postgres://USER:PASSWORD@HOST:PORT/DB` (several servers share its queue; README,
     /// "Which store").
-    #[arg(long, env = "BOOMCUF_STORE", default_value = "sqlite", hide_env_values = true)]
+    #[arg(
+        long,
+        env = "BOOMCUF_STORE",
+        default_value = "sqlite",
+        hide_env_values = true
+    )]
     pub store: String,
 
     /// With a PostgreSQL store: the lease of a running job [s]. Its server renews it twice a
@@ -330,7 +335,11 @@ impl ServeArgs {
             return Err(format!(
                 "--store must be `sqlite` or a `postgres://` (or `postgresql://`) connection \
                  string, not `{}`",
-                if self.store.contains('@') { "<hidden>" } else { self.store.as_str() }
+                if self.store.contains('@') {
+                    "<hidden>"
+                } else {
+                    self.store.as_str()
+                }
             ));
         }
         if !(self.max_study_work_s.is_finite() && self.max_study_work_s > 0.0) {

@@ -58,7 +58,10 @@ pub struct StudyPoint {
 
 /// Checks the study as a whole and returns its points, or every problem found (at most
 /// [`MAX_REPORTED_ERRORS`]).
-pub fn expand(study: &StudyRequest, limits: &StudyLimits) -> Result<Vec<StudyPoint>, Vec<FieldError>> {
+pub fn expand(
+    study: &StudyRequest,
+    limits: &StudyLimits,
+) -> Result<Vec<StudyPoint>, Vec<FieldError>> {
     let mut errors = Vec::new();
     check_shape(study, limits, &mut errors);
     if !errors.is_empty() {
@@ -123,7 +126,11 @@ fn values_pointer(study: &StudyRequest) -> &'static str {
 /// The study's own fields: parameters, the grid or the points, their count, the outputs.
 fn check_shape(study: &StudyRequest, limits: &StudyLimits, errors: &mut Vec<FieldError>) {
     if !study.base.is_object() {
-        fail(errors, "/base", "must be a JSON object (an analysis request)");
+        fail(
+            errors,
+            "/base",
+            "must be a JSON object (an analysis request)",
+        );
     }
     let n = study.parameters.len();
     if n == 0 || n > MAX_PARAMETERS {
@@ -136,8 +143,7 @@ fn check_shape(study: &StudyRequest, limits: &StudyLimits, errors: &mut Vec<Fiel
     for (k, p) in study.parameters.iter().enumerate() {
         let name_ok = !p.name.is_empty()
             && p.name.len() <= 64
-            && p
-                .name
+            && p.name
                 .bytes()
                 .all(|b| b.is_ascii_alphanumeric() || b"_.-".contains(&b));
         if !name_ok {
@@ -214,7 +220,11 @@ fn check_shape(study: &StudyRequest, limits: &StudyLimits, errors: &mut Vec<Fiel
     }
     let o = &study.outputs;
     if o.modes == 0 {
-        fail(errors, "/outputs/modes", "0 is out of range: allowed 1 to the analysis' output.modes");
+        fail(
+            errors,
+            "/outputs/modes",
+            "0 is out of range: allowed 1 to the analysis' output.modes",
+        );
     }
     for (k, w) in o.frequencies_at_spin_rad_s.iter().enumerate() {
         if !w.is_finite() {
@@ -252,7 +262,10 @@ fn value_pointer(study: &StudyRequest, index: usize, k: usize) -> String {
         Some(grid) => {
             // The position of the point's value in the k-th list.
             let stride: usize = grid[k + 1..].iter().map(|l| l.len()).product();
-            format!("/grid/{k}/{}", (index / stride.max(1)) % grid[k].len().max(1))
+            format!(
+                "/grid/{k}/{}",
+                (index / stride.max(1)) % grid[k].len().max(1)
+            )
         }
         None => format!("/points/{index}/{k}"),
     }
@@ -409,7 +422,9 @@ pub fn set_pointer(doc: &mut Value, pointer: &str, value: Value) -> Result<(), S
             *slot = value;
             Ok(())
         }
-        _ => Err(format!("`{pointer}` goes through a value that is not an object")),
+        _ => Err(format!(
+            "`{pointer}` goes through a value that is not an object"
+        )),
     }
 }
 
@@ -421,7 +436,9 @@ fn step<'a>(at: &'a mut Value, token: &str, pointer: &str) -> Result<&'a mut Val
             .ok()
             .and_then(|i| items.get_mut(i))
             .ok_or_else(|| format!("`{pointer}`: no element `{token}` in the array")),
-        _ => Err(format!("`{pointer}` goes through a value that is not an object")),
+        _ => Err(format!(
+            "`{pointer}` goes through a value that is not an object"
+        )),
     }
 }
 
@@ -436,8 +453,14 @@ mod tests {
             base: json!({"spin": {"values_rad_s": [0.0, 5.0]}, "output": {"modes": 2},
                          "model": {"expansion": {"order": 1}, "elements": {"count": 2}}}),
             parameters: vec![
-                StudyParameter { name: "length_m".into(), pointer: "/boom/length_m".into() },
-                StudyParameter { name: "tip_mass_kg".into(), pointer: "/tip_load/mass_kg".into() },
+                StudyParameter {
+                    name: "length_m".into(),
+                    pointer: "/boom/length_m".into(),
+                },
+                StudyParameter {
+                    name: "tip_mass_kg".into(),
+                    pointer: "/tip_load/mass_kg".into(),
+                },
             ],
             grid: Some(serde_json::from_value(grid).unwrap()),
             points: None,
@@ -454,10 +477,23 @@ mod tests {
             .iter()
             .map(|p| (p.values[0].as_f64().unwrap(), p.values[1].as_f64().unwrap()))
             .collect();
-        assert_eq!(v, [(0.5, 0.1), (0.5, 0.2), (0.5, 0.3), (1.0, 0.1), (1.0, 0.2), (1.0, 0.3)]);
+        assert_eq!(
+            v,
+            [
+                (0.5, 0.1),
+                (0.5, 0.2),
+                (0.5, 0.3),
+                (1.0, 0.1),
+                (1.0, 0.2),
+                (1.0, 0.3)
+            ]
+        );
         assert_eq!(points[4].request.boom.length_m, 1.0);
         // The tip object was created by the pointer.
-        assert_eq!(points[4].request.tip_load.as_ref().unwrap().mass_kg, Some(0.2));
+        assert_eq!(
+            points[4].request.tip_load.as_ref().unwrap().mass_kg,
+            Some(0.2)
+        );
         assert!(points.iter().all(|p| p.work_s > 0.0));
     }
 
@@ -470,12 +506,20 @@ mod tests {
         let length: Vec<&FieldError> = errors.iter().filter(|e| e.pointer == "/grid/0/0").collect();
         assert_eq!(length.len(), 3, "{errors:#?}");
         for (i, e) in length.iter().enumerate() {
-            assert!(e.message.starts_with(&format!("point {i} (length_m=-1.0")), "{}", e.message);
+            assert!(
+                e.message.starts_with(&format!("point {i} (length_m=-1.0")),
+                "{}",
+                e.message
+            );
             assert!(e.message.contains("/boom/length_m"), "{}", e.message);
         }
         let mass: Vec<&FieldError> = errors.iter().filter(|e| e.pointer == "/grid/1/1").collect();
         assert_eq!(mass.len(), 2, "{errors:#?}");
-        assert!(mass[1].message.starts_with("point 4 "), "{}", mass[1].message);
+        assert!(
+            mass[1].message.starts_with("point 4 "),
+            "{}",
+            mass[1].message
+        );
     }
 
     #[test]
@@ -485,13 +529,22 @@ mod tests {
         let e = expand(&s, &StudyLimits::default()).unwrap_err();
         assert_eq!(e[0].pointer, "/");
         let s = study(json!([[0.5, 1.0, 1.5], [0.1, 0.2]]));
-        let limits = StudyLimits { max_points: 5, ..StudyLimits::default() };
+        let limits = StudyLimits {
+            max_points: 5,
+            ..StudyLimits::default()
+        };
         let e = expand(&s, &limits).unwrap_err();
         assert_eq!((e[0].pointer.as_str(), e.len()), ("/grid", 1), "{e:?}");
         assert!(e[0].message.contains("6 points: allowed 1..=5"));
-        let limits = StudyLimits { max_work_s: 1e-6, ..StudyLimits::default() };
+        let limits = StudyLimits {
+            max_work_s: 1e-6,
+            ..StudyLimits::default()
+        };
         let e = expand(&s, &limits).unwrap_err();
-        assert!(e[0].message.contains("together on the reference machine"), "{e:?}");
+        assert!(
+            e[0].message.contains("together on the reference machine"),
+            "{e:?}"
+        );
         let mut s = study(json!([[1.0], [0.1]]));
         s.parameters[1].pointer = "/boom".into();
         s.parameters[1].name = "length_m".into();
@@ -507,7 +560,10 @@ mod tests {
         s.outputs.modes = 3;
         let e = expand(&s, &StudyLimits::default()).unwrap_err();
         let at: Vec<&str> = e.iter().map(|e| e.pointer.as_str()).collect();
-        assert_eq!(at, ["/outputs/modes", "/outputs/frequencies_at_spin_rad_s/1"]);
+        assert_eq!(
+            at,
+            ["/outputs/modes", "/outputs/frequencies_at_spin_rad_s/1"]
+        );
     }
 
     #[test]

@@ -92,7 +92,11 @@ pub fn run_study(
             let (status, outputs, error) = match slot.as_ref() {
                 Some(Ok(res)) => (
                     "succeeded",
-                    Some(row_outputs(&study.outputs, &p.request.output.engine_orders, res)),
+                    Some(row_outputs(
+                        &study.outputs,
+                        &p.request.output.engine_orders,
+                        res,
+                    )),
                     None,
                 ),
                 Some(Err(e)) => ("failed", None, Some(e.clone())),

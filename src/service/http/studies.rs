@@ -110,7 +110,9 @@ pub async fn submit(
     })
     .await?;
     let new = stored.map_err(|e| submit_error(&ctx, e))?;
-    ctx.metrics.submitted.fetch_add(new as u64, Ordering::Relaxed);
+    ctx.metrics
+        .submitted
+        .fetch_add(new as u64, Ordering::Relaxed);
     ctx.metrics
         .reused
         .fetch_add((points.len() - new) as u64, Ordering::Relaxed);
@@ -243,7 +245,11 @@ fn counts_of(ctx: &AppState, points: &[StudyPointRecord]) -> (StudyCounts, f64) 
             JobState::Cancelled => c.cancelled += 1,
         }
         let all = p.points_total.max(1) as f64;
-        done += if p.state.is_terminal() { all } else { finished.min(all) };
+        done += if p.state.is_terminal() {
+            all
+        } else {
+            finished.min(all)
+        };
         total += all;
     }
     (c, if total > 0.0 { done / total } else { 0.0 })
@@ -369,7 +375,10 @@ fn build_table(
             job_id: p.job_id.clone(),
             status: p.state.as_str().to_string(),
             outputs,
-            error: p.error.as_ref().map(|e| format!("{}: {}", e.kind, e.message)),
+            error: p
+                .error
+                .as_ref()
+                .map(|e| format!("{}: {}", e.kind, e.message)),
         });
     }
     Ok(StudyTable {

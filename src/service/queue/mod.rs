@@ -378,9 +378,13 @@ impl Pool {
             return Err(SubmitError::Full(ordinary));
         }
         let id = new_id(&sh.id_counter);
-        let (record, new) =
-            sh.store
-                .insert_unless_identical(&id, canonical, solver_version, points_total, &client.id)?;
+        let (record, new) = sh.store.insert_unless_identical(
+            &id,
+            canonical,
+            solver_version,
+            points_total,
+            &client.id,
+        )?;
         sh.work.notify_one();
         Ok(if new {
             Submitted::New(record)
@@ -404,7 +408,12 @@ impl Pool {
         let mut missing = 0usize;
         for (i, (canonical, _)) in points.iter().enumerate() {
             let repeated = points[..i].iter().any(|(c, _)| c == canonical);
-            if !repeated && sh.store.find_identical(canonical, solver_version)?.is_none() {
+            if !repeated
+                && sh
+                    .store
+                    .find_identical(canonical, solver_version)?
+                    .is_none()
+            {
                 missing += 1;
             }
         }

@@ -93,7 +93,8 @@ const POOL_SIZE: usize = 8;
 const CONNECT_TIMEOUT_S: u64 = 5;
 
 /// The time of a write, as SQLite writes it (RFC 3339, milliseconds, UTC).
-const NOW: &str = "to_char(clock_timestamp() AT TIME ZONE 'UTC', 'YYYY-MM-DD\"T\"HH24:MI:SS.MS\"Z\"')";
+const NOW: &str =
+    "to_char(clock_timestamp() AT TIME ZONE 'UTC', 'YYYY-MM-DD\"T\"HH24:MI:SS.MS\"Z\"')";
 
 const JOB_COLUMNS: &str = "id, seq, status, input_json, solver_version, points_done, \
      points_total, created_at, started_at, finished_at, attempts, solve_seconds, error_json, \
@@ -158,10 +159,11 @@ impl PgStore {
     /// Connects to `url` (`postgres://user:password@host:port/db` or the key=value form),
     /// migrates the schema, and returns the store. Blocking: not on an async thread.
     pub fn open(url: &str) -> Result<PgStore, StoreError> {
-        let mut config: tokio_postgres::Config = url.parse().map_err(|e| StoreError::Unavailable {
-            path: "--store".to_string(),
-            reason: format!("not a PostgreSQL connection string: {e}"),
-        })?;
+        let mut config: tokio_postgres::Config =
+            url.parse().map_err(|e| StoreError::Unavailable {
+                path: "--store".to_string(),
+                reason: format!("not a PostgreSQL connection string: {e}"),
+            })?;
         config.application_name("boomcuf");
         config.connect_timeout(Duration::from_secs(CONNECT_TIMEOUT_S));
         let shown = describe(&config);
@@ -268,22 +270,37 @@ impl PgStore {
             tx.batch_execute(step).await.map_err(e)?;
         }
         if found.is_none() {
-            tx.execute("INSERT INTO boomcuf_schema (version) VALUES ($1)", &[&PG_SCHEMA_VERSION])
-                .await
-                .map_err(e)?;
+            tx.execute(
+                "INSERT INTO boomcuf_schema (version) VALUES ($1)",
+                &[&PG_SCHEMA_VERSION],
+            )
+            .await
+            .map_err(e)?;
         } else {
-            tx.execute("UPDATE boomcuf_schema SET version = $1", &[&PG_SCHEMA_VERSION])
-                .await
-                .map_err(e)?;
+            tx.execute(
+                "UPDATE boomcuf_schema SET version = $1",
+                &[&PG_SCHEMA_VERSION],
+            )
+            .await
+            .map_err(e)?;
         }
         tx.commit().await.map_err(e)?;
         Ok(version)
     }
 
-    async fn job<C: GenericClient>(&self, c: &C, id: &str) -> Result<Option<JobRecord>, StoreError> {
+    async fn job<C: GenericClient>(
+        &self,
+        c: &C,
+        id: &str,
+    ) -> Result<Option<JobRecord>, StoreError> {
         let sql = format!("SELECT {JOB_COLUMNS} FROM jobs WHERE id = $1");
-        let row = c.query_opt(sql.as_str(), &[&id]).await.map_err(|e| self.err(e))?;
-        row.map(|r| job_from_row(&r)).transpose().map_err(|e| self.err(e))
+        let row = c
+            .query_opt(sql.as_str(), &[&id])
+            .await
+            .map_err(|e| self.err(e))?;
+        row.map(|r| job_from_row(&r))
+            .transpose()
+            .map_err(|e| self.err(e))
     }
 
     async fn identical<C: GenericClient>(
@@ -298,10 +315,15 @@ impl PgStore {
              ORDER BY seq DESC LIMIT 1"
         );
         let row = c
-            .query_opt(sql.as_str(), &[&input_key(canonical), &solver_version, &canonical])
+            .query_opt(
+                sql.as_str(),
+                &[&input_key(canonical), &solver_version, &canonical],
+            )
             .await
             .map_err(|e| self.err(e))?;
-        row.map(|r| job_from_row(&r)).transpose().map_err(|e| self.err(e))
+        row.map(|r| job_from_row(&r))
+            .transpose()
+            .map_err(|e| self.err(e))
     }
 
     async fn insert_job<C: GenericClient>(
@@ -321,7 +343,14 @@ impl PgStore {
         let row = c
             .query_one(
                 sql.as_str(),
-                &[&id, &input_key(canonical), &canonical, &solver_version, &(points_total as i64), &owner],
+                &[
+                    &id,
+                    &input_key(canonical),
+                    &canonical,
+                    &solver_version,
+                    &(points_total as i64),
+                    &owner,
+                ],
             )
             .await
             .map_err(|e| self.err(e))?;
@@ -329,7 +358,11 @@ impl PgStore {
     }
 
     /// Executes one statement; the number of rows changed.
-    fn exec(&self, sql: &str, params: &[&(dyn tokio_postgres::types::ToSql + Sync)]) -> Result<u64, StoreError> {
+    fn exec(
+        &self,
+        sql: &str,
+        params: &[&(dyn tokio_postgres::types::ToSql + Sync)],
+    ) -> Result<u64, StoreError> {
         self.block(async {
             let c = self.client().await?;
             c.execute(sql, params).await.map_err(|e| self.err(e))
@@ -409,7 +442,8 @@ impl JobStore for PgStore {
     ) -> Result<JobRecord, StoreError> {
         self.block(async {
             let c = self.client().await?;
-            self.insert_job(&c, id, canonical, v, points_total, owner).await
+            self.insert_job(&c, id, canonical, v, points_total, owner)
+                .await
         })
     }
 
@@ -431,7 +465,11 @@ impl JobStore for PgStore {
                 .map_err(|e| self.err(e))?;
             let out = match self.identical(&tx, canonical, v).await? {
                 Some(existing) => (existing, false),
-                None => (self.insert_job(&tx, id, canonical, v, points_total, owner).await?, true),
+                None => (
+                    self.insert_job(&tx, id, canonical, v, points_total, owner)
+                        .await?,
+                    true,
+                ),
             };
             tx.commit().await.map_err(|e| self.err(e))?;
             Ok(out)
@@ -471,7 +509,10 @@ impl JobStore for PgStore {
                  ORDER BY seq DESC LIMIT $3"
             );
             let rows = c
-                .query(sql.as_str(), &[&before_seq.unwrap_or(i64::MAX), &names, &(limit as i64)])
+                .query(
+                    sql.as_str(),
+                    &[&before_seq.unwrap_or(i64::MAX), &names, &(limit as i64)],
+                )
                 .await
                 .map_err(|e| self.err(e))?;
             rows.iter()
@@ -516,7 +557,10 @@ impl JobStore for PgStore {
              points_done = $3, solve_seconds = $4, lease_until = NULL \
              WHERE id = $1 AND status = 'running' AND worker = $5"
         );
-        self.exec(sql.as_str(), &[&id, &error_json, &(n as i64), &s, &self.worker])?;
+        self.exec(
+            sql.as_str(),
+            &[&id, &error_json, &(n as i64), &s, &self.worker],
+        )?;
         Ok(())
     }
 
@@ -581,7 +625,9 @@ impl JobStore for PgStore {
                 )
                 .await
                 .map_err(|e| self.err(e))?;
-            row.map(|r| r.try_get(0)).transpose().map_err(|e| self.err(e))
+            row.map(|r| r.try_get(0))
+                .transpose()
+                .map_err(|e| self.err(e))
         })
     }
 
@@ -616,12 +662,9 @@ impl JobStore for PgStore {
                 "INSERT INTO studies (id, owner, spec_json, points_total, created_at) \
                  VALUES ($1, $2, $3, $4, {NOW})"
             );
-            tx.execute(
-                sql.as_str(),
-                &[&id, &owner, &spec, &(points.len() as i64)],
-            )
-            .await
-            .map_err(|e| self.err(e))?;
+            tx.execute(sql.as_str(), &[&id, &owner, &spec, &(points.len() as i64)])
+                .await
+                .map_err(|e| self.err(e))?;
             let stmt = tx
                 .prepare(
                     "INSERT INTO study_points (study_id, idx, job_id, parameters_json) \
@@ -630,9 +673,12 @@ impl JobStore for PgStore {
                 .await
                 .map_err(|e| self.err(e))?;
             for p in points {
-                tx.execute(&stmt, &[&id, &(p.index as i64), &p.job_id, &p.parameters_json])
-                    .await
-                    .map_err(|e| self.err(e))?;
+                tx.execute(
+                    &stmt,
+                    &[&id, &(p.index as i64), &p.job_id, &p.parameters_json],
+                )
+                .await
+                .map_err(|e| self.err(e))?;
             }
             tx.commit().await.map_err(|e| self.err(e))
         })
@@ -739,11 +785,18 @@ impl JobStore for PgStore {
                 .query_opt(sql.as_str(), &[&self.worker, &lease.as_secs_f64()])
                 .await
                 .map_err(|e| self.err(e))?;
-            row.map(|r| job_from_row(&r)).transpose().map_err(|e| self.err(e))
+            row.map(|r| job_from_row(&r))
+                .transpose()
+                .map_err(|e| self.err(e))
         })
     }
 
-    fn renew(&self, id: &str, points_done: usize, lease: Duration) -> Result<Option<bool>, StoreError> {
+    fn renew(
+        &self,
+        id: &str,
+        points_done: usize,
+        lease: Duration,
+    ) -> Result<Option<bool>, StoreError> {
         self.block(async {
             let c = self.client().await?;
             let row = c
@@ -751,11 +804,18 @@ impl JobStore for PgStore {
                     "UPDATE jobs SET lease_until = now() + make_interval(secs => $3), \
                      points_done = $2 WHERE id = $1 AND status = 'running' AND worker = $4 \
                      RETURNING cancel_requested",
-                    &[&id, &(points_done as i64), &lease.as_secs_f64(), &self.worker],
+                    &[
+                        &id,
+                        &(points_done as i64),
+                        &lease.as_secs_f64(),
+                        &self.worker,
+                    ],
                 )
                 .await
                 .map_err(|e| self.err(e))?;
-            row.map(|r| r.try_get(0)).transpose().map_err(|e| self.err(e))
+            row.map(|r| r.try_get(0))
+                .transpose()
+                .map_err(|e| self.err(e))
         })
     }
 

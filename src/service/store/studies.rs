@@ -120,7 +120,9 @@ impl SqliteStore {
     /// Marks the study cancelled; false if it already was.
     pub fn mark_study_cancelled(&self, id: &str) -> Result<bool, StoreError> {
         let n = self.conn().execute(
-            &format!("UPDATE studies SET cancelled_at = {NOW} WHERE id = ?1 AND cancelled_at IS NULL"),
+            &format!(
+                "UPDATE studies SET cancelled_at = {NOW} WHERE id = ?1 AND cancelled_at IS NULL"
+            ),
             params![id],
         )?;
         Ok(n == 1)
