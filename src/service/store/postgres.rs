@@ -82,7 +82,7 @@ const PG_MIGRATIONS: [&str; 1] = [
 ];
 
 /// The advisory lock key of the migrations (any constant; "boomcuf" in ASCII).
-const MIGRATION_LOCK: i64 = 0x626f_6f6d_6375_66;
+const MIGRATION_LOCK: i64 = 0x0062_6f6f_6d63_7566;
 
 /// Connections of one server: its workers' claims and renewals plus the HTTP side's
 /// queries (SQLite's single connection serializes them all; here up to this many at once).
