@@ -494,8 +494,9 @@ pub fn paper_preset() -> AnalysisRequest {
 }
 
 /// Whole numbers as JSON Schema reads them: `5` and `5.0` are the same integer (a fraction,
-/// a negative number or one beyond the type is an error naming what was found).
-mod whole {
+/// a negative number or one beyond the type is an error naming what was found). Also the
+/// trade study's whole numbers (`crate::trade::spec`).
+pub(crate) mod whole {
     use serde::de::{Deserializer, Error, Unexpected};
     use serde::Deserialize;
 

@@ -18,7 +18,7 @@ pub fn apply(doc: &mut Value, limits: &Limits) {
             set_range(p, range);
         }
     }
-    let ints: [(&str, &str, u64, u64); 7] = [
+    let ints: [(&str, &str, u64, u64); 8] = [
         ("ExpansionInput", "order", 1, MAX_ORDER as u64),
         ("ElementsInput", "count", 1, limits.max_elements as u64),
         ("OutputInput", "modes", 1, limits.max_modes as u64),
@@ -36,6 +36,7 @@ pub fn apply(doc: &mut Value, limits: &Limits) {
             MAX_SECTION_POINTS as u64,
         ),
         ("OutputInput", "engine_orders", 1, MAX_ENGINE_ORDER as u64),
+        ("StudyOutputs", "modes", 1, limits.max_modes as u64),
     ];
     for (schema, property, lo, hi) in ints {
         if let Some(p) = property_mut(doc, schema, property) {
@@ -161,6 +162,8 @@ fn parameters(doc: &mut Value, limits: &Limits) {
             "spin",
             json!({"type": "number", "format": "double", "minimum": 0.0, "maximum": crate::analysis::validate::MAX_SPIN_RAD_S}),
         ),
+        // The study table's format (http/query.rs, StudyTableQuery).
+        ("format", json!({"type": "string", "enum": ["json", "csv"]})),
         // The Campbell diagram's options (crate::export::campbell).
         (
             "spin_unit",

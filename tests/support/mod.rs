@@ -20,8 +20,8 @@ pub fn small(steps: usize, to: f64) -> String {
     )
 }
 
-/// A mid-size job that runs for seconds (TE 3 on 10 B4, 900 DOFs, `steps` spin points,
-/// about 25 ms a point on the solver of this writing).
+/// A mid-size job (TE 3 on 10 B4, 900 DOFs, `steps` spin points; about 1 ms a point on the
+/// reduced-basis sweep, 2 s for 2001 points: too short to be caught mid-job reliably).
 pub fn medium(steps: usize) -> String {
     format!(
         r#"{{"model":{{"expansion":{{"order":3}},"elements":{{"count":10}}}},"spin":{{"from_rad_s":0,"to_rad_s":20,"steps":{steps}}},"output":{{"modes":5}}}}"#

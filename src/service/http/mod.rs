@@ -8,6 +8,7 @@ pub(crate) mod middleware;
 pub(crate) mod modes;
 pub(crate) mod path;
 pub(crate) mod query;
+pub(crate) mod studies;
 pub(crate) mod submit;
 pub(crate) mod system;
 
@@ -40,6 +41,8 @@ pub struct Ctx {
     pub pool: Arc<Pool>,
     pub metrics: Arc<Metrics>,
     pub limits: Limits,
+    /// The limits of a study (`POST /v1/studies`).
+    pub study_limits: crate::trade::StudyLimits,
     pub max_body_bytes: usize,
     pub retry_after_s: u64,
     pub max_wait: Duration,
@@ -185,6 +188,12 @@ fn routes(api_doc: serde_json::Value) -> Router<AppState> {
             "/v1/analyses/{id}/campbell.csv",
             get(campbell::campbell_csv_file),
         )
+        .route("/v1/studies", axum::routing::post(studies::submit))
+        .route(
+            "/v1/studies/{id}",
+            get(studies::status).delete(studies::cancel),
+        )
+        .route("/v1/studies/{id}/table", get(studies::table))
         .route("/v1/presets", get(system::presets))
         .route("/v1/presets/{name}", get(system::preset))
         .route("/healthz", get(system::healthz))
