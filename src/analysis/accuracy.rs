@@ -169,13 +169,13 @@ pub(crate) fn error_estimate(
             })
             .collect()
     };
-    let lower = CoarseSystem::lower_order(sys, par)?;
+    let lower = CoarseSystem::lower_order(sys)?;
     let lower_order = lower.as_ref().and_then(|c| match c.coarsening {
         Coarsening::Order { order } => Some(order),
         Coarsening::Mesh { .. } => None,
     });
     let order = part(lower)?;
-    let merged = CoarseSystem::coarser_mesh(sys, par)?;
+    let merged = CoarseSystem::coarser_mesh(sys)?;
     let coarser_elements = merged.as_ref().and_then(|c| match c.coarsening {
         Coarsening::Mesh { elements } => Some(elements),
         Coarsening::Order { .. } => None,

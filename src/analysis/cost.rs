@@ -323,12 +323,13 @@ fn after_basis(t: &mut Tally, req: &AnalysisRequest, sh: &Shape, z: &Sizes) {
             ..Flops::default()
         },
     );
-    // The static response at the top rate: `K_e` and `K_e + Omega^2 K_2` factored and solved
-    // once each (the inertia count at the top is in the critical speeds' factorizations).
+    // The static response at the top rate: `K_e + Omega^2 K_2` factored, and both it and the
+    // reduced basis' factor of `K_e` solved once (the inertia count at the top is in the
+    // critical speeds' factorizations).
     t.add(
         "static response",
         Flops {
-            factor: 2.0 * sh.factor_flops,
+            factor: sh.factor_flops,
             solve: 2.0 * solve,
             ..Flops::default()
         },

@@ -62,10 +62,7 @@ pub fn sweep_point_with_spare(
     let spare = modes.split_off(wanted.min(modes.len()));
     verdicts.truncate(modes.len());
     partners.truncate(modes.len());
-    let residuals = modes
-        .iter()
-        .map(|m| rb.residual(spin_rad_s, coriolis, m))
-        .collect();
+    let residuals = rb.residuals(spin_rad_s, coriolis, &modes);
     Ok(SweepPoint {
         spin_rad_s,
         modes,

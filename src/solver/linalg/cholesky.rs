@@ -10,11 +10,12 @@ use faer::sparse::linalg::cholesky::{
 };
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::{Conj, Mat, MatMut, Par, Side};
+use std::sync::Arc;
 
 /// A factored symmetric positive definite matrix that can apply `L^-1`, `L^-T` and the
 /// permutation.
 pub struct SparseCholesky {
-    symbolic: SymbolicCholesky<usize>,
+    symbolic: Arc<SymbolicCholesky<usize>>,
     values: Vec<f64>,
     /// `fwd[i]`: the original index of permuted index `i`.
     fwd: Vec<usize>,
@@ -46,12 +47,48 @@ pub(crate) fn banded_symbolic(a: &Csc) -> Result<SymbolicCholesky<usize>, EigenE
     .map_err(|e| EigenError::Factorization(format!("{e:?}")))
 }
 
+/// The symbolic factorization of one pattern, shared by the Cholesky factors of every
+/// matrix on it (or on a pattern inside it): `K_e + Omega^2 K_2 - sigma M` keeps `K_e`'s
+/// pattern at every spin rate and shift (`sparse::combine`).
+#[derive(Clone)]
+pub struct CholeskyPattern {
+    symbolic: Arc<SymbolicCholesky<usize>>,
+}
+
+impl std::fmt::Debug for CholeskyPattern {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "CholeskyPattern(n = {})", self.symbolic.nrows())
+    }
+}
+
+impl CholeskyPattern {
+    /// The symbolic factorization of `a`'s pattern (its lower triangle).
+    pub fn new(a: &Csc) -> Result<Self, EigenError> {
+        Ok(CholeskyPattern {
+            symbolic: Arc::new(banded_symbolic(a)?),
+        })
+    }
+}
+
 impl SparseCholesky {
     /// Factors `a`; [`EigenError::NotPositiveDefinite`] (with a NaN shift: the caller knows
     /// the shift) when a pivot is not positive.
     pub fn new(a: &Csc, par: Par) -> Result<Self, EigenError> {
+        Self::on_pattern(&CholeskyPattern::new(a)?, a, par)
+    }
+
+    /// Factors `a`, whose pattern is the one `pattern` was made from (or inside it), without
+    /// a new symbolic factorization; errors as [`SparseCholesky::new`].
+    pub fn on_pattern(pattern: &CholeskyPattern, a: &Csc, par: Par) -> Result<Self, EigenError> {
         let n = a.nrows();
-        let symbolic = banded_symbolic(a)?;
+        if n != pattern.symbolic.nrows() || a.ncols() != n {
+            return Err(EigenError::Factorization(format!(
+                "a {n} x {} matrix on a pattern of order {}",
+                a.ncols(),
+                pattern.symbolic.nrows()
+            )));
+        }
+        let symbolic = Arc::clone(&pattern.symbolic);
         let mut values = vec![0.0; symbolic.len_val()];
         {
             let mut mem = MemBuffer::new(

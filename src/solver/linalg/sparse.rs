@@ -18,11 +18,58 @@ pub struct PatternMismatch;
 ///
 /// faer's `*` operator uses the global parallelism (all cores by default); the solver calls
 /// this instead so that a single-threaded job stays single-threaded.
+///
+/// For blocks of [`ROW_MAJOR_MIN_COLUMNS`] columns or more, `A` is read once per
+/// [`ROW_MAJOR_COLUMNS`] columns instead of once per column: `B` and the product are copied
+/// to row-major order, and each entry `a_ij` adds `a_ij B[j, :]` to row `i` (a contiguous,
+/// vectorized run). faer's product (0.24) streams all of `A` once per column of `B` with a
+/// scalar loop; it was 20 % of the paper study's CPU (`perf`). Each entry of the product
+/// sums the same terms in the same order (`j` ascending) as faer's: the result is
+/// bit-identical.
 pub fn sparse_times(a: &Csc, b: MatRef<'_, f64>, par: Par) -> Mat<f64> {
-    let mut out = Mat::<f64>::zeros(a.nrows(), b.ncols());
-    sparse_dense_matmul(out.as_mut(), Accum::Replace, a.as_ref(), b, 1.0, par);
+    let (m, k, r) = (a.nrows(), a.ncols(), b.ncols());
+    let mut out = Mat::<f64>::zeros(m, r);
+    if r < ROW_MAJOR_MIN_COLUMNS {
+        sparse_dense_matmul(out.as_mut(), Accum::Replace, a.as_ref(), b, 1.0, par);
+        return out;
+    }
+    let mut c0 = 0;
+    while c0 < r {
+        let w = ROW_MAJOR_COLUMNS.min(r - c0);
+        let mut bt = vec![0.0; k * w];
+        for c in 0..w {
+            for (j, &v) in b.col(c0 + c).iter().enumerate() {
+                bt[j * w + c] = v;
+            }
+        }
+        let mut ot = vec![0.0; m * w];
+        for j in 0..k {
+            let bj = &bt[j * w..(j + 1) * w];
+            for (i, &aij) in a.symbolic().row_idx_of_col(j).zip(a.val_of_col(j)) {
+                for (o, &x) in ot[i * w..(i + 1) * w].iter_mut().zip(bj) {
+                    *o += aij * x;
+                }
+            }
+        }
+        for c in 0..w {
+            for (i, o) in out.col_mut(c0 + c).iter_mut().enumerate() {
+                *o = ot[i * w + c];
+            }
+        }
+        c0 += w;
+    }
     out
 }
+
+/// Below this many columns [`sparse_times`] uses faer's column-by-column product (the
+/// copies to row-major order do not pay for one or two vectors; on one vector the product is
+/// bound by reading `A`: a loop on slices without faer's two-dimensional indexing measured
+/// the same).
+const ROW_MAJOR_MIN_COLUMNS: usize = 3;
+
+/// Columns of `B` per pass of [`sparse_times`] over `A`: the two row-major copies of 32
+/// columns are 0.5 MB each on the paper's 5,040-DOF model (in the second-level cache).
+const ROW_MAJOR_COLUMNS: usize = 32;
 
 /// `A x` for one vector.
 pub fn sparse_times_vec(a: &Csc, x: &[f64]) -> Vec<f64> {
@@ -79,6 +126,59 @@ pub fn column(a: MatRef<'_, f64>, j: usize) -> Vec<f64> {
     a.col(j).iter().copied().collect()
 }
 
+/// A dense vector that remembers which entries were touched since it was last cleared: the
+/// accumulator of a sparse column built from scattered contributions.
+pub(crate) struct Accumulator {
+    values: Vec<f64>,
+    marked: Vec<bool>,
+    touched: Vec<usize>,
+}
+
+impl Accumulator {
+    /// An accumulator of length `n`, all entries untouched.
+    pub(crate) fn new(n: usize) -> Self {
+        Accumulator {
+            values: vec![0.0; n],
+            marked: vec![false; n],
+            touched: Vec::new(),
+        }
+    }
+
+    /// Adds `v` to entry `i` (touching it: the entry is kept even if it sums to zero).
+    pub(crate) fn add(&mut self, i: usize, v: f64) {
+        if !self.marked[i] {
+            self.marked[i] = true;
+            self.touched.push(i);
+            self.values[i] = 0.0;
+        }
+        self.values[i] += v;
+    }
+
+    /// The touched entries `(index, value)`, in the order first touched.
+    pub(crate) fn entries(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
+        self.touched.iter().map(|&i| (i, self.values[i]))
+    }
+
+    /// Untouches every entry.
+    pub(crate) fn clear(&mut self) {
+        for &i in &self.touched {
+            self.marked[i] = false;
+        }
+        self.touched.clear();
+    }
+
+    /// Appends the touched entries to a column (`rows`, `values`) by increasing index, then
+    /// clears.
+    pub(crate) fn drain_sorted(&mut self, rows: &mut Vec<usize>, values: &mut Vec<f64>) {
+        self.touched.sort_unstable();
+        for &i in &self.touched {
+            rows.push(i);
+            values.push(self.values[i]);
+        }
+        self.clear();
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -104,5 +204,50 @@ mod tests {
         assert_eq!(c.to_dense()[(1, 1)], 9.0);
         let diag = Csc::try_new_from_triplets(2, 2, &[Triplet::new(0, 1, 1.0)]).expect("matrix");
         assert!(combine(&diag, &[(1.0, &a)]).is_err());
+    }
+
+    /// The row-major product is faer's, bit for bit, on a random pattern with rows out of
+    /// order within columns and a block wider than one pass.
+    #[test]
+    fn the_blocked_product_is_faers_bit_for_bit() {
+        let (m, k, r) = (57, 43, ROW_MAJOR_COLUMNS + 9);
+        let mut seed = 12345u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        let mut t = Vec::new();
+        for j in 0..k {
+            for i in (0..m).rev() {
+                if next() > 0.2 {
+                    t.push(Triplet::new(i, j, next()));
+                }
+            }
+        }
+        let a = Csc::try_new_from_triplets(m, k, &t).expect("matrix");
+        let b = Mat::<f64>::from_fn(k, r, |_, _| next());
+        let mut reference = Mat::<f64>::zeros(m, r);
+        sparse_dense_matmul(
+            reference.as_mut(),
+            Accum::Replace,
+            a.as_ref(),
+            b.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+        assert_eq!(sparse_times(&a, b.as_ref(), Par::Seq), reference);
+        let narrow = b.as_ref().subcols(0, 2);
+        let mut reference = Mat::<f64>::zeros(m, 2);
+        sparse_dense_matmul(
+            reference.as_mut(),
+            Accum::Replace,
+            a.as_ref(),
+            narrow,
+            1.0,
+            Par::Seq,
+        );
+        assert_eq!(sparse_times(&a, narrow, Par::Seq), reference);
     }
 }

@@ -69,7 +69,7 @@ impl ReducedBasis {
         // `K_e^-1 K_2 phi` and `K_e^-1 K_2 K_e^-1 K_2 phi` carry the first and second
         // derivatives of the modes in Omega^2 (what the prestress and softening do to them),
         // `K_e^-1 G_1 phi` the quasi-static Coriolis response of the stiff DOFs.
-        let chol = SparseCholesky::new(&sys.stiffness, opts.par)?;
+        let chol = sys.stiffness_factor(opts.par)?;
         let solve_of = |a: &Csc, v: &[f64]| chol.solve(&sparse_times_vec(a, v));
         // The second derivative matters for the lowest modes (the ones the centrifugal field
         // changes most, relative to their frequency): measured 1e-4 on the paper's study
@@ -86,7 +86,7 @@ impl ReducedBasis {
                 cols.push(solve_of(&sys.g1, v));
             }
         }
-        Self::from_vectors(sys, &chol, cols, anchors_rad_s, opts.par)
+        Self::from_vectors(sys, chol, cols, anchors_rad_s, opts.par)
     }
 
     fn from_vectors(
@@ -135,7 +135,14 @@ impl ReducedBasis {
         checkpoint()?;
         // Residuals are measured in the K_e^-1 norm (the energy norm of the error): with
         // K_e = P^T L L^T P, |r|_{K_e^-1} = |L^-1 P r| = |R x| for the QR of L^-1 P W.
-        let r_factor = ke_factor.l_solve_columns(&w, par).qr().thin_R().to_owned();
+        let mut r_factor = ke_factor.l_solve_columns(&w, par).qr().thin_R().to_owned();
+        // Exactly upper triangular (whatever the factorization leaves below the diagonal):
+        // `residuals` multiplies the whole blocks.
+        for j in 0..r_factor.ncols() {
+            for i in (j + 1)..r_factor.nrows() {
+                r_factor[(i, j)] = 0.0;
+            }
+        }
         Ok(ReducedBasis {
             ke: symmetric_part(project(&kv).as_ref()),
             k2: symmetric_part(project(&k2v).as_ref()),
@@ -195,41 +202,70 @@ impl ReducedBasis {
     /// energy norm: the Euclidean norm is dominated by the stiff axial DOFs and says little
     /// about the frequency), from the `R` factor.
     pub fn residual(&self, spin_rad_s: f64, coriolis: bool, mode: &QepMode) -> f64 {
-        let r = self.len();
-        let l = mode.lambda;
-        let y = &mode.vector;
-        let om = if coriolis { spin_rad_s } else { 0.0 };
-        let coef = [
-            l * l,
-            l * om,
-            c64::new(1.0, 0.0),
-            c64::new(spin_rad_s * spin_rad_s, 0.0),
-        ];
-        let zero = c64::new(0.0, 0.0);
-        // |W x| for x = sum over the chosen blocks of coef[b] y in block b.
-        let norm = |blocks: &[usize]| -> f64 {
-            let mut x = vec![zero; 4 * r];
-            for &b in blocks {
-                for i in 0..r {
-                    x[b * r + i] = coef[b] * y[i];
-                }
-            }
-            let rows = self.r_factor.nrows();
-            let mut s = 0.0;
-            for i in 0..rows {
-                let mut acc = zero;
-                for j in i..4 * r {
-                    acc += x[j] * self.r_factor[(i, j)];
-                }
-                s += acc.norm() * acc.norm();
-            }
-            s.sqrt()
-        };
-        let denom = norm(&[0]) + norm(&[1]) + norm(&[2, 3]);
-        if denom == 0.0 {
-            return 0.0;
+        self.residuals(spin_rad_s, coriolis, std::slice::from_ref(mode))[0]
+    }
+
+    /// [`Self::residual`] of several pairs at one spin rate. `R`'s four column blocks (`M V`,
+    /// `G V`, `K_e V`, `K_2 V`) times all the pairs' vectors at once: one dense product per
+    /// block, then each norm is a sum of the four images with the pair's coefficients. Mode by
+    /// mode, one triangular pass per norm, this was 6 % of the paper study's CPU (`perf`).
+    pub fn residuals(&self, spin_rad_s: f64, coriolis: bool, modes: &[QepMode]) -> Vec<f64> {
+        let (r, n, rows) = (self.len(), modes.len(), self.r_factor.nrows());
+        if n == 0 {
+            return Vec::new();
         }
-        norm(&[0, 1, 2, 3]) / denom
+        if rows == 0 {
+            return vec![0.0; n];
+        }
+        // Real and imaginary parts side by side: columns 0..n and n..2n.
+        let y = Mat::<f64>::from_fn(r, 2 * n, |i, c| {
+            let v = modes[c % n].vector[i];
+            if c < n {
+                v.re
+            } else {
+                v.im
+            }
+        });
+        let images: Vec<Mat<f64>> = (0..4)
+            .map(|b| {
+                let mut u = Mat::<f64>::zeros(rows, 2 * n);
+                faer::linalg::matmul::matmul(
+                    u.as_mut(),
+                    faer::Accum::Replace,
+                    self.r_factor.as_ref().subcols(b * r, r),
+                    y.as_ref(),
+                    1.0,
+                    Par::Seq,
+                );
+                u
+            })
+            .collect();
+        let om = if coriolis { spin_rad_s } else { 0.0 };
+        let w2 = spin_rad_s * spin_rad_s;
+        modes
+            .iter()
+            .enumerate()
+            .map(|(k, mode)| {
+                let l = mode.lambda;
+                let coef = [l * l, l * om, c64::new(1.0, 0.0), c64::new(w2, 0.0)];
+                let at = |b: usize, i: usize| c64::new(images[b][(i, k)], images[b][(i, n + k)]);
+                let norm = |blocks: &[usize]| -> f64 {
+                    (0..rows)
+                        .map(|i| {
+                            let acc: c64 = blocks.iter().map(|&b| coef[b] * at(b, i)).sum();
+                            acc.norm_sqr()
+                        })
+                        .sum::<f64>()
+                        .sqrt()
+                };
+                let denom = norm(&[0]) + norm(&[1]) + norm(&[2, 3]);
+                if denom == 0.0 {
+                    0.0
+                } else {
+                    norm(&[0, 1, 2, 3]) / denom
+                }
+            })
+            .collect()
     }
 
     /// `V y` for a reduced complex vector: real and imaginary parts on the system DOFs.

@@ -21,11 +21,12 @@
 
 use super::rigid_body::rigid_section_map;
 use super::system::SpinningSystem;
-use crate::solver::linalg::cholesky::SparseCholesky;
+use crate::solver::linalg::cholesky::{CholeskyPattern, SparseCholesky};
 use crate::solver::linalg::congruence::{congruence, symmetric_part};
 use crate::solver::linalg::pencil::EigenError;
-use crate::solver::linalg::sparse::{combine, dense_transpose_times, sparse_times, Csc};
-use faer::sparse::linalg::matmul::sparse_sparse_matmul;
+use crate::solver::linalg::sparse::{
+    combine, dense_transpose_times, sparse_times, Accumulator, Csc,
+};
 use faer::sparse::{SymbolicSparseColMat, Triplet};
 use faer::{Mat, MatRef, Par, Side};
 
@@ -61,21 +62,24 @@ pub struct CoarseSystem {
     k2: Csc,
     /// `P^T` (coarser DOFs x system DOFs).
     pt: Csc,
+    /// The symbolic factorization of `K_e`'s pattern, for `K(Omega) - sigma M` at every check
+    /// spin rate and shift.
+    pattern: CholeskyPattern,
 }
 
 impl CoarseSystem {
     /// TE N-1 of the system (none at order 1).
-    pub fn lower_order(sys: &SpinningSystem<'_>, par: Par) -> Result<Option<Self>, EigenError> {
+    pub fn lower_order(sys: &SpinningSystem<'_>) -> Result<Option<Self>, EigenError> {
         let order = sys.model.spec.order;
         if order < 2 {
             return Ok(None);
         }
         let rows = order_prolongation(sys, order * (order + 1) / 2);
-        Self::restrict(sys, Coarsening::Order { order: order - 1 }, &rows, par).map(Some)
+        Self::restrict(sys, Coarsening::Order { order: order - 1 }, &rows).map(Some)
     }
 
     /// The system on half its elements (none on one element).
-    pub fn coarser_mesh(sys: &SpinningSystem<'_>, par: Par) -> Result<Option<Self>, EigenError> {
+    pub fn coarser_mesh(sys: &SpinningSystem<'_>) -> Result<Option<Self>, EigenError> {
         let elements = sys.model.mesh.elements();
         if elements < 2 {
             return Ok(None);
@@ -84,7 +88,7 @@ impl CoarseSystem {
         let coarsening = Coarsening::Mesh {
             elements: elements.div_ceil(2),
         };
-        Self::restrict(sys, coarsening, &rows, par).map(Some)
+        Self::restrict(sys, coarsening, &rows).map(Some)
     }
 
     /// Number of DOFs of the coarser model.
@@ -121,45 +125,54 @@ impl CoarseSystem {
         let omega2 = spin_rad_s * spin_rad_s;
         let k = combine(&self.stiffness, &[(omega2, &self.k2)])?;
         let rhs = sparse_times(&self.pt, mass_modes, par);
-        let mut factor = SparseCholesky::new(&k, par);
+        let mut shift = 0.0;
+        let mut factor = SparseCholesky::on_pattern(&self.pattern, &k, par);
         let mut step = 0;
         while factor.is_err() && omega2 > 0.0 && step <= MAX_SHIFT_STEPS {
-            let sigma = -(4f64.powi(step)) * omega2;
-            factor = SparseCholesky::new(&combine(&k, &[(-sigma, &self.mass)])?, par);
+            shift = -(4f64.powi(step)) * omega2;
+            factor = SparseCholesky::on_pattern(
+                &self.pattern,
+                &combine(&k, &[(-shift, &self.mass)])?,
+                par,
+            );
             step += 1;
         }
         let x = factor?.solve_columns(&rhs, par);
         crate::solver::cancel::checkpoint()?;
-        let project = |a: &Csc| {
-            let ax = sparse_times(a, x.as_ref(), par);
-            symmetric_part(dense_transpose_times(x.as_ref(), ax.as_ref(), par).as_ref())
-        };
-        dense_pencil_values(&project(&k), &project(&self.mass))
+        // `(K - sigma M) X = rhs`, so `X^T K X = X^T rhs + sigma X^T M X`: no product with
+        // the coarser `K`.
+        let mx = sparse_times(&self.mass, x.as_ref(), par);
+        let xm = symmetric_part(dense_transpose_times(x.as_ref(), mx.as_ref(), par).as_ref());
+        let xr = dense_transpose_times(x.as_ref(), rhs.as_ref(), par);
+        let xk = symmetric_part(
+            Mat::from_fn(xm.nrows(), xm.ncols(), |i, j| {
+                xr[(i, j)] + shift * xm[(i, j)]
+            })
+            .as_ref(),
+        );
+        dense_pencil_values(&xk, &xm)
     }
 
     fn restrict(
         sys: &SpinningSystem<'_>,
         coarsening: Coarsening,
         rows: &Prolongation,
-        par: Par,
     ) -> Result<Self, EigenError> {
         let (p, pt) = rows.matrices()?;
         let galerkin = |a: &Csc| -> Result<Csc, EigenError> {
             crate::solver::cancel::checkpoint()?;
-            if let Some(map) = &rows.selection {
-                return select(a, map, rows.cols);
-            }
-            let ap = sparse_sparse_matmul(a.as_ref(), p.as_ref(), 1.0, par)
-                .map_err(|e| EigenError::Factorization(format!("{e:?}")))?;
-            let c = sparse_sparse_matmul(pt.as_ref(), ap.as_ref(), 1.0, par)
-                .map_err(|e| EigenError::Factorization(format!("{e:?}")))?;
-            sorted(&c)
+            Ok(match &rows.selection {
+                Some(map) => select(a, map, rows.cols),
+                None => galerkin_product(a, &rows.rows, &p),
+            })
         };
         // The patterns nest as the system's do (`K_2`'s and `M`'s inside `K_e`'s): a
         // product's pattern depends only on its factors' patterns.
+        let stiffness = galerkin(&sys.stiffness)?;
         Ok(CoarseSystem {
             coarsening,
-            stiffness: galerkin(&sys.stiffness)?,
+            pattern: CholeskyPattern::new(&stiffness)?,
+            stiffness,
             mass: galerkin(&sys.mass)?,
             k2: galerkin(&sys.k2)?,
             pt,
@@ -169,7 +182,7 @@ impl CoarseSystem {
 
 /// The rows and columns of `a` kept by a selection (`map[i]`: the new index of `i`, in
 /// increasing order), directly: no product, the rows stay sorted.
-fn select(a: &Csc, map: &[Option<usize>], n: usize) -> Result<Csc, EigenError> {
+fn select(a: &Csc, map: &[Option<usize>], n: usize) -> Csc {
     let (sym, vals) = a.parts();
     let mut col_ptr = Vec::with_capacity(n + 1);
     let mut row_idx = Vec::new();
@@ -188,36 +201,42 @@ fn select(a: &Csc, map: &[Option<usize>], n: usize) -> Result<Csc, EigenError> {
         col_ptr.push(row_idx.len());
     }
     let symbolic = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
-    Ok(Csc::new(symbolic, values))
+    Csc::new(symbolic, values)
 }
 
-/// A product's columns with their rows sorted (faer's sparse product leaves them in the
-/// order found; the factorization and `combine` want them sorted). Column by column, in
-/// place of a global triplet sort (which took most of the estimate's time: 3 million
-/// triplets per matrix at the paper's default).
-fn sorted(a: &Csc) -> Result<Csc, EigenError> {
-    let n = a.ncols();
+/// `P^T A P`, column by column of the result, through two dense accumulators: coarser column
+/// `c` is first `A P[:, c]` (the columns `j` of `A` that `c` interpolates, weighted by
+/// `P[j][c]`), then mapped through `P`'s rows (`rows[i]`: the coarser DOFs and weights of
+/// system DOF `i`). The pattern is structural (an entry is kept once touched, even if it sums
+/// to zero), so the three matrices' patterns nest as the system's do. In place of two general
+/// sparse products and a sort of each column (faer leaves a product's rows unsorted), which
+/// were 5 % of the paper study's CPU (`perf`); a single pass (`P^T` applied to each entry of
+/// `A` as it is read) does four times the multiply-adds of the two stages and was no faster.
+fn galerkin_product(a: &Csc, rows: &[Vec<(usize, f64)>], p: &Csc) -> Csc {
+    let (n_fine, n) = (p.nrows(), p.ncols());
+    let mut fine = Accumulator::new(n_fine);
+    let mut coarse = Accumulator::new(n);
     let mut col_ptr = Vec::with_capacity(n + 1);
-    let mut row_idx = Vec::with_capacity(a.compute_nnz());
-    let mut values = Vec::with_capacity(a.compute_nnz());
-    let mut column: Vec<(usize, f64)> = Vec::new();
+    let mut row_idx = Vec::new();
+    let mut values = Vec::new();
     col_ptr.push(0);
     for c in 0..n {
-        column.clear();
-        column.extend(
-            a.symbolic()
-                .row_idx_of_col(c)
-                .zip(a.val_of_col(c).iter().copied()),
-        );
-        column.sort_unstable_by_key(|e| e.0);
-        for &(r, v) in &column {
-            row_idx.push(r);
-            values.push(v);
+        for (j, &w) in p.symbolic().row_idx_of_col(c).zip(p.val_of_col(c)) {
+            for (i, &v) in a.symbolic().row_idx_of_col(j).zip(a.val_of_col(j)) {
+                fine.add(i, w * v);
+            }
         }
+        for (i, v) in fine.entries() {
+            for &(ci, wi) in &rows[i] {
+                coarse.add(ci, wi * v);
+            }
+        }
+        fine.clear();
+        coarse.drain_sorted(&mut row_idx, &mut values);
         col_ptr.push(row_idx.len());
     }
-    let symbolic = SymbolicSparseColMat::new_checked(a.nrows(), n, col_ptr, None, row_idx);
-    Ok(Csc::new(symbolic, values))
+    let symbolic = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
+    Csc::new(symbolic, values)
 }
 
 /// Eigenvalues of the dense pencil `A y = w^2 B y` (`B` positive definite), ascending.
@@ -426,8 +445,8 @@ mod tests {
         for tip in [false, true] {
             let s = setup(tip, Prestress::Analytic);
             let sys = SpinningSystem::assemble(&fine, &s, Par::Seq).unwrap();
-            let lower = CoarseSystem::lower_order(&sys, Par::Seq).unwrap().unwrap();
-            let merged = CoarseSystem::coarser_mesh(&sys, Par::Seq).unwrap().unwrap();
+            let lower = CoarseSystem::lower_order(&sys).unwrap().unwrap();
+            let merged = CoarseSystem::coarser_mesh(&sys).unwrap().unwrap();
             let te2_sys = SpinningSystem::assemble(&te2, &s, Par::Seq).unwrap();
             let half_sys = SpinningSystem::assemble(&half, &s, Par::Seq).unwrap();
             assert_eq!(lower.dim(), te2_sys.dim());
@@ -462,8 +481,8 @@ mod tests {
             let fine_modes = sys.undamped_modes(15.0, &opts).unwrap();
             let mass_modes = sparse_times(&sys.mass, fine_modes.vectors.as_ref(), Par::Seq);
             for c in [
-                CoarseSystem::lower_order(&sys, Par::Seq).unwrap().unwrap(),
-                CoarseSystem::coarser_mesh(&sys, Par::Seq).unwrap().unwrap(),
+                CoarseSystem::lower_order(&sys).unwrap().unwrap(),
+                CoarseSystem::coarser_mesh(&sys).unwrap().unwrap(),
             ] {
                 let g = frequencies(&c.undamped_modes(15.0, &opts).unwrap());
                 // The projected Ritz values: above the coarser model's (to the eigen-solver's

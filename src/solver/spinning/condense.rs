@@ -3,8 +3,8 @@
 
 use super::rigid_body::rigid_section_map;
 use crate::solver::discretization::model::BeamModel;
-use crate::solver::linalg::sparse::Csc;
-use faer::sparse::Triplet;
+use crate::solver::linalg::sparse::{Accumulator, Csc};
+use faer::sparse::SymbolicSparseColMat;
 use faer::Mat;
 use nalgebra::{Matrix6, Vector6};
 
@@ -31,42 +31,71 @@ impl TipCondensation {
         let (first, t) = (self.first, &self.t);
         let n = first + 6;
         let (sym, vals) = a.parts();
-        let mut triplets = Vec::with_capacity(vals.len());
-        // Each original index maps to a list of (new index, weight).
-        let expand = |i: usize| -> Vec<(usize, f64)> {
-            if i < first {
-                vec![(i, 1.0)]
-            } else {
-                (0..6)
-                    .filter_map(|k| {
-                        let w = t[(i - first, k)];
-                        (w != 0.0).then_some((first + k, w))
-                    })
-                    .collect()
-            }
-        };
-        for c in 0..sym.ncols() {
-            let cols = expand(c);
+        // Directly in compressed columns: the columns before the tip keep their rows before
+        // the tip as they are and gather the tip rows onto the six master rows; each master
+        // column gathers the tip columns through `T_r`. Through triplets (one per product
+        // term, then faer's sort) this was 8 % of the paper study's CPU (`perf`).
+        let mut col_ptr = Vec::with_capacity(n + 1);
+        let mut row_idx = Vec::with_capacity(vals.len());
+        let mut values = Vec::with_capacity(vals.len());
+        col_ptr.push(0);
+        for c in 0..first {
+            let mut master = [0.0; 6];
+            let mut touched = [false; 6];
             for p in sym.col_ptr()[c]..sym.col_ptr()[c + 1] {
-                let r = sym.row_idx()[p];
-                let v = vals[p];
-                for (rr, wr) in expand(r) {
-                    for &(cc, wc) in &cols {
-                        triplets.push(Triplet::new(rr, cc, wr * v * wc));
+                let (r, v) = (sym.row_idx()[p], vals[p]);
+                if r < first {
+                    row_idx.push(r);
+                    values.push(v);
+                    continue;
+                }
+                for k in 0..6 {
+                    let w = t[(r - first, k)];
+                    if w != 0.0 {
+                        master[k] += w * v;
+                        touched[k] = true;
                     }
                 }
             }
-        }
-        if dense_masters || body.is_some() {
-            for i in 0..6 {
-                for j in 0..6 {
-                    let v = body.map_or(0.0, |b| b[(i, j)]);
-                    triplets.push(Triplet::new(first + i, first + j, v));
+            for k in 0..6 {
+                if touched[k] {
+                    row_idx.push(first + k);
+                    values.push(master[k]);
                 }
             }
+            col_ptr.push(row_idx.len());
         }
-        Csc::try_new_from_triplets(n, n, &triplets)
-            .unwrap_or_else(|_| unreachable!("indices are in range by construction"))
+        let mut acc = Accumulator::new(n);
+        for kc in 0..6 {
+            for c in first..sym.ncols() {
+                let wc = t[(c - first, kc)];
+                if wc == 0.0 {
+                    continue;
+                }
+                for p in sym.col_ptr()[c]..sym.col_ptr()[c + 1] {
+                    let (r, v) = (sym.row_idx()[p], vals[p]);
+                    if r < first {
+                        acc.add(r, v * wc);
+                        continue;
+                    }
+                    for k in 0..6 {
+                        let wr = t[(r - first, k)];
+                        if wr != 0.0 {
+                            acc.add(first + k, wr * v * wc);
+                        }
+                    }
+                }
+            }
+            if dense_masters || body.is_some() {
+                for k in 0..6 {
+                    acc.add(first + k, body.map_or(0.0, |b| b[(k, kc)]));
+                }
+            }
+            acc.drain_sorted(&mut row_idx, &mut values);
+            col_ptr.push(row_idx.len());
+        }
+        let symbolic = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
+        Csc::new(symbolic, values)
     }
 
     /// A system vector on the model's free DOFs (the tip node's coefficients restored).
@@ -94,5 +123,72 @@ impl TipCondensation {
     /// The master DOFs `[a; v]` of a system vector.
     pub fn masters(&self, v: &[f64]) -> Vector6<f64> {
         Vector6::from_column_slice(&v[self.first..self.first + 6])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solver::discretization::element::Grading;
+    use crate::solver::discretization::model::ModelSpec;
+
+    /// The direct compressed-column condensation is `T^T A T (+ body)` with
+    /// `T = diag(I, T_r)`, computed densely; sorted rows, and with `dense_masters` the full
+    /// master block stored.
+    #[test]
+    fn the_condensation_is_the_dense_congruence() {
+        let model = BeamModel::build(&ModelSpec::paper_boom(2, 3, Grading::Uniform)).unwrap();
+        let tip = TipCondensation::new(&model);
+        let (n_free, first) = (model.dofs.free, tip.first);
+        let mut t = Mat::<f64>::zeros(n_free, first + 6);
+        for i in 0..first {
+            t[(i, i)] = 1.0;
+        }
+        for r in 0..n_free - first {
+            for k in 0..6 {
+                t[(first + r, first + k)] = tip.t[(r, k)];
+            }
+        }
+        let body = Matrix6::<f64>::from_fn(|i, j| 1.0 + (i * 6 + j) as f64);
+        for (a, body, dense) in [
+            (&model.stiffness, None, true),
+            (&model.mass, Some(&body), false),
+        ] {
+            let c = tip.condense(a, body, dense);
+            let mut expected = t.transpose() * a.to_dense() * &t;
+            if let Some(b) = body {
+                for i in 0..6 {
+                    for j in 0..6 {
+                        expected[(first + i, first + j)] += b[(i, j)];
+                    }
+                }
+            }
+            let got = c.to_dense();
+            let scale = expected.norm_max();
+            for i in 0..first + 6 {
+                for j in 0..first + 6 {
+                    let d = (got[(i, j)] - expected[(i, j)]).abs();
+                    assert!(
+                        d <= 1e-13 * scale,
+                        "({i}, {j}): {} vs {}",
+                        got[(i, j)],
+                        expected[(i, j)]
+                    );
+                }
+            }
+            for col in 0..first + 6 {
+                let rows: Vec<usize> = c.symbolic().row_idx_of_col(col).collect();
+                assert!(
+                    rows.windows(2).all(|w| w[0] < w[1]),
+                    "column {col} unsorted"
+                );
+            }
+            if dense {
+                for col in first..first + 6 {
+                    let masters = c.symbolic().row_idx_of_col(col).filter(|&r| r >= first);
+                    assert_eq!(masters.count(), 6);
+                }
+            }
+        }
     }
 }

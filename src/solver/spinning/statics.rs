@@ -68,8 +68,8 @@ fn system_load_per_omega2(sys: &SpinningSystem<'_>) -> Vec<f64> {
     }
 }
 
-/// The static response at `spin_rad_s` (two sparse Cholesky factorizations: `K_e` and
-/// `K(Omega)`).
+/// The static response at `spin_rad_s` (two sparse Cholesky factorizations: `K_e`, shared
+/// with the reduced basis, and `K(Omega)`).
 pub fn centrifugal_statics(
     sys: &SpinningSystem<'_>,
     spin_rad_s: f64,
@@ -81,7 +81,7 @@ pub fn centrifugal_statics(
         .map(|f| f * omega2)
         .collect();
     crate::solver::cancel::checkpoint()?;
-    let q = SparseCholesky::new(&sys.stiffness, par)?.solve(&load);
+    let q = sys.stiffness_factor(par)?.solve(&load);
     let model_q = sys.expand(&q);
     let tip_displacement_m = tip_mean_displacement(sys.model, &model_q);
     crate::solver::cancel::checkpoint()?;

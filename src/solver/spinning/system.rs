@@ -18,6 +18,7 @@ use super::rigid_body::{perpendicular_projector, TipBody};
 use crate::solver::discretization::assembly::element_product;
 use crate::solver::discretization::element::AxialIntegrals;
 use crate::solver::discretization::model::BeamModel;
+use crate::solver::linalg::cholesky::SparseCholesky;
 use crate::solver::linalg::pencil::{lowest_modes, EigenError, EigenOptions, Modes};
 use crate::solver::linalg::sparse::{combine, Csc, PatternMismatch};
 use faer::sparse::Triplet;
@@ -125,6 +126,8 @@ pub struct SpinningSystem<'a> {
     pub prestress_seconds: f64,
     /// `K_2`'s parts, for the sensitivity of each mode to them (`post/sensitivity.rs`).
     pub(crate) k2_parts: SpinStiffnessParts,
+    /// The Cholesky factor of `K_e`, made on first use ([`SpinningSystem::stiffness_factor`]).
+    stiffness_factor: std::sync::OnceLock<SparseCholesky>,
 }
 
 /// The parts of the spin-dependent stiffness `Omega^2 K_2`.
@@ -271,12 +274,24 @@ impl<'a> SpinningSystem<'a> {
             tip,
             prestress_seconds,
             k2_parts,
+            stiffness_factor: std::sync::OnceLock::new(),
         })
     }
 
     /// Number of DOFs of the system.
     pub fn dim(&self) -> usize {
         self.stiffness.nrows()
+    }
+
+    /// The Cholesky factor of `K_e`, factored once per system: the reduced basis' Krylov
+    /// vectors and the static response both solve with it (a second factorization was 2 % of
+    /// the paper study's CPU).
+    pub fn stiffness_factor(&self, par: Par) -> Result<&SparseCholesky, EigenError> {
+        if let Some(f) = self.stiffness_factor.get() {
+            return Ok(f);
+        }
+        let factor = SparseCholesky::new(&self.stiffness, par)?;
+        Ok(self.stiffness_factor.get_or_init(|| factor))
     }
 
     /// `K(Omega) = K_e + Omega^2 K_2`.
