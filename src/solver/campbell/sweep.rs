@@ -56,7 +56,7 @@ pub fn sweep_point_with_spare(
     spare: usize,
 ) -> Result<SweepPoint, EigenError> {
     crate::solver::cancel::checkpoint()?;
-    let (mut modes, tol) = rb.solve(spin_rad_s, coriolis)?;
+    let (mut modes, tol) = rb.solve_lowest(spin_rad_s, coriolis, wanted + spare)?;
     modes.truncate(wanted + spare);
     let (mut verdicts, mut partners) = flutter_partners(&modes, tol);
     let spare = modes.split_off(wanted.min(modes.len()));

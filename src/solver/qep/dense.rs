@@ -4,14 +4,15 @@
 //! With `M = L L^T` and `K' = L^-1 K L^-T = Q Lambda Q^T`, the state
 //! `z = [Lambda^1/2 Q^T L^T phi; lambda Q^T L^T phi]` turns the problem into `H z = lambda z`
 //! with `H = [[0, S], [-S, -G'']]`, `S = Lambda^1/2`, `G'' = Q^T L^-1 G L^-T Q`. While `K` is
-//! positive definite `H` is real skew-symmetric, so `i H` is Hermitian: its eigenvalues are
-//! computed as exactly real numbers and every `lambda` is exactly imaginary. Plain QZ on the
+//! positive definite `H` is real skew-symmetric: its eigenvalues `+-i sigma` come from a real
+//! reduction (`skew.rs`) with `sigma` exactly real, so every `lambda` is exactly imaginary. Plain QZ on the
 //! companion form gives spurious `Re(lambda)` of a few percent of `|lambda|` on these
 //! matrices (docs/theory.md section 6). Beyond divergence (`K` indefinite) `H` loses its
 //! symmetry and is solved by a general dense eigen-solver; its entries are then of size `w`,
 //! not `w^2`, so round-off in `Re(lambda)` is of order `eps * w_max` and is judged against
 //! [`STABILITY_TOLERANCE`].
 
+use super::skew::largest_skew_pairs;
 use crate::solver::linalg::congruence::{
     congruence, lower_transpose_solve_complex, skew_part, symmetric_part,
 };
@@ -80,13 +81,26 @@ pub fn solve_dense_qep(
     g: MatRef<'_, f64>,
     m: Option<MatRef<'_, f64>>,
 ) -> Result<(Vec<QepMode>, f64), EigenError> {
+    solve_dense_qep_lowest(k, g, m, usize::MAX)
+}
+
+/// [`solve_dense_qep`] keeping only the `count` lowest pairs (all of them on the indefinite
+/// path, which sorts divergent pairs first): while `K` is positive definite only their
+/// eigenvectors are formed. The tolerance is the same as with every pair.
+pub fn solve_dense_qep_lowest(
+    k: MatRef<'_, f64>,
+    g: MatRef<'_, f64>,
+    m: Option<MatRef<'_, f64>>,
+    count: usize,
+) -> Result<(Vec<QepMode>, f64), EigenError> {
     let n = k.nrows();
     let identity = Mat::<f64>::identity(n, n);
     let m = m.unwrap_or(identity.as_ref());
     let ks = symmetric_part(k);
     if let Ok(llt) = ks.llt(Side::Lower) {
         let l = llt.L().to_owned();
-        let (inverted, _) = structured_pairs(l.as_ref(), m, g)?;
+        // The lowest frequencies are the largest inverted ones.
+        let (inverted, _, largest_inverted) = structured_pairs(l.as_ref(), m, g, count)?;
         let mut modes: Vec<QepMode> = inverted
             .into_iter()
             .filter(|mode| mode.lambda.im > 0.0)
@@ -97,7 +111,14 @@ pub fn solve_dense_qep(
             })
             .collect();
         sort_by_frequency(&mut modes);
-        let w_max = modes.last().map_or(1.0, |m| m.lambda.im);
+        // The highest frequency of all the pairs, kept or not: the smallest inverted one.
+        let w_max = largest_inverted
+            .iter()
+            .filter(|w| **w > 0.0)
+            .fold(None, |acc: Option<f64>, w| {
+                Some(acc.map_or(*w, |a| a.min(*w)))
+            })
+            .map_or(1.0, |w| 1.0 / w);
         return Ok((modes, STABILITY_TOLERANCE * w_max.max(1.0)));
     }
     let mm = symmetric_part(m);
@@ -106,7 +127,7 @@ pub fn solve_dense_qep(
         .map_err(|_| EigenError::NotPositiveDefinite { shift: 0.0 })?
         .L()
         .to_owned();
-    let (mut modes, tol) = structured_pairs(l.as_ref(), ks.as_ref(), g)?;
+    let (mut modes, tol, _) = structured_pairs(l.as_ref(), ks.as_ref(), g, usize::MAX)?;
     sort_by_frequency(&mut modes);
     Ok((modes, tol))
 }
@@ -122,12 +143,15 @@ fn sort_by_frequency(modes: &mut [QepMode]) {
 
 /// The QEP `(x^2 A + x G + B) phi = 0` with `A = L L^T` (SPD), `G` skew, `B` symmetric:
 /// congruence by `L`, eigen-decomposition `L^-1 B L^-T = Q Lambda Q^T`, then the state-space
-/// matrix `H` (see the module doc). Returns the pairs in `x` and the tolerance on `Re(x)`.
+/// matrix `H` (see the module doc). Returns the pairs in `x` and the tolerance on `Re(x)`;
+/// while `B` is positive definite only the `largest` pairs of largest `|x|`, and also every
+/// pair's `Im(x)` (all `n`, decreasing; empty on the indefinite path).
 fn structured_pairs(
     l: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
     g: MatRef<'_, f64>,
-) -> Result<(Vec<QepMode>, f64), EigenError> {
+    largest: usize,
+) -> Result<(Vec<QepMode>, f64, Vec<f64>), EigenError> {
     let n = b.nrows();
     let bs = symmetric_part(congruence(l, b, Par::Seq).as_ref());
     let gp = congruence(l, g, Par::Seq);
@@ -156,10 +180,16 @@ fn structured_pairs(
     let scale = s.iter().fold(0.0f64, |a, v| a.max(*v)).max(g_norm);
     let tol = STABILITY_TOLERANCE * scale.max(1.0);
     let positive_definite = lam.iter().all(|v| *v > 0.0);
-    let pairs: Vec<(c64, Vec<c64>)> = if positive_definite {
-        hermitian_pairs(&s, &g2)?
+    let (pairs, all): (Vec<(c64, Vec<c64>)>, Vec<f64>) = if positive_definite {
+        let h = state_matrix(&s, &s.iter().map(|v| -v).collect::<Vec<_>>(), &g2);
+        let (all, pairs) = largest_skew_pairs(&h, largest)?;
+        let pairs = pairs
+            .into_iter()
+            .map(|(w, z)| (c64::new(0.0, w), z))
+            .collect();
+        (pairs, all)
     } else {
-        general_pairs(&lam, &s, &g2)?
+        (general_pairs(&lam, &s, &g2)?, Vec::new())
     };
     // Back to phi: psi = z2 / x (rotated), phi = L^-T Q psi.
     let modes = pairs
@@ -178,7 +208,7 @@ fn structured_pairs(
             }
         })
         .collect();
-    Ok((modes, tol))
+    Ok((modes, tol, all))
 }
 
 /// `H = [[0, diag(upper)], [diag(lower), -G'']]`, the state-space matrix of the module doc.
@@ -191,28 +221,6 @@ fn state_matrix(upper: &[f64], lower: &[f64], g2: &Mat<f64>) -> Mat<f64> {
         (false, false) => -g2[(r - n, c - n)],
         _ => 0.0,
     })
-}
-
-/// `K` positive definite: `i H` is Hermitian; its negative eigenvalues `-w` give `lambda = i w`.
-fn hermitian_pairs(s: &[f64], g2: &Mat<f64>) -> Result<Vec<(c64, Vec<c64>)>, EigenError> {
-    let n = s.len();
-    // H = [[0, S], [-S, -G'']]; i H.
-    let h = state_matrix(s, &s.iter().map(|v| -v).collect::<Vec<_>>(), g2);
-    let ih = Mat::<c64>::from_fn(2 * n, 2 * n, |r, c| c64::new(0.0, h[(r, c)]));
-    let evd = ih
-        .self_adjoint_eigen(Side::Lower)
-        .map_err(|_| EigenError::Dense)?;
-    let u = evd.U();
-    let mut out = Vec::with_capacity(n);
-    for idx in 0..2 * n {
-        let mu = evd.S().column_vector()[idx].re;
-        // H z = lambda z with lambda = -i mu; keep the positive frequencies.
-        if mu < 0.0 && out.len() < n {
-            let z: Vec<c64> = (0..2 * n).map(|r| u[(r, idx)]).collect();
-            out.push((c64::new(0.0, -mu), z));
-        }
-    }
-    Ok(out)
 }
 
 /// `K` indefinite: general eigen-solve of `H = [[0, S], [-Lambda S^-1, -G'']]`.

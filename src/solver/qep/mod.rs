@@ -8,6 +8,7 @@
 pub(crate) mod dense;
 pub(crate) mod reduced;
 pub(crate) mod reference;
+mod skew;
 
 pub use dense::{solve_dense_qep, verdict, QepMode, Verdict, STABILITY_TOLERANCE};
 pub use reduced::ReducedBasis;

@@ -3,7 +3,7 @@
 //! a small dense QEP (rotordynamics' "QR-damp" approach), with full-order residuals in the
 //! energy norm from a precomputed `R` factor.
 
-use super::dense::{solve_dense_qep, QepMode};
+use super::dense::{solve_dense_qep_lowest, QepMode};
 use crate::solver::cancel::checkpoint;
 use crate::solver::linalg::cholesky::SparseCholesky;
 use crate::solver::linalg::congruence::{skew_part, symmetric_part};
@@ -186,6 +186,17 @@ impl ReducedBasis {
         spin_rad_s: f64,
         coriolis: bool,
     ) -> Result<(Vec<QepMode>, f64), EigenError> {
+        self.solve_lowest(spin_rad_s, coriolis, usize::MAX)
+    }
+
+    /// The `count` lowest pairs of the reduced problem at one spin rate (every pair beyond a
+    /// divergence speed), with the stability tolerance of [`ReducedBasis::solve`].
+    pub fn solve_lowest(
+        &self,
+        spin_rad_s: f64,
+        coriolis: bool,
+        count: usize,
+    ) -> Result<(Vec<QepMode>, f64), EigenError> {
         let r = self.len();
         let w2 = spin_rad_s * spin_rad_s;
         let k = Mat::from_fn(r, r, |i, j| self.ke[(i, j)] + w2 * self.k2[(i, j)]);
@@ -194,7 +205,7 @@ impl ReducedBasis {
         } else {
             Mat::<f64>::zeros(r, r)
         };
-        solve_dense_qep(k.as_ref(), g.as_ref(), Some(self.m.as_ref()))
+        solve_dense_qep_lowest(k.as_ref(), g.as_ref(), Some(self.m.as_ref()), count)
     }
 
     /// Relative full-order residual `|(lambda^2 M + lambda G + K) V y| /
