@@ -209,7 +209,7 @@ pub fn estimate(req: &AnalysisRequest) -> Cost {
     };
     after_basis(&mut t, req, &sh, &sizes);
     if req.output.error_estimate {
-        error_estimate(&mut t, req, wanted);
+        error_estimate(&mut t, req, &sizes);
     }
     let mut stages = t.stages;
     stages.sort_by(|a, b| b.1.total_cmp(&a.1));
@@ -275,7 +275,7 @@ fn after_basis(t: &mut Tally, req: &AnalysisRequest, sh: &Shape, z: &Sizes) {
     // The branch tracking: each point's reported and spare modes (`tracked`) times `M` in
     // reduced coordinates (4 r^2 flops each, complex times real), and the MAC table with the
     // previous point (8 r flops per entry) and its assignment (`(2 tracked)^3`).
-    let tracked = (wanted + super::run::SPARE_TRACKING_MODES as f64).min(r);
+    let tracked = tracked_modes(z);
     t.add(
         "tracking",
         Flops {
@@ -298,7 +298,7 @@ fn after_basis(t: &mut Tally, req: &AnalysisRequest, sh: &Shape, z: &Sizes) {
     // at 2001 points x 60 modes x 224 vectors, which the first version of this model missed
     // (479 MB measured against 205 MB estimated, `examples/cost_calibration`); the spare
     // modes' vectors too.
-    let sweep_vectors = 2.0 * F64 * points * tracked * r;
+    let sweep_vectors = sweep_vector_bytes(z);
     t.memory(matrices + F64 * r * n + sweep_vectors);
     // One factorization at the top of the sweep, a Newton step or two when a divergence is
     // found, and the engine-order crossings (measured: a few per engine order over the
@@ -349,12 +349,23 @@ fn after_basis(t: &mut Tally, req: &AnalysisRequest, sh: &Shape, z: &Sizes) {
     }
 }
 
+/// Modes tracked per point: the reported ones and the spares.
+fn tracked_modes(z: &Sizes) -> f64 {
+    (z.wanted + super::run::SPARE_TRACKING_MODES as f64).min(z.r)
+}
+
+/// Bytes of the points' reduced vectors (complex), kept until the report.
+fn sweep_vector_bytes(z: &Sizes) -> f64 {
+    2.0 * F64 * z.points * tracked_modes(z) * z.r
+}
+
 /// The error estimate (`analysis::accuracy`): each coarser model (Taylor order N - 1, half
 /// the elements) is three Galerkin products `P^T (A P)` (`P` has at most `k` entries per row
 /// for the mesh, one for the order; six times that at the tip masters), then at each of the
 /// two check spin rates one factorization and one solve per mode, and the projections; the
 /// run's modes there are lifted from the reduced basis (`n r wanted` each).
-fn error_estimate(t: &mut Tally, req: &AnalysisRequest, wanted: f64) {
+fn error_estimate(t: &mut Tally, req: &AnalysisRequest, z: &Sizes) {
+    let wanted = z.wanted;
     let mut coarser = Vec::new();
     if req.model.expansion.order >= 2 {
         let mut lower = req.clone();
@@ -375,13 +386,21 @@ fn error_estimate(t: &mut Tally, req: &AnalysisRequest, wanted: f64) {
         solve: checks * 2.0 * sh.nnz_k * wanted,
         ..Flops::default()
     };
+    // One coarser model at a time is alive beside the run's matrices and the points' vectors:
+    // its `K_e`, `M`, `K_2` and `P^T`, `K(Omega)` and a shifted copy, its factor, and the
+    // right-hand sides and solutions; the run's `M Phi` at both check rates (measured on the
+    // paper's model at 2001 points: 263 MB peak with the estimate, 236 MB without).
+    let mut coarse_bytes: f64 = 0.0;
     for (c, per_row) in coarser {
+        coarse_bytes =
+            coarse_bytes.max(F64 * (5.0 * c.nnz_k + c.nnz_l + per_row * sh.n + 3.0 * c.n * wanted));
         f.factor += checks * c.factor_flops;
         f.solve += checks * (wanted * c.solve_flops() + 4.0 * c.nnz_k * wanted);
         f.dense += checks * 4.0 * c.n * wanted * wanted;
         f.scalar += 3.0 * 2.0 * per_row * per_row * sh.nnz_k;
     }
     t.add("error estimate", f);
+    t.memory(z.matrices + sweep_vector_bytes(z) + coarse_bytes + checks * F64 * sh.n * wanted);
 }
 
 #[cfg(test)]

@@ -174,14 +174,18 @@ fn run_stages(
     let plan = Plan::new(req, settings);
     let model = build_model(&plan)?;
     let t_basis = Instant::now();
-    let sys = spinning_system(&plan, &model)?;
+    let mut sys = spinning_system(&plan, &model)?;
     let mut basis = reduced_basis(&plan, &sys)?;
     let basis_seconds = t_basis.elapsed().as_secs_f64() - sys.prestress_seconds;
-    let sweep = sweep(&plan, &sys, &mut basis, on_progress)?;
-    let critical = critical_speeds(&plan, &sys, &basis, &sweep)?;
+    // The static response solves with the reduced basis' factor of `K_e`, which the sweep's
+    // enrichments reuse too; it is released before the critical speeds factor `K(Omega)`, so
+    // that no two factors are alive at once (the cost model's memory, `cost.rs`).
     let t_statics = Instant::now();
     let statics = centrifugal_statics(&sys, plan.max_rate(), plan.eigen.par)?;
     let statics_seconds = t_statics.elapsed().as_secs_f64();
+    let sweep = sweep(&plan, &sys, &mut basis, on_progress)?;
+    sys.release_stiffness_factor();
+    let critical = critical_speeds(&plan, &sys, &basis, &sweep)?;
     let accuracy = if req.output.error_estimate {
         match error_estimate(&plan, &sys, &basis) {
             Ok(a) => Some(a),
@@ -404,19 +408,23 @@ pub(crate) fn sweep(
         .collect::<Result<Vec<Vec<ModeClass>>, EigenError>>()?;
     let ordinals = classes.iter().map(|c| ordinals(c)).collect();
     let parts = ReducedSpinParts::for_basis(sys, &basis.rb, plan.eigen.par);
+    // A cancel check per point here too: six `r x r` forms per mode and point, 722 points x
+    // 60 modes at 224 vectors went 12.8 s without one (`examples/cost_calibration`, the
+    // largest work accepted).
     let sensitivities = points
         .iter()
         .map(|p| {
-            p.modes
+            crate::solver::cancel::checkpoint()?;
+            Ok(p.modes
                 .iter()
                 .zip(&p.verdicts)
                 .map(|(m, v)| {
                     let stable = *v == Verdict::Stable;
                     parts.sensitivity(&basis.rb, p.spin_rad_s, plan.coriolis, m, stable)
                 })
-                .collect()
+                .collect())
         })
-        .collect();
+        .collect::<Result<Vec<_>, EigenError>>()?;
     Ok(Sweep {
         points,
         branch,

@@ -294,6 +294,11 @@ impl<'a> SpinningSystem<'a> {
         Ok(self.stiffness_factor.get_or_init(|| factor))
     }
 
+    /// Drops the factor of [`SpinningSystem::stiffness_factor`] (made again on next use).
+    pub fn release_stiffness_factor(&mut self) {
+        self.stiffness_factor.take();
+    }
+
     /// `K(Omega) = K_e + Omega^2 K_2`.
     pub fn stiffness_at(&self, spin_rad_s: f64) -> Result<Csc, EigenError> {
         Ok(combine(
