@@ -343,7 +343,7 @@ fn main() -> ExitCode {
     };
     let started = Instant::now();
     println!("# boomcuf vs CalculiX ({})\n", ccx.display());
-    println!("boomcuf: TE 6, 20 root-graded B4, consistent prestress, Coriolis. ccx: default deck (S8R), linear static + perturbed *FREQUENCY ({} modes) + *COMPLEX FREQUENCY, CORIOLIS ({CCX_MODES} modes); modes matched by frequency order.\n", 2 * CCX_MODES);
+    println!("boomcuf: TE 6, 20 B4 in the default grading (toward the root for the bare boom, toward both ends with the tip body), consistent prestress, Coriolis. ccx: default deck (S8R), linear static + perturbed *FREQUENCY ({} modes) + *COMPLEX FREQUENCY, CORIOLIS ({CCX_MODES} modes); modes matched by frequency order.\n", 2 * CCX_MODES);
     let result = (|| -> Result<(), String> {
         println!("## Frequencies\n");
         let bare = compare(&ccx, dir.path(), "bare boom", &request(false, None))?;
