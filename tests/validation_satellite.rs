@@ -187,12 +187,16 @@ fn rigid_booms_reproduce_eulers_equations() {
 
 /// The spin angle is cyclic: its column of `K(Omega)` (before Routh's elimination) vanishes to
 /// round-off (1e-12 of the largest rotation stiffness), for flexible booms with tip bodies
-/// on either prestress model: the rotated-prestress coupling cancels the softening exactly.
+/// on every prestress model: the rotated-prestress coupling cancels the softening exactly.
 #[test]
 fn the_spin_angle_has_no_stiffness() {
     let model = rectangle_model(aluminium(), 6);
     let tip = TipBody::cuboid(0.05, [0.02, 0.02, 0.02], [0.0; 3]);
-    for prestress in [Prestress::Consistent, Prestress::Analytic] {
+    for prestress in [
+        Prestress::Consistent,
+        Prestress::ConsistentRigidSection,
+        Prestress::Analytic,
+    ] {
         let sat = satellite(
             &model,
             Some(tip),

@@ -208,6 +208,9 @@ pub fn estimate(req: &AnalysisRequest) -> Cost {
         matrices,
     };
     after_basis(&mut t, req, &sh, &sizes);
+    if req.output.error_estimate {
+        error_estimate(&mut t, req, &sizes);
+    }
     let mut stages = t.stages;
     stages.sort_by(|a, b| b.1.total_cmp(&a.1));
     Cost {
@@ -269,10 +272,33 @@ fn after_basis(t: &mut Tally, req: &AnalysisRequest, sh: &Shape, z: &Sizes) {
             ..Flops::default()
         },
     );
+    // The branch tracking: each point's reported and spare modes (`tracked`) times `M` in
+    // reduced coordinates (4 r^2 flops each, complex times real), and the MAC table with the
+    // previous point (8 r flops per entry) and its assignment (`(2 tracked)^3`).
+    let tracked = tracked_modes(z);
+    t.add(
+        "tracking",
+        Flops {
+            dense: points
+                * (tracked * 4.0 * r * r + tracked * tracked * 8.0 * r + (2.0 * tracked).powi(3)),
+            ..Flops::default()
+        },
+    );
+    // The sensitivity to the spin-dependent stiffness (post/sensitivity.rs): `V^T K_part V`
+    // once (a sparse product with the basis and its projection), then six `r x r` forms per
+    // mode and point.
+    t.add(
+        "spin-stiffness sensitivity",
+        Flops {
+            dense: 2.0 * sh.nnz_k * r + 2.0 * n * r * r + points * wanted * 12.0 * r * r,
+            ..Flops::default()
+        },
+    );
     // Every point keeps its modes' reduced vectors (complex, `r` each) until the report: 430 MB
     // at 2001 points x 60 modes x 224 vectors, which the first version of this model missed
-    // (479 MB measured against 205 MB estimated, `examples/cost_calibration`).
-    let sweep_vectors = 2.0 * F64 * points * wanted * r;
+    // (479 MB measured against 205 MB estimated, `examples/cost_calibration`); the spare
+    // modes' vectors too.
+    let sweep_vectors = sweep_vector_bytes(z);
     t.memory(matrices + F64 * r * n + sweep_vectors);
     // One factorization at the top of the sweep, a Newton step or two when a divergence is
     // found, and the engine-order crossings (measured: a few per engine order over the
@@ -287,12 +313,23 @@ fn after_basis(t: &mut Tally, req: &AnalysisRequest, sh: &Shape, z: &Sizes) {
             ..Flops::default()
         },
     );
-    // The static response at the top rate: `K_e` and `K_e + Omega^2 K_2` factored and solved
-    // once each (the inertia count at the top is in the critical speeds' factorizations).
+    // The flutter refinement: at most its budget of reduced solves, each matched by MAC
+    // against one or two followed modes (`campbell::flutter::solve_budget`).
+    let budget = crate::solver::campbell::flutter::solve_budget(points as usize) as f64;
+    t.add(
+        "flutter refinement",
+        Flops {
+            dense: budget * (qep + tracked * 4.0 * r * r),
+            ..Flops::default()
+        },
+    );
+    // The static response at the top rate: `K_e + Omega^2 K_2` factored, and both it and the
+    // reduced basis' factor of `K_e` solved once (the inertia count at the top is in the
+    // critical speeds' factorizations).
     t.add(
         "static response",
         Flops {
-            factor: 2.0 * sh.factor_flops,
+            factor: sh.factor_flops,
             solve: 2.0 * solve,
             ..Flops::default()
         },
@@ -310,6 +347,60 @@ fn after_basis(t: &mut Tally, req: &AnalysisRequest, sh: &Shape, z: &Sizes) {
         );
         t.memory(matrices + sweep_vectors + F64 * (mesh * sh.m + spins * wanted * mesh * 12.0));
     }
+}
+
+/// Modes tracked per point: the reported ones and the spares.
+fn tracked_modes(z: &Sizes) -> f64 {
+    (z.wanted + super::run::SPARE_TRACKING_MODES as f64).min(z.r)
+}
+
+/// Bytes of the points' reduced vectors (complex), kept until the report.
+fn sweep_vector_bytes(z: &Sizes) -> f64 {
+    2.0 * F64 * z.points * tracked_modes(z) * z.r
+}
+
+/// The error estimate (`analysis::accuracy`): each coarser model (Taylor order N - 1, half
+/// the elements) is three Galerkin products `P^T (A P)` (`P` has at most `k` entries per row
+/// for the mesh, one for the order; six times that at the tip masters), then at each of the
+/// two check spin rates one factorization and one solve per mode, and the projections; the
+/// run's modes there are lifted from the reduced basis (`n r wanted` each).
+fn error_estimate(t: &mut Tally, req: &AnalysisRequest, z: &Sizes) {
+    let wanted = z.wanted;
+    let mut coarser = Vec::new();
+    if req.model.expansion.order >= 2 {
+        let mut lower = req.clone();
+        lower.model.expansion.order -= 1;
+        coarser.push((Shape::of(&lower), 1.0));
+    }
+    if req.model.elements.count >= 2 {
+        let mut merged = req.clone();
+        merged.model.elements.count = req.model.elements.count.div_ceil(2);
+        let k = element_kind(req.model.elements.kind).nodes() as f64;
+        coarser.push((Shape::of(&merged), k));
+    }
+    let sh = Shape::of(req);
+    let checks = 2.0;
+    let r = sh.n.min(4.0 * (wanted + 4.0));
+    let mut f = Flops {
+        dense: checks * 2.0 * sh.n * r * wanted,
+        solve: checks * 2.0 * sh.nnz_k * wanted,
+        ..Flops::default()
+    };
+    // One coarser model at a time is alive beside the run's matrices and the points' vectors:
+    // its `K_e`, `M`, `K_2` and `P^T`, `K(Omega)` and a shifted copy, its factor, and the
+    // right-hand sides and solutions; the run's `M Phi` at both check rates (measured on the
+    // paper's model at 2001 points: 263 MB peak with the estimate, 236 MB without).
+    let mut coarse_bytes: f64 = 0.0;
+    for (c, per_row) in coarser {
+        coarse_bytes =
+            coarse_bytes.max(F64 * (5.0 * c.nnz_k + c.nnz_l + per_row * sh.n + 3.0 * c.n * wanted));
+        f.factor += checks * c.factor_flops;
+        f.solve += checks * (wanted * c.solve_flops() + 4.0 * c.nnz_k * wanted);
+        f.dense += checks * 4.0 * c.n * wanted * wanted;
+        f.scalar += 3.0 * 2.0 * per_row * per_row * sh.nnz_k;
+    }
+    t.add("error estimate", f);
+    t.memory(z.matrices + sweep_vector_bytes(z) + coarse_bytes + checks * F64 * sh.n * wanted);
 }
 
 #[cfg(test)]
@@ -347,5 +438,19 @@ mod tests {
         assert!(more_modes.work_seconds > more_points.work_seconds);
         assert!(more_modes.memory_bytes > base.memory_bytes);
         assert_eq!(base.dofs, 5040);
+    }
+
+    #[test]
+    fn the_error_estimate_is_counted_and_can_be_turned_off() {
+        let mut req = paper_preset();
+        let on = estimate(&req);
+        assert!(on
+            .stages
+            .iter()
+            .any(|s| s.0 == "error estimate" && s.1 > 0.0));
+        req.output.error_estimate = false;
+        let off = estimate(&req);
+        assert!(off.work_seconds < on.work_seconds);
+        assert!(!off.stages.iter().any(|s| s.0 == "error estimate"));
     }
 }

@@ -2,8 +2,8 @@
 //! built from the values of this run.
 
 use super::plan::Plan;
-use super::result::{CriticalSpeeds, Stability};
-use super::run::{Basis, Critical, RESIDUAL_TOLERANCE};
+use super::result::{CriticalSpeeds, ErrorEstimateFacts, SpinPoint, Stability};
+use super::run::{Basis, Critical, Sweep, RESIDUAL_TOLERANCE};
 use crate::solver::{
     BeamModel, CentrifugalStatics, ElementKind, Prestress, SpinningSystem, TipBody,
     STABILITY_TOLERANCE,
@@ -193,6 +193,10 @@ impl fmt::Display for Note {
                     Prestress::Consistent =>
                         "consistent (static CUF solve of the centrifugal load, full-stress \
                          geometric stiffness)",
+                    Prestress::ConsistentRigidSection =>
+                        "consistent (static CUF solve of the centrifugal load, full-stress \
+                         geometric stiffness; the tip body's load through the rigid end \
+                         section, with the rigid-link term of its reactions)",
                 }
             ),
             Note::TipLoad {
@@ -293,6 +297,49 @@ pub(crate) fn notes(
     notes.into_iter().map(|n| n.to_string()).collect()
 }
 
+/// The error estimate's sentence: the largest estimate, its mode and spin rate, and what
+/// it rests on (docs/theory.md section 6.7).
+pub(crate) fn error_estimate(e: &ErrorEstimateFacts) -> String {
+    let mut from = Vec::new();
+    if let Some(order) = e.lower_order {
+        from.push(format!("Taylor order {order}"));
+    }
+    if let Some(elements) = e.coarser_elements {
+        from.push(format!("{elements} elements (neighbours merged)"));
+    }
+    let spins = e
+        .check_spins_rad_s
+        .iter()
+        .map(|s| format!("{s}"))
+        .collect::<Vec<_>>()
+        .join(" and ");
+    if e.largest_mode_index == 0 {
+        return format!(
+            "Error estimate: no reported mode has one (divergent modes only, or no coarser \
+             model: {}).",
+            if from.is_empty() {
+                "order 1 on one element".to_string()
+            } else {
+                from.join(", ")
+            }
+        );
+    }
+    format!(
+        "Error estimate (discretization only, not the modelling): the largest is {:.3} % \
+         ({:.2e} Hz) on mode {} ({}) at {} rad/s, from the coarser models {} solved at {} \
+         rad/s; each frequency's error_estimate says how stiff it is expected to be. It \
+         bounded the difference from converged models (N = 10, 80 elements) on the paper's \
+         configurations (docs/validation.md).",
+        100.0 * e.largest_relative,
+        e.largest_hz,
+        e.largest_mode_index,
+        e.largest_label,
+        e.largest_spin_rad_s,
+        from.join(" and "),
+        spins
+    )
+}
+
 /// The tip body's own centrifugal torsional stiffness about the boom axis, per `Omega^2`.
 #[derive(Debug)]
 struct TipTorsion {
@@ -342,6 +389,113 @@ fn divergence_cross_check(
         }
     }
     notes
+}
+
+/// The branch tracking's and the flutter refinement's notes (docs/validation.md, "Branch
+/// tracking"), after [`notes`].
+pub(crate) fn tracking_notes(sweep: &Sweep, critical: &Critical) -> Vec<String> {
+    use crate::solver::campbell::flutter::{solve_budget, FLUTTER_EDGE_TOLERANCE, NARROW_BAND_GAP};
+    use crate::solver::campbell::tracking::{BranchEnd, MAC_FLOOR};
+    let mut out = Vec::new();
+    let t = &sweep.tracking;
+    let breaks = t
+        .starts
+        .iter()
+        .filter(|e| **e == BranchEnd::MacFloor)
+        .count()
+        + t.ends.iter().filter(|e| **e == BranchEnd::MacFloor).count();
+    if breaks > 0 {
+        out.push(format!(
+            "Branch tracking: {breaks} branch start(s) or end(s) inside the sweep where no mode \
+             of the neighbouring spin point matches with MAC >= {MAC_FLOOR} (branches[].starts \
+             / ends = mac_floor): the modes change too much between the points to be followed \
+             there; a finer spin step resolves them."
+        ));
+    }
+    if critical.rejected_crossings > 0 {
+        out.push(format!(
+            "{} sign change(s) of a frequency-order curve with an engine-order line were not \
+             reported as crossings: they lie where a branch ends or starts (a join forced \
+             through would have made a crossing of two unrelated modes), or the mode was lost \
+             inside the bracket (MAC below {MAC_FLOOR}); critical_speeds.rejected_crossings.",
+            critical.rejected_crossings
+        ));
+    }
+    let f = &critical.flutter;
+    let flutter_ranges = critical
+        .unstable
+        .iter()
+        .filter(|r| r.verdict == crate::solver::qep::dense::Verdict::Flutter)
+        .count();
+    if flutter_ranges > 0 || f.probed > 0 {
+        let budget = if f.exhausted {
+            format!(
+                ", the budget of {} ran out: some edges are only the sweep points around them",
+                solve_budget(sweep.points.len())
+            )
+        } else {
+            String::new()
+        };
+        out.push(format!(
+            "Flutter: both partners of a pair +-s + i w are labelled flutter \
+             (spin_points[].modes[].flutter_partner_branch). {flutter_ranges} flutter \
+             range(s); their onset and end are bisected between sweep points on the reduced \
+             QEP's verdict to {FLUTTER_EDGE_TOLERANCE:.0e} of the rate (onset_rad_s, \
+             end_rad_s). Above the lowest divergence speed (below it K is positive definite \
+             and no flutter is possible), {} interval(s) where two branches come within {:.0} % \
+             of each other were probed for bands narrower than the step, {} found; {} reduced \
+             solves{budget}.",
+            f.probed,
+            100.0 * NARROW_BAND_GAP,
+            f.narrow_bands,
+            f.solves,
+        ));
+    }
+    out
+}
+
+/// `|d ln f / d ln s_part|` from which the result warns that a mode hinges on nearly
+/// cancelling parts of the spin-dependent stiffness: a 1 % error in one part then moves the
+/// frequency by 1 % or more, the accuracy the model holds otherwise (docs/validation.md).
+/// Without cancellation the figure stays near or below 1/2 (a mode dominated by one
+/// centrifugal part has `f ~ Omega`); the near-cancellation boxes of docs/validation.md reach
+/// several units.
+pub(crate) const SPIN_SENSITIVITY_WARNING: f64 = 1.0;
+
+/// The warning on the most sensitive mode of the sweep, if any mode is at or above
+/// [`SPIN_SENSITIVITY_WARNING`].
+pub(crate) fn spin_sensitivity(points: &[SpinPoint]) -> Option<String> {
+    let mut worst: Option<(f64, usize, &str, &super::result::SpinSensitivityResult)> = None;
+    let mut count = 0;
+    for p in points {
+        for m in &p.modes {
+            let Some(s) = &m.spin_stiffness_sensitivity else {
+                continue;
+            };
+            if s.largest_part_sensitivity.abs() >= SPIN_SENSITIVITY_WARNING {
+                count += 1;
+                if worst.is_none_or(|w| {
+                    s.largest_part_sensitivity.abs() > w.3.largest_part_sensitivity.abs()
+                }) {
+                    worst = Some((p.spin_rad_s, m.index, &m.class.label, s));
+                }
+            }
+        }
+    }
+    worst.map(|(spin, index, label, s)| {
+        format!(
+            "Sensitive frequencies: {count} reported mode(s) hinge on nearly cancelling parts of \
+             the spin-dependent stiffness (|d ln f / d ln s_part| >= {SPIN_SENSITIVITY_WARNING}). \
+             The largest: mode {index} at {spin} rad/s ({label}), whose {} stiffness is {:.2} \
+             times its net stiffness, so that a 1 % change of that part moves its frequency by \
+             {:.2} %. Small modelling differences in that part (how the tip load is introduced, \
+             the prestress model) move the answer by as much; see `spin_stiffness_sensitivity` \
+             per mode and docs/validation.md, \"Near-cancellation study\".",
+            s.largest_part.replace('_', " "),
+            s.largest_part_over_net_stiffness,
+            s.largest_part_sensitivity
+        )
+    })
 }
 
 #[cfg(test)]

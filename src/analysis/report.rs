@@ -1,6 +1,7 @@
 //! The result assembled from the driver's stages: solver values converted into the result
 //! schema (`From` conversions), then the notes.
 
+use super::accuracy::Accuracy;
 use super::notes;
 use super::plan::Plan;
 use super::result::*;
@@ -27,18 +28,28 @@ pub(crate) fn result(
     statics: &CentrifugalStatics,
     mode_shapes: Vec<ModeShapeSet>,
     timings: Timings,
+    accuracy: Option<&Accuracy>,
 ) -> AnalysisResult {
-    let spin_points: Vec<SpinPoint> = (0..sweep.points.len())
+    let mut spin_points: Vec<SpinPoint> = (0..sweep.points.len())
         .map(|p| spin_point(sweep, p))
         .collect();
+    if let Some(a) = accuracy {
+        a.annotate(&mut spin_points);
+    }
+    let error_estimate = accuracy.map(|a| a.facts(&spin_points));
     let branches = branches(sweep, &spin_points);
     let critical_speeds = critical_speeds(critical, sweep, &branches);
     let linearization = notes::linearization(sys.model, statics);
-    let notes = notes::notes(plan, sys, basis, critical, &critical_speeds, &linearization);
+    let mut notes = notes::notes(plan, sys, basis, critical, &critical_speeds, &linearization);
+    notes.extend(notes::tracking_notes(sweep, critical));
+    notes.extend(notes::spin_sensitivity(&spin_points));
+    notes.extend(error_estimate.as_ref().map(notes::error_estimate));
     let static_response = static_response(statics, linearization.is_some());
+    let mut model = model_facts(plan, sys, basis, sweep, timings);
+    model.error_estimate = error_estimate;
     AnalysisResult {
         solver_version: SOLVER_VERSION.to_string(),
-        model: model_facts(plan, sys, basis, sweep, timings),
+        model,
         spin_points,
         branches,
         critical_speeds,
@@ -93,6 +104,11 @@ fn model_facts(
             base_radius_ratio: r0 / model.spec.length_m,
             spin_axis: [axis.x, axis.y, axis.z],
             prestress: sys.setup.prestress.name().to_string(),
+            tip_load_introduction: sys
+                .setup
+                .tip
+                .and(sys.setup.prestress.tip_load_introduction())
+                .map(str::to_string),
             coriolis: plan.coriolis,
             reduced_basis_vectors: rb.len(),
             reduced_basis_anchors_rad_s: rb.anchors_rad_s.clone(),
@@ -116,6 +132,7 @@ fn model_facts(
             }
         ),
         timings_s: timings,
+        error_estimate: None,
     }
 }
 
@@ -167,6 +184,7 @@ impl From<&BeamModel> for ElementFacts {
             grading: match model.spec.grading {
                 Grading::Root => "root",
                 Grading::Uniform => "uniform",
+                Grading::Ends => "ends",
             }
             .to_string(),
             nodes: model.mesh.nodes(),
@@ -240,17 +258,48 @@ fn spin_point(sweep: &Sweep, p: usize) -> SpinPoint {
                 real_part_rad_s: m.lambda.re,
                 stability: point.verdicts[k].into(),
                 branch: sweep.branch[p][k],
+                flutter_partner_branch: point.partners[k].and_then(|j| {
+                    let n = point.modes.len();
+                    if j < n {
+                        Some(sweep.branch[p][j])
+                    } else {
+                        sweep.tracking.spare_branch[p].get(j - n).copied().flatten()
+                    }
+                }),
                 residual: point.residuals[k],
                 class: ModeClassResult::of(&sweep.classes[p][k], sweep.ordinals[p][k]),
+                spin_stiffness_sensitivity: sweep.sensitivities[p][k].map(|s| {
+                    SpinSensitivityResult {
+                        total: s.total,
+                        largest_part: s.largest_part.name().to_string(),
+                        largest_part_sensitivity: s.largest_part_sensitivity,
+                        largest_part_over_net_stiffness: s.largest_part_over_net,
+                    }
+                }),
+                error_estimate: None,
             })
             .collect(),
     }
 }
 
-/// Each branch through the sweep, labelled by the short label of its first mode.
+impl From<crate::solver::campbell::tracking::BranchEnd> for BranchEnd {
+    fn from(e: crate::solver::campbell::tracking::BranchEnd) -> Self {
+        use crate::solver::campbell::tracking::BranchEnd as E;
+        match e {
+            E::Sweep => BranchEnd::Sweep,
+            E::Window => BranchEnd::Window,
+            E::MacFloor => BranchEnd::MacFloor,
+        }
+    }
+}
+
+/// Each branch through the sweep, labelled by the short label of its first reported mode and
+/// of its mode at every point.
 fn branches(sweep: &Sweep, points: &[SpinPoint]) -> Vec<Branch> {
+    let t = &sweep.tracking;
     (0..sweep.min_mac.len())
         .map(|b| {
+            let (first, last) = (t.first_point[b], t.last_point[b]);
             let mut br = Branch {
                 id: b,
                 label: String::new(),
@@ -258,20 +307,33 @@ fn branches(sweep: &Sweep, points: &[SpinPoint]) -> Vec<Branch> {
                 real_part_rad_s: Vec::with_capacity(points.len()),
                 mode_index: Vec::with_capacity(points.len()),
                 min_mac: sweep.min_mac[b],
+                labels: Vec::with_capacity(points.len()),
+                join_mac: Vec::with_capacity(points.len()),
+                first_point: first,
+                last_point: last,
+                from_rad_s: points[first].spin_rad_s,
+                to_rad_s: points[last].spin_rad_s,
+                starts: t.starts[b].into(),
+                ends: t.ends[b].into(),
             };
             for (p, point) in points.iter().enumerate() {
                 if let Some(k) = point.modes.iter().position(|m| m.branch == b) {
                     let m = &point.modes[k];
+                    let short = sweep.classes[p][k].short_label(sweep.ordinals[p][k]);
                     if br.label.is_empty() {
-                        br.label = sweep.classes[p][k].short_label(sweep.ordinals[p][k]);
+                        br.label = short.clone();
                     }
+                    br.labels.push(short);
                     br.frequency_hz.push(m.frequency_hz);
                     br.real_part_rad_s.push(m.real_part_rad_s);
                     br.mode_index.push(m.index);
+                    br.join_mac.push(t.join_mac[p][k].unwrap_or(f64::NAN));
                 } else {
+                    br.labels.push(String::new());
                     br.frequency_hz.push(f64::NAN);
                     br.real_part_rad_s.push(f64::NAN);
                     br.mode_index.push(0);
+                    br.join_mac.push(f64::NAN);
                 }
             }
             br
@@ -308,13 +370,18 @@ fn critical_speeds(critical: &Critical, sweep: &Sweep, branches: &[Branch]) -> C
         instability_ranges: critical
             .unstable
             .iter()
-            .map(|&(b, v, first, last)| InstabilityRange {
-                kind: v.into(),
-                branch: b,
-                from_rad_s: sweep.points[first].spin_rad_s,
-                to_rad_s: sweep.points[last].spin_rad_s,
+            .map(|r| InstabilityRange {
+                kind: r.verdict.into(),
+                branch: r.branch,
+                from_rad_s: sweep.points[r.first].spin_rad_s,
+                to_rad_s: sweep.points[r.last].spin_rad_s,
+                partner_branch: r.partner,
+                onset_rad_s: r.onset_rad_s,
+                end_rad_s: r.end_rad_s,
+                between_sweep_points: r.between_points,
             })
             .collect(),
+        rejected_crossings: critical.rejected_crossings,
         divergent_modes_at_max_spin: critical.divergent_modes_at_max,
         searched_up_to_rad_s: critical.searched_up_to_rad_s,
     }

@@ -138,6 +138,11 @@ pub struct ModelInput {
     pub coriolis: bool,
     #[serde(default)]
     pub prestress: PrestressModel,
+    /// How the consistent prestress's static solve takes the tip body's load (ignored by the
+    /// analytic prestress and without a tip load; docs/validation.md, "Near-cancellation
+    /// study").
+    #[serde(default)]
+    pub tip_load_introduction: TipLoadIntroduction,
 }
 
 fn default_true() -> bool {
@@ -153,6 +158,7 @@ impl Default for ModelInput {
             eigen_solver: EigenSolverChoice::default(),
             coriolis: true,
             prestress: PrestressModel::default(),
+            tip_load_introduction: TipLoadIntroduction::default(),
         }
     }
 }
@@ -220,13 +226,19 @@ pub enum ElementKindInput {
     B4,
 }
 
-/// `root`: element ends at `L (e / n)^2`, short elements at the clamp; `uniform`: equal.
+/// `auto` (default): `ends` with a tip body, `root` without; `root`: element ends at
+/// `L (e / n)^2`, short elements at the clamp; `uniform`: equal; `ends`: short elements at
+/// both ends (`2 L (e / n)^2` up to the middle, mirrored): a tip body's rigid end section
+/// restrains warping as the clamp does (docs/validation.md, "Tip body: convergence with the
+/// mesh").
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum GradingInput {
     #[default]
+    Auto,
     Root,
     Uniform,
+    Ends,
 }
 
 /// `auto`: dense reference below a small size, sparse shift-invert Lanczos above it.
@@ -252,6 +264,10 @@ pub struct OutputInput {
     /// Mode-shape meshes in the result; absent: none (the service computes them on demand).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mode_shapes: Option<ModeShapeOutput>,
+    /// An error estimate per reported frequency from two coarser models (Taylor order N - 1,
+    /// half the elements) at the lowest and highest spin rate (docs/theory.md section 6.7).
+    #[serde(default = "default_true")]
+    pub error_estimate: bool,
 }
 
 fn default_engine_orders() -> Vec<u32> {
@@ -268,6 +284,7 @@ impl Default for OutputInput {
             modes: default_modes(),
             engine_orders: default_engine_orders(),
             mode_shapes: None,
+            error_estimate: true,
         }
     }
 }
@@ -282,6 +299,19 @@ pub enum PrestressModel {
     /// restores the half of the propeller moment that the analytic model drops.
     #[default]
     Consistent,
+}
+
+/// How the tip body's centrifugal load enters the consistent prestress's static solve
+/// (docs/theory.md sections 4.4 and 4.7).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum TipLoadIntroduction {
+    /// Beam-theory tractions on a free tip section (no boundary layer at the tip).
+    #[default]
+    FreeSectionTraction,
+    /// Through the rigid end section: its boundary-layer stress with the matching rigid-link
+    /// term of the fitting's reactions on the body's rotations.
+    RigidSection,
 }
 
 /// The rigid tip body: a homogeneous cuboid on a rigid end section (docs/theory.md section 5).
@@ -464,8 +494,9 @@ pub fn paper_preset() -> AnalysisRequest {
 }
 
 /// Whole numbers as JSON Schema reads them: `5` and `5.0` are the same integer (a fraction,
-/// a negative number or one beyond the type is an error naming what was found).
-mod whole {
+/// a negative number or one beyond the type is an error naming what was found). Also the
+/// trade study's whole numbers (`crate::trade::spec`).
+pub(crate) mod whole {
     use serde::de::{Deserializer, Error, Unexpected};
     use serde::Deserialize;
 

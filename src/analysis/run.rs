@@ -4,20 +4,26 @@
 //! `Plan` (the request in solver terms) -> [`build_model`] (`BeamModel`) ->
 //! [`spinning_system`] (`SpinningSystem`, with the prestress) -> [`reduced_basis`] (`Basis`) ->
 //! [`sweep`] (`Sweep`: points, branches, classes) -> [`critical_speeds`] (`Critical`) ->
+//! centrifugal statics -> the error estimate (`super::accuracy`, coarser models) ->
 //! [`mode_shapes`] -> [`super::report`] (the result).
 
+use super::accuracy::error_estimate;
 use super::plan::Plan;
 use super::report::{self, Timings};
 use super::request::{AnalysisRequest, ModeShapeOutput};
 use super::result::{AnalysisResult, ModeShapeSet};
 use super::shapes;
-use crate::solver::campbell::crossings::{engine_order_crossings, instability_ranges};
+use crate::solver::campbell::crossings::{
+    engine_order_crossings, instability_ranges, UnstableRange,
+};
 use crate::solver::campbell::divergence::{divergence_speeds, DivergenceSearch};
-use crate::solver::campbell::sweep::sweep_point;
-use crate::solver::campbell::tracking::track_branches;
+use crate::solver::campbell::flutter::{refine_flutter, FlutterRefinement};
+use crate::solver::campbell::sweep::{sweep_point, sweep_point_with_spare};
+use crate::solver::campbell::tracking::{track, Tracking};
 use crate::solver::campbell::{Crossing, Divergence, SweepPoint};
 use crate::solver::post::classify::{ordinals, RigidFields};
 use crate::solver::post::reduced_classifier::ReducedClassifier;
+use crate::solver::post::sensitivity::{ReducedSpinParts, SpinSensitivity};
 use crate::solver::qep::dense::Verdict;
 use crate::solver::{
     centrifugal_statics, BeamModel, Cancel, EigenError, ModeClass, ModelError, ReducedBasis,
@@ -37,6 +43,15 @@ const ENRICHMENT_ROUNDS: usize = 2;
 /// Undamped modes computed per anchor beyond the wanted ones, so that the Ritz values of the
 /// wanted ones converge.
 const SPARE_ANCHOR_MODES: usize = 4;
+
+/// Pairs solved per sweep point above the reported ones, as candidates for the branch
+/// tracking only (docs/validation.md, "Branch tracking"): a branch near the top of the window
+/// is matched against them rather than against a mode entering the window. They come from the
+/// same dense QEP (which returns all pairs of the basis), so they cost their MACs only. As many
+/// as the anchors' spare modes: those are in the basis at the anchors (their Ritz vectors are
+/// shapes of the model, good enough to be matched by MAC); pairs further up are combinations
+/// of Krylov vectors whose shapes are not converged.
+pub(crate) const SPARE_TRACKING_MODES: usize = SPARE_ANCHOR_MODES;
 
 /// How far a running analysis has got (reported after every spin point).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -159,14 +174,30 @@ fn run_stages(
     let plan = Plan::new(req, settings);
     let model = build_model(&plan)?;
     let t_basis = Instant::now();
-    let sys = spinning_system(&plan, &model)?;
+    let mut sys = spinning_system(&plan, &model)?;
     let mut basis = reduced_basis(&plan, &sys)?;
     let basis_seconds = t_basis.elapsed().as_secs_f64() - sys.prestress_seconds;
-    let sweep = sweep(&plan, &sys, &mut basis, on_progress)?;
-    let critical = critical_speeds(&plan, &sys, &basis, &sweep)?;
+    // The static response solves with the reduced basis' factor of `K_e`, which the sweep's
+    // enrichments reuse too; it is released before the critical speeds factor `K(Omega)`, so
+    // that no two factors are alive at once (the cost model's memory, `cost.rs`).
     let t_statics = Instant::now();
     let statics = centrifugal_statics(&sys, plan.max_rate(), plan.eigen.par)?;
     let statics_seconds = t_statics.elapsed().as_secs_f64();
+    let sweep = sweep(&plan, &sys, &mut basis, on_progress)?;
+    sys.release_stiffness_factor();
+    let critical = critical_speeds(&plan, &sys, &basis, &sweep)?;
+    let accuracy = if req.output.error_estimate {
+        match error_estimate(&plan, &sys, &basis) {
+            Ok(a) => Some(a),
+            Err(e @ RunError::Cancelled { .. }) => return Err(e),
+            // An estimate that cannot be made (a coarser model's factorization or dense solve
+            // failing) does not take the answer with it: the result then has no
+            // `error_estimate` (docs/theory.md section 6.7).
+            Err(_) => None,
+        }
+    } else {
+        None
+    };
     let shapes = mode_shapes(&plan, &sys, &basis, &sweep)?;
     let timings = Timings {
         section_integrals: model.timings.section_seconds,
@@ -177,10 +208,19 @@ fn run_stages(
         sweep: sweep.seconds,
         critical_speeds: critical.seconds,
         statics: statics_seconds,
+        error_estimate: accuracy.as_ref().map_or(0.0, |a| a.seconds),
         total: t0.elapsed().as_secs_f64(),
     };
     Ok(report::result(
-        &plan, &sys, &basis, &sweep, &critical, &statics, shapes, timings,
+        &plan,
+        &sys,
+        &basis,
+        &sweep,
+        &critical,
+        &statics,
+        shapes,
+        timings,
+        accuracy.as_ref(),
     ))
 }
 
@@ -284,9 +324,14 @@ pub(crate) struct Sweep {
     pub branch: Vec<Vec<usize>>,
     /// Smallest MAC along each branch.
     pub min_mac: Vec<f64>,
+    /// The whole tracking: spare modes' branches, join MACs, where branches start and end.
+    pub tracking: Tracking,
     /// `classes[p][k]` and its ordinal within its class at that point.
     pub classes: Vec<Vec<ModeClass>>,
     pub ordinals: Vec<Vec<usize>>,
+    /// `sensitivities[p][k]`: how much mode `k` of point `p` hinges on the spin-dependent
+    /// stiffness (`None` for a divergent or fluttering pair, and at rest).
+    pub sensitivities: Vec<Vec<Option<SpinSensitivity>>>,
     pub classifier: RigidFields,
     pub seconds: f64,
     pub classification_seconds: f64,
@@ -313,7 +358,9 @@ pub(crate) fn sweep(
             },
             e => e,
         };
-        let solve = |b: &Basis, at: f64| sweep_point(&b.rb, at, plan.coriolis, b.wanted);
+        let solve = |b: &Basis, at: f64| {
+            sweep_point_with_spare(&b.rb, at, plan.coriolis, b.wanted, SPARE_TRACKING_MODES)
+        };
         let mut point = solve(basis, spin).map_err(cancelled_at)?;
         // Every point is checked, not only the probes: above the tolerance its undamped modes
         // join the basis (while enrichments are left) and the points before are solved again,
@@ -343,7 +390,8 @@ pub(crate) fn sweep(
         .zip(&points)
         .map(|(&spin, p)| (worst_of(p), spin))
         .fold((0.0, plan.min_rate()), |a, b| if b.0 > a.0 { b } else { a });
-    let (branch, min_mac) = track_branches(&basis.rb, &points);
+    let tracking = track(&basis.rb, &points);
+    let (branch, min_mac) = (tracking.branch.clone(), tracking.min_mac.clone());
     let seconds = t0.elapsed().as_secs_f64();
 
     let t1 = Instant::now();
@@ -359,12 +407,32 @@ pub(crate) fn sweep(
         })
         .collect::<Result<Vec<Vec<ModeClass>>, EigenError>>()?;
     let ordinals = classes.iter().map(|c| ordinals(c)).collect();
+    let parts = ReducedSpinParts::for_basis(sys, &basis.rb, plan.eigen.par);
+    // A cancel check per point here too: six `r x r` forms per mode and point, 722 points x
+    // 60 modes at 224 vectors went 12.8 s without one (`examples/cost_calibration`, the
+    // largest work accepted).
+    let sensitivities = points
+        .iter()
+        .map(|p| {
+            crate::solver::cancel::checkpoint()?;
+            Ok(p.modes
+                .iter()
+                .zip(&p.verdicts)
+                .map(|(m, v)| {
+                    let stable = *v == Verdict::Stable;
+                    parts.sensitivity(&basis.rb, p.spin_rad_s, plan.coriolis, m, stable)
+                })
+                .collect())
+        })
+        .collect::<Result<Vec<_>, EigenError>>()?;
     Ok(Sweep {
         points,
         branch,
         min_mac,
+        tracking,
         classes,
         ordinals,
+        sensitivities,
         classifier: rigid,
         seconds,
         classification_seconds: t1.elapsed().as_secs_f64(),
@@ -376,8 +444,13 @@ pub(crate) fn sweep(
 pub(crate) struct Critical {
     pub divergences: Vec<(Divergence, ModeClass)>,
     pub crossings: Vec<Crossing>,
-    /// `(branch, verdict, first point, last point)`.
-    pub unstable: Vec<(usize, Verdict, usize, usize)>,
+    /// Sign changes not reported as crossings (across a break of the branch, or the mode lost
+    /// inside the bracket).
+    pub rejected_crossings: usize,
+    /// Divergent and flutter ranges (flutter edges bisected between sweep points).
+    pub unstable: Vec<UnstableRange>,
+    /// What the flutter refinement did.
+    pub flutter: FlutterRefinement,
     pub searched_up_to_rad_s: f64,
     /// Negative eigenvalues of `K` at `searched_up_to_rad_s` (inertia count).
     pub divergent_modes_at_max: usize,
@@ -399,6 +472,8 @@ pub(crate) fn critical_speeds(
         DivergenceSearch::default()
     };
     let divergent_modes_at_max = search.divergent_modes_at_max;
+    // Flutter needs an indefinite K(Omega): above the lowest divergence speed.
+    let indefinite_above_rad_s = search.speeds.first().map(|d| d.spin_rad_s);
     let divergences = search
         .speeds
         .into_iter()
@@ -410,16 +485,27 @@ pub(crate) fn critical_speeds(
     let crossings = engine_order_crossings(
         &basis.rb,
         &sweep.points,
-        &sweep.branch,
+        &sweep.tracking,
         plan.coriolis,
         &plan.req.output.engine_orders,
     );
     crate::solver::cancel::checkpoint()?;
-    let unstable = instability_ranges(&sweep.points, &sweep.branch);
+    let mut unstable = instability_ranges(&sweep.points, &sweep.tracking);
+    let flutter = refine_flutter(
+        &basis.rb,
+        plan.coriolis,
+        &sweep.points,
+        &sweep.tracking,
+        &mut unstable,
+        indefinite_above_rad_s,
+    );
+    crate::solver::cancel::checkpoint()?;
     Ok(Critical {
         divergences,
-        crossings,
+        crossings: crossings.found,
+        rejected_crossings: crossings.rejected,
         unstable,
+        flutter,
         searched_up_to_rad_s: max_rate,
         divergent_modes_at_max,
         seconds: t0.elapsed().as_secs_f64(),

@@ -18,7 +18,7 @@ pub fn apply(doc: &mut Value, limits: &Limits) {
             set_range(p, range);
         }
     }
-    let ints: [(&str, &str, u64, u64); 7] = [
+    let ints: [(&str, &str, u64, u64); 8] = [
         ("ExpansionInput", "order", 1, MAX_ORDER as u64),
         ("ElementsInput", "count", 1, limits.max_elements as u64),
         ("OutputInput", "modes", 1, limits.max_modes as u64),
@@ -36,6 +36,7 @@ pub fn apply(doc: &mut Value, limits: &Limits) {
             MAX_SECTION_POINTS as u64,
         ),
         ("OutputInput", "engine_orders", 1, MAX_ENGINE_ORDER as u64),
+        ("StudyOutputs", "modes", 1, limits.max_modes as u64),
     ];
     for (schema, property, lo, hi) in ints {
         if let Some(p) = property_mut(doc, schema, property) {
@@ -160,6 +161,37 @@ fn parameters(doc: &mut Value, limits: &Limits) {
         (
             "spin",
             json!({"type": "number", "format": "double", "minimum": 0.0, "maximum": crate::analysis::validate::MAX_SPIN_RAD_S}),
+        ),
+        // The study table's format (http/query.rs, StudyTableQuery).
+        ("format", json!({"type": "string", "enum": ["json", "csv"]})),
+        // The Campbell diagram's options (crate::export::campbell).
+        (
+            "spin_unit",
+            json!({"type": "string", "enum": ["rad_s", "rpm"]}),
+        ),
+        (
+            "frame",
+            json!({"type": "string", "enum": crate::export::campbell::FRAMES}),
+        ),
+        (
+            "f_min_hz",
+            json!({"type": "number", "format": "double", "minimum": 0.0}),
+        ),
+        (
+            "f_max_hz",
+            json!({"type": "number", "format": "double", "minimum": 0.0}),
+        ),
+        (
+            "modes",
+            json!({"type": "integer", "minimum": 1, "maximum": limits.max_modes}),
+        ),
+        (
+            "width",
+            json!({"type": "number", "minimum": crate::export::campbell::MIN_SIZE_PX, "maximum": crate::export::campbell::MAX_SIZE_PX}),
+        ),
+        (
+            "height",
+            json!({"type": "number", "minimum": crate::export::campbell::MIN_SIZE_PX, "maximum": crate::export::campbell::MAX_SIZE_PX}),
         ),
     ];
     let Some(paths) = doc.get_mut("paths").and_then(Value::as_object_mut) else {

@@ -20,8 +20,8 @@ pub fn small(steps: usize, to: f64) -> String {
     )
 }
 
-/// A mid-size job that runs for seconds (TE 3 on 10 B4, 900 DOFs, `steps` spin points,
-/// about 25 ms a point on the solver of this writing).
+/// A mid-size job (TE 3 on 10 B4, 900 DOFs, `steps` spin points; about 1 ms a point on the
+/// reduced-basis sweep, 2 s for 2001 points: too short to be caught mid-job reliably).
 pub fn medium(steps: usize) -> String {
     format!(
         r#"{{"model":{{"expansion":{{"order":3}},"elements":{{"count":10}}}},"spin":{{"from_rad_s":0,"to_rad_s":20,"steps":{steps}}},"output":{{"modes":5}}}}"#
@@ -83,7 +83,23 @@ impl TestDir {
 
 /// `boomcuf serve` on 127.0.0.1:0 (unless `args` has a `--bind`) with `data_dir`, a clean `BOOMCUF_*` environment plus `env`.
 pub fn serve_command(data_dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Command {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_boomcuf"));
+    serve_command_of(
+        Path::new(env!("CARGO_BIN_EXE_boomcuf")),
+        data_dir,
+        args,
+        env,
+    )
+}
+
+/// `serve_command` running the binary at `program` (a copy of the one under test, for a
+/// test that runs it as another user who may not reach the checkout's `target/`).
+pub fn serve_command_of(
+    program: &Path,
+    data_dir: &Path,
+    args: &[&str],
+    env: &[(&str, &str)],
+) -> Command {
+    let mut cmd = Command::new(program);
     for (k, _) in std::env::vars() {
         if k.starts_with("BOOMCUF_") {
             cmd.env_remove(k);

@@ -109,6 +109,70 @@ impl QueryParams for ModeShapeQuery {
     }
 }
 
+/// Query of `GET /v1/analyses/{id}/campbell.svg`.
+#[derive(Debug, Default, Deserialize, IntoParams)]
+#[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
+pub struct CampbellQuery {
+    /// Spin-rate unit of the abscissa: `rad_s` (default) or `rpm`.
+    pub spin_unit: Option<String>,
+    /// Frame of the frequencies: `rotating` (default; the only frame a result holds).
+    pub frame: Option<String>,
+    /// Lower end of the frequency axis [Hz], >= 0 (default 0).
+    pub f_min_hz: Option<f64>,
+    /// Upper end of the frequency axis [Hz], above `f_min_hz` (default: the highest
+    /// frequency drawn, rounded up).
+    pub f_max_hz: Option<f64>,
+    /// Only the branches that hold one of the `modes` lowest modes at some spin point,
+    /// 1..=the result's modes (default: every branch).
+    pub modes: Option<usize>,
+    /// Picture width [px], 240..=4000 (default 720).
+    pub width: Option<f64>,
+    /// Picture height [px], 240..=4000 (default 480).
+    pub height: Option<f64>,
+}
+
+impl QueryParams for CampbellQuery {
+    const NAMES: &'static [&'static str] = &[
+        "spin_unit",
+        "frame",
+        "f_min_hz",
+        "f_max_hz",
+        "modes",
+        "width",
+        "height",
+    ];
+    fn allowed(name: &str) -> &'static str {
+        match name {
+            "spin_unit" => "rad_s or rpm",
+            "frame" => "rotating",
+            "f_min_hz" | "f_max_hz" => "a frequency >= 0 Hz",
+            "modes" => "1..=the result's modes",
+            "width" | "height" => "240..=4000 px",
+            _ => "",
+        }
+    }
+}
+
+/// Query of `GET /v1/analyses/{id}/campbell.csv`.
+#[derive(Debug, Default, Deserialize, IntoParams)]
+#[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
+pub struct CampbellCsvQuery {
+    /// Frame of the frequencies: `rotating` (default; the only frame a result holds).
+    pub frame: Option<String>,
+    /// Only the branches that hold one of the `modes` lowest modes at some spin point,
+    /// 1..=the result's modes (default: every branch).
+    pub modes: Option<usize>,
+}
+
+impl QueryParams for CampbellCsvQuery {
+    const NAMES: &'static [&'static str] = &["frame", "modes"];
+    fn allowed(name: &str) -> &'static str {
+        CampbellQuery::allowed(name)
+    }
+}
+
 /// Query of `GET /v1/analyses`.
 #[derive(Debug, Default, Deserialize, IntoParams)]
 #[serde(deny_unknown_fields)]
@@ -184,6 +248,52 @@ impl ListQuery {
                     })
             })
             .transpose()
+    }
+}
+
+/// Query of `GET /v1/studies/{id}/table`.
+#[derive(Debug, Default, Deserialize, IntoParams)]
+#[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
+pub struct StudyTableQuery {
+    /// `json` or `csv`. Default: `csv` when `Accept` names `text/csv`, else `json`.
+    pub format: Option<String>,
+}
+
+impl QueryParams for StudyTableQuery {
+    const NAMES: &'static [&'static str] = &["format"];
+    fn allowed(name: &str) -> &'static str {
+        match name {
+            "format" => "json, csv",
+            _ => "",
+        }
+    }
+}
+
+impl StudyTableQuery {
+    /// CSV rather than JSON: `format`, else the `Accept` header.
+    pub fn csv(&self, headers: &axum::http::HeaderMap) -> Result<bool, ApiError> {
+        match self.format.as_deref().map(str::trim) {
+            Some("csv") => Ok(true),
+            Some("json") => Ok(false),
+            Some(other) => Err(ApiError::bad_parameter(
+                "query",
+                "format",
+                format!("`{other}` is not a format (allowed: json, csv)"),
+            )),
+            None => Ok(headers
+                .get_all(axum::http::header::ACCEPT)
+                .iter()
+                .filter_map(|v| v.to_str().ok())
+                .flat_map(|v| v.split(','))
+                .any(|t| {
+                    t.split(';')
+                        .next()
+                        .unwrap_or("")
+                        .trim()
+                        .eq_ignore_ascii_case("text/csv")
+                })),
+        }
     }
 }
 

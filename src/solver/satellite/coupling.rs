@@ -14,7 +14,9 @@
 //!   stiffness applied to a rigid rotation is the consistent load of the *rotated* prestress
 //!   load (derived from the discrete equilibrium in docs/satellite.md section 3.2); the tip
 //!   load's moment enters with half weight, the symmetric part of its section distribution is
-//!   neglected (section scale).
+//!   neglected (section scale); with the load through the rigid end section
+//!   (`Prestress::ConsistentRigidSection`) that part cancels the rigid-link term's coupling
+//!   exactly (docs/satellite.md section 3.2).
 
 use super::hub::MassProperties;
 use crate::solver::discretization::model::BeamModel;
@@ -186,8 +188,13 @@ impl BoomCoupling {
                 add(&mut ck, &parts.k2);
                 if k >= 3 {
                     let v = Vector3::ith(k - 3, 1.0);
+                    // Through the rigid end section the tip term is exact: the fitting's
+                    // reactions `R` give `th^T (tr(Q) I - Q) v`, `Q = sum R (x) p`; its skew
+                    // part is the `v x M / 2` below, its symmetric part `-B v` cancels the
+                    // rigid-link term `B` (on the masters' rotations, a function of the
+                    // section's absolute rotation) applied to the tip's rigid motion, `+B v`.
                     let (force, moment) = match setup.prestress {
-                        Prestress::Consistent => (
+                        Prestress::Consistent | Prestress::ConsistentRigidSection => (
                             parts.load.fixed_rows::<3>(0).into_owned(),
                             parts.load.fixed_rows::<3>(3).into_owned() * 0.5,
                         ),

@@ -5,6 +5,7 @@
 //! Invariant: depends on [`crate::solver::discretization`] and [`crate::solver::linalg`];
 //! knows nothing of eigenproblems beyond the undamped solve at one spin rate.
 
+pub(crate) mod coarse;
 pub(crate) mod condense;
 pub(crate) mod prestress;
 pub(crate) mod rigid_body;
@@ -14,4 +15,4 @@ pub(crate) mod system;
 pub use prestress::{analytic_geometric, analytic_stress_geometric};
 pub use rigid_body::TipBody;
 pub use statics::{centrifugal_statics, CentrifugalStatics};
-pub use system::{Hub, Prestress, SpinSetup, SpinningSystem};
+pub use system::{Hub, Prestress, SpinSetup, SpinStiffnessPart, SpinningSystem};
