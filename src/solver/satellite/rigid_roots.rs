@@ -226,8 +226,54 @@ pub fn general_roots(k: &Mat<f64>, c: &Mat<f64>, m: &Mat<f64>) -> Result<Vec<c64
         (false, true) => -mk[(i - n, j)],
         (false, false) => -mc[(i - n, j - n)],
     });
+    // Balanced first (a diagonal similarity, eigenvalues unchanged): after the merge of main
+    // faer's multishift QR looped without end (aggressive early deflation, `schur_swap`) on
+    // the CubeSat's unbalanced damped state matrix.
+    let a = balanced(a);
     let evd = a.eigen().map_err(|_| EigenError::Dense)?;
     Ok((0..2 * n).map(|i| evd.S().column_vector()[i]).collect())
+}
+
+/// `D^-1 A D` with `D` diagonal powers of two making each row and column of comparable norm
+/// (Parlett and Reinsch's balancing, as LAPACK's `gebal` without permutations).
+fn balanced(mut a: Mat<f64>) -> Mat<f64> {
+    let n = a.nrows();
+    let mut converged = false;
+    while !converged {
+        converged = true;
+        for i in 0..n {
+            let (mut c, mut r) = (0.0, 0.0);
+            for j in 0..n {
+                if j != i {
+                    c += a[(j, i)].abs();
+                    r += a[(i, j)].abs();
+                }
+            }
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let (mut f, s) = (1.0, c + r);
+            let (mut cc, mut rr) = (c, r);
+            while cc < rr / 2.0 {
+                cc *= 2.0;
+                rr /= 2.0;
+                f *= 2.0;
+            }
+            while cc >= rr * 2.0 {
+                cc /= 2.0;
+                rr *= 2.0;
+                f /= 2.0;
+            }
+            if cc + rr < 0.95 * s {
+                converged = false;
+                for j in 0..n {
+                    a[(i, j)] /= f;
+                    a[(j, i)] *= f;
+                }
+            }
+        }
+    }
+    a
 }
 
 /// The spin-stability verdicts at one spin rate.
