@@ -403,7 +403,7 @@ pub(crate) fn sweep(
         .iter()
         .map(|p| {
             crate::solver::cancel::checkpoint()?;
-            Ok(p.modes.iter().map(|m| reduced.classify_mode(m)).collect())
+            Ok(reduced.classify_modes(&p.modes))
         })
         .collect::<Result<Vec<Vec<ModeClass>>, EigenError>>()?;
     let ordinals = classes.iter().map(|c| ordinals(c)).collect();

@@ -635,8 +635,14 @@ mod tests {
         let reduced = ReducedClassifier::for_basis(&sys, &rb, &rigid).expect("classifier");
         let (modes, _) = rb.solve(0.0, false).expect("modes");
         let mut torsion_seen = false;
-        for mode in modes.iter().take(6) {
+        let batch = reduced.classify_modes(&modes[..6]);
+        for (mode, batched) in modes.iter().take(6).zip(&batch) {
             let a = reduced.classify_mode(mode);
+            // The batched forms are the per-mode ones up to the order of the sums.
+            assert_eq!(a.dominant, batched.dominant);
+            for ((_, x), (_, y)) in a.shares.iter().zip(batched.shares.iter()) {
+                assert!((x - y).abs() < 1e-12, "batched {y} vs {x}");
+            }
             let (re, im) = rb.lift(&mode.vector);
             let scale = re.iter().chain(&im).fold(0.0f64, |s, v| s.max(v.abs()));
             let v: Vec<f64> = if re.iter().any(|x| x.abs() > 1e-6 * scale) {

@@ -13,7 +13,8 @@ use crate::solver::linalg::pencil::EigenError;
 use crate::solver::qep::dense::QepMode;
 use crate::solver::qep::reduced::ReducedBasis;
 use crate::solver::spinning::system::SpinningSystem;
-use faer::c64;
+use faer::linalg::matmul::matmul;
+use faer::{c64, Accum, Mat, MatRef, Par};
 
 /// Precomputed quadratic forms of the class energies in reduced coordinates.
 pub struct ReducedClassifier {
@@ -87,7 +88,13 @@ impl ReducedClassifier {
             s
         };
         let energy = ClassEnergies(std::array::from_fn(|k| form(&self.forms[k])));
-        ModeClass::from_energies(&energy, form(&self.total), |field| {
+        self.with_energies(y, &energy, form(&self.total))
+    }
+
+    /// The class of `V y` from its class energies and total.
+    fn with_energies(&self, y: &[(f64, f64)], energy: &ClassEnergies, total: f64) -> ModeClass {
+        let r = self.r;
+        ModeClass::from_energies(energy, total, |field| {
             let f = field as usize;
             let signal: Vec<f64> = self
                 .amps
@@ -142,9 +149,65 @@ impl ReducedClassifier {
     }
 
     /// Class of a reduced QEP mode (turned in phase first, so that the real part carries the
-    /// mode's shape, which the node count reads).
+    /// mode's shape, which the node count reads); the sweep classifies a point's modes
+    /// together ([`ReducedClassifier::classify_modes`]), this one checks it.
+    #[cfg(test)]
     pub fn classify_mode(&self, mode: &QepMode) -> ModeClass {
         self.classify(&phase_normalized(&mode.vector))
+    }
+
+    /// [`ReducedClassifier::classify_mode`] of every mode of a point: each form applied to
+    /// all the modes' coefficients at once (one dense product per form instead of a
+    /// matrix-vector loop per mode and form, which was 8 % of the paper study's CPU). The
+    /// same energies up to the order of the sums (round-off).
+    pub fn classify_modes(&self, modes: &[QepMode]) -> Vec<ModeClass> {
+        let (r, m) = (self.r, modes.len());
+        let ys: Vec<Vec<(f64, f64)>> = modes
+            .iter()
+            .map(|mode| phase_normalized(&mode.vector))
+            .collect();
+        if m == 0 || ys.iter().any(|y| y.len() != r) {
+            return ys.iter().map(|y| self.classify(y)).collect();
+        }
+        // Real parts in columns 0..m, imaginary parts in m..2m.
+        let y = Mat::<f64>::from_fn(
+            r,
+            2 * m,
+            |i, c| {
+                if c < m {
+                    ys[c][i].0
+                } else {
+                    ys[c - m][i].1
+                }
+            },
+        );
+        let mut qy = Mat::<f64>::zeros(r, 2 * m);
+        let mut forms = |q: &[f64]| -> Vec<f64> {
+            matmul(
+                qy.as_mut(),
+                Accum::Replace,
+                MatRef::from_row_major_slice(q, r, r),
+                y.as_ref(),
+                1.0,
+                Par::Seq,
+            );
+            (0..m)
+                .map(|k| {
+                    (0..r)
+                        .map(|i| y[(i, k)] * qy[(i, k)] + y[(i, m + k)] * qy[(i, m + k)])
+                        .sum()
+                })
+                .collect()
+        };
+        let per_class: Vec<Vec<f64>> = self.forms.iter().map(|q| forms(q)).collect();
+        let totals = forms(&self.total);
+        ys.iter()
+            .enumerate()
+            .map(|(k, yk)| {
+                let energy = ClassEnergies(std::array::from_fn(|c| per_class[c][k]));
+                self.with_energies(yk, &energy, totals[k])
+            })
+            .collect()
     }
 }
 
