@@ -71,8 +71,10 @@ impl ReducedClassifier {
         })
     }
 
-    /// Class of the mode `V y` (complex coefficients as `(re, im)` pairs).
-    pub fn classify(&self, y: &[(f64, f64)]) -> ModeClass {
+    /// Class of the mode `V y` (complex coefficients as `(re, im)` pairs), one form at a
+    /// time: the reference [`ReducedClassifier::classify_modes`] is checked against.
+    #[cfg(test)]
+    fn classify(&self, y: &[(f64, f64)]) -> ModeClass {
         let r = self.r;
         let form = |q: &[f64]| -> f64 {
             let mut s = 0.0;
@@ -166,8 +168,8 @@ impl ReducedClassifier {
             .iter()
             .map(|mode| phase_normalized(&mode.vector))
             .collect();
-        if m == 0 || ys.iter().any(|y| y.len() != r) {
-            return ys.iter().map(|y| self.classify(y)).collect();
+        if m == 0 {
+            return Vec::new();
         }
         // Real parts in columns 0..m, imaginary parts in m..2m.
         let y = Mat::<f64>::from_fn(
