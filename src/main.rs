@@ -1,7 +1,7 @@
 //! `boomcuf`: command line for the CUF boom solver.
 
 use boomcuf::analysis::request::{SpinInput, TipLoadInput, TipSizeInput};
-use boomcuf::analysis::{self, paper_preset, parse_request, validate, Limits};
+use boomcuf::analysis::{self, parse_request, validate, Limits};
 use clap::{Parser, Subcommand};
 use std::io::Read;
 use std::process::ExitCode;
@@ -160,6 +160,32 @@ struct WhatIf {
     /// Spin rates [rad/s]: `FROM:TO:STEPS` (STEPS points, both ends included) or a list `a,b,c`.
     #[arg(long, value_name = "FROM:TO:STEPS|LIST", value_parser = parse_spin)]
     spin: Option<SpinInput>,
+    /// Satellite presets: the hub's mass [kg].
+    #[arg(long, value_name = "KG")]
+    hub_mass_kg: Option<f64>,
+    /// Satellite presets: the hub's inertia about its centre of mass [kg m^2], principal
+    /// moments along the satellite axes `Ixx,Iyy,Izz`.
+    #[arg(long, value_name = "IXX,IYY,IZZ", value_parser = parse_inertia)]
+    hub_inertia_kg_m2: Option<[f64; 3]>,
+    /// Satellite presets: the number of equal booms (at equal angles about the spin axis).
+    #[arg(long, value_name = "N")]
+    booms: Option<usize>,
+    /// Satellite presets: `free` (the hub's rigid DOFs join the model) or `prescribed`.
+    #[arg(long, value_name = "MODEL", value_parser = parse_spin_model)]
+    spin_model: Option<analysis::request::SpinModelInput>,
+}
+
+fn parse_inertia(s: &str) -> Result<[f64; 3], String> {
+    let v = parse_list(s)?;
+    <[f64; 3]>::try_from(v).map_err(|_| format!("`{s}`: expected three numbers IXX,IYY,IZZ"))
+}
+
+fn parse_spin_model(s: &str) -> Result<analysis::request::SpinModelInput, String> {
+    match s {
+        "free" => Ok(analysis::request::SpinModelInput::Free),
+        "prescribed" => Ok(analysis::request::SpinModelInput::Prescribed),
+        _ => Err(format!("`{s}`: expected `free` or `prescribed`")),
+    }
 }
 
 fn parse_triple(s: &str) -> Result<[f64; 3], String> {
@@ -212,7 +238,7 @@ impl WhatIf {
     /// The overrides on a preset. `--tip-mass-ratio 0` removes the tip load whatever
     /// `--tip-size` says (a sweep over the ratio starts at the bare boom, never at a silent
     /// ratio of 1); `--tip-size` alone sizes the preset's tip load, or adds one of ratio 1.
-    fn apply(&self, request: &mut analysis::AnalysisRequest) {
+    fn apply(&self, request: &mut analysis::AnalysisRequest) -> Result<(), String> {
         if let Some([l, w, h]) = self.tip_size {
             let tip = request.tip_load.get_or_insert_with(TipLoadInput::default);
             tip.size = TipSizeInput {
@@ -237,6 +263,36 @@ impl WhatIf {
         if let Some(spin) = &self.spin {
             request.spin = spin.clone();
         }
+        let satellite_asked = self.hub_mass_kg.is_some()
+            || self.hub_inertia_kg_m2.is_some()
+            || self.booms.is_some()
+            || self.spin_model.is_some();
+        if !satellite_asked {
+            return Ok(());
+        }
+        let Some(sat) = request.satellite.as_mut() else {
+            return Err(
+                "--hub-mass-kg, --hub-inertia-kg-m2, --booms and --spin-model need a \
+                        preset with a satellite (cubesat)"
+                    .to_string(),
+            );
+        };
+        if let Some(m) = self.hub_mass_kg {
+            sat.hub.mass_kg = m;
+        }
+        if let Some([a, b, c]) = self.hub_inertia_kg_m2 {
+            sat.hub.inertia_kg_m2 = [[a, 0.0, 0.0], [0.0, b, 0.0], [0.0, 0.0, c]];
+        }
+        if let Some(model) = self.spin_model {
+            sat.spin = model;
+        }
+        if let Some(n) = self.booms {
+            let Some(pattern) = sat.boom_pattern.as_mut() else {
+                return Err("--booms needs a preset whose booms are a pattern".to_string());
+            };
+            pattern.count = n;
+        }
+        Ok(())
     }
 }
 
@@ -354,11 +410,15 @@ fn openapi(out: Option<std::path::PathBuf>, check: Option<std::path::PathBuf>) -
 }
 
 fn preset_request(name: &str) -> Option<analysis::AnalysisRequest> {
-    (name == "paper").then(paper_preset)
+    analysis::preset(name)
 }
 
 fn unknown_preset(name: &str) -> ExitCode {
-    eprintln!("boomcuf: unknown preset `{name}` (available: paper)");
+    let names: Vec<&str> = analysis::presets().iter().map(|(n, _, _)| *n).collect();
+    eprintln!(
+        "boomcuf: unknown preset `{name}` (available: {})",
+        names.join(", ")
+    );
     ExitCode::from(2)
 }
 
@@ -366,7 +426,10 @@ fn preset(name: &str, what_if: &WhatIf) -> ExitCode {
     let Some(mut request) = preset_request(name) else {
         return unknown_preset(name);
     };
-    what_if.apply(&mut request);
+    if let Err(e) = what_if.apply(&mut request) {
+        eprintln!("boomcuf: invalid override: {e}");
+        return ExitCode::from(2);
+    }
     if let Err(errors) = validate(&request, &Limits::default()) {
         for e in errors {
             eprintln!("boomcuf: invalid override: {e}");

@@ -194,3 +194,79 @@ fn readme_lists_every_serve_flag() {
         "README configuration table lacks {missing:?}"
     );
 }
+
+/// `boomcuf preset cubesat | boomcuf analyze -` (issue 9's must-show, shortened to three spin
+/// rates by the what-if): the satellite section with its nutation and verdict; the what-if
+/// overrides of the hub and the boom count; satellite overrides on a preset without one
+/// refused with exit status 2.
+#[test]
+fn cubesat_preset_pipes_into_analyze_with_its_what_ifs() {
+    let out = boomcuf()
+        .args(["preset", "cubesat", "--spin", "0,10,20"])
+        .output()
+        .expect("run preset");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let request = String::from_utf8(out.stdout).expect("utf-8");
+    let out = analyze_stdin(&request);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let result: serde_json::Value = serde_json::from_slice(&out.stdout).expect("result JSON");
+    let sat = &result["satellite"];
+    assert_eq!(sat["spin"], "free");
+    assert_eq!(sat["booms"], 2);
+    assert_eq!(sat["stability"]["verdict"], "stable");
+    assert_eq!(sat["stability"]["rule"], "energy_sink");
+    let nutation = sat["spin_points"][1]["nutation"]["frequency_hz"]
+        .as_f64()
+        .expect("nutation at 10 rad/s");
+    // The rigid CubeSat's 1.4204 Hz, moved 0.09 % by the booms (tests/validation_satellite_request.rs).
+    assert!((nutation - 1.4204).abs() < 0.005, "nutation {nutation} Hz");
+    assert_eq!(result["spin_points"].as_array().map(Vec::len), Some(3));
+
+    let out = boomcuf()
+        .args([
+            "preset",
+            "cubesat",
+            "--booms",
+            "4",
+            "--hub-mass-kg",
+            "6",
+            "--hub-inertia-kg-m2",
+            "0.06,0.06,0.01",
+            "--spin-model",
+            "prescribed",
+        ])
+        .output()
+        .expect("run preset");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let what_if: serde_json::Value = serde_json::from_slice(&out.stdout).expect("preset JSON");
+    let s = &what_if["satellite"];
+    assert_eq!(s["boom_pattern"]["count"], 4);
+    assert_eq!(s["hub"]["mass_kg"], 6.0);
+    assert_eq!(s["hub"]["inertia_kg_m2"][2][2], 0.01);
+    assert_eq!(s["spin"], "prescribed");
+
+    let out = boomcuf()
+        .args(["preset", "paper", "--booms", "4"])
+        .output()
+        .expect("run preset");
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("cubesat"));
+    let out = boomcuf()
+        .args(["preset", "cubesat", "--hub-mass-kg=-1"])
+        .output()
+        .expect("run preset");
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("/satellite/hub/mass_kg"));
+}

@@ -211,6 +211,9 @@ pub fn estimate(req: &AnalysisRequest) -> Cost {
     if req.output.error_estimate {
         error_estimate(&mut t, req, &sizes);
     }
+    if req.satellite.is_some() {
+        satellite(&mut t, req, matrices);
+    }
     let mut stages = t.stages;
     stages.sort_by(|a, b| b.1.total_cmp(&a.1));
     Cost {
@@ -347,6 +350,71 @@ fn after_basis(t: &mut Tally, req: &AnalysisRequest, sh: &Shape, z: &Sizes) {
         );
         t.memory(matrices + sweep_vectors + F64 * (mesh * sh.m + spins * wanted * mesh * 12.0));
     }
+}
+
+/// Flops of one damped general eigen-solve (the energy-sink verdict's companion matrix of
+/// size `2 d`: balancing, Hessenberg reduction and multishift QR, eigenvalues only) per
+/// `(2 d)^3`.
+const GENERAL_EIGEN_FLOPS_PER_CUBE: f64 = 25.0;
+/// Root-coupling columns per component: six per matrix (`M`, `K_2`, `G_1`), whose static
+/// responses join each boom's basis.
+const ROOT_COUPLINGS: f64 = 18.0;
+
+/// The satellite stage (`analysis::satellite`): each distinct boom's clamped system and
+/// component basis (as the run's own basis, plus the static responses to its root couplings),
+/// then per spin point the dense QEP of the coupled model and, with damping, the damped
+/// general eigen-solve of the energy-sink verdict.
+fn satellite(t: &mut Tally, req: &AnalysisRequest, matrices: f64) {
+    let Some(sat) = &req.satellite else {
+        return;
+    };
+    let booms = super::satellite::booms(req, sat);
+    let mut distinct: Vec<&AnalysisRequest> = Vec::new();
+    for b in &booms {
+        if !distinct.contains(&&b.request) {
+            distinct.push(&b.request);
+        }
+    }
+    let mut build = Flops::default();
+    let mut coordinates = 2.0;
+    let mut peak: f64 = 0.0;
+    for d in &distinct {
+        let sh = Shape::of(d);
+        let wanted = (d.output.modes as f64).min(sh.n);
+        let per_anchor = (wanted + 4.0).min(sh.n);
+        let r = (per_anchor * 3.5 + ROOT_COUPLINGS).min(sh.n);
+        let nev = (wanted + (wanted / 2.0).max(4.0)).min(sh.n);
+        build.factor += 3.0 * sh.factor_flops;
+        build.solve += (8.0 * nev + per_anchor * 2.5 + ROOT_COUPLINGS) * sh.solve_flops()
+            + 2.0 * r * sh.nnz_l
+            + 8.0 * r * sh.nnz_k;
+        build.dense += 2.0 * sh.n * (4.0 * nev).powi(2) + 2.0 * sh.n * (4.0 * r).powi(2);
+        build.scalar +=
+            216.0 * sh.m * sh.m * sh.points + sh.elements * (3.0 * sh.k * sh.m).powi(2) * 8.0;
+        peak = peak.max(
+            BASE_MEMORY_BYTES + MATRIX_COPIES * F64 * sh.nnz_k + BASIS_COPIES * F64 * r * sh.n,
+        );
+        let count = booms.iter().filter(|b| &&b.request == d).count() as f64;
+        coordinates += count * r;
+    }
+    t.add("satellite components", build);
+    let points = req.spin.rates().len() as f64;
+    let state = 2.0 * coordinates;
+    let damped = if sat.damping.is_some() {
+        GENERAL_EIGEN_FLOPS_PER_CUBE * state.powi(3)
+    } else {
+        0.0
+    };
+    t.add(
+        "satellite sweep",
+        Flops {
+            dense: points * (QEP_FLOPS_PER_CUBE * state.powi(3) + damped),
+            ..Flops::default()
+        },
+    );
+    // The components' matrices (six `r x r` each) and the coupled model's dense matrices and
+    // companion forms (about twelve of `(2 d)^2`) beside the run's own, then released.
+    t.memory(matrices + peak + 12.0 * F64 * state * state);
 }
 
 /// Modes tracked per point: the reported ones and the spares.

@@ -10,6 +10,7 @@ pub mod cost;
 mod notes;
 mod plan;
 mod report;
+mod satellite;
 mod shapes;
 
 pub mod inspect;
@@ -18,7 +19,7 @@ pub mod result;
 pub mod run;
 pub mod validate;
 
-pub use request::{paper_preset, AnalysisRequest};
+pub use request::{cubesat_preset, paper_preset, preset, presets, AnalysisRequest};
 pub use result::{AnalysisResult, Stability};
 pub use run::{
     mode_shapes_at, run, run_with, Control, Progress, RunError, RunSettings, SOLVER_VERSION,

@@ -56,6 +56,7 @@ pub(crate) fn result(
         static_response: Some(static_response),
         mode_shapes,
         notes,
+        satellite: None,
     }
 }
 

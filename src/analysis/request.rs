@@ -24,6 +24,11 @@ pub struct AnalysisRequest {
     pub model: ModelInput,
     #[serde(default)]
     pub output: OutputInput,
+    /// The satellite carrying the boom: a rigid hub of finite mass and inertia, one or more
+    /// booms on it, the spin prescribed or free (docs/satellite.md). Absent: the boom is
+    /// clamped to a hub of infinite inertia turning at the prescribed rate (`hub`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub satellite: Option<SatelliteInput>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
@@ -490,6 +495,208 @@ pub fn paper_preset() -> AnalysisRequest {
         },
         model: ModelInput::default(),
         output: OutputInput::default(),
+        satellite: None,
+    }
+}
+
+/// The satellite carrying the booms (docs/satellite.md): a rigid hub, one or more booms on it,
+/// the spin axis, and whether the hub's rotation is imposed or free. Positions and
+/// directions are in the satellite's own frame [m]; booms must be perpendicular to the spin
+/// axis, and the spin axis a principal axis of the whole undeformed satellite.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SatelliteInput {
+    /// `free` (default): the hub's six rigid degrees of freedom join the model; `prescribed`:
+    /// the hub's rotation is imposed and every boom is clamped to it.
+    #[serde(default)]
+    pub spin: SpinModelInput,
+    pub hub: HubBodyInput,
+    /// Spin axis in the satellite frame (normalized). Default `z`.
+    #[serde(default = "default_satellite_axis")]
+    pub spin_axis: [f64; 3],
+    /// The booms one by one. Give either `booms` or `boom_pattern`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub booms: Option<Vec<SatelliteBoomInput>>,
+    /// `count` equal booms (the request's `boom`, `material`, `tip_load`, `model`) at equal
+    /// angles about the spin axis. Give either `booms` or `boom_pattern`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub boom_pattern: Option<BoomPatternInput>,
+    /// Structural damping of the booms' motion relative to their roots, for the energy-sink
+    /// verdict of the nutation (absent: the undamped verdict only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping: Option<DampingInput>,
+}
+
+fn default_satellite_axis() -> [f64; 3] {
+    [0.0, 0.0, 1.0]
+}
+
+/// Whether the hub's rotation is imposed or free.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum SpinModelInput {
+    /// The hub's rotation is imposed (a hub of infinite inertia): the booms are clamped.
+    Prescribed,
+    /// The hub is a free rigid body in steady spin.
+    #[default]
+    Free,
+}
+
+/// The rigid hub: mass, centre of mass and inertia tensor about it (satellite axes).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct HubBodyInput {
+    /// Mass of the hub [kg].
+    pub mass_kg: f64,
+    /// The hub's centre of mass in the satellite frame [m].
+    #[serde(default)]
+    pub centre_of_mass_m: [f64; 3],
+    /// Inertia tensor about the hub's centre of mass, satellite axes, row by row [kg m^2]:
+    /// symmetric, positive definite, principal moments satisfying the triangle inequality.
+    pub inertia_kg_m2: [[f64; 3]; 3],
+}
+
+/// One boom on the hub. Every field but the mount defaults to the request's own (`boom`,
+/// `material`, `tip_load`, `model.expansion`, `model.elements`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SatelliteBoomInput {
+    /// Centroid of the root section in the satellite frame [m].
+    pub root_m: [f64; 3],
+    /// Direction of the boom from its root (normalized), perpendicular to the spin axis and
+    /// pointing away from it. The boom's section `x` is the spin axis (as the request's
+    /// default `hub.spin_axis`), turned by the section's `rotation_rad`.
+    pub direction: [f64; 3],
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub boom: Option<BoomInput>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub material: Option<MaterialInput>,
+    /// This boom's tip body; absent: the request's `tip_load`; `null`: none.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "explicit_null::option"
+    )]
+    #[schema(value_type = Option<TipLoadInput>, nullable)]
+    pub tip_load: Option<Option<TipLoadInput>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub expansion: Option<ExpansionInput>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub elements: Option<ElementsInput>,
+}
+
+/// `count` equal booms at equal angles about the spin axis, roots at `radius_m` from the
+/// satellite frame's origin, the first along `first_direction`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct BoomPatternInput {
+    /// Number of booms.
+    #[serde(deserialize_with = "whole::number")]
+    pub count: usize,
+    /// Distance of each root-section centroid from the origin [m].
+    pub radius_m: f64,
+    /// Direction of the first boom (normalized; perpendicular to the spin axis). Absent: the
+    /// satellite axis (x, y or z) least aligned with the spin axis, made perpendicular to it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub first_direction: Option<[f64; 3]>,
+}
+
+/// Structural damping of the booms (relative to their roots; the hub is rigid). Give either
+/// `modal_ratio` or the Rayleigh pair.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct DampingInput {
+    /// The same damping ratio on every clamped boom mode (e.g. 0.005).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub modal_ratio: Option<f64>,
+    /// Rayleigh mass coefficient `alpha` of `D = alpha M + beta K_e` [1/s].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rayleigh_mass_per_s: Option<f64>,
+    /// Rayleigh stiffness coefficient `beta` [s].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rayleigh_stiffness_s: Option<f64>,
+}
+
+/// The CubeSat of docs/satellite.md section 8: a 3U hub (4 kg, 10 x 10 x 34 cm, long axis
+/// `z`) with two of the paper's 1.2 m tape booms along `+-x` from its side faces, each with a
+/// 30 g, 20 mm tip sensor, spinning about `y` (normal to the booms and to the hub's long axis:
+/// a major-axis spin), the hub free; 0.5 % modal damping for the energy-sink verdict; spin
+/// 0-20 rad/s in 1 rad/s steps, 8 modes.
+pub fn cubesat_preset() -> AnalysisRequest {
+    let (mass_kg, side_m, long_m) = (4.0, 0.10, 0.34);
+    let transverse = mass_kg * (side_m * side_m + long_m * long_m) / 12.0;
+    let axial = mass_kg * (2.0 * side_m * side_m) / 12.0;
+    let mut r = paper_preset();
+    r.tip_load = Some(TipLoadInput {
+        mass_kg: Some(0.03),
+        mass_ratio: None,
+        ..TipLoadInput::default()
+    });
+    r.output.modes = 8;
+    r.satellite = Some(SatelliteInput {
+        spin: SpinModelInput::Free,
+        hub: HubBodyInput {
+            mass_kg,
+            centre_of_mass_m: [0.0; 3],
+            inertia_kg_m2: [
+                [transverse, 0.0, 0.0],
+                [0.0, transverse, 0.0],
+                [0.0, 0.0, axial],
+            ],
+        },
+        spin_axis: [0.0, 1.0, 0.0],
+        booms: None,
+        boom_pattern: Some(BoomPatternInput {
+            count: 2,
+            radius_m: side_m / 2.0,
+            first_direction: Some([1.0, 0.0, 0.0]),
+        }),
+        damping: Some(DampingInput {
+            modal_ratio: Some(0.005),
+            rayleigh_mass_per_s: None,
+            rayleigh_stiffness_s: None,
+        }),
+    });
+    r
+}
+
+/// The presets: name, description and request (the command line's `boomcuf preset` and the
+/// service's `/v1/presets` offer the same).
+pub fn presets() -> Vec<(&'static str, &'static str, AnalysisRequest)> {
+    vec![
+        (
+            "paper",
+            "The seed paper's tape-spring boom: 1.2 m steel open arc (R 13.3 mm, 1.85 rad, \
+             t 0.1 mm), TE 6 on 20 root-graded B4 elements, 10 modes, spin 0-20 rad/s in 21 \
+             points",
+            paper_preset(),
+        ),
+        (
+            "cubesat",
+            "A 3U CubeSat (4 kg, 10 x 10 x 34 cm) with two of the paper's 1.2 m tape booms and \
+             30 g tip sensors, spinning about the axis normal to the booms and the hub's long \
+             axis, hub free, 0.5 % modal damping; 8 modes, spin 0-20 rad/s in 21 points",
+            cubesat_preset(),
+        ),
+    ]
+}
+
+/// The preset called `name`.
+pub fn preset(name: &str) -> Option<AnalysisRequest> {
+    presets()
+        .into_iter()
+        .find(|(n, _, _)| *n == name)
+        .map(|(_, _, r)| r)
+}
+
+/// A field that is absent (`None`), `null` (`Some(None)`) or a value (`Some(Some(v))`).
+mod explicit_null {
+    use serde::{Deserialize, Deserializer};
+
+    pub fn option<'de, D: Deserializer<'de>, T: Deserialize<'de>>(
+        d: D,
+    ) -> Result<Option<Option<T>>, D::Error> {
+        Option::<T>::deserialize(d).map(Some)
     }
 }
 

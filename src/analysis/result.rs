@@ -23,6 +23,11 @@ pub struct AnalysisResult {
     pub mode_shapes: Vec<ModeShapeSet>,
     /// Things the user should know about how the numbers were obtained.
     pub notes: Vec<String>,
+    /// The whole satellite, when the request has one (docs/satellite.md): the coupled modes
+    /// of hub and booms. The rest of the result is then the first boom clamped to the hub
+    /// at its mount (the prescribed-spin model), for comparison.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub satellite: Option<SatelliteResult>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
@@ -484,4 +489,132 @@ pub struct ModeShape {
     pub boom_im: Vec<[f64; 3]>,
     pub tip_re: Vec<[f64; 3]>,
     pub tip_im: Vec<[f64; 3]>,
+}
+
+/// The coupled satellite (docs/satellite.md): its rigid properties, per spin rate the boom
+/// modes with the hub's share and symmetry family, the rigid-body roots, and the spin
+/// stability verdict with the rule that decided it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct SatelliteResult {
+    /// `free` or `prescribed`.
+    pub spin: String,
+    pub booms: usize,
+    /// Booms built once each (equal booms share one component model).
+    pub distinct_booms: usize,
+    /// Coordinates of the coupled model (hub and every boom's component coordinates).
+    pub coordinates: usize,
+    /// Component vectors per distinct boom (clamped modes, Krylov vectors, root responses).
+    pub component_vectors: Vec<usize>,
+    /// The whole undeformed satellite: mass [kg], centre of mass [m] (satellite frame).
+    pub mass_kg: f64,
+    pub centre_of_mass_m: [f64; 3],
+    /// Principal moments about the centre of mass [kg m^2], `[I_1, I_2, I_3]`, `I_3` about
+    /// the spin axis, and the principal axes (rows `e_1, e_2, n`, satellite frame).
+    pub principal_inertias_kg_m2: [f64; 3],
+    pub principal_axes: [[f64; 3]; 3],
+    /// `major`, `minor` or `intermediate`: the spin axis among the principal axes.
+    pub spin_axis_is: String,
+    /// The rigid satellite's nutation frequency per unit spin in the spinning frame,
+    /// `sqrt((I3 - I1)(I3 - I2) / (I1 I2))`; absent for an intermediate axis (the rigid spin
+    /// diverges).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rigid_nutation_ratio: Option<f64>,
+    /// The damping of the energy-sink verdict, as given (absent: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping: Option<String>,
+    pub stability: SatelliteStability,
+    /// Crossings of the coupled modes (by frequency order) with the engine-order lines.
+    pub crossings: Vec<SatelliteCrossing>,
+    pub spin_points: Vec<SatellitePoint>,
+    /// Build (components and coupling) and sweep [s].
+    pub build_seconds: f64,
+    pub sweep_seconds: f64,
+}
+
+/// The spin-stability verdict of the satellite over the sweep.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct SatelliteStability {
+    /// `stable` or `unstable`.
+    pub verdict: String,
+    /// Which rule decided: `undamped` (a root of the gyroscopic problem with `Re(lambda) > 0`;
+    /// an intermediate-axis spin gives a real nutation root) or `energy_sink` (with the
+    /// request's damping, the sign of `Re(lambda)` of the nutation root).
+    pub rule: String,
+    /// Lowest spin rate of the sweep judged unstable [rad/s] (absent: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub first_unstable_spin_rad_s: Option<f64>,
+    /// Why, in words.
+    pub explanation: String,
+}
+
+/// One spin rate of the coupled satellite.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct SatellitePoint {
+    pub spin_rad_s: f64,
+    /// The boom modes (rigid-body roots excluded), by frequency in the spinning frame.
+    pub modes: Vec<SatelliteModeResult>,
+    /// The nutation root (free hub, spinning); absent at rest and with a prescribed spin.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nutation: Option<RigidRootResult>,
+    /// The inertially fixed tilt of the angular momentum, at `Omega` in the spinning frame.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tilt: Option<RigidRootResult>,
+    /// No root of the undamped gyroscopic problem grows.
+    pub undamped_stable: bool,
+    /// With damping: `Re(lambda)` of the damped nutation root [1/s] (positive: it grows) and
+    /// its first-order energy-sink estimate.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damped_nutation_real_part_per_s: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub energy_sink_estimate_per_s: Option<f64>,
+}
+
+/// One coupled boom mode.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct SatelliteModeResult {
+    /// 1-based, by frequency among the boom modes of this spin rate.
+    pub index: usize,
+    /// `Im(lambda) / 2 pi` in the spinning frame [Hz] and `Re(lambda)` [rad/s].
+    pub frequency_hz: f64,
+    pub real_part_rad_s: f64,
+    pub stability: Stability,
+    /// The hub body's share of the mode's kinetic energy (0 to 1; 0 with a prescribed spin),
+    /// and the parts of it in the hub's tilt (rotation about `e_1, e_2`) and in its rotation
+    /// about the spin axis, each alone.
+    pub hub_share: f64,
+    pub hub_tilt_share: f64,
+    pub hub_spin_share: f64,
+    /// For equal booms: the cyclic harmonic `k` (0 collective, 1 the one that tilts and moves
+    /// the hub, `2..N/2` no hub participation).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub symmetry_family: Option<usize>,
+    /// `forward`, `backward` or `undefined`: the sense of the hub's tilt about the spin axis.
+    pub whirl: String,
+    /// The tilt's frequency seen from inertial space [Hz] (forward `w + Omega`, backward
+    /// `|w - Omega|`); absent where the whirl is undefined.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inertial_frequency_hz: Option<f64>,
+}
+
+/// A rigid-body root of the free satellite.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct RigidRootResult {
+    /// In the spinning frame [Hz], `Re(lambda)` [rad/s].
+    pub frequency_hz: f64,
+    pub real_part_rad_s: f64,
+    pub whirl: String,
+    /// Seen from inertial space [Hz].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inertial_frequency_hz: Option<f64>,
+}
+
+/// A crossing of the `k`-th coupled mode with an engine-order line (linear between sweep
+/// points).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct SatelliteCrossing {
+    pub engine_order: u32,
+    /// 1-based index of the mode by frequency.
+    pub mode_index: usize,
+    pub spin_rad_s: f64,
+    pub frequency_hz: f64,
 }

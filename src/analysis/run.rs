@@ -110,6 +110,9 @@ pub enum RunError {
     /// The solver could not compute this model.
     #[error(transparent)]
     Model(ModelError),
+    /// The satellite cannot be assembled (its layout; validation names these first).
+    #[error("satellite: {0}")]
+    Satellite(crate::solver::satellite::SatelliteError),
     /// The progress callback or the cancel check asked to stop.
     #[error("cancelled after {points_done} of {points_total} spin points")]
     Cancelled {
@@ -171,7 +174,10 @@ fn run_stages(
     on_progress: &mut dyn FnMut(Progress) -> Control,
 ) -> Result<AnalysisResult, RunError> {
     let t0 = Instant::now();
-    let plan = Plan::new(req, settings);
+    // With a satellite, every stage up to the report is the first boom clamped at its mount
+    // (the prescribed-spin model); the coupled satellite is its own stage at the end.
+    let primary = super::satellite::primary_request(req)?;
+    let plan = Plan::new(&primary, settings);
     let model = build_model(&plan)?;
     let t_basis = Instant::now();
     let mut sys = spinning_system(&plan, &model)?;
@@ -199,6 +205,7 @@ fn run_stages(
         None
     };
     let shapes = mode_shapes(&plan, &sys, &basis, &sweep)?;
+    let satellite = super::satellite::run_satellite(req, settings, &basis.rb.anchors_rad_s)?;
     let timings = Timings {
         section_integrals: model.timings.section_seconds,
         assembly: model.timings.assembly_seconds,
@@ -211,7 +218,7 @@ fn run_stages(
         error_estimate: accuracy.as_ref().map_or(0.0, |a| a.seconds),
         total: t0.elapsed().as_secs_f64(),
     };
-    Ok(report::result(
+    let mut result = report::result(
         &plan,
         &sys,
         &basis,
@@ -221,7 +228,12 @@ fn run_stages(
         shapes,
         timings,
         accuracy.as_ref(),
-    ))
+    );
+    if let Some(s) = &satellite {
+        result.notes.extend(super::notes::satellite(s));
+    }
+    result.satellite = satellite;
+    Ok(result)
 }
 
 /// Stage 1: the discrete, clamped, non-rotating boom.
@@ -554,7 +566,8 @@ pub fn mode_shapes_at(
     settings: &RunSettings,
 ) -> Result<ModeShapeSet, RunError> {
     crate::solver::cancel::scope(&settings.cancel, || {
-        let plan = Plan::new(req, settings).at_rates(vec![spin_rad_s]);
+        let primary = super::satellite::primary_request(req)?;
+        let plan = Plan::new(&primary, settings).at_rates(vec![spin_rad_s]);
         let model = build_model(&plan)?;
         let sys = spinning_system(&plan, &model)?;
         let mut basis = reduced_basis(&plan, &sys)?;

@@ -8,6 +8,7 @@ use crate::analysis::validate::ranges::{
     FieldRange, MAX_ENGINE_ORDER, MAX_ENGINE_ORDERS, MAX_ORDER, MAX_SECTION_POINTS,
     MAX_SHAPE_SPINS, MAX_STATIONS, SCHEMA_RANGES,
 };
+use crate::analysis::validate::satellite::MAX_BOOMS;
 use crate::analysis::Limits;
 use serde_json::{json, Value};
 
@@ -18,7 +19,8 @@ pub fn apply(doc: &mut Value, limits: &Limits) {
             set_range(p, range);
         }
     }
-    let ints: [(&str, &str, u64, u64); 8] = [
+    let ints: [(&str, &str, u64, u64); 9] = [
+        ("BoomPatternInput", "count", 1, MAX_BOOMS as u64),
         ("ExpansionInput", "order", 1, MAX_ORDER as u64),
         ("ElementsInput", "count", 1, limits.max_elements as u64),
         ("OutputInput", "modes", 1, limits.max_modes as u64),
@@ -43,8 +45,15 @@ pub fn apply(doc: &mut Value, limits: &Limits) {
             set_integer(p, lo, hi);
         }
     }
-    let counts: [(&str, &str, u64, u64); 5] = [
+    let counts: [(&str, &str, u64, u64); 12] = [
         ("HubInput", "spin_axis", 3, 3),
+        ("SatelliteInput", "spin_axis", 3, 3),
+        ("SatelliteInput", "booms", 1, MAX_BOOMS as u64),
+        ("HubBodyInput", "centre_of_mass_m", 3, 3),
+        ("HubBodyInput", "inertia_kg_m2", 3, 3),
+        ("SatelliteBoomInput", "root_m", 3, 3),
+        ("SatelliteBoomInput", "direction", 3, 3),
+        ("BoomPatternInput", "first_direction", 3, 3),
         ("TipLoadInput", "offset_m", 3, 3),
         (
             "SpinInput",
@@ -60,6 +69,13 @@ pub fn apply(doc: &mut Value, limits: &Limits) {
             p["minItems"] = json!(lo);
             p["maxItems"] = json!(hi);
         }
+    }
+    // The inertia tensor: three rows of three components, each in its range.
+    if let Some(p) = property_mut(doc, "HubBodyInput", "inertia_kg_m2") {
+        let row = &mut p["items"];
+        row["minItems"] = json!(3);
+        row["maxItems"] = json!(3);
+        set_range(row, &crate::analysis::validate::ranges::HUB_INERTIA);
     }
     close_section_variants(doc);
     parameters(doc, limits);

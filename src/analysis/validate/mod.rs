@@ -9,6 +9,7 @@
 mod parse;
 mod physics;
 pub mod ranges;
+pub mod satellite;
 
 pub use parse::parse_request;
 pub use ranges::{
@@ -95,11 +96,11 @@ impl std::fmt::Display for FieldError {
 
 /// Collects the problems of one request.
 pub(crate) struct Checker {
-    errors: Vec<FieldError>,
+    pub(crate) errors: Vec<FieldError>,
 }
 
 impl Checker {
-    fn new() -> Checker {
+    pub(crate) fn new() -> Checker {
         Checker { errors: Vec::new() }
     }
 
@@ -111,7 +112,7 @@ impl Checker {
     }
 
     /// `v` within `range`; the message states the range and its unit.
-    fn check(&mut self, pointer: &str, v: f64, range: &FieldRange) {
+    pub(crate) fn check(&mut self, pointer: &str, v: f64, range: &FieldRange) {
         if !range.contains(v) {
             let what = if v.is_finite() {
                 format!("{v:?} is out of range")
@@ -122,13 +123,13 @@ impl Checker {
         }
     }
 
-    fn count(&mut self, pointer: &str, v: usize, lo: usize, hi: usize) {
+    pub(crate) fn count(&mut self, pointer: &str, v: usize, lo: usize, hi: usize) {
         if v < lo || v > hi {
             self.fail(pointer, format!("{v} is out of range: allowed {lo}..={hi}"));
         }
     }
 
-    fn is_clean(&self) -> bool {
+    pub(crate) fn is_clean(&self) -> bool {
         self.errors.is_empty()
     }
 }
@@ -152,6 +153,9 @@ pub fn validate(req: &AnalysisRequest, limits: &Limits) -> Result<(), Vec<FieldE
     }
     if c.is_clean() {
         physics::check(&mut c, req);
+    }
+    if c.is_clean() {
+        satellite::check_layout(&mut c, req, limits);
     }
     if c.is_clean() {
         check_cost(&mut c, &estimate(req), limits);
@@ -231,6 +235,7 @@ fn check_fields(c: &mut Checker, req: &AnalysisRequest, limits: &Limits) {
     check_spin(c, req, limits);
     check_tip_load(c, req);
     check_output(c, req, limits);
+    satellite::check_satellite_fields(c, req, limits);
     if c.is_clean() {
         physics::check_section(c, req);
     }

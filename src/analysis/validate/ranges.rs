@@ -150,6 +150,29 @@ pub const TIP_EDGE: FieldRange = closed(1e-4, 100.0, "m");
 /// A component of the tip body's offset [m].
 pub const TIP_OFFSET: FieldRange = closed(-100.0, 100.0, "m");
 
+/// Hub mass [kg]: positive; up to a million tonnes (a hub of 1e9 kg is the infinite hub of
+/// the prescribed spin to 1e-6, `tests/validation_satellite.rs`).
+pub const HUB_MASS: FieldRange = FieldRange {
+    lo: 0.0,
+    hi: 1e9,
+    lo_open: true,
+    hi_open: false,
+    unit: "kg",
+};
+/// A component of the hub's inertia tensor [kg m^2] (checked as a whole in
+/// `validate::satellite`).
+pub const HUB_INERTIA: FieldRange = closed(-1e12, 1e12, "kg m^2");
+/// A position on the satellite (hub centre of mass, boom root) [m].
+pub const SATELLITE_POSITION: FieldRange = closed(-1e3, 1e3, "m");
+/// Radius of a boom pattern's roots [m].
+pub const BOOM_RADIUS: FieldRange = closed(0.0, 1e3, "m");
+/// Modal damping ratio of the booms: 0 (none) to critical.
+pub const MODAL_DAMPING: FieldRange = closed(0.0, 1.0, "");
+/// Rayleigh mass coefficient [1/s].
+pub const RAYLEIGH_MASS: FieldRange = closed(0.0, 1e3, "1/s");
+/// Rayleigh stiffness coefficient [s].
+pub const RAYLEIGH_STIFFNESS: FieldRange = closed(0.0, 1.0, "s");
+
 /// Where each range appears in the OpenAPI document: `(schema, property, range)`; an array
 /// property's range applies to its items.
 pub const SCHEMA_RANGES: &[(&str, &str, FieldRange)] = &[
@@ -184,6 +207,16 @@ pub const SCHEMA_RANGES: &[(&str, &str, FieldRange)] = &[
     ("TipSizeInput", "along_x_m", TIP_EDGE),
     ("TipSizeInput", "along_z_m", TIP_EDGE),
     ("ModeShapeOutput", "spins_rad_s", SPIN),
+    ("HubBodyInput", "mass_kg", HUB_MASS),
+    ("HubBodyInput", "centre_of_mass_m", SATELLITE_POSITION),
+    ("SatelliteInput", "spin_axis", AXIS_COMPONENT),
+    ("SatelliteBoomInput", "root_m", SATELLITE_POSITION),
+    ("SatelliteBoomInput", "direction", AXIS_COMPONENT),
+    ("BoomPatternInput", "radius_m", BOOM_RADIUS),
+    ("BoomPatternInput", "first_direction", AXIS_COMPONENT),
+    ("DampingInput", "modal_ratio", MODAL_DAMPING),
+    ("DampingInput", "rayleigh_mass_per_s", RAYLEIGH_MASS),
+    ("DampingInput", "rayleigh_stiffness_s", RAYLEIGH_STIFFNESS),
 ];
 
 #[cfg(test)]

@@ -2,7 +2,7 @@
 
 use super::path::ApiPath;
 use super::{blocking, AppState};
-use crate::analysis::{paper_preset, AnalysisRequest, SOLVER_VERSION};
+use crate::analysis::{AnalysisRequest, SOLVER_VERSION};
 use crate::service::dto::{Health, PresetInfo, Readiness};
 use crate::service::metrics::Snapshot;
 use crate::service::problem::{ApiError, Problem};
@@ -11,14 +11,9 @@ use axum::http::{header, HeaderValue, StatusCode, Uri};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
 
-/// The presets offered: name, description, request.
+/// The presets offered: name, description, request (`analysis::presets`, as the command line).
 pub fn presets_list() -> Vec<(&'static str, &'static str, AnalysisRequest)> {
-    vec![(
-        "paper",
-        "The seed paper's tape-spring boom: 1.2 m steel open arc (R 13.3 mm, 1.85 rad, \
-         t 0.1 mm), TE 6 on 20 root-graded B4 elements, 10 modes, spin 0-20 rad/s in 21 points",
-        paper_preset(),
-    )]
+    crate::analysis::presets()
 }
 
 /// Ready-made requests.

@@ -25,7 +25,7 @@ use super::hub::{root_map, MassProperties, RigidMatrices};
 use crate::solver::linalg::congruence::{skew_part, symmetric_part};
 use crate::solver::linalg::pencil::EigenError;
 use crate::solver::linalg::sparse::dense_transpose_times;
-use crate::solver::qep::dense::{solve_dense_qep, verdict, QepMode, Verdict};
+use crate::solver::qep::dense::{solve_dense_qep_lowest, verdict, QepMode, Verdict};
 use crate::solver::qep::reduced::ReducedBasis;
 use crate::solver::spinning::system::SpinningSystem;
 use faer::linalg::matmul::matmul;
@@ -493,18 +493,7 @@ impl SatelliteSystem {
     /// All undamped pairs at one spin rate, with their rigid-body shares.
     pub fn modes_at(&self, spin_rad_s: f64) -> Result<SatelliteModes, EigenError> {
         let routh = self.reduced_at(spin_rad_s, None);
-        // A definite K goes to the structure-preserving inverted solve. An indefinite one (a
-        // minor-axis spin: the tilts have negative stiffness) does not go to its general
-        // `lambda` path: with the stiff boom modes in the problem its state matrix spans 1e7
-        // rad/s and the rigid roots (a few rad/s) lost their gyroscopic coupling (measured:
-        // the minor-axis nutation of `rigid_booms_reproduce_eulers_equations` came out as the
-        // real root sqrt(-K/M) = 2.55 rad/s instead of 2.017i). The inverted linearization
-        // resolves the low end to round-off relative to itself.
-        let (pairs, tol) = if routh.k.llt(Side::Lower).is_ok() {
-            solve_dense_qep(routh.k.as_ref(), routh.g.as_ref(), Some(routh.m.as_ref()))?
-        } else {
-            solve_inverted(&routh.k, &routh.g, &routh.m)?
-        };
+        let (pairs, tol) = self.pairs(&routh, usize::MAX)?;
         let modes = pairs
             .into_iter()
             .map(|p| self.mode_of(&routh, p, tol))
@@ -516,35 +505,61 @@ impl SatelliteSystem {
         })
     }
 
+    /// The pairs of the reduced problem (at least the `count` lowest) and the tolerance.
+    ///
+    /// A definite K goes to the structure-preserving inverted solve, which forms only the
+    /// `count` lowest pairs' vectors. An indefinite one (a minor-axis spin: the tilts have
+    /// negative stiffness) does not go to its general `lambda` path: with the stiff boom modes
+    /// in the problem its state matrix spans 1e7 rad/s and the rigid roots (a few rad/s) lost
+    /// their gyroscopic coupling (measured: the minor-axis nutation of
+    /// `rigid_booms_reproduce_eulers_equations` came out as the real root sqrt(-K/M) = 2.55
+    /// rad/s instead of 2.017i). The inverted linearization resolves the low end to round-off
+    /// relative to itself.
+    fn pairs(&self, routh: &Routh, count: usize) -> Result<(Vec<QepMode>, f64), EigenError> {
+        if routh.k.llt(Side::Lower).is_ok() {
+            solve_dense_qep_lowest(
+                routh.k.as_ref(),
+                routh.g.as_ref(),
+                Some(routh.m.as_ref()),
+                count,
+            )
+        } else {
+            solve_inverted(&routh.k, &routh.g, &routh.m)
+        }
+    }
+
     /// The `wanted` lowest pairs (by `|lambda|`) at one spin rate, the tolerance taken over
     /// them: what a sweep reports and judges. Why not all: on the indefinite (inverted) path the
     /// top of a reduced basis is resolved only relative to the lowest root (measured on the
     /// minor-axis spinner of `energy_sink_flags_the_minor_axis_spinner`: a spurious
     /// `Re(lambda) ~ 1e3` at 2.1e6 rad/s), and it is not a boom mode anyway (the basis' top
-    /// Ritz values are not converged).
+    /// Ritz values are not converged). Only the kept pairs are restored and get their shares
+    /// (all of them were 19 % of a four-boom sweep, `examples/bench_satellite`).
     pub fn modes_lowest(
         &self,
         spin_rad_s: f64,
         wanted: usize,
     ) -> Result<SatelliteModes, EigenError> {
-        let mut all = self.modes_at(spin_rad_s)?;
-        all.modes
-            .sort_by(|a, b| a.lambda.norm().total_cmp(&b.lambda.norm()));
-        all.modes.truncate(wanted);
-        all.modes.sort_by(|a, b| {
+        let routh = self.reduced_at(spin_rad_s, None);
+        let (mut pairs, tol) = self.pairs(&routh, wanted)?;
+        pairs.sort_by(|a, b| a.lambda.norm().total_cmp(&b.lambda.norm()));
+        pairs.truncate(wanted);
+        let mut modes: Vec<SatelliteMode> = pairs
+            .into_iter()
+            .map(|p| self.mode_of(&routh, p, tol))
+            .collect();
+        modes.sort_by(|a, b| {
             a.lambda
                 .im
                 .total_cmp(&b.lambda.im)
                 .then(b.lambda.re.total_cmp(&a.lambda.re))
         });
-        let top = all
-            .modes
-            .iter()
-            .fold(1.0f64, |acc, m| acc.max(m.lambda.norm()));
-        all.tolerance = all
-            .tolerance
-            .min(crate::solver::qep::dense::STABILITY_TOLERANCE * top);
-        Ok(all)
+        let top = modes.iter().fold(1.0f64, |acc, m| acc.max(m.lambda.norm()));
+        Ok(SatelliteModes {
+            spin_rad_s,
+            modes,
+            tolerance: tol.min(crate::solver::qep::dense::STABILITY_TOLERANCE * top),
+        })
     }
 
     fn mode_of(&self, routh: &Routh, pair: QepMode, tol: f64) -> SatelliteMode {
@@ -578,6 +593,61 @@ impl SatelliteSystem {
         } else {
             f64::INFINITY
         }
+    }
+
+    /// Kinetic-energy shares of the hub body itself (`hub` about the satellite frame's
+    /// origin): `(whole, tilt, spin)`, each `x^H M_hub x / y^H M y` with the hub's motion
+    /// `x = [a; v]` (`a` the translation the held centre of mass gives it, `v = Q theta`), the
+    /// tilt with `theta_3 = 0`, the spin with `theta_1 = theta_2 = 0`. The whole is a part's
+    /// kinetic energy over the total, in `[0, 1]`; [`SatelliteSystem::hub_shares`] is not (its
+    /// block `M_hh` is the whole satellite carried rigidly, which the booms' relative motion
+    /// can cancel: 2.7 on the CubeSat's collective in-plane mode). Zero for a prescribed spin.
+    pub fn hub_body_shares(&self, hub: &MassProperties, y: &[c64]) -> (f64, f64, f64) {
+        if self.hub_dofs == 0 || y.len() != self.dim() {
+            return (0.0, 0.0, 0.0);
+        }
+        let m6 = hub.shifted(&-self.layout.centre_m).body().mass_matrix();
+        let total = {
+            let mut s = c64::new(0.0, 0.0);
+            for i in 0..y.len() {
+                for j in 0..y.len() {
+                    s += y[i].conj() * y[j] * self.m[(i, j)];
+                }
+            }
+            s.re
+        };
+        if total <= 0.0 {
+            return (0.0, 0.0, 0.0);
+        }
+        let q = self.layout.principal;
+        let energy = |theta: [c64; 3], with_translation: bool| -> f64 {
+            let mut x = [c64::new(0.0, 0.0); 6];
+            if with_translation {
+                for (i, xi) in x.iter_mut().take(3).enumerate() {
+                    for (j, yj) in y.iter().enumerate() {
+                        *xi += *yj * self.translation[(i, j)];
+                    }
+                }
+            }
+            for i in 0..3 {
+                for (j, t) in theta.iter().enumerate() {
+                    x[3 + i] += *t * q[(i, j)];
+                }
+            }
+            let mut s = c64::new(0.0, 0.0);
+            for i in 0..6 {
+                for j in 0..6 {
+                    s += x[i].conj() * x[j] * m6[(i, j)];
+                }
+            }
+            s.re / total
+        };
+        let zero = c64::new(0.0, 0.0);
+        (
+            energy([y[0], y[1], y[2]], true),
+            energy([y[0], y[1], zero], false),
+            energy([zero, zero, y[2]], false),
+        )
     }
 
     /// Kinetic-energy shares `(y_h^H M_hh y_h) / (y^H M y)` of the tilt and the spin angle.

@@ -19,7 +19,8 @@
 //!   exactly (docs/satellite.md section 3.2).
 
 use super::hub::MassProperties;
-use crate::solver::discretization::model::BeamModel;
+use crate::solver::discretization::model::{BeamModel, ModelSpec};
+use crate::solver::discretization::section::{QuadratureDensity, SectionQuadrature};
 use crate::solver::spinning::prestress::{axial_rule, section_load_moments};
 use crate::solver::spinning::rigid_body::{perpendicular_projector, TipBody};
 use crate::solver::spinning::system::{Prestress, SpinningSystem};
@@ -74,9 +75,26 @@ pub fn affine_load(model: &BeamModel, a: &Matrix3<f64>, b: &Vector3<f64>) -> Vec
 /// The boom's own mass properties about the root-section centroid (boom frame), from the
 /// solver's section quadrature: `int rho (x, y, z) (x, y, z)^T dV`, `y in [0, L]`.
 pub fn boom_properties(model: &BeamModel) -> MassProperties {
-    let q = &model.quadrature;
-    let rho = model.spec.material.density_kg_m3;
-    let l = model.spec.length_m;
+    properties_on(
+        &model.quadrature,
+        model.spec.material.density_kg_m3,
+        model.spec.length_m,
+    )
+}
+
+/// [`boom_properties`] without building the model: the same quadrature as
+/// `BeamModel::build` of `spec` (bit for bit), so that a request's satellite layout (the
+/// principal-axis and radial checks) is judged at validation exactly as the run will see it.
+pub fn boom_properties_of_spec(spec: &ModelSpec) -> MassProperties {
+    let density = QuadratureDensity::for_order(spec.order).refined(spec.quadrature_refinement);
+    properties_on(
+        &spec.section.quadrature(density),
+        spec.material.density_kg_m3,
+        spec.length_m,
+    )
+}
+
+fn properties_on(q: &SectionQuadrature, rho: f64, l: f64) -> MassProperties {
     let (mut a, mut sx, mut sz, mut sxx, mut sxz, mut szz) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     for p in 0..q.len() {
         let (x, z, w) = (q.x[p], q.z[p], q.w[p]);

@@ -23,7 +23,7 @@ pub use assembly::{
     SatelliteSystem, SpinModel, PRINCIPAL_AXIS_TOLERANCE, RADIAL_TOLERANCE,
 };
 pub use build::{build_satellite, BoomKind, ComponentBasis, Satellite};
-pub use coupling::{affine_load, boom_properties, BoomCoupling};
+pub use coupling::{affine_load, boom_properties, boom_properties_of_spec, BoomCoupling};
 pub use hub::{root_map, MassProperties, RigidMatrices};
 pub use rigid_roots::{
     damping_matrix, general_roots, identify, inertial_frequency, stability, symmetry_family, whirl,

@@ -69,6 +69,12 @@ pub enum Whirl {
     Undefined,
 }
 
+/// Forward and backward amplitudes equal to within this fraction of their sum are a planar
+/// tilt: at rest every pair is a standing wave, whose two amplitudes agree to round-off
+/// (`tests/validation_satellite.rs` checks that the CubeSat's tilting modes are `undefined` at
+/// rest and whirl at 1 rad/s).
+pub const WHIRL_TIE_TOLERANCE: f64 = 1e-9;
+
 /// The whirl of a pair's tilt: `theta = Re(y e^{i w t})` turns forward with amplitude
 /// `|y_1 + i y_2| / 2` and backward with `|y_1 - i y_2| / 2` (`e_1, e_2, n` right-handed).
 pub fn whirl(y: &[c64], lambda: c64) -> Whirl {
@@ -78,7 +84,9 @@ pub fn whirl(y: &[c64], lambda: c64) -> Whirl {
     let i = c64::new(0.0, 1.0);
     let fwd = (y[0] + i * y[1]).norm();
     let bwd = (y[0] - i * y[1]).norm();
-    if fwd.max(bwd) == 0.0 {
+    // A planar tilt (at rest every tilt is one: the pairs are standing waves) has equal
+    // amplitudes; a tie within round-off has no sense of rotation.
+    if fwd.max(bwd) == 0.0 || (fwd - bwd).abs() <= WHIRL_TIE_TOLERANCE * (fwd + bwd) {
         Whirl::Undefined
     } else if fwd >= bwd {
         Whirl::Forward

@@ -1,0 +1,514 @@
+//! The satellite stage (docs/satellite.md): the request's `satellite` in solver terms (hub,
+//! boom mounts, each boom's own model), its layout (checked at validation exactly as the run
+//! sees it), the first boom's clamped request (the prescribed-spin comparison that the rest of
+//! the result describes), and the coupled sweep with its verdicts.
+//!
+//! Invariant: like the other stages, no I/O; the solver is reached through
+//! `solver::satellite`'s public items and the plan's translation of a boom's request.
+
+use super::plan::{model_spec, tip_body, Plan};
+use super::request::{AnalysisRequest, HubInput, SatelliteInput, SpinModelInput};
+use super::result::{
+    RigidRootResult, SatelliteCrossing, SatelliteModeResult, SatellitePoint, SatelliteResult,
+    SatelliteStability, Stability,
+};
+use super::run::{RunError, RunSettings};
+use crate::solver::satellite::{
+    boom_properties_of_spec, build_satellite, damping_matrix, identify, inertial_frequency,
+    stability, symmetry_family, whirl, BoomKind, BoomMount, ComponentBasis, Damping, Layout,
+    MassProperties, SatelliteError, SatelliteMode, SpinModel, Whirl,
+};
+use crate::solver::{BeamModel, EigenOptions, Verdict};
+use nalgebra::{Matrix3, Vector3};
+use std::f64::consts::PI;
+use std::time::Instant;
+
+/// Clamped modes per anchor in each boom's component basis beyond the reported modes (the
+/// driver's own spare modes, `run::SPARE_ANCHOR_MODES`): the Ritz values of the wanted
+/// coupled modes converge with them.
+const SPARE_COMPONENT_MODES: usize = 4;
+
+/// A mode whose share of kinetic energy in the rigid satellite's tilt is below this does not
+/// tilt the hub: its whirl is undefined (measured on the CubeSat: symmetric modes at 1e-30,
+/// the modes that tilt the hub at 1e-4 and above).
+const TILT_SHARE_FLOOR: f64 = 1e-12;
+
+/// One boom of the satellite: its own request (the request's boom with this boom's
+/// overrides, no satellite, the hub to be set from the layout) and its mount.
+#[derive(Clone, Debug)]
+pub(crate) struct BoomOnHub {
+    pub request: AnalysisRequest,
+    pub mount: BoomMount,
+}
+
+fn unit(v: [f64; 3]) -> Vector3<f64> {
+    let v = Vector3::from(v);
+    v / v.norm()
+}
+
+/// The spin axis of the satellite (unit, satellite frame).
+pub(crate) fn spin_axis(sat: &SatelliteInput) -> Vector3<f64> {
+    unit(sat.spin_axis)
+}
+
+/// The direction of a pattern's first boom when the request gives none: the satellite axis
+/// least aligned with the spin axis, made perpendicular to it.
+pub(crate) fn default_first_direction(n: &Vector3<f64>) -> Vector3<f64> {
+    let axes = [Vector3::x(), Vector3::y(), Vector3::z()];
+    let e = axes
+        .iter()
+        .min_by(|a, b| a.dot(n).abs().total_cmp(&b.dot(n).abs()))
+        .copied()
+        .unwrap_or_else(Vector3::x);
+    (e - n * n.dot(&e)).normalize()
+}
+
+/// The boom frame of a boom along `direction` on a satellite spinning about `n`: columns
+/// `x = n` (the spin axis, the request's default `hub.spin_axis`), `y = direction`,
+/// `z = x cross y`.
+fn frame(n: &Vector3<f64>, direction: &Vector3<f64>) -> Matrix3<f64> {
+    // The direction made exactly perpendicular (validation allows round-off only).
+    let d = (direction - n * n.dot(direction)).normalize();
+    Matrix3::from_columns(&[*n, d, n.cross(&d)])
+}
+
+/// The booms of a validated satellite, in order.
+pub(crate) fn booms(req: &AnalysisRequest, sat: &SatelliteInput) -> Vec<BoomOnHub> {
+    let n = spin_axis(sat);
+    let mut base = req.clone();
+    base.satellite = None;
+    base.hub = HubInput::default();
+    let mut out = Vec::new();
+    if let Some(list) = &sat.booms {
+        for b in list {
+            let mut r = base.clone();
+            if let Some(x) = &b.boom {
+                r.boom = x.clone();
+            }
+            if let Some(x) = &b.material {
+                r.material = x.clone();
+            }
+            if let Some(x) = &b.tip_load {
+                r.tip_load = x.clone();
+            }
+            if let Some(x) = &b.expansion {
+                r.model.expansion = x.clone();
+            }
+            if let Some(x) = &b.elements {
+                r.model.elements = x.clone();
+            }
+            let d = unit(b.direction);
+            out.push(BoomOnHub {
+                request: r,
+                mount: BoomMount {
+                    root_m: Vector3::from(b.root_m),
+                    frame: frame(&n, &d),
+                },
+            });
+        }
+    } else if let Some(p) = &sat.boom_pattern {
+        let d0 = p
+            .first_direction
+            .map(unit)
+            .unwrap_or_else(|| default_first_direction(&n));
+        let d0 = (d0 - n * n.dot(&d0)).normalize();
+        let t = n.cross(&d0);
+        for k in 0..p.count {
+            let phi = 2.0 * PI * k as f64 / p.count as f64;
+            let d = d0 * phi.cos() + t * phi.sin();
+            out.push(BoomOnHub {
+                request: base.clone(),
+                mount: BoomMount {
+                    root_m: d * p.radius_m,
+                    frame: frame(&n, &d),
+                },
+            });
+        }
+    }
+    out
+}
+
+/// The hub's mass properties about the satellite frame's origin.
+pub(crate) fn hub_properties(sat: &SatelliteInput) -> MassProperties {
+    let j = Matrix3::from_fn(|i, k| sat.hub.inertia_kg_m2[i][k]);
+    // Symmetrized: validation allows round-off asymmetry only.
+    let j = (j + j.transpose()) / 2.0;
+    MassProperties::from_inertia(sat.hub.mass_kg, Vector3::from(sat.hub.centre_of_mass_m), j)
+}
+
+/// A boom's rigid mass properties about its root (boom frame), tip body included, without
+/// building its model.
+fn boom_rigid_properties(r: &AnalysisRequest) -> MassProperties {
+    let spec = model_spec(r);
+    let mut p = boom_properties_of_spec(&spec);
+    if let Some(t) = tip_body(r, p.mass_kg) {
+        p = p.plus(&MassProperties::of_tip(
+            &t,
+            Vector3::new(0.0, spec.length_m, 0.0),
+        ));
+    }
+    p
+}
+
+/// The layout of the undeformed satellite (centre of mass, principal axes, each boom's base
+/// radius): the principal-axis and radial checks of validation.
+pub(crate) fn layout(sat: &SatelliteInput, booms: &[BoomOnHub]) -> Result<Layout, SatelliteError> {
+    let parts: Vec<(MassProperties, BoomMount)> = booms
+        .iter()
+        .map(|b| (boom_rigid_properties(&b.request), b.mount))
+        .collect();
+    Layout::new(&hub_properties(sat), &parts, &spin_axis(sat))
+}
+
+/// The request of boom `b` clamped to the hub at its mount: base radius from the satellite's
+/// spin axis, the spin axis in its frame (`x`). What the prescribed-spin analysis computes.
+pub(crate) fn clamped_request(boom: &BoomOnHub, layout: &Layout, b: usize) -> AnalysisRequest {
+    let mut r = boom.request.clone();
+    r.hub = HubInput {
+        base_radius_m: Some(layout.base_radius_m[b]),
+        base_radius_ratio: None,
+        spin_axis: [1.0, 0.0, 0.0],
+    };
+    r
+}
+
+/// The request the rest of the result is computed for: itself without a satellite, or the
+/// first boom clamped at its mount.
+pub(crate) fn primary_request(req: &AnalysisRequest) -> Result<AnalysisRequest, RunError> {
+    let Some(sat) = &req.satellite else {
+        return Ok(req.clone());
+    };
+    let booms = booms(req, sat);
+    let layout = layout(sat, &booms).map_err(model_error)?;
+    let first = booms
+        .first()
+        .ok_or_else(|| model_error(SatelliteError::UnusedKind { kind: 0 }))?;
+    Ok(clamped_request(first, &layout, 0))
+}
+
+fn model_error(e: SatelliteError) -> RunError {
+    match e {
+        SatelliteError::Eigen(e) => e.into(),
+        e => RunError::Satellite(e),
+    }
+}
+
+/// Indices of the distinct booms (equal requests at equal base radii share a component) and
+/// each boom's kind.
+fn kinds(booms: &[BoomOnHub], layout: &Layout) -> (Vec<usize>, Vec<usize>) {
+    let mut first_of_kind: Vec<usize> = Vec::new();
+    let mut kind_of = Vec::with_capacity(booms.len());
+    for (b, boom) in booms.iter().enumerate() {
+        let r0 = layout.base_radius_m[b];
+        let same = first_of_kind.iter().position(|&f| {
+            booms[f].request == boom.request
+                && (layout.base_radius_m[f] - r0).abs() <= 1e-12 * r0.abs().max(1.0)
+        });
+        match same {
+            Some(k) => kind_of.push(k),
+            None => {
+                kind_of.push(first_of_kind.len());
+                first_of_kind.push(b);
+            }
+        }
+    }
+    (first_of_kind, kind_of)
+}
+
+fn whirl_name(w: Whirl) -> &'static str {
+    match w {
+        Whirl::Forward => "forward",
+        Whirl::Backward => "backward",
+        Whirl::Undefined => "undefined",
+    }
+}
+
+fn hz(w_rad_s: f64) -> f64 {
+    w_rad_s / (2.0 * PI)
+}
+
+fn rigid_root(m: &SatelliteMode, spin_rad_s: f64) -> RigidRootResult {
+    let w = whirl(&m.vector, m.lambda);
+    RigidRootResult {
+        frequency_hz: hz(m.lambda.im.abs()),
+        real_part_rad_s: m.lambda.re,
+        whirl: whirl_name(w).to_string(),
+        inertial_frequency_hz: inertial_frequency(m.lambda.im, spin_rad_s, w).map(hz),
+    }
+}
+
+fn stability_of(v: Verdict) -> Stability {
+    match v {
+        Verdict::Stable => Stability::Stable,
+        Verdict::Divergent => Stability::Divergent,
+        Verdict::Flutter => Stability::Flutter,
+    }
+}
+
+/// The satellite stage: each distinct boom's component model (anchored where the clamped
+/// analysis anchored its basis), the coupled modes at every spin rate, the rigid roots, the
+/// verdicts and the engine-order crossings.
+pub(crate) fn run_satellite(
+    req: &AnalysisRequest,
+    settings: &RunSettings,
+    anchors_rad_s: &[f64],
+) -> Result<Option<SatelliteResult>, RunError> {
+    let Some(sat) = &req.satellite else {
+        return Ok(None);
+    };
+    let t0 = Instant::now();
+    let booms = booms(req, sat);
+    let layout = layout(sat, &booms).map_err(model_error)?;
+    let (firsts, kind_of) = kinds(&booms, &layout);
+    let requests: Vec<AnalysisRequest> = firsts
+        .iter()
+        .map(|&b| clamped_request(&booms[b], &layout, b))
+        .collect();
+    let plans: Vec<Plan<'_>> = requests.iter().map(|r| Plan::new(r, settings)).collect();
+    let models = plans
+        .iter()
+        .map(|p| {
+            crate::solver::cancel::checkpoint()?;
+            Ok(BeamModel::build(&p.spec)?)
+        })
+        .collect::<Result<Vec<BeamModel>, RunError>>()?;
+    let kinds: Vec<BoomKind<'_>> = plans
+        .iter()
+        .zip(&models)
+        .map(|(p, m)| {
+            let setup = p.spin_setup(m.boom_mass_kg());
+            BoomKind {
+                model: m,
+                tip: setup.tip,
+                prestress: setup.prestress,
+            }
+        })
+        .collect();
+    let mounts: Vec<(usize, BoomMount)> = booms
+        .iter()
+        .zip(&kind_of)
+        .map(|(b, &k)| (k, b.mount))
+        .collect();
+    let wanted = req.output.modes;
+    let basis = ComponentBasis::Reduced {
+        anchors_rad_s: anchors_rad_s.to_vec(),
+        modes: wanted + SPARE_COMPONENT_MODES,
+        coriolis: true,
+        opts: EigenOptions {
+            par: settings.par(),
+            ..plans[0].eigen
+        },
+    };
+    let spin_model = match sat.spin {
+        SpinModelInput::Free => SpinModel::Free,
+        SpinModelInput::Prescribed => SpinModel::Prescribed,
+    };
+    let built = build_satellite(
+        &hub_properties(sat),
+        &kinds,
+        &mounts,
+        &layout.axis,
+        spin_model,
+        &basis,
+        settings.par(),
+    )
+    .map_err(model_error)?;
+    let damping = sat.damping.as_ref().map(|d| match d.modal_ratio {
+        Some(z) => Damping::ModalRatio(z),
+        None => Damping::Rayleigh {
+            alpha: d.rayleigh_mass_per_s.unwrap_or(0.0),
+            beta: d.rayleigh_stiffness_s.unwrap_or(0.0),
+        },
+    });
+    let d_matrix = damping.map(|d| damping_matrix(&built.system, &built.components, d));
+    let hub = hub_properties(sat);
+    let build_seconds = t0.elapsed().as_secs_f64();
+
+    let t1 = Instant::now();
+    let rates = req.spin.rates();
+    let mut points = Vec::with_capacity(rates.len());
+    for &spin in &rates {
+        crate::solver::cancel::checkpoint()?;
+        // The boom modes asked for plus the two rigid roots of a spinning free hub.
+        let modes = built.system.modes_lowest(spin, wanted + 2)?;
+        let rigid = identify(&modes, &built.system);
+        let verdict = stability(&built.system, &modes, &rigid, d_matrix.as_ref())?;
+        let boom_modes: Vec<SatelliteModeResult> = modes
+            .modes
+            .iter()
+            .enumerate()
+            .filter(|(i, m)| !rigid.contains(*i) && m.lambda.im >= 0.0)
+            .take(wanted)
+            .enumerate()
+            .map(|(k, (_, m))| {
+                let w = if m.tilt_share > TILT_SHARE_FLOOR {
+                    whirl(&m.vector, m.lambda)
+                } else {
+                    Whirl::Undefined
+                };
+                let (hub_share, hub_tilt_share, hub_spin_share) =
+                    built.system.hub_body_shares(&hub, &m.vector);
+                SatelliteModeResult {
+                    index: k + 1,
+                    frequency_hz: hz(m.lambda.im),
+                    real_part_rad_s: m.lambda.re,
+                    stability: stability_of(m.verdict),
+                    hub_share,
+                    hub_tilt_share,
+                    hub_spin_share,
+                    symmetry_family: symmetry_family(&built.system, &built.components, &m.vector),
+                    whirl: whirl_name(w).to_string(),
+                    inertial_frequency_hz: inertial_frequency(m.lambda.im, spin, w).map(hz),
+                }
+            })
+            .collect();
+        points.push(SatellitePoint {
+            spin_rad_s: spin,
+            modes: boom_modes,
+            nutation: rigid.nutation.map(|i| rigid_root(&modes.modes[i], spin)),
+            tilt: rigid.tilt.map(|i| rigid_root(&modes.modes[i], spin)),
+            undamped_stable: !verdict.undamped_unstable,
+            damped_nutation_real_part_per_s: verdict.damped_nutation.map(|l| l.re),
+            energy_sink_estimate_per_s: verdict.energy_sink_real_part,
+        });
+    }
+    let sweep_seconds = t1.elapsed().as_secs_f64();
+    let [i1, i2, i3] = layout.inertias_kg_m2;
+    let spin_axis_is = if i3 >= i1.max(i2) {
+        "major"
+    } else if i3 <= i1.min(i2) {
+        "minor"
+    } else {
+        "intermediate"
+    };
+    let p = layout.principal;
+    Ok(Some(SatelliteResult {
+        spin: match sat.spin {
+            SpinModelInput::Free => "free",
+            SpinModelInput::Prescribed => "prescribed",
+        }
+        .to_string(),
+        booms: booms.len(),
+        distinct_booms: firsts.len(),
+        coordinates: built.system.dim(),
+        component_vectors: built.components.iter().map(|c| c.len()).collect(),
+        mass_kg: layout.totals.mass_kg,
+        centre_of_mass_m: [layout.centre_m.x, layout.centre_m.y, layout.centre_m.z],
+        principal_inertias_kg_m2: layout.inertias_kg_m2,
+        principal_axes: [0, 1, 2].map(|c| [p[(0, c)], p[(1, c)], p[(2, c)]]),
+        spin_axis_is: spin_axis_is.to_string(),
+        rigid_nutation_ratio: layout.rigid_nutation_ratio(),
+        damping: damping.map(|d| match d {
+            Damping::ModalRatio(z) => format!("modal ratio {z}"),
+            Damping::Rayleigh { alpha, beta } => {
+                format!("Rayleigh alpha {alpha} 1/s, beta {beta} s")
+            }
+        }),
+        stability: verdict_over(&points, sat, spin_axis_is),
+        crossings: crossings(&points, &req.output.engine_orders),
+        spin_points: points,
+        build_seconds,
+        sweep_seconds,
+    }))
+}
+
+/// The verdict over the sweep and the rule that decided it.
+fn verdict_over(points: &[SatellitePoint], sat: &SatelliteInput, axis: &str) -> SatelliteStability {
+    let undamped = points.iter().find(|p| !p.undamped_stable);
+    if let Some(p) = undamped {
+        return SatelliteStability {
+            verdict: "unstable".into(),
+            rule: "undamped".into(),
+            first_unstable_spin_rad_s: Some(p.spin_rad_s),
+            explanation: format!(
+                "a root of the undamped gyroscopic problem grows from {} rad/s (the spin axis is \
+                 the {axis} axis of the whole satellite{})",
+                p.spin_rad_s,
+                if axis == "intermediate" {
+                    ": a rigid spin about it diverges"
+                } else {
+                    ""
+                }
+            ),
+        };
+    }
+    if sat.damping.is_none() {
+        let warning = if axis == "minor" && sat.spin == SpinModelInput::Free {
+            "; the spin axis is the minor axis: with any energy dissipation in the booms the \
+             nutation grows (the energy-sink rule; give `satellite.damping` for its verdict)"
+        } else {
+            "; give `satellite.damping` for the energy-sink verdict of the nutation"
+        };
+        return SatelliteStability {
+            verdict: "stable".into(),
+            rule: "undamped".into(),
+            first_unstable_spin_rad_s: None,
+            explanation: format!(
+                "no root of the undamped gyroscopic problem grows over the sweep{warning}"
+            ),
+        };
+    }
+    let growing = points
+        .iter()
+        .find(|p| p.damped_nutation_real_part_per_s.is_some_and(|re| re > 0.0));
+    match growing {
+        Some(p) => SatelliteStability {
+            verdict: "unstable".into(),
+            rule: "energy_sink".into(),
+            first_unstable_spin_rad_s: Some(p.spin_rad_s),
+            explanation: format!(
+                "with the booms' damping the nutation grows (Re(lambda) = {:.3e} 1/s at {} rad/s): \
+                 the spin axis is the {axis} axis and the booms dissipate energy at constant \
+                 angular momentum",
+                p.damped_nutation_real_part_per_s.unwrap_or(0.0),
+                p.spin_rad_s
+            ),
+        },
+        None => SatelliteStability {
+            verdict: "stable".into(),
+            rule: if points
+                .iter()
+                .any(|p| p.damped_nutation_real_part_per_s.is_some())
+            {
+                "energy_sink"
+            } else {
+                "undamped"
+            }
+            .into(),
+            first_unstable_spin_rad_s: None,
+            explanation: format!(
+                "no root of the undamped problem grows, and with the booms' damping the nutation \
+                 decays at every spinning point (the spin axis is the {axis} axis)"
+            ),
+        },
+    }
+}
+
+/// Sign changes of `f_k(Omega) - EO Omega / 2 pi` between neighbouring points, for the `k`-th
+/// coupled mode by frequency (a continuous function of the spin rate), located linearly.
+fn crossings(points: &[SatellitePoint], orders: &[u32]) -> Vec<SatelliteCrossing> {
+    let mut out = Vec::new();
+    for &eo in orders {
+        for w in points.windows(2) {
+            let (a, b) = (&w[0], &w[1]);
+            for (ma, mb) in a.modes.iter().zip(&b.modes) {
+                let line = |s: f64| eo as f64 * s / (2.0 * PI);
+                let (da, db) = (
+                    ma.frequency_hz - line(a.spin_rad_s),
+                    mb.frequency_hz - line(b.spin_rad_s),
+                );
+                if da > 0.0 && db <= 0.0 {
+                    let t = da / (da - db);
+                    let spin = a.spin_rad_s + t * (b.spin_rad_s - a.spin_rad_s);
+                    out.push(SatelliteCrossing {
+                        engine_order: eo,
+                        mode_index: ma.index,
+                        spin_rad_s: spin,
+                        frequency_hz: line(spin),
+                    });
+                }
+            }
+        }
+    }
+    out
+}

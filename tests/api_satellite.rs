@@ -1,0 +1,120 @@
+//! The satellite through the service: the `cubesat` preset listed and served, submitted and
+//! answered with the same satellite section as the command line, and bad satellites refused
+//! with the field named.
+
+mod support;
+
+use serde_json::Value;
+use std::io::Write;
+use std::process::{Command, Stdio};
+use std::time::Duration;
+use support::*;
+
+const T: Duration = Duration::from_secs(120);
+
+/// The CubeSat on three spin rates (a few seconds).
+fn cubesat(c: &reqwest::blocking::Client, s: &Server) -> Value {
+    let (code, mut req) = get_json(c, &s.url("/v1/presets/cubesat"));
+    assert_eq!(code, 200, "{req}");
+    req["spin"] = serde_json::json!({"values_rad_s": [0.0, 10.0, 20.0]});
+    req
+}
+
+fn cli_result(request: &Value) -> Value {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_boomcuf"))
+        .args(["analyze", "-"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    child
+        .stdin
+        .take()
+        .expect("stdin")
+        .write_all(request.to_string().as_bytes())
+        .expect("write");
+    let out = child.wait_with_output().expect("wait");
+    assert!(out.status.success());
+    serde_json::from_slice(&out.stdout).expect("json")
+}
+
+/// Everything but the timings.
+fn without_timings(mut sat: Value) -> Value {
+    if let Some(o) = sat.as_object_mut() {
+        o.remove("build_seconds");
+        o.remove("sweep_seconds");
+    }
+    sat
+}
+
+#[test]
+fn the_cubesat_through_the_service_equals_the_command_line() {
+    let dir = TestDir::new();
+    let s = dir.start(&["--workers", "1"]);
+    let c = client();
+    let (_, list) = get_json(&c, &s.url("/v1/presets"));
+    let names: Vec<&str> = list
+        .as_array()
+        .expect("list")
+        .iter()
+        .filter_map(|p| p["name"].as_str())
+        .collect();
+    assert!(names.contains(&"cubesat"), "{names:?}");
+    let req = cubesat(&c, &s);
+    let (code, job) = submit(&c, &s, &req.to_string());
+    assert!(code == 202 || code == 200, "{job}");
+    let id = job["id"].as_str().expect("id").to_string();
+    wait_status(&c, &s, &id, "succeeded", T);
+    let (_, result) = get_json(&c, &s.url(&format!("/v1/analyses/{id}/result")));
+    let sat = &result["satellite"];
+    assert_eq!(sat["stability"]["verdict"], "stable");
+    assert_eq!(sat["spin_axis_is"], "major");
+    assert!(sat["spin_points"][1]["nutation"]["inertial_frequency_hz"].is_f64());
+    assert_eq!(
+        without_timings(sat.clone()),
+        without_timings(cli_result(&req)["satellite"].clone()),
+        "the service and the command line disagree"
+    );
+}
+
+#[test]
+fn bad_satellites_are_refused_naming_the_field() {
+    let dir = TestDir::new();
+    let s = dir.start(&["--workers", "1"]);
+    let c = client();
+    let base = cubesat(&c, &s);
+    let cases: [(&str, Value, &str); 4] = [
+        (
+            "/satellite/hub/inertia_kg_m2/0/1",
+            serde_json::json!(0.01),
+            "/satellite/hub/inertia_kg_m2",
+        ),
+        (
+            "/satellite/hub/centre_of_mass_m",
+            serde_json::json!([0.02, 0.02, 0.0]),
+            "/satellite/spin_axis",
+        ),
+        (
+            "/satellite/boom_pattern/first_direction",
+            serde_json::json!([1.0, 1.0, 0.0]),
+            "/satellite/boom_pattern/first_direction",
+        ),
+        (
+            "/satellite/damping/modal_ratio",
+            serde_json::json!(-0.1),
+            "/satellite/damping/modal_ratio",
+        ),
+    ];
+    for (at, value, expected) in cases {
+        let mut req = base.clone();
+        *req.pointer_mut(at).expect(at) = value;
+        let r = post_json(&c, &s.url("/v1/analyses"), &req.to_string());
+        let problem = expect_problem(r, 422);
+        assert_eq!(pointers(&problem), vec![expected.to_string()], "{problem}");
+    }
+    // An unknown field of the satellite is a 400/422 naming it, like any other.
+    let mut req = base.clone();
+    req["satellite"]["hub"]["colour"] = "red".into();
+    let r = post_json(&c, &s.url("/v1/analyses"), &req.to_string());
+    assert!(r.status().is_client_error());
+}

@@ -1,0 +1,215 @@
+//! The satellite through the request (docs/satellite.md): the CubeSat preset and its what-ifs
+//! run by `analysis::run`, judged against the rigid satellite's theory and against the
+//! clamped analysis of the same result. Each check states its tolerance.
+
+use boomcuf::analysis::request::{SpinInput, SpinModelInput};
+use boomcuf::analysis::{cubesat_preset, run, validate, AnalysisRequest, Limits};
+use std::f64::consts::PI;
+
+/// The CubeSat at 0, 10 and 20 rad/s with four boom modes (a few seconds).
+fn small(mut r: AnalysisRequest) -> AnalysisRequest {
+    r.spin = SpinInput {
+        values_rad_s: Some(vec![0.0, 10.0, 20.0]),
+        ..SpinInput::default()
+    };
+    r.output.modes = 4;
+    r.output.error_estimate = false;
+    r
+}
+
+fn with_hub_inertia(inertia: [f64; 3]) -> AnalysisRequest {
+    let mut r = small(cubesat_preset());
+    if let Some(s) = r.satellite.as_mut() {
+        s.hub.inertia_kg_m2 = [
+            [inertia[0], 0.0, 0.0],
+            [0.0, inertia[1], 0.0],
+            [0.0, 0.0, inertia[2]],
+        ];
+    }
+    r
+}
+
+fn solve(r: &AnalysisRequest) -> boomcuf::analysis::result::SatelliteResult {
+    validate(r, &Limits::default()).expect("valid");
+    run(r).expect("run").satellite.expect("satellite section")
+}
+
+/// The major-axis CubeSat: the nutation in the spinning frame is the rigid satellite's,
+/// `Omega sqrt((I3 - I1)(I3 - I2)/(I1 I2))`, moved by the booms' flexibility by less than
+/// 0.5 % (measured 0.086 % at 10 rad/s and 0.35 % at 20 rad/s, where the nutation, 2.8 Hz,
+/// is above the first boom modes, 1.9 Hz); forward, seen
+/// from inertial space at `w + Omega` (1e-12); with 0.5 % modal damping it decays, and the
+/// verdict is the energy-sink rule's.
+#[test]
+fn the_cubesat_is_a_stable_major_axis_spinner_with_the_rigid_nutation() {
+    let s = solve(&small(cubesat_preset()));
+    assert_eq!(s.spin_axis_is, "major");
+    assert_eq!((s.booms, s.distinct_booms), (2, 1));
+    let ratio = s.rigid_nutation_ratio.expect("ratio");
+    for p in &s.spin_points[1..] {
+        let nut = p.nutation.as_ref().expect("nutation");
+        let rigid_hz = ratio * p.spin_rad_s / (2.0 * PI);
+        let rel = (nut.frequency_hz - rigid_hz).abs() / rigid_hz;
+        println!(
+            "{} rad/s: nutation {:.6} Hz, rigid {rigid_hz:.6} Hz ({rel:.2e}); damped Re {:?}",
+            p.spin_rad_s, nut.frequency_hz, p.damped_nutation_real_part_per_s
+        );
+        assert!(
+            rel < 5e-3,
+            "nutation {} vs rigid {rigid_hz}",
+            nut.frequency_hz
+        );
+        assert_eq!(nut.whirl, "forward");
+        let inertial = nut.inertial_frequency_hz.expect("inertial");
+        let expected = nut.frequency_hz + p.spin_rad_s / (2.0 * PI);
+        assert!((inertial - expected).abs() < 1e-12 * expected);
+        let tilt = p.tilt.as_ref().expect("tilt");
+        assert!((tilt.frequency_hz * 2.0 * PI - p.spin_rad_s).abs() < 1e-6 * p.spin_rad_s);
+        assert!(p.damped_nutation_real_part_per_s.expect("damped") < 0.0);
+        assert!(p.undamped_stable);
+    }
+    assert_eq!(s.spin_points[0].nutation, None, "no nutation at rest");
+    assert_eq!(
+        (s.stability.verdict.as_str(), s.stability.rule.as_str()),
+        ("stable", "energy_sink")
+    );
+}
+
+/// A hub long along the spin axis (a pencil spun about its long axis, Explorer 1's mistake):
+/// the minor axis. Undamped it is stable (gyroscopic); with the booms' damping the nutation
+/// grows, and the energy-sink rule says so.
+#[test]
+fn a_minor_axis_spinner_with_damped_booms_is_flagged_by_the_energy_sink_rule() {
+    let r = with_hub_inertia([1.0, 0.01, 1.0]);
+    let s = solve(&r);
+    assert_eq!(s.spin_axis_is, "minor");
+    for p in &s.spin_points[1..] {
+        println!(
+            "{} rad/s: nutation {:?}, damped Re {:?}, estimate {:?}",
+            p.spin_rad_s,
+            p.nutation.as_ref().map(|n| n.frequency_hz),
+            p.damped_nutation_real_part_per_s,
+            p.energy_sink_estimate_per_s
+        );
+        assert!(
+            p.undamped_stable,
+            "undamped minor-axis spin is gyroscopically stable"
+        );
+        assert!(p.damped_nutation_real_part_per_s.expect("damped") > 0.0);
+    }
+    assert_eq!(
+        (s.stability.verdict.as_str(), s.stability.rule.as_str()),
+        ("unstable", "energy_sink")
+    );
+    assert_eq!(s.stability.first_unstable_spin_rad_s, Some(10.0));
+    // Without damping the verdict is the undamped one, with the warning.
+    let mut undamped = r.clone();
+    if let Some(sat) = undamped.satellite.as_mut() {
+        sat.damping = None;
+    }
+    let u = solve(&undamped);
+    assert_eq!(
+        (u.stability.verdict.as_str(), u.stability.rule.as_str()),
+        ("stable", "undamped")
+    );
+    assert!(
+        u.stability.explanation.contains("minor axis"),
+        "{}",
+        u.stability.explanation
+    );
+}
+
+/// The spin axis between the other two principal moments: the rigid spin diverges, a real
+/// nutation root, found by the undamped rule whatever the damping.
+#[test]
+fn an_intermediate_axis_spin_is_unstable_by_the_undamped_rule() {
+    let s = solve(&with_hub_inertia([0.05, 0.1, 0.12]));
+    assert_eq!(s.spin_axis_is, "intermediate");
+    assert_eq!(s.rigid_nutation_ratio, None);
+    assert!(s.spin_points[1..].iter().all(|p| !p.undamped_stable));
+    assert_eq!(
+        (s.stability.verdict.as_str(), s.stability.rule.as_str()),
+        ("unstable", "undamped")
+    );
+    assert_eq!(s.stability.first_unstable_spin_rad_s, Some(10.0));
+}
+
+/// `spin: prescribed`: the coupled model's boom modes are the clamped boom's, each once per
+/// boom, and they equal the clamped analysis of the same result (the first boom at its mount)
+/// to 1e-6 relative: the satellite stage and the driver's own sweep agree (different bases:
+/// the satellite's adds the root responses, the driver's is enriched by its residual checks).
+#[test]
+fn a_prescribed_spin_gives_the_clamped_modes_twice() {
+    let mut r = small(cubesat_preset());
+    if let Some(s) = r.satellite.as_mut() {
+        s.spin = SpinModelInput::Prescribed;
+    }
+    r.output.modes = 6;
+    validate(&r, &Limits::default()).expect("valid");
+    let result = run(&r).expect("run");
+    let s = result.satellite.as_ref().expect("satellite");
+    for (p, clamped) in s.spin_points.iter().zip(&result.spin_points) {
+        assert!(p.nutation.is_none() && p.tilt.is_none());
+        for k in 0..3 {
+            let f = clamped.modes[k].frequency_hz;
+            for twin in [&p.modes[2 * k], &p.modes[2 * k + 1]] {
+                let rel = (twin.frequency_hz - f).abs() / f;
+                assert!(
+                    rel < 1e-6,
+                    "{} rad/s mode {k}: satellite {} vs clamped {f} Hz",
+                    p.spin_rad_s,
+                    twin.frequency_hz
+                );
+                assert_eq!(twin.hub_share, 0.0);
+            }
+        }
+    }
+}
+
+/// Four equal booms instead of two (the `--booms` what-if): a symmetric pattern keeps the
+/// spin axis principal; the cyclic family `2` (no hub participation) appears, at the clamped
+/// frequencies (1e-6) with no hub share (1e-9).
+#[test]
+fn four_booms_have_a_family_without_the_hub_at_the_clamped_frequencies() {
+    let mut r = small(cubesat_preset());
+    if let Some(p) = r.satellite.as_mut().and_then(|s| s.boom_pattern.as_mut()) {
+        p.count = 4;
+    }
+    r.output.modes = 8;
+    validate(&r, &Limits::default()).expect("valid");
+    let result = run(&r).expect("run");
+    let s = result.satellite.as_ref().expect("satellite");
+    assert_eq!((s.booms, s.distinct_booms), (4, 1));
+    let clamped: Vec<f64> = result.spin_points[1]
+        .modes
+        .iter()
+        .map(|m| m.frequency_hz)
+        .collect();
+    let family2: Vec<_> = s.spin_points[1]
+        .modes
+        .iter()
+        .filter(|m| m.symmetry_family == Some(2))
+        .collect();
+    assert!(
+        !family2.is_empty(),
+        "no family-2 mode among {:?}",
+        s.spin_points[1].modes
+    );
+    for m in family2 {
+        let nearest = clamped
+            .iter()
+            .copied()
+            .min_by(|a, b| {
+                (a - m.frequency_hz)
+                    .abs()
+                    .total_cmp(&(b - m.frequency_hz).abs())
+            })
+            .expect("clamped");
+        assert!(
+            (m.frequency_hz - nearest).abs() < 1e-6 * nearest,
+            "family 2 at {} Hz, clamped {nearest}",
+            m.frequency_hz
+        );
+        assert!(m.hub_share < 1e-9, "hub share {}", m.hub_share);
+    }
+}
