@@ -601,3 +601,273 @@ fn energy_sink_flags_the_minor_axis_spinner() {
         );
     }
 }
+
+// ---------------------------------------------------------------------------------------
+// Energy and angular momentum of the linearized coupled model. Equations of motion on the
+// free satellite's coordinates `q = [theta_1, theta_2, theta_3, eta_1 .. eta_N]` (hub tilts
+// about the principal axes e_1, e_2, spin angle about n, then the booms' component
+// coordinates; the centre of mass held): `M q'' + Omega G_1 q' + (K_e + Omega^2 K_2) q = 0`,
+// `G_1` skew (assembly.rs; `reduced_at` builds the QEP `lambda^2 M + lambda G + K`).
+
+type C = faer::c64;
+
+fn times(a: &faer::Mat<f64>, y: &[C]) -> Vec<C> {
+    (0..a.nrows())
+        .map(|i| (0..a.ncols()).map(|j| y[j] * a[(i, j)]).sum())
+        .collect()
+}
+
+/// `x^H y`.
+fn dot_h(x: &[C], y: &[C]) -> C {
+    x.iter().zip(y).map(|(a, b)| a.conj() * *b).sum()
+}
+
+fn norm(y: &[C]) -> f64 {
+    y.iter().map(|v| v.norm_sqr()).sum::<f64>().sqrt()
+}
+
+/// `K(Omega) = K_e + Omega^2 K_2` and `G(Omega) = Omega G_1` on all coordinates.
+fn full_matrices(sat: &Satellite, spin: f64) -> (faer::Mat<f64>, faer::Mat<f64>) {
+    let s = &sat.system;
+    let n = s.dim();
+    (
+        faer::Mat::from_fn(n, n, |i, j| s.ke[(i, j)] + spin * spin * s.k2[(i, j)]),
+        faer::Mat::from_fn(n, n, |i, j| spin * s.g1[(i, j)]),
+    )
+}
+
+/// The energy `E = 1/2 q'^T M q' + 1/2 q^T K q` of the real motion
+/// `q(t) = Re(sum_k c_k y_k e^{lambda_k t})` (all coordinates, spin angle restored).
+fn energy_at(
+    sat: &Satellite,
+    k: &faer::Mat<f64>,
+    parts: &[(C, &[C])],
+    coefficients: &[C],
+    t: f64,
+) -> f64 {
+    let n = sat.system.dim();
+    let (mut q, mut dq) = (vec![0.0; n], vec![0.0; n]);
+    for ((lambda, y), c) in parts.iter().zip(coefficients) {
+        let phase = *c * (*lambda * t).exp();
+        for i in 0..n {
+            q[i] += (phase * y[i]).re;
+            dq[i] += (phase * *lambda * y[i]).re;
+        }
+    }
+    let quad = |a: &faer::Mat<f64>, x: &[f64]| -> f64 {
+        (0..n)
+            .map(|i| x[i] * (0..n).map(|j| a[(i, j)] * x[j]).sum::<f64>())
+            .sum()
+    };
+    0.5 * quad(&sat.system.m, &dq) + 0.5 * quad(k, &q)
+}
+
+/// The undamped gyroscopic model conserves `E = 1/2 q'^T M q' + 1/2 q^T K q`
+/// (`dE/dt = -q'^T G q' = 0`, `G` skew: the Coriolis force does no work). Checked on a
+/// major-axis spinner (2 flexible booms with 50 g tip bodies, component basis) at 3, 10 and
+/// 20 rad/s, on the coupled model's own eigen-solution:
+///
+/// * `G_1` skew on all coordinates (1e-14 of its largest entry), so `y^H G y` is imaginary
+///   (`|Re| <= 1e-12 |y^H G y|`);
+/// * each of the 8 lowest pairs, spin angle restored, solves the full (unreduced) equations
+///   `(lambda^2 M + lambda G + K) y = 0` to 1e-9 of the size of the three terms: Routh's
+///   reduction and the restoring of `theta_3` are the full system's;
+/// * the quadratic form of that residual on the Routh-reduced matrices,
+///   `w^2 y^H M' y = y^H K' y + w (i y^H G' y)` (`lambda = i w`), to 1e-10 of `w^2 y^H M' y`;
+/// * a free response mixing the tilt, the nutation and the collective in-plane boom mode,
+///   `q(t) = Re(sum c_k y_k e^{lambda_k t})`, exact for the undamped model, keeps `E(t)` at
+///   six times over 10 s to 1e-10 relative; the modes' cross terms must vanish for that (the
+///   eigenvectors' orthogonality relations), and a root 1e-6 off is seen. (This energy on all
+///   coordinates equals the Routh-reduced one whatever the sign of the restored spin angle's
+///   gyroscopic part: `T = 1/2 q_r'^T M_rr q_r' - ((M_3r q_r')^2 - (G_3r q_r)^2) / (2 M_33)`;
+///   the spin angle is checked by `p_3` in the next test.)
+#[test]
+fn free_responses_of_the_linearized_model_conserve_energy() {
+    let model = rectangle_model(aluminium(), 8);
+    let tip = TipBody::cuboid(0.05, [0.02, 0.02, 0.02], [0.0; 3]);
+    let sat = satellite(
+        &model,
+        Some(tip),
+        Prestress::Consistent,
+        &hub(4.0, [0.02, 0.03, 0.30]),
+        2,
+        0.05,
+        SpinModel::Free,
+        &reduced_basis(12),
+    );
+    let sys = &sat.system;
+    let n = sys.dim();
+    let gmax = (0..n)
+        .flat_map(|i| (0..n).map(move |j| (i, j)))
+        .map(|(i, j)| sys.g1[(i, j)].abs())
+        .fold(0.0, f64::max);
+    let skew = (0..n)
+        .flat_map(|i| (0..n).map(move |j| (i, j)))
+        .map(|(i, j)| (sys.g1[(i, j)] + sys.g1[(j, i)]).abs())
+        .fold(0.0, f64::max);
+    assert!(skew <= 1e-14 * gmax, "G_1 not skew: {skew} of {gmax}");
+    let (mut worst_residual, mut worst_form, mut worst_energy) = (0.0f64, 0.0f64, 0.0f64);
+    for spin in [3.0, 10.0, 20.0] {
+        let (k, g) = full_matrices(&sat, spin);
+        let modes = sys.modes_lowest(spin, 12).expect("modes");
+        let routh = sys.reduced_at(spin, None);
+        let cyclic = sys.cyclic(spin);
+        let kept: Vec<usize> = (0..n).filter(|i| !cyclic.contains(i)).collect();
+        for mode in modes.modes.iter().take(8) {
+            let (l, y) = (mode.lambda, &mode.vector);
+            assert!(l.re.abs() <= modes.tolerance, "undamped, stable: {l}");
+            let (my, gy, ky) = (times(&sys.m, y), times(&g, y), times(&k, y));
+            let r: Vec<C> = (0..n).map(|i| l * l * my[i] + l * gy[i] + ky[i]).collect();
+            let scale = l.norm_sqr() * norm(&my) + l.norm() * norm(&gy) + norm(&ky);
+            let residual = norm(&r) / scale;
+            let yr: Vec<C> = kept.iter().map(|&i| y[i]).collect();
+            let w = l.im;
+            let mass = w * w * dot_h(&yr, &times(&routh.m, &yr)).re;
+            let stiffness = dot_h(&yr, &times(&routh.k, &yr)).re;
+            let gyro = dot_h(&yr, &times(&routh.g, &yr));
+            assert!(
+                gyro.re.abs() <= 1e-12 * gyro.norm().max(f64::MIN_POSITIVE),
+                "y^H G y not imaginary: {gyro}"
+            );
+            // w (i y^H G y) = -w Im(y^H G y).
+            let form = (mass - stiffness + w * gyro.im).abs() / mass;
+            worst_residual = worst_residual.max(residual);
+            worst_form = worst_form.max(form);
+            assert!(
+                residual < 1e-9,
+                "spin {spin}, {l}: full residual {residual:e}"
+            );
+            assert!(form < 1e-10, "spin {spin}, {l}: quadratic form {form:e}");
+        }
+        // Free response: tilt, nutation, collective boom mode, each scaled to unit energy.
+        let rigid = identify(&modes, sys);
+        // The collective in-plane mode turns the hub about the spin axis: the lowest boom
+        // mode with a spin-angle share (the antisymmetric ones have none, 1e-31 measured).
+        let boom = (0..modes.modes.len())
+            .find(|&i| !rigid.contains(i) && modes.modes[i].spin_angle_share > 1e-3)
+            .unwrap();
+        let picked = [rigid.tilt.unwrap(), rigid.nutation.unwrap(), boom];
+        let parts: Vec<(C, &[C])> = picked
+            .iter()
+            .map(|&i| (modes.modes[i].lambda, modes.modes[i].vector.as_slice()))
+            .collect();
+        let coefficients: Vec<C> = parts
+            .iter()
+            .zip([C::new(1.0, 0.0), C::new(0.6, 0.3), C::new(-0.2, 0.5)])
+            .map(|((l, y), c)| {
+                let e = l.norm_sqr() * dot_h(y, &times(&sys.m, y)).re;
+                c / e.sqrt()
+            })
+            .collect();
+        let e0 = energy_at(&sat, &k, &parts, &coefficients, 0.0);
+        let drift = [0.37, 1.3, 2.9, 4.1, 6.6, 9.7]
+            .iter()
+            .map(|&t| (energy_at(&sat, &k, &parts, &coefficients, t) - e0).abs() / e0)
+            .fold(0.0, f64::max);
+        worst_energy = worst_energy.max(drift);
+        println!(
+            "spin {spin}: E(0) = {e0:.6}, largest |E(t) - E(0)| / E(0) = {drift:.2e} (tilt {}, nutation {}, boom {})",
+            parts[0].0, parts[1].0, parts[2].0
+        );
+        assert!(drift < 1e-10, "spin {spin}: energy drift {drift:e}");
+        // The check sees a wrong eigenvalue: the collective mode's frequency 1e-6 high leaves
+        // the oscillating part of its energy, `(lambda^2 y^T M y + y^T K y) e^{2 lambda t}`.
+        let mut off = parts.clone();
+        off[2].0 *= 1.0 + 1e-6;
+        let o0 = energy_at(&sat, &k, &off, &coefficients, 0.0);
+        let off_drift = [0.37, 1.3, 2.9, 4.1, 6.6, 9.7]
+            .iter()
+            .map(|&t| (energy_at(&sat, &k, &off, &coefficients, t) - o0).abs() / o0)
+            .fold(0.0, f64::max);
+        println!("  with the collective mode's lambda 1e-6 high: drift {off_drift:.2e}");
+        assert!(
+            off_drift > 1e-8,
+            "the energy check does not see a wrong root"
+        );
+    }
+    println!(
+        "largest full residual {worst_residual:.2e}, quadratic form {worst_form:.2e}, energy drift {worst_energy:.2e}"
+    );
+}
+
+/// Angular momentum of the linearized model. About the spin axis: the spin angle `theta_3`
+/// has no stiffness, so its row reads `d/dt (M_3. q' + Omega G_1,3. q) = 0`; that momentum
+/// (the change of the satellite's angular momentum about `n`: `M_3. q'` is
+/// `n . int rho X x u'`, `Omega G_1,3. q` is `2 Omega int rho X . P u`) is the constant Routh's
+/// elimination holds at zero. Every restored eigenvector must give
+/// `p_3 = (lambda M_3. + Omega G_1,3.) y = 0` over all coordinates: checked to 1e-9 of
+/// `|lambda| sqrt(M_33 y^H M y)` (the bound of the mass term) for the 20 lowest pairs of 2- and
+/// 4-boom satellites with 50 g tip bodies at 2, 10 and 20 rad/s. Without the restored spin
+/// angle the modes that turn the hub are off by more than 1e-3 (measured 3.9e-2 and 1.4). The
+/// Coriolis part of `p_3` is small (flipping its sign moves `p_3` by 4e-5 of the bound, printed):
+/// it sees only the booms' displacement along themselves. Normal to the axis: the
+/// angular momentum is fixed in inertial space, so its tilt is a root at `i Omega` in the
+/// spinning frame, whirling backward (inertial frequency 0): checked to 1e-9 relative with the
+/// tip load through the rigid end section (`ConsistentRigidSection`, the prestress coupling
+/// neglecting nothing, docs/satellite.md 3.2) and through the free-section traction
+/// (`Consistent`, whose neglected symmetric part of the tip traction does not move it for this
+/// centred cube: measured 3e-15).
+#[test]
+fn the_angular_momentum_is_conserved_about_and_normal_to_the_spin_axis() {
+    let model = rectangle_model(aluminium(), 8);
+    let tip = TipBody::cuboid(0.05, [0.02, 0.02, 0.02], [0.0; 3]);
+    for (booms, inertia) in [(2, [0.02, 0.03, 0.30]), (4, [0.04, 0.04, 0.05])] {
+        for prestress in [Prestress::ConsistentRigidSection, Prestress::Consistent] {
+            let sat = satellite(
+                &model,
+                Some(tip),
+                prestress,
+                &hub(4.0, inertia),
+                booms,
+                0.05,
+                SpinModel::Free,
+                &reduced_basis(12),
+            );
+            let sys = &sat.system;
+            let n = sys.dim();
+            let (mut worst_p3, mut wrong_sign, mut worst_tilt) = (0.0f64, 0.0f64, 0.0f64);
+            let mut missing = f64::INFINITY;
+            for spin in [2.0, 10.0, 20.0] {
+                let modes = sys.modes_lowest(spin, 20).expect("modes");
+                for mode in &modes.modes {
+                    let (l, y) = (mode.lambda, &mode.vector);
+                    let mass: C = (0..n).map(|j| y[j] * sys.m[(2, j)]).sum();
+                    let gyro: C = (0..n).map(|j| y[j] * (spin * sys.g1[(2, j)])).sum();
+                    // Cauchy-Schwarz bound of the mass term, `|M_3. y| <= sqrt(M_33 y^H M y)`
+                    // (M definite): the mode's angular momentum about the axis without the
+                    // cancellation between hub and booms (1e-16 absolute when the mode does
+                    // not turn the hub).
+                    let kinetic = dot_h(y, &times(&sys.m, y)).re;
+                    let scale = l.norm() * (sys.m[(2, 2)] * kinetic).sqrt();
+                    let p3 = (l * mass + gyro).norm() / scale;
+                    worst_p3 = worst_p3.max(p3);
+                    assert!(
+                        p3 < 1e-9,
+                        "{booms} booms {prestress:?} spin {spin}, {l}: p_3 {p3:e}"
+                    );
+                    if mode.spin_angle_share > 1e-3 {
+                        // The same with the spin angle left out (not restored) and with the
+                        // opposite sign of the Coriolis part.
+                        missing =
+                            missing.min((l * (mass - y[2] * sys.m[(2, 2)]) + gyro).norm() / scale);
+                        wrong_sign = wrong_sign.max((l * mass - gyro).norm() / scale);
+                    }
+                }
+                let rigid = identify(&modes, sys);
+                let tilt = &modes.modes[rigid.tilt.unwrap()];
+                let off = (tilt.lambda - C::new(0.0, spin)).norm() / spin;
+                worst_tilt = worst_tilt.max(off);
+                assert_eq!(whirl(&tilt.vector, tilt.lambda), Whirl::Backward);
+                assert!(
+                    off < 1e-9,
+                    "{booms} booms {prestress:?} spin {spin}: tilt {} off by {off:e}",
+                    tilt.lambda
+                );
+            }
+            println!(
+                "{booms} booms, {prestress:?}: largest |p_3| {worst_p3:.2e}, without theta_3 (smallest) {missing:.2e}, with the Coriolis part's sign flipped (largest) {wrong_sign:.2e}, tilt |lambda - i Omega| / Omega {worst_tilt:.2e}"
+            );
+            assert!(missing > 1e-3, "the p_3 check does not see the spin angle");
+        }
+    }
+}
