@@ -352,10 +352,14 @@ fn after_basis(t: &mut Tally, req: &AnalysisRequest, sh: &Shape, z: &Sizes) {
     }
 }
 
-/// Flops of one damped general eigen-solve (the energy-sink verdict's companion matrix of
-/// size `2 d`: balancing, Hessenberg reduction and multishift QR, eigenvalues only) per
-/// `(2 d)^3`.
-const GENERAL_EIGEN_FLOPS_PER_CUBE: f64 = 25.0;
+/// Flops per spin point of the coupled satellite per `(2 d)^3`, `d` its coordinates as
+/// estimated here: the undamped structure-preserving QEP with the kept pairs' restoration and
+/// shares, and with damping the energy-sink verdict's inverse iteration (one complex LU of
+/// `T(sigma)` and a few solves). Measured on the `cubesat` preset at 201 points, damped
+/// (`cargo run --release --example satellite_cost`, docs/satellite.md section 9): 2.0 at 2
+/// booms (95 coordinates), 1.6 at 4 (187), 1.2 at 8 (371); 1.5 + 0.5 bound the small sizes.
+const SATELLITE_QEP_FLOPS_PER_CUBE: f64 = 1.5;
+const DAMPED_EIGEN_FLOPS_PER_CUBE: f64 = 0.5;
 /// Root-coupling columns per component: six per matrix (`M`, `K_2`, `G_1`), whose static
 /// responses join each boom's basis.
 const ROOT_COUPLINGS: f64 = 18.0;
@@ -382,7 +386,9 @@ fn satellite(t: &mut Tally, req: &AnalysisRequest, matrices: f64) {
         let sh = Shape::of(d);
         let wanted = (d.output.modes as f64).min(sh.n);
         let per_anchor = (wanted + 4.0).min(sh.n);
-        let r = (per_anchor * 3.5 + ROOT_COUPLINGS).min(sh.n);
+        // Anchor modes, their Coriolis and `K_2` Krylov vectors (46 vectors at 12 modes per
+        // anchor on the CubeSat's boom, 18 of them root responses).
+        let r = (per_anchor * 2.5 + ROOT_COUPLINGS).min(sh.n);
         let nev = (wanted + (wanted / 2.0).max(4.0)).min(sh.n);
         build.factor += 3.0 * sh.factor_flops;
         build.solve += (8.0 * nev + per_anchor * 2.5 + ROOT_COUPLINGS) * sh.solve_flops()
@@ -401,14 +407,14 @@ fn satellite(t: &mut Tally, req: &AnalysisRequest, matrices: f64) {
     let points = req.spin.rates().len() as f64;
     let state = 2.0 * coordinates;
     let damped = if sat.damping.is_some() {
-        GENERAL_EIGEN_FLOPS_PER_CUBE * state.powi(3)
+        DAMPED_EIGEN_FLOPS_PER_CUBE * state.powi(3)
     } else {
         0.0
     };
     t.add(
         "satellite sweep",
         Flops {
-            dense: points * (QEP_FLOPS_PER_CUBE * state.powi(3) + damped),
+            dense: points * (SATELLITE_QEP_FLOPS_PER_CUBE * state.powi(3) + damped),
             ..Flops::default()
         },
     );

@@ -498,6 +498,22 @@ pub(crate) fn spin_sensitivity(points: &[SpinPoint]) -> Option<String> {
     })
 }
 
+/// What the satellite section is and is not (docs/satellite.md).
+pub(crate) fn satellite(s: &super::result::SatelliteResult) -> Vec<String> {
+    let mut out = vec![format!(
+        "satellite: {} boom(s), spin {}; `satellite` holds the coupled modes of hub and booms \
+         ({} coordinates, {} distinct boom model(s)); everything else in this result (branches, \
+         critical speeds, error estimate, mode shapes) is the first boom clamped to the hub at \
+         its mount, the prescribed-spin model, for comparison (docs/satellite.md)",
+        s.booms, s.spin, s.coordinates, s.distinct_booms
+    )];
+    out.push(format!(
+        "satellite stability: {} by the {} rule: {}",
+        s.stability.verdict, s.stability.rule, s.stability.explanation
+    ));
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -527,20 +543,4 @@ mod tests {
             }
         }
     }
-}
-
-/// What the satellite section is and is not (docs/satellite.md).
-pub(crate) fn satellite(s: &super::result::SatelliteResult) -> Vec<String> {
-    let mut out = vec![format!(
-        "satellite: {} boom(s), spin {}; `satellite` holds the coupled modes of hub and booms \
-         ({} coordinates, {} distinct boom model(s)); everything else in this result (branches, \
-         critical speeds, error estimate, mode shapes) is the first boom clamped to the hub at \
-         its mount, the prescribed-spin model, for comparison (docs/satellite.md)",
-        s.booms, s.spin, s.coordinates, s.distinct_booms
-    )];
-    out.push(format!(
-        "satellite stability: {} by the {} rule: {}",
-        s.stability.verdict, s.stability.rule, s.stability.explanation
-    ));
-    out
 }

@@ -275,6 +275,7 @@ fn check_size(c: &mut Checker, req: &AnalysisRequest, limits: &Limits) {
 fn cost_fields(stage: &str) -> &'static [&'static str] {
     match stage {
         "sweep" => &["/spin", "/output/modes"],
+        "satellite sweep" => &["/spin", "/output/modes", "/satellite"],
         "mode shapes" => &["/output/mode_shapes", "/output/modes"],
         "classification" => &[
             "/model/expansion/order",

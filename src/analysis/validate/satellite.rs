@@ -169,7 +169,8 @@ fn check_inertia(c: &mut Checker, sat: &SatelliteInput) {
     }
     let e = SymmetricEigen::new((j + j.transpose()) / 2.0).eigenvalues;
     let (lo, hi) = (e.min(), e.max());
-    if !(lo > 0.0) {
+    // Also false for NaN (which the component ranges exclude anyway).
+    if lo.is_nan() || lo <= 0.0 {
         c.fail(
             p,
             format!(

@@ -52,7 +52,9 @@ function number(form, name) {
 function requestOf(preset, form) {
   const r = structuredClone(preset);
   const ratio = number(form, "tip_mass_ratio");
-  if (ratio === 0) {
+  if (ratio === "") {
+    // Empty: the preset's own tip load (the cubesat's 30 g sensors).
+  } else if (ratio === 0) {
     delete r.tip_load;
   } else {
     r.tip_load = r.tip_load || {};
@@ -64,9 +66,16 @@ function requestOf(preset, form) {
       along_z_m: number(form, "tip_z"),
     };
   }
-  r.hub = r.hub || {};
-  delete r.hub.base_radius_m;
-  r.hub.base_radius_ratio = number(form, "base_radius_ratio");
+  if (r.satellite) {
+    // The mounts give each boom's base radius: the hub stays the preset's (none).
+    r.satellite.hub.mass_kg = number(form, "hub_mass_kg");
+    if (r.satellite.boom_pattern) r.satellite.boom_pattern.count = number(form, "boom_count");
+    r.satellite.spin = form.elements.spin_model.value;
+  } else {
+    r.hub = r.hub || {};
+    delete r.hub.base_radius_m;
+    r.hub.base_radius_ratio = number(form, "base_radius_ratio");
+  }
   r.spin = { from_rad_s: number(form, "spin_from"), to_rad_s: number(form, "spin_to"), steps: number(form, "spin_steps") };
   r.output = r.output || {};
   r.output.modes = number(form, "modes");
@@ -94,8 +103,30 @@ function showErrors(form, problem) {
   $("#form-errors").textContent = [problem.detail, ...rest].filter(Boolean).join(" — ");
 }
 
+/** The form for the chosen preset: the satellite's fields from it, or hidden. */
+async function presetChanged(form) {
+  try {
+    const preset = await getJson(`/v1/presets/${encodeURIComponent(form.elements.preset.value)}`);
+    const sat = preset.satellite;
+    $("#satellite-fields").hidden = !sat;
+    form.elements.base_radius_ratio.disabled = Boolean(sat);
+    if (sat) {
+      form.elements.hub_mass_kg.value = sat.hub.mass_kg;
+      form.elements.boom_count.value = sat.boom_pattern ? sat.boom_pattern.count : "";
+      form.elements.spin_model.value = sat.spin || "free";
+      form.elements.tip_mass_ratio.value = "";
+      form.elements.modes.value = preset.output.modes;
+    } else {
+      form.elements.tip_mass_ratio.value = "0";
+    }
+  } catch (e) {
+    $("#form-errors").textContent = String(e.message || e);
+  }
+}
+
 function initForm() {
   const form = $("#new-form");
+  form.elements.preset.addEventListener("change", () => presetChanged(form));
   form.addEventListener("submit", async (ev) => {
     ev.preventDefault();
     clearErrors(form);
@@ -221,6 +252,21 @@ function criticalTable(result) {
     }),
   ];
   if (!rows.length) rows.push(el("tr", {}, el("td", { colspan: "4" }, `none up to ${fmt(cs.searched_up_to_rad_s)} rad/s`)));
+  // The whole satellite (the rows above are the first boom clamped): its verdict and the rule
+  // that decided, the nutation at the top spin, the coupled modes' engine-order crossings.
+  const sat = result.satellite;
+  if (sat) {
+    const st = sat.stability;
+    const first = typeof st.first_unstable_spin_rad_s === "number" ? st.first_unstable_spin_rad_s : NaN;
+    rows.push(row(`satellite: ${st.verdict}`, first, `${st.rule} rule: ${st.explanation}`));
+    const top = sat.spin_points[sat.spin_points.length - 1];
+    if (top && top.nutation) {
+      rows.push(row("satellite nutation", top.spin_rad_s, `${fmt(top.nutation.frequency_hz)} Hz spinning, ${fmt(top.nutation.inertial_frequency_hz)} Hz inertial (${top.nutation.whirl})`));
+    }
+    for (const c of sat.crossings) {
+      rows.push(row(`satellite EO ${c.engine_order}`, c.spin_rad_s, `coupled mode ${c.mode_index} at ${fmt(c.frequency_hz)} Hz`));
+    }
+  }
   $("#critical tbody").replaceChildren(...rows);
 }
 

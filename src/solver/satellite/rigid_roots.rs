@@ -242,6 +242,83 @@ pub fn general_roots(k: &Mat<f64>, c: &Mat<f64>, m: &Mat<f64>) -> Result<Vec<c64
     Ok((0..2 * n).map(|i| evd.S().column_vector()[i]).collect())
 }
 
+/// Inverse iterations at most for a damped root (each one complex solve with the factor of
+/// `T(sigma)`); from the undamped nutation the CubeSat's damped root converges in 3 to 5.
+const INVERSE_ITERATIONS: usize = 60;
+/// The damped root is accepted when `|T(lambda) x| <= 1e-11 (|lambda|^2 |M| + |lambda| |C| +
+/// |K|) |x|` (Frobenius norms), about a thousand times round-off on these dense problems.
+const INVERSE_TOLERANCE: f64 = 1e-11;
+
+/// The root of `lambda^2 M + lambda C + K` nearest `sigma` and its relative residual, by
+/// inverse iteration on the companion form `A = [[0, I], [-M^-1 K, -M^-1 C]]` from `x0`:
+/// `(A - sigma I)^-1 [a; b] = [x; a + sigma x]` with `x = -T(sigma)^-1 (M b + (C + sigma M) a)`,
+/// `T(sigma) = sigma^2 M + sigma C + K` factored once (complex LU). Replaces the general
+/// eigen-solve of the whole companion matrix, whose multishift QR looped in `schur_swap` at
+/// eight booms (742 coordinates) even balanced; this costs one factorization of the size of
+/// the coupled model and a few solves, and always stops. `None` when the iteration does not
+/// reach [`INVERSE_TOLERANCE`] (a root as near `sigma` as another: no single nearest root).
+pub fn root_nearest(
+    k: &Mat<f64>,
+    c: &Mat<f64>,
+    m: &Mat<f64>,
+    sigma: c64,
+    x0: &[c64],
+) -> Option<(c64, f64)> {
+    let n = k.nrows();
+    if x0.len() != n || n == 0 {
+        return None;
+    }
+    let t = Mat::<c64>::from_fn(n, n, |i, j| {
+        sigma * sigma * m[(i, j)] + sigma * c[(i, j)] + k[(i, j)]
+    });
+    let lu = t.partial_piv_lu();
+    let times = |a: &Mat<f64>, v: &[c64]| -> Vec<c64> {
+        (0..n)
+            .map(|i| (0..n).map(|j| v[j] * a[(i, j)]).sum())
+            .collect()
+    };
+    let frob = |a: &Mat<f64>| a.norm_l2();
+    let (nm, nc, nk) = (frob(m), frob(c), frob(k));
+    let norm = |v: &[c64]| v.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+    let mut x: Vec<c64> = x0.to_vec();
+    let mut y: Vec<c64> = x.iter().map(|v| *v * sigma).collect();
+    let mut previous = sigma;
+    for _ in 0..INVERSE_ITERATIONS {
+        let (mb, ma, ca) = (times(m, &y), times(m, &x), times(c, &x));
+        let rhs = Mat::<c64>::from_fn(n, 1, |i, _| mb[i] + ca[i] + ma[i] * sigma);
+        let sol = lu.solve(&rhs);
+        let x1: Vec<c64> = (0..n).map(|i| -sol[(i, 0)]).collect();
+        let y1: Vec<c64> = (0..n).map(|i| x[i] + sigma * x1[i]).collect();
+        // The Rayleigh-like quotient of the step: z' = mu z at convergence, mu = 1 / (lambda -
+        // sigma).
+        let dot =
+            |a: &[c64], b: &[c64]| -> c64 { a.iter().zip(b).map(|(p, q)| p.conj() * q).sum() };
+        let mu = (dot(&x, &x1) + dot(&y, &y1)) / (dot(&x, &x) + dot(&y, &y));
+        if mu.norm() == 0.0 || !mu.re.is_finite() || !mu.im.is_finite() {
+            return None;
+        }
+        let lambda = sigma + c64::new(1.0, 0.0) / mu;
+        let s = 1.0 / (norm(&x1).powi(2) + norm(&y1).powi(2)).sqrt();
+        x = x1.iter().map(|v| *v * s).collect();
+        y = y1.iter().map(|v| *v * s).collect();
+        let (mx, cx, kx) = (times(m, &x), times(c, &x), times(k, &x));
+        let r: Vec<c64> = (0..n)
+            .map(|i| lambda * lambda * mx[i] + lambda * cx[i] + kx[i])
+            .collect();
+        let scale = (lambda.norm_sqr() * nm + lambda.norm() * nc + nk) * norm(&x);
+        let residual = norm(&r) / scale;
+        // The residual is scaled by the stiffest part of `K`; `lambda` is also required to
+        // have settled, so that a small real part (1e-5 of `|lambda|` on the CubeSat) is
+        // resolved to the digits the iteration can give.
+        let settled = (lambda - previous).norm() <= 1e-14 * lambda.norm();
+        previous = lambda;
+        if residual <= INVERSE_TOLERANCE && settled {
+            return Some((lambda, residual));
+        }
+    }
+    None
+}
+
 /// `D^-1 A D` with `D` diagonal powers of two making each row and column of comparable norm
 /// (Parlett and Reinsch's balancing, as LAPACK's `gebal` without permutations).
 fn balanced(mut a: Mat<f64>) -> Mat<f64> {
@@ -315,18 +392,14 @@ pub fn stability(
     };
     let undamped = &modes.modes[nut];
     let routh = sys.reduced_at(modes.spin_rad_s, Some(d));
-    let roots = general_roots(&routh.k, &routh.g, &routh.m)?;
     let target = undamped.lambda;
-    let damped = roots
-        .iter()
-        .copied()
-        .filter(|r| r.im >= -modes.tolerance)
-        .min_by(|a, b| (*a - target).norm().total_cmp(&(*b - target).norm()));
     // First-order estimate on the reduced coordinates (the spin angle is not damped).
     let kept: Vec<usize> = (0..sys.dim())
         .filter(|i| !sys.cyclic(modes.spin_rad_s).contains(i))
         .collect();
     let y: Vec<c64> = kept.iter().map(|&i| undamped.vector[i]).collect();
+    // The damped root nearest the undamped nutation, from its vector.
+    let damped = root_nearest(&routh.k, &routh.g, &routh.m, target, &y).map(|(l, _)| l);
     let plain = sys.reduced_at(modes.spin_rad_s, None);
     let quad = |a: &Mat<f64>| -> c64 {
         let mut s = c64::new(0.0, 0.0);
@@ -346,4 +419,58 @@ pub fn stability(
         damped_nutation: damped,
         energy_sink_real_part: estimate,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A damped gyroscopic system of 12 coordinates: the root nearest a shift found by inverse
+    /// iteration is the general eigen-solve's nearest root to 1e-10 (relative), started from
+    /// a rough vector.
+    #[test]
+    fn inverse_iteration_finds_the_general_solves_nearest_root() {
+        let n = 12;
+        let mut seed = 7u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        let b = Mat::<f64>::from_fn(n, n, |_, _| rnd());
+        let m = Mat::<f64>::from_fn(n, n, |i, j| {
+            (0..n).map(|k| b[(i, k)] * b[(j, k)]).sum::<f64>() * 0.1
+                + if i == j { 1.0 } else { 0.0 }
+        });
+        let k = Mat::<f64>::from_fn(
+            n,
+            n,
+            |i, j| if i == j { (i + 1) as f64 * 10.0 } else { 0.0 },
+        );
+        let g = Mat::<f64>::from_fn(n, n, |i, j| b[(i, j)] - b[(j, i)]);
+        let c = Mat::<f64>::from_fn(n, n, |i, j| g[(i, j)] + if i == j { 0.02 } else { 0.0 });
+        let roots = general_roots(&k, &c, &m).expect("roots");
+        let target = roots
+            .iter()
+            .copied()
+            .filter(|r| r.im > 0.0)
+            .nth(3)
+            .expect("a root");
+        let sigma = c64::new(0.0, target.im * 1.01);
+        let nearest = roots
+            .iter()
+            .copied()
+            .min_by(|a, b| (*a - sigma).norm().total_cmp(&(*b - sigma).norm()))
+            .expect("nearest");
+        let x0: Vec<c64> = (0..n)
+            .map(|i| c64::new(1.0 + i as f64 * 0.1, 0.0))
+            .collect();
+        let (found, residual) = root_nearest(&k, &c, &m, sigma, &x0).expect("converged");
+        assert!(residual <= INVERSE_TOLERANCE);
+        assert!(
+            (found - nearest).norm() <= 1e-10 * nearest.norm(),
+            "{found:?} vs {nearest:?}"
+        );
+    }
 }
