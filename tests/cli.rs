@@ -195,29 +195,28 @@ fn readme_lists_every_serve_flag() {
     );
 }
 
+/// `boomcuf ARGS` that must succeed: its standard output as JSON.
+fn json_of(args: &[&str], input: Option<&str>) -> serde_json::Value {
+    let out = match input {
+        Some(text) => analyze_stdin(text),
+        None => boomcuf().args(args).output().expect("run boomcuf"),
+    };
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("JSON")
+}
+
 /// `boomcuf preset cubesat | boomcuf analyze -` (issue 9's must-show, shortened to three spin
 /// rates by the what-if): the satellite section with its nutation and verdict; the what-if
 /// overrides of the hub and the boom count; satellite overrides on a preset without one
 /// refused with exit status 2.
 #[test]
 fn cubesat_preset_pipes_into_analyze_with_its_what_ifs() {
-    let out = boomcuf()
-        .args(["preset", "cubesat", "--spin", "0,10,20"])
-        .output()
-        .expect("run preset");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let request = String::from_utf8(out.stdout).expect("utf-8");
-    let out = analyze_stdin(&request);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let result: serde_json::Value = serde_json::from_slice(&out.stdout).expect("result JSON");
+    let request = json_of(&["preset", "cubesat", "--spin", "0,10,20"], None);
+    let result = json_of(&[], Some(&request.to_string()));
     let sat = &result["satellite"];
     assert_eq!(sat["spin"], "free");
     assert_eq!(sat["booms"], 2);
@@ -230,8 +229,8 @@ fn cubesat_preset_pipes_into_analyze_with_its_what_ifs() {
     assert!((nutation - 1.4204).abs() < 0.005, "nutation {nutation} Hz");
     assert_eq!(result["spin_points"].as_array().map(Vec::len), Some(3));
 
-    let out = boomcuf()
-        .args([
+    let what_if = json_of(
+        &[
             "preset",
             "cubesat",
             "--booms",
@@ -242,31 +241,27 @@ fn cubesat_preset_pipes_into_analyze_with_its_what_ifs() {
             "0.06,0.06,0.01",
             "--spin-model",
             "prescribed",
-        ])
-        .output()
-        .expect("run preset");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+        ],
+        None,
     );
-    let what_if: serde_json::Value = serde_json::from_slice(&out.stdout).expect("preset JSON");
     let s = &what_if["satellite"];
     assert_eq!(s["boom_pattern"]["count"], 4);
     assert_eq!(s["hub"]["mass_kg"], 6.0);
     assert_eq!(s["hub"]["inertia_kg_m2"][2][2], 0.01);
     assert_eq!(s["spin"], "prescribed");
 
-    let out = boomcuf()
-        .args(["preset", "paper", "--booms", "4"])
-        .output()
-        .expect("run preset");
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("cubesat"));
-    let out = boomcuf()
-        .args(["preset", "cubesat", "--hub-mass-kg=-1"])
-        .output()
-        .expect("run preset");
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("/satellite/hub/mass_kg"));
+    for (args, says) in [
+        (&["preset", "paper", "--booms", "4"][..], "cubesat"),
+        (
+            &["preset", "cubesat", "--hub-mass-kg=-1"][..],
+            "/satellite/hub/mass_kg",
+        ),
+    ] {
+        let out = boomcuf().args(args).output().expect("run preset");
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(
+            String::from_utf8_lossy(&out.stderr).contains(says),
+            "{args:?}"
+        );
+    }
 }
