@@ -265,3 +265,93 @@ fn cubesat_preset_pipes_into_analyze_with_its_what_ifs() {
         );
     }
 }
+
+/// A trade study over the satellite (`boomcuf study --csv`): the hub's inertia tensor as the
+/// parameter, a major-axis and a minor-axis hub (long along the spin axis), both damped.
+/// The table has the satellite's columns: the first stable by the energy-sink rule with the
+/// CubeSat's nutation (1.419 Hz at 10 rad/s, docs/satellite.md section 8, to 1e-3 Hz), the
+/// second unstable by the same rule from 10 rad/s.
+#[test]
+fn a_satellite_trade_study_reports_each_points_verdict_and_nutation() {
+    let mut base = json_of(&["preset", "cubesat", "--spin", "0,10,20"], None);
+    base["output"]["modes"] = 4.into();
+    base["output"]["error_estimate"] = false.into();
+    let major = serde_json::json!([
+        [0.04186666666666667, 0, 0],
+        [0, 0.04186666666666667, 0],
+        [0, 0, 0.006666666666666668]
+    ]);
+    let minor = serde_json::json!([[1.0, 0, 0], [0, 0.01, 0], [0, 0, 1.0]]);
+    let study = serde_json::json!({
+        "base": base,
+        "parameters": [{"name": "hub_inertia", "pointer": "/satellite/hub/inertia_kg_m2"}],
+        "points": [[major], [minor]],
+        "outputs": {"frequencies_at_spin_rad_s": [10.0], "modes": 2}
+    });
+    let dir = std::env::temp_dir().join(format!("boomcuf-sat-study-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let file = dir.join("study.json");
+    std::fs::write(&file, study.to_string()).expect("write");
+    let out = boomcuf()
+        .args([
+            "study",
+            file.to_str().expect("path"),
+            "--csv",
+            "--workers",
+            "2",
+        ])
+        .output()
+        .expect("run study");
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).expect("utf-8");
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| *h == name)
+            .unwrap_or_else(|| panic!("no column {name} in {header:?}"))
+    };
+    let rows: Vec<Vec<String>> = lines
+        .map(|l| {
+            // The inertia parameter is a quoted JSON array: split outside the quotes.
+            let mut cells = vec![String::new()];
+            let mut quoted = false;
+            for ch in l.chars() {
+                match ch {
+                    '"' => quoted = !quoted,
+                    ',' if !quoted => cells.push(String::new()),
+                    c => cells.last_mut().expect("cell").push(c),
+                }
+            }
+            cells
+        })
+        .collect();
+    assert_eq!(rows.len(), 2, "{text}");
+    let (v, r) = (col("satellite_verdict"), col("satellite_rule"));
+    assert_eq!(
+        (rows[0][v].as_str(), rows[0][r].as_str()),
+        ("stable", "energy_sink")
+    );
+    assert_eq!(
+        (rows[1][v].as_str(), rows[1][r].as_str()),
+        ("unstable", "energy_sink")
+    );
+    assert_eq!(rows[1][col("satellite_first_unstable_rad_s")], "10");
+    let nutation: f64 = rows[0][col("nutation_hz_at_10_rad_s")]
+        .parse()
+        .expect("nutation");
+    assert!((nutation - 1.419).abs() < 1e-3, "nutation {nutation} Hz");
+    let growth: f64 = rows[1][col("nutation_re_per_s_at_10_rad_s")]
+        .parse()
+        .expect("Re");
+    assert!(growth > 0.0);
+    assert!(rows[0][col("satellite_f2_hz_at_10_rad_s")]
+        .parse::<f64>()
+        .is_ok());
+}

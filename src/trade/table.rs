@@ -41,6 +41,37 @@ pub struct PointOutputs {
     /// `outputs.crossings`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub first_crossings: Option<Vec<EngineOrderCrossing>>,
+    /// The whole satellite, when the point's request has one (docs/satellite.md): its
+    /// stability verdict and, at each `outputs.frequencies_at_spin_rad_s`, its nutation and
+    /// its lowest coupled modes (the `frequencies` above are then the first boom clamped).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub satellite: Option<SatelliteOutputs>,
+}
+
+/// A satellite point's verdict and coupled frequencies.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct SatelliteOutputs {
+    /// `stable` or `unstable`, and the rule that decided (`undamped` or `energy_sink`).
+    pub verdict: String,
+    pub rule: String,
+    /// The lowest spin rate judged unstable [rad/s]; `null`: none.
+    pub first_unstable_spin_rad_s: Option<f64>,
+    /// One entry per `outputs.frequencies_at_spin_rad_s`.
+    pub at_spin: Vec<SatelliteAtSpin>,
+}
+
+/// The satellite at one spin rate of the table.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct SatelliteAtSpin {
+    /// The sweep's spin rate [rad/s].
+    pub spin_rad_s: f64,
+    /// The nutation in the spinning frame [Hz] and, with damping, its damped `Re(lambda)`
+    /// [1/s] (positive: it grows); `null` at rest, with a prescribed spin or without damping.
+    pub nutation_hz: Option<f64>,
+    pub nutation_real_part_per_s: Option<f64>,
+    /// The lowest `outputs.modes` coupled boom modes, ascending [Hz].
+    #[schema(value_type = Vec<Option<f64>>)]
+    pub frequencies_hz: Vec<Option<f64>>,
 }
 
 /// One point of the table.
@@ -137,10 +168,43 @@ pub fn row_outputs(
             })
             .collect()
     });
+    let satellite = result.satellite.as_ref().map(|sat| {
+        let rates: Vec<f64> = sat.spin_points.iter().map(|p| p.spin_rad_s).collect();
+        SatelliteOutputs {
+            verdict: sat.stability.verdict.clone(),
+            rule: sat.stability.rule.clone(),
+            first_unstable_spin_rad_s: sat.stability.first_unstable_spin_rad_s,
+            at_spin: outputs
+                .frequencies_at_spin_rad_s
+                .iter()
+                .map(|&w| {
+                    let point = sweep_index(&rates, w).and_then(|i| sat.spin_points.get(i));
+                    let mut f: Vec<Option<f64>> = point
+                        .map(|p| {
+                            p.modes
+                                .iter()
+                                .map(|m| Some(m.frequency_hz).filter(|f| f.is_finite()))
+                                .collect()
+                        })
+                        .unwrap_or_default();
+                    f.sort_by(ascending_known_first);
+                    f.truncate(outputs.modes);
+                    SatelliteAtSpin {
+                        spin_rad_s: point.map_or(w, |p| p.spin_rad_s),
+                        nutation_hz: point.and_then(|p| Some(p.nutation.as_ref()?.frequency_hz)),
+                        nutation_real_part_per_s: point
+                            .and_then(|p| p.damped_nutation_real_part_per_s),
+                        frequencies_hz: f,
+                    }
+                })
+                .collect(),
+        }
+    });
     PointOutputs {
         frequencies,
         divergence_rad_s,
         first_crossings,
+        satellite,
     }
 }
 
@@ -157,7 +221,10 @@ fn ascending_known_first(a: &Option<f64>, b: &Option<f64>) -> std::cmp::Ordering
 /// The table as CSV (RFC 4180, `\r\n` line ends): `index`, the parameters, `status`,
 /// `job_id`, then `f{m}_hz_at_{w}_rad_s` for each rate and mode, `first_divergence_rad_s`
 /// and `divergence_count`, and `eo{n}_first_crossing_rad_s` for every engine order of any
-/// row. An empty cell: not (yet) known, or none.
+/// row; when any row has a satellite, `satellite_verdict`, `satellite_rule`,
+/// `satellite_first_unstable_rad_s` and per rate `nutation_hz_at_{w}_rad_s`,
+/// `nutation_re_per_s_at_{w}_rad_s` and `satellite_f{m}_hz_at_{w}_rad_s`. An empty cell: not
+/// (yet) known, or none.
 pub fn csv(table: &StudyTable) -> String {
     let o = &table.outputs;
     let mut orders: Vec<u32> = table
@@ -182,6 +249,24 @@ pub fn csv(table: &StudyTable) -> String {
     }
     if o.crossings {
         header.extend(orders.iter().map(|n| format!("eo{n}_first_crossing_rad_s")));
+    }
+    let satellite = table
+        .rows
+        .iter()
+        .any(|r| r.outputs.as_ref().is_some_and(|x| x.satellite.is_some()));
+    if satellite {
+        header.extend([
+            "satellite_verdict".to_string(),
+            "satellite_rule".to_string(),
+            "satellite_first_unstable_rad_s".to_string(),
+        ]);
+        for w in &o.frequencies_at_spin_rad_s {
+            header.push(format!("nutation_hz_at_{w}_rad_s"));
+            header.push(format!("nutation_re_per_s_at_{w}_rad_s"));
+            for m in 1..=o.modes {
+                header.push(format!("satellite_f{m}_hz_at_{w}_rad_s"));
+            }
+        }
     }
     let mut out = String::new();
     line(&mut out, &header);
@@ -219,6 +304,21 @@ pub fn csv(table: &StudyTable) -> String {
                         .and_then(|c| c.iter().find(|c| c.engine_order == *n)?.spin_rad_s)
                         .map_or_else(String::new, |w| w.to_string()),
                 );
+            }
+        }
+        if satellite {
+            let sat = outs.and_then(|x| x.satellite.as_ref());
+            let number = |v: Option<f64>| v.map_or_else(String::new, |x| x.to_string());
+            cells.push(sat.map_or_else(String::new, |s| s.verdict.clone()));
+            cells.push(sat.map_or_else(String::new, |s| s.rule.clone()));
+            cells.push(number(sat.and_then(|s| s.first_unstable_spin_rad_s)));
+            for k in 0..o.frequencies_at_spin_rad_s.len() {
+                let at = sat.and_then(|s| s.at_spin.get(k));
+                cells.push(number(at.and_then(|a| a.nutation_hz)));
+                cells.push(number(at.and_then(|a| a.nutation_real_part_per_s)));
+                for m in 0..o.modes {
+                    cells.push(number(at.and_then(|a| *a.frequencies_hz.get(m)?)));
+                }
             }
         }
         line(&mut out, &cells);
@@ -275,6 +375,7 @@ mod tests {
                             engine_order: 1,
                             spin_rad_s: Some(7.0),
                         }]),
+                        satellite: None,
                     }),
                     error: None,
                 },
