@@ -353,3 +353,85 @@ async fn the_dashboard_runs_the_preset_and_shows_the_diagram_and_the_mode() {
     .await;
     c.close().await.expect("close the session");
 }
+
+/// The `cubesat` preset through the form: choosing it shows the satellite's fields (filled
+/// from the preset), hides nothing the satellite needs, and the job page's table gets the
+/// satellite's verdict and nutation rows.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_dashboard_runs_the_cubesat_preset_with_its_satellite_fields() {
+    let Some((chromium, chromedriver)) = browser() else {
+        return;
+    };
+    let dir = TestDir::new();
+    let server = dir.start(&["--workers", "1"]);
+    let driver = Driver::start(&chromedriver);
+    let profile = dir.root.path().join("chromium-profile");
+    let c = session(&driver, &chromium, &profile).await;
+
+    c.goto(&server.url("/")).await.expect("open the dashboard");
+    wait_css(&c, "#new-form").await;
+    c.execute(
+        "const s = document.querySelector('#preset'); s.value = 'cubesat'; s.dispatchEvent(new Event('change'));",
+        vec![],
+    )
+    .await
+    .expect("choose the preset");
+    wait_js(
+        &c,
+        "return !document.querySelector('#satellite-fields').hidden && document.querySelector('input[name=\"hub_mass_kg\"]').value === '4';",
+        "the satellite's fields from the preset",
+    )
+    .await;
+    // Four booms on three spin rates, four modes: seconds.
+    set_field(&c, "boom_count", "4").await;
+    set_field(&c, "spin_to", "20").await;
+    set_field(&c, "spin_steps", "3").await;
+    set_field(&c, "modes", "4").await;
+    c.find(Locator::Id("submit"))
+        .await
+        .expect("button")
+        .click()
+        .await
+        .expect("submit");
+    wait_js(
+        &c,
+        "return location.hash.startsWith('#/jobs/');",
+        "on the job page",
+    )
+    .await;
+    wait_js(
+        &c,
+        "return document.querySelector('#job-status').textContent === 'succeeded';",
+        "succeeded",
+    )
+    .await;
+    wait_js(
+        &c,
+        "return [...document.querySelectorAll('#critical tbody tr td:first-child')].some((t) => t.textContent === 'satellite: stable');",
+        "the satellite's verdict in the table",
+    )
+    .await;
+    let id = c
+        .execute("return location.hash.slice(7);", vec![])
+        .await
+        .expect("id")
+        .as_str()
+        .expect("a string")
+        .to_string();
+    let (_, result) = get_json(&client(), &server.url(&format!("/v1/analyses/{id}/result")));
+    assert_eq!(result["satellite"]["booms"], 4, "the form's boom count");
+    assert!(result["satellite"]["spin_points"][2]["nutation"].is_object());
+    let rows = c
+        .find_all(Locator::Css("#critical tbody tr"))
+        .await
+        .expect("rows");
+    let mut texts = Vec::new();
+    for r in rows {
+        texts.push(r.text().await.expect("text"));
+    }
+    assert!(
+        texts.iter().any(|t| t.starts_with("satellite nutation")),
+        "{texts:?}"
+    );
+    c.close().await.expect("close the session");
+}
