@@ -157,3 +157,137 @@ fn random_requests_over_the_allowed_ranges_are_refused_or_run() {
         failures.join("\n")
     );
 }
+
+/// A random satellite on a small boom: hub mass and principal moments over wide ranges (some
+/// violating the triangle inequality), a tilted inertia now and then, 1 to 6 booms at a
+/// random radius, a random spin axis among the satellite's axes (or a tilted one), free or
+/// prescribed, damped or not.
+fn random_satellite(rng: &mut Rng) -> AnalysisRequest {
+    use boomcuf::analysis::request::{
+        BoomPatternInput, DampingInput, HubBodyInput, SatelliteInput, SpinModelInput,
+    };
+    let mut r = paper_preset();
+    r.boom.length_m = rng.log(0.05, 5.0);
+    r.boom.section = SectionInput::Rectangle {
+        width_m: 0.01,
+        height_m: 0.005,
+        rotation_rad: 0.0,
+    };
+    r.model.expansion.order = 1;
+    r.model.elements.count = 2 + rng.pick(3);
+    r.output.modes = 1 + rng.pick(3);
+    r.output.error_estimate = false;
+    r.spin = SpinInput {
+        from_rad_s: Some(0.0),
+        to_rad_s: Some(rng.log(1e-2, 50.0)),
+        steps: Some(2 + rng.pick(2)),
+        values_rad_s: None,
+    };
+    if rng.next() < 0.5 {
+        r.tip_load = Some(TipLoadInput {
+            mass_kg: Some(rng.log(1e-3, 10.0)),
+            mass_ratio: None,
+            ..TipLoadInput::default()
+        });
+    }
+    // A box's moments (edges 1 cm to 1 m), or now and then three unrelated ones (most of
+    // which no body has).
+    let mass_kg = rng.log(1e-3, 1e6);
+    let moments = if rng.next() < 0.9 {
+        let e = [rng.log(0.01, 1.0), rng.log(0.01, 1.0), rng.log(0.01, 1.0)];
+        let box_moment = |a: f64, b: f64| mass_kg * (a * a + b * b) / 12.0;
+        [
+            box_moment(e[1], e[2]),
+            box_moment(e[0], e[2]),
+            box_moment(e[0], e[1]),
+        ]
+    } else {
+        [
+            rng.log(1e-4, 10.0),
+            rng.log(1e-4, 10.0),
+            rng.log(1e-4, 10.0),
+        ]
+    };
+    let tilt = if rng.next() < 0.2 {
+        rng.next() * 0.1
+    } else {
+        0.0
+    };
+    let mut inertia = [[0.0; 3]; 3];
+    for (i, row) in inertia.iter_mut().enumerate() {
+        row[i] = moments[i];
+    }
+    inertia[0][1] = tilt * moments[0];
+    inertia[1][0] = tilt * moments[0];
+    let axes = [
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, 0.0, 1.0],
+        [0.0, 0.6, 0.8],
+    ];
+    r.satellite = Some(SatelliteInput {
+        spin: if rng.next() < 0.7 {
+            SpinModelInput::Free
+        } else {
+            SpinModelInput::Prescribed
+        },
+        hub: HubBodyInput {
+            mass_kg,
+            centre_of_mass_m: [0.0; 3],
+            inertia_kg_m2: inertia,
+        },
+        spin_axis: axes[rng.pick(4)],
+        booms: None,
+        boom_pattern: Some(BoomPatternInput {
+            count: 1 + rng.pick(6),
+            radius_m: rng.log(1e-3, 10.0),
+            first_direction: None,
+        }),
+        damping: (rng.next() < 0.5).then(|| DampingInput {
+            modal_ratio: Some(rng.log(1e-4, 0.5)),
+            rayleigh_mass_per_s: None,
+            rayleigh_stiffness_s: None,
+        }),
+    });
+    r
+}
+
+/// Random satellites are refused naming a field or run to the end (with the satellite
+/// section): nothing the validator accepts fails or hangs in the satellite stage. Its first
+/// run found a hang: a 50 t hub spun about its minor axis on four 4.6 mm booms sent faer's
+/// multishift QR into an endless loop (`solver/linalg/general.rs` says what is used instead).
+#[test]
+fn random_satellites_are_refused_or_run() {
+    let mut rng = Rng(0x2545_f491_4f6c_dd1d);
+    let (mut accepted, mut failures) = (0, Vec::new());
+    let cases = 300;
+    for case in 0..cases {
+        let req = random_satellite(&mut rng);
+        if validate(&req, &Limits::default()).is_err() {
+            continue;
+        }
+        accepted += 1;
+        match run(&req) {
+            Ok(result) if result.satellite.is_some() => {}
+            Ok(_) => failures.push(format!("case {case}: no satellite section")),
+            Err(e) => failures.push(format!(
+                "case {case}: {e}\n{}",
+                serde_json::to_string(&req).unwrap_or_default()
+            )),
+        }
+    }
+    eprintln!(
+        "{accepted} of {cases} random satellites passed validation; {} of them failed to run",
+        failures.len()
+    );
+    assert!(
+        accepted >= 30,
+        "only {accepted} of {cases} random satellites were valid"
+    );
+    assert!(
+        failures.is_empty(),
+        "{} accepted satellites failed:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}

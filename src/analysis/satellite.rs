@@ -296,7 +296,9 @@ pub(crate) fn run_satellite(
         coriolis: true,
         opts: EigenOptions {
             par: settings.par(),
-            ..plans[0].eigen
+            ..plans
+                .first()
+                .map_or_else(EigenOptions::default, |p| p.eigen)
         },
     };
     let spin_model = match sat.spin {

@@ -7,6 +7,7 @@
 
 pub(crate) mod cholesky;
 pub(crate) mod congruence;
+pub(crate) mod general;
 pub(crate) mod inertia;
 pub(crate) mod krylov;
 pub(crate) mod pencil;

@@ -16,6 +16,7 @@ use super::skew::largest_skew_pairs;
 use crate::solver::linalg::congruence::{
     congruence, lower_transpose_solve_complex, skew_part, symmetric_part,
 };
+use crate::solver::linalg::general;
 use crate::solver::linalg::pencil::EigenError;
 use crate::solver::linalg::sparse::dense_transpose_times;
 use faer::linalg::matmul::matmul;
@@ -232,9 +233,7 @@ fn general_pairs(
     let n = s.len();
     let lower: Vec<f64> = (0..n).map(|i| -lam[i] / s[i]).collect();
     let h = state_matrix(s, &lower, g2);
-    let evd = h.eigen().map_err(|_| EigenError::Dense)?;
-    let u = evd.U();
-    let vals: Vec<c64> = (0..2 * n).map(|i| evd.S().column_vector()[i]).collect();
+    let (vals, u) = general::eigen(h.as_ref()).map_err(|_| EigenError::Dense)?;
     let scale = vals.iter().fold(0.0f64, |a, v| a.max(v.norm())).max(1.0);
     let tiny = STABILITY_TOLERANCE * scale;
     // Each pair is two eigenvalues: keep Im > 0, and for real pairs the one with Re > 0.

@@ -4,6 +4,7 @@
 
 use super::dense::{solve_dense_qep, QepMode};
 use crate::solver::linalg::cholesky::SparseCholesky;
+use crate::solver::linalg::general;
 use crate::solver::linalg::krylov::{
     params, start_vector, KrylovOp, RealOperator, KRYLOV_TOLERANCE,
 };
@@ -168,7 +169,7 @@ pub fn dense_inverted_linearization(
             0.0
         }
     });
-    let mu = a.eigenvalues().map_err(|_| EigenError::Dense)?;
+    let mu = general::eigenvalues(a.as_ref()).map_err(|_| EigenError::Dense)?;
     let mu_max = mu.iter().fold(0.0f64, |acc, v| acc.max(v.norm()));
     // Only the low end of the spectrum is resolved; the stiffest pairs are round-off.
     let tiny = RESOLVED_FRACTION * mu_max;

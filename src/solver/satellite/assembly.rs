@@ -23,6 +23,7 @@
 use super::coupling::BoomCoupling;
 use super::hub::{root_map, MassProperties, RigidMatrices};
 use crate::solver::linalg::congruence::{skew_part, symmetric_part};
+use crate::solver::linalg::general;
 use crate::solver::linalg::pencil::EigenError;
 use crate::solver::linalg::sparse::dense_transpose_times;
 use crate::solver::qep::dense::{solve_dense_qep_lowest, verdict, QepMode, Verdict};
@@ -802,8 +803,7 @@ fn solve_inverted(
             f64::from(u8::from(j == i - n))
         }
     });
-    let evd = a.eigen().map_err(|_| EigenError::Dense)?;
-    let mu: Vec<c64> = (0..2 * n).map(|i| evd.S().column_vector()[i]).collect();
+    let (mu, u) = general::eigen(a.as_ref()).map_err(|_| EigenError::Dense)?;
     let mu_max = mu.iter().fold(0.0f64, |acc, v| acc.max(v.norm()));
     let mut out = Vec::new();
     for (i, v) in mu.iter().enumerate() {
@@ -815,7 +815,7 @@ fn solve_inverted(
         if !((l.im > 0.0 && !real) || (real && l.re > 0.0)) {
             continue;
         }
-        let vector: Vec<c64> = (0..n).map(|r| evd.U()[(n + r, i)]).collect();
+        let vector: Vec<c64> = (0..n).map(|r| u[(n + r, i)]).collect();
         out.push(QepMode {
             lambda: if real { c64::new(l.re, 0.0) } else { l },
             vector,

@@ -11,6 +11,7 @@
 
 use super::assembly::{Component, SatelliteModes, SatelliteSystem, SpinModel};
 use crate::solver::linalg::congruence::symmetric_part;
+use crate::solver::linalg::general;
 use crate::solver::linalg::pencil::EigenError;
 use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::Solve;
@@ -234,12 +235,11 @@ pub fn general_roots(k: &Mat<f64>, c: &Mat<f64>, m: &Mat<f64>) -> Result<Vec<c64
         (false, true) => -mk[(i - n, j)],
         (false, false) => -mc[(i - n, j - n)],
     });
-    // Balanced first (a diagonal similarity, eigenvalues unchanged): after the merge of main
-    // faer's multishift QR looped without end (aggressive early deflation, `schur_swap`) on
-    // the CubeSat's unbalanced damped state matrix.
+    // Balanced first (a diagonal similarity, eigenvalues unchanged): the CubeSat's damped
+    // state matrix is badly scaled, and unbalanced it was the first matrix on which faer's
+    // multishift QR looped without end (`linalg::general` says why that code is not used).
     let a = balanced(a);
-    let evd = a.eigen().map_err(|_| EigenError::Dense)?;
-    Ok((0..2 * n).map(|i| evd.S().column_vector()[i]).collect())
+    general::eigenvalues(a.as_ref()).map_err(|_| EigenError::Dense)
 }
 
 /// Inverse iterations at most for a damped root (each one complex solve with the factor of
