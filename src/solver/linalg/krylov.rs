@@ -21,11 +21,15 @@ pub fn start_vector(n: usize) -> Col<f64> {
 }
 
 /// Subspace sizes for `nev` wanted pairs of an operator of order `n`: the search space grows
-/// from `2 nev` to `4 nev` vectors between restarts.
+/// from `2 nev` to `3 nev` vectors between restarts (faer raises them to at least 32 and 64).
+/// Faer checks convergence only when the space is full, so the top size is the least number
+/// of operator applications: at `4 nev` the reduced basis' 14 modes per anchor (`nev` = 21)
+/// cost 84 applications, at `3 nev` faer's floor of 64 with the same pairs (the undamped
+/// modes of the paper study's 12 analyses: 3.05 s against 2.39 s, `examples/study_stages`).
 pub fn params(nev: usize, n: usize) -> PartialEigenParams {
     PartialEigenParams {
         min_dim: (2 * nev).min(n),
-        max_dim: (4 * nev).min(n),
+        max_dim: (3 * nev).min(n),
         max_restarts: MAX_RESTARTS,
         ..Default::default()
     }

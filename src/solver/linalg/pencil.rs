@@ -234,7 +234,6 @@ fn sparse_shift_invert(
     wanted: usize,
     opts: &EigenOptions,
 ) -> Result<Modes, EigenError> {
-    let n = k.nrows();
     let t0 = std::time::Instant::now();
     let a = shifted(k, m, opts.shift)?;
     let chol = SparseCholesky::new(&a, opts.par).map_err(|e| match e {
@@ -243,9 +242,35 @@ fn sparse_shift_invert(
         }
         other => other,
     })?;
-    let factor_seconds = t0.elapsed().as_secs_f64();
+    iterate_shift_invert(&chol, m, wanted, opts, t0.elapsed().as_secs_f64())
+}
+
+/// [`lowest_modes`] with the factor of `K - opts.shift M` given (one the caller holds
+/// already: the system's `K_e` at rest, shared with the reduced basis' static vectors).
+/// The sparse path whatever the size; `chol` must factor exactly that matrix.
+pub fn lowest_modes_factored(
+    k: &Csc,
+    m: &Csc,
+    chol: &SparseCholesky,
+    opts: &EigenOptions,
+) -> Result<Modes, EigenError> {
+    let wanted = opts.modes.min(k.nrows());
+    let mut modes = iterate_shift_invert(chol, m, wanted, opts, 0.0)?;
+    modes.residuals = residuals(k, m, &modes.omega2, modes.vectors.as_ref());
+    Ok(modes)
+}
+
+/// The Krylov-Schur iteration of the inverted pencil with the factor `chol` of `K - sigma M`.
+fn iterate_shift_invert(
+    chol: &SparseCholesky,
+    m: &Csc,
+    wanted: usize,
+    opts: &EigenOptions,
+    factor_seconds: f64,
+) -> Result<Modes, EigenError> {
+    let n = chol.dim();
     let t1 = std::time::Instant::now();
-    let op = KrylovOp::new(InvertedPencil { chol: &chol, m });
+    let op = KrylovOp::new(InvertedPencil { chol, m });
     let nev = (wanted + spare_vectors(wanted)).min(n);
     let params = params(nev, n);
     let mut eigvecs = Mat::<f64>::zeros(n, nev);

@@ -8,11 +8,10 @@ use crate::solver::cancel::checkpoint;
 use crate::solver::linalg::cholesky::SparseCholesky;
 use crate::solver::linalg::congruence::{skew_part, symmetric_part};
 use crate::solver::linalg::pencil::{EigenError, EigenOptions};
-use crate::solver::linalg::sparse::{
-    column, dense_transpose_times, dot, sparse_times, sparse_times_vec, Csc,
-};
+use crate::solver::linalg::sparse::{column, dense_transpose_times, sparse_times, Csc};
 use crate::solver::spinning::system::SpinningSystem;
-use faer::{c64, Mat, Par};
+use faer::linalg::matmul::matmul;
+use faer::{c64, Accum, Mat, MatRef, Par};
 
 /// A vector that keeps less than this fraction of its `M`-norm after the projections of the
 /// Gram-Schmidt passes is taken as dependent on the basis and dropped.
@@ -84,20 +83,31 @@ impl ReducedBasis {
         // derivatives of the modes in Omega^2 (what the prestress and softening do to them),
         // `K_e^-1 G_1 phi` the quasi-static Coriolis response of the stiff DOFs.
         let chol = sys.stiffness_factor(opts.par)?;
-        let solve_of = |a: &Csc, v: &[f64]| chol.solve(&sparse_times_vec(a, v));
         // The second derivative matters for the lowest modes (the ones the centrifugal field
         // changes most, relative to their frequency): measured 1e-4 on the paper's study
         // without it, 3e-6 with it for the lower half.
         let second_order = first_modes.len().div_ceil(2);
-        for (k, v) in first_modes.iter().enumerate() {
+        // Each family in one block solve: the factor is read once per block instead of once
+        // per vector (a single-vector solve is memory-bound).
+        let phi = Mat::<f64>::from_fn(n, first_modes.len(), |i, j| first_modes[j][i]);
+        let solve_block = |a: &Csc, b: MatRef<'_, f64>| -> Result<Mat<f64>, EigenError> {
             checkpoint()?;
-            let first = solve_of(&sys.k2, v);
+            Ok(chol.solve_columns(&sparse_times(a, b, opts.par), opts.par))
+        };
+        let first = solve_block(&sys.k2, phi.as_ref())?;
+        let second = solve_block(&sys.k2, first.as_ref().subcols(0, second_order))?;
+        let coriolis_response = if coriolis {
+            Some(solve_block(&sys.g1, phi.as_ref())?)
+        } else {
+            None
+        };
+        for k in 0..first_modes.len() {
             if k < second_order {
-                cols.push(solve_of(&sys.k2, &first));
+                cols.push(column(second.as_ref(), k));
             }
-            cols.push(first);
-            if coriolis {
-                cols.push(solve_of(&sys.g1, v));
+            cols.push(column(first.as_ref(), k));
+            if let Some(c) = &coriolis_response {
+                cols.push(column(c.as_ref(), k));
             }
         }
         for f in loads {
@@ -115,7 +125,7 @@ impl ReducedBasis {
         par: Par,
     ) -> Result<ReducedBasis, EigenError> {
         checkpoint()?;
-        let v = m_orthonormalize(&sys.mass, cols)?;
+        let v = m_orthonormalize(&sys.mass, cols, par)?;
         let r = v.ncols();
         // Sparse x dense products by blocks of columns, a cancel check after each block: the
         // four products took 7.5 s without a check at 23,760 DOFs and 84 vectors, one of them
@@ -358,35 +368,57 @@ pub fn mac_of(a: &[c64], ma: &[c64], b: &[c64], mb: &[c64]) -> f64 {
     }
 }
 
-/// `M`-orthonormal basis of the span of `cols`: modified Gram-Schmidt in the `M` inner
-/// product, twice ("twice is enough"); a vector that keeps less than [`DEPENDENCE_TOLERANCE`]
-/// of its norm after the projections is dependent and dropped.
-fn m_orthonormalize(m: &Csc, cols: Vec<Vec<f64>>) -> Result<Mat<f64>, EigenError> {
+/// `M`-orthonormal basis of the span of `cols`, in their order (classical Gram-Schmidt twice
+/// per vector, "twice is enough"; a vector keeping less than [`DEPENDENCE_TOLERANCE`] of its
+/// `M`-norm is dropped).
+///
+/// `M X` is formed once for all vectors (one blocked sparse product) and carried through the
+/// projections (`M (v - Q c) = M v - (M Q) c`), and the projections are dense products:
+/// vector by vector with a sparse product each and scalar dot loops, this took 0.72 s of the
+/// paper study's 14 s (sum of its 12 analyses, `examples/study_stages`). The carried `M v`
+/// differs from a fresh product by round-off amplified at most by the dropped fraction (1e8):
+/// it serves only the orthogonalization; the reduced matrices are formed from fresh products
+/// of the final basis ([`ReducedBasis::from_vectors`]).
+fn m_orthonormalize(m: &Csc, cols: Vec<Vec<f64>>, par: Par) -> Result<Mat<f64>, EigenError> {
     let n = cols.first().map_or(0, |c| c.len());
-    let mut q: Vec<Vec<f64>> = Vec::new();
-    let mut mq: Vec<Vec<f64>> = Vec::new();
-    for mut v in cols {
-        // A cancel check per vector: the whole took 12.8 s at 30,888 DOFs and 224 vectors.
+    let x = Mat::<f64>::from_fn(n, cols.len(), |i, j| cols[j][i]);
+    drop(cols);
+    checkpoint()?;
+    let mx = sparse_times(m, x.as_ref(), par);
+    let mut q = Mat::<f64>::zeros(n, x.ncols());
+    let mut mq = Mat::<f64>::zeros(n, x.ncols());
+    let mut k = 0;
+    for j in 0..x.ncols() {
+        // A cancel check per vector: the whole took 12.8 s at 30,888 DOFs and 224 vectors
+        // (before it was blocked).
         checkpoint()?;
-        let norm0 = dot(&v, &sparse_times_vec(m, &v)).max(0.0).sqrt();
+        let mut v = x.col(j).to_owned();
+        let mut mv = mx.col(j).to_owned();
+        let norm0 = (v.transpose() * &mv).max(0.0).sqrt();
         if norm0 == 0.0 || !norm0.is_finite() {
             continue;
         }
+        let mut c = Mat::<f64>::zeros(k, 1);
         for _pass in 0..2 {
-            for (qk, mqk) in q.iter().zip(&mq) {
-                let c = dot(mqk, &v);
-                v.iter_mut().zip(qk).for_each(|(a, b)| *a -= c * b);
-            }
+            let (qk, mqk) = (q.as_ref().subcols(0, k), mq.as_ref().subcols(0, k));
+            matmul(
+                c.as_mut(),
+                Accum::Replace,
+                mqk.transpose(),
+                v.as_mat(),
+                1.0,
+                Par::Seq,
+            );
+            matmul(v.as_mat_mut(), Accum::Add, qk, c.as_ref(), -1.0, Par::Seq);
+            matmul(mv.as_mat_mut(), Accum::Add, mqk, c.as_ref(), -1.0, Par::Seq);
         }
-        let mut mv = sparse_times_vec(m, &v);
-        let norm = dot(&v, &mv).max(0.0).sqrt();
+        let norm = (v.transpose() * &mv).max(0.0).sqrt();
         if norm < DEPENDENCE_TOLERANCE * norm0 {
             continue;
         }
-        v.iter_mut().for_each(|a| *a /= norm);
-        mv.iter_mut().for_each(|a| *a /= norm);
-        q.push(v);
-        mq.push(mv);
+        q.as_mut().col_mut(k).copy_from(&v * (1.0 / norm));
+        mq.as_mut().col_mut(k).copy_from(&mv * (1.0 / norm));
+        k += 1;
     }
-    Ok(Mat::<f64>::from_fn(n, q.len(), |i, j| q[j][i]))
+    Ok(q.as_ref().subcols(0, k).to_owned())
 }

@@ -106,10 +106,15 @@ pub fn inertial_frequency(w_rad_s: f64, spin_rad_s: f64, whirl: Whirl) -> Option
     }
 }
 
-/// For `N` equal booms in a symmetric pattern: the cyclic harmonic `k` (0 = collective; `k`
-/// and `N - k` are one family for real motion) carrying the largest share of the booms'
-/// relative motion, `c_k = sum_b exp(-2 pi i k b / N) eta_b`, weighted by the component's
-/// mass. `None` unless every boom uses the same component.
+/// For `N` equal booms in a symmetric pattern: the cyclic family `k` (0 = collective; the
+/// harmonics `k` and `N - k` are one family) carrying the largest share of the booms'
+/// relative motion, `|c_k|^2 + |c_{N-k}|^2` with `c_k = sum_b exp(-2 pi i k b / N) eta_b`
+/// weighted by the component's mass. Every harmonic is summed, not `k` doubled: a
+/// Coriolis-split pair of family 1 is a travelling wave, all of it in `c_1` or all in
+/// `c_{N-1}` (measured: four booms at 8 rad/s, one mode of the split pair at 927.74 rad/s
+/// had next to nothing in `c_1` and came out as family 2 from the round-off in `c_2`, when
+/// only `k <= N/2` were summed). `None` unless every boom uses the
+/// same component.
 pub fn symmetry_family(
     sys: &SatelliteSystem,
     components: &[Component],
@@ -122,8 +127,8 @@ pub fn symmetry_family(
     }
     let m = &components[c0].m;
     let r = m.nrows();
-    let mut best = (0usize, -1.0f64);
-    for k in 0..=nb / 2 {
+    let mut family_energy = vec![0.0f64; nb / 2 + 1];
+    for k in 0..nb {
         let mut ck = vec![c64::new(0.0, 0.0); r];
         for (b, (_, range)) in sys.blocks.iter().enumerate() {
             let ph = -2.0 * std::f64::consts::PI * (k * b) as f64 / nb as f64;
@@ -138,10 +143,12 @@ pub fn symmetry_family(
                 e += ck[i].conj() * ck[j] * m[(i, j)];
             }
         }
-        // k and N - k are the same family: count both (k = 0 and k = N/2 once).
-        let mult = if k == 0 || 2 * k == nb { 1.0 } else { 2.0 };
-        if e.re * mult > best.1 {
-            best = (k, e.re * mult);
+        family_energy[k.min(nb - k)] += e.re;
+    }
+    let mut best = (0usize, -1.0f64);
+    for (k, &e) in family_energy.iter().enumerate() {
+        if e > best.1 {
+            best = (k, e);
         }
     }
     Some(best.0)
