@@ -115,6 +115,33 @@ async fn session(driver: &Driver, chromium: &PathBuf, profile: &std::path::Path)
         .expect("a WebDriver session")
 }
 
+/// A server with one worker, chromedriver and a browser session on the dashboard's form;
+/// `None` when the browser is not installed (see the module's comment). The server, the
+/// driver and the data directory live as long as this.
+struct Dashboard {
+    c: Client,
+    server: Server,
+    _driver: Driver,
+    _dir: TestDir,
+}
+
+async fn open_dashboard() -> Option<Dashboard> {
+    let (chromium, chromedriver) = browser()?;
+    let dir = TestDir::new();
+    let server = dir.start(&["--workers", "1"]);
+    let driver = Driver::start(&chromedriver);
+    let profile = dir.root.path().join("chromium-profile");
+    let c = session(&driver, &chromium, &profile).await;
+    c.goto(&server.url("/")).await.expect("open the dashboard");
+    wait_css(&c, "#new-form").await;
+    Some(Dashboard {
+        c,
+        server,
+        _driver: driver,
+        _dir: dir,
+    })
+}
+
 async fn wait_css(c: &Client, css: &str) -> fantoccini::elements::Element {
     c.wait()
         .at_most(STEP)
@@ -156,17 +183,15 @@ const CANVAS_PIXELS: &str = "const c = document.querySelector('#mode-canvas');\
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn the_dashboard_runs_the_preset_and_shows_the_diagram_and_the_mode() {
-    let Some((chromium, chromedriver)) = browser() else {
+    let Some(Dashboard {
+        c,
+        server,
+        _driver,
+        _dir,
+    }) = open_dashboard().await
+    else {
         return;
     };
-    let dir = TestDir::new();
-    let server = dir.start(&["--workers", "1"]);
-    let driver = Driver::start(&chromedriver);
-    let profile = dir.root.path().join("chromium-profile");
-    let c = session(&driver, &chromium, &profile).await;
-
-    c.goto(&server.url("/")).await.expect("open the dashboard");
-    wait_css(&c, "#new-form").await;
 
     // A short sweep with few modes and a tip body, so that it runs in seconds.
     set_field(&c, "tip_mass_ratio", "1").await;
@@ -359,17 +384,15 @@ async fn the_dashboard_runs_the_preset_and_shows_the_diagram_and_the_mode() {
 /// satellite's verdict and nutation rows.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn the_dashboard_runs_the_cubesat_preset_with_its_satellite_fields() {
-    let Some((chromium, chromedriver)) = browser() else {
+    let Some(Dashboard {
+        c,
+        server,
+        _driver,
+        _dir,
+    }) = open_dashboard().await
+    else {
         return;
     };
-    let dir = TestDir::new();
-    let server = dir.start(&["--workers", "1"]);
-    let driver = Driver::start(&chromedriver);
-    let profile = dir.root.path().join("chromium-profile");
-    let c = session(&driver, &chromium, &profile).await;
-
-    c.goto(&server.url("/")).await.expect("open the dashboard");
-    wait_css(&c, "#new-form").await;
     c.execute(
         "const s = document.querySelector('#preset'); s.value = 'cubesat'; s.dispatchEvent(new Event('change'));",
         vec![],

@@ -117,17 +117,13 @@ pub fn row_outputs(
         .frequencies_at_spin_rad_s
         .iter()
         .map(|&w| {
-            let mut f: Vec<Option<f64>> = sweep_index(&rates, w)
-                .and_then(|i| result.spin_points.get(i))
-                .map(|p| {
-                    p.modes
-                        .iter()
-                        .map(|m| Some(m.frequency_hz).filter(|f| f.is_finite()))
-                        .collect()
-                })
-                .unwrap_or_default();
-            f.sort_by(ascending_known_first);
-            f.truncate(outputs.modes);
+            let point = sweep_index(&rates, w).and_then(|i| result.spin_points.get(i));
+            let f = lowest_known(
+                point
+                    .into_iter()
+                    .flat_map(|p| p.modes.iter().map(|m| m.frequency_hz)),
+                outputs.modes,
+            );
             SpinFrequencies {
                 spin_rad_s: sweep_index(&rates, w).map_or(w, |i| rates[i]),
                 frequencies_hz: f,
@@ -179,16 +175,12 @@ pub fn row_outputs(
                 .iter()
                 .map(|&w| {
                     let point = sweep_index(&rates, w).and_then(|i| sat.spin_points.get(i));
-                    let mut f: Vec<Option<f64>> = point
-                        .map(|p| {
-                            p.modes
-                                .iter()
-                                .map(|m| Some(m.frequency_hz).filter(|f| f.is_finite()))
-                                .collect()
-                        })
-                        .unwrap_or_default();
-                    f.sort_by(ascending_known_first);
-                    f.truncate(outputs.modes);
+                    let f = lowest_known(
+                        point
+                            .into_iter()
+                            .flat_map(|p| p.modes.iter().map(|m| m.frequency_hz)),
+                        outputs.modes,
+                    );
                     SatelliteAtSpin {
                         spin_rad_s: point.map_or(w, |p| p.spin_rad_s),
                         nutation_hz: point.and_then(|p| Some(p.nutation.as_ref()?.frequency_hz)),
@@ -209,6 +201,16 @@ pub fn row_outputs(
 }
 
 /// Known frequencies ascending, then the unknown ones.
+/// The `count` lowest of `frequencies_hz`, a non-finite one as unknown (`None`, last).
+fn lowest_known(frequencies_hz: impl Iterator<Item = f64>, count: usize) -> Vec<Option<f64>> {
+    let mut f: Vec<Option<f64>> = frequencies_hz
+        .map(|x| Some(x).filter(|x| x.is_finite()))
+        .collect();
+    f.sort_by(ascending_known_first);
+    f.truncate(count);
+    f
+}
+
 fn ascending_known_first(a: &Option<f64>, b: &Option<f64>) -> std::cmp::Ordering {
     match (a, b) {
         (Some(a), Some(b)) => a.total_cmp(b),
