@@ -150,6 +150,28 @@ async fn wait_css(c: &Client, css: &str) -> fantoccini::elements::Element {
         .unwrap_or_else(|e| panic!("no `{css}` within {STEP:?}: {e}"))
 }
 
+/// Clicks the form's submit button, waits for the job page and returns the job's id.
+async fn submit_to_the_job_page(c: &Client) -> String {
+    c.find(Locator::Id("submit"))
+        .await
+        .expect("button")
+        .click()
+        .await
+        .expect("submit");
+    wait_js(
+        c,
+        "return location.hash.startsWith('#/jobs/');",
+        "on the job page",
+    )
+    .await;
+    c.execute("return location.hash.slice(7);", vec![])
+        .await
+        .expect("id")
+        .as_str()
+        .expect("a string")
+        .to_string()
+}
+
 /// Waits until `script` (a function body returning a value) returns true.
 async fn wait_js(c: &Client, script: &str, what: &str) {
     let t0 = Instant::now();
@@ -226,25 +248,7 @@ async fn the_dashboard_runs_the_preset_and_shows_the_diagram_and_the_mode() {
 
     // The good value: the job page, its progress to the end.
     set_field(&c, "modes", "4").await;
-    c.find(Locator::Id("submit"))
-        .await
-        .expect("button")
-        .click()
-        .await
-        .expect("submit");
-    wait_js(
-        &c,
-        "return location.hash.startsWith('#/jobs/');",
-        "on the job page",
-    )
-    .await;
-    let id = c
-        .execute("return location.hash.slice(7);", vec![])
-        .await
-        .expect("id")
-        .as_str()
-        .expect("a string")
-        .to_string();
+    let id = submit_to_the_job_page(&c).await;
     wait_js(
         &c,
         "return document.querySelector('#job-status').textContent === 'succeeded';",
@@ -410,18 +414,7 @@ async fn the_dashboard_runs_the_cubesat_preset_with_its_satellite_fields() {
     set_field(&c, "spin_to", "20").await;
     set_field(&c, "spin_steps", "3").await;
     set_field(&c, "modes", "4").await;
-    c.find(Locator::Id("submit"))
-        .await
-        .expect("button")
-        .click()
-        .await
-        .expect("submit");
-    wait_js(
-        &c,
-        "return location.hash.startsWith('#/jobs/');",
-        "on the job page",
-    )
-    .await;
+    let id = submit_to_the_job_page(&c).await;
     wait_js(
         &c,
         "return document.querySelector('#job-status').textContent === 'succeeded';",
@@ -434,13 +427,6 @@ async fn the_dashboard_runs_the_cubesat_preset_with_its_satellite_fields() {
         "the satellite's verdict in the table",
     )
     .await;
-    let id = c
-        .execute("return location.hash.slice(7);", vec![])
-        .await
-        .expect("id")
-        .as_str()
-        .expect("a string")
-        .to_string();
     let (_, result) = get_json(&client(), &server.url(&format!("/v1/analyses/{id}/result")));
     assert_eq!(result["satellite"]["booms"], 4, "the form's boom count");
     assert!(result["satellite"]["spin_points"][2]["nutation"].is_object());
