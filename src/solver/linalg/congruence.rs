@@ -38,6 +38,18 @@ pub fn lower_transpose_solve_complex(l: MatRef<'_, f64>, x: &mut [faer::c64]) {
     }
 }
 
+/// `y^H A y` for a complex vector and a real square matrix of its length (a Hermitian form
+/// when `A` is symmetric: its real part is the energy of `A` in the motion `y`).
+pub fn complex_form(y: &[faer::c64], a: MatRef<'_, f64>) -> faer::c64 {
+    let mut s = faer::c64::new(0.0, 0.0);
+    for (i, yi) in y.iter().enumerate() {
+        for (j, yj) in y.iter().enumerate() {
+            s += yi.conj() * *yj * a[(i, j)];
+        }
+    }
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

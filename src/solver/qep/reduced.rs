@@ -66,16 +66,14 @@ impl ReducedBasis {
     ) -> Result<ReducedBasis, EigenError> {
         let n = sys.dim();
         let mut cols: Vec<Vec<f64>> = Vec::new();
-        let mut first_modes: Vec<Vec<f64>> = Vec::new();
+        // The first anchor's modes, the Krylov vectors' start block.
+        let mut phi = Mat::<f64>::zeros(n, 0);
         for (a, &spin) in anchors_rad_s.iter().enumerate() {
             checkpoint()?;
             let modes = sys.undamped_modes(spin, &opts.with_modes(modes_per_anchor.min(n)))?;
-            for j in 0..modes.vectors.ncols() {
-                let v = column(modes.vectors.as_ref(), j);
-                if a == 0 {
-                    first_modes.push(v.clone());
-                }
-                cols.push(v);
+            cols.extend((0..modes.vectors.ncols()).map(|j| column(modes.vectors.as_ref(), j)));
+            if a == 0 {
+                phi = modes.vectors;
             }
         }
         // Krylov enrichment from the first anchor's modes with one factorization of `K_e`:
@@ -86,10 +84,9 @@ impl ReducedBasis {
         // The second derivative matters for the lowest modes (the ones the centrifugal field
         // changes most, relative to their frequency): measured 1e-4 on the paper's study
         // without it, 3e-6 with it for the lower half.
-        let second_order = first_modes.len().div_ceil(2);
+        let second_order = phi.ncols().div_ceil(2);
         // Each family in one block solve: the factor is read once per block instead of once
         // per vector (a single-vector solve is memory-bound).
-        let phi = Mat::<f64>::from_fn(n, first_modes.len(), |i, j| first_modes[j][i]);
         let solve_block = |a: &Csc, b: MatRef<'_, f64>| -> Result<Mat<f64>, EigenError> {
             checkpoint()?;
             Ok(chol.solve_columns(&sparse_times(a, b, opts.par), opts.par))
@@ -101,7 +98,7 @@ impl ReducedBasis {
         } else {
             None
         };
-        for k in 0..first_modes.len() {
+        for k in 0..phi.ncols() {
             if k < second_order {
                 cols.push(column(second.as_ref(), k));
             }
@@ -110,9 +107,11 @@ impl ReducedBasis {
                 cols.push(column(c.as_ref(), k));
             }
         }
-        for f in loads {
+        if !loads.is_empty() {
             checkpoint()?;
-            cols.push(chol.solve(f));
+            let f = Mat::<f64>::from_fn(n, loads.len(), |i, j| loads[j][i]);
+            let x = chol.solve_columns(&f, opts.par);
+            cols.extend((0..x.ncols()).map(|j| column(x.as_ref(), j)));
         }
         Self::from_vectors(sys, chol, cols, anchors_rad_s, opts.par)
     }

@@ -22,7 +22,7 @@
 
 use super::coupling::BoomCoupling;
 use super::hub::{root_map, MassProperties, RigidMatrices};
-use crate::solver::linalg::congruence::{skew_part, symmetric_part};
+use crate::solver::linalg::congruence::{complex_form, skew_part, symmetric_part};
 use crate::solver::linalg::general;
 use crate::solver::linalg::pencil::EigenError;
 use crate::solver::linalg::sparse::dense_transpose_times;
@@ -579,15 +579,7 @@ impl SatelliteSystem {
 
     /// `y^H K_e y / (|lambda|^2 y^H M y)` (see [`SatelliteMode::elastic_share`]).
     pub fn elastic_share(&self, lambda: c64, y: &[c64]) -> f64 {
-        let quad = |a: &Mat<f64>| -> f64 {
-            let mut s = c64::new(0.0, 0.0);
-            for i in 0..y.len() {
-                for j in 0..y.len() {
-                    s += y[i].conj() * y[j] * a[(i, j)];
-                }
-            }
-            s.re
-        };
+        let quad = |a: &Mat<f64>| complex_form(y, a.as_ref()).re;
         let kinetic = lambda.norm_sqr() * quad(&self.m);
         if kinetic > 0.0 {
             quad(&self.ke) / kinetic
@@ -608,15 +600,7 @@ impl SatelliteSystem {
             return (0.0, 0.0, 0.0);
         }
         let m6 = hub.shifted(&-self.layout.centre_m).body().mass_matrix();
-        let total = {
-            let mut s = c64::new(0.0, 0.0);
-            for i in 0..y.len() {
-                for j in 0..y.len() {
-                    s += y[i].conj() * y[j] * self.m[(i, j)];
-                }
-            }
-            s.re
-        };
+        let total = complex_form(y, self.m.as_ref()).re;
         if total <= 0.0 {
             return (0.0, 0.0, 0.0);
         }
@@ -657,13 +641,11 @@ impl SatelliteSystem {
             return (0.0, 0.0);
         }
         let quad = |rows: std::ops::Range<usize>| -> f64 {
-            let mut s = c64::new(0.0, 0.0);
-            for i in rows.clone() {
-                for j in rows.clone() {
-                    s += y[i].conj() * y[j] * self.m[(i, j)];
-                }
-            }
-            s.re
+            let a = self
+                .m
+                .as_ref()
+                .submatrix(rows.start, rows.start, rows.len(), rows.len());
+            complex_form(&y[rows], a).re
         };
         let total = quad(0..self.dim());
         if total <= 0.0 {

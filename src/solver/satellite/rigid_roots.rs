@@ -10,7 +10,7 @@
 //! the tilts are eliminated as well (free rotations): no rigid root remains.
 
 use super::assembly::{Component, SatelliteModes, SatelliteSystem, SpinModel};
-use crate::solver::linalg::congruence::symmetric_part;
+use crate::solver::linalg::congruence::{complex_form, symmetric_part};
 use crate::solver::linalg::general;
 use crate::solver::linalg::pencil::EigenError;
 use faer::linalg::matmul::matmul;
@@ -137,13 +137,7 @@ pub fn symmetry_family(
                 ck[i] += w * y[range.start + i];
             }
         }
-        let mut e = c64::new(0.0, 0.0);
-        for i in 0..r {
-            for j in 0..r {
-                e += ck[i].conj() * ck[j] * m[(i, j)];
-            }
-        }
-        family_energy[k.min(nb - k)] += e.re;
+        family_energy[k.min(nb - k)] += complex_form(&ck, m.as_ref()).re;
     }
     let mut best = (0usize, -1.0f64);
     for (k, &e) in family_energy.iter().enumerate() {
@@ -260,9 +254,11 @@ const INVERSE_TOLERANCE: f64 = 1e-11;
 /// inverse iteration on the companion form `A = [[0, I], [-M^-1 K, -M^-1 C]]` from `x0`:
 /// `(A - sigma I)^-1 [a; b] = [x; a + sigma x]` with `x = -T(sigma)^-1 (M b + (C + sigma M) a)`,
 /// `T(sigma) = sigma^2 M + sigma C + K` factored once (complex LU). Replaces the general
-/// eigen-solve of the whole companion matrix, whose multishift QR looped in `schur_swap` at
-/// eight booms (742 coordinates) even balanced; this costs one factorization of the size of
-/// the coupled model and a few solves, and always stops. `None` when the iteration does not
+/// eigen-solve of the whole companion matrix ([`general_roots`], kept as this one's check):
+/// faer's multishift QR looped there in `schur_swap` at eight booms (742 coordinates) even
+/// balanced, before `linalg::general`; and this costs one factorization of the size of the
+/// coupled model and a few solves instead of a QR iteration on twice that size, and always
+/// stops. `None` when the iteration does not
 /// reach [`INVERSE_TOLERANCE`] (a root as near `sigma` as another: no single nearest root).
 pub fn root_nearest(
     k: &Mat<f64>,
@@ -408,15 +404,7 @@ pub fn stability(
     // The damped root nearest the undamped nutation, from its vector.
     let damped = root_nearest(&routh.k, &routh.g, &routh.m, target, &y).map(|(l, _)| l);
     let plain = sys.reduced_at(modes.spin_rad_s, None);
-    let quad = |a: &Mat<f64>| -> c64 {
-        let mut s = c64::new(0.0, 0.0);
-        for i in 0..y.len() {
-            for j in 0..y.len() {
-                s += y[i].conj() * y[j] * a[(i, j)];
-            }
-        }
-        s
-    };
+    let quad = |a: &Mat<f64>| complex_form(&y, a.as_ref());
     let dm = Mat::from_fn(y.len(), y.len(), |i, j| routh.g[(i, j)] - plain.g[(i, j)]);
     let l = target;
     let denom = l * 2.0 * quad(&plain.m) + quad(&plain.g);
