@@ -305,7 +305,7 @@ fn main() -> ExitCode {
             preset,
             files,
         } => match (file, preset) {
-            (_, Some(name)) => match preset_request(&name) {
+            (_, Some(name)) => match analysis::preset(&name) {
                 Some(request) => run_request(&request, &files),
                 None => unknown_preset(&name),
             },
@@ -409,10 +409,6 @@ fn openapi(out: Option<std::path::PathBuf>, check: Option<std::path::PathBuf>) -
     }
 }
 
-fn preset_request(name: &str) -> Option<analysis::AnalysisRequest> {
-    analysis::preset(name)
-}
-
 fn unknown_preset(name: &str) -> ExitCode {
     let names: Vec<&str> = analysis::presets().iter().map(|(n, _, _)| *n).collect();
     eprintln!(
@@ -423,7 +419,7 @@ fn unknown_preset(name: &str) -> ExitCode {
 }
 
 fn preset(name: &str, what_if: &WhatIf) -> ExitCode {
-    let Some(mut request) = preset_request(name) else {
+    let Some(mut request) = analysis::preset(name) else {
         return unknown_preset(name);
     };
     if let Err(e) = what_if.apply(&mut request) {

@@ -18,7 +18,7 @@ use crate::solver::satellite::{
     stability, symmetry_family, whirl, BoomKind, BoomMount, ComponentBasis, Damping, Layout,
     MassProperties, SatelliteError, SatelliteMode, SpinModel, Whirl,
 };
-use crate::solver::{BeamModel, EigenOptions, Verdict};
+use crate::solver::{BeamModel, EigenOptions};
 use nalgebra::{Matrix3, Vector3};
 use std::f64::consts::PI;
 use std::time::Instant;
@@ -237,14 +237,6 @@ fn rigid_root(m: &SatelliteMode, spin_rad_s: f64) -> RigidRootResult {
     }
 }
 
-fn stability_of(v: Verdict) -> Stability {
-    match v {
-        Verdict::Stable => Stability::Stable,
-        Verdict::Divergent => Stability::Divergent,
-        Verdict::Flutter => Stability::Flutter,
-    }
-}
-
 /// The satellite stage: each distinct boom's component model (anchored where the clamped
 /// analysis anchored its basis), the coupled modes at every spin rate, the rigid roots, the
 /// verdicts and the engine-order crossings.
@@ -305,8 +297,9 @@ pub(crate) fn run_satellite(
         SpinModelInput::Free => SpinModel::Free,
         SpinModelInput::Prescribed => SpinModel::Prescribed,
     };
+    let hub = hub_properties(sat);
     let built = build_satellite(
-        &hub_properties(sat),
+        &hub,
         &kinds,
         &mounts,
         &layout.axis,
@@ -323,7 +316,6 @@ pub(crate) fn run_satellite(
         },
     });
     let d_matrix = damping.map(|d| damping_matrix(&built.system, &built.components, d));
-    let hub = hub_properties(sat);
     let build_seconds = t0.elapsed().as_secs_f64();
 
     let t1 = Instant::now();
@@ -354,7 +346,7 @@ pub(crate) fn run_satellite(
                     index: k + 1,
                     frequency_hz: hz(m.lambda.im),
                     real_part_rad_s: m.lambda.re,
-                    stability: stability_of(m.verdict),
+                    stability: Stability::from(m.verdict),
                     hub_share,
                     hub_tilt_share,
                     hub_spin_share,

@@ -200,7 +200,6 @@ pub fn row_outputs(
     }
 }
 
-/// Known frequencies ascending, then the unknown ones.
 /// The `count` lowest of `frequencies_hz`, a non-finite one as unknown (`None`, last).
 fn lowest_known(frequencies_hz: impl Iterator<Item = f64>, count: usize) -> Vec<Option<f64>> {
     let mut f: Vec<Option<f64>> = frequencies_hz
@@ -211,6 +210,12 @@ fn lowest_known(frequencies_hz: impl Iterator<Item = f64>, count: usize) -> Vec<
     f
 }
 
+/// A number's CSV cell; empty when not known.
+fn cell(v: Option<f64>) -> String {
+    v.map_or_else(String::new, |x| x.to_string())
+}
+
+/// Known frequencies ascending, then the unknown ones.
 fn ascending_known_first(a: &Option<f64>, b: &Option<f64>) -> std::cmp::Ordering {
     match (a, b) {
         (Some(a), Some(b)) => a.total_cmp(b),
@@ -285,41 +290,35 @@ pub fn csv(table: &StudyTable) -> String {
         let outs = r.outputs.as_ref();
         for k in 0..o.frequencies_at_spin_rad_s.len() {
             for m in 0..o.modes {
-                cells.push(
-                    outs.and_then(|x| *x.frequencies.get(k)?.frequencies_hz.get(m)?)
-                        .map_or_else(String::new, |f| f.to_string()),
-                );
+                cells.push(cell(
+                    outs.and_then(|x| *x.frequencies.get(k)?.frequencies_hz.get(m)?),
+                ));
             }
         }
         if o.divergence {
             let d = outs.and_then(|x| x.divergence_rad_s.as_ref());
-            cells.push(
-                d.and_then(|d| d.first().copied())
-                    .map_or_else(String::new, |w| w.to_string()),
-            );
+            cells.push(cell(d.and_then(|d| d.first().copied())));
             cells.push(d.map_or_else(String::new, |d| d.len().to_string()));
         }
         if o.crossings {
             for n in &orders {
-                cells.push(
+                cells.push(cell(
                     outs.and_then(|x| x.first_crossings.as_ref())
-                        .and_then(|c| c.iter().find(|c| c.engine_order == *n)?.spin_rad_s)
-                        .map_or_else(String::new, |w| w.to_string()),
-                );
+                        .and_then(|c| c.iter().find(|c| c.engine_order == *n)?.spin_rad_s),
+                ));
             }
         }
         if satellite {
             let sat = outs.and_then(|x| x.satellite.as_ref());
-            let number = |v: Option<f64>| v.map_or_else(String::new, |x| x.to_string());
             cells.push(sat.map_or_else(String::new, |s| s.verdict.clone()));
             cells.push(sat.map_or_else(String::new, |s| s.rule.clone()));
-            cells.push(number(sat.and_then(|s| s.first_unstable_spin_rad_s)));
+            cells.push(cell(sat.and_then(|s| s.first_unstable_spin_rad_s)));
             for k in 0..o.frequencies_at_spin_rad_s.len() {
                 let at = sat.and_then(|s| s.at_spin.get(k));
-                cells.push(number(at.and_then(|a| a.nutation_hz)));
-                cells.push(number(at.and_then(|a| a.nutation_real_part_per_s)));
+                cells.push(cell(at.and_then(|a| a.nutation_hz)));
+                cells.push(cell(at.and_then(|a| a.nutation_real_part_per_s)));
                 for m in 0..o.modes {
-                    cells.push(number(at.and_then(|a| *a.frequencies_hz.get(m)?)));
+                    cells.push(cell(at.and_then(|a| *a.frequencies_hz.get(m)?)));
                 }
             }
         }

@@ -235,7 +235,7 @@ fn check_fields(c: &mut Checker, req: &AnalysisRequest, limits: &Limits) {
     check_spin(c, req, limits);
     check_tip_load(c, req);
     check_output(c, req, limits);
-    satellite::check_satellite_fields(c, req, limits);
+    satellite::check_satellite_fields(c, req);
     if c.is_clean() {
         physics::check_section(c, req);
     }

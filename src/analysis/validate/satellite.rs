@@ -23,7 +23,7 @@ pub const INERTIA_TRIANGLE_TOLERANCE: f64 = 1e-9;
 pub const MAX_BOOM_AXIAL_COMPONENT: f64 = 1e-9;
 
 /// The single-field checks of a satellite (called with the request's other fields).
-pub(super) fn check_satellite_fields(c: &mut Checker, req: &AnalysisRequest, limits: &Limits) {
+pub(super) fn check_satellite_fields(c: &mut Checker, req: &AnalysisRequest) {
     let Some(sat) = &req.satellite else {
         return;
     };
@@ -113,7 +113,6 @@ pub(super) fn check_satellite_fields(c: &mut Checker, req: &AnalysisRequest, lim
     if c.is_clean() {
         check_inertia(c, sat);
     }
-    let _ = limits;
 }
 
 /// A direction: components in range, non-zero, and (given the spin axis) perpendicular to it.
