@@ -72,7 +72,11 @@ fn sigterm_lets_a_running_job_finish_within_the_grace_period() {
     let dir = TestDir::new();
     let c = client();
     let mut s = dir.start(&["--workers", "1", "--shutdown-grace-s", "60"]);
-    let (_, a) = submit(&c, &s, &medium(40));
+    // Long enough to be seen running by a 40 ms poll, far inside the 60 s grace: 40 points
+    // took 0.09 s in the service after issue 10's reduced-basis work and the job had
+    // finished before the first poll (CI, 2026-12-15); 2001 points take 0.9 s
+    // (`boomcuf analyze`).
+    let (_, a) = submit(&c, &s, &medium(2001));
     let a = a["id"].as_str().unwrap().to_string();
     wait_running(&c, &s, &a);
     let status = s.terminate(Duration::from_secs(60));
