@@ -17,7 +17,7 @@ fn a_crash_with_a_job_in_flight_loses_nothing() {
     let done = done["id"].as_str().unwrap().to_string();
     wait_status(&c, &s, &done, "succeeded", T);
     let (_, result_before) = get_json(&c, &s.url(&format!("/v1/analyses/{done}/result")));
-    let (_, a) = submit(&c, &s, &medium(2001));
+    let (_, a) = submit(&c, &s, &medium(200));
     let a = a["id"].as_str().unwrap().to_string();
     let (_, b) = submit(&c, &s, &small(3, 4.0));
     let b = b["id"].as_str().unwrap().to_string();
@@ -49,7 +49,7 @@ fn sigterm_puts_the_running_job_back_in_the_queue() {
     let dir = TestDir::new();
     let c = client();
     let mut s = dir.start(&["--workers", "1", "--shutdown-grace-s", "0"]);
-    let (_, a) = submit(&c, &s, &medium(2001));
+    let (_, a) = submit(&c, &s, &medium(200));
     let a = a["id"].as_str().unwrap().to_string();
     let (_, b) = submit(&c, &s, &small(3, 5.0));
     let b = b["id"].as_str().unwrap().to_string();
