@@ -10,6 +10,7 @@ pub(crate) mod congruence;
 pub(crate) mod general;
 pub(crate) mod inertia;
 pub(crate) mod krylov;
+pub(crate) mod lanczos;
 pub(crate) mod pencil;
 pub(crate) mod sparse;
 

@@ -15,6 +15,7 @@
 use super::cholesky::SparseCholesky;
 use super::congruence::congruence;
 use super::krylov::{params, start_vector, KrylovOp, RealOperator, KRYLOV_TOLERANCE};
+use super::lanczos;
 use super::sparse::{column, combine, dot, sparse_times, Csc, PatternMismatch};
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::triangular_solve::solve_upper_triangular_in_place;
@@ -270,7 +271,19 @@ fn iterate_shift_invert(
 ) -> Result<Modes, EigenError> {
     let n = chol.dim();
     let t1 = std::time::Instant::now();
-    let op = KrylovOp::new(InvertedPencil { chol, m });
+    let pencil = InvertedPencil { chol, m };
+    if let Some((omega2, vectors, applications)) = lanczos_first(&pencil, wanted, opts)? {
+        return Ok(Modes {
+            omega2,
+            vectors,
+            residuals: vec![],
+            method: EigenMethod::SparseShiftInvertLanczos,
+            factor_seconds,
+            iterate_seconds: t1.elapsed().as_secs_f64(),
+            operator_applications: applications,
+        });
+    }
+    let op = KrylovOp::new(pencil);
     let nev = (wanted + spare_vectors(wanted)).min(n);
     let params = params(nev, n);
     let mut eigvecs = Mat::<f64>::zeros(n, nev);
@@ -311,11 +324,8 @@ fn iterate_shift_invert(
         .iter()
         .map(|&idx| opts.shift + 1.0 / eigvals[idx])
         .collect();
-    let mut y = Mat::<f64>::from_fn(n, wanted, |r, col| eigvecs[(r, order[col])]);
-    let mut mem = MemBuffer::new(chol.scratch(wanted));
-    chol.lt_solve(y.as_mut(), opts.par, MemStack::new(&mut mem));
-    let mut vectors = chol.unpermute(&y);
-    mass_normalize(m, vectors.as_mut());
+    let y = Mat::<f64>::from_fn(n, wanted, |r, col| eigvecs[(r, order[col])]);
+    let vectors = back_transform(chol, m, y, opts.par);
     Ok(Modes {
         omega2,
         vectors,
@@ -325,6 +335,53 @@ fn iterate_shift_invert(
         iterate_seconds: t1.elapsed().as_secs_f64(),
         operator_applications: op.applications(),
     })
+}
+
+/// The mode shapes `P^T L^-T y` of the inverted pencil's eigenvectors `y`, `M`-normalized.
+fn back_transform(chol: &SparseCholesky, m: &Csc, mut y: Mat<f64>, par: Par) -> Mat<f64> {
+    let mut mem = MemBuffer::new(chol.scratch(y.ncols()));
+    chol.lt_solve(y.as_mut(), par, MemStack::new(&mut mem));
+    let mut vectors = chol.unpermute(&y);
+    mass_normalize(m, vectors.as_mut());
+    vectors
+}
+
+/// The block Lanczos's space for `wanted` pairs before the Krylov-Schur fallback: six times
+/// the pairs and two blocks. Measured (`examples/bench_static`, `examples/study_stages`): the
+/// paper boom's 10 modes converge at 64 vectors, the reduced basis' 14 modes per anchor at
+/// 80, both `4 wanted + 24`; the cap leaves half as much again (a fallback costs the cap on
+/// top of Krylov-Schur's 64 applications).
+fn lanczos_cap(wanted: usize) -> usize {
+    6 * wanted + 2 * lanczos::BLOCK
+}
+
+/// The `wanted` lowest pairs by block Lanczos (`omega^2`, `M`-normalized shapes, operator
+/// applications), or `None` when they did not converge in [`lanczos_cap`] vectors.
+#[allow(clippy::type_complexity)]
+fn lanczos_first(
+    pencil: &InvertedPencil<'_>,
+    wanted: usize,
+    opts: &EigenOptions,
+) -> Result<Option<(Vec<f64>, Mat<f64>, usize)>, EigenError> {
+    let pairs = lanczos::largest_pairs(
+        pencil,
+        wanted,
+        lanczos_cap(wanted),
+        lanczos::TOLERANCE,
+        opts.par,
+        &mut || crate::solver::cancel::checkpoint().is_ok(),
+    );
+    crate::solver::cancel::checkpoint()?;
+    let Some(pairs) = pairs else {
+        return Ok(None);
+    };
+    let omega2 = pairs
+        .values
+        .iter()
+        .map(|&theta| opts.shift + 1.0 / theta)
+        .collect();
+    let vectors = back_transform(pencil.chol, pencil.m, pairs.vectors, opts.par);
+    Ok(Some((omega2, vectors, pairs.applications)))
 }
 
 /// Scales each column to `phi^T M phi = 1`, with its largest entry positive so that results

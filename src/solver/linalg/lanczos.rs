@@ -1,0 +1,286 @@
+//! Block Lanczos with full reorthogonalization for the largest eigenpairs of a symmetric
+//! positive semi-definite operator (the inverted pencil `L^-1 P M P^T L^-T` of
+//! [`super::pencil`]), sized to the pairs wanted.
+//!
+//! Why not faer's Krylov-Schur alone: it applies the operator to one vector at a time, and
+//! every application is two triangular solves with the factor and a product with `M`,
+//! bound by reading the factor from memory. Block Lanczos applies it to eight vectors at
+//! once, reading the factor once per block: on the paper's boom (5,040 DOFs, 10 modes) the
+//! same 64 applications take 57 ms in eight blocks against 138 ms one by one in faer's
+//! Krylov-Schur (`examples/bench_static`, docs/performance.md). The inverted spectrum
+//! `1 / omega^2` falls off quickly (bending `omega_k ~ k^2`), so the wanted pairs converge
+//! in a space a few times their number without restarts. When the space reaches its cap
+//! without every wanted pair converged, the caller falls back to the Krylov-Schur
+//! iteration (`None`).
+//!
+//! The method: `Q = [Q_0, Q_1, ...]` orthonormal, `Q_{j+1}` the part of `A Q_j` orthogonal to
+//! every block so far (block classical Gram-Schmidt twice, then within the block column by
+//! column); the Rayleigh-Ritz pairs of `H = Q^T (A Q)` (kept exactly, from the stored
+//! products) with the true residual `|| (A Q) y - theta Q y ||`, accepted below
+//! `tolerance * theta` for each wanted pair.
+//!
+//! No Sturm count checks that no mode below the highest one found was missed (a second
+//! factorization, 36 ms on the paper's boom, more than the iteration): like the
+//! Krylov-Schur it replaces, the iteration relies on its start block having a component
+//! along every wanted mode (every entry non-zero, eight independent columns, so a mode of
+//! multiplicity up to eight is found whole).
+
+use super::krylov::RealOperator;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::matmul::matmul;
+use faer::reborrow::{Reborrow, ReborrowMut};
+use faer::{Accum, Mat, MatRef, Par, Side};
+
+/// Vectors per block. Why 8 (measured, `examples/bench_static`, 10 modes of the paper's
+/// boom): blocks of 6 converged at 54 vectors in 60 ms, of 8 at 64 in 57 ms, of 12 at 84 in
+/// 68 ms, of 16 at 112 in 95 ms.
+pub const BLOCK: usize = 8;
+
+/// Residual `|| A x - theta x ||` at which a Ritz pair is accepted, relative to its own
+/// value `theta`. Why 1e-10 (measured on the paper's boom): at 1e-8 the space stops at 56
+/// vectors and the ninth and tenth modes' pencil residuals (`pencil::residuals`) are 1.1e-5
+/// and 1.4e-5; at 1e-10 (64 vectors) they are 4.7e-8 and 6.6e-8, and no mode's residual
+/// changes further at 1e-12 (72 vectors): the first two modes stay at 9e-6, the round-off
+/// floor of `K phi` on this model, which faer's Krylov-Schur reaches too (9.3e-6).
+pub const TOLERANCE: f64 = 1e-10;
+
+/// A column whose norm falls below this fraction of its norm before orthogonalization is in
+/// the span already (the Krylov space is invariant in that direction); it is replaced by a
+/// fresh start vector.
+const DEFLATION: f64 = 1e-10;
+
+/// The wanted largest pairs, descending, and the operator applications spent.
+pub struct LanczosPairs {
+    /// Ritz values `theta`, descending.
+    pub values: Vec<f64>,
+    /// Ritz vectors (orthonormal), one column per value.
+    pub vectors: Mat<f64>,
+    /// Vectors the operator was applied to.
+    pub applications: usize,
+}
+
+/// Entry `(i, j)` of the deterministic start block: every component non-zero, the columns
+/// independent.
+fn start_entry(i: usize, j: usize) -> f64 {
+    let f = 0.618 * (j as f64 + 1.0);
+    1.0 + 0.5 * ((i as f64) * f + j as f64).sin()
+}
+
+/// Removes from `w`'s columns their components along `q`'s (classical Gram-Schmidt twice:
+/// once is not enough in floating point).
+fn project_out(q: MatRef<'_, f64>, mut w: faer::MatMut<'_, f64>, par: Par) {
+    if q.ncols() == 0 {
+        return;
+    }
+    for _ in 0..2 {
+        let c = q.transpose() * w.rb();
+        matmul(w.rb_mut(), Accum::Add, q, c.as_ref(), -1.0, par);
+    }
+}
+
+/// Orthonormalizes the columns of `w` against `q` and among themselves; a column in the span
+/// already is replaced by a fresh start column (`fresh` counts them), or zeroed when nothing
+/// independent is left (the space is all of `R^n`).
+fn orthonormalize(q: MatRef<'_, f64>, w: &mut Mat<f64>, fresh: &mut usize, par: Par) {
+    let n = w.nrows();
+    project_out(q, w.as_mut(), par);
+    for j in 0..w.ncols() {
+        for attempt in 0..4 {
+            let before = w.col(j).norm_l2();
+            if attempt > 0 {
+                project_out(q, w.rb_mut().subcols_mut(j, 1), par);
+            }
+            let (done, mut col) = w.rb_mut().split_at_col_mut(j);
+            project_out(done.rb(), col.rb_mut().subcols_mut(0, 1), par);
+            let after = col.rb().col(0).norm_l2();
+            if after > DEFLATION * before && after > 0.0 {
+                let mut c = col.col_mut(0);
+                c *= 1.0 / after;
+                break;
+            }
+            *fresh += 1;
+            for i in 0..n {
+                w[(i, j)] = if attempt < 3 {
+                    start_entry(i, BLOCK + *fresh)
+                } else {
+                    0.0
+                };
+            }
+        }
+    }
+}
+
+/// The `wanted` largest eigenpairs of `op`, in a space of at most `max_dim` vectors; `None`
+/// when they have not converged there (or the operator is smaller than two blocks). The
+/// closure `checkpoint` runs between blocks (cancellation).
+pub fn largest_pairs<O: RealOperator>(
+    op: &O,
+    wanted: usize,
+    max_dim: usize,
+    tolerance: f64,
+    par: Par,
+    checkpoint: &mut dyn FnMut() -> bool,
+) -> Option<LanczosPairs> {
+    let n = op.dim();
+    let max_dim = max_dim.min(n);
+    if wanted == 0 || max_dim < wanted + BLOCK || n < 2 * BLOCK {
+        return None;
+    }
+    // The space and its image, filled block by block: `q[:, ..dim]` and `aq[:, ..dim]`.
+    let mut q = Mat::<f64>::zeros(n, max_dim);
+    let mut aq = Mat::<f64>::zeros(n, max_dim);
+    let mut fresh = 0;
+    let mut block = Mat::<f64>::from_fn(n, BLOCK, |i, j| start_entry(i, j));
+    orthonormalize(q.as_ref().subcols(0, 0), &mut block, &mut fresh, par);
+    let mut mem = MemBuffer::new(op.scratch(BLOCK));
+    let mut dim = 0;
+    while dim + BLOCK <= max_dim {
+        if !checkpoint() {
+            return None;
+        }
+        q.as_mut().subcols_mut(dim, BLOCK).copy_from(&block);
+        op.apply_block(
+            aq.as_mut().subcols_mut(dim, BLOCK),
+            block.as_ref(),
+            par,
+            MemStack::new(&mut mem),
+        );
+        dim += BLOCK;
+        if dim >= wanted + BLOCK {
+            let (qs, aqs) = (q.as_ref().subcols(0, dim), aq.as_ref().subcols(0, dim));
+            if let Some(values_vectors) = ritz(qs, aqs, wanted, tolerance, par) {
+                let (values, vectors) = values_vectors;
+                return Some(LanczosPairs {
+                    values,
+                    vectors,
+                    applications: dim,
+                });
+            }
+        }
+        if dim + BLOCK > max_dim {
+            break;
+        }
+        let mut next = aq.as_ref().subcols(dim - BLOCK, BLOCK).to_owned();
+        orthonormalize(q.as_ref().subcols(0, dim), &mut next, &mut fresh, par);
+        block = next;
+    }
+    None
+}
+
+/// The Rayleigh-Ritz pairs of the space `q` (with `aq = A q`) if the `wanted` largest have
+/// converged: each pair's residual `|| A x - theta x ||` at most `tolerance * theta`.
+///
+/// Why relative to each pair's own value, not to the largest: the pencil's residual
+/// `K phi - omega^2 M phi` of the mode `phi = P^T L^-T x` is `L r / theta`, amplified by the
+/// factor's norm, so a residual small against the largest `theta` only is not small for the
+/// higher modes (measured on branch `lanczos`: `1e-10 theta_max` left the tenth mode of a
+/// 540-DOF boom at a pencil residual of 1.01e-6, which `tests/validation_tape.rs` bounds by
+/// 1e-6).
+#[allow(clippy::type_complexity)]
+fn ritz(
+    q: MatRef<'_, f64>,
+    aq: MatRef<'_, f64>,
+    wanted: usize,
+    tolerance: f64,
+    par: Par,
+) -> Option<(Vec<f64>, Mat<f64>)> {
+    let m = q.ncols();
+    let mut h = Mat::<f64>::zeros(m, m);
+    matmul(h.as_mut(), Accum::Replace, q.transpose(), aq, 1.0, par);
+    let h = Mat::<f64>::from_fn(m, m, |i, j| 0.5 * (h[(i, j)] + h[(j, i)]));
+    let evd = h.self_adjoint_eigen(Side::Lower).ok()?;
+    let s = evd.S().column_vector();
+    let u = evd.U();
+    let mut order: Vec<usize> = (0..m).collect();
+    order.sort_by(|&a, &b| s[b].total_cmp(&s[a]));
+    let keep = &order[..wanted];
+    if keep.iter().any(|&k| s[k] <= 0.0) {
+        return None;
+    }
+    let y = Mat::<f64>::from_fn(m, wanted, |i, j| u[(i, keep[j])]);
+    let mut x = Mat::<f64>::zeros(q.nrows(), wanted);
+    matmul(x.as_mut(), Accum::Replace, q, y.as_ref(), 1.0, par);
+    let mut ax = Mat::<f64>::zeros(q.nrows(), wanted);
+    matmul(ax.as_mut(), Accum::Replace, aq, y.as_ref(), 1.0, par);
+    let mut worst = 0.0f64;
+    for (j, &k) in keep.iter().enumerate() {
+        let r = (ax.col(j) - s[k] * x.col(j)).norm_l2();
+        worst = worst.max(r / s[k]);
+    }
+    if worst > tolerance {
+        return None;
+    }
+    Some((keep.iter().map(|&k| s[k]).collect(), x))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::dyn_stack::StackReq;
+    use faer::MatMut;
+
+    /// A diagonal operator with a spectrum falling off like an inverted beam's.
+    struct Diagonal(Vec<f64>);
+
+    impl RealOperator for Diagonal {
+        fn dim(&self) -> usize {
+            self.0.len()
+        }
+        fn scratch(&self, _ncols: usize) -> StackReq {
+            StackReq::EMPTY
+        }
+        fn apply_block(
+            &self,
+            mut out: MatMut<'_, f64>,
+            rhs: MatRef<'_, f64>,
+            _par: Par,
+            _stack: &mut MemStack,
+        ) {
+            for j in 0..rhs.ncols() {
+                for i in 0..rhs.nrows() {
+                    out[(i, j)] = self.0[i] * rhs[(i, j)];
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_largest_pairs_of_a_known_spectrum_converge_in_a_small_space() {
+        let n = 400;
+        // theta_k = 1 / (k + 1)^4 in pairs (bending: omega_k ~ k^2; the two directions of a
+        // symmetric section give double pairs).
+        let mut d: Vec<f64> = (0..n).map(|k| 1.0 / ((k / 2 + 1) as f64).powi(4)).collect();
+        d.reverse();
+        let op = Diagonal(d.clone());
+        let pairs =
+            largest_pairs(&op, 10, 96, TOLERANCE, Par::Seq, &mut || true).expect("converged");
+        let mut want = d.clone();
+        want.sort_by(|a, b| b.total_cmp(a));
+        for (k, v) in pairs.values.iter().enumerate() {
+            assert!((v / want[k] - 1.0).abs() < 1e-10, "{k}: {v} vs {}", want[k]);
+        }
+        // Orthonormal and eigenvectors.
+        let g = pairs.vectors.transpose() * &pairs.vectors;
+        for i in 0..10 {
+            for j in 0..10 {
+                let e = if i == j { 1.0 } else { 0.0 };
+                assert!((g[(i, j)] - e).abs() < 1e-10);
+            }
+        }
+        assert!(pairs.applications < 64, "{}", pairs.applications);
+    }
+
+    #[test]
+    fn a_space_too_small_gives_none_for_the_fallback() {
+        let d: Vec<f64> = (0..200).map(|k| 1.0 / (1.0 + 1e-3 * k as f64)).collect();
+        let op = Diagonal(d);
+        assert!(largest_pairs(&op, 10, 24, 1e-12, Par::Seq, &mut || true).is_none());
+    }
+
+    #[test]
+    fn a_cancelled_iteration_gives_none() {
+        let d: Vec<f64> = (0..200).map(|k| 1.0 / (k as f64 + 1.0)).collect();
+        let op = Diagonal(d);
+        assert!(largest_pairs(&op, 4, 64, 1e-12, Par::Seq, &mut || false).is_none());
+    }
+}
