@@ -97,8 +97,19 @@ impl DofMap {
 
 /// Dense element stiffness `K[(i,tau,a),(j,s,b)] = sum S[(a,al,tau),(b,be,s)] I^{al be}_{ij}`.
 pub fn element_stiffness(si: &SectionIntegrals, axial: &AxialIntegrals) -> Mat<f64> {
+    let size = axial.nodes * si.m * 3;
+    let mut k = Mat::<f64>::zeros(size, size);
+    element_stiffness_into(si, axial, &mut k);
+    k
+}
+
+/// [`element_stiffness`] written into `k` (every entry overwritten; `k` already of the
+/// element's size), so that an assembly loop reuses one buffer: a fresh 336 x 336 matrix per
+/// element was a page fault per 4 KB on the paper's boom (`perf`: page faults 19 % of a
+/// modal solve with the per-element allocations of the assembly).
+pub fn element_stiffness_into(si: &SectionIntegrals, axial: &AxialIntegrals, k: &mut Mat<f64>) {
     let (m, n) = (si.m, axial.nodes);
-    let size = n * m * 3;
+    debug_assert_eq!(k.nrows(), n * m * 3);
     // The 36 (a, alpha) x (b, beta) blocks of S, each M x M row-major, for cache-friendly loops.
     let mut blocks = vec![vec![0.0; m * m]; 36];
     for ra in 0..6 {
@@ -111,7 +122,6 @@ pub fn element_stiffness(si: &SectionIntegrals, axial: &AxialIntegrals) -> Mat<f
             }
         }
     }
-    let mut k = Mat::<f64>::zeros(size, size);
     let mut acc = vec![0.0; m * m];
     for i in 0..n {
         for j in 0..n {
@@ -139,12 +149,14 @@ pub fn element_stiffness(si: &SectionIntegrals, axial: &AxialIntegrals) -> Mat<f
             }
         }
     }
-    k
 }
 
 /// Dense element matrix of the form `<g F_tau F_s> I^{ab}_{ij} * P_{ab}` where `g` is a
 /// section Gram matrix (mass or area), `axial_pair` picks `I^{00}` (mass) or `I^{yy}`
-/// (axial-prestress geometric stiffness) and `component` is the 3x3 matrix `P`.
+/// (axial-prestress geometric stiffness) and `component` is the 3x3 matrix `P`. The assembly
+/// adds it without forming it ([`BandedPattern::add_product`]); this dense form is the
+/// reference that method is tested against.
+#[cfg(test)]
 pub fn element_product(
     gram: &Mat<f64>,
     axial: &AxialIntegrals,
@@ -176,6 +188,80 @@ pub fn element_product(
         }
     }
     out
+}
+
+/// The matrix `<g F_tau F_s> I^{00}_{ij} delta_ab` (the mass matrix for `g` the section's
+/// mass Gram matrix) without its structural zeros: it couples only equal components, so it
+/// is assembled once on the `(node, tau)` pairs (a third of the DOFs, a ninth of the band)
+/// and each entry copied to the three components. The same entries, bit for bit, as adding
+/// [`element_product`] with the identity into the whole band and pruning the zeros
+/// ([`BandedPattern::to_sparse_pruned`]): each entry is the same sum of the same element
+/// terms in the same order. Why: the whole band of the paper's boom is 2.1 million values
+/// zeroed, written and scanned for a matrix with a sixth of them (`perf`: the mass was 15 %
+/// of a static modal solve's assembly and page faults).
+pub fn assemble_component_diagonal(
+    mesh: &Mesh,
+    dofs: &DofMap,
+    gram: &Mat<f64>,
+) -> SparseColMat<usize, f64> {
+    let m = dofs.m;
+    let n = dofs.free;
+    let scalar_maps: Vec<Vec<Option<usize>>> = (0..mesh.elements())
+        .map(|e| {
+            mesh.element_nodes(e)
+                .flat_map(|node| (0..m).map(move |tau| (node, tau)))
+                .map(|(node, tau)| dofs.dof(node, tau, 0).map(|d| d / 3))
+                .collect()
+        })
+        .collect();
+    let pattern = BandedPattern::new(n / 3, &scalar_maps);
+    let mut values = pattern.zeros();
+    for (e, map) in scalar_maps.iter().enumerate() {
+        let axial = AxialIntegrals::new(mesh.kind, mesh.element_length(e));
+        let nodes = axial.nodes;
+        for j in 0..nodes {
+            for s in 0..m {
+                let Some(c) = map[j * m + s] else { continue };
+                let (start, lo) = (pattern.col_ptr[c], pattern.lo[c]);
+                for i in 0..nodes {
+                    let aij = axial.ints[0][i * nodes + j];
+                    for tau in 0..m {
+                        let g = gram[(tau, s)] * aij;
+                        if g == 0.0 {
+                            continue;
+                        }
+                        if let Some(r) = map[i * m + tau] {
+                            values[start + r - lo] += g;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    let mut col_ptr = Vec::with_capacity(n + 1);
+    col_ptr.push(0);
+    let per_column: Vec<usize> = (0..n / 3)
+        .map(|q| {
+            values[pattern.col_ptr[q]..pattern.col_ptr[q + 1]]
+                .iter()
+                .filter(|v| **v != 0.0)
+                .count()
+        })
+        .collect();
+    let nnz = 3 * per_column.iter().sum::<usize>();
+    let (mut row_idx, mut vals) = (Vec::with_capacity(nnz), Vec::with_capacity(nnz));
+    for c in 0..n {
+        let (q, b) = (c / 3, c % 3);
+        for k in pattern.col_ptr[q]..pattern.col_ptr[q + 1] {
+            if values[k] != 0.0 {
+                row_idx.push(3 * (pattern.lo[q] + k - pattern.col_ptr[q]) + b);
+                vals.push(values[k]);
+            }
+        }
+        col_ptr.push(row_idx.len());
+    }
+    let symbolic = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
+    SparseColMat::new(symbolic, vals)
 }
 
 /// Sparsity pattern where each column holds one contiguous band of rows.
@@ -230,12 +316,57 @@ impl BandedPattern {
         }
     }
 
+    /// Adds the element matrix of [`element_product`] into `values` directly, entry by entry
+    /// through the element's local-to-global map, without forming it: the same sums as
+    /// `add(values, map, &element_product(..))` (each global entry gets one term per element,
+    /// skipped where that term is exactly zero), bit for bit, without the dense 336 x 336
+    /// element matrix of the paper's boom or the two thirds of it that an identity component
+    /// leaves zero.
+    pub fn add_product(
+        &self,
+        values: &mut [f64],
+        map: &[Option<usize>],
+        gram: &Mat<f64>,
+        axial: &AxialIntegrals,
+        axial_pair: usize,
+        component: &Matrix3<f64>,
+    ) {
+        let (m, n) = (gram.nrows(), axial.nodes);
+        let nonzero: Vec<(usize, usize, f64)> = (0..3)
+            .flat_map(|a| (0..3).map(move |b| (a, b)))
+            .map(|(a, b)| (a, b, component[(a, b)]))
+            .filter(|&(_, _, p)| p != 0.0)
+            .collect();
+        for j in 0..n {
+            for s in 0..m {
+                for i in 0..n {
+                    let aij = axial.ints[axial_pair][i * n + j];
+                    for tau in 0..m {
+                        let g = gram[(tau, s)] * aij;
+                        if g == 0.0 {
+                            continue;
+                        }
+                        for &(a, b, p) in &nonzero {
+                            let (Some(r), Some(c)) =
+                                (map[(i * m + tau) * 3 + a], map[(j * m + s) * 3 + b])
+                            else {
+                                continue;
+                            };
+                            values[self.col_ptr[c] + r - self.lo[c]] += g * p;
+                        }
+                    }
+                }
+            }
+        }
+    }
+
     /// Like [`Self::to_sparse`] but drops exact zeros (the mass matrix couples only equal
     /// components, so two thirds of its band are structurally zero).
     pub fn to_sparse_pruned(&self, values: &[f64]) -> SparseColMat<usize, f64> {
+        let nnz = values.iter().filter(|v| **v != 0.0).count();
         let mut col_ptr = Vec::with_capacity(self.n + 1);
-        let mut row_idx = Vec::new();
-        let mut vals = Vec::new();
+        let mut row_idx = Vec::with_capacity(nnz);
+        let mut vals = Vec::with_capacity(nnz);
         col_ptr.push(0);
         for c in 0..self.n {
             for k in self.col_ptr[c]..self.col_ptr[c + 1] {
@@ -259,5 +390,59 @@ impl BandedPattern {
         let symbolic =
             SymbolicSparseColMat::new_checked(self.n, self.n, self.col_ptr.clone(), None, row_idx);
         SparseColMat::new(symbolic, values)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solver::discretization::model::{BeamModel, ModelSpec};
+
+    /// `add_product` sums exactly what adding the dense element matrix did, bit for bit, for
+    /// a diagonal, a skew and a full component on a graded mesh with a clamped first node.
+    #[test]
+    fn adding_an_element_product_directly_is_the_dense_assembly_bit_for_bit() {
+        let model = BeamModel::build(&ModelSpec::paper_boom(2, 5, Grading::Root)).unwrap();
+        let components = [
+            Matrix3::identity(),
+            Matrix3::new(0.0, -2.0, 0.5, 2.0, 0.0, -1.0, -0.5, 1.0, 0.0),
+            Matrix3::new(1.0, 0.3, -0.7, 0.2, -1.5, 0.4, 0.9, 0.6, 2.5),
+        ];
+        for component in components {
+            for pair in [0, 3] {
+                let (mut dense, mut direct) = (model.pattern.zeros(), model.pattern.zeros());
+                for e in 0..model.mesh.elements() {
+                    let map = model.dofs.element_map(&model.mesh, e);
+                    let axial = AxialIntegrals::new(ElementKind::B4, model.mesh.element_length(e));
+                    let g = &model.integrals.mass;
+                    let element = element_product(g, &axial, pair, &component);
+                    model.pattern.add(&mut dense, &map, &element);
+                    model
+                        .pattern
+                        .add_product(&mut direct, &map, g, &axial, pair, &component);
+                }
+                assert!(dense.iter().any(|v| *v != 0.0));
+                assert_eq!(dense, direct);
+            }
+        }
+    }
+
+    /// The mass assembled on the `(node, tau)` pairs is the whole band's pruned mass, pattern
+    /// and values, bit for bit.
+    #[test]
+    fn the_component_diagonal_mass_is_the_pruned_band_bit_for_bit() {
+        let model = BeamModel::build(&ModelSpec::paper_boom(3, 4, Grading::Root)).unwrap();
+        let mut band = model.pattern.zeros();
+        for e in 0..model.mesh.elements() {
+            let map = model.dofs.element_map(&model.mesh, e);
+            let axial = AxialIntegrals::new(ElementKind::B4, model.mesh.element_length(e));
+            let element = element_product(&model.integrals.mass, &axial, 0, &Matrix3::identity());
+            model.pattern.add(&mut band, &map, &element);
+        }
+        let pruned = model.pattern.to_sparse_pruned(&band);
+        let direct = assemble_component_diagonal(&model.mesh, &model.dofs, &model.integrals.mass);
+        assert_eq!(pruned.symbolic().col_ptr(), direct.symbolic().col_ptr());
+        assert_eq!(pruned.symbolic().row_idx(), direct.symbolic().row_idx());
+        assert_eq!(pruned.val(), direct.val());
     }
 }

@@ -1,6 +1,8 @@
 //! A complete beam model: section -> expansion -> mesh -> nuclei -> assembled K and M.
 
-use super::assembly::{element_product, element_stiffness, BandedPattern, DofMap, Mesh};
+use super::assembly::{
+    assemble_component_diagonal, element_stiffness_into, BandedPattern, DofMap, Mesh,
+};
 use super::element::{AxialIntegrals, ElementKind, Grading};
 use super::expansion::{BasisError, SectionBasis};
 use super::material::{without_poisson_locking, Isotropic, Stiffness};
@@ -8,7 +10,6 @@ use super::nuclei::SectionIntegrals;
 use super::section::{QuadratureDensity, Section, SectionProperties, SectionQuadrature};
 use crate::solver::linalg::pencil::{lowest_modes, EigenError, EigenOptions, Modes};
 use faer::sparse::SparseColMat;
-use nalgebra::Matrix3;
 use std::time::Instant;
 
 /// Everything that defines the discrete non-rotating model.
@@ -134,18 +135,15 @@ impl BeamModel {
             .collect();
         let pattern = BandedPattern::new(dofs.free, &maps);
         let mut kv = pattern.zeros();
-        let mut mv = pattern.zeros();
+        let size = spec.element_kind.nodes() * basis.len * 3;
+        let mut element = faer::Mat::<f64>::zeros(size, size);
         for (e, map) in maps.iter().enumerate() {
             let axial = AxialIntegrals::new(spec.element_kind, mesh.element_length(e));
-            pattern.add(&mut kv, map, &element_stiffness(&integrals, &axial));
-            pattern.add(
-                &mut mv,
-                map,
-                &element_product(&integrals.mass, &axial, 0, &Matrix3::identity()),
-            );
+            element_stiffness_into(&integrals, &axial, &mut element);
+            pattern.add(&mut kv, map, &element);
         }
         let stiffness = pattern.to_sparse(kv);
-        let mass = pattern.to_sparse_pruned(&mv);
+        let mass = assemble_component_diagonal(&mesh, &dofs, &integrals.mass);
         let assembly_seconds = t1.elapsed().as_secs_f64();
         Ok(BeamModel {
             spec: spec.clone(),

@@ -130,7 +130,7 @@ pub fn largest_pairs<O: RealOperator>(
     let mut q = Mat::<f64>::zeros(n, max_dim);
     let mut aq = Mat::<f64>::zeros(n, max_dim);
     let mut fresh = 0;
-    let mut block = Mat::<f64>::from_fn(n, BLOCK, |i, j| start_entry(i, j));
+    let mut block = Mat::<f64>::from_fn(n, BLOCK, start_entry);
     orthonormalize(q.as_ref().subcols(0, 0), &mut block, &mut fresh, par);
     let mut mem = MemBuffer::new(op.scratch(BLOCK));
     let mut dim = 0;

@@ -1,7 +1,8 @@
 //! Linear algebra that knows no physics (the `la` beside the `fem`): sparse products and
 //! combinations on a pattern, the supernodal Cholesky factor, the inertia count (sparse
 //! Bunch-Kaufman), dense congruences and
-//! symmetric/skew parts, the Krylov-Schur setup, and the lowest modes of a symmetric pencil.
+//! symmetric/skew parts, the block Lanczos and the Krylov-Schur setup, and the lowest modes of a
+//! symmetric pencil.
 //!
 //! Invariant: depends on faer only; nothing here knows sections, elements or spin.
 

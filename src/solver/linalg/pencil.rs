@@ -7,8 +7,9 @@
 //! `theta = 1 / (w^2 - sigma)` are the lowest modes and are well separated.
 //!
 //! * Production path: the sparse supernodal Cholesky of [`super::cholesky`] (natural banded
-//!   order) and the restarted Lanczos / Krylov-Schur of `faer::matrix_free::eigen` on that
-//!   operator (setup in [`super::krylov`]).
+//!   order) and the block Lanczos of [`super::lanczos`] on that operator, with the restarted
+//!   Lanczos / Krylov-Schur of `faer::matrix_free::eigen` (setup in [`super::krylov`]) as the
+//!   fallback when the block space reaches its cap.
 //! * Reference path (small models only, `n <= dense_limit`): the same inverted pencil formed
 //!   densely and solved by a dense symmetric eigen-decomposition. Never used above the limit.
 
@@ -40,7 +41,9 @@ impl EigenMethod {
     /// A human-readable name for results and notes.
     pub fn name(self) -> &'static str {
         match self {
-            EigenMethod::SparseShiftInvertLanczos => "sparse shift-invert Lanczos (Krylov-Schur)",
+            EigenMethod::SparseShiftInvertLanczos => {
+                "sparse shift-invert block Lanczos (Krylov-Schur fallback)"
+            }
             EigenMethod::DenseInvertedPencil => "dense inverted pencil",
         }
     }
@@ -148,11 +151,11 @@ pub struct Modes {
 pub fn lowest_modes(k: &Csc, m: &Csc, opts: &EigenOptions) -> Result<Modes, EigenError> {
     let n = k.nrows();
     let wanted = opts.modes.min(n);
-    let mut modes = match opts.method_for(n) {
+    let (mut modes, mass_vectors) = match opts.method_for(n) {
         EigenMethod::DenseInvertedPencil => dense_inverted_pencil(k, m, wanted, opts.shift)?,
         EigenMethod::SparseShiftInvertLanczos => sparse_shift_invert(k, m, wanted, opts)?,
     };
-    modes.residuals = residuals(k, m, &modes.omega2, modes.vectors.as_ref());
+    modes.residuals = residuals_with(k, &mass_vectors, &modes.omega2, modes.vectors.as_ref());
     Ok(modes)
 }
 
@@ -161,7 +164,15 @@ fn shifted(k: &Csc, m: &Csc, shift: f64) -> Result<Csc, EigenError> {
     Ok(combine(k, &[(-shift, m)])?)
 }
 
-fn dense_inverted_pencil(k: &Csc, m: &Csc, wanted: usize, shift: f64) -> Result<Modes, EigenError> {
+/// The modes, and `M` times their vectors (for the residuals).
+type ModesAndMass = (Modes, Mat<f64>);
+
+fn dense_inverted_pencil(
+    k: &Csc,
+    m: &Csc,
+    wanted: usize,
+    shift: f64,
+) -> Result<ModesAndMass, EigenError> {
     let t0 = std::time::Instant::now();
     let n = k.nrows();
     let a = shifted(k, m, shift)?.to_dense();
@@ -181,8 +192,8 @@ fn dense_inverted_pencil(k: &Csc, m: &Csc, wanted: usize, shift: f64) -> Result<
     let omega2 = order.iter().map(|&idx| shift + 1.0 / s[idx]).collect();
     let mut vectors = Mat::<f64>::from_fn(n, wanted, |r, col| evd.U()[(r, order[col])]);
     solve_upper_triangular_in_place(l.transpose(), vectors.as_mut(), Par::Seq);
-    mass_normalize(m, vectors.as_mut());
-    Ok(Modes {
+    let mass_vectors = mass_normalize(m, vectors.as_mut());
+    let modes = Modes {
         omega2,
         vectors,
         residuals: vec![],
@@ -190,7 +201,8 @@ fn dense_inverted_pencil(k: &Csc, m: &Csc, wanted: usize, shift: f64) -> Result<
         factor_seconds,
         iterate_seconds: t1.elapsed().as_secs_f64(),
         operator_applications: 0,
-    })
+    };
+    Ok((modes, mass_vectors))
 }
 
 /// The symmetric operator `L^-1 P M P^T L^-T`.
@@ -234,9 +246,15 @@ fn sparse_shift_invert(
     m: &Csc,
     wanted: usize,
     opts: &EigenOptions,
-) -> Result<Modes, EigenError> {
+) -> Result<ModesAndMass, EigenError> {
     let t0 = std::time::Instant::now();
-    let a = shifted(k, m, opts.shift)?;
+    // Unshifted, `K` itself is factored (a copy of its 2.1 million entries on the paper's
+    // boom was 12 % of a modal solve, `perf`).
+    let a = if opts.shift == 0.0 {
+        std::borrow::Cow::Borrowed(k)
+    } else {
+        std::borrow::Cow::Owned(shifted(k, m, opts.shift)?)
+    };
     let chol = SparseCholesky::new(&a, opts.par).map_err(|e| match e {
         EigenError::NotPositiveDefinite { .. } => {
             EigenError::NotPositiveDefinite { shift: opts.shift }
@@ -256,8 +274,8 @@ pub fn lowest_modes_factored(
     opts: &EigenOptions,
 ) -> Result<Modes, EigenError> {
     let wanted = opts.modes.min(k.nrows());
-    let mut modes = iterate_shift_invert(chol, m, wanted, opts, 0.0)?;
-    modes.residuals = residuals(k, m, &modes.omega2, modes.vectors.as_ref());
+    let (mut modes, mass_vectors) = iterate_shift_invert(chol, m, wanted, opts, 0.0)?;
+    modes.residuals = residuals_with(k, &mass_vectors, &modes.omega2, modes.vectors.as_ref());
     Ok(modes)
 }
 
@@ -268,12 +286,14 @@ fn iterate_shift_invert(
     wanted: usize,
     opts: &EigenOptions,
     factor_seconds: f64,
-) -> Result<Modes, EigenError> {
+) -> Result<ModesAndMass, EigenError> {
     let n = chol.dim();
     let t1 = std::time::Instant::now();
     let pencil = InvertedPencil { chol, m };
-    if let Some((omega2, vectors, applications)) = lanczos_first(&pencil, wanted, opts)? {
-        return Ok(Modes {
+    if let Some((omega2, (vectors, mass_vectors), applications)) =
+        lanczos_first(&pencil, wanted, opts)?
+    {
+        let modes = Modes {
             omega2,
             vectors,
             residuals: vec![],
@@ -281,7 +301,8 @@ fn iterate_shift_invert(
             factor_seconds,
             iterate_seconds: t1.elapsed().as_secs_f64(),
             operator_applications: applications,
-        });
+        };
+        return Ok((modes, mass_vectors));
     }
     let op = KrylovOp::new(pencil);
     let nev = (wanted + spare_vectors(wanted)).min(n);
@@ -325,8 +346,8 @@ fn iterate_shift_invert(
         .map(|&idx| opts.shift + 1.0 / eigvals[idx])
         .collect();
     let y = Mat::<f64>::from_fn(n, wanted, |r, col| eigvecs[(r, order[col])]);
-    let vectors = back_transform(chol, m, y, opts.par);
-    Ok(Modes {
+    let (vectors, mass_vectors) = back_transform(chol, m, y, opts.par);
+    let modes = Modes {
         omega2,
         vectors,
         residuals: vec![],
@@ -334,16 +355,23 @@ fn iterate_shift_invert(
         factor_seconds,
         iterate_seconds: t1.elapsed().as_secs_f64(),
         operator_applications: op.applications(),
-    })
+    };
+    Ok((modes, mass_vectors))
 }
 
-/// The mode shapes `P^T L^-T y` of the inverted pencil's eigenvectors `y`, `M`-normalized.
-fn back_transform(chol: &SparseCholesky, m: &Csc, mut y: Mat<f64>, par: Par) -> Mat<f64> {
+/// The mode shapes `P^T L^-T y` of the inverted pencil's eigenvectors `y`, `M`-normalized,
+/// and `M` times them.
+fn back_transform(
+    chol: &SparseCholesky,
+    m: &Csc,
+    mut y: Mat<f64>,
+    par: Par,
+) -> (Mat<f64>, Mat<f64>) {
     let mut mem = MemBuffer::new(chol.scratch(y.ncols()));
     chol.lt_solve(y.as_mut(), par, MemStack::new(&mut mem));
     let mut vectors = chol.unpermute(&y);
-    mass_normalize(m, vectors.as_mut());
-    vectors
+    let mass_vectors = mass_normalize(m, vectors.as_mut());
+    (vectors, mass_vectors)
 }
 
 /// The block Lanczos's space for `wanted` pairs before the Krylov-Schur fallback: six times
@@ -362,7 +390,7 @@ fn lanczos_first(
     pencil: &InvertedPencil<'_>,
     wanted: usize,
     opts: &EigenOptions,
-) -> Result<Option<(Vec<f64>, Mat<f64>, usize)>, EigenError> {
+) -> Result<Option<(Vec<f64>, (Mat<f64>, Mat<f64>), usize)>, EigenError> {
     let pairs = lanczos::largest_pairs(
         pencil,
         wanted,
@@ -385,9 +413,10 @@ fn lanczos_first(
 }
 
 /// Scales each column to `phi^T M phi = 1`, with its largest entry positive so that results
-/// are reproducible.
-fn mass_normalize(m: &Csc, mut v: MatMut<'_, f64>) {
-    let mv = sparse_times(m, v.rb(), Par::Seq);
+/// are reproducible; returns `M phi` of the scaled columns (the product before scaling,
+/// scaled alike), which the residuals reuse.
+fn mass_normalize(m: &Csc, mut v: MatMut<'_, f64>) -> Mat<f64> {
+    let mut mv = sparse_times(m, v.rb(), Par::Seq);
     for j in 0..v.ncols() {
         let x = column(v.rb(), j);
         let norm = dot(&x, &column(mv.as_ref(), j)).sqrt();
@@ -398,14 +427,16 @@ fn mass_normalize(m: &Csc, mut v: MatMut<'_, f64>) {
         let s = if big < 0.0 { -1.0 } else { 1.0 } / norm;
         for i in 0..v.nrows() {
             v[(i, j)] *= s;
+            mv[(i, j)] *= s;
         }
     }
+    mv
 }
 
-/// Relative eigen-residuals `|K phi - w^2 M phi| / (|K phi| + |w^2| |M phi|)`.
-pub fn residuals(k: &Csc, m: &Csc, omega2: &[f64], vectors: MatRef<'_, f64>) -> Vec<f64> {
+/// Relative eigen-residuals `|K phi - w^2 M phi| / (|K phi| + |w^2| |M phi|)`, with `M phi`
+/// given (`mx`, from the mass normalization).
+fn residuals_with(k: &Csc, mx: &Mat<f64>, omega2: &[f64], vectors: MatRef<'_, f64>) -> Vec<f64> {
     let kx = sparse_times(k, vectors, Par::Seq);
-    let mx = sparse_times(m, vectors, Par::Seq);
     omega2
         .iter()
         .enumerate()

@@ -16,7 +16,7 @@ use super::condense::TipCondensation;
 use super::rigid_body::perpendicular_projector;
 use super::system::Hub;
 use crate::solver::cancel::checkpoint;
-use crate::solver::discretization::assembly::{element_product, BandedPattern};
+use crate::solver::discretization::assembly::BandedPattern;
 use crate::solver::discretization::element::{AxialIntegrals, ElementKind};
 use crate::solver::discretization::model::BeamModel;
 use crate::solver::discretization::quadrature::gauss_legendre;
@@ -400,11 +400,9 @@ pub fn add_analytic_geometric(
             model.mesh.ends[e + 1],
             &|y| analytic_tension_per_omega2(mpl, axis, r0, length, tip_pull, y),
         );
-        model.pattern.add(
-            k2,
-            &map,
-            &element_product(&gram, &tension, 3, &Matrix3::identity()),
-        );
+        model
+            .pattern
+            .add_product(k2, &map, &gram, &tension, 3, &Matrix3::identity());
     }
 }
 

@@ -15,7 +15,6 @@ use super::prestress::{
     add_analytic_geometric, add_consistent_geometric, add_rigid_section_geometric,
 };
 use super::rigid_body::{perpendicular_projector, TipBody};
-use crate::solver::discretization::assembly::element_product;
 use crate::solver::discretization::element::AxialIntegrals;
 use crate::solver::discretization::model::BeamModel;
 use crate::solver::linalg::cholesky::SparseCholesky;
@@ -443,16 +442,8 @@ fn softening_and_coriolis(model: &BeamModel, axis: &Vector3<f64>) -> (Vec<f64>, 
     for e in 0..model.mesh.elements() {
         let map = model.dofs.element_map(&model.mesh, e);
         let axial = AxialIntegrals::new(model.spec.element_kind, model.mesh.element_length(e));
-        pattern.add(
-            &mut k2,
-            &map,
-            &element_product(&si.mass, &axial, 0, &softening),
-        );
-        pattern.add(
-            &mut g1,
-            &map,
-            &element_product(&si.mass, &axial, 0, &coriolis),
-        );
+        pattern.add_product(&mut k2, &map, &si.mass, &axial, 0, &softening);
+        pattern.add_product(&mut g1, &map, &si.mass, &axial, 0, &coriolis);
     }
     (k2, g1)
 }
