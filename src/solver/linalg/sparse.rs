@@ -2,10 +2,9 @@
 //! combinations on a fixed pattern.
 
 use faer::linalg::matmul::matmul;
-use faer::reborrow::ReborrowMut;
 use faer::sparse::linalg::matmul::sparse_dense_matmul;
 use faer::sparse::SparseColMat;
-use faer::{Accum, Mat, MatMut, MatRef, Par};
+use faer::{Accum, Mat, MatRef, Par};
 
 /// A sparse matrix in compressed-column form with `usize` indices.
 pub type Csc = SparseColMat<usize, f64>;
@@ -28,7 +27,7 @@ pub struct PatternMismatch;
 /// sums the same terms in the same order (`j` ascending) as faer's: the result is
 /// bit-identical.
 pub fn sparse_times(a: &Csc, b: MatRef<'_, f64>, par: Par) -> Mat<f64> {
-    let (m, r) = (a.nrows(), b.ncols());
+    let (m, k, r) = (a.nrows(), a.ncols(), b.ncols());
     let mut out = Mat::<f64>::zeros(m, r);
     if r < ROW_MAJOR_MIN_COLUMNS {
         sparse_dense_matmul(out.as_mut(), Accum::Replace, a.as_ref(), b, 1.0, par);
@@ -37,50 +36,29 @@ pub fn sparse_times(a: &Csc, b: MatRef<'_, f64>, par: Par) -> Mat<f64> {
     let mut c0 = 0;
     while c0 < r {
         let w = ROW_MAJOR_COLUMNS.min(r - c0);
-        let block = b.subcols(c0, w);
-        let mut out_block = out.as_mut().subcols_mut(c0, w);
-        match w {
-            ..=4 => row_major_pass::<4>(a, block, out_block.rb_mut()),
-            5..=8 => row_major_pass::<8>(a, block, out_block.rb_mut()),
-            9..=12 => row_major_pass::<12>(a, block, out_block.rb_mut()),
-            13..=16 => row_major_pass::<16>(a, block, out_block.rb_mut()),
-            _ => row_major_pass::<ROW_MAJOR_COLUMNS>(a, block, out_block.rb_mut()),
+        let mut bt = vec![0.0; k * w];
+        for c in 0..w {
+            for (j, &v) in b.col(c0 + c).iter().enumerate() {
+                bt[j * w + c] = v;
+            }
+        }
+        let mut ot = vec![0.0; m * w];
+        for j in 0..k {
+            let bj = &bt[j * w..(j + 1) * w];
+            for (i, &aij) in a.symbolic().row_idx_of_col(j).zip(a.val_of_col(j)) {
+                for (o, &x) in ot[i * w..(i + 1) * w].iter_mut().zip(bj) {
+                    *o += aij * x;
+                }
+            }
+        }
+        for c in 0..w {
+            for (i, o) in out.col_mut(c0 + c).iter_mut().enumerate() {
+                *o = ot[i * w + c];
+            }
         }
         c0 += w;
     }
     out
-}
-
-/// One pass of [`sparse_times`] over `A` for up to `W` columns: `B` copied to row-major
-/// rows of `W` (padded with zeros), each entry `a_ij` adding `a_ij B[j, :]` to row `i` of the
-/// product as one fixed-width run (unrolled and vectorized at compile time: measured on the
-/// paper boom's mass matrix and 8 columns, 2.4 times faster than the same loop of run-time
-/// width).
-fn row_major_pass<const W: usize>(a: &Csc, b: MatRef<'_, f64>, mut out: MatMut<'_, f64>) {
-    let (m, k, w) = (a.nrows(), a.ncols(), b.ncols());
-    debug_assert!(w <= W);
-    let mut bt = vec![[0.0f64; W]; k];
-    for c in 0..w {
-        for (row, &v) in bt.iter_mut().zip(b.col(c).iter()) {
-            row[c] = v;
-        }
-    }
-    let mut ot = vec![[0.0f64; W]; m];
-    let (col_ptr, row_idx, values) = (a.symbolic().col_ptr(), a.symbolic().row_idx(), a.val());
-    for (j, bj) in bt.iter().enumerate() {
-        let range = col_ptr[j]..col_ptr[j + 1];
-        for (&i, &aij) in row_idx[range.clone()].iter().zip(&values[range]) {
-            let o = &mut ot[i];
-            for c in 0..W {
-                o[c] += aij * bj[c];
-            }
-        }
-    }
-    for c in 0..w {
-        for (o, row) in out.rb_mut().col_mut(c).iter_mut().zip(&ot) {
-            *o = row[c];
-        }
-    }
 }
 
 /// Below this many columns [`sparse_times`] uses faer's column-by-column product (the
