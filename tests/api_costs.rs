@@ -19,7 +19,12 @@ const T: Duration = Duration::from_secs(120);
 
 /// A request whose analysis takes a few seconds, most of it before the first spin point
 /// (40 modes: a 154-vector basis and its classifier), and whose mode-shape solve too.
-const BASIS_HEAVY: &str = r#"{"output":{"modes":40},"spin":{"values_rad_s":[0,10]}}"#;
+/// Heavy in its reduced basis (40 modes on TE 8): a mode-shape solve of it takes about a
+/// second, and its basis well over the 0.3 s the cancellation test waits. At TE 6 the block
+/// Lanczos made the mode-shape solve about 0.5 s, as long as the impatient client waits, and
+/// it finished before the test could see it running.
+const BASIS_HEAVY: &str =
+    r#"{"model":{"expansion":{"order":8}},"output":{"modes":40},"spin":{"values_rad_s":[0,10]}}"#;
 
 fn metric(c: &reqwest::blocking::Client, s: &Server, name: &str) -> f64 {
     let text = c

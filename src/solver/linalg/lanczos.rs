@@ -6,7 +6,7 @@
 //! every application is two triangular solves with the factor and a product with `M`,
 //! bound by reading the factor from memory. Block Lanczos applies it to eight vectors at
 //! once, reading the factor once per block: on the paper's boom (5,040 DOFs, 10 modes) the
-//! same 64 applications take 57 ms in eight blocks against 138 ms one by one in faer's
+//! same 64 applications take 78 ms in eight blocks against 145 ms one by one in faer's
 //! Krylov-Schur (`examples/bench_static`, docs/performance.md). The inverted spectrum
 //! `1 / omega^2` falls off quickly (bending `omega_k ~ k^2`), so the wanted pairs converge
 //! in a space a few times their number without restarts. When the space reaches its cap
@@ -17,7 +17,7 @@
 //! every block so far (block classical Gram-Schmidt twice, then within the block column by
 //! column); the Rayleigh-Ritz pairs of `H = Q^T (A Q)` (kept exactly, from the stored
 //! products) with the true residual `|| (A Q) y - theta Q y ||`, accepted below
-//! `tolerance * theta` for each wanted pair.
+//! `tolerance * max(theta, FLOOR theta_max)` for each wanted pair.
 //!
 //! No Sturm count checks that no mode below the highest one found was missed (a second
 //! factorization, 36 ms on the paper's boom, more than the iteration): like the
@@ -32,8 +32,8 @@ use faer::reborrow::{Reborrow, ReborrowMut};
 use faer::{Accum, Mat, MatRef, Par, Side};
 
 /// Vectors per block. Why 8 (measured, `examples/bench_static`, 10 modes of the paper's
-/// boom): blocks of 6 converged at 54 vectors in 60 ms, of 8 at 64 in 57 ms, of 12 at 84 in
-/// 68 ms, of 16 at 112 in 95 ms.
+/// boom, before the repeated projections of [`orthonormalize`]): blocks of 6 converged at 54
+/// vectors in 60 ms, of 8 at 64 in 57 ms, of 12 at 84 in 68 ms, of 16 at 112 in 95 ms.
 pub const BLOCK: usize = 8;
 
 /// Residual `|| A x - theta x ||` at which a Ritz pair is accepted, relative to its own
@@ -43,6 +43,14 @@ pub const BLOCK: usize = 8;
 /// changes further at 1e-12 (72 vectors): the first two modes stay at 9e-6, the round-off
 /// floor of `K phi` on this model, which faer's Krylov-Schur reaches too (9.3e-6).
 pub const TOLERANCE: f64 = 1e-10;
+
+/// The least value, as a fraction of the largest Ritz value, that [`TOLERANCE`] is taken
+/// relative to: `|| A x - theta x || <= TOLERANCE * max(theta, FLOOR * theta_max)`. Why: a
+/// residual cannot fall much below a few hundred roundings of the operator's norm
+/// (`theta_max`), and a pair 1e-4 times smaller than the largest would ask for 1e-14 of it
+/// (the paper's tenth mode is about 3e-4 of its first). At 1e-3 the floor is 1e-13 of the
+/// operator's norm.
+pub const FLOOR: f64 = 1e-3;
 
 /// A column whose norm falls below this fraction of its norm before orthogonalization is in
 /// the span already (the Krylov space is invariant in that direction); it is replaced by a
@@ -81,20 +89,52 @@ fn project_out(q: MatRef<'_, f64>, mut w: faer::MatMut<'_, f64>, par: Par) {
 /// Orthonormalizes the columns of `w` against `q` and among themselves; a column in the span
 /// already is replaced by a fresh start column (`fresh` counts them), or zeroed when nothing
 /// independent is left (the space is all of `R^n`).
+///
+/// Each column is projected again while a pass removes more than half of its norm
+/// (Kahan-Parlett's "twice is enough" taken literally fails here): the inverted pencil's
+/// spectrum falls off so fast that a new block can be 1e-9 of its norm outside the space,
+/// and one double pass then leaves rounding of the removed part, `1e-16 / 1e-9` of the
+/// normalized column, along the space; on a beam-like test spectrum that grew to a complete
+/// loss of orthogonality within four blocks (`linalg/pencil.rs`'s tests).
 fn orthonormalize(q: MatRef<'_, f64>, w: &mut Mat<f64>, fresh: &mut usize, par: Par) {
     let n = w.nrows();
-    project_out(q, w.as_mut(), par);
+    // Against the space, the whole block at once (matrix products), again while a pass
+    // removes more than half of a column's norm.
+    let norms = |w: &Mat<f64>| {
+        (0..w.ncols())
+            .map(|j| w.col(j).norm_l2())
+            .collect::<Vec<_>>()
+    };
+    let mut before = norms(w);
+    for _ in 0..PASSES {
+        project_out(q, w.as_mut(), par);
+        let after = norms(w);
+        let again = after.iter().zip(&before).any(|(a, b)| *a < 0.5 * b);
+        before = after;
+        if !again {
+            break;
+        }
+    }
+    // Within the block, column by column; back against the space only when a column loses
+    // more than half of its norm to the block's earlier columns.
     for j in 0..w.ncols() {
         for attempt in 0..4 {
-            let before = w.col(j).norm_l2();
-            if attempt > 0 {
-                project_out(q, w.rb_mut().subcols_mut(j, 1), par);
+            let original = w.col(j).norm_l2();
+            let mut after = original;
+            for pass in 0..PASSES {
+                let before = after;
+                if pass > 0 || attempt > 0 {
+                    project_out(q, w.rb_mut().subcols_mut(j, 1), par);
+                }
+                let (done, mut col) = w.rb_mut().split_at_col_mut(j);
+                project_out(done.rb(), col.rb_mut().subcols_mut(0, 1), par);
+                after = col.rb().col(0).norm_l2();
+                if after > 0.5 * before {
+                    break;
+                }
             }
-            let (done, mut col) = w.rb_mut().split_at_col_mut(j);
-            project_out(done.rb(), col.rb_mut().subcols_mut(0, 1), par);
-            let after = col.rb().col(0).norm_l2();
-            if after > DEFLATION * before && after > 0.0 {
-                let mut c = col.col_mut(0);
+            if after > DEFLATION * original && after > 0.0 {
+                let mut c = w.col_mut(j);
                 c *= 1.0 / after;
                 break;
             }
@@ -110,9 +150,12 @@ fn orthonormalize(q: MatRef<'_, f64>, w: &mut Mat<f64>, fresh: &mut usize, par: 
     }
 }
 
-/// The `wanted` largest eigenpairs of `op`, in a space of at most `max_dim` vectors; `None`
-/// when they have not converged there (or the operator is smaller than two blocks). The
-/// closure `checkpoint` runs between blocks (cancellation).
+/// Projection passes per column at most in [`orthonormalize`].
+const PASSES: usize = 4;
+
+/// The `wanted` largest eigenpairs of `op`, in a space of at most `max_dim` vectors; when
+/// they have not converged there (or the operator is smaller than two blocks, or
+/// `checkpoint`, run between blocks, says stop), `Err` with the applications spent.
 pub fn largest_pairs<O: RealOperator>(
     op: &O,
     wanted: usize,
@@ -120,11 +163,11 @@ pub fn largest_pairs<O: RealOperator>(
     tolerance: f64,
     par: Par,
     checkpoint: &mut dyn FnMut() -> bool,
-) -> Option<LanczosPairs> {
+) -> Result<LanczosPairs, usize> {
     let n = op.dim();
     let max_dim = max_dim.min(n);
     if wanted == 0 || max_dim < wanted + BLOCK || n < 2 * BLOCK {
-        return None;
+        return Err(0);
     }
     // The space and its image, filled block by block: `q[:, ..dim]` and `aq[:, ..dim]`.
     let mut q = Mat::<f64>::zeros(n, max_dim);
@@ -136,7 +179,7 @@ pub fn largest_pairs<O: RealOperator>(
     let mut dim = 0;
     while dim + BLOCK <= max_dim {
         if !checkpoint() {
-            return None;
+            return Err(dim);
         }
         q.as_mut().subcols_mut(dim, BLOCK).copy_from(&block);
         op.apply_block(
@@ -150,7 +193,7 @@ pub fn largest_pairs<O: RealOperator>(
             let (qs, aqs) = (q.as_ref().subcols(0, dim), aq.as_ref().subcols(0, dim));
             if let Some(values_vectors) = ritz(qs, aqs, wanted, tolerance, par) {
                 let (values, vectors) = values_vectors;
-                return Some(LanczosPairs {
+                return Ok(LanczosPairs {
                     values,
                     vectors,
                     applications: dim,
@@ -164,11 +207,12 @@ pub fn largest_pairs<O: RealOperator>(
         orthonormalize(q.as_ref().subcols(0, dim), &mut next, &mut fresh, par);
         block = next;
     }
-    None
+    Err(dim)
 }
 
 /// The Rayleigh-Ritz pairs of the space `q` (with `aq = A q`) if the `wanted` largest have
-/// converged: each pair's residual `|| A x - theta x ||` at most `tolerance * theta`.
+/// converged: each pair's residual `|| A x - theta x ||` at most
+/// `tolerance * max(theta, FLOOR * theta_max)`.
 ///
 /// Why relative to each pair's own value, not to the largest: the pencil's residual
 /// `K phi - omega^2 M phi` of the mode `phi = P^T L^-T x` is `L r / theta`, amplified by the
@@ -202,13 +246,12 @@ fn ritz(
     matmul(x.as_mut(), Accum::Replace, q, y.as_ref(), 1.0, par);
     let mut ax = Mat::<f64>::zeros(q.nrows(), wanted);
     matmul(ax.as_mut(), Accum::Replace, aq, y.as_ref(), 1.0, par);
-    let mut worst = 0.0f64;
+    let floor = FLOOR * s[keep[0]];
     for (j, &k) in keep.iter().enumerate() {
         let r = (ax.col(j) - s[k] * x.col(j)).norm_l2();
-        worst = worst.max(r / s[k]);
-    }
-    if worst > tolerance {
-        return None;
+        if r > tolerance * s[k].max(floor) {
+            return None;
+        }
     }
     Some((keep.iter().map(|&k| s[k]).collect(), x))
 }
@@ -252,8 +295,8 @@ mod tests {
         let mut d: Vec<f64> = (0..n).map(|k| 1.0 / ((k / 2 + 1) as f64).powi(4)).collect();
         d.reverse();
         let op = Diagonal(d.clone());
-        let pairs =
-            largest_pairs(&op, 10, 96, TOLERANCE, Par::Seq, &mut || true).expect("converged");
+        let pairs = largest_pairs(&op, 10, 96, TOLERANCE, Par::Seq, &mut || true)
+            .unwrap_or_else(|spent| panic!("not converged in {spent}"));
         let mut want = d.clone();
         want.sort_by(|a, b| b.total_cmp(a));
         for (k, v) in pairs.values.iter().enumerate() {
@@ -274,13 +317,19 @@ mod tests {
     fn a_space_too_small_gives_none_for_the_fallback() {
         let d: Vec<f64> = (0..200).map(|k| 1.0 / (1.0 + 1e-3 * k as f64)).collect();
         let op = Diagonal(d);
-        assert!(largest_pairs(&op, 10, 24, 1e-12, Par::Seq, &mut || true).is_none());
+        assert_eq!(
+            largest_pairs(&op, 10, 24, 1e-12, Par::Seq, &mut || true).err(),
+            Some(24)
+        );
     }
 
     #[test]
     fn a_cancelled_iteration_gives_none() {
         let d: Vec<f64> = (0..200).map(|k| 1.0 / (k as f64 + 1.0)).collect();
         let op = Diagonal(d);
-        assert!(largest_pairs(&op, 4, 64, 1e-12, Par::Seq, &mut || false).is_none());
+        assert_eq!(
+            largest_pairs(&op, 4, 64, 1e-12, Par::Seq, &mut || false).err(),
+            Some(0)
+        );
     }
 }

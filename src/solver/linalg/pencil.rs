@@ -279,7 +279,8 @@ pub fn lowest_modes_factored(
     Ok(modes)
 }
 
-/// The Krylov-Schur iteration of the inverted pencil with the factor `chol` of `K - sigma M`.
+/// The iteration on the inverted pencil with the factor `chol` of `K - sigma M`: block
+/// Lanczos first, Krylov-Schur if it did not converge.
 fn iterate_shift_invert(
     chol: &SparseCholesky,
     m: &Csc,
@@ -287,23 +288,41 @@ fn iterate_shift_invert(
     opts: &EigenOptions,
     factor_seconds: f64,
 ) -> Result<ModesAndMass, EigenError> {
-    let n = chol.dim();
     let t1 = std::time::Instant::now();
     let pencil = InvertedPencil { chol, m };
-    if let Some((omega2, (vectors, mass_vectors), applications)) =
-        lanczos_first(&pencil, wanted, opts)?
-    {
-        let modes = Modes {
-            omega2,
-            vectors,
-            residuals: vec![],
-            method: EigenMethod::SparseShiftInvertLanczos,
-            factor_seconds,
-            iterate_seconds: t1.elapsed().as_secs_f64(),
-            operator_applications: applications,
+    let (omega2, (vectors, mass_vectors), applications) =
+        match lanczos_first(&pencil, wanted, opts)? {
+            Ok(found) => found,
+            Err(spent) => {
+                let (omega2, shapes, applications) = krylov_schur(pencil, wanted, opts)?;
+                (omega2, shapes, spent + applications)
+            }
         };
-        return Ok((modes, mass_vectors));
-    }
+    let modes = Modes {
+        omega2,
+        vectors,
+        residuals: vec![],
+        method: EigenMethod::SparseShiftInvertLanczos,
+        factor_seconds,
+        iterate_seconds: t1.elapsed().as_secs_f64(),
+        operator_applications: applications,
+    };
+    Ok((modes, mass_vectors))
+}
+
+/// `omega^2` of the lowest modes, their `M`-normalized shapes and `M` times them, and the
+/// operator applications spent.
+type FoundModes = (Vec<f64>, (Mat<f64>, Mat<f64>), usize);
+
+/// The `wanted` lowest pairs by faer's Krylov-Schur iteration (the fallback of
+/// [`lanczos_first`]).
+fn krylov_schur(
+    pencil: InvertedPencil<'_>,
+    wanted: usize,
+    opts: &EigenOptions,
+) -> Result<FoundModes, EigenError> {
+    let (chol, m) = (pencil.chol, pencil.m);
+    let n = chol.dim();
     let op = KrylovOp::new(pencil);
     let nev = (wanted + spare_vectors(wanted)).min(n);
     let params = params(nev, n);
@@ -346,17 +365,8 @@ fn iterate_shift_invert(
         .map(|&idx| opts.shift + 1.0 / eigvals[idx])
         .collect();
     let y = Mat::<f64>::from_fn(n, wanted, |r, col| eigvecs[(r, order[col])]);
-    let (vectors, mass_vectors) = back_transform(chol, m, y, opts.par);
-    let modes = Modes {
-        omega2,
-        vectors,
-        residuals: vec![],
-        method: EigenMethod::SparseShiftInvertLanczos,
-        factor_seconds,
-        iterate_seconds: t1.elapsed().as_secs_f64(),
-        operator_applications: op.applications(),
-    };
-    Ok((modes, mass_vectors))
+    let shapes = back_transform(chol, m, y, opts.par);
+    Ok((omega2, shapes, op.applications()))
 }
 
 /// The mode shapes `P^T L^-T y` of the inverted pencil's eigenvectors `y`, `M`-normalized,
@@ -383,14 +393,13 @@ fn lanczos_cap(wanted: usize) -> usize {
     6 * wanted + 2 * lanczos::BLOCK
 }
 
-/// The `wanted` lowest pairs by block Lanczos (`omega^2`, `M`-normalized shapes, operator
-/// applications), or `None` when they did not converge in [`lanczos_cap`] vectors.
-#[allow(clippy::type_complexity)]
+/// The `wanted` lowest pairs by block Lanczos, or `Err` with the applications spent when they
+/// did not converge in [`lanczos_cap`] vectors.
 fn lanczos_first(
     pencil: &InvertedPencil<'_>,
     wanted: usize,
     opts: &EigenOptions,
-) -> Result<Option<(Vec<f64>, (Mat<f64>, Mat<f64>), usize)>, EigenError> {
+) -> Result<Result<FoundModes, usize>, EigenError> {
     let pairs = lanczos::largest_pairs(
         pencil,
         wanted,
@@ -400,8 +409,9 @@ fn lanczos_first(
         &mut || crate::solver::cancel::checkpoint().is_ok(),
     );
     crate::solver::cancel::checkpoint()?;
-    let Some(pairs) = pairs else {
-        return Ok(None);
+    let pairs = match pairs {
+        Ok(pairs) => pairs,
+        Err(spent) => return Ok(Err(spent)),
     };
     let omega2 = pairs
         .values
@@ -409,7 +419,7 @@ fn lanczos_first(
         .map(|&theta| opts.shift + 1.0 / theta)
         .collect();
     let vectors = back_transform(pencil.chol, pencil.m, pairs.vectors, opts.par);
-    Ok(Some((omega2, vectors, pairs.applications)))
+    Ok(Ok((omega2, vectors, pairs.applications)))
 }
 
 /// Scales each column to `phi^T M phi = 1`, with its largest entry positive so that results
@@ -451,4 +461,100 @@ fn residuals_with(k: &Csc, mx: &Mat<f64>, omega2: &[f64], vectors: MatRef<'_, f6
             r / (kj.norm_l2() + w2.abs() * mj.norm_l2())
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::sparse::Triplet;
+
+    /// A fixed-free string of `n` elements: `K` tridiagonal, `M` lumped with a varying
+    /// density (so that no two modes are equal and the lowest are well separated).
+    fn string(n: usize) -> (Csc, Csc) {
+        let mut k = Vec::new();
+        let mut m = Vec::new();
+        for i in 0..n {
+            let last = i + 1 == n;
+            k.push(Triplet::new(i, i, if last { 1.0 } else { 2.0 }));
+            if !last {
+                k.push(Triplet::new(i, i + 1, -1.0));
+                k.push(Triplet::new(i + 1, i, -1.0));
+            }
+            m.push(Triplet::new(i, i, 1.0 + 0.5 * (i as f64 / n as f64)));
+        }
+        let k = Csc::try_new_from_triplets(n, n, &k).expect("K");
+        let m = Csc::try_new_from_triplets(n, n, &m).expect("M");
+        (k, m)
+    }
+
+    /// `K^T M^-1 K`-like bending: the string's `K` squared (lumped `M` aside), so that
+    /// `omega^2 ~ k^4` as for a beam.
+    fn beam(n: usize) -> (Csc, Csc) {
+        let (k, m) = string(n);
+        let kd = k.to_dense();
+        let k2 = &kd * &kd;
+        let mut t = Vec::new();
+        for j in 0..n {
+            for i in j.saturating_sub(2)..(j + 3).min(n) {
+                t.push(Triplet::new(i, j, k2[(i, j)]));
+            }
+        }
+        (Csc::try_new_from_triplets(n, n, &t).expect("K^2"), m)
+    }
+
+    fn agree(found: &[f64], reference: &[f64], tolerance: f64) {
+        for (j, (a, b)) in found.iter().zip(reference).enumerate() {
+            assert!((a / b - 1.0).abs() < tolerance, "mode {j}: {a} vs {b}");
+        }
+    }
+
+    fn dense(k: &Csc, m: &Csc, wanted: usize) -> Vec<f64> {
+        dense_inverted_pencil(k, m, wanted, 0.0)
+            .expect("dense")
+            .0
+            .omega2
+    }
+
+    /// On a beam-like spectrum the block Lanczos converges within its cap; on a string's
+    /// (`omega_k ~ k`: the inverted spectrum falls off slowly) it does not, and the modes
+    /// come from the Krylov-Schur fallback. Both agree with the dense reference.
+    #[test]
+    fn the_block_lanczos_converges_on_a_beam_and_falls_back_on_a_string() {
+        let opts = EigenOptions {
+            force: Some(EigenMethod::SparseShiftInvertLanczos),
+            ..EigenOptions::default().with_modes(8)
+        };
+        // The beam's K is the string's squared: condition about 1e11 at 600 elements, so
+        // the dense reference (a dense Cholesky of it) holds only to about 1e-6; the two
+        // sparse iterations share the factor and agree closer.
+        let (k, m) = beam(600);
+        let chol = SparseCholesky::new(&k, Par::Seq).expect("positive definite");
+        let pencil = InvertedPencil { chol: &chol, m: &m };
+        let (omega2, _, applications) = lanczos_first(&pencil, 8, &opts)
+            .expect("no error")
+            .expect("the block Lanczos converged");
+        assert!(applications <= lanczos_cap(8), "{applications}");
+        let (fallback, _, _) = krylov_schur(pencil, 8, &opts).expect("converged");
+        agree(&omega2, &fallback, 1e-10);
+        agree(&omega2, &dense(&k, &m, 8), 1e-5);
+
+        let (k, m) = string(600);
+        let chol = SparseCholesky::new(&k, Par::Seq).expect("positive definite");
+        let pencil = InvertedPencil { chol: &chol, m: &m };
+        let spent = lanczos_first(&pencil, 8, &opts)
+            .expect("no error")
+            .expect_err("the block Lanczos falls back");
+        assert_eq!(spent, lanczos_cap(8));
+        let modes = lowest_modes(&k, &m, &opts).expect("converged");
+        assert!(
+            modes.operator_applications > spent,
+            "both iterations counted"
+        );
+        agree(&modes.omega2, &dense(&k, &m, 8), 1e-9);
+        assert!(
+            modes.residuals.iter().all(|r| *r < 1e-9),
+            "{:?}",
+            modes.residuals
+        );
+    }
 }
