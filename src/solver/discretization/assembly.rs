@@ -196,7 +196,7 @@ pub fn element_product(
 /// and each entry copied to the three components. The same entries, bit for bit, as adding
 /// [`element_product`] with the identity into the whole band and pruning the zeros
 /// ([`BandedPattern::to_sparse_pruned`]): each entry is the same sum of the same element
-/// terms in the same order. Why: the whole band of the paper's boom is 2.1 million values
+/// terms in the same order (`g * 1.0` is `g`). Why: the whole band of the paper's boom is 2.1 million values
 /// zeroed, written and scanned for a matrix with a sixth of them (`perf`: the mass was 15 %
 /// of a static modal solve's assembly and page faults).
 pub fn assemble_component_diagonal(
@@ -218,45 +218,19 @@ pub fn assemble_component_diagonal(
     let mut values = pattern.zeros();
     for (e, map) in scalar_maps.iter().enumerate() {
         let axial = AxialIntegrals::new(mesh.kind, mesh.element_length(e));
-        let nodes = axial.nodes;
-        for j in 0..nodes {
-            for s in 0..m {
-                let Some(c) = map[j * m + s] else { continue };
-                let (start, lo) = (pattern.col_ptr[c], pattern.lo[c]);
-                for i in 0..nodes {
-                    let aij = axial.ints[0][i * nodes + j];
-                    for tau in 0..m {
-                        let g = gram[(tau, s)] * aij;
-                        if g == 0.0 {
-                            continue;
-                        }
-                        if let Some(r) = map[i * m + tau] {
-                            values[start + r - lo] += g;
-                        }
-                    }
-                }
-            }
-        }
+        pattern.add_terms(&mut values, map, 1, &[(0, 0, 1.0)], gram, &axial, 0);
     }
+    let scalar = pattern.to_sparse_pruned(&values);
+    let (scalar_pattern, scalar_values) = (scalar.symbolic(), scalar.val());
     let mut col_ptr = Vec::with_capacity(n + 1);
     col_ptr.push(0);
-    let per_column: Vec<usize> = (0..n / 3)
-        .map(|q| {
-            values[pattern.col_ptr[q]..pattern.col_ptr[q + 1]]
-                .iter()
-                .filter(|v| **v != 0.0)
-                .count()
-        })
-        .collect();
-    let nnz = 3 * per_column.iter().sum::<usize>();
+    let nnz = 3 * scalar_values.len();
     let (mut row_idx, mut vals) = (Vec::with_capacity(nnz), Vec::with_capacity(nnz));
     for c in 0..n {
         let (q, b) = (c / 3, c % 3);
-        for k in pattern.col_ptr[q]..pattern.col_ptr[q + 1] {
-            if values[k] != 0.0 {
-                row_idx.push(3 * (pattern.lo[q] + k - pattern.col_ptr[q]) + b);
-                vals.push(values[k]);
-            }
+        for p in scalar_pattern.col_ptr()[q]..scalar_pattern.col_ptr()[q + 1] {
+            row_idx.push(3 * scalar_pattern.row_idx()[p] + b);
+            vals.push(scalar_values[p]);
         }
         col_ptr.push(row_idx.len());
     }
@@ -331,12 +305,29 @@ impl BandedPattern {
         axial_pair: usize,
         component: &Matrix3<f64>,
     ) {
-        let (m, n) = (gram.nrows(), axial.nodes);
         let nonzero: Vec<(usize, usize, f64)> = (0..3)
             .flat_map(|a| (0..3).map(move |b| (a, b)))
             .map(|(a, b)| (a, b, component[(a, b)]))
             .filter(|&(_, _, p)| p != 0.0)
             .collect();
+        self.add_terms(values, map, 3, &nonzero, gram, axial, axial_pair);
+    }
+
+    /// Adds `<g F_tau F_s> I_ij p` at `((i, tau, a), (j, s, b))` for each `(a, b, p)` of
+    /// `nonzero`, with `components` DOFs per `(node, tau)` in `map` (3 for the beam's
+    /// displacements, 1 for a scalar field); a term that is exactly zero is skipped.
+    #[allow(clippy::too_many_arguments)]
+    fn add_terms(
+        &self,
+        values: &mut [f64],
+        map: &[Option<usize>],
+        components: usize,
+        nonzero: &[(usize, usize, f64)],
+        gram: &Mat<f64>,
+        axial: &AxialIntegrals,
+        axial_pair: usize,
+    ) {
+        let (m, n) = (gram.nrows(), axial.nodes);
         for j in 0..n {
             for s in 0..m {
                 for i in 0..n {
@@ -346,10 +337,11 @@ impl BandedPattern {
                         if g == 0.0 {
                             continue;
                         }
-                        for &(a, b, p) in &nonzero {
-                            let (Some(r), Some(c)) =
-                                (map[(i * m + tau) * 3 + a], map[(j * m + s) * 3 + b])
-                            else {
+                        for &(a, b, p) in nonzero {
+                            let (Some(r), Some(c)) = (
+                                map[(i * m + tau) * components + a],
+                                map[(j * m + s) * components + b],
+                            ) else {
                                 continue;
                             };
                             values[self.col_ptr[c] + r - self.lo[c]] += g * p;

@@ -15,9 +15,17 @@ pub const KRYLOV_TOLERANCE: f64 = 1e-12;
 pub const MAX_RESTARTS: usize = 300;
 
 /// A deterministic start vector with every component non-zero (so no eigenvector is
-/// orthogonal to it by symmetry), reproducible from run to run.
+/// orthogonal to it by symmetry), reproducible from run to run: column 0 of
+/// [`start_entry`].
 pub fn start_vector(n: usize) -> Col<f64> {
-    Col::<f64>::from_fn(n, |i| 1.0 + 0.5 * ((i as f64) * 0.618).sin())
+    Col::<f64>::from_fn(n, |i| start_entry(i, 0))
+}
+
+/// Entry `(i, j)` of the deterministic start block `1 + 0.5 sin(0.618 (j + 1) i + j)`: every
+/// component non-zero, the columns independent (the block Lanczos' start, `super::lanczos`).
+pub fn start_entry(i: usize, j: usize) -> f64 {
+    let f = 0.618 * (j as f64 + 1.0);
+    1.0 + 0.5 * ((i as f64) * f + j as f64).sin()
 }
 
 /// Subspace sizes for `nev` wanted pairs of an operator of order `n`: the search space grows

@@ -11,11 +11,12 @@
 //! `1 / omega^2` falls off quickly (bending `omega_k ~ k^2`), so the wanted pairs converge
 //! in a space a few times their number without restarts. When the space reaches its cap
 //! without every wanted pair converged, the caller falls back to the Krylov-Schur
-//! iteration (`None`).
+//! iteration (`Err`, with the applications spent).
 //!
 //! The method: `Q = [Q_0, Q_1, ...]` orthonormal, `Q_{j+1}` the part of `A Q_j` orthogonal to
-//! every block so far (block classical Gram-Schmidt twice, then within the block column by
-//! column); the Rayleigh-Ritz pairs of `H = Q^T (A Q)` (kept exactly, from the stored
+//! every block so far (block classical Gram-Schmidt twice, repeated while a pass removes more
+//! than half of a column, then within the block column by column: [`orthonormalize`]); the
+//! Rayleigh-Ritz pairs of `H = Q^T (A Q)` (kept exactly, from the stored
 //! products) with the true residual `|| (A Q) y - theta Q y ||`, accepted below
 //! `tolerance * max(theta, FLOOR theta_max)` for each wanted pair.
 //!
@@ -25,7 +26,7 @@
 //! along every wanted mode (every entry non-zero, eight independent columns, so a mode of
 //! multiplicity up to eight is found whole).
 
-use super::krylov::RealOperator;
+use super::krylov::{start_entry, RealOperator};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::matmul::matmul;
 use faer::reborrow::{Reborrow, ReborrowMut};
@@ -38,7 +39,7 @@ pub const BLOCK: usize = 8;
 
 /// Residual `|| A x - theta x ||` at which a Ritz pair is accepted, relative to its own
 /// value `theta`. Why 1e-10 (measured on the paper's boom): at 1e-8 the space stops at 56
-/// vectors and the ninth and tenth modes' pencil residuals (`pencil::residuals`) are 1.1e-5
+/// vectors and the ninth and tenth modes' pencil residuals (`Modes::residuals`) are 1.1e-5
 /// and 1.4e-5; at 1e-10 (64 vectors) they are 4.7e-8 and 6.6e-8, and no mode's residual
 /// changes further at 1e-12 (72 vectors): the first two modes stay at 9e-6, the round-off
 /// floor of `K phi` on this model, which faer's Krylov-Schur reaches too (9.3e-6).
@@ -65,13 +66,6 @@ pub struct LanczosPairs {
     pub vectors: Mat<f64>,
     /// Vectors the operator was applied to.
     pub applications: usize,
-}
-
-/// Entry `(i, j)` of the deterministic start block: every component non-zero, the columns
-/// independent.
-fn start_entry(i: usize, j: usize) -> f64 {
-    let f = 0.618 * (j as f64 + 1.0);
-    1.0 + 0.5 * ((i as f64) * f + j as f64).sin()
 }
 
 /// Removes from `w`'s columns their components along `q`'s (classical Gram-Schmidt twice:
@@ -191,8 +185,7 @@ pub fn largest_pairs<O: RealOperator>(
         dim += BLOCK;
         if dim >= wanted + BLOCK {
             let (qs, aqs) = (q.as_ref().subcols(0, dim), aq.as_ref().subcols(0, dim));
-            if let Some(values_vectors) = ritz(qs, aqs, wanted, tolerance, par) {
-                let (values, vectors) = values_vectors;
+            if let Some((values, vectors)) = ritz(qs, aqs, wanted, tolerance, par) {
                 return Ok(LanczosPairs {
                     values,
                     vectors,
@@ -220,7 +213,6 @@ pub fn largest_pairs<O: RealOperator>(
 /// higher modes (measured on branch `lanczos`: `1e-10 theta_max` left the tenth mode of a
 /// 540-DOF boom at a pencil residual of 1.01e-6, which `tests/validation_tape.rs` bounds by
 /// 1e-6).
-#[allow(clippy::type_complexity)]
 fn ritz(
     q: MatRef<'_, f64>,
     aq: MatRef<'_, f64>,
