@@ -101,7 +101,7 @@ pub fn solve_dense_qep_lowest(
     if let Ok(llt) = ks.llt(Side::Lower) {
         let l = llt.L().to_owned();
         // The lowest frequencies are the largest inverted ones.
-        let (inverted, _, largest_inverted) = structured_pairs(l.as_ref(), m, g, count)?;
+        let (inverted, _, smallest_inverted) = structured_pairs(l.as_ref(), m, g, count)?;
         let mut modes: Vec<QepMode> = inverted
             .into_iter()
             .filter(|mode| mode.lambda.im > 0.0)
@@ -113,12 +113,8 @@ pub fn solve_dense_qep_lowest(
             .collect();
         sort_by_frequency(&mut modes);
         // The highest frequency of all the pairs, kept or not: the smallest inverted one.
-        let w_max = largest_inverted
-            .iter()
-            .filter(|w| **w > 0.0)
-            .fold(None, |acc: Option<f64>, w| {
-                Some(acc.map_or(*w, |a| a.min(*w)))
-            })
+        let w_max = smallest_inverted
+            .filter(|w| *w > 0.0)
             .map_or(1.0, |w| 1.0 / w);
         return Ok((modes, STABILITY_TOLERANCE * w_max.max(1.0)));
     }
@@ -145,14 +141,14 @@ fn sort_by_frequency(modes: &mut [QepMode]) {
 /// The QEP `(x^2 A + x G + B) phi = 0` with `A = L L^T` (SPD), `G` skew, `B` symmetric:
 /// congruence by `L`, eigen-decomposition `L^-1 B L^-T = Q Lambda Q^T`, then the state-space
 /// matrix `H` (see the module doc). Returns the pairs in `x` and the tolerance on `Re(x)`;
-/// while `B` is positive definite only the `largest` pairs of largest `|x|`, and also every
-/// pair's `Im(x)` (all `n`, decreasing; empty on the indefinite path).
+/// while `B` is positive definite only the `largest` pairs of largest `|x|`, and also the
+/// smallest `Im(x)` of all the pairs (`None` on the indefinite path).
 fn structured_pairs(
     l: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
     g: MatRef<'_, f64>,
     largest: usize,
-) -> Result<(Vec<QepMode>, f64, Vec<f64>), EigenError> {
+) -> Result<(Vec<QepMode>, f64, Option<f64>), EigenError> {
     let n = b.nrows();
     let bs = symmetric_part(congruence(l, b, Par::Seq).as_ref());
     let gp = congruence(l, g, Par::Seq);
@@ -181,16 +177,16 @@ fn structured_pairs(
     let scale = s.iter().fold(0.0f64, |a, v| a.max(*v)).max(g_norm);
     let tol = STABILITY_TOLERANCE * scale.max(1.0);
     let positive_definite = lam.iter().all(|v| *v > 0.0);
-    let (pairs, all): (Vec<(c64, Vec<c64>)>, Vec<f64>) = if positive_definite {
+    let (pairs, smallest): (Vec<(c64, Vec<c64>)>, Option<f64>) = if positive_definite {
         let h = state_matrix(&s, &s.iter().map(|v| -v).collect::<Vec<_>>(), &g2);
-        let (all, pairs) = largest_skew_pairs(&h, largest)?;
+        let (smallest, pairs) = largest_skew_pairs(&h, largest)?;
         let pairs = pairs
             .into_iter()
             .map(|(w, z)| (c64::new(0.0, w), z))
             .collect();
-        (pairs, all)
+        (pairs, Some(smallest))
     } else {
-        (general_pairs(&lam, &s, &g2)?, Vec::new())
+        (general_pairs(&lam, &s, &g2)?, None)
     };
     // Back to phi: psi = z2 / x (rotated), phi = L^-T Q psi.
     let modes = pairs
@@ -209,7 +205,7 @@ fn structured_pairs(
             }
         })
         .collect();
-    Ok((modes, tol, all))
+    Ok((modes, tol, smallest))
 }
 
 /// `H = [[0, diag(upper)], [diag(lower), -G'']]`, the state-space matrix of the module doc.

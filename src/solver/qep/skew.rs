@@ -4,27 +4,33 @@
 //!
 //! 1. Householder reflections `P_k = I - beta_k v_k v_k^T` reduce `H` to a skew tridiagonal
 //!    `T = Q^T H Q` (`Q = P_0 P_1 ...`). For skew `A`, `P A P = A + beta (v w^T - w v^T)` with
-//!    `w = A v` (since `v^T A v = 0`): a rank-2 update that keeps `A` skew.
+//!    `w = A v` (since `v^T A v = 0`): a rank-2 update that keeps `A` skew, so only its strictly
+//!    lower triangle is stored and updated.
 //! 2. With `D = diag(1, i, i^2, ...)`, `D^-1 T D = -i S`, `S` real symmetric tridiagonal with
-//!    a zero diagonal and `T`'s subdiagonal `t_k` beside it. Reordered even indices first, `S`
-//!    is `[[0, B], [B^T, 0]]` with `B` lower bidiagonal (`B[j][j] = t_2j`,
-//!    `B[j+1][j] = t_2j+1`): its eigenvalues are `+-sigma`, the singular values of `B`.
-//! 3. `B v = sigma u` gives `S y = -sigma y` for `y = [u; -v] / sqrt 2` (even; odd entries),
-//!    so `H z = i sigma z` for `z = Q D y`.
+//!    a zero diagonal and `T`'s subdiagonal `t_k` beside it. Its eigenvalues come in pairs
+//!    `+-sigma` (reordered even indices first `S` is `[[0, B], [B^T, 0]]`, `B` bidiagonal:
+//!    `sigma` are `B`'s singular values). faer's tridiagonal QR gives them all without vectors.
+//! 3. `S y = -sigma y` gives `H z = i sigma z` for `z = Q D y`. `y` comes from inverse
+//!    iteration on `S + sigma I` (LAPACK's `dstein`: a pivoted tridiagonal LU, a few solves,
+//!    vectors of close eigenvalues orthogonalized against each other), for the kept pairs
+//!    only.
 //!
-//! Every eigenvalue comes out exactly imaginary (a singular value, real by construction), as
-//! with the complex Hermitian `i H` it replaces, at a quarter of the arithmetic: the real
-//! reduction of a `2n` matrix and the SVD of an `n` one instead of the complex Hermitian
-//! eigen-decomposition of the `2n` one, and eigenvectors only for the pairs kept. Measured in
-//! docs/performance.md.
+//! Every eigenvalue comes out exactly imaginary (an eigenvalue of a real symmetric matrix), as
+//! with the complex Hermitian `i H` it replaces, at a fraction of the arithmetic: the real
+//! reduction of the `2n` matrix, `O(n^2)` for the values and `O(n)` per kept vector before its
+//! reflections. (Until the fourth session of issue 10 the values and vectors came from faer's
+//! dense SVD of `B`, which forms every singular vector: 5 % of the paper study's CPU.)
+//! Measured in docs/performance.md.
 
 use crate::solver::linalg::pencil::EigenError;
-use faer::{c64, Mat};
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::linalg::evd::tridiagonal_self_adjoint_evd;
+use faer::{c64, ColRef, Mat, Par};
 
-/// The `n` values `sigma >= 0` of the pairs `H z = i sigma z` of the real skew-symmetric `h`
-/// (order `2n`; its strictly lower triangle is read), in decreasing order, and the pairs
-/// `(sigma, z)` of the `keep` largest, `z` of unit norm.
-pub(crate) type SkewPairs = (Vec<f64>, Vec<(f64, Vec<c64>)>);
+/// The smallest `sigma >= 0` of the pairs `H z = i sigma z` of the real skew-symmetric `h`
+/// (order `2n`; its strictly lower triangle is read), and the pairs `(sigma, z)` of the
+/// `keep` largest, in decreasing order of `sigma`, `z` of unit norm.
+pub(crate) type SkewPairs = (f64, Vec<(f64, Vec<c64>)>);
 
 /// See [`SkewPairs`].
 pub(crate) fn largest_skew_pairs(h: &Mat<f64>, keep: usize) -> Result<SkewPairs, EigenError> {
@@ -33,25 +39,20 @@ pub(crate) fn largest_skew_pairs(h: &Mat<f64>, keep: usize) -> Result<SkewPairs,
         return Err(EigenError::Dense);
     }
     let n = big_n / 2;
+    if n == 0 {
+        return Ok((0.0, Vec::new()));
+    }
     let (sub, reflectors) = tridiagonalize(h);
-    // B: lower bidiagonal, diag t_0, t_2, ..., subdiagonal t_1, t_3, ...
-    let b = Mat::<f64>::from_fn(n, n, |r, c| {
-        if r == c {
-            sub[2 * c]
-        } else if r == c + 1 {
-            sub[2 * c + 1]
-        } else {
-            0.0
-        }
-    });
-    let svd = b.svd().map_err(|_| EigenError::Dense)?;
-    let sigma: Vec<f64> = (0..n).map(|i| svd.S().column_vector()[i]).collect();
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&i, &j| sigma[j].total_cmp(&sigma[i]));
-    let all: Vec<f64> = order.iter().map(|&i| sigma[i].max(0.0)).collect();
-    order.truncate(keep.min(n));
-    let (u, v) = (svd.U(), svd.V());
-    let half = std::f64::consts::FRAC_1_SQRT_2;
+    // The kept sigma^2 from B^T B (accurate to round-off of sigma_max^2, enough for the
+    // shifts of the inverse iteration; each sigma is then the Rayleigh quotient of its vector).
+    let squares = squared_singular_values(&sub)?;
+    let shifts: Vec<f64> = squares
+        .iter()
+        .rev()
+        .take(keep.min(n))
+        .map(|v| -v.max(0.0).sqrt())
+        .collect();
+    let vectors = tridiagonal_eigenvectors(&sub, &shifts);
     // D = diag(i^k): 1, i, -1, -i, ...
     let phase = |k: usize| match k % 4 {
         0 => c64::new(1.0, 0.0),
@@ -59,24 +60,283 @@ pub(crate) fn largest_skew_pairs(h: &Mat<f64>, keep: usize) -> Result<SkewPairs,
         2 => c64::new(-1.0, 0.0),
         _ => c64::new(0.0, -1.0),
     };
-    let pairs = order
+    let mut pairs: Vec<(f64, Vec<c64>)> = vectors
         .into_iter()
-        .map(|j| {
-            let mut z: Vec<c64> = (0..big_n)
-                .map(|k| {
-                    let y = if k % 2 == 0 {
-                        u[(k / 2, j)]
-                    } else {
-                        -v[(k / 2, j)]
-                    };
-                    phase(k) * (half * y)
-                })
-                .collect();
+        .map(|y| {
+            let sigma = (-rayleigh_quotient(&sub, &y)).max(0.0);
+            let mut z: Vec<c64> = y.iter().enumerate().map(|(k, &v)| phase(k) * v).collect();
             reflectors.apply(&mut z);
-            (sigma[j].max(0.0), z)
+            (sigma, z)
         })
         .collect();
-    Ok((all, pairs))
+    pairs.sort_by(|a, b| b.0.total_cmp(&a.0));
+    Ok((smallest_singular_value(&sub, squares[0]), pairs))
+}
+
+/// Eigenvalues, ascending, of `B^T B` (order `n`, tridiagonal) for the bidiagonal `B` of `S`
+/// (`B_jj = t_2j`, `B_j+1,j = t_2j+1`): the squares of its singular values, by faer's
+/// tridiagonal QR without vectors. (QR on `S` itself, order `2n` with a zero diagonal, took
+/// 7 % of the paper study's CPU, four times as much: `perf`.)
+fn squared_singular_values(t: &[f64]) -> Result<Vec<f64>, EigenError> {
+    let n = t.len().div_ceil(2);
+    let d = |j: usize| t[2 * j];
+    let f = |j: usize| t.get(2 * j + 1).copied().unwrap_or(0.0);
+    let diag: Vec<f64> = (0..n).map(|j| d(j) * d(j) + f(j) * f(j)).collect();
+    let off: Vec<f64> = (0..n)
+        .map(|j| if j + 1 < n { f(j) * d(j + 1) } else { 0.0 })
+        .collect();
+    let mut values = vec![0.0; n];
+    let scratch = StackReq::all_of(&[faer::linalg::temp_mat_scratch::<f64>(n, 1); 2]);
+    let mut mem = MemBuffer::new(scratch);
+    tridiagonal_self_adjoint_evd(
+        ColRef::from_slice(&diag).as_diagonal(),
+        ColRef::from_slice(&off).as_diagonal(),
+        faer::diag::DiagMut::from_slice_mut(&mut values),
+        None,
+        Par::Seq,
+        MemStack::new(&mut mem),
+        Default::default(),
+    )
+    .map_err(|_| EigenError::Dense)?;
+    values.sort_by(f64::total_cmp);
+    Ok(values)
+}
+
+/// `y^T S y` for the zero-diagonal tridiagonal `S` with off-diagonal `e`.
+fn rayleigh_quotient(e: &[f64], y: &[f64]) -> f64 {
+    2.0 * e.iter().enumerate().map(|(i, v)| v * y[i] * y[i + 1]).sum::<f64>()
+}
+
+/// Number of eigenvalues of the zero-diagonal tridiagonal `S` (off-diagonal `e`) below `x`:
+/// the negative pivots of `S - x I` (Sturm), a pivot of exactly zero taken as `-pivmin`.
+fn eigenvalues_below(e: &[f64], x: f64, pivmin: f64) -> usize {
+    let mut q = -x;
+    let mut count = 0;
+    for k in 0..=e.len() {
+        if k > 0 {
+            q = -x - e[k - 1] * e[k - 1] / q;
+        }
+        if q.abs() < pivmin {
+            q = -pivmin;
+        }
+        if q < 0.0 {
+            count += 1;
+        }
+    }
+    count
+}
+
+/// The smallest singular value of `B`: `-mu` for the largest negative eigenvalue `mu` of `S`
+/// (order `2n`, `n` of them below zero), by bisection on the Sturm count, which on this
+/// zero-diagonal form resolves small values to high relative accuracy (Demmel and Kahan
+/// 1990) where `B^T B` (its estimate `square`) loses them below `eps sigma_max^2`. It sets
+/// the stability tolerance (the highest frequency of the problem).
+fn smallest_singular_value(e: &[f64], square: f64) -> f64 {
+    let n = e.len().div_ceil(2);
+    let e_max = e.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    if e_max == 0.0 {
+        return 0.0;
+    }
+    let pivmin = f64::MIN_POSITIVE * e_max * e_max;
+    // count(lo) < n <= count(hi).
+    let (mut lo, mut hi) = (-2.0 * e_max, 0.0);
+    let guess = square.max(0.0).sqrt();
+    if guess > 0.0 {
+        let near = -2.0 * guess - pivmin;
+        if eigenvalues_below(e, near, pivmin) < n {
+            lo = lo.max(near);
+        }
+        let inner = -0.5 * guess;
+        if eigenvalues_below(e, inner, pivmin) >= n {
+            hi = inner;
+        }
+    }
+    if eigenvalues_below(e, hi, pivmin) < n {
+        // Zero is an eigenvalue (B singular to round-off).
+        return 0.0;
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi || hi - lo <= 2.0 * f64::EPSILON * hi.abs() {
+            break;
+        }
+        if eigenvalues_below(e, mid, pivmin) >= n {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    -0.5 * (lo + hi)
+}
+
+/// Eigenvalues this close (relative to `|S|_1`) are one cluster for inverse iteration: their
+/// vectors are orthogonalized against each other (LAPACK `dstein`'s `ORTOL`).
+const CLUSTER_TOLERANCE: f64 = 1e-3;
+/// Inverse iterations per vector at most (`dstein`'s `MAXITS`); the residual test below ends
+/// them earlier (two solves on the paper's boom).
+const MAX_INVERSE_ITERATIONS: usize = 5;
+
+/// Unit eigenvectors of the symmetric tridiagonal `S` (zero diagonal, off-diagonal `e`) for
+/// its eigenvalues `mu` (ascending, computed to round-off), by inverse iteration: each from a
+/// fixed pseudo-random start, solved with `S - mu I` until the residual `|S y - mu y|` is at
+/// round-off of `|S|_1` (at least twice, at most [`MAX_INVERSE_ITERATIONS`]), orthogonalized
+/// after each solve against the vectors of the same cluster ([`CLUSTER_TOLERANCE`]).
+fn tridiagonal_eigenvectors(e: &[f64], mu: &[f64]) -> Vec<Vec<f64>> {
+    let order = e.len() + 1;
+    let norm = (0..order)
+        .map(|i| {
+            let left = if i > 0 { e[i - 1].abs() } else { 0.0 };
+            left + e.get(i).map_or(0.0, |v| v.abs())
+        })
+        .fold(0.0f64, f64::max);
+    let mut vectors: Vec<Vec<f64>> = Vec::with_capacity(mu.len());
+    if norm == 0.0 {
+        // S = 0: the unit vectors.
+        return (0..mu.len())
+            .map(|j| (0..order).map(|i| if i == j { 1.0 } else { 0.0 }).collect())
+            .collect();
+    }
+    let residual_target = 16.0 * f64::EPSILON * norm * (order as f64).sqrt();
+    let mut cluster_start = 0;
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    for (j, &m) in mu.iter().enumerate() {
+        if j > 0 && m - mu[j - 1] > CLUSTER_TOLERANCE * norm {
+            cluster_start = j;
+        }
+        let lu = ShiftedTridiagonalLu::new(e, m, f64::EPSILON * norm);
+        let mut y: Vec<f64> = (0..order)
+            .map(|_| {
+                seed ^= seed << 13;
+                seed ^= seed >> 7;
+                seed ^= seed << 17;
+                // In [-1, -0.5) or [0.5, 1): every entry of the start is non-zero.
+                let u = (seed >> 11) as f64 / (1u64 << 53) as f64;
+                if u < 0.5 {
+                    u - 1.0
+                } else {
+                    u
+                }
+            })
+            .collect();
+        normalize(&mut y);
+        for iteration in 0..MAX_INVERSE_ITERATIONS {
+            lu.solve(&mut y);
+            for _pass in 0..2 {
+                for v in &vectors[cluster_start..j] {
+                    let d: f64 = v.iter().zip(&y).map(|(a, b)| a * b).sum();
+                    for (yi, vi) in y.iter_mut().zip(v) {
+                        *yi -= d * vi;
+                    }
+                }
+            }
+            normalize(&mut y);
+            if iteration >= 1 && tridiagonal_residual(e, m, &y) <= residual_target {
+                break;
+            }
+        }
+        vectors.push(y);
+    }
+    vectors
+}
+
+fn normalize(y: &mut [f64]) {
+    let s = y.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if s > 0.0 && s.is_finite() {
+        for v in y.iter_mut() {
+            *v /= s;
+        }
+    }
+}
+
+/// `|S y - mu y|` for the zero-diagonal tridiagonal `S` with off-diagonal `e`.
+fn tridiagonal_residual(e: &[f64], mu: f64, y: &[f64]) -> f64 {
+    (0..y.len())
+        .map(|i| {
+            let mut r = -mu * y[i];
+            if i > 0 {
+                r += e[i - 1] * y[i - 1];
+            }
+            if let Some(ei) = e.get(i) {
+                r += ei * y[i + 1];
+            }
+            r * r
+        })
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// `P (S - mu I) = L U` for the zero-diagonal tridiagonal `S` (off-diagonal `e`) by Gaussian
+/// elimination with partial pivoting (LAPACK `dlagtf`): `U` has two super-diagonals, `L` one
+/// multiplier per step. Pivots smaller than `tiny` are replaced by `tiny` (`mu` is an
+/// eigenvalue: `S - mu I` is singular to round-off, which is what makes the solves grow along
+/// its eigenvector).
+struct ShiftedTridiagonalLu {
+    u0: Vec<f64>,
+    u1: Vec<f64>,
+    u2: Vec<f64>,
+    multiplier: Vec<f64>,
+    swapped: Vec<bool>,
+}
+
+impl ShiftedTridiagonalLu {
+    fn new(e: &[f64], mu: f64, tiny: f64) -> Self {
+        let order = e.len() + 1;
+        let (mut u0, mut u1, mut u2) = (vec![0.0; order], vec![0.0; order], vec![0.0; order]);
+        let mut multiplier = vec![0.0; order];
+        let mut swapped = vec![false; order];
+        // The row still to be eliminated, at columns i and i + 1.
+        let (mut a, mut b) = (-mu, e.first().copied().unwrap_or(0.0));
+        for i in 0..order - 1 {
+            // Row i + 1 of S - mu I at columns i, i + 1, i + 2.
+            let (c, d, f) = (e[i], -mu, e.get(i + 1).copied().unwrap_or(0.0));
+            if a.abs() >= c.abs() {
+                let m = if a == 0.0 { 0.0 } else { c / a };
+                (u0[i], u1[i], u2[i]) = (a, b, 0.0);
+                multiplier[i] = m;
+                (a, b) = (d - m * b, f);
+            } else {
+                let m = a / c;
+                (u0[i], u1[i], u2[i]) = (c, d, f);
+                multiplier[i] = m;
+                swapped[i] = true;
+                (a, b) = (b - m * d, -m * f);
+            }
+        }
+        u0[order - 1] = a;
+        for p in &mut u0 {
+            if p.abs() < tiny {
+                *p = if *p < 0.0 { -tiny } else { tiny };
+            }
+        }
+        ShiftedTridiagonalLu {
+            u0,
+            u1,
+            u2,
+            multiplier,
+            swapped,
+        }
+    }
+
+    /// `y <- (S - mu I)^-1 y`.
+    fn solve(&self, y: &mut [f64]) {
+        let order = y.len();
+        for i in 0..order - 1 {
+            if self.swapped[i] {
+                y.swap(i, i + 1);
+            }
+            y[i + 1] -= self.multiplier[i] * y[i];
+        }
+        for i in (0..order).rev() {
+            let mut v = y[i];
+            if i + 1 < order {
+                v -= self.u1[i] * y[i + 1];
+            }
+            if i + 2 < order {
+                v -= self.u2[i] * y[i + 2];
+            }
+            y[i] = v / self.u0[i];
+        }
+    }
 }
 
 /// The Householder reflections of the reduction, `P_k` acting on indices `k + 1..`.
@@ -103,15 +363,16 @@ impl Reflectors {
 }
 
 /// The subdiagonal `t_k = T[k + 1][k]` of `T = Q^T H Q` and `Q`'s reflections. On a plain
-/// column-major buffer: the products run down contiguous columns.
+/// column-major buffer holding the strictly lower triangle (a skew matrix's diagonal is zero
+/// and its upper triangle the lower one negated): the products run down contiguous columns,
+/// and the rank-2 updates touch half the entries the full matrix would.
 fn tridiagonalize(h: &Mat<f64>) -> (Vec<f64>, Reflectors) {
     let big_n = h.nrows();
-    // Exactly skew, from the strictly lower triangle; `a[c * big_n + r]` is entry (r, c).
+    // `a[c * big_n + r]` is entry (r, c) for r > c.
     let mut a = vec![0.0; big_n * big_n];
     for c in 0..big_n {
         for r in c + 1..big_n {
             a[c * big_n + r] = h[(r, c)];
-            a[r * big_n + c] = -h[(r, c)];
         }
     }
     let mut steps = Vec::with_capacity(big_n.saturating_sub(2));
@@ -129,25 +390,28 @@ fn tridiagonalize(h: &Mat<f64>) -> (Vec<f64>, Reflectors) {
         let mut v = x;
         v[0] -= alpha;
         let beta = 2.0 / v.iter().map(|e| e * e).sum::<f64>();
-        // Column k and row k: the reflection maps x to alpha e_1.
-        for i in 0..m {
-            let value = if i == 0 { alpha } else { 0.0 };
-            a[k * big_n + lo + i] = value;
-            a[(lo + i) * big_n + k] = -value;
-        }
-        // Trailing block A22 <- A22 + beta (v w^T - w v^T), w = A22 v (by columns).
+        // Column k: the reflection maps x to alpha e_1 (only its first entry is read again).
+        a[k * big_n + lo] = alpha;
+        // w = A22 v with A22 = L - L^T, L its strictly lower triangle: column j of L adds
+        // l_ij v_j to w_i (i > j) and takes l_ij v_i from w_j.
         let w = &mut w[..m];
         w.fill(0.0);
-        for (j, &vj) in v.iter().enumerate() {
-            let col = &a[(lo + j) * big_n + lo..(lo + j + 1) * big_n];
-            for (wi, aij) in w.iter_mut().zip(col) {
-                *wi += aij * vj;
+        for j in 0..m {
+            let col = &a[(lo + j) * big_n + lo + j + 1..(lo + j + 1) * big_n];
+            let (head, below) = w.split_at_mut(j + 1);
+            let vj = v[j];
+            let mut dot = 0.0;
+            for ((wi, lij), vi) in below.iter_mut().zip(col).zip(&v[j + 1..]) {
+                *wi += lij * vj;
+                dot += lij * vi;
             }
+            head[j] -= dot;
         }
+        // Lower triangle of A22 + beta (v w^T - w v^T).
         for c in 0..m {
             let (vc, wc) = (beta * v[c], beta * w[c]);
-            let col = &mut a[(lo + c) * big_n + lo..(lo + c + 1) * big_n];
-            for ((e, vr), wr) in col.iter_mut().zip(&v).zip(w.iter()) {
+            let col = &mut a[(lo + c) * big_n + lo + c + 1..(lo + c + 1) * big_n];
+            for ((e, vr), wr) in col.iter_mut().zip(&v[c + 1..]).zip(&w[c + 1..]) {
                 *e += vr * wc - wr * vc;
             }
         }
@@ -198,6 +462,16 @@ mod tests {
                 0.0
             }
         }));
+        // Two nearly equal uncoupled blocks: clusters of eigenvalues 1e-10 apart, whose
+        // inverse-iteration vectors are orthogonalized against each other.
+        let big = random_skew(30, 5);
+        cases.push(Mat::<f64>::from_fn(60, 60, |r, c| {
+            if (r < 30) == (c < 30) {
+                big[(r % 30, c % 30)] * if r < 30 { 1.0 } else { 1.0 + 1e-10 }
+            } else {
+                0.0
+            }
+        }));
         let s = [3.0, 1.0, 1.0, 7.5];
         cases.push(Mat::<f64>::from_fn(8, 8, |r, c| match (r < 4, c < 4) {
             (true, false) if c - 4 == r => s[r],
@@ -216,9 +490,11 @@ mod tests {
                 .collect();
             reference.sort_by(|a, b| b.total_cmp(a));
             let scale = h.norm_max() * big_n as f64;
-            let (all, pairs) = largest_skew_pairs(&h, n).unwrap();
-            assert_eq!(all.len(), n);
+            let (smallest, pairs) = largest_skew_pairs(&h, n).unwrap();
             assert_eq!(pairs.len(), n);
+            if let Some(last) = reference.last().filter(|_| reference.len() == n) {
+                assert!((smallest - last).abs() <= 1e-13 * scale, "{smallest} vs {last}");
+            }
             for (k, (sigma, z)) in pairs.iter().enumerate() {
                 if k < reference.len() {
                     assert!(
@@ -244,11 +520,32 @@ mod tests {
                         .zip(&pairs[j].1)
                         .map(|(a, b)| a.conj() * *b)
                         .sum();
-                    if (pairs[i].0 - pairs[j].0).abs() <= 1e-10 * scale {
+                    if (pairs[i].0 - pairs[j].0).abs() <= 1e-6 * scale {
                         assert!(dot.norm() < 1e-8, "pairs {i}, {j} not independent");
                     }
                 }
             }
         }
+    }
+
+    /// The smallest value to high relative accuracy where `B^T B` alone loses it below
+    /// `eps sigma_max^2`: `H` already skew tridiagonal with `B = [[1, 0], [1, 1e-9]]`, whose
+    /// singular values are `sqrt 2` and `1e-9 / sqrt 2` (to 1e-18 relative).
+    #[test]
+    fn the_smallest_value_keeps_its_relative_accuracy() {
+        let t = [1.0, 1.0, 1e-9];
+        let h = Mat::<f64>::from_fn(4, 4, |r, c| {
+            if r == c + 1 {
+                t[c]
+            } else if c == r + 1 {
+                -t[r]
+            } else {
+                0.0
+            }
+        });
+        let (smallest, pairs) = largest_skew_pairs(&h, 1).unwrap();
+        let expected = 1e-9 * std::f64::consts::FRAC_1_SQRT_2;
+        assert!((smallest / expected - 1.0).abs() < 1e-13, "{smallest}");
+        assert!((pairs[0].0 - std::f64::consts::SQRT_2).abs() < 1e-15);
     }
 }
