@@ -95,7 +95,13 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// `A + sum_i c_i B_i`, stored on the pattern of `A` (each `B_i`'s pattern must lie inside it,
-/// which holds for everything assembled on one banded pattern).
+/// which holds for everything assembled on one banded pattern; `A`'s rows sorted within each
+/// column, as faer's constructors and our assembly leave them).
+///
+/// Each column of `B_i` is merged into `A`'s by one forward walk (both sorted), with a
+/// binary search only for a row behind the walk (an unsorted `B_i`). A binary search per entry
+/// was 3 % of the paper study's CPU (`perf`; `K(Omega) = K_e + Omega^2 K_2` is formed at every
+/// static and critical-speed factorization).
 pub fn combine(a: &Csc, terms: &[(f64, &Csc)]) -> Result<Csc, PatternMismatch> {
     let (col_ptr, row_idx) = (a.symbolic().col_ptr(), a.symbolic().row_idx());
     let mut out = a.clone();
@@ -105,13 +111,22 @@ pub fn combine(a: &Csc, terms: &[(f64, &Csc)]) -> Result<Csc, PatternMismatch> {
             continue;
         }
         let (bs, bv) = b.parts();
+        if bs.ncols() != a.ncols() || bs.nrows() != a.nrows() {
+            return Err(PatternMismatch);
+        }
         for c in 0..bs.ncols() {
-            let rows = &row_idx[col_ptr[c]..col_ptr[c + 1]];
+            let start = col_ptr[c];
+            let rows = &row_idx[start..col_ptr[c + 1]];
+            let mut pos = 0;
             for p in bs.col_ptr()[c]..bs.col_ptr()[c + 1] {
-                let pos = rows
-                    .binary_search(&bs.row_idx()[p])
-                    .map_err(|_| PatternMismatch)?;
-                values[col_ptr[c] + pos] += scale * bv[p];
+                let r = bs.row_idx()[p];
+                while pos < rows.len() && rows[pos] < r {
+                    pos += 1;
+                }
+                if pos == rows.len() || rows[pos] != r {
+                    pos = rows.binary_search(&r).map_err(|_| PatternMismatch)?;
+                }
+                values[start + pos] += scale * bv[p];
             }
         }
     }
@@ -201,6 +216,39 @@ mod tests {
         assert_eq!(c.to_dense()[(1, 1)], 9.0);
         let diag = Csc::try_new_from_triplets(2, 2, &[Triplet::new(0, 1, 1.0)]).expect("matrix");
         assert!(combine(&diag, &[(1.0, &a)]).is_err());
+    }
+
+    /// `combine` against dense algebra on a pattern with gaps, with a term whose rows run
+    /// backwards within each column (the walk falls back to a search) and one not inside.
+    #[test]
+    fn combinations_merge_sorted_and_unsorted_terms() {
+        use faer::sparse::SymbolicSparseColMat;
+        let n = 6;
+        let full: Vec<Triplet<usize, usize, f64>> = (0..n)
+            .flat_map(|c| {
+                (0..n)
+                    .filter(move |r| (r + 2 * c) % 3 != 1)
+                    .map(move |r| Triplet::new(r, c, (1 + r + 10 * c) as f64))
+            })
+            .collect();
+        let a = Csc::try_new_from_triplets(n, n, &full).expect("matrix");
+        let sorted = Csc::try_new_from_triplets(n, n, &full[..full.len() / 2]).expect("matrix");
+        // Every column of `a` with its rows reversed.
+        let (sym, vals) = a.parts();
+        let (mut rows, mut values) = (Vec::new(), Vec::new());
+        for c in 0..n {
+            let range = sym.col_ptr()[c]..sym.col_ptr()[c + 1];
+            rows.extend(sym.row_idx()[range.clone()].iter().rev());
+            values.extend(vals[range].iter().rev().map(|v| 0.5 * v));
+        }
+        let pattern =
+            SymbolicSparseColMat::new_unsorted_checked(n, n, sym.col_ptr().to_vec(), None, rows);
+        let reversed = Csc::new(pattern, values);
+        let c = combine(&a, &[(2.0, &sorted), (-3.0, &reversed)]).expect("inside");
+        let expected = a.to_dense() + sorted.to_dense() * 2.0 - reversed.to_dense() * 3.0;
+        assert_eq!(c.to_dense(), expected);
+        let outside = Csc::try_new_from_triplets(n, n, &[Triplet::new(1, 0, 1.0)]).expect("matrix");
+        assert!(combine(&a, &[(1.0, &outside)]).is_err());
     }
 
     /// The row-major product is faer's, bit for bit, on a random pattern with rows out of
