@@ -93,7 +93,7 @@ pub fn divergence_speeds(
 ) -> Result<DivergenceSearch, EigenError> {
     let mut c = Counter {
         sys,
-        counter: InertiaCounter::new(&sys.stiffness)?,
+        counter: InertiaCounter::on_pattern(sys.cholesky_pattern()?),
         opts,
         counts: 0,
     };

@@ -68,6 +68,17 @@ impl CholeskyPattern {
             symbolic: Arc::new(banded_symbolic(a)?),
         })
     }
+
+    /// The shared symbolic factorization (the inertia count's Bunch-Kaufman structure is the
+    /// same supernodal one).
+    pub(crate) fn symbolic(&self) -> &Arc<SymbolicCholesky<usize>> {
+        &self.symbolic
+    }
+
+    /// Order of the pattern.
+    pub fn dim(&self) -> usize {
+        self.symbolic.nrows()
+    }
 }
 
 impl SparseCholesky {

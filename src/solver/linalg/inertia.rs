@@ -8,12 +8,13 @@
 //! on that pattern is one numeric factorization, so a bisection on `K(Omega)` (whose pattern is
 //! `K_e`'s at every rate) never repeats the symbolic step.
 
-use super::cholesky::banded_symbolic;
+use super::cholesky::{banded_symbolic, CholeskyPattern};
 use super::pencil::EigenError;
 use super::sparse::Csc;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::linalg::cholesky::{SymbolicCholesky, SymbolicCholeskyRaw};
 use faer::{Par, Side};
+use std::sync::Arc;
 
 /// The inertia of a symmetric matrix.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -62,7 +63,7 @@ impl Inertia {
 
 /// The symbolic Bunch-Kaufman structure of one pattern, reused for every matrix on it.
 pub struct InertiaCounter {
-    symbolic: SymbolicCholesky<usize>,
+    symbolic: Arc<SymbolicCholesky<usize>>,
     n: usize,
 }
 
@@ -82,8 +83,17 @@ impl InertiaCounter {
                 pattern.ncols()
             )));
         }
-        let symbolic = banded_symbolic(pattern)?;
+        let symbolic = Arc::new(banded_symbolic(pattern)?);
         Ok(InertiaCounter { symbolic, n })
+    }
+
+    /// A counter on a symbolic factorization made already (the system's, shared with its
+    /// Cholesky factors: `SpinningSystem::cholesky_pattern`).
+    pub fn on_pattern(pattern: &CholeskyPattern) -> Self {
+        InertiaCounter {
+            symbolic: Arc::clone(pattern.symbolic()),
+            n: pattern.dim(),
+        }
     }
 
     /// The inertia of `a`, which must have the pattern given to [`InertiaCounter::new`] (or a

@@ -104,7 +104,11 @@ fn squared_singular_values(t: &[f64]) -> Result<Vec<f64>, EigenError> {
 
 /// `y^T S y` for the zero-diagonal tridiagonal `S` with off-diagonal `e`.
 fn rayleigh_quotient(e: &[f64], y: &[f64]) -> f64 {
-    2.0 * e.iter().enumerate().map(|(i, v)| v * y[i] * y[i + 1]).sum::<f64>()
+    2.0 * e
+        .iter()
+        .enumerate()
+        .map(|(i, v)| v * y[i] * y[i + 1])
+        .sum::<f64>()
 }
 
 /// Number of eigenvalues of the zero-diagonal tridiagonal `S` (off-diagonal `e`) below `x`:
@@ -493,7 +497,10 @@ mod tests {
             let (smallest, pairs) = largest_skew_pairs(&h, n).unwrap();
             assert_eq!(pairs.len(), n);
             if let Some(last) = reference.last().filter(|_| reference.len() == n) {
-                assert!((smallest - last).abs() <= 1e-13 * scale, "{smallest} vs {last}");
+                assert!(
+                    (smallest - last).abs() <= 1e-13 * scale,
+                    "{smallest} vs {last}"
+                );
             }
             for (k, (sigma, z)) in pairs.iter().enumerate() {
                 if k < reference.len() {

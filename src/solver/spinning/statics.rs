@@ -85,15 +85,18 @@ pub fn centrifugal_statics(
     let model_q = sys.expand(&q);
     let tip_displacement_m = tip_mean_displacement(sys.model, &model_q);
     crate::solver::cancel::checkpoint()?;
-    let stiffened_tip_displacement_m =
-        match SparseCholesky::new(&sys.stiffness_at(spin_rad_s)?, par) {
-            Ok(chol) => Some(tip_mean_displacement(
-                sys.model,
-                &sys.expand(&chol.solve(&load)),
-            )),
-            Err(EigenError::NotPositiveDefinite { .. }) => None,
-            Err(e) => return Err(e),
-        };
+    let stiffened_tip_displacement_m = match SparseCholesky::on_pattern(
+        sys.cholesky_pattern()?,
+        &sys.stiffness_at(spin_rad_s)?,
+        par,
+    ) {
+        Ok(chol) => Some(tip_mean_displacement(
+            sys.model,
+            &sys.expand(&chol.solve(&load)),
+        )),
+        Err(EigenError::NotPositiveDefinite { .. }) => None,
+        Err(e) => return Err(e),
+    };
     let (root_force_n, root_moment_n_m) = root_reactions(sys, &model_q, omega2);
     Ok(CentrifugalStatics {
         spin_rad_s,
