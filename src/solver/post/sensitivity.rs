@@ -125,31 +125,28 @@ impl ReducedSpinParts {
     }
 }
 
-/// `y^H A y` for a real symmetric `A`.
+/// `y^H A y` for a real symmetric `A`, i.e. `re^T A re + im^T A im` (which is what is formed,
+/// whatever `A`'s symmetry), by columns: `x^T A x = sum_j x_j (A^T x)_j`, column `j` of `A`
+/// contiguous. (By rows, strided, this was 2 % of the paper study's CPU, `perf`.)
 fn hermitian_form(a: &Mat<f64>, y: &[c64]) -> f64 {
-    let r = y.len();
     let mut s = 0.0;
-    for i in 0..r {
+    for (j, yj) in y.iter().enumerate() {
         let (mut re, mut im) = (0.0, 0.0);
-        for (j, yj) in y.iter().enumerate() {
-            re += a[(i, j)] * yj.re;
-            im += a[(i, j)] * yj.im;
+        for (aij, yi) in a.col(j).iter().zip(y) {
+            re += aij * yi.re;
+            im += aij * yi.im;
         }
-        s += y[i].re * re + y[i].im * im;
+        s += yj.re * re + yj.im * im;
     }
     s
 }
 
-/// `re^T A im` of a complex vector.
+/// `re^T A im` of a complex vector, by columns: `sum_j im_j (A^T re)_j`.
 fn bilinear_parts(a: &Mat<f64>, y: &[c64]) -> f64 {
-    let r = y.len();
     let mut s = 0.0;
-    for i in 0..r {
-        let mut acc = 0.0;
-        for (j, yj) in y.iter().enumerate() {
-            acc += a[(i, j)] * yj.im;
-        }
-        s += y[i].re * acc;
+    for (j, yj) in y.iter().enumerate() {
+        let acc: f64 = a.col(j).iter().zip(y).map(|(aij, yi)| aij * yi.re).sum();
+        s += yj.im * acc;
     }
     s
 }
