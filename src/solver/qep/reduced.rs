@@ -10,7 +10,11 @@ use crate::solver::linalg::congruence::{skew_part, symmetric_part};
 use crate::solver::linalg::pencil::{EigenError, EigenOptions};
 use crate::solver::linalg::sparse::{column, dense_transpose_times, sparse_times, Csc};
 use crate::solver::spinning::system::SpinningSystem;
+use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::matmul::matmul;
+use faer::linalg::qr::no_pivoting::factor::{
+    qr_in_place, qr_in_place_scratch, recommended_block_size,
+};
 use faer::{c64, Accum, Mat, MatRef, Par};
 
 /// A vector that keeps less than this fraction of its `M`-norm after the projections of the
@@ -162,14 +166,7 @@ impl ReducedBasis {
         checkpoint()?;
         // Residuals are measured in the K_e^-1 norm (the energy norm of the error): with
         // K_e = P^T L L^T P, |r|_{K_e^-1} = |L^-1 P r| = |R x| for the QR of L^-1 P W.
-        let mut r_factor = ke_factor.l_solve_columns(&w, par).qr().thin_R().to_owned();
-        // Exactly upper triangular (whatever the factorization leaves below the diagonal):
-        // `residuals` multiplies the whole blocks.
-        for j in 0..r_factor.ncols() {
-            for i in (j + 1)..r_factor.nrows() {
-                r_factor[(i, j)] = 0.0;
-            }
-        }
+        let r_factor = thin_r(ke_factor.l_solve_columns(&w, par), par);
         Ok(ReducedBasis {
             ke: symmetric_part(project(&kv).as_ref()),
             k2: symmetric_part(project(&k2v).as_ref()),
@@ -365,6 +362,32 @@ pub fn mac_of(a: &[c64], ma: &[c64], b: &[c64], mb: &[c64]) -> f64 {
     } else {
         ab * ab / (aa * bb)
     }
+}
+
+/// `R` of the thin QR of `a` (`a.ncols()` square, exactly upper triangular: `residuals`
+/// multiplies whole blocks of it), factored in place at the given parallelism. faer's
+/// convenience `a.qr()` copies `a` and runs at the global parallelism: 36 ms against 22 ms
+/// for the paper boom's 5,040 x 196 (a temporary timing example).
+fn thin_r(mut a: Mat<f64>, par: Par) -> Mat<f64> {
+    let (n, m) = (a.nrows(), a.ncols());
+    let size = n.min(m);
+    let block = recommended_block_size::<f64>(n, m).max(1);
+    let mut householder = Mat::<f64>::zeros(block, size);
+    let mut mem = MemBuffer::new(qr_in_place_scratch::<f64>(
+        n,
+        m,
+        block,
+        par,
+        Default::default(),
+    ));
+    qr_in_place(
+        a.as_mut(),
+        householder.as_mut(),
+        par,
+        MemStack::new(&mut mem),
+        Default::default(),
+    );
+    Mat::<f64>::from_fn(size, m, |i, j| if i <= j { a[(i, j)] } else { 0.0 })
 }
 
 /// `M`-orthonormal basis of the span of `cols`, in their order (classical Gram-Schmidt twice
