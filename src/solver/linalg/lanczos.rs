@@ -69,36 +69,34 @@ pub struct LanczosPairs {
 }
 
 /// Removes from `w`'s columns their components along `q`'s (classical Gram-Schmidt twice:
-/// once is not enough in floating point).
+/// once is not enough in floating point). The products at the caller's parallelism (faer's
+/// `*` operator would take the global one).
 fn project_out(q: MatRef<'_, f64>, mut w: faer::MatMut<'_, f64>, par: Par) {
     if q.ncols() == 0 {
         return;
     }
+    let mut c = Mat::<f64>::zeros(q.ncols(), w.ncols());
     for _ in 0..2 {
-        let c = q.transpose() * w.rb();
+        matmul(c.as_mut(), Accum::Replace, q.transpose(), w.rb(), 1.0, par);
         matmul(w.rb_mut(), Accum::Add, q, c.as_ref(), -1.0, par);
     }
 }
 
-/// Orthonormalizes the columns of `w` against `q` and among themselves; a column in the span
-/// already is replaced by a fresh start column (`fresh` counts them), or zeroed when nothing
-/// independent is left (the space is all of `R^n`).
-///
-/// Each column is projected again while a pass removes more than half of its norm
-/// (Kahan-Parlett's "twice is enough" taken literally fails here): the inverted pencil's
-/// spectrum falls off so fast that a new block can be 1e-9 of its norm outside the space,
-/// and one double pass then leaves rounding of the removed part, `1e-16 / 1e-9` of the
-/// normalized column, along the space; on a beam-like test spectrum that grew to a complete
-/// loss of orthogonality within four blocks (`linalg/pencil.rs`'s tests).
-fn orthonormalize(q: MatRef<'_, f64>, w: &mut Mat<f64>, fresh: &mut usize, par: Par) {
-    let n = w.nrows();
-    // Against the space, the whole block at once (matrix products), again while a pass
-    // removes more than half of a column's norm.
-    let norms = |w: &Mat<f64>| {
-        (0..w.ncols())
-            .map(|j| w.col(j).norm_l2())
-            .collect::<Vec<_>>()
-    };
+/// Column norms.
+fn norms(w: &Mat<f64>) -> Vec<f64> {
+    (0..w.ncols()).map(|j| w.col(j).norm_l2()).collect()
+}
+
+/// The first stage of [`orthonormalize`]: `w`'s columns projected out of the space `q`, the
+/// whole block at once (matrix products), again while a pass removes more than half of a
+/// column's norm. `recent` columns at the end of `q` (the last two blocks, along which the
+/// three-term recurrence puts nearly all of a new block `A Q_j`) are removed first, by a
+/// cheap product: the passes against the whole space then see only the new direction and
+/// the rounding, and one suffices where two were needed (the first removing all but 1e-9 of
+/// the block on the paper's boom, which asks for another).
+fn project_out_of_space(q: MatRef<'_, f64>, recent: usize, w: &mut Mat<f64>, par: Par) {
+    let recent = recent.min(q.ncols());
+    project_out(q.subcols(q.ncols() - recent, recent), w.as_mut(), par);
     let mut before = norms(w);
     for _ in 0..PASSES {
         project_out(q, w.as_mut(), par);
@@ -108,6 +106,30 @@ fn orthonormalize(q: MatRef<'_, f64>, w: &mut Mat<f64>, fresh: &mut usize, par: 
         if !again {
             break;
         }
+    }
+}
+
+/// Orthonormalizes the columns of `w` against `q` and among themselves; a column in the span
+/// already is replaced by a fresh start column (`fresh` counts them), or zeroed when nothing
+/// independent is left (the space is all of `R^n`). `projected`: the first stage
+/// ([`project_out_of_space`]) was done already.
+///
+/// Each column is projected again while a pass removes more than half of its norm
+/// (Kahan-Parlett's "twice is enough" taken literally fails here): the inverted pencil's
+/// spectrum falls off so fast that a new block can be 1e-9 of its norm outside the space,
+/// and one double pass then leaves rounding of the removed part, `1e-16 / 1e-9` of the
+/// normalized column, along the space; on a beam-like test spectrum that grew to a complete
+/// loss of orthogonality within four blocks (`linalg/pencil.rs`'s tests).
+fn orthonormalize(
+    q: MatRef<'_, f64>,
+    w: &mut Mat<f64>,
+    fresh: &mut usize,
+    projected: bool,
+    par: Par,
+) {
+    let n = w.nrows();
+    if !projected {
+        project_out_of_space(q, 2 * BLOCK, w, par);
     }
     // Within the block, column by column; back against the space only when a column loses
     // more than half of its norm to the block's earlier columns.
@@ -168,8 +190,9 @@ pub fn largest_pairs<O: RealOperator>(
     let mut aq = Mat::<f64>::zeros(n, max_dim);
     let mut fresh = 0;
     let mut block = Mat::<f64>::from_fn(n, BLOCK, start_entry);
-    orthonormalize(q.as_ref().subcols(0, 0), &mut block, &mut fresh, par);
+    orthonormalize(q.as_ref().subcols(0, 0), &mut block, &mut fresh, false, par);
     let mut mem = MemBuffer::new(op.scratch(BLOCK));
+    let mut h = Mat::<f64>::zeros(max_dim, max_dim);
     let mut dim = 0;
     while dim + BLOCK <= max_dim {
         if !checkpoint() {
@@ -182,10 +205,22 @@ pub fn largest_pairs<O: RealOperator>(
             par,
             MemStack::new(&mut mem),
         );
+        extend_projection(&mut h, q.as_ref(), aq.as_ref(), dim, BLOCK, par);
         dim += BLOCK;
-        if dim >= wanted + BLOCK {
+        let room = dim + BLOCK <= max_dim;
+        let check = dim >= wanted + BLOCK;
+        if !room && !check {
+            break;
+        }
+        // The next block's start, `(I - Q Q^T) A Q_last`: also what the Ritz pairs'
+        // residuals are made of (below).
+        let mut next = aq.as_ref().subcols(dim - BLOCK, BLOCK).to_owned();
+        project_out_of_space(q.as_ref().subcols(0, dim), 2 * BLOCK, &mut next, par);
+        if check {
             let (qs, aqs) = (q.as_ref().subcols(0, dim), aq.as_ref().subcols(0, dim));
-            if let Some((values, vectors)) = ritz(qs, aqs, wanted, tolerance, par) {
+            let h = h.as_ref().submatrix(0, 0, dim, dim);
+            if let Some((values, vectors)) = ritz(qs, aqs, h, next.as_ref(), wanted, tolerance, par)
+            {
                 return Ok(LanczosPairs {
                     values,
                     vectors,
@@ -193,14 +228,54 @@ pub fn largest_pairs<O: RealOperator>(
                 });
             }
         }
-        if dim + BLOCK > max_dim {
+        if !room {
             break;
         }
-        let mut next = aq.as_ref().subcols(dim - BLOCK, BLOCK).to_owned();
-        orthonormalize(q.as_ref().subcols(0, dim), &mut next, &mut fresh, par);
+        orthonormalize(q.as_ref().subcols(0, dim), &mut next, &mut fresh, true, par);
         block = next;
     }
     Err(dim)
+}
+
+/// Grows `h = Q^T (A Q)` (symmetrized) by the block of `width` columns at `start`: its rows
+/// and columns against every vector so far, `O(n dim width)` instead of the `O(n dim^2)` of
+/// forming it anew at each convergence check.
+fn extend_projection(
+    h: &mut Mat<f64>,
+    q: MatRef<'_, f64>,
+    aq: MatRef<'_, f64>,
+    start: usize,
+    width: usize,
+    par: Par,
+) {
+    let end = start + width;
+    let (qs, aqs) = (q.subcols(0, end), aq.subcols(0, end));
+    // Column block: Q^T (A Q_new); row block: Q_new^T (A Q).
+    let mut col = Mat::<f64>::zeros(end, width);
+    matmul(
+        col.as_mut(),
+        Accum::Replace,
+        qs.transpose(),
+        aqs.subcols(start, width),
+        1.0,
+        par,
+    );
+    let mut row = Mat::<f64>::zeros(width, end);
+    matmul(
+        row.as_mut(),
+        Accum::Replace,
+        qs.subcols(start, width).transpose(),
+        aqs,
+        1.0,
+        par,
+    );
+    for i in 0..end {
+        for c in 0..width {
+            let v = 0.5 * (col[(i, c)] + row[(c, i)]);
+            h[(i, start + c)] = v;
+            h[(start + c, i)] = v;
+        }
+    }
 }
 
 /// The Rayleigh-Ritz pairs of the space `q` (with `aq = A q`) if the `wanted` largest have
@@ -213,17 +288,24 @@ pub fn largest_pairs<O: RealOperator>(
 /// higher modes (measured on branch `lanczos`: `1e-10 theta_max` left the tenth mode of a
 /// 540-DOF boom at a pencil residual of 1.01e-6, which `tests/validation_tape.rs` bounds by
 /// 1e-6).
+///
+/// The residuals are first estimated from the Krylov relation: with `H y = theta y`,
+/// `A Q y - theta Q y = (I - Q Q^T) A Q y = N y_last`, `N = (I - Q Q^T) A Q_last` the next
+/// block before its normalization (`next`) and `y_last` the Ritz vector's last block, an
+/// `n x block` product instead of forming `Q Y` and `(A Q) Y`. Only when every estimate is
+/// within twice the tolerance are the true residuals formed and judged (the estimate differs
+/// from them by the rounding of the projections, about `1e-16 theta_max` against a tolerance of
+/// at least `1e-13 theta_max`): the estimate decides nothing alone.
 fn ritz(
     q: MatRef<'_, f64>,
     aq: MatRef<'_, f64>,
+    h: MatRef<'_, f64>,
+    next: MatRef<'_, f64>,
     wanted: usize,
     tolerance: f64,
     par: Par,
 ) -> Option<(Vec<f64>, Mat<f64>)> {
     let m = q.ncols();
-    let mut h = Mat::<f64>::zeros(m, m);
-    matmul(h.as_mut(), Accum::Replace, q.transpose(), aq, 1.0, par);
-    let h = Mat::<f64>::from_fn(m, m, |i, j| 0.5 * (h[(i, j)] + h[(j, i)]));
     let evd = h.self_adjoint_eigen(Side::Lower).ok()?;
     let s = evd.S().column_vector();
     let u = evd.U();
@@ -233,12 +315,27 @@ fn ritz(
     if keep.iter().any(|&k| s[k] <= 0.0) {
         return None;
     }
+    let floor = FLOOR * s[keep[0]];
     let y = Mat::<f64>::from_fn(m, wanted, |i, j| u[(i, keep[j])]);
+    let b = next.ncols();
+    let mut estimate = Mat::<f64>::zeros(q.nrows(), wanted);
+    matmul(
+        estimate.as_mut(),
+        Accum::Replace,
+        next,
+        y.as_ref().subrows(m - b, b),
+        1.0,
+        par,
+    );
+    for (j, &k) in keep.iter().enumerate() {
+        if estimate.col(j).norm_l2() > 2.0 * tolerance * s[k].max(floor) {
+            return None;
+        }
+    }
     let mut x = Mat::<f64>::zeros(q.nrows(), wanted);
     matmul(x.as_mut(), Accum::Replace, q, y.as_ref(), 1.0, par);
     let mut ax = Mat::<f64>::zeros(q.nrows(), wanted);
     matmul(ax.as_mut(), Accum::Replace, aq, y.as_ref(), 1.0, par);
-    let floor = FLOOR * s[keep[0]];
     for (j, &k) in keep.iter().enumerate() {
         let r = (ax.col(j) - s[k] * x.col(j)).norm_l2();
         if r > tolerance * s[k].max(floor) {
