@@ -14,11 +14,13 @@
 //! iteration (`Err`, with the applications spent).
 //!
 //! The method: `Q = [Q_0, Q_1, ...]` orthonormal, `Q_{j+1}` the part of `A Q_j` orthogonal to
-//! every block so far (block classical Gram-Schmidt twice, repeated while a pass removes more
-//! than half of a column, then within the block column by column: [`orthonormalize`]); the
-//! Rayleigh-Ritz pairs of `H = Q^T (A Q)` (kept exactly, from the stored
-//! products) with the true residual `|| (A Q) y - theta Q y ||`, accepted below
-//! `tolerance * max(theta, FLOOR theta_max)` for each wanted pair.
+//! every block so far (projected off the last two blocks first, then block classical
+//! Gram-Schmidt twice against the whole space, repeated while a pass removes more than half of
+//! a column, then within the block column by column: [`orthonormalize`]); the Rayleigh-Ritz
+//! pairs of `H = Q^T (A Q)` (grown a block at a time from the stored products) with the true
+//! residual `|| (A Q) y - theta Q y ||`, accepted below `tolerance * max(theta, FLOOR
+//! theta_max)` for each wanted pair; the true residuals are formed only when the Krylov
+//! relation's estimate of every one is within twice that ([`ritz`]).
 //!
 //! No Sturm count checks that no mode below the highest one found was missed (a second
 //! factorization, 36 ms on the paper's boom, more than the iteration): like the
