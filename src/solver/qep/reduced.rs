@@ -17,6 +17,9 @@ use faer::linalg::qr::no_pivoting::factor::{
 };
 use faer::{c64, Accum, Mat, MatRef, Par};
 
+/// Columns projected together in [`m_orthonormalize`].
+const ORTHONORMALIZE_BLOCK: usize = 8;
+
 /// A vector that keeps less than this fraction of its `M`-norm after the projections of the
 /// Gram-Schmidt passes is taken as dependent on the basis and dropped.
 const DEPENDENCE_TOLERANCE: f64 = 1e-8;
@@ -397,7 +400,11 @@ fn thin_r(mut a: Mat<f64>, par: Par) -> Mat<f64> {
 /// `M X` is formed once for all vectors (one blocked sparse product) and carried through the
 /// projections (`M (v - Q c) = M v - (M Q) c`), and the projections are dense products:
 /// vector by vector with a sparse product each and scalar dot loops, this took 0.72 s of the
-/// paper study's 14 s (sum of its 12 analyses, `examples/study_stages`). The carried `M v`
+/// paper study's 14 s (sum of its 12 analyses, `examples/study_stages`). Blocks of
+/// [`ORTHONORMALIZE_BLOCK`] columns are projected against the vectors accepted before them
+/// together (block classical Gram-Schmidt twice), then column by column within the block:
+/// one matrix-vector product per column against the whole basis read it from memory four
+/// times per column (0.28 s of the study's 11 s). The carried `M v`
 /// differs from a fresh product by round-off amplified at most by the dropped fraction (1e8):
 /// it serves only the orthogonalization; the reduced matrices are formed from fresh products
 /// of the final basis ([`ReducedBasis::from_vectors`]).
@@ -410,37 +417,72 @@ fn m_orthonormalize(m: &Csc, cols: Vec<Vec<f64>>, par: Par) -> Result<Mat<f64>, 
     let mut q = Mat::<f64>::zeros(n, x.ncols());
     let mut mq = Mat::<f64>::zeros(n, x.ncols());
     let mut k = 0;
-    for j in 0..x.ncols() {
-        // A cancel check per vector: the whole took 12.8 s at 30,888 DOFs and 224 vectors
+    let mut j0 = 0;
+    while j0 < x.ncols() {
+        // A cancel check per block: the whole took 12.8 s at 30,888 DOFs and 224 vectors
         // (before it was blocked).
         checkpoint()?;
-        let mut v = x.col(j).to_owned();
-        let mut mv = mx.col(j).to_owned();
-        let norm0 = (v.transpose() * &mv).max(0.0).sqrt();
-        if norm0 == 0.0 || !norm0.is_finite() {
-            continue;
-        }
-        let mut c = Mat::<f64>::zeros(k, 1);
+        let width = ORTHONORMALIZE_BLOCK.min(x.ncols() - j0);
+        // The block against the vectors accepted before it, twice, by matrix products.
+        let mut v = x.as_ref().subcols(j0, width).to_owned();
+        let mut mv = mx.as_ref().subcols(j0, width).to_owned();
+        let norm0: Vec<f64> = (0..width)
+            .map(|c| (v.col(c).transpose() * mv.col(c)).max(0.0).sqrt())
+            .collect();
+        let k0 = k;
+        let mut c = Mat::<f64>::zeros(k0, width);
         for _pass in 0..2 {
-            let (qk, mqk) = (q.as_ref().subcols(0, k), mq.as_ref().subcols(0, k));
+            let (qk, mqk) = (q.as_ref().subcols(0, k0), mq.as_ref().subcols(0, k0));
             matmul(
                 c.as_mut(),
                 Accum::Replace,
                 mqk.transpose(),
-                v.as_mat(),
+                v.as_ref(),
                 1.0,
                 Par::Seq,
             );
-            matmul(v.as_mat_mut(), Accum::Add, qk, c.as_ref(), -1.0, Par::Seq);
-            matmul(mv.as_mat_mut(), Accum::Add, mqk, c.as_ref(), -1.0, Par::Seq);
+            matmul(v.as_mut(), Accum::Add, qk, c.as_ref(), -1.0, Par::Seq);
+            matmul(mv.as_mut(), Accum::Add, mqk, c.as_ref(), -1.0, Par::Seq);
         }
-        let norm = (v.transpose() * &mv).max(0.0).sqrt();
-        if norm < DEPENDENCE_TOLERANCE * norm0 {
-            continue;
+        // Then each column against the block's vectors accepted before it, twice.
+        for col in 0..width {
+            if norm0[col] == 0.0 || !norm0[col].is_finite() {
+                continue;
+            }
+            let (mut vc, mut mvc) = (v.col(col).to_owned(), mv.col(col).to_owned());
+            let mut cc = Mat::<f64>::zeros(k - k0, 1);
+            for _pass in 0..2 {
+                let (qk, mqk) = (
+                    q.as_ref().subcols(k0, k - k0),
+                    mq.as_ref().subcols(k0, k - k0),
+                );
+                matmul(
+                    cc.as_mut(),
+                    Accum::Replace,
+                    mqk.transpose(),
+                    vc.as_mat(),
+                    1.0,
+                    Par::Seq,
+                );
+                matmul(vc.as_mat_mut(), Accum::Add, qk, cc.as_ref(), -1.0, Par::Seq);
+                matmul(
+                    mvc.as_mat_mut(),
+                    Accum::Add,
+                    mqk,
+                    cc.as_ref(),
+                    -1.0,
+                    Par::Seq,
+                );
+            }
+            let norm = (vc.transpose() * &mvc).max(0.0).sqrt();
+            if norm < DEPENDENCE_TOLERANCE * norm0[col] {
+                continue;
+            }
+            q.as_mut().col_mut(k).copy_from(&vc * (1.0 / norm));
+            mq.as_mut().col_mut(k).copy_from(&mvc * (1.0 / norm));
+            k += 1;
         }
-        q.as_mut().col_mut(k).copy_from(&v * (1.0 / norm));
-        mq.as_mut().col_mut(k).copy_from(&mv * (1.0 / norm));
-        k += 1;
+        j0 += width;
     }
     Ok(q.as_ref().subcols(0, k).to_owned())
 }
