@@ -67,9 +67,12 @@ pub fn stress_geometric(
             let (nv, nd) = kind.shape(*xi);
             let ny: Vec<f64> = nd.iter().map(|d| d / jac).collect();
             let sig: Vec<[f64; 6]> = (0..npts).map(|p| stress(e, g, y, p)).collect();
-            // S_kl[tau][s] = sum_p w_p sigma_kl(p) G_k(tau, p) G_l(s, p).
+            // S_kl[tau][s] = sum_p w_p sigma_kl(p) G_k(tau, p) G_l(s, p), for k <= l; the
+            // stress is symmetric, so S_lk = S_kl^T (below). All nine pairs by the loop were
+            // 4 % of the paper study's CPU (`perf`); the loop skips the operators' exact zeros,
+            // which a dense product would multiply (measured slower: docs/performance.md).
             for k in 0..3 {
-                for l in 0..3 {
+                for l in k..3 {
                     let blk = &mut sec[k * 3 + l];
                     blk.iter_mut().for_each(|v| *v = 0.0);
                     let mut any = false;
@@ -92,6 +95,17 @@ pub fn stress_geometric(
                             }
                             let row = &mut blk[tau * m..(tau + 1) * m];
                             row.iter_mut().zip(gl).for_each(|(r, b)| *r += a * b);
+                        }
+                    }
+                }
+            }
+            for k in 0..3 {
+                for l in 0..k {
+                    let (lower, upper) = sec.split_at_mut(k * 3 + l);
+                    let (source, target) = (&lower[l * 3 + k], &mut upper[0]);
+                    for tau in 0..m {
+                        for s in 0..m {
+                            target[tau * m + s] = source[s * m + tau];
                         }
                     }
                 }
