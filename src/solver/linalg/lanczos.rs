@@ -113,8 +113,8 @@ fn project_out_of_space(q: MatRef<'_, f64>, recent: usize, w: &mut Mat<f64>, par
 
 /// Orthonormalizes the columns of `w` against `q` and among themselves; a column in the span
 /// already is replaced by a fresh start column (`fresh` counts them), or zeroed when nothing
-/// independent is left (the space is all of `R^n`). `projected`: the first stage
-/// ([`project_out_of_space`]) was done already.
+/// independent is left (the space is all of `R^n`). The columns must already be projected
+/// out of `q` ([`project_out_of_space`]; nothing to do for the start block, `q` empty).
 ///
 /// Each column is projected again while a pass removes more than half of its norm
 /// (Kahan-Parlett's "twice is enough" taken literally fails here): the inverted pencil's
@@ -122,17 +122,8 @@ fn project_out_of_space(q: MatRef<'_, f64>, recent: usize, w: &mut Mat<f64>, par
 /// and one double pass then leaves rounding of the removed part, `1e-16 / 1e-9` of the
 /// normalized column, along the space; on a beam-like test spectrum that grew to a complete
 /// loss of orthogonality within four blocks (`linalg/pencil.rs`'s tests).
-fn orthonormalize(
-    q: MatRef<'_, f64>,
-    w: &mut Mat<f64>,
-    fresh: &mut usize,
-    projected: bool,
-    par: Par,
-) {
+fn orthonormalize(q: MatRef<'_, f64>, w: &mut Mat<f64>, fresh: &mut usize, par: Par) {
     let n = w.nrows();
-    if !projected {
-        project_out_of_space(q, 2 * BLOCK, w, par);
-    }
     // Within the block, column by column; back against the space only when a column loses
     // more than half of its norm to the block's earlier columns.
     for j in 0..w.ncols() {
@@ -192,7 +183,7 @@ pub fn largest_pairs<O: RealOperator>(
     let mut aq = Mat::<f64>::zeros(n, max_dim);
     let mut fresh = 0;
     let mut block = Mat::<f64>::from_fn(n, BLOCK, start_entry);
-    orthonormalize(q.as_ref().subcols(0, 0), &mut block, &mut fresh, false, par);
+    orthonormalize(q.as_ref().subcols(0, 0), &mut block, &mut fresh, par);
     let mut mem = MemBuffer::new(op.scratch(BLOCK));
     let mut h = Mat::<f64>::zeros(max_dim, max_dim);
     let mut dim = 0;
@@ -233,7 +224,7 @@ pub fn largest_pairs<O: RealOperator>(
         if !room {
             break;
         }
-        orthonormalize(q.as_ref().subcols(0, dim), &mut next, &mut fresh, true, par);
+        orthonormalize(q.as_ref().subcols(0, dim), &mut next, &mut fresh, par);
         block = next;
     }
     Err(dim)

@@ -181,7 +181,8 @@ const CLUSTER_TOLERANCE: f64 = 1e-3;
 const MAX_INVERSE_ITERATIONS: usize = 5;
 
 /// Unit eigenvectors of the symmetric tridiagonal `S` (zero diagonal, off-diagonal `e`) for
-/// its eigenvalues `mu` (ascending, computed to round-off), by inverse iteration: each from a
+/// the eigenvalues near `mu` (ascending; from `B^T B`, within `eps sigma_max^2 / sigma` of
+/// them, which is what a shift needs), by inverse iteration: each from a
 /// fixed pseudo-random start, solved with `S - mu I` until the residual `|S y - mu y|` is at
 /// round-off of `|S|_1` (at least twice, at most [`MAX_INVERSE_ITERATIONS`]), orthogonalized
 /// after each solve against the vectors of the same cluster ([`CLUSTER_TOLERANCE`]).
