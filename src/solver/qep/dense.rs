@@ -7,7 +7,10 @@
 //! positive definite `H` is real skew-symmetric: its eigenvalues `+-i sigma` come from a real
 //! reduction (`skew.rs`) with `sigma` exactly real, so every `lambda` is exactly imaginary. Plain QZ on the
 //! companion form gives spurious `Re(lambda)` of a few percent of `|lambda|` on these
-//! matrices (docs/theory.md section 6). Beyond divergence (`K` indefinite) `H` loses its
+//! matrices (docs/theory.md section 6). On the definite (inverted) path any factor of the
+//! congruent matrix serves in place of `Q Lambda^1/2`: its Cholesky factor `R` gives
+//! `H = [[0, R^T], [-R, -G']]`, orthogonally similar, without the eigen-decomposition
+//! ([`definite_pairs`]). Beyond divergence (`K` indefinite) `H` loses its
 //! symmetry and is solved by a general dense eigen-solver; its entries are then of size `w`,
 //! not `w^2`, so round-off in `Re(lambda)` is of order `eps * w_max` and is judged against
 //! [`STABILITY_TOLERANCE`].
@@ -101,7 +104,7 @@ pub fn solve_dense_qep_lowest(
     if let Ok(llt) = ks.llt(Side::Lower) {
         let l = llt.L().to_owned();
         // The lowest frequencies are the largest inverted ones.
-        let (inverted, _, smallest_inverted) = structured_pairs(l.as_ref(), m, g, count)?;
+        let (inverted, smallest_inverted) = definite_pairs(l.as_ref(), m, g, count)?;
         let mut modes: Vec<QepMode> = inverted
             .into_iter()
             .filter(|mode| mode.lambda.im > 0.0)
@@ -136,6 +139,56 @@ fn sort_by_frequency(modes: &mut [QepMode]) {
             .total_cmp(&b.lambda.im)
             .then(b.lambda.re.total_cmp(&a.lambda.re))
     });
+}
+
+/// The QEP `(x^2 A + x G + B) phi = 0` with `A = L L^T` and `B` both SPD, `G` skew: the
+/// `largest` pairs of largest `|x|` and the smallest `Im(x)` of all the pairs.
+///
+/// With `B' = L^-1 B L^-T = R R^T` (its Cholesky factor) and `psi = L^T phi`, the state
+/// `z = [R^T psi; x psi]` gives `H z = x z` with `H = [[0, R^T], [-R, -G']]`,
+/// `G' = L^-1 G L^-T`: real skew-symmetric for any factor of `B'`, so the eigen-decomposition
+/// `B' = Q Lambda Q^T` of [`structured_pairs`] (whose `Q Lambda^1/2` is another factor,
+/// `H` orthogonally similar) is not needed. It and its two products with `Q` were a third of
+/// each sweep point's solve (docs/performance.md, fifth session of issue 10). A `B'` whose
+/// Cholesky factorization fails in round-off (a condition number near `1 / eps`) goes the
+/// eigen-decomposition's way, whose floor on `Lambda` keeps it finite.
+fn definite_pairs(
+    l: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    g: MatRef<'_, f64>,
+    largest: usize,
+) -> Result<(Vec<QepMode>, Option<f64>), EigenError> {
+    let n = b.nrows();
+    let bs = symmetric_part(congruence(l, b, Par::Seq).as_ref());
+    let Ok(llt) = bs.llt(Side::Lower) else {
+        let (modes, _, smallest) = structured_pairs(l, b, g, largest)?;
+        return Ok((modes, smallest));
+    };
+    let r = llt.L();
+    let gp = skew_part(congruence(l, g, Par::Seq).as_ref());
+    // Only the strictly lower triangle of `H` is read: `-R` and `-G'` below the diagonal.
+    let h = Mat::<f64>::from_fn(2 * n, 2 * n, |row, col| match (row < n, col < n) {
+        (false, true) if col <= row - n => -r[(row - n, col)],
+        (false, false) if col < row => -gp[(row - n, col - n)],
+        _ => 0.0,
+    });
+    let (smallest, pairs) = largest_skew_pairs(&h, largest)?;
+    // Back to phi: psi = z2 / x, phi = L^-T psi (x = i sigma, sigma > 0 as B' is definite).
+    let modes = pairs
+        .into_iter()
+        .map(|(w, z)| {
+            let x = c64::new(0.0, w);
+            let mut phi: Vec<c64> = (0..n)
+                .map(|i| if w > 0.0 { z[n + i] / x } else { z[i] })
+                .collect();
+            lower_transpose_solve_complex(l, &mut phi);
+            QepMode {
+                lambda: x,
+                vector: phi,
+            }
+        })
+        .collect();
+    Ok((modes, Some(smallest)))
 }
 
 /// The QEP `(x^2 A + x G + B) phi = 0` with `A = L L^T` (SPD), `G` skew, `B` symmetric:
@@ -249,4 +302,86 @@ fn general_pairs(
             (lambda, z)
         })
         .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A gyroscopic QEP with a spread of stiffnesses: `K` SPD, `M` SPD (not diagonal),
+    /// `G` skew.
+    fn problem(n: usize) -> (Mat<f64>, Mat<f64>, Mat<f64>) {
+        let k = Mat::<f64>::from_fn(n, n, |i, j| {
+            if i == j {
+                10f64.powi(i as i32 % 5) * (1.0 + i as f64)
+            } else {
+                0.1 / (1.0 + (i + j) as f64)
+            }
+        });
+        let m = Mat::<f64>::from_fn(n, n, |i, j| {
+            if i == j {
+                2.0
+            } else {
+                0.3 / (1.0 + i.abs_diff(j) as f64)
+            }
+        });
+        let g = Mat::<f64>::from_fn(n, n, |i, j| {
+            ((i * 3 + j * 7) % 5) as f64 - ((j * 3 + i * 7) % 5) as f64
+        });
+        (k, m, g)
+    }
+
+    fn qep_residual(k: &Mat<f64>, g: &Mat<f64>, m: &Mat<f64>, mode: &QepMode) -> f64 {
+        let n = k.nrows();
+        let l = mode.lambda;
+        let (mut r, mut scale) = (0.0f64, 0.0f64);
+        for i in 0..n {
+            let mut s = c64::new(0.0, 0.0);
+            for j in 0..n {
+                s +=
+                    (l * l * m[(i, j)] + l * g[(i, j)] + c64::new(k[(i, j)], 0.0)) * mode.vector[j];
+            }
+            r = r.max(s.norm());
+            scale = scale.max(mode.vector[i].norm());
+        }
+        r / (scale * (k.norm_max() + l.norm() * g.norm_max() + l.norm() * l.norm() * m.norm_max()))
+    }
+
+    #[test]
+    fn the_factored_state_matrix_gives_the_eigen_decompositions_pairs() {
+        let n = 12;
+        let (k, m, g) = problem(n);
+        let l = k.llt(Side::Lower).expect("K is SPD").L().to_owned();
+        // Inverted: (mu^2 K + mu G + M) phi = 0, the path of `solve_dense_qep_lowest`.
+        let (factored, smallest) =
+            definite_pairs(l.as_ref(), m.as_ref(), g.as_ref(), n).expect("pairs");
+        let (reference, _, smallest_reference) =
+            structured_pairs(l.as_ref(), m.as_ref(), g.as_ref(), n).expect("pairs");
+        assert_eq!(factored.len(), n);
+        let (a, b) = (
+            smallest.expect("definite"),
+            smallest_reference.expect("definite"),
+        );
+        assert!((a - b).abs() <= 1e-12 * b, "{a} vs {b}");
+        for (f, r) in factored.iter().zip(&reference) {
+            assert_eq!(f.lambda.re, 0.0);
+            let (x, y) = (f.lambda.im, r.lambda.im);
+            assert!((x - y).abs() <= 1e-12 * y, "{x} vs {y}");
+            // An eigenvector of the inverted QEP (mu^2 K + mu G + M), whatever its phase.
+            let res = qep_residual(&m, &g, &k, f);
+            assert!(res < 1e-12, "residual {res:e}");
+        }
+        // And the public solve: the same lowest frequencies as the eigen-decomposition's way.
+        let (modes, _) =
+            solve_dense_qep_lowest(k.as_ref(), g.as_ref(), Some(m.as_ref()), 4).expect("modes");
+        for (mode, r) in modes.iter().zip(reference.iter()) {
+            let w = 1.0 / r.lambda.im;
+            assert!(
+                (mode.lambda.im - w).abs() <= 1e-12 * w,
+                "{} vs {w}",
+                mode.lambda.im
+            );
+            assert!(qep_residual(&k, &g, &m, mode) < 1e-12);
+        }
+    }
 }
