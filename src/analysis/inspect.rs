@@ -140,8 +140,8 @@ pub fn tracking_check(
 ) -> Result<TrackingCheck, RunError> {
     crate::solver::cancel::scope(&settings.cancel, || {
         let plan = Plan::new(req, settings);
-        let model = build_model(&plan)?;
-        let sys = spinning_system(&plan, &model)?;
+        let (model, _) = build_model(&plan, None)?;
+        let sys = spinning_system(&plan, &model.model)?;
         let mut basis = reduced_basis(&plan, &sys)?;
         let sw = sweep(&plan, &sys, &mut basis, &mut |_| Control::Continue)?;
         let t = &sw.tracking;

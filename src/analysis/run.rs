@@ -1,7 +1,8 @@
 //! The driver: a validated request through the solver in named stages, each a short function
 //! with a typed result:
 //!
-//! `Plan` (the request in solver terms) -> [`build_model`] (`BeamModel`) ->
+//! `Plan` (the request in solver terms) -> [`build_model`] (`BeamModel`, a study's shared one
+//! when the run has a `RestShare`) ->
 //! [`spinning_system`] (`SpinningSystem`, with the prestress) -> [`reduced_basis`] (`Basis`) ->
 //! [`sweep`] (`Sweep`: points, branches, classes) -> [`critical_speeds`] (`Critical`) ->
 //! centrifugal statics -> the error estimate (`super::accuracy`, coarser models) ->
@@ -27,8 +28,9 @@ use crate::solver::post::sensitivity::{ReducedSpinParts, SpinSensitivity};
 use crate::solver::qep::dense::Verdict;
 use crate::solver::{
     centrifugal_statics, BeamModel, Cancel, EigenError, ModeClass, ModelError, ReducedBasis,
-    SpinningSystem,
+    RestShare, SharedModel, SpinningSystem,
 };
+use std::sync::Arc;
 use std::time::Instant;
 
 /// `boomcuf <version>`; part of the identity of a result.
@@ -74,7 +76,7 @@ pub enum Control {
 }
 
 /// How the run may use the machine, and when it must stop.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct RunSettings {
     /// Threads for the linear algebra of this run (1: single-threaded). Do not combine
     /// several multi-threaded runs on one machine (docs/theory.md section 6).
@@ -82,6 +84,26 @@ pub struct RunSettings {
     /// Polled between the solver's steps (`solver::cancel`): answering true stops the run
     /// within one step with [`RunError::Cancelled`].
     pub cancel: Cancel,
+    /// Rest-state quantities shared with the other runs of a study (`solver::RestShare`:
+    /// the factor of `K_e`, the modes at rest, the coarser restrictions of `K_e` and `M`),
+    /// for runs whose boom and tip body are the same. Every run of one share must have the
+    /// same `threads`. The service's jobs run without one (its memory limit counts one factor
+    /// per job, `cost.rs`); the in-process studies (`trade::run_study`, the paper study)
+    /// use one.
+    pub rest: Option<Arc<RestShare>>,
+}
+
+impl PartialEq for RunSettings {
+    /// Equal threads and cancel, and the same share (or none).
+    fn eq(&self, other: &RunSettings) -> bool {
+        self.threads == other.threads
+            && self.cancel == other.cancel
+            && match (&self.rest, &other.rest) {
+                (None, None) => true,
+                (Some(a), Some(b)) => Arc::ptr_eq(a, b),
+                _ => false,
+            }
+    }
 }
 
 impl Default for RunSettings {
@@ -89,6 +111,7 @@ impl Default for RunSettings {
         RunSettings {
             threads: 1,
             cancel: Cancel::never(),
+            rest: None,
         }
     }
 }
@@ -178,9 +201,13 @@ fn run_stages(
     // (the prescribed-spin model); the coupled satellite is its own stage at the end.
     let primary = super::satellite::primary_request(req)?;
     let plan = Plan::new(&primary, settings);
-    let model = build_model(&plan)?;
+    let (shared_model, built_here) = build_model(&plan, settings.rest.as_deref())?;
+    let model = &shared_model.model;
     let t_basis = Instant::now();
-    let mut sys = spinning_system(&plan, &model)?;
+    let mut sys = spinning_system_on(&plan, &shared_model)?;
+    if let Some(share) = &settings.rest {
+        sys.share_rest(share);
+    }
     let mut basis = reduced_basis(&plan, &sys)?;
     let basis_seconds = t_basis.elapsed().as_secs_f64() - sys.prestress_seconds;
     // The static response solves with the reduced basis' factor of `K_e`, which the sweep's
@@ -206,9 +233,11 @@ fn run_stages(
     };
     let shapes = mode_shapes(&plan, &sys, &basis, &sweep)?;
     let satellite = super::satellite::run_satellite(req, settings, &basis.rb.anchors_rad_s)?;
+    // A model taken from the study's share cost this run nothing.
+    let built = if built_here { 1.0 } else { 0.0 };
     let timings = Timings {
-        section_integrals: model.timings.section_seconds,
-        assembly: model.timings.assembly_seconds,
+        section_integrals: built * model.timings.section_seconds,
+        assembly: built * model.timings.assembly_seconds,
         reduced_basis: basis_seconds,
         classification: sweep.classification_seconds,
         prestress: sys.prestress_seconds,
@@ -237,8 +266,17 @@ fn run_stages(
 }
 
 /// Stage 1: the discrete, clamped, non-rotating boom.
-pub(crate) fn build_model(plan: &Plan<'_>) -> Result<BeamModel, RunError> {
-    Ok(BeamModel::build(&plan.spec)?)
+pub(crate) fn build_model(
+    plan: &Plan<'_>,
+    share: Option<&RestShare>,
+) -> Result<(Arc<SharedModel>, bool), RunError> {
+    Ok(match share {
+        Some(share) => share.model(&plan.spec)?,
+        None => (
+            Arc::new(SharedModel::own(BeamModel::build(&plan.spec)?)),
+            true,
+        ),
+    })
 }
 
 /// Stage 2: `K_e`, `M`, `K_2` and `G_1` with the tip body and the prestress.
@@ -249,6 +287,19 @@ pub(crate) fn spinning_system<'m>(
     Ok(SpinningSystem::assemble(
         model,
         &plan.spin_setup(model.boom_mass_kg()),
+        plan.eigen.par,
+    )?)
+}
+
+/// [`spinning_system`] on a model that may be a study's (its factor of `K_e` then serves the
+/// consistent prestress of every run on it).
+fn spinning_system_on<'m>(
+    plan: &Plan<'_>,
+    shared: &'m SharedModel,
+) -> Result<SpinningSystem<'m>, RunError> {
+    Ok(SpinningSystem::assemble_shared(
+        shared,
+        &plan.spin_setup(shared.model.boom_mass_kg()),
         plan.eigen.par,
     )?)
 }
@@ -568,8 +619,8 @@ pub fn mode_shapes_at(
     crate::solver::cancel::scope(&settings.cancel, || {
         let primary = super::satellite::primary_request(req)?;
         let plan = Plan::new(&primary, settings).at_rates(vec![spin_rad_s]);
-        let model = build_model(&plan)?;
-        let sys = spinning_system(&plan, &model)?;
+        let (model, _) = build_model(&plan, None)?;
+        let sys = spinning_system(&plan, &model.model)?;
         let mut basis = reduced_basis(&plan, &sys)?;
         let sweep = sweep(&plan, &sys, &mut basis, &mut |_| Control::Continue)?;
         shapes::shape_set(&plan, &sys, &basis.rb, &sweep, 0, output)
@@ -633,8 +684,8 @@ mod tests {
         r.model.coriolis = false;
         let a = run(&r).expect("run");
         let plan = Plan::new(&r, &RunSettings::default());
-        let model = build_model(&plan).expect("model");
-        let sys = spinning_system(&plan, &model).expect("system");
+        let (model, _) = build_model(&plan, None).expect("model");
+        let sys = spinning_system(&plan, &model.model).expect("system");
         let modes = sys
             .undamped_modes(20.0, &EigenOptions::default().with_modes(3))
             .expect("modes");
@@ -643,5 +694,38 @@ mod tests {
             let g = a.spin_points[10].modes[k].frequency_hz;
             assert!((f - g).abs() < 1e-8 * f, "mode {k}: {f} vs {g}");
         }
+    }
+
+    #[test]
+    fn a_rest_share_gives_every_run_the_unshared_answer_bit_for_bit() {
+        use crate::analysis::request::{EigenSolverChoice, TipLoadInput};
+        let share = Arc::new(RestShare::new(4));
+        let shared = RunSettings {
+            rest: Some(share.clone()),
+            ..RunSettings::default()
+        };
+        // (tip-mass ratio, base-radius ratio): the first two share `K_e` and `M`.
+        for (omega, delta) in [(1.0, 0.0), (1.0, 2.0), (5.0, 0.0), (1.0, 3.0)] {
+            let mut r = small();
+            // The modes at rest by Lanczos (the path whose modes the share holds).
+            r.model.eigen_solver = EigenSolverChoice::Sparse;
+            r.tip_load = Some(TipLoadInput {
+                mass_ratio: Some(omega),
+                ..TipLoadInput::default()
+            });
+            r.hub.base_radius_ratio = Some(delta);
+            let alone = run(&r).expect("run");
+            let with = run_with(&r, &shared, &mut |_| Control::Continue).expect("run");
+            let json = |a: &AnalysisResult| {
+                serde_json::to_string(&(&a.spin_points, &a.critical_speeds)).expect("json")
+            };
+            assert!(
+                json(&alone) == json(&with),
+                "omega {omega}, delta {delta}: the shared run differs"
+            );
+            assert!(with.spin_points[0].modes[0].error_estimate.is_some());
+        }
+        assert_eq!(share.len(), 2, "one entry per tip mass");
+        assert_eq!(share.models(), 1, "one model for every run");
     }
 }

@@ -40,5 +40,5 @@ pub use qep::{
 };
 pub use spinning::{
     analytic_geometric, analytic_stress_geometric, centrifugal_statics, CentrifugalStatics, Hub,
-    Prestress, SpinSetup, SpinStiffnessPart, SpinningSystem, TipBody,
+    Prestress, RestShare, SharedModel, SpinSetup, SpinStiffnessPart, SpinningSystem, TipBody,
 };

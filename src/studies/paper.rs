@@ -7,8 +7,12 @@
 
 use crate::analysis::inspect::{model_spec, reduced_system};
 use crate::analysis::request::{PrestressModel, SpinInput, TipLoadInput, TipSizeInput};
-use crate::analysis::{paper_preset, run, AnalysisRequest, AnalysisResult, RunError, RunSettings};
-use crate::solver::{full_order_qep, BeamModel};
+use crate::analysis::{
+    paper_preset, run, run_with, AnalysisRequest, AnalysisResult, Control, RunError, RunSettings,
+};
+use crate::solver::{full_order_qep, BeamModel, RestShare};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
 use std::time::Instant;
 
 /// The paper's tip-mass ratios `omega = m_t / m_B`.
@@ -159,28 +163,39 @@ impl PaperStudy {
 fn run_on_workers(pairs: &[(f64, f64)], workers: usize) -> Result<Vec<Config>, RunError> {
     let mut results: Vec<Option<Result<Config, RunError>>> =
         (0..pairs.len()).map(|_| None).collect();
+    // The configurations of one tip mass share `K_e` and `M` (the base radius changes the
+    // prestress only): their factor of `K_e`, modes at rest and coarser restrictions are made
+    // once (`RunSettings::rest`). Handed out base radius first, so that the workers' first
+    // analyses are of different tip masses (none waits for another's entry).
+    let settings = RunSettings {
+        rest: Some(Arc::new(RestShare::new(OMEGAS.len()))),
+        ..RunSettings::default()
+    };
+    let mut order: Vec<usize> = (0..pairs.len()).collect();
+    order.sort_by(|&a, &b| pairs[a].1.total_cmp(&pairs[b].1));
+    let next = AtomicUsize::new(0);
     std::thread::scope(|scope| {
         let handles: Vec<_> = (0..workers)
-            .map(|w| {
-                scope.spawn(move || {
-                    (w..pairs.len())
-                        .step_by(workers)
-                        .map(|i| {
-                            let t = Instant::now();
-                            let (omega, delta) = pairs[i];
-                            let result = run(&request(omega, delta, POINTS));
-                            let seconds = t.elapsed().as_secs_f64();
-                            (
-                                i,
-                                result.map(|result| Config {
-                                    omega,
-                                    delta,
-                                    result,
-                                    seconds,
-                                }),
-                            )
-                        })
-                        .collect::<Vec<_>>()
+            .map(|_| {
+                scope.spawn(|| {
+                    let mut done = Vec::new();
+                    while let Some(&i) = order.get(next.fetch_add(1, Ordering::SeqCst)) {
+                        let t = Instant::now();
+                        let (omega, delta) = pairs[i];
+                        let req = request(omega, delta, POINTS);
+                        let result = run_with(&req, &settings, &mut |_| Control::Continue);
+                        let seconds = t.elapsed().as_secs_f64();
+                        done.push((
+                            i,
+                            result.map(|result| Config {
+                                omega,
+                                delta,
+                                result,
+                                seconds,
+                            }),
+                        ));
+                    }
+                    done
                 })
             })
             .collect();

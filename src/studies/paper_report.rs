@@ -325,7 +325,9 @@ impl PaperStudy {
         let _ = writeln!(out, "|---|---|");
         let _ = writeln!(
             out,
-            "| full study, 12 configurations x {POINTS} spin rates, {} worker threads | {:.2} s |",
+            "| full study, 12 configurations x {POINTS} spin rates, {} worker threads (the \
+             four base radii of a tip mass sharing its rest state, `RunSettings::rest`) | \
+             {:.2} s |",
             self.workers, self.study_seconds
         );
         let _ = writeln!(

@@ -7,6 +7,7 @@ use super::expand::StudyPoint;
 use super::spec::StudyRequest;
 use super::table::{row_outputs, StudyRow, StudyTable};
 use crate::analysis::{run_with, AnalysisResult, Control, RunSettings};
+use crate::solver::RestShare;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
@@ -58,8 +59,13 @@ pub fn run_study(
         f(&mut c);
         on_progress(*c);
     };
+    // Points with the same boom and tip body (a study over the hub radius, the spin range or
+    // the prestress model) make the factor of `K_e`, the modes at rest and the coarser
+    // restrictions once (`solver::RestShare`); one entry per worker and one more, so that a
+    // worker's entry outlives its neighbour's next boom.
     let settings = Arc::new(RunSettings {
         threads: 1,
+        rest: Some(Arc::new(RestShare::new(workers.max(1) + 1))),
         ..RunSettings::default()
     });
     std::thread::scope(|s| {

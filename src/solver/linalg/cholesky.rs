@@ -134,6 +134,11 @@ impl SparseCholesky {
         self.n
     }
 
+    /// Bytes of the factor's numeric values (the symbolic structure, shared, aside).
+    pub(crate) fn value_bytes(&self) -> usize {
+        self.values.len() * std::mem::size_of::<f64>()
+    }
+
     fn supernodal(&self) -> SupernodalLltRef<'_, usize, f64> {
         match self.symbolic.raw() {
             SymbolicCholeskyRaw::Supernodal(s) => SupernodalLltRef::new(s, &self.values),

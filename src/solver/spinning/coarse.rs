@@ -29,6 +29,7 @@ use crate::solver::linalg::sparse::{
 };
 use faer::sparse::{SymbolicSparseColMat, Triplet};
 use faer::{Mat, MatRef, Par, Side};
+use std::sync::Arc;
 
 /// Interpolation weights below this are the round-off of a shape function at another node
 /// (exactly 0 in exact arithmetic; measured at most 4e-16 on B4): dropped from `P`.
@@ -57,14 +58,34 @@ const MAX_SHIFT_STEPS: i32 = 30;
 pub struct CoarseSystem {
     /// What was coarsened.
     pub coarsening: Coarsening,
-    stiffness: Csc,
-    mass: Csc,
+    /// The parts that depend on `K_e` and `M` only (shared between the systems of a
+    /// `RestShare` entry).
+    rest: Arc<CoarseRest>,
     k2: Csc,
+}
+
+/// The coarser model's parts made from the model, `K_e` and `M` alone.
+pub(crate) struct CoarseRest {
+    coarsening: Coarsening,
+    rows: Prolongation,
+    p: Csc,
     /// `P^T` (coarser DOFs x system DOFs).
     pt: Csc,
+    stiffness: Csc,
+    mass: Csc,
     /// The symbolic factorization of `K_e`'s pattern, for `K(Omega) - sigma M` at every check
     /// spin rate and shift.
     pattern: CholeskyPattern,
+}
+
+impl CoarseRest {
+    /// Bytes of its four sparse matrices.
+    pub(crate) fn bytes(&self) -> usize {
+        [&self.p, &self.pt, &self.stiffness, &self.mass]
+            .into_iter()
+            .map(super::rest::matrix_bytes)
+            .sum()
+    }
 }
 
 impl CoarseSystem {
@@ -74,8 +95,11 @@ impl CoarseSystem {
         if order < 2 {
             return Ok(None);
         }
-        let rows = order_prolongation(sys, order * (order + 1) / 2);
-        Self::restrict(sys, Coarsening::Order { order: order - 1 }, &rows).map(Some)
+        let coarsening = Coarsening::Order { order: order - 1 };
+        Self::restrict(sys, coarsening, || {
+            order_prolongation(sys, order * (order + 1) / 2)
+        })
+        .map(Some)
     }
 
     /// The system on half its elements (none on one element).
@@ -84,17 +108,16 @@ impl CoarseSystem {
         if elements < 2 {
             return Ok(None);
         }
-        let rows = mesh_prolongation(sys);
         let coarsening = Coarsening::Mesh {
             elements: elements.div_ceil(2),
         };
-        Self::restrict(sys, coarsening, &rows).map(Some)
+        Self::restrict(sys, coarsening, || mesh_prolongation(sys)).map(Some)
     }
 
     /// Number of DOFs of the coarser model.
     #[cfg(test)]
     pub fn dim(&self) -> usize {
-        self.stiffness.nrows()
+        self.rest.stiffness.nrows()
     }
 
     /// Lowest undamped modes at one spin rate, as [`SpinningSystem::undamped_modes`].
@@ -104,7 +127,13 @@ impl CoarseSystem {
         spin_rad_s: f64,
         opts: &crate::solver::linalg::pencil::EigenOptions,
     ) -> Result<crate::solver::linalg::pencil::Modes, EigenError> {
-        super::system::undamped_modes_of(&self.stiffness, &self.k2, &self.mass, spin_rad_s, opts)
+        super::system::undamped_modes_of(
+            &self.rest.stiffness,
+            &self.k2,
+            &self.rest.mass,
+            spin_rad_s,
+            opts,
+        )
     }
 
     /// Upper bounds of the coarser model's lowest undamped `w^2` at one spin rate, one per
@@ -123,16 +152,17 @@ impl CoarseSystem {
     ) -> Result<Vec<f64>, EigenError> {
         crate::solver::cancel::checkpoint()?;
         let omega2 = spin_rad_s * spin_rad_s;
-        let k = combine(&self.stiffness, &[(omega2, &self.k2)])?;
-        let rhs = sparse_times(&self.pt, mass_modes, par);
+        let rest = &*self.rest;
+        let k = combine(&rest.stiffness, &[(omega2, &self.k2)])?;
+        let rhs = sparse_times(&rest.pt, mass_modes, par);
         let mut shift = 0.0;
-        let mut factor = SparseCholesky::on_pattern(&self.pattern, &k, par);
+        let mut factor = SparseCholesky::on_pattern(&rest.pattern, &k, par);
         let mut step = 0;
         while factor.is_err() && omega2 > 0.0 && step <= MAX_SHIFT_STEPS {
             shift = -(4f64.powi(step)) * omega2;
             factor = SparseCholesky::on_pattern(
-                &self.pattern,
-                &combine(&k, &[(-shift, &self.mass)])?,
+                &rest.pattern,
+                &combine(&k, &[(-shift, &rest.mass)])?,
                 par,
             );
             step += 1;
@@ -141,7 +171,7 @@ impl CoarseSystem {
         crate::solver::cancel::checkpoint()?;
         // `(K - sigma M) X = rhs`, so `X^T K X = X^T rhs + sigma X^T M X`: no product with
         // the coarser `K`.
-        let mx = sparse_times(&self.mass, x.as_ref(), par);
+        let mx = sparse_times(&rest.mass, x.as_ref(), par);
         let xm = symmetric_part(dense_transpose_times(x.as_ref(), mx.as_ref(), par).as_ref());
         let xr = dense_transpose_times(x.as_ref(), rhs.as_ref(), par);
         let xk = symmetric_part(
@@ -153,31 +183,50 @@ impl CoarseSystem {
         dense_pencil_values(&xk, &xm)
     }
 
+    /// The restrictions of `K_e` and `M` (from the system's rest entry when it has one) and
+    /// of `K_2`.
     fn restrict(
         sys: &SpinningSystem<'_>,
         coarsening: Coarsening,
-        rows: &Prolongation,
+        prolongation: impl FnOnce() -> Prolongation,
     ) -> Result<Self, EigenError> {
-        let (p, pt) = rows.matrices()?;
-        let galerkin = |a: &Csc| -> Result<Csc, EigenError> {
-            crate::solver::cancel::checkpoint()?;
-            Ok(match &rows.selection {
-                Some(map) => select(a, map, rows.cols),
-                None => galerkin_product(a, &rows.rows, &p),
+        let make = || -> Result<CoarseRest, EigenError> {
+            let rows = prolongation();
+            let (p, pt) = rows.matrices()?;
+            // The patterns nest as the system's do (`K_2`'s and `M`'s inside `K_e`'s): a
+            // product's pattern depends only on its factors' patterns.
+            let stiffness = galerkin(&rows, &p, &sys.stiffness)?;
+            let mass = galerkin(&rows, &p, &sys.mass)?;
+            Ok(CoarseRest {
+                coarsening,
+                pattern: CholeskyPattern::new(&stiffness)?,
+                stiffness,
+                mass,
+                rows,
+                p,
+                pt,
             })
         };
-        // The patterns nest as the system's do (`K_2`'s and `M`'s inside `K_e`'s): a
-        // product's pattern depends only on its factors' patterns.
-        let stiffness = galerkin(&sys.stiffness)?;
+        let rest = match sys.rest_entry() {
+            Some(entry) => entry.coarse(|c| c.coarsening == coarsening, make)?,
+            None => Arc::new(make()?),
+        };
+        let k2 = galerkin(&rest.rows, &rest.p, &sys.k2)?;
         Ok(CoarseSystem {
             coarsening,
-            pattern: CholeskyPattern::new(&stiffness)?,
-            stiffness,
-            mass: galerkin(&sys.mass)?,
-            k2: galerkin(&sys.k2)?,
-            pt,
+            rest,
+            k2,
         })
     }
+}
+
+/// `P^T A P` (a selection when `P` is one), after a cancel check.
+fn galerkin(rows: &Prolongation, p: &Csc, a: &Csc) -> Result<Csc, EigenError> {
+    crate::solver::cancel::checkpoint()?;
+    Ok(match &rows.selection {
+        Some(map) => select(a, map, rows.cols),
+        None => galerkin_product(a, &rows.rows, p),
+    })
 }
 
 /// The rows and columns of `a` kept by a selection (`map[i]`: the new index of `i`, in

@@ -8,11 +8,13 @@
 pub(crate) mod coarse;
 pub(crate) mod condense;
 pub(crate) mod prestress;
+pub(crate) mod rest;
 pub(crate) mod rigid_body;
 pub(crate) mod statics;
 pub(crate) mod system;
 
 pub use prestress::{analytic_geometric, analytic_stress_geometric};
+pub use rest::{RestShare, SharedModel};
 pub use rigid_body::TipBody;
 pub use statics::{centrifugal_statics, CentrifugalStatics};
 pub use system::{Hub, Prestress, SpinSetup, SpinStiffnessPart, SpinningSystem};

@@ -305,11 +305,14 @@ pub fn stress_of_displacement(
 /// section: the rigid fitting's Poisson boundary layer is about `sqrt(r h) ~ 1 mm` long, far
 /// below the element length, and smeared over a 6 cm element it adds a spurious,
 /// mesh-dependent torsional stiffness (docs/paper-reproduction.md, "consistent prestress").
+///
+/// `factor` is the Cholesky factor of `model.stiffness` (made here when `None`).
 pub fn add_consistent_geometric(
     model: &BeamModel,
     axis: &Vector3<f64>,
     r0: f64,
     body_load: Option<&Vector6<f64>>,
+    factor: Option<&SparseCholesky>,
     par: Par,
     k2: &mut [f64],
 ) -> Result<(), EigenError> {
@@ -318,7 +321,15 @@ pub fn add_consistent_geometric(
         add_tip_traction(model, fm, &mut load);
     }
     checkpoint()?;
-    let static_q = SparseCholesky::new(&model.stiffness, par)?.solve(&load);
+    let own;
+    let factor = match factor {
+        Some(f) => f,
+        None => {
+            own = SparseCholesky::new(&model.stiffness, par)?;
+            &own
+        }
+    };
+    let static_q = factor.solve(&load);
     checkpoint()?;
     let stress = stress_of_displacement(model, &static_q)?;
     let geo = stress_geometric(model, &|e, g, _, p| stress[e][g][p])?;

@@ -14,6 +14,7 @@ use super::condense::TipCondensation;
 use super::prestress::{
     add_analytic_geometric, add_consistent_geometric, add_rigid_section_geometric,
 };
+use super::rest::{RestEntry, RestShare, SharedModel};
 use super::rigid_body::{perpendicular_projector, TipBody};
 use crate::solver::discretization::element::AxialIntegrals;
 use crate::solver::discretization::model::BeamModel;
@@ -25,6 +26,7 @@ use crate::solver::linalg::sparse::{combine, Csc, PatternMismatch};
 use faer::sparse::Triplet;
 use faer::Par;
 use nalgebra::{Matrix6, Vector3, Vector6};
+use std::sync::Arc;
 use std::time::Instant;
 
 /// Where the boom sits on the hub and how the hub spins.
@@ -128,7 +130,9 @@ pub struct SpinningSystem<'a> {
     /// `K_2`'s parts, for the sensitivity of each mode to them (`post/sensitivity.rs`).
     pub(crate) k2_parts: SpinStiffnessParts,
     /// The Cholesky factor of `K_e`, made on first use ([`SpinningSystem::stiffness_factor`]).
-    stiffness_factor: std::sync::OnceLock<SparseCholesky>,
+    stiffness_factor: std::sync::OnceLock<Arc<SparseCholesky>>,
+    /// The entry of a [`RestShare`] this system takes its rest-state quantities from.
+    rest: Option<Arc<RestEntry>>,
     /// The symbolic factorization of `K_e`'s pattern, made on first use
     /// ([`SpinningSystem::cholesky_pattern`]).
     cholesky_pattern: std::sync::OnceLock<CholeskyPattern>,
@@ -203,6 +207,25 @@ impl<'a> SpinningSystem<'a> {
         setup: &SpinSetup,
         par: Par,
     ) -> Result<SpinningSystem<'a>, EigenError> {
+        Self::assemble_with(model, None, setup, par)
+    }
+
+    /// [`SpinningSystem::assemble`] on a shared model, whose factor of `K_e` the consistent
+    /// prestress' static solve takes (`rest.rs`).
+    pub fn assemble_shared(
+        shared: &'a SharedModel,
+        setup: &SpinSetup,
+        par: Par,
+    ) -> Result<SpinningSystem<'a>, EigenError> {
+        Self::assemble_with(&shared.model, Some(shared), setup, par)
+    }
+
+    fn assemble_with(
+        model: &'a BeamModel,
+        shared: Option<&SharedModel>,
+        setup: &SpinSetup,
+        par: Par,
+    ) -> Result<SpinningSystem<'a>, EigenError> {
         let axis = setup.hub.unit_axis();
         let r0 = setup.hub.base_radius_m;
         let tip_radius = r0 + model.spec.length_m;
@@ -225,11 +248,13 @@ impl<'a> SpinningSystem<'a> {
                     add_rigid_section_geometric(model, &axis, r0, fm, par, &mut prestress)?;
             }
             (Prestress::Consistent | Prestress::ConsistentRigidSection, _) => {
+                let factor = shared.map(|s| s.stiffness_factor(par)).transpose()?;
                 add_consistent_geometric(
                     model,
                     &axis,
                     r0,
                     body_load.as_ref(),
+                    factor.as_deref(),
                     par,
                     &mut prestress,
                 )?;
@@ -280,6 +305,7 @@ impl<'a> SpinningSystem<'a> {
             k2_parts,
             stiffness_factor: std::sync::OnceLock::new(),
             cholesky_pattern: std::sync::OnceLock::new(),
+            rest: None,
         })
     }
 
@@ -295,8 +321,24 @@ impl<'a> SpinningSystem<'a> {
         if let Some(f) = self.stiffness_factor.get() {
             return Ok(f);
         }
-        let factor = SparseCholesky::on_pattern(self.cholesky_pattern()?, &self.stiffness, par)?;
+        let make = || SparseCholesky::on_pattern(self.cholesky_pattern()?, &self.stiffness, par);
+        let factor = match &self.rest {
+            Some(entry) => entry.factor(make)?,
+            None => Arc::new(make()?),
+        };
         Ok(self.stiffness_factor.get_or_init(|| factor))
+    }
+
+    /// Takes the factor of `K_e`, its pattern, the modes at rest and the coarser models'
+    /// restrictions of `K_e` and `M` from `share` (made there by the first system that needs
+    /// them: `rest.rs`); nothing is computed now beyond finding the entry.
+    pub fn share_rest(&mut self, share: &RestShare) {
+        self.rest = Some(share.entry(self));
+    }
+
+    /// The rest entry of [`SpinningSystem::share_rest`].
+    pub(crate) fn rest_entry(&self) -> Option<&RestEntry> {
+        self.rest.as_deref()
     }
 
     /// The symbolic factorization of `K_e`'s pattern, made once per system: every matrix
@@ -308,7 +350,10 @@ impl<'a> SpinningSystem<'a> {
         if let Some(p) = self.cholesky_pattern.get() {
             return Ok(p);
         }
-        let pattern = CholeskyPattern::new(&self.stiffness)?;
+        let pattern = match &self.rest {
+            Some(entry) => entry.pattern()?,
+            None => CholeskyPattern::new(&self.stiffness)?,
+        };
         Ok(self.cholesky_pattern.get_or_init(|| pattern))
     }
 
@@ -338,8 +383,14 @@ impl<'a> SpinningSystem<'a> {
         // analysis, 0.24 s of the paper study's 14 s summed over its 12 analyses).
         let sparse = opts.method_for(self.dim()) == EigenMethod::SparseShiftInvertLanczos;
         if spin_rad_s == 0.0 && opts.shift == 0.0 && sparse {
-            let chol = self.stiffness_factor(opts.par)?;
-            return lowest_modes_factored(&self.stiffness, &self.mass, chol, opts);
+            let make = || {
+                let chol = self.stiffness_factor(opts.par)?;
+                lowest_modes_factored(&self.stiffness, &self.mass, chol, opts)
+            };
+            return match &self.rest {
+                Some(entry) => entry.modes_at_rest(opts, make),
+                None => make(),
+            };
         }
         undamped_modes_of(&self.stiffness, &self.k2, &self.mass, spin_rad_s, opts)
     }
