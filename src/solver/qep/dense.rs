@@ -173,22 +173,31 @@ fn definite_pairs(
         _ => 0.0,
     });
     let (smallest, pairs) = largest_skew_pairs(&h, largest)?;
-    // Back to phi: psi = z2 / x, phi = L^-T psi (x = i sigma, sigma > 0 as B' is definite).
     let modes = pairs
         .into_iter()
-        .map(|(w, z)| {
-            let x = c64::new(0.0, w);
-            let mut phi: Vec<c64> = (0..n)
-                .map(|i| if w > 0.0 { z[n + i] / x } else { z[i] })
-                .collect();
-            lower_transpose_solve_complex(l, &mut phi);
-            QepMode {
-                lambda: x,
-                vector: phi,
-            }
-        })
+        .map(|(w, z)| back_to_phi(l, None, c64::new(0.0, w), &z))
         .collect();
     Ok((modes, Some(smallest)))
+}
+
+/// The mode of state `z` (order `2n`) and eigenvalue `x`: `psi = z_2 / x` (`z_1` at `x = 0`),
+/// rotated by `Q` when the state is in `Q`'s coordinates, then `phi = L^-T psi`.
+fn back_to_phi(l: MatRef<'_, f64>, q: Option<&Mat<f64>>, x: c64, z: &[c64]) -> QepMode {
+    let n = z.len() / 2;
+    let psi: Vec<c64> = (0..n)
+        .map(|i| if x.norm() > 0.0 { z[n + i] / x } else { z[i] })
+        .collect();
+    let mut phi = match q {
+        Some(q) => (0..n)
+            .map(|r| (0..n).fold(c64::new(0.0, 0.0), |acc, c| acc + psi[c] * q[(r, c)]))
+            .collect(),
+        None => psi,
+    };
+    lower_transpose_solve_complex(l, &mut phi);
+    QepMode {
+        lambda: x,
+        vector: phi,
+    }
 }
 
 /// The QEP `(x^2 A + x G + B) phi = 0` with `A = L L^T` (SPD), `G` skew, `B` symmetric:
@@ -244,19 +253,7 @@ fn structured_pairs(
     // Back to phi: psi = z2 / x (rotated), phi = L^-T Q psi.
     let modes = pairs
         .into_iter()
-        .map(|(x, z)| {
-            let psi: Vec<c64> = (0..n)
-                .map(|i| if x.norm() > 0.0 { z[n + i] / x } else { z[i] })
-                .collect();
-            let mut phi: Vec<c64> = (0..n)
-                .map(|r| (0..n).fold(c64::new(0.0, 0.0), |acc, c| acc + psi[c] * q[(r, c)]))
-                .collect();
-            lower_transpose_solve_complex(l, &mut phi);
-            QepMode {
-                lambda: x,
-                vector: phi,
-            }
-        })
+        .map(|(x, z)| back_to_phi(l, Some(&q), x, &z))
         .collect();
     Ok((modes, tol, smallest))
 }
