@@ -15,7 +15,7 @@ use faer::linalg::matmul::matmul;
 use faer::linalg::qr::no_pivoting::factor::{
     qr_in_place, qr_in_place_scratch, recommended_block_size,
 };
-use faer::{c64, Accum, Mat, MatRef, Par};
+use faer::{c64, Accum, Mat, MatMut, MatRef, Par};
 
 /// Columns projected together in [`m_orthonormalize`].
 const ORTHONORMALIZE_BLOCK: usize = 8;
@@ -430,50 +430,24 @@ fn m_orthonormalize(m: &Csc, cols: Vec<Vec<f64>>, par: Par) -> Result<Mat<f64>, 
             .map(|c| (v.col(c).transpose() * mv.col(c)).max(0.0).sqrt())
             .collect();
         let k0 = k;
-        let mut c = Mat::<f64>::zeros(k0, width);
-        for _pass in 0..2 {
-            let (qk, mqk) = (q.as_ref().subcols(0, k0), mq.as_ref().subcols(0, k0));
-            matmul(
-                c.as_mut(),
-                Accum::Replace,
-                mqk.transpose(),
-                v.as_ref(),
-                1.0,
-                Par::Seq,
-            );
-            matmul(v.as_mut(), Accum::Add, qk, c.as_ref(), -1.0, Par::Seq);
-            matmul(mv.as_mut(), Accum::Add, mqk, c.as_ref(), -1.0, Par::Seq);
-        }
+        project_out_twice(
+            q.as_ref().subcols(0, k0),
+            mq.as_ref().subcols(0, k0),
+            v.as_mut(),
+            mv.as_mut(),
+        );
         // Then each column against the block's vectors accepted before it, twice.
         for col in 0..width {
             if norm0[col] == 0.0 || !norm0[col].is_finite() {
                 continue;
             }
             let (mut vc, mut mvc) = (v.col(col).to_owned(), mv.col(col).to_owned());
-            let mut cc = Mat::<f64>::zeros(k - k0, 1);
-            for _pass in 0..2 {
-                let (qk, mqk) = (
-                    q.as_ref().subcols(k0, k - k0),
-                    mq.as_ref().subcols(k0, k - k0),
-                );
-                matmul(
-                    cc.as_mut(),
-                    Accum::Replace,
-                    mqk.transpose(),
-                    vc.as_mat(),
-                    1.0,
-                    Par::Seq,
-                );
-                matmul(vc.as_mat_mut(), Accum::Add, qk, cc.as_ref(), -1.0, Par::Seq);
-                matmul(
-                    mvc.as_mat_mut(),
-                    Accum::Add,
-                    mqk,
-                    cc.as_ref(),
-                    -1.0,
-                    Par::Seq,
-                );
-            }
+            project_out_twice(
+                q.as_ref().subcols(k0, k - k0),
+                mq.as_ref().subcols(k0, k - k0),
+                vc.as_mat_mut(),
+                mvc.as_mat_mut(),
+            );
             let norm = (vc.transpose() * &mvc).max(0.0).sqrt();
             if norm < DEPENDENCE_TOLERANCE * norm0[col] {
                 continue;
@@ -485,4 +459,27 @@ fn m_orthonormalize(m: &Csc, cols: Vec<Vec<f64>>, par: Par) -> Result<Mat<f64>, 
         j0 += width;
     }
     Ok(q.as_ref().subcols(0, k).to_owned())
+}
+
+/// `v -= Q (MQ)^T v` twice (classical Gram-Schmidt against the `M`-orthonormal `Q`), with
+/// `M v` carried along: `M v -= (M Q) c`.
+fn project_out_twice(
+    q: MatRef<'_, f64>,
+    mq: MatRef<'_, f64>,
+    mut v: MatMut<'_, f64>,
+    mut mv: MatMut<'_, f64>,
+) {
+    let mut c = Mat::<f64>::zeros(q.ncols(), v.ncols());
+    for _pass in 0..2 {
+        matmul(
+            c.as_mut(),
+            Accum::Replace,
+            mq.transpose(),
+            v.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+        matmul(v.as_mut(), Accum::Add, q, c.as_ref(), -1.0, Par::Seq);
+        matmul(mv.as_mut(), Accum::Add, mq, c.as_ref(), -1.0, Par::Seq);
+    }
 }
