@@ -70,16 +70,31 @@ impl SharedModel {
         if !self.keep_factor {
             return Ok(Arc::new(SparseCholesky::new(&self.model.stiffness, par)?));
         }
-        let mut held = lock(&self.factor);
-        if let Some(f) = held.as_ref() {
-            return Ok(f.clone());
-        }
-        let f = Arc::new(SparseCholesky::new(&self.model.stiffness, par)?);
-        self.held_bytes
-            .fetch_add(f.value_bytes(), Ordering::Relaxed);
-        *held = Some(f.clone());
-        Ok(f)
+        held_or_made(
+            &self.factor,
+            &self.held_bytes,
+            |f| f.value_bytes(),
+            || Ok(Arc::new(SparseCholesky::new(&self.model.stiffness, par)?)),
+        )
     }
+}
+
+/// The value in `slot`, made by `make` (under the lock, so that a second caller waits for it)
+/// and its `bytes` added to `held_bytes` when the slot is empty.
+fn held_or_made<T: Clone>(
+    slot: &Mutex<Option<T>>,
+    held_bytes: &AtomicUsize,
+    bytes: impl Fn(&T) -> usize,
+    make: impl FnOnce() -> Result<T, EigenError>,
+) -> Result<T, EigenError> {
+    let mut held = lock(slot);
+    if let Some(v) = held.as_ref() {
+        return Ok(v.clone());
+    }
+    let v = make()?;
+    held_bytes.fetch_add(bytes(&v), Ordering::Relaxed);
+    *held = Some(v.clone());
+    Ok(v)
 }
 
 impl std::fmt::Debug for RestShare {
@@ -257,13 +272,13 @@ pub(crate) fn matrix_bytes(a: &Csc) -> usize {
 impl RestEntry {
     /// The symbolic factorization of `K_e`'s pattern.
     pub(crate) fn pattern(&self) -> Result<CholeskyPattern, EigenError> {
-        let mut held = lock(&self.pattern);
-        if let Some(p) = held.as_ref() {
-            return Ok(p.clone());
-        }
-        let p = CholeskyPattern::new(&self.stiffness)?;
-        *held = Some(p.clone());
-        Ok(p)
+        // The symbolic structure is not counted (as in `RestShare::bytes`).
+        held_or_made(
+            &self.pattern,
+            &self.held_bytes,
+            |_| 0,
+            || CholeskyPattern::new(&self.stiffness),
+        )
     }
 
     /// The Cholesky factor of `K_e`, made by `make` on first use.
@@ -271,15 +286,12 @@ impl RestEntry {
         &self,
         make: impl FnOnce() -> Result<SparseCholesky, EigenError>,
     ) -> Result<Arc<SparseCholesky>, EigenError> {
-        let mut held = lock(&self.factor);
-        if let Some(f) = held.as_ref() {
-            return Ok(f.clone());
-        }
-        let f = Arc::new(make()?);
-        self.held_bytes
-            .fetch_add(f.value_bytes(), Ordering::Relaxed);
-        *held = Some(f.clone());
-        Ok(f)
+        held_or_made(
+            &self.factor,
+            &self.held_bytes,
+            |f| f.value_bytes(),
+            || Ok(Arc::new(make()?)),
+        )
     }
 
     /// The modes at rest for `opts`, made by `make` on first use.
