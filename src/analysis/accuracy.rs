@@ -15,7 +15,7 @@
 use super::plan::Plan;
 use super::result::{ErrorEstimate, ErrorEstimateFacts, SpinPoint};
 use super::run::{Basis, RunError};
-use crate::solver::linalg::sparse::sparse_times;
+use crate::solver::linalg::sparse::symmetric_times;
 use crate::solver::spinning::coarse::{dense_pencil, CoarseSystem, Coarsening};
 use crate::solver::SpinningSystem;
 use faer::Mat;
@@ -146,7 +146,7 @@ pub(crate) fn error_estimate(
             1.0,
             par,
         );
-        fine.push((omega2, sparse_times(&sys.mass, phi.as_ref(), par)));
+        fine.push((omega2, symmetric_times(&sys.mass, phi.as_ref(), par)));
     }
     let part = |coarse: Option<CoarseSystem>| -> Result<Vec<Vec<Option<f64>>>, RunError> {
         let Some(coarse) = coarse else {

@@ -17,7 +17,7 @@ use super::cholesky::SparseCholesky;
 use super::congruence::congruence;
 use super::krylov::{params, start_vector, KrylovOp, RealOperator, KRYLOV_TOLERANCE};
 use super::lanczos;
-use super::sparse::{column, combine, dot, sparse_times, Csc, PatternMismatch};
+use super::sparse::{column, combine, dot, symmetric_times, Csc, PatternMismatch};
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::triangular_solve::solve_upper_triangular_in_place;
 use faer::matrix_free::eigen::{partial_self_adjoint_eigen, partial_self_adjoint_eigen_scratch};
@@ -227,7 +227,7 @@ impl RealOperator for InvertedPencil<'_> {
     ) {
         let mut x = rhs.to_owned();
         self.chol.lt_solve(x.as_mut(), par, stack);
-        let mx = sparse_times(self.m, self.chol.unpermute(&x).as_ref(), Par::Seq);
+        let mx = symmetric_times(self.m, self.chol.unpermute(&x).as_ref(), Par::Seq);
         let mut y = self.chol.permute(&mx);
         self.chol.l_solve(y.as_mut(), par, stack);
         let mut out = out;
@@ -426,7 +426,7 @@ fn lanczos_first(
 /// are reproducible; returns `M phi` of the scaled columns (the product before scaling,
 /// scaled alike), which the residuals reuse.
 fn mass_normalize(m: &Csc, mut v: MatMut<'_, f64>) -> Mat<f64> {
-    let mut mv = sparse_times(m, v.rb(), Par::Seq);
+    let mut mv = symmetric_times(m, v.rb(), Par::Seq);
     for j in 0..v.ncols() {
         let x = column(v.rb(), j);
         let norm = dot(&x, &column(mv.as_ref(), j)).sqrt();
@@ -446,7 +446,7 @@ fn mass_normalize(m: &Csc, mut v: MatMut<'_, f64>) -> Mat<f64> {
 /// Relative eigen-residuals `|K phi - w^2 M phi| / (|K phi| + |w^2| |M phi|)`, with `M phi`
 /// given (`mx`, from the mass normalization).
 fn residuals_with(k: &Csc, mx: &Mat<f64>, omega2: &[f64], vectors: MatRef<'_, f64>) -> Vec<f64> {
-    let kx = sparse_times(k, vectors, Par::Seq);
+    let kx = symmetric_times(k, vectors, Par::Seq);
     omega2
         .iter()
         .enumerate()

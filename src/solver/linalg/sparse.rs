@@ -2,6 +2,7 @@
 //! combinations on a fixed pattern.
 
 use faer::linalg::matmul::matmul;
+use faer::reborrow::ReborrowMut;
 use faer::sparse::linalg::matmul::sparse_dense_matmul;
 use faer::sparse::SparseColMat;
 use faer::{Accum, Mat, MatRef, Par};
@@ -25,7 +26,7 @@ pub struct PatternMismatch;
 /// vectorized run). faer's product (0.24) streams all of `A` once per column of `B` with a
 /// scalar loop; it was 20 % of the paper study's CPU (`perf`). Each entry of the product
 /// sums the same terms in the same order (`j` ascending) as faer's: the result is
-/// bit-identical.
+/// bit-identical. A symmetric `A` has the faster [`symmetric_times`].
 pub fn sparse_times(a: &Csc, b: MatRef<'_, f64>, par: Par) -> Mat<f64> {
     let (m, k, r) = (a.nrows(), a.ncols(), b.ncols());
     let mut out = Mat::<f64>::zeros(m, r);
@@ -36,29 +37,179 @@ pub fn sparse_times(a: &Csc, b: MatRef<'_, f64>, par: Par) -> Mat<f64> {
     let mut c0 = 0;
     while c0 < r {
         let w = ROW_MAJOR_COLUMNS.min(r - c0);
-        let mut bt = vec![0.0; k * w];
-        for c in 0..w {
-            for (j, &v) in b.col(c0 + c).iter().enumerate() {
-                bt[j * w + c] = v;
-            }
-        }
+        let bt = row_major(b, c0, w, w, k);
         let mut ot = vec![0.0; m * w];
-        for j in 0..k {
-            let bj = &bt[j * w..(j + 1) * w];
-            for (i, &aij) in a.symbolic().row_idx_of_col(j).zip(a.val_of_col(j)) {
-                for (o, &x) in ot[i * w..(i + 1) * w].iter_mut().zip(bj) {
+        pulp::Arch::new().dispatch(Scatter {
+            a,
+            bt: &bt,
+            ot: &mut ot,
+            w,
+        });
+        from_row_major(&ot, w, out.as_mut().subcols_mut(c0, w));
+        c0 += w;
+    }
+    out
+}
+
+/// `A^T B` for a sparse `A` and a dense block `B`, at the parallelism `par` (as
+/// [`sparse_times`]).
+///
+/// Column `j` of `A` is row `j` of `A^T`, so each row of the product is one sum over a column
+/// of `A` of `a_ij B[i, :]`, kept in vector registers (row-major blocks of 32, 16 or 8
+/// columns; the last block padded with zero columns to a multiple of 8) and stored once:
+/// half the memory operations of [`sparse_times`]' scatter, which reads and writes a row of
+/// the product per entry. Measured on the paper's boom (5,040 DOFs, `K` 2.07 M entries, `M`
+/// 0.69 M): `K` by 32 columns 7.7 ms against 14.5 ms for the scatter, `M` by 8 columns 0.86
+/// against 1.38 ms. Each entry sums its terms in ascending `i`.
+pub fn transpose_times(a: &Csc, b: MatRef<'_, f64>, par: Par) -> Mat<f64> {
+    let (k, r) = (a.nrows(), b.ncols());
+    let mut out = Mat::<f64>::zeros(a.ncols(), r);
+    if r < ROW_MAJOR_MIN_COLUMNS {
+        sparse_dense_matmul(
+            out.as_mut(),
+            Accum::Replace,
+            a.as_ref().transpose(),
+            b,
+            1.0,
+            par,
+        );
+        return out;
+    }
+    let mut c0 = 0;
+    while c0 < r {
+        let w = ROW_MAJOR_COLUMNS.min(r - c0);
+        let width = match w {
+            32 => 32,
+            16.. => 16,
+            _ => 8,
+        };
+        let w = w.min(width);
+        let bt = row_major(b, c0, w, width, k);
+        let mut ot = vec![0.0; a.ncols() * width];
+        let arch = pulp::Arch::new();
+        match width {
+            32 => arch.dispatch(Gather::<32> {
+                a,
+                bt: &bt,
+                ot: &mut ot,
+            }),
+            16 => arch.dispatch(Gather::<16> {
+                a,
+                bt: &bt,
+                ot: &mut ot,
+            }),
+            _ => arch.dispatch(Gather::<8> {
+                a,
+                bt: &bt,
+                ot: &mut ot,
+            }),
+        }
+        from_row_major(&ot, width, out.as_mut().subcols_mut(c0, w));
+        c0 += w;
+    }
+    out
+}
+
+/// `A B` for a symmetric sparse `A` (stored whole), by [`transpose_times`]: `A^T B = A B`.
+/// An assembled matrix is symmetric to round-off, not bit for bit (the paper's `K`: entries
+/// `|a_ij - a_ji|` up to 4e-17 of its largest), so the result differs from [`sparse_times`]'
+/// in the last bits.
+pub fn symmetric_times(a: &Csc, b: MatRef<'_, f64>, par: Par) -> Mat<f64> {
+    transpose_times(a, b, par)
+}
+
+/// Columns `c0..c0 + w` of `b` (`rows` rows) in row-major order, each row `width >= w` long
+/// (zeros beyond `w`).
+fn row_major(b: MatRef<'_, f64>, c0: usize, w: usize, width: usize, rows: usize) -> Vec<f64> {
+    let mut bt = vec![0.0; rows * width];
+    for c in 0..w {
+        for (j, &v) in b.col(c0 + c).iter().enumerate() {
+            bt[j * width + c] = v;
+        }
+    }
+    bt
+}
+
+/// The first `out.ncols()` columns of the row-major `ot` (rows `width` long) into `out`.
+fn from_row_major(ot: &[f64], width: usize, mut out: faer::MatMut<'_, f64>) {
+    for c in 0..out.ncols() {
+        for (i, o) in out.rb_mut().col_mut(c).iter_mut().enumerate() {
+            *o = ot[i * width + c];
+        }
+    }
+}
+
+/// The scatter of [`sparse_times`], `ot += A bt` with rows `w` long. Dispatched by
+/// [`pulp::Arch`] so that the loop is compiled for the CPU's widest vectors (AVX2 here; the
+/// build's baseline is SSE2): K by 32 columns 21.5 -> 14.5 ms.
+struct Scatter<'a> {
+    a: &'a Csc,
+    bt: &'a [f64],
+    ot: &'a mut [f64],
+    w: usize,
+}
+
+impl pulp::WithSimd for Scatter<'_> {
+    type Output = ();
+    /// `o <- o + a_ij x` lane by lane: a product, then a sum (no fused multiply-add), the
+    /// very operations of the scalar loop.
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) {
+        let Scatter { a, bt, ot, w } = self;
+        for j in 0..a.ncols() {
+            let (bh, btail) = S::as_simd_f64s(&bt[j * w..(j + 1) * w]);
+            for (&i, &aij) in a
+                .symbolic()
+                .row_idx_of_col_raw(j)
+                .iter()
+                .zip(a.val_of_col(j))
+            {
+                let (oh, otail) = S::as_mut_simd_f64s(&mut ot[i * w..(i + 1) * w]);
+                let s = simd.splat_f64s(aij);
+                for (o, &x) in oh.iter_mut().zip(bh) {
+                    *o = simd.add_f64s(*o, simd.mul_f64s(s, x));
+                }
+                for (o, &x) in otail.iter_mut().zip(btail) {
                     *o += aij * x;
                 }
             }
         }
-        for c in 0..w {
-            for (i, o) in out.col_mut(c0 + c).iter_mut().enumerate() {
-                *o = ot[i * w + c];
-            }
-        }
-        c0 += w;
     }
-    out
+}
+
+/// The gather of [`transpose_times`]: row `j` of `ot` is `sum_i a_ij bt[i, :]` over column
+/// `j` of `A`, rows `W` long (a multiple of 8: whole vectors on every CPU pulp targets).
+struct Gather<'a, const W: usize> {
+    a: &'a Csc,
+    bt: &'a [f64],
+    ot: &'a mut [f64],
+}
+
+impl<const W: usize> pulp::WithSimd for Gather<'_, W> {
+    type Output = ();
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) {
+        let Gather { a, bt, ot } = self;
+        let (bt, _) = bt.as_chunks::<W>();
+        let (ot, _) = ot.as_chunks_mut::<W>();
+        for (j, oj) in ot.iter_mut().enumerate() {
+            let mut sum = [0.0f64; W];
+            let (acc, _) = S::as_mut_simd_f64s(&mut sum);
+            for (&i, &aij) in a
+                .symbolic()
+                .row_idx_of_col_raw(j)
+                .iter()
+                .zip(a.val_of_col(j))
+            {
+                let (x, _) = S::as_simd_f64s(&bt[i]);
+                let s = simd.splat_f64s(aij);
+                for (o, &x) in acc.iter_mut().zip(x) {
+                    *o = simd.add_f64s(*o, simd.mul_f64s(s, x));
+                }
+            }
+            *oj = sum;
+        }
+    }
 }
 
 /// Below this many columns [`sparse_times`] uses faer's column-by-column product (the
@@ -251,6 +402,67 @@ mod tests {
         assert_eq!(c.to_dense(), expected);
         let outside = Csc::try_new_from_triplets(n, n, &[Triplet::new(1, 0, 1.0)]).expect("matrix");
         assert!(combine(&a, &[(1.0, &outside)]).is_err());
+    }
+
+    /// A random sparse matrix (about 60 % of its entries) and a random generator.
+    fn random_sparse(m: usize, k: usize, seed: u64) -> (Csc, impl FnMut() -> f64) {
+        let mut seed = seed;
+        let mut next = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        let mut t = Vec::new();
+        for j in 0..k {
+            for i in 0..m {
+                if next() > -0.1 {
+                    t.push(Triplet::new(i, j, next()));
+                }
+            }
+        }
+        (Csc::try_new_from_triplets(m, k, &t).expect("matrix"), next)
+    }
+
+    /// `A^T B` by the gather against a plain loop summing each column of `A` in its stored
+    /// order, bit for bit, at every width a pass or the padded last pass can have; and a
+    /// symmetric product equal to the scatter's where `A` is symmetric bit for bit.
+    #[test]
+    fn the_gather_is_the_transposed_product_at_every_width() {
+        let (m, k) = (41, 37);
+        let (a, mut next) = random_sparse(m, k, 777);
+        for r in [1, 2, 3, 7, 8, 9, 15, 16, 17, 31, 32, 33, 59, 70] {
+            let b = Mat::<f64>::from_fn(m, r, |_, _| next());
+            let got = transpose_times(&a, b.as_ref(), Par::Seq);
+            assert_eq!((got.nrows(), got.ncols()), (k, r));
+            for j in 0..k {
+                for c in 0..r {
+                    let mut sum = 0.0;
+                    let rows = a.symbolic().row_idx_of_col_raw(j);
+                    for (&i, &v) in rows.iter().zip(a.val_of_col(j)) {
+                        sum += v * b[(i, c)];
+                    }
+                    if r >= ROW_MAJOR_MIN_COLUMNS {
+                        assert_eq!(got[(j, c)].to_bits(), sum.to_bits(), "r = {r}, ({j}, {c})");
+                    } else {
+                        assert!((got[(j, c)] - sum).abs() <= 1e-14, "r = {r}, ({j}, {c})");
+                    }
+                }
+            }
+        }
+        // `B + B^T` is symmetric bit for bit (a sum commutes).
+        let (b, _) = random_sparse(k, k, 99);
+        let bt = b.as_ref().transpose().to_col_major().expect("transpose");
+        let full: Vec<Triplet<usize, usize, f64>> = (0..k)
+            .flat_map(|i| (0..k).map(move |j| Triplet::new(i, j, 0.0)))
+            .collect();
+        let zero = Csc::try_new_from_triplets(k, k, &full).expect("full");
+        let sym = combine(&zero, &[(1.0, &b), (1.0, &bt)]).expect("inside the full pattern");
+        let x = Mat::<f64>::from_fn(k, 45, |i, j| ((i * 7 + j * 3) % 11) as f64 - 5.0);
+        assert_eq!(
+            symmetric_times(&sym, x.as_ref(), Par::Seq),
+            sparse_times(&sym, x.as_ref(), Par::Seq)
+        );
     }
 
     /// The row-major product is faer's, bit for bit, on a random pattern with rows out of

@@ -16,7 +16,7 @@
 //! stiffness against the tension's stiffening), a small relative error in one part moves the
 //! frequency by many times as much: that is the figure reported per mode.
 
-use crate::solver::linalg::sparse::{dense_transpose_times, sparse_times};
+use crate::solver::linalg::sparse::{dense_transpose_times, symmetric_times};
 use crate::solver::qep::dense::QepMode;
 use crate::solver::qep::reduced::ReducedBasis;
 use crate::solver::spinning::system::{SpinStiffnessPart, SpinningSystem};
@@ -51,7 +51,7 @@ impl ReducedSpinParts {
         let parts = &sys.k2_parts;
         let v = rb.v.as_ref();
         let prestress =
-            dense_transpose_times(v, sparse_times(&parts.prestress, v, par).as_ref(), par);
+            dense_transpose_times(v, symmetric_times(&parts.prestress, v, par).as_ref(), par);
         let r = rb.len();
         let n = v.nrows();
         // Master block: the body's terms and the rigid link, on the system's last 6 DOFs.

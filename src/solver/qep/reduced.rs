@@ -8,7 +8,9 @@ use crate::solver::cancel::checkpoint;
 use crate::solver::linalg::cholesky::SparseCholesky;
 use crate::solver::linalg::congruence::{skew_part, symmetric_part};
 use crate::solver::linalg::pencil::{EigenError, EigenOptions};
-use crate::solver::linalg::sparse::{column, dense_transpose_times, sparse_times, Csc};
+use crate::solver::linalg::sparse::{
+    column, dense_transpose_times, sparse_times, symmetric_times, Csc,
+};
 use crate::solver::spinning::system::SpinningSystem;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::matmul::matmul;
@@ -16,6 +18,10 @@ use faer::linalg::qr::no_pivoting::factor::{
     qr_in_place, qr_in_place_scratch, recommended_block_size,
 };
 use faer::{c64, Accum, Mat, MatMut, MatRef, Par};
+
+/// A sparse times dense product: [`sparse_times`], or [`symmetric_times`] for a symmetric
+/// matrix (twice as fast).
+type Product = fn(&Csc, MatRef<'_, f64>, Par) -> Mat<f64>;
 
 /// Columns projected together in [`m_orthonormalize`].
 const ORTHONORMALIZE_BLOCK: usize = 8;
@@ -94,14 +100,19 @@ impl ReducedBasis {
         let second_order = phi.ncols().div_ceil(2);
         // Each family in one block solve: the factor is read once per block instead of once
         // per vector (a single-vector solve is memory-bound).
-        let solve_block = |a: &Csc, b: MatRef<'_, f64>| -> Result<Mat<f64>, EigenError> {
+        // `times`: the symmetric product for `K_2`, the general one for the skew `G_1`.
+        let solve_block = |a: &Csc, b: MatRef<'_, f64>, times: Product| {
             checkpoint()?;
-            Ok(chol.solve_columns(&sparse_times(a, b, opts.par), opts.par))
+            Ok::<_, EigenError>(chol.solve_columns(&times(a, b, opts.par), opts.par))
         };
-        let first = solve_block(&sys.k2, phi.as_ref())?;
-        let second = solve_block(&sys.k2, first.as_ref().subcols(0, second_order))?;
+        let first = solve_block(&sys.k2, phi.as_ref(), symmetric_times)?;
+        let second = solve_block(
+            &sys.k2,
+            first.as_ref().subcols(0, second_order),
+            symmetric_times,
+        )?;
         let coriolis_response = if coriolis {
-            Some(solve_block(&sys.g1, phi.as_ref())?)
+            Some(solve_block(&sys.g1, phi.as_ref(), sparse_times)?)
         } else {
             None
         };
@@ -138,12 +149,12 @@ impl ReducedBasis {
         // 9.3 s at 30,888 DOFs and 224 vectors (`examples/cost_calibration`, longest step).
         // Each column of the product depends on its own column only: the blocks change no
         // bit of the result.
-        let apply = |a: &Csc| -> Result<Mat<f64>, EigenError> {
+        let apply = |a: &Csc, times: Product| -> Result<Mat<f64>, EigenError> {
             let mut av = Mat::<f64>::zeros(a.nrows(), r);
             let mut c0 = 0;
             while c0 < r {
                 let w = PRODUCT_BLOCK_COLUMNS.min(r - c0);
-                let block = sparse_times(a, v.as_ref().subcols(c0, w), par);
+                let block = times(a, v.as_ref().subcols(c0, w), par);
                 av.as_mut().subcols_mut(c0, w).copy_from(block.as_ref());
                 checkpoint()?;
                 c0 += w;
@@ -151,10 +162,10 @@ impl ReducedBasis {
             Ok(av)
         };
         let (mv, gv, kv, k2v) = (
-            apply(&sys.mass)?,
-            apply(&sys.g1)?,
-            apply(&sys.stiffness)?,
-            apply(&sys.k2)?,
+            apply(&sys.mass, symmetric_times)?,
+            apply(&sys.g1, sparse_times)?,
+            apply(&sys.stiffness, symmetric_times)?,
+            apply(&sys.k2, symmetric_times)?,
         );
         let project = |av: &Mat<f64>| dense_transpose_times(v.as_ref(), av.as_ref(), Par::Seq);
         let w = Mat::<f64>::from_fn(v.nrows(), 4 * r, |i, c| {
@@ -413,7 +424,7 @@ fn m_orthonormalize(m: &Csc, cols: Vec<Vec<f64>>, par: Par) -> Result<Mat<f64>, 
     let x = Mat::<f64>::from_fn(n, cols.len(), |i, j| cols[j][i]);
     drop(cols);
     checkpoint()?;
-    let mx = sparse_times(m, x.as_ref(), par);
+    let mx = symmetric_times(m, x.as_ref(), par);
     let mut q = Mat::<f64>::zeros(n, x.ncols());
     let mut mq = Mat::<f64>::zeros(n, x.ncols());
     let mut k = 0;

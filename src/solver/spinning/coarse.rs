@@ -25,7 +25,7 @@ use crate::solver::linalg::cholesky::{CholeskyPattern, SparseCholesky};
 use crate::solver::linalg::congruence::{congruence, symmetric_part};
 use crate::solver::linalg::pencil::EigenError;
 use crate::solver::linalg::sparse::{
-    combine, dense_transpose_times, sparse_times, Accumulator, Csc,
+    combine, dense_transpose_times, symmetric_times, transpose_times, Accumulator, Csc,
 };
 use faer::sparse::{SymbolicSparseColMat, Triplet};
 use faer::{Mat, MatRef, Par, Side};
@@ -154,7 +154,7 @@ impl CoarseSystem {
         let omega2 = spin_rad_s * spin_rad_s;
         let rest = &*self.rest;
         let k = combine(&rest.stiffness, &[(omega2, &self.k2)])?;
-        let rhs = sparse_times(&rest.pt, mass_modes, par);
+        let rhs = transpose_times(&rest.p, mass_modes, par);
         let mut shift = 0.0;
         let mut factor = SparseCholesky::on_pattern(&rest.pattern, &k, par);
         let mut step = 0;
@@ -171,7 +171,7 @@ impl CoarseSystem {
         crate::solver::cancel::checkpoint()?;
         // `(K - sigma M) X = rhs`, so `X^T K X = X^T rhs + sigma X^T M X`: no product with
         // the coarser `K`.
-        let mx = sparse_times(&rest.mass, x.as_ref(), par);
+        let mx = symmetric_times(&rest.mass, x.as_ref(), par);
         let xm = symmetric_part(dense_transpose_times(x.as_ref(), mx.as_ref(), par).as_ref());
         let xr = dense_transpose_times(x.as_ref(), rhs.as_ref(), par);
         let xk = symmetric_part(
@@ -528,7 +528,7 @@ mod tests {
                 .unwrap();
             let f = frequencies(&sys.undamped_modes(15.0, &opts).unwrap());
             let fine_modes = sys.undamped_modes(15.0, &opts).unwrap();
-            let mass_modes = sparse_times(&sys.mass, fine_modes.vectors.as_ref(), Par::Seq);
+            let mass_modes = symmetric_times(&sys.mass, fine_modes.vectors.as_ref(), Par::Seq);
             for c in [
                 CoarseSystem::lower_order(&sys).unwrap().unwrap(),
                 CoarseSystem::coarser_mesh(&sys).unwrap().unwrap(),
