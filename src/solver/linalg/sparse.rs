@@ -28,27 +28,17 @@ pub struct PatternMismatch;
 /// sums the same terms in the same order (`j` ascending) as faer's: the result is
 /// bit-identical. A symmetric `A` has the faster [`symmetric_times`].
 pub fn sparse_times(a: &Csc, b: MatRef<'_, f64>, par: Par) -> Mat<f64> {
-    let (m, k, r) = (a.nrows(), a.ncols(), b.ncols());
-    let mut out = Mat::<f64>::zeros(m, r);
-    if r < ROW_MAJOR_MIN_COLUMNS {
+    if b.ncols() < ROW_MAJOR_MIN_COLUMNS {
+        let mut out = Mat::<f64>::zeros(a.nrows(), b.ncols());
         sparse_dense_matmul(out.as_mut(), Accum::Replace, a.as_ref(), b, 1.0, par);
         return out;
     }
-    let mut c0 = 0;
-    while c0 < r {
-        let w = ROW_MAJOR_COLUMNS.min(r - c0);
-        let bt = row_major(b, c0, w, w, k);
-        let mut ot = vec![0.0; m * w];
-        pulp::Arch::new().dispatch(Scatter {
-            a,
-            bt: &bt,
-            ot: &mut ot,
-            w,
-        });
-        from_row_major(&ot, w, out.as_mut().subcols_mut(c0, w));
-        c0 += w;
-    }
-    out
+    in_row_major_passes(
+        b,
+        a.nrows(),
+        |left| (left, left),
+        |bt, ot, w| pulp::Arch::new().dispatch(Scatter { a, bt, ot, w }),
+    )
 }
 
 /// `A^T B` for a sparse `A` and a dense block `B`, at the parallelism `par` (as
@@ -62,9 +52,8 @@ pub fn sparse_times(a: &Csc, b: MatRef<'_, f64>, par: Par) -> Mat<f64> {
 /// 0.69 M): `K` by 32 columns 7.7 ms against 14.5 ms for the scatter, `M` by 8 columns 0.86
 /// against 1.38 ms. Each entry sums its terms in ascending `i`.
 pub fn transpose_times(a: &Csc, b: MatRef<'_, f64>, par: Par) -> Mat<f64> {
-    let (k, r) = (a.nrows(), b.ncols());
-    let mut out = Mat::<f64>::zeros(a.ncols(), r);
-    if r < ROW_MAJOR_MIN_COLUMNS {
+    if b.ncols() < ROW_MAJOR_MIN_COLUMNS {
+        let mut out = Mat::<f64>::zeros(a.ncols(), b.ncols());
         sparse_dense_matmul(
             out.as_mut(),
             Accum::Replace,
@@ -75,39 +64,21 @@ pub fn transpose_times(a: &Csc, b: MatRef<'_, f64>, par: Par) -> Mat<f64> {
         );
         return out;
     }
-    let mut c0 = 0;
-    while c0 < r {
-        let w = ROW_MAJOR_COLUMNS.min(r - c0);
-        let width = match w {
-            32 => 32,
-            16.. => 16,
-            _ => 8,
-        };
-        let w = w.min(width);
-        let bt = row_major(b, c0, w, width, k);
-        let mut ot = vec![0.0; a.ncols() * width];
+    // Whole vectors of 32, 16 or 8 lanes, the last pass padded with zero columns.
+    let width = |left: usize| match left {
+        32.. => (32, 32),
+        16.. => (16, 16),
+        8.. => (8, 8),
+        _ => (left, 8),
+    };
+    in_row_major_passes(b, a.ncols(), width, |bt, ot, width| {
         let arch = pulp::Arch::new();
         match width {
-            32 => arch.dispatch(Gather::<32> {
-                a,
-                bt: &bt,
-                ot: &mut ot,
-            }),
-            16 => arch.dispatch(Gather::<16> {
-                a,
-                bt: &bt,
-                ot: &mut ot,
-            }),
-            _ => arch.dispatch(Gather::<8> {
-                a,
-                bt: &bt,
-                ot: &mut ot,
-            }),
+            32 => arch.dispatch(Gather::<32> { a, bt, ot }),
+            16 => arch.dispatch(Gather::<16> { a, bt, ot }),
+            _ => arch.dispatch(Gather::<8> { a, bt, ot }),
         }
-        from_row_major(&ot, width, out.as_mut().subcols_mut(c0, w));
-        c0 += w;
-    }
-    out
+    })
 }
 
 /// `A B` for a symmetric sparse `A` (stored whole), by [`transpose_times`]: `A^T B = A B`.
@@ -118,10 +89,34 @@ pub fn symmetric_times(a: &Csc, b: MatRef<'_, f64>, par: Par) -> Mat<f64> {
     transpose_times(a, b, par)
 }
 
-/// Columns `c0..c0 + w` of `b` (`rows` rows) in row-major order, each row `width >= w` long
-/// (zeros beyond `w`).
-fn row_major(b: MatRef<'_, f64>, c0: usize, w: usize, width: usize, rows: usize) -> Vec<f64> {
-    let mut bt = vec![0.0; rows * width];
+/// The product of [`sparse_times`] or [`transpose_times`] with `out_rows` rows, by passes
+/// over blocks of at most [`ROW_MAJOR_COLUMNS`] columns of `b`: `widths(left)` gives a pass'
+/// columns and its row length (at least as many; zero columns pad), `pass(bt, ot, width)`
+/// fills the row-major product `ot` from the row-major block `bt`.
+fn in_row_major_passes(
+    b: MatRef<'_, f64>,
+    out_rows: usize,
+    widths: impl Fn(usize) -> (usize, usize),
+    mut pass: impl FnMut(&[f64], &mut [f64], usize),
+) -> Mat<f64> {
+    let r = b.ncols();
+    let mut out = Mat::<f64>::zeros(out_rows, r);
+    let mut c0 = 0;
+    while c0 < r {
+        let (w, width) = widths(ROW_MAJOR_COLUMNS.min(r - c0));
+        let bt = row_major(b, c0, w, width);
+        let mut ot = vec![0.0; out_rows * width];
+        pass(&bt, &mut ot, width);
+        from_row_major(&ot, width, out.as_mut().subcols_mut(c0, w));
+        c0 += w;
+    }
+    out
+}
+
+/// Columns `c0..c0 + w` of `b` in row-major order, each row `width >= w` long (zeros beyond
+/// `w`).
+fn row_major(b: MatRef<'_, f64>, c0: usize, w: usize, width: usize) -> Vec<f64> {
+    let mut bt = vec![0.0; b.nrows() * width];
     for c in 0..w {
         for (j, &v) in b.col(c0 + c).iter().enumerate() {
             bt[j * width + c] = v;
@@ -404,15 +399,19 @@ mod tests {
         assert!(combine(&a, &[(1.0, &outside)]).is_err());
     }
 
-    /// A random sparse matrix (about 60 % of its entries) and a random generator.
-    fn random_sparse(m: usize, k: usize, seed: u64) -> (Csc, impl FnMut() -> f64) {
-        let mut seed = seed;
-        let mut next = move || {
+    /// Uniform numbers in `[-0.5, 0.5)` from a linear congruential generator.
+    fn generator(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
             seed = seed
                 .wrapping_mul(6364136223846793005)
                 .wrapping_add(1442695040888963407);
             ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
-        };
+        }
+    }
+
+    /// A random sparse matrix (about 60 % of its entries) and the generator, to go on with.
+    fn random_sparse(m: usize, k: usize, seed: u64) -> (Csc, impl FnMut() -> f64) {
+        let mut next = generator(seed);
         let mut t = Vec::new();
         for j in 0..k {
             for i in 0..m {
@@ -470,13 +469,7 @@ mod tests {
     #[test]
     fn the_blocked_product_is_faers_bit_for_bit() {
         let (m, k, r) = (57, 43, ROW_MAJOR_COLUMNS + 9);
-        let mut seed = 12345u64;
-        let mut next = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
-        };
+        let mut next = generator(12345);
         let mut t = Vec::new();
         for j in 0..k {
             for i in (0..m).rev() {
