@@ -107,6 +107,7 @@ pub fn element_stiffness(si: &SectionIntegrals, axial: &AxialIntegrals) -> Mat<f
 /// element's size), so that an assembly loop reuses one buffer: a fresh 336 x 336 matrix per
 /// element was a page fault per 4 KB on the paper's boom (`perf`: page faults 19 % of a
 /// modal solve with the per-element allocations of the assembly).
+#[inline(always)]
 pub fn element_stiffness_into(si: &SectionIntegrals, axial: &AxialIntegrals, k: &mut Mat<f64>) {
     let (m, n) = (si.m, axial.nodes);
     debug_assert_eq!(k.nrows(), n * m * 3);
@@ -149,6 +150,44 @@ pub fn element_stiffness_into(si: &SectionIntegrals, axial: &AxialIntegrals, k: 
             }
         }
     }
+}
+
+/// The stiffness `K_e` on `pattern`'s band: element `e` (local-to-global map `maps[e]`, axial
+/// integrals `axials[e]`) formed by [`element_stiffness_into`] and added by
+/// [`BandedPattern::add`], both compiled for the CPU's vector width by pulp's dispatch (the
+/// build's baseline is SSE2): the same operations in the same order, so the same bits.
+pub fn assemble_stiffness(
+    pattern: &BandedPattern,
+    maps: &[Vec<Option<usize>>],
+    integrals: &SectionIntegrals,
+    axials: &[AxialIntegrals],
+) -> Vec<f64> {
+    struct Assemble<'a> {
+        pattern: &'a BandedPattern,
+        maps: &'a [Vec<Option<usize>>],
+        integrals: &'a SectionIntegrals,
+        axials: &'a [AxialIntegrals],
+    }
+    impl pulp::WithSimd for Assemble<'_> {
+        type Output = Vec<f64>;
+        #[inline(always)]
+        fn with_simd<S: pulp::Simd>(self, _simd: S) -> Vec<f64> {
+            let mut values = self.pattern.zeros();
+            let size = self.maps.first().map_or(0, Vec::len);
+            let mut element = Mat::<f64>::zeros(size, size);
+            for (map, axial) in self.maps.iter().zip(self.axials) {
+                element_stiffness_into(self.integrals, axial, &mut element);
+                self.pattern.add(&mut values, map, &element);
+            }
+            values
+        }
+    }
+    pulp::Arch::new().dispatch(Assemble {
+        pattern,
+        maps,
+        integrals,
+        axials,
+    })
 }
 
 /// Dense element matrix of the form `<g F_tau F_s> I^{ab}_{ij} * P_{ab}` where `g` is a
@@ -278,13 +317,36 @@ impl BandedPattern {
     }
 
     /// Adds a dense element matrix into `values` through its local-to-global map.
+    #[inline(always)]
     pub fn add(&self, values: &mut [f64], map: &[Option<usize>], element: &Mat<f64>) {
+        // The map's runs of consecutive global DOFs (the whole element but a clamped node):
+        // each column of the element then adds as contiguous slices, the same sums as entry
+        // by entry (4.7 % of a static modal solve's samples went to the indexed adds, `perf`).
+        let mut runs: Vec<(usize, usize, usize)> = Vec::new();
+        for (l, g) in map.iter().enumerate() {
+            let Some(g) = *g else { continue };
+            match runs.last_mut() {
+                Some((l0, g0, len)) if *l0 + *len == l && *g0 + *len == g => *len += 1,
+                _ => runs.push((l, g, 1)),
+            }
+        }
         for (lj, gj) in map.iter().enumerate() {
             let Some(c) = *gj else { continue };
             let (start, lo) = (self.col_ptr[c], self.lo[c]);
-            for (li, gi) in map.iter().enumerate() {
-                if let Some(r) = *gi {
-                    values[start + r - lo] += element[(li, lj)];
+            let col = element.col(lj).try_as_col_major().map(|c| c.as_slice());
+            for &(l0, g0, len) in &runs {
+                let target = &mut values[start + g0 - lo..start + g0 - lo + len];
+                match col {
+                    Some(col) => {
+                        for (v, e) in target.iter_mut().zip(&col[l0..l0 + len]) {
+                            *v += e;
+                        }
+                    }
+                    None => {
+                        for (k, v) in target.iter_mut().enumerate() {
+                            *v += element[(l0 + k, lj)];
+                        }
+                    }
                 }
             }
         }

@@ -1,7 +1,7 @@
 //! A complete beam model: section -> expansion -> mesh -> nuclei -> assembled K and M.
 
 use super::assembly::{
-    assemble_component_diagonal, element_stiffness_into, BandedPattern, DofMap, Mesh,
+    assemble_component_diagonal, assemble_stiffness, BandedPattern, DofMap, Mesh,
 };
 use super::element::{AxialIntegrals, ElementKind, Grading};
 use super::expansion::{BasisError, SectionBasis};
@@ -134,14 +134,10 @@ impl BeamModel {
             .map(|e| dofs.element_map(&mesh, e))
             .collect();
         let pattern = BandedPattern::new(dofs.free, &maps);
-        let mut kv = pattern.zeros();
-        let size = spec.element_kind.nodes() * basis.len * 3;
-        let mut element = faer::Mat::<f64>::zeros(size, size);
-        for (e, map) in maps.iter().enumerate() {
-            let axial = AxialIntegrals::new(spec.element_kind, mesh.element_length(e));
-            element_stiffness_into(&integrals, &axial, &mut element);
-            pattern.add(&mut kv, map, &element);
-        }
+        let axials: Vec<_> = (0..mesh.elements())
+            .map(|e| AxialIntegrals::new(spec.element_kind, mesh.element_length(e)))
+            .collect();
+        let kv = assemble_stiffness(&pattern, &maps, &integrals, &axials);
         let stiffness = pattern.to_sparse(kv);
         let mass = assemble_component_diagonal(&mesh, &dofs, &integrals.mass);
         let assembly_seconds = t1.elapsed().as_secs_f64();
