@@ -17,8 +17,9 @@ use std::sync::Arc;
 pub struct SparseCholesky {
     symbolic: Arc<SymbolicCholesky<usize>>,
     values: Vec<f64>,
-    /// `fwd[i]`: the original index of permuted index `i`.
-    fwd: Vec<usize>,
+    /// `fwd[i]`: the original index of permuted index `i`; `None` for the identity (the
+    /// banded order of [`banded_symbolic`]), whose permutations are plain copies.
+    fwd: Option<Vec<usize>>,
     n: usize,
 }
 
@@ -117,10 +118,7 @@ impl SparseCholesky {
                 )
                 .map_err(|_| EigenError::NotPositiveDefinite { shift: f64::NAN })?;
         }
-        let fwd = match symbolic.perm() {
-            Some(p) => p.arrays().0.to_vec(),
-            None => (0..n).collect(),
-        };
+        let fwd = symbolic.perm().map(|p| p.arrays().0.to_vec());
         Ok(SparseCholesky {
             symbolic,
             values,
@@ -169,15 +167,21 @@ impl SparseCholesky {
 
     /// `P b` for the columns of `b` (original to permuted order).
     pub fn permute(&self, b: &Mat<f64>) -> Mat<f64> {
-        Mat::<f64>::from_fn(self.n, b.ncols(), |i, j| b[(self.fwd[i], j)])
+        match &self.fwd {
+            None => b.clone(),
+            Some(fwd) => Mat::<f64>::from_fn(self.n, b.ncols(), |i, j| b[(fwd[i], j)]),
+        }
     }
 
     /// `P^T x` for the columns of `x` (permuted to original order).
     pub fn unpermute(&self, x: &Mat<f64>) -> Mat<f64> {
+        let Some(fwd) = &self.fwd else {
+            return x.clone();
+        };
         let mut out = Mat::<f64>::zeros(self.n, x.ncols());
         for j in 0..x.ncols() {
-            for i in 0..self.n {
-                out[(self.fwd[i], j)] = x[(i, j)];
+            for (i, &f) in fwd.iter().enumerate() {
+                out[(f, j)] = x[(i, j)];
             }
         }
         out
