@@ -47,6 +47,8 @@ fn measure(name: &str, req: &AnalysisRequest, spin_rad_s: f64, repeats: usize) {
 }
 
 fn main() {
+    // As the `boomcuf` binary does: freed memory kept for the next solve (src/heap.rs).
+    boomcuf::heap::keep_freed_memory();
     let repeats = std::env::args()
         .nth(1)
         .and_then(|a| a.parse().ok())

@@ -184,6 +184,8 @@ fn reference() -> (f64, serde_json::Value) {
 }
 
 fn main() {
+    // As the `boomcuf` binary does: freed memory kept for the next solve (src/heap.rs).
+    boomcuf::heap::keep_freed_memory();
     let with_reference = std::env::args().nth(1).as_deref() == Some("ref");
     // faer's high-level decompositions (`eigen`, `llt`, `self_adjoint_eigen` in the dense QEP
     // and the energy-sink solve) take the global parallelism, Rayon on all cores by default:

@@ -109,6 +109,8 @@ fn measure(req: &AnalysisRequest, jobs: usize, workers: usize, threads: usize) -
 }
 
 fn main() {
+    // As the `boomcuf` binary does: freed memory kept for the next solve (src/heap.rs).
+    boomcuf::heap::keep_freed_memory();
     let opts = match parse() {
         Ok(o) => o,
         Err(e) => {

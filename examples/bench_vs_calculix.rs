@@ -328,6 +328,8 @@ fn campbell_cost(cases: &[CaseTimes]) -> Result<(), String> {
 }
 
 fn main() -> ExitCode {
+    // As the `boomcuf` binary does: freed memory kept for the next solve (src/heap.rs).
+    boomcuf::heap::keep_freed_memory();
     let Some(ccx) = find_ccx() else {
         println!(
             "ccx (CalculiX) is not on PATH: nothing to compare (apt-get install calculix-ccx)"

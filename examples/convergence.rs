@@ -57,6 +57,8 @@ fn run_modes(order: usize, elements: usize, grading: Grading, count: usize) -> R
 }
 
 fn main() {
+    // As the `boomcuf` binary does: freed memory kept for the next solve (src/heap.rs).
+    boomcuf::heap::keep_freed_memory();
     println!("# Validation: the paper's tape boom, non-rotating\n");
     println!("Produced by `cargo run --release --example convergence`: its output is this file");
     println!("down to the marked end (every number there comes from that run); the sections after");

@@ -53,6 +53,8 @@ fn name(g: Grading) -> &'static str {
 }
 
 fn main() {
+    // As the `boomcuf` binary does: freed memory kept for the next solve (src/heap.rs).
+    boomcuf::heap::keep_freed_memory();
     // N = 10 appears as the reference only (its rows at 10-40 elements cost more than the
     // whole table on the shared 2-core machine; N = 8 on 80 is within 0.014 % of it).
     let orders = [6, 8];

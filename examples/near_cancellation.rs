@@ -94,6 +94,8 @@ fn fmt(v: Option<f64>) -> String {
 }
 
 fn main() {
+    // As the `boomcuf` binary does: freed memory kept for the next solve (src/heap.rs).
+    boomcuf::heap::keep_freed_memory();
     let s = arc();
     println!(
         "Arc: A = {:.4e} m^2, shear centre {:.3} mm beyond the centroid, r_s^2 = {:.3} mm^2, \

@@ -15,6 +15,8 @@ fn image(omega: f64, delta: f64) -> String {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
+    // As the `boomcuf` binary does: freed memory kept for the next solve (src/heap.rs).
+    boomcuf::heap::keep_freed_memory();
     std::fs::create_dir_all("docs/img")?;
     let study = PaperStudy::run(2)?;
     for c in &study.configs {

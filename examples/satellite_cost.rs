@@ -12,6 +12,8 @@ use boomcuf::analysis::{cubesat_preset, run, validate, Limits};
 use std::time::Instant;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
+    // As the `boomcuf` binary does: freed memory kept for the next solve (src/heap.rs).
+    boomcuf::heap::keep_freed_memory();
     // faer's convenience solvers (`eigen`, `llt`) follow its global parallelism, Rayon on
     // every core by default: single-threaded, as a service worker's run is meant to be.
     faer::set_global_parallelism(faer::Par::Seq);

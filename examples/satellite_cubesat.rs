@@ -19,6 +19,8 @@ const TOP_FREQUENCY_HZ: f64 = 12.0;
 type Row = (f64, Vec<f64>, Option<f64>);
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
+    // As the `boomcuf` binary does: freed memory kept for the next solve (src/heap.rs).
+    boomcuf::heap::keep_freed_memory();
     let args: Vec<String> = std::env::args().collect();
     let points: usize = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(41);
     let svg_path = args

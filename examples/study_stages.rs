@@ -13,6 +13,8 @@ use std::collections::BTreeMap;
 use std::sync::Arc;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
+    // As the `boomcuf` binary does: freed memory kept for the next solve (src/heap.rs).
+    boomcuf::heap::keep_freed_memory();
     let args: Vec<String> = std::env::args().skip(1).collect();
     let estimate = !args.iter().any(|a| a == "off");
     let settings = RunSettings {

@@ -31,6 +31,8 @@ fn summary(name: &str, c: &TrackingCheck) {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
+    // As the `boomcuf` binary does: freed memory kept for the next solve (src/heap.rs).
+    boomcuf::heap::keep_freed_memory();
     let settings = RunSettings::default();
     println!(
         "| sweep | branches | joins | smallest join MAC | joins < 0.9 | joins < 0.99 | \

@@ -297,6 +297,7 @@ impl WhatIf {
 }
 
 fn main() -> ExitCode {
+    boomcuf::heap::keep_freed_memory();
     let cli = Cli::parse();
     match cli.command {
         Command::Preset { name, what_if } => preset(&name, &what_if),
