@@ -68,9 +68,8 @@ pub struct CoarseSystem {
 pub(crate) struct CoarseRest {
     coarsening: Coarsening,
     rows: Prolongation,
+    /// `P` (system DOFs x coarser DOFs); `P^T x` is `transpose_times(P, x)`.
     p: Csc,
-    /// `P^T` (coarser DOFs x system DOFs).
-    pt: Csc,
     stiffness: Csc,
     mass: Csc,
     /// The symbolic factorization of `K_e`'s pattern, for `K(Omega) - sigma M` at every check
@@ -79,9 +78,9 @@ pub(crate) struct CoarseRest {
 }
 
 impl CoarseRest {
-    /// Bytes of its four sparse matrices.
+    /// Bytes of its three sparse matrices.
     pub(crate) fn bytes(&self) -> usize {
-        [&self.p, &self.pt, &self.stiffness, &self.mass]
+        [&self.p, &self.stiffness, &self.mass]
             .into_iter()
             .map(super::rest::matrix_bytes)
             .sum()
@@ -192,7 +191,7 @@ impl CoarseSystem {
     ) -> Result<Self, EigenError> {
         let make = || -> Result<CoarseRest, EigenError> {
             let rows = prolongation();
-            let (p, pt) = rows.matrices()?;
+            let p = rows.matrix()?;
             // The patterns nest as the system's do (`K_2`'s and `M`'s inside `K_e`'s): a
             // product's pattern depends only on its factors' patterns.
             let stiffness = galerkin(&rows, &p, &sys.stiffness)?;
@@ -204,7 +203,6 @@ impl CoarseSystem {
                 mass,
                 rows,
                 p,
-                pt,
             })
         };
         let rest = match sys.rest_entry() {
@@ -334,22 +332,16 @@ struct Prolongation {
 }
 
 impl Prolongation {
-    /// `P` and `P^T` as sparse matrices.
-    fn matrices(&self) -> Result<(Csc, Csc), EigenError> {
+    /// `P` as a sparse matrix.
+    fn matrix(&self) -> Result<Csc, EigenError> {
         let mut t = Vec::new();
-        let mut tt = Vec::new();
         for (r, row) in self.rows.iter().enumerate() {
             for &(c, w) in row {
                 t.push(Triplet::new(r, c, w));
-                tt.push(Triplet::new(c, r, w));
             }
         }
-        let n = self.rows.len();
-        let err = |e: faer::sparse::CreationError| EigenError::Factorization(format!("{e:?}"));
-        Ok((
-            Csc::try_new_from_triplets(n, self.cols, &t).map_err(err)?,
-            Csc::try_new_from_triplets(self.cols, n, &tt).map_err(err)?,
-        ))
+        Csc::try_new_from_triplets(self.rows.len(), self.cols, &t)
+            .map_err(|e| EigenError::Factorization(format!("{e:?}")))
     }
 }
 

@@ -19,8 +19,9 @@
 //! `RunSettings` per study). The share keeps at most `capacity` entries, the least recently
 //! used dropped first; an entry of the paper's boom (TE 6, 20 B4, with its tip body) holds
 //! 104 MB: its copies of `K_e` and `M` 44 MB, the factor's values 13 MB, the 14 modes 0.6 MB,
-//! the two coarser models' `P`, `P^T`, `K_e` and `M` 47 MB (`RestShare::bytes`, printed by
-//! `cargo run --release --example study_stages -- share`).
+//! the two coarser models' `P`, `K_e` and `M` 47 MB (`RestShare::bytes`, printed by
+//! `cargo run --release --example study_stages -- share`: the paper study's 3 entries and 2
+//! models 425 MB; 426 MB while the entries also held `P^T`).
 
 use super::coarse::CoarseRest;
 use super::system::SpinningSystem;
