@@ -333,20 +333,11 @@ impl BandedPattern {
         for (lj, gj) in map.iter().enumerate() {
             let Some(c) = *gj else { continue };
             let (start, lo) = (self.col_ptr[c], self.lo[c]);
-            let col = element.col(lj).try_as_col_major().map(|c| c.as_slice());
+            let col = element.col_as_slice(lj);
             for &(l0, g0, len) in &runs {
                 let target = &mut values[start + g0 - lo..start + g0 - lo + len];
-                match col {
-                    Some(col) => {
-                        for (v, e) in target.iter_mut().zip(&col[l0..l0 + len]) {
-                            *v += e;
-                        }
-                    }
-                    None => {
-                        for (k, v) in target.iter_mut().enumerate() {
-                            *v += element[(l0 + k, lj)];
-                        }
-                    }
+                for (v, e) in target.iter_mut().zip(&col[l0..l0 + len]) {
+                    *v += e;
                 }
             }
         }
