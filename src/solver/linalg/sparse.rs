@@ -45,8 +45,8 @@ pub fn sparse_times(a: &Csc, b: MatRef<'_, f64>, par: Par) -> Mat<f64> {
 /// [`sparse_times`]).
 ///
 /// Column `j` of `A` is row `j` of `A^T`, so each row of the product is one sum over a column
-/// of `A` of `a_ij B[i, :]`, kept in vector registers (row-major blocks of 32, 16 or 8
-/// columns; the last block padded with zero columns to a multiple of 8) and stored once:
+/// of `A` of `a_ij B[i, :]`, kept in vector registers (row-major blocks of at most 32
+/// columns, padded with zero columns to a multiple of 8: [`gather_width`]) and stored once:
 /// half the memory operations of [`sparse_times`]' scatter, which reads and writes a row of
 /// the product per entry. Measured on the paper's boom (5,040 DOFs, `K` 2.07 M entries, `M`
 /// 0.69 M): `K` by 32 columns 7.7 ms against 14.5 ms for the scatter, `M` by 8 columns 0.86
@@ -64,21 +64,26 @@ pub fn transpose_times(a: &Csc, b: MatRef<'_, f64>, par: Par) -> Mat<f64> {
         );
         return out;
     }
-    // Whole vectors of 32, 16 or 8 lanes, the last pass padded with zero columns.
-    let width = |left: usize| match left {
-        32.. => (32, 32),
-        16.. => (16, 16),
-        8.. => (8, 8),
-        _ => (left, 8),
-    };
-    in_row_major_passes(b, a.ncols(), width, |bt, ot, width| {
+    in_row_major_passes(b, a.ncols(), gather_width, |bt, ot, width| {
         let arch = pulp::Arch::new();
         match width {
             32 => arch.dispatch(Gather::<32> { a, bt, ot }),
+            24 => arch.dispatch(Gather::<24> { a, bt, ot }),
             16 => arch.dispatch(Gather::<16> { a, bt, ot }),
             _ => arch.dispatch(Gather::<8> { a, bt, ot }),
         }
     })
+}
+
+/// Columns and row length of a pass of [`transpose_times`] with `left` columns to go: at
+/// most 32 columns, in rows of whole vectors (8, 16, 24 or 32 lanes), the last pass padded
+/// with zero columns. One pass over `A` for up to 32 columns: a zero column costs its
+/// multiply-adds, a second pass reading `A` again cost more (measured on the paper's `K`, a
+/// temporary timing test, median of 15: 10 columns 5.65 -> 4.45 ms against a pass of 8 and
+/// one of 2 padded to 8; 49 columns 14.9 -> 12.8 ms against passes of 32, 16 and 1).
+fn gather_width(left: usize) -> (usize, usize) {
+    let w = left.min(ROW_MAJOR_COLUMNS);
+    (w, w.div_ceil(8) * 8)
 }
 
 /// `A B` for a symmetric sparse `A` (stored whole), by [`transpose_times`]: `A^T B = A B`.
@@ -329,7 +334,25 @@ impl Accumulator {
 
     /// Appends the touched entries to a column (`rows`, `values`) by increasing index, then
     /// clears.
+    ///
+    /// When the touched entries are dense in their range (at least one in eight, as a
+    /// column of a banded product is), by a scan of the range instead of a sort: the sort of
+    /// each column was a third of the Galerkin products' time (`perf`).
     pub(crate) fn drain_sorted(&mut self, rows: &mut Vec<usize>, values: &mut Vec<f64>) {
+        let (Some(&lo), Some(&hi)) = (self.touched.iter().min(), self.touched.iter().max()) else {
+            return;
+        };
+        if hi - lo < 8 * self.touched.len() {
+            for i in lo..=hi {
+                if self.marked[i] {
+                    self.marked[i] = false;
+                    rows.push(i);
+                    values.push(self.values[i]);
+                }
+            }
+            self.touched.clear();
+            return;
+        }
         self.touched.sort_unstable();
         for &i in &self.touched {
             rows.push(i);
@@ -430,7 +453,9 @@ mod tests {
     fn the_gather_is_the_transposed_product_at_every_width() {
         let (m, k) = (41, 37);
         let (a, mut next) = random_sparse(m, k, 777);
-        for r in [1, 2, 3, 7, 8, 9, 15, 16, 17, 31, 32, 33, 59, 70] {
+        for r in [
+            1, 2, 3, 7, 8, 9, 15, 16, 17, 24, 25, 31, 32, 33, 40, 52, 59, 70,
+        ] {
             let b = Mat::<f64>::from_fn(m, r, |_, _| next());
             let got = transpose_times(&a, b.as_ref(), Par::Seq);
             assert_eq!((got.nrows(), got.ncols()), (k, r));

@@ -60,14 +60,15 @@ pub(crate) fn largest_skew_pairs(h: &Mat<f64>, keep: usize) -> Result<SkewPairs,
         2 => c64::new(-1.0, 0.0),
         _ => c64::new(0.0, -1.0),
     };
+    let mut zs: Vec<Vec<c64>> = vectors
+        .iter()
+        .map(|y| y.iter().enumerate().map(|(k, &v)| phase(k) * v).collect())
+        .collect();
+    reflectors.apply_all(&mut zs);
     let mut pairs: Vec<(f64, Vec<c64>)> = vectors
-        .into_iter()
-        .map(|y| {
-            let sigma = (-rayleigh_quotient(&sub, &y)).max(0.0);
-            let mut z: Vec<c64> = y.iter().enumerate().map(|(k, &v)| phase(k) * v).collect();
-            reflectors.apply(&mut z);
-            (sigma, z)
-        })
+        .iter()
+        .zip(zs)
+        .map(|(y, z)| ((-rayleigh_quotient(&sub, y)).max(0.0), z))
         .collect();
     pairs.sort_by(|a, b| b.0.total_cmp(&a.0));
     Ok((smallest_singular_value(&sub, squares[0]), pairs))
@@ -351,6 +352,37 @@ struct Reflectors {
 }
 
 impl Reflectors {
+    /// `x <- Q x` for every `x` in `xs` (all of length `2n`), as [`Reflectors::apply`] bit
+    /// for bit (each entry's sums in the same order), on one row-major real block of the
+    /// vectors' real and imaginary parts: each reflection's dot products and updates run
+    /// along a row of the block in vector registers ([`pulp::Arch::dispatch`]), where one
+    /// complex vector at a time was a chain of dependent scalar additions.
+    fn apply_all(&self, xs: &mut [Vec<c64>]) {
+        let big_n = self.steps.len() + 2;
+        let width = 2 * xs.len();
+        if xs.is_empty() || xs.iter().any(|x| x.len() != big_n) {
+            xs.iter_mut().for_each(|x| self.apply(x));
+            return;
+        }
+        let mut block = vec![0.0; big_n * width];
+        for (c, x) in xs.iter().enumerate() {
+            for (i, z) in x.iter().enumerate() {
+                block[i * width + 2 * c] = z.re;
+                block[i * width + 2 * c + 1] = z.im;
+            }
+        }
+        pulp::Arch::new().dispatch(ApplyReflectors {
+            steps: &self.steps,
+            block: &mut block,
+            width,
+        });
+        for (c, x) in xs.iter_mut().enumerate() {
+            for (i, z) in x.iter_mut().enumerate() {
+                *z = c64::new(block[i * width + 2 * c], block[i * width + 2 * c + 1]);
+            }
+        }
+    }
+
     /// `x <- Q x = P_0 P_1 ... x`.
     fn apply(&self, x: &mut [c64]) {
         for (k, (beta, v)) in self.steps.iter().enumerate().rev() {
@@ -367,65 +399,131 @@ impl Reflectors {
     }
 }
 
+/// The reflections of [`Reflectors::apply_all`] on a row-major block, rows `width` long.
+struct ApplyReflectors<'a> {
+    steps: &'a [(f64, Vec<f64>)],
+    block: &'a mut [f64],
+    width: usize,
+}
+
+impl pulp::WithSimd for ApplyReflectors<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        let ApplyReflectors {
+            steps,
+            block,
+            width,
+        } = self;
+        let mut dot = vec![0.0; width];
+        for (k, (beta, v)) in steps.iter().enumerate().rev() {
+            if *beta == 0.0 {
+                continue;
+            }
+            let tail = &mut block[(k + 1) * width..];
+            dot.fill(0.0);
+            for (row, &vi) in tail.chunks_exact(width).zip(v) {
+                for (d, &x) in dot.iter_mut().zip(row) {
+                    *d += x * vi;
+                }
+            }
+            dot.iter_mut().for_each(|d| *d *= *beta);
+            for (row, &vi) in tail.chunks_exact_mut(width).zip(v) {
+                for (x, &d) in row.iter_mut().zip(&dot) {
+                    *x -= d * vi;
+                }
+            }
+        }
+    }
+}
+
 /// The subdiagonal `t_k = T[k + 1][k]` of `T = Q^T H Q` and `Q`'s reflections. On a plain
 /// column-major buffer holding the strictly lower triangle (a skew matrix's diagonal is zero
 /// and its upper triangle the lower one negated): the products run down contiguous columns,
 /// and the rank-2 updates touch half the entries the full matrix would.
+///
+/// Compiled for the CPU's widest vectors ([`pulp::Arch::dispatch`], as the sparse products),
+/// with the dot product of each column of `A22 v` summed lane by lane: a single running sum
+/// was a chain of dependent additions that no vector width shortens (dispatched without the
+/// lanes, the reduction measured no faster: docs/performance.md). The lanes change the order
+/// of that sum, so the subdiagonal differs from the scalar loop's in the last bits.
 fn tridiagonalize(h: &Mat<f64>) -> (Vec<f64>, Reflectors) {
-    let big_n = h.nrows();
-    // `a[c * big_n + r]` is entry (r, c) for r > c.
-    let mut a = vec![0.0; big_n * big_n];
-    for c in 0..big_n {
-        for r in c + 1..big_n {
-            a[c * big_n + r] = h[(r, c)];
-        }
-    }
-    let mut steps = Vec::with_capacity(big_n.saturating_sub(2));
-    let mut w = vec![0.0; big_n];
-    for k in 0..big_n.saturating_sub(2) {
-        let (lo, m) = (k + 1, big_n - k - 1);
-        let x = a[k * big_n + lo..(k + 1) * big_n].to_vec();
-        let tail = x[1..].iter().map(|v| v * v).sum::<f64>();
-        if tail == 0.0 {
-            steps.push((0.0, Vec::new()));
-            continue;
-        }
-        let norm = (x[0] * x[0] + tail).sqrt();
-        let alpha = if x[0] > 0.0 { -norm } else { norm };
-        let mut v = x;
-        v[0] -= alpha;
-        let beta = 2.0 / v.iter().map(|e| e * e).sum::<f64>();
-        // Column k: the reflection maps x to alpha e_1 (only its first entry is read again).
-        a[k * big_n + lo] = alpha;
-        // w = A22 v with A22 = L - L^T, L its strictly lower triangle: column j of L adds
-        // l_ij v_j to w_i (i > j) and takes l_ij v_i from w_j.
-        let w = &mut w[..m];
-        w.fill(0.0);
-        for j in 0..m {
-            let col = &a[(lo + j) * big_n + lo + j + 1..(lo + j + 1) * big_n];
-            let (head, below) = w.split_at_mut(j + 1);
-            let vj = v[j];
-            let mut dot = 0.0;
-            for ((wi, lij), vi) in below.iter_mut().zip(col).zip(&v[j + 1..]) {
-                *wi += lij * vj;
-                dot += lij * vi;
-            }
-            head[j] -= dot;
-        }
-        // Lower triangle of A22 + beta (v w^T - w v^T).
-        for c in 0..m {
-            let (vc, wc) = (beta * v[c], beta * w[c]);
-            let col = &mut a[(lo + c) * big_n + lo + c + 1..(lo + c + 1) * big_n];
-            for ((e, vr), wr) in col.iter_mut().zip(&v[c + 1..]).zip(&w[c + 1..]) {
-                *e += vr * wc - wr * vc;
+    pulp::Arch::new().dispatch(Tridiagonalize { h })
+}
+
+struct Tridiagonalize<'a> {
+    h: &'a Mat<f64>,
+}
+
+impl pulp::WithSimd for Tridiagonalize<'_> {
+    type Output = (Vec<f64>, Reflectors);
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) -> Self::Output {
+        let h = self.h;
+        let big_n = h.nrows();
+        // `a[c * big_n + r]` is entry (r, c) for r > c.
+        let mut a = vec![0.0; big_n * big_n];
+        for c in 0..big_n {
+            for r in c + 1..big_n {
+                a[c * big_n + r] = h[(r, c)];
             }
         }
-        steps.push((beta, v));
+        let mut steps = Vec::with_capacity(big_n.saturating_sub(2));
+        let mut w = vec![0.0; big_n];
+        for k in 0..big_n.saturating_sub(2) {
+            let (lo, m) = (k + 1, big_n - k - 1);
+            let x = a[k * big_n + lo..(k + 1) * big_n].to_vec();
+            let tail = x[1..].iter().map(|v| v * v).sum::<f64>();
+            if tail == 0.0 {
+                steps.push((0.0, Vec::new()));
+                continue;
+            }
+            let norm = (x[0] * x[0] + tail).sqrt();
+            let alpha = if x[0] > 0.0 { -norm } else { norm };
+            let mut v = x;
+            v[0] -= alpha;
+            let beta = 2.0 / v.iter().map(|e| e * e).sum::<f64>();
+            // Column k: the reflection maps x to alpha e_1 (only its first entry is read again).
+            a[k * big_n + lo] = alpha;
+            // w = A22 v with A22 = L - L^T, L its strictly lower triangle: column j of L adds
+            // l_ij v_j to w_i (i > j) and takes l_ij v_i from w_j.
+            let w = &mut w[..m];
+            w.fill(0.0);
+            for j in 0..m {
+                let col = &a[(lo + j) * big_n + lo + j + 1..(lo + j + 1) * big_n];
+                let (head, below) = w.split_at_mut(j + 1);
+                let (vj, vs) = (v[j], &v[j + 1..]);
+                let (wh, wt) = S::as_mut_simd_f64s(below);
+                let (ch, ct) = S::as_simd_f64s(col);
+                let (vh, vt) = S::as_simd_f64s(vs);
+                let s = simd.splat_f64s(vj);
+                let mut acc = simd.splat_f64s(0.0);
+                for ((wi, &lij), &vi) in wh.iter_mut().zip(ch).zip(vh) {
+                    *wi = simd.add_f64s(*wi, simd.mul_f64s(lij, s));
+                    acc = simd.add_f64s(acc, simd.mul_f64s(lij, vi));
+                }
+                let mut dot = simd.reduce_sum_f64s(acc);
+                for ((wi, lij), vi) in wt.iter_mut().zip(ct).zip(vt) {
+                    *wi += lij * vj;
+                    dot += lij * vi;
+                }
+                head[j] -= dot;
+            }
+            // Lower triangle of A22 + beta (v w^T - w v^T).
+            for c in 0..m {
+                let (vc, wc) = (beta * v[c], beta * w[c]);
+                let col = &mut a[(lo + c) * big_n + lo + c + 1..(lo + c + 1) * big_n];
+                for ((e, vr), wr) in col.iter_mut().zip(&v[c + 1..]).zip(&w[c + 1..]) {
+                    *e += vr * wc - wr * vc;
+                }
+            }
+            steps.push((beta, v));
+        }
+        let sub = (0..big_n.saturating_sub(1))
+            .map(|k| a[k * big_n + k + 1])
+            .collect();
+        (sub, Reflectors { steps })
     }
-    let sub = (0..big_n.saturating_sub(1))
-        .map(|k| a[k * big_n + k + 1])
-        .collect();
-    (sub, Reflectors { steps })
 }
 
 #[cfg(test)]
