@@ -377,6 +377,32 @@ mod tests {
         Csc::try_new_from_triplets(2, 2, &t).expect("matrix")
     }
 
+    /// Both ways of draining (a scan of a dense range, a sort of scattered entries) give the
+    /// touched entries by increasing index, zero sums kept, and leave the accumulator clear.
+    #[test]
+    fn an_accumulator_drains_sorted_dense_or_scattered() {
+        let mut acc = Accumulator::new(1000);
+        for (touch, want) in [
+            // Dense in its range: scanned.
+            (
+                vec![(12, 1.0), (10, 2.0), (11, 0.5), (10, -2.0), (14, 3.0)],
+                vec![(10, 0.0), (11, 0.5), (12, 1.0), (14, 3.0)],
+            ),
+            // Two entries 900 apart: sorted.
+            (vec![(950, 4.0), (50, -1.0)], vec![(50, -1.0), (950, 4.0)]),
+        ] {
+            for _round in 0..2 {
+                for &(i, v) in &touch {
+                    acc.add(i, v);
+                }
+                let (mut rows, mut values) = (vec![], vec![]);
+                acc.drain_sorted(&mut rows, &mut values);
+                let got: Vec<(usize, f64)> = rows.into_iter().zip(values).collect();
+                assert_eq!(got, want);
+            }
+        }
+    }
+
     #[test]
     fn products_and_combinations_agree_with_dense_algebra() {
         let a = small();
