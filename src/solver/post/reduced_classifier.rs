@@ -29,38 +29,137 @@ pub struct ReducedClassifier {
 
 impl ReducedClassifier {
     /// `basis_stations[j]`: the stations of basis vector `j` (all with the same weights).
+    ///
+    /// Every form is a sum over stations of the basis' pairwise energies, linear in three
+    /// kinds of term ([`station_energies`]): the products of rigid amplitudes `a_f a_f^T`, and
+    /// the in-plane and out-of-plane energies `U^T (Mass (x) I_3) U` restricted to the
+    /// components. Each is summed over the stations as dense products (the mass, the
+    /// amplitudes and the plane energies of all `r` vectors of a station at once, the
+    /// amplitudes' products over all stations at the end) and combined once: the pairwise
+    /// loop over stations and pairs (`r^2` calls of [`station_energies`] and of the plane
+    /// energies per station) was 4 % of the paper study's CPU (`perf`). The same energies up
+    /// to the order of the sums.
     pub fn new(rigid: &RigidFields, basis_stations: &[Stations]) -> Result<Self, EigenError> {
         let r = basis_stations.len();
         let n_st = basis_stations.first().map_or(0, |s| s.weights.len());
-        let mut forms = vec![vec![0.0; r * r]; 7];
-        let mut total = vec![0.0; r * r];
+        let m = rigid.m;
+        // Rigid fields as rows, `[field][tau * 3 + comp]`.
+        let fields = Mat::<f64>::from_fn(6, 3 * m, |f, i| rigid.fields[f][i]);
+        let mut inplane = Mat::<f64>::zeros(r, r);
+        let mut outplane = Mat::<f64>::zeros(r, r);
+        // Amplitudes of every station, one row per station, per field (and `w`-weighted
+        // copies for the sums of their products).
+        let mut amp_rows = vec![Mat::<f64>::zeros(n_st, r); 6];
+        let mut weighted_rows = vec![Mat::<f64>::zeros(n_st, r); 6];
         let mut amps = vec![vec![0.0; 6 * r]; n_st];
+        // A station's fields `[tau, 3 j + comp]` and their product with the section mass.
+        let mut u = Mat::<f64>::zeros(m, 3 * r);
+        let mut mu = Mat::<f64>::zeros(m, 3 * r);
+        // The same by components, `[comp-major rows, j]`: x and z (in plane), y (out of plane).
+        let mut u_xz = Mat::<f64>::zeros(2 * m, r);
+        let mut mu_xz = Mat::<f64>::zeros(2 * m, r);
+        let mut u_y = Mat::<f64>::zeros(m, r);
+        let mut mu_y = Mat::<f64>::zeros(m, r);
+        let mut mu_full = Mat::<f64>::zeros(3 * m, r);
+        let mut station_amps = Mat::<f64>::zeros(6, r);
         for s in 0..n_st {
             checkpoint()?;
             let w = basis_stations[0].weights[s];
-            // (Mass x I) u and the rigid amplitudes of every basis vector at this station.
-            let mu: Vec<Vec<f64>> = basis_stations
-                .iter()
-                .map(|b| rigid.mass_times(&b.coefficients[s]))
-                .collect();
-            for (j, mj) in mu.iter().enumerate() {
-                for (f, a) in rigid.amplitudes(mj).iter().enumerate() {
-                    amps[s][f * r + j] = *a;
+            for (j, b) in basis_stations.iter().enumerate() {
+                let c = &b.coefficients[s];
+                for tau in 0..m {
+                    for comp in 0..3 {
+                        u[(tau, 3 * j + comp)] = c[tau * 3 + comp];
+                    }
                 }
             }
-            for i in 0..r {
-                let ui = &basis_stations[i].coefficients[s];
-                for j in 0..r {
-                    let (inp, outp) = rigid.plane_energies(ui, &mu[j]);
-                    let sq: RigidAmplitudes =
-                        std::array::from_fn(|f| amps[s][f * r + i] * amps[s][f * r + j]);
-                    let (ClassEnergies(e), t) = station_energies(&sq, inp, outp);
-                    let idx = i * r + j;
-                    for (form, e) in forms.iter_mut().zip(e) {
-                        form[idx] += w * e;
+            matmul(
+                mu.as_mut(),
+                Accum::Replace,
+                rigid.section_mass.as_ref(),
+                u.as_ref(),
+                1.0,
+                Par::Seq,
+            );
+            for j in 0..r {
+                for tau in 0..m {
+                    for comp in 0..3 {
+                        let (x, mx) = (u[(tau, 3 * j + comp)], mu[(tau, 3 * j + comp)]);
+                        mu_full[(tau * 3 + comp, j)] = mx;
+                        match comp {
+                            1 => {
+                                u_y[(tau, j)] = x;
+                                mu_y[(tau, j)] = mx;
+                            }
+                            _ => {
+                                let row = if comp == 0 { tau } else { m + tau };
+                                u_xz[(row, j)] = x;
+                                mu_xz[(row, j)] = mx;
+                            }
+                        }
                     }
-                    total[idx] += w * t;
                 }
+            }
+            matmul(
+                inplane.as_mut(),
+                Accum::Add,
+                u_xz.transpose(),
+                mu_xz.as_ref(),
+                w,
+                Par::Seq,
+            );
+            matmul(
+                outplane.as_mut(),
+                Accum::Add,
+                u_y.transpose(),
+                mu_y.as_ref(),
+                w,
+                Par::Seq,
+            );
+            matmul(
+                station_amps.as_mut(),
+                Accum::Replace,
+                fields.as_ref(),
+                mu_full.as_ref(),
+                1.0,
+                Par::Seq,
+            );
+            for f in 0..6 {
+                for j in 0..r {
+                    let a = station_amps[(f, j)];
+                    amps[s][f * r + j] = a;
+                    amp_rows[f][(s, j)] = a;
+                    weighted_rows[f][(s, j)] = w * a;
+                }
+            }
+        }
+        // sum_s w_s a_f a_f^T for each field.
+        let squares: Vec<Mat<f64>> = (0..6)
+            .map(|f| {
+                let mut q = Mat::<f64>::zeros(r, r);
+                matmul(
+                    q.as_mut(),
+                    Accum::Replace,
+                    amp_rows[f].transpose(),
+                    weighted_rows[f].as_ref(),
+                    1.0,
+                    Par::Seq,
+                );
+                q
+            })
+            .collect();
+        let mut forms = vec![vec![0.0; r * r]; 7];
+        let mut total = vec![0.0; r * r];
+        for i in 0..r {
+            for j in 0..r {
+                let sq: RigidAmplitudes = std::array::from_fn(|f| squares[f][(i, j)]);
+                let (ClassEnergies(e), t) =
+                    station_energies(&sq, inplane[(i, j)], outplane[(i, j)]);
+                let idx = i * r + j;
+                for (form, e) in forms.iter_mut().zip(e) {
+                    form[idx] = e;
+                }
+                total[idx] = t;
             }
         }
         Ok(ReducedClassifier {
