@@ -319,11 +319,6 @@ impl Accumulator {
         self.values[i] += v;
     }
 
-    /// The touched entries `(index, value)`, in the order first touched.
-    pub(crate) fn entries(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
-        self.touched.iter().map(|&i| (i, self.values[i]))
-    }
-
     /// Untouches every entry.
     pub(crate) fn clear(&mut self) {
         for &i in &self.touched {

@@ -25,7 +25,7 @@ use crate::solver::linalg::cholesky::{CholeskyPattern, SparseCholesky};
 use crate::solver::linalg::congruence::{congruence, symmetric_part};
 use crate::solver::linalg::pencil::EigenError;
 use crate::solver::linalg::sparse::{
-    combine, dense_transpose_times, symmetric_times, transpose_times, Accumulator, Csc,
+    combine, dense_transpose_times, symmetric_times, transpose_times, Csc,
 };
 use faer::sparse::{SymbolicSparseColMat, Triplet};
 use faer::{Mat, MatRef, Par, Side};
@@ -259,27 +259,75 @@ fn select(a: &Csc, map: &[Option<usize>], n: usize) -> Csc {
 /// sparse products and a sort of each column (faer leaves a product's rows unsorted), which
 /// were 5 % of the paper study's CPU (`perf`); a single pass (`P^T` applied to each entry of
 /// `A` as it is read) does four times the multiply-adds of the two stages and was no faster.
+///
+/// Each accumulator is a dense vector with a flag per entry, set without a test, and read
+/// back by a scan of the range the column touched (a banded product's columns fill most of
+/// theirs): the first version marked entries on first touch in a list and sorted it per
+/// column: 43 ms for the paper boom's `K_e` (with its tip body), 15.8 ms for its `M` and
+/// 15.6 ms for its `K_2`, against 30.7, 10.5 and 10.4 ms for this one (a temporary timing
+/// test, median of 7; docs/performance.md).
 fn galerkin_product(a: &Csc, rows: &[Vec<(usize, f64)>], p: &Csc) -> Csc {
     let (n_fine, n) = (p.nrows(), p.ncols());
-    let mut fine = Accumulator::new(n_fine);
-    let mut coarse = Accumulator::new(n);
+    // `P` by rows, flattened: row `i` is `entries[row_ptr[i]..row_ptr[i + 1]]`.
+    let mut row_ptr = Vec::with_capacity(rows.len() + 1);
+    let mut entries: Vec<(usize, f64)> = Vec::new();
+    row_ptr.push(0);
+    for row in rows {
+        entries.extend_from_slice(row);
+        row_ptr.push(entries.len());
+    }
+    // The row range of each column of `A`.
+    let range: Vec<(usize, usize)> = (0..a.ncols())
+        .map(|j| {
+            let r = a.symbolic().row_idx_of_col_raw(j);
+            let lo = r.iter().copied().min().unwrap_or(usize::MAX);
+            (lo, r.iter().copied().max().unwrap_or(0))
+        })
+        .collect();
+    let (mut fine, mut fine_touched) = (vec![0.0; n_fine], vec![false; n_fine]);
+    let (mut coarse, mut coarse_touched) = (vec![0.0; n], vec![false; n]);
     let mut col_ptr = Vec::with_capacity(n + 1);
     let mut row_idx = Vec::new();
     let mut values = Vec::new();
     col_ptr.push(0);
     for c in 0..n {
+        let (mut lo, mut hi) = (usize::MAX, 0);
         for (j, &w) in p.symbolic().row_idx_of_col(c).zip(p.val_of_col(c)) {
-            for (i, &v) in a.symbolic().row_idx_of_col(j).zip(a.val_of_col(j)) {
-                fine.add(i, w * v);
+            for (&i, &v) in a
+                .symbolic()
+                .row_idx_of_col_raw(j)
+                .iter()
+                .zip(a.val_of_col(j))
+            {
+                fine[i] += w * v;
+                fine_touched[i] = true;
+            }
+            lo = lo.min(range[j].0);
+            hi = hi.max(range[j].1);
+        }
+        let (mut clo, mut chi) = (usize::MAX, 0);
+        for i in lo..=hi.min(n_fine.saturating_sub(1)) {
+            if !fine_touched[i] {
+                continue;
+            }
+            let v = fine[i];
+            fine[i] = 0.0;
+            fine_touched[i] = false;
+            for &(ci, wi) in &entries[row_ptr[i]..row_ptr[i + 1]] {
+                coarse[ci] += wi * v;
+                coarse_touched[ci] = true;
+                clo = clo.min(ci);
+                chi = chi.max(ci);
             }
         }
-        for (i, v) in fine.entries() {
-            for &(ci, wi) in &rows[i] {
-                coarse.add(ci, wi * v);
+        for ci in clo..=chi.min(n.saturating_sub(1)) {
+            if coarse_touched[ci] {
+                row_idx.push(ci);
+                values.push(coarse[ci]);
+                coarse[ci] = 0.0;
+                coarse_touched[ci] = false;
             }
         }
-        fine.clear();
-        coarse.drain_sorted(&mut row_idx, &mut values);
         col_ptr.push(row_idx.len());
     }
     let symbolic = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
