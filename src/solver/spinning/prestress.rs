@@ -38,103 +38,143 @@ pub fn axial_rule(kind: ElementKind) -> (Vec<f64>, Vec<f64>) {
 
 /// Geometric stiffness `int sigma_kl (d_k N F_tau)(d_l N F_s) dV * I_3`, assembled on the
 /// model's pattern (values in pattern order).
+///
+/// The element loop is compiled for the CPU's widest vectors ([`pulp::Arch::dispatch`], as
+/// the stiffness assembly; the build's baseline is SSE2): bit-identical (products and sums,
+/// no fused multiply-add). Measured on the paper's boom (a temporary timing test, median of
+/// 15, five interleaved rounds): 34-38 ms before, 24-28 ms with the row-major element sums
+/// below, 21-23 ms dispatched as well.
 pub fn stress_geometric(
     model: &BeamModel,
     stress: &StressField<'_>,
 ) -> Result<Vec<f64>, EigenError> {
-    let basis = &model.basis;
-    let quad = &model.quadrature;
-    let (m, npts) = (basis.len, quad.len());
-    let kind = model.spec.element_kind;
-    let n = kind.nodes();
-    let (xs, ws) = axial_rule(kind);
-    let pattern: &BandedPattern = &model.pattern;
-    let mut values = pattern.zeros();
-    // Section operators G_k(F_tau) at point p: k = 0 -> d/dx, 1 -> value (goes with d/dy),
-    // 2 -> d/dz.
-    let ops = [&basis.d_dx, &basis.values, &basis.d_dz];
-    // Tensor component of the Voigt stress for a pair (k, l).
-    const VOIGT: [[usize; 3]; 3] = [[0, 3, 4], [3, 1, 5], [4, 5, 2]];
-    let mut sec = vec![vec![0.0; m * m]; 9];
-    let mut weighted = vec![0.0; npts * m];
-    for e in 0..model.mesh.elements() {
-        checkpoint()?;
-        let (ya, yb) = (model.mesh.ends[e], model.mesh.ends[e + 1]);
-        let jac = 0.5 * (yb - ya);
-        let mut scalar = Mat::<f64>::zeros(n * m, n * m);
-        for (g, (xi, wg)) in xs.iter().zip(&ws).enumerate() {
-            let y = ya + (xi + 1.0) * jac;
-            let (nv, nd) = kind.shape(*xi);
-            let ny: Vec<f64> = nd.iter().map(|d| d / jac).collect();
-            let sig: Vec<[f64; 6]> = (0..npts).map(|p| stress(e, g, y, p)).collect();
-            // S_kl[tau][s] = sum_p w_p sigma_kl(p) G_k(tau, p) G_l(s, p), for k <= l; the
-            // stress is symmetric, so S_lk = S_kl^T (below). All nine pairs by the loop were
-            // 4 % of the paper study's CPU (`perf`); the loop skips the operators' exact zeros,
-            // which a dense product would multiply (measured slower: docs/performance.md).
-            for k in 0..3 {
-                for l in k..3 {
-                    let blk = &mut sec[k * 3 + l];
-                    blk.iter_mut().for_each(|v| *v = 0.0);
-                    let mut any = false;
-                    for p in 0..npts {
-                        let s = quad.w[p] * sig[p][VOIGT[k][l]];
-                        any |= s != 0.0;
-                        for tau in 0..m {
-                            weighted[p * m + tau] = s * ops[k][p * m + tau];
-                        }
-                    }
-                    if !any {
-                        continue;
-                    }
-                    for p in 0..npts {
-                        let gl = &ops[l][p * m..(p + 1) * m];
-                        for tau in 0..m {
-                            let a = weighted[p * m + tau];
-                            if a == 0.0 {
-                                continue;
-                            }
-                            let row = &mut blk[tau * m..(tau + 1) * m];
-                            row.iter_mut().zip(gl).for_each(|(r, b)| *r += a * b);
-                        }
-                    }
-                }
-            }
-            for k in 0..3 {
-                for l in 0..k {
-                    let (lower, upper) = sec.split_at_mut(k * 3 + l);
-                    let (source, target) = (&lower[l * 3 + k], &mut upper[0]);
-                    for tau in 0..m {
-                        for s in 0..m {
-                            target[tau * m + s] = source[s * m + tau];
-                        }
-                    }
-                }
-            }
-            let factor = |k: usize, i: usize| if k == 1 { ny[i] } else { nv[i] };
-            for i in 0..n {
-                for j in 0..n {
-                    for k in 0..3 {
-                        for l in 0..3 {
-                            let f = wg * jac * factor(k, i) * factor(l, j);
-                            if f == 0.0 {
-                                continue;
-                            }
-                            let blk = &sec[k * 3 + l];
+    pulp::Arch::new().dispatch(StressGeometric { model, stress })
+}
+
+struct StressGeometric<'a, 'b> {
+    model: &'a BeamModel,
+    stress: &'a StressField<'b>,
+}
+
+impl pulp::WithSimd for StressGeometric<'_, '_> {
+    type Output = Result<Vec<f64>, EigenError>;
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> Self::Output {
+        let StressGeometric { model, stress } = self;
+        let basis = &model.basis;
+        let quad = &model.quadrature;
+        let (m, npts) = (basis.len, quad.len());
+        let kind = model.spec.element_kind;
+        let n = kind.nodes();
+        let (xs, ws) = axial_rule(kind);
+        let pattern: &BandedPattern = &model.pattern;
+        let mut values = pattern.zeros();
+        // Section operators G_k(F_tau) at point p: k = 0 -> d/dx, 1 -> value (goes with d/dy),
+        // 2 -> d/dz.
+        let ops = [&basis.d_dx, &basis.values, &basis.d_dz];
+        // Tensor component of the Voigt stress for a pair (k, l).
+        const VOIGT: [[usize; 3]; 3] = [[0, 3, 4], [3, 1, 5], [4, 5, 2]];
+        let mut sec = vec![vec![0.0; m * m]; 9];
+        let mut weighted = vec![0.0; npts * m];
+        // The element's scalar matrix, row-major (row `i * M + tau`, `n M` long), and its
+        // `scalar (x) I_3`: the sums run along contiguous rows, where a column-major `Mat` put
+        // every term of the innermost loop in another column, and the product with `I_3` is
+        // written directly (faer's `kron` was 10 % of this function: `perf`).
+        let size = n * m;
+        let mut scalar = vec![0.0; size * size];
+        let mut element = Mat::<f64>::zeros(3 * size, 3 * size);
+        for e in 0..model.mesh.elements() {
+            checkpoint()?;
+            let (ya, yb) = (model.mesh.ends[e], model.mesh.ends[e + 1]);
+            let jac = 0.5 * (yb - ya);
+            scalar.fill(0.0);
+            for (g, (xi, wg)) in xs.iter().zip(&ws).enumerate() {
+                let y = ya + (xi + 1.0) * jac;
+                let (nv, nd) = kind.shape(*xi);
+                let ny: Vec<f64> = nd.iter().map(|d| d / jac).collect();
+                let sig: Vec<[f64; 6]> = (0..npts).map(|p| stress(e, g, y, p)).collect();
+                // S_kl[tau][s] = sum_p w_p sigma_kl(p) G_k(tau, p) G_l(s, p), for k <= l; the
+                // stress is symmetric, so S_lk = S_kl^T (below). All nine pairs by the loop were
+                // 4 % of the paper study's CPU (`perf`); the loop skips the operators' exact zeros,
+                // which a dense product would multiply (measured slower: docs/performance.md).
+                for k in 0..3 {
+                    for l in k..3 {
+                        let blk = &mut sec[k * 3 + l];
+                        blk.iter_mut().for_each(|v| *v = 0.0);
+                        let mut any = false;
+                        for p in 0..npts {
+                            let s = quad.w[p] * sig[p][VOIGT[k][l]];
+                            any |= s != 0.0;
                             for tau in 0..m {
-                                for s in 0..m {
-                                    scalar[(i * m + tau, j * m + s)] += f * blk[tau * m + s];
+                                weighted[p * m + tau] = s * ops[k][p * m + tau];
+                            }
+                        }
+                        if !any {
+                            continue;
+                        }
+                        for p in 0..npts {
+                            let gl = &ops[l][p * m..(p + 1) * m];
+                            for tau in 0..m {
+                                let a = weighted[p * m + tau];
+                                if a == 0.0 {
+                                    continue;
+                                }
+                                let row = &mut blk[tau * m..(tau + 1) * m];
+                                row.iter_mut().zip(gl).for_each(|(r, b)| *r += a * b);
+                            }
+                        }
+                    }
+                }
+                for k in 0..3 {
+                    for l in 0..k {
+                        let (lower, upper) = sec.split_at_mut(k * 3 + l);
+                        let (source, target) = (&lower[l * 3 + k], &mut upper[0]);
+                        for tau in 0..m {
+                            for s in 0..m {
+                                target[tau * m + s] = source[s * m + tau];
+                            }
+                        }
+                    }
+                }
+                let factor = |k: usize, i: usize| if k == 1 { ny[i] } else { nv[i] };
+                for i in 0..n {
+                    for j in 0..n {
+                        for k in 0..3 {
+                            for l in 0..3 {
+                                let f = wg * jac * factor(k, i) * factor(l, j);
+                                if f == 0.0 {
+                                    continue;
+                                }
+                                let blk = &sec[k * 3 + l];
+                                for tau in 0..m {
+                                    let row = (i * m + tau) * size + j * m;
+                                    let target = &mut scalar[row..row + m];
+                                    for (t, b) in
+                                        target.iter_mut().zip(&blk[tau * m..(tau + 1) * m])
+                                    {
+                                        *t += f * b;
+                                    }
                                 }
                             }
                         }
                     }
                 }
             }
+            let map = model.dofs.element_map(&model.mesh, e);
+            // `scalar (x) I_3`: the element's local order is `(i * M + tau) * 3 + comp`.
+            element.fill(0.0);
+            for a in 0..size {
+                for b in 0..size {
+                    let v = scalar[a * size + b];
+                    for comp in 0..3 {
+                        element[(3 * a + comp, 3 * b + comp)] = v;
+                    }
+                }
+            }
+            pattern.add(&mut values, &map, &element);
         }
-        let map = model.dofs.element_map(&model.mesh, e);
-        // `scalar (x) I_3`: the element's local order is `(i * M + tau) * 3 + comp`.
-        pattern.add(&mut values, &map, &scalar.kron(Mat::<f64>::identity(3, 3)));
+        Ok(values)
     }
-    Ok(values)
 }
 
 /// The axial tension per `Omega^2` of the analytic model at station `y` [kg m]:
