@@ -478,14 +478,8 @@ pub(crate) fn sweep(
         .iter()
         .map(|p| {
             crate::solver::cancel::checkpoint()?;
-            Ok(p.modes
-                .iter()
-                .zip(&p.verdicts)
-                .map(|(m, v)| {
-                    let stable = *v == Verdict::Stable;
-                    parts.sensitivity(&basis.rb, p.spin_rad_s, plan.coriolis, m, stable)
-                })
-                .collect())
+            let stable: Vec<bool> = p.verdicts.iter().map(|v| *v == Verdict::Stable).collect();
+            Ok(parts.sensitivities(&basis.rb, p.spin_rad_s, plan.coriolis, &p.modes, &stable))
         })
         .collect::<Result<Vec<_>, EigenError>>()?;
     Ok(Sweep {

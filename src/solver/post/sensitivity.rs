@@ -77,7 +77,9 @@ impl ReducedSpinParts {
     }
 
     /// The sensitivity of a stable reduced pair at `spin_rad_s`; `None` for a divergent or
-    /// fluttering pair (no frequency to move) or at rest.
+    /// fluttering pair (no frequency to move) or at rest. One mode at a time, by the forms
+    /// directly: the reference the sweep's [`ReducedSpinParts::sensitivities`] is checked
+    /// against.
     pub fn sensitivity(
         &self,
         rb: &ReducedBasis,
@@ -92,22 +94,129 @@ impl ReducedSpinParts {
         }
         let y = &mode.vector;
         let form = |a: &Mat<f64>| hermitian_form(a, y);
-        let m = form(&rb.m);
         let g = if coriolis {
             // i y^H G y for a real skew G: -2 re^T G im.
             -2.0 * bilinear_parts(&rb.g1, y)
         } else {
             0.0
         };
-        let denom = w * (2.0 * w * m - spin_rad_s * g);
+        let forms = Forms {
+            m: form(&rb.m),
+            g,
+            ke: form(&rb.ke),
+            k2: form(&rb.k2),
+            prestress: form(&self.prestress),
+            tip_body: form(&self.tip_body),
+        };
+        forms.sensitivity(w, spin_rad_s)
+    }
+
+    /// [`ReducedSpinParts::sensitivity`] of every mode of a point (`stable[k]` for
+    /// `modes[k]`): each reduced matrix applied to all the modes' real and imaginary parts at
+    /// once (one dense product per matrix instead of six `r x r` forms per mode, 2.4 % of the
+    /// paper study's CPU, `perf`). The same values up to the order of the sums.
+    pub fn sensitivities(
+        &self,
+        rb: &ReducedBasis,
+        spin_rad_s: f64,
+        coriolis: bool,
+        modes: &[QepMode],
+        stable: &[bool],
+    ) -> Vec<Option<SpinSensitivity>> {
+        let k = modes.len();
+        let r = rb.m.nrows();
+        if k == 0 || modes.iter().any(|m| m.vector.len() != r) {
+            return modes.iter().map(|_| None).collect();
+        }
+        // Real parts in columns 0..k, imaginary parts in k..2k.
+        let y = Mat::<f64>::from_fn(r, 2 * k, |i, c| {
+            if c < k {
+                modes[c].vector[i].re
+            } else {
+                modes[c - k].vector[i].im
+            }
+        });
+        let apply = |a: &Mat<f64>| -> Mat<f64> {
+            let mut ay = Mat::<f64>::zeros(r, 2 * k);
+            faer::linalg::matmul::matmul(
+                ay.as_mut(),
+                faer::Accum::Replace,
+                a.as_ref(),
+                y.as_ref(),
+                1.0,
+                Par::Seq,
+            );
+            ay
+        };
+        let hermitian = |ay: &Mat<f64>| -> Vec<f64> {
+            (0..k)
+                .map(|c| {
+                    (0..r)
+                        .map(|i| y[(i, c)] * ay[(i, c)] + y[(i, k + c)] * ay[(i, k + c)])
+                        .sum()
+                })
+                .collect()
+        };
+        let m = hermitian(&apply(&rb.m));
+        let g: Vec<f64> = if coriolis {
+            // i y^H G y for a real skew G: -2 re^T G im.
+            let ag = apply(&rb.g1);
+            (0..k)
+                .map(|c| -2.0 * (0..r).map(|i| y[(i, c)] * ag[(i, k + c)]).sum::<f64>())
+                .collect()
+        } else {
+            vec![0.0; k]
+        };
+        let ke = hermitian(&apply(&rb.ke));
+        let k2 = hermitian(&apply(&rb.k2));
+        let prestress = hermitian(&apply(&self.prestress));
+        let tip_body = hermitian(&apply(&self.tip_body));
+        modes
+            .iter()
+            .zip(stable)
+            .enumerate()
+            .map(|(c, (mode, &stable))| {
+                let w = mode.omega();
+                if !stable || w <= 0.0 || spin_rad_s == 0.0 {
+                    return None;
+                }
+                Forms {
+                    m: m[c],
+                    g: g[c],
+                    ke: ke[c],
+                    k2: k2[c],
+                    prestress: prestress[c],
+                    tip_body: tip_body[c],
+                }
+                .sensitivity(w, spin_rad_s)
+            })
+            .collect()
+    }
+}
+
+/// The reduced forms of one mode: `y^H A y` for `M`, `K_e`, `K_2` and the prestress and tip
+/// body parts of `K_2`, and `i y^H G y`.
+struct Forms {
+    m: f64,
+    g: f64,
+    ke: f64,
+    k2: f64,
+    prestress: f64,
+    tip_body: f64,
+}
+
+impl Forms {
+    /// The sensitivity of the mode of frequency `w` [rad/s] at `spin_rad_s`; `None` where
+    /// its denominator is not positive.
+    fn sensitivity(&self, w: f64, spin_rad_s: f64) -> Option<SpinSensitivity> {
+        let denom = w * (2.0 * w * self.m - spin_rad_s * self.g);
         let w2 = spin_rad_s * spin_rad_s;
-        let k2 = form(&rb.k2);
-        let net = form(&rb.ke) + w2 * k2;
+        let k2 = self.k2;
+        let net = self.ke + w2 * k2;
         if denom <= 0.0 || !denom.is_finite() {
             return None;
         }
-        let prestress = form(&self.prestress);
-        let tip_body = form(&self.tip_body);
+        let (prestress, tip_body) = (self.prestress, self.tip_body);
         let stiffness = [prestress, k2 - prestress - tip_body, tip_body];
         let parts = stiffness.map(|k| w2 * k / denom);
         let (i, largest) = parts
@@ -149,4 +258,58 @@ fn bilinear_parts(a: &Mat<f64>, y: &[c64]) -> f64 {
         s += yj.im * acc;
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solver::discretization::element::Grading;
+    use crate::solver::discretization::model::{BeamModel, ModelSpec};
+    use crate::solver::linalg::pencil::EigenOptions;
+    use crate::solver::spinning::rigid_body::TipBody;
+    use crate::solver::spinning::system::{Hub, Prestress, SpinSetup};
+
+    /// The batched sensitivities are the per-mode ones up to the order of the sums, with and
+    /// without Coriolis, with a tip body (all three stiffness parts non-zero), and `None`
+    /// where a mode is not stable or the boom is at rest.
+    #[test]
+    fn the_batched_sensitivities_are_the_per_mode_ones() {
+        let model = BeamModel::build(&ModelSpec::paper_boom(4, 4, Grading::Root)).expect("model");
+        let setup = SpinSetup {
+            hub: Hub::default(),
+            tip: Some(TipBody::cuboid(0.05, [0.02, 0.04, 0.01], [0.0; 3])),
+            prestress: Prestress::Consistent,
+        };
+        let sys = SpinningSystem::assemble(&model, &setup, Par::Seq).expect("system");
+        let opts = EigenOptions::default().with_modes(6);
+        let rb = ReducedBasis::build(&sys, &[0.0, 12.0], 8, true, &opts).expect("basis");
+        let parts = ReducedSpinParts::for_basis(&sys, &rb, Par::Seq);
+        let mut compared = 0;
+        for (spin, coriolis) in [(0.0, true), (6.0, true), (6.0, false), (12.0, true)] {
+            let (modes, _) = rb.solve(spin, coriolis).expect("modes");
+            let modes = &modes[..6.min(modes.len())];
+            // Every other mode taken as not stable: those must come out `None`.
+            let stable: Vec<bool> = (0..modes.len()).map(|k| k % 3 != 2).collect();
+            let batch = parts.sensitivities(&rb, spin, coriolis, modes, &stable);
+            assert_eq!(batch.len(), modes.len());
+            for ((mode, &st), got) in modes.iter().zip(&stable).zip(&batch) {
+                let want = parts.sensitivity(&rb, spin, coriolis, mode, st);
+                match (want, got) {
+                    (None, None) => assert!(!st || spin == 0.0),
+                    (Some(a), Some(b)) => {
+                        compared += 1;
+                        assert_eq!(a.largest_part, b.largest_part);
+                        let close = |x: f64, y: f64| (x - y).abs() <= 1e-10 * x.abs().max(1e-30);
+                        assert!(close(a.total, b.total), "{} vs {}", a.total, b.total);
+                        for (x, y) in a.parts.iter().zip(&b.parts) {
+                            assert!(close(*x, *y), "{x} vs {y}");
+                        }
+                        assert!(close(a.largest_part_over_net, b.largest_part_over_net));
+                    }
+                    (a, b) => panic!("{spin} rad/s: {a:?} vs {b:?}"),
+                }
+            }
+        }
+        assert!(compared >= 8, "{compared}");
+    }
 }
