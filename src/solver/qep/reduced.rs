@@ -343,13 +343,15 @@ impl ReducedBasis {
         mac_of(a, &self.mass_times(a), b, &self.mass_times(b))
     }
 
-    /// `M y` in the reduced coordinates (for [`mac_of`], once per vector).
+    /// `M y` in the reduced coordinates (for [`mac_of`], once per vector). Row `i` of `M` read
+    /// as its column `i` (`M` is symmetric bit for bit, `symmetric_part`): contiguous, where
+    /// the row of a column-major matrix strided every term (the same sums in the same order).
     pub fn mass_times(&self, y: &[c64]) -> Vec<c64> {
-        (0..self.m.nrows())
+        (0..self.m.ncols())
             .map(|i| {
                 let mut row = c64::new(0.0, 0.0);
-                for (j, yj) in y.iter().enumerate() {
-                    row += *yj * self.m[(i, j)];
+                for (yj, &mji) in y.iter().zip(self.m.col(i).iter()) {
+                    row += *yj * mji;
                 }
                 row
             })
