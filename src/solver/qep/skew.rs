@@ -446,7 +446,9 @@ impl pulp::WithSimd for ApplyReflectors<'_> {
 /// with the dot product of each column of `A22 v` summed lane by lane: a single running sum
 /// was a chain of dependent additions that no vector width shortens (dispatched without the
 /// lanes, the reduction measured no faster: docs/performance.md). The lanes change the order
-/// of that sum, so the subdiagonal differs from the scalar loop's in the last bits.
+/// of that sum, so the subdiagonal differs from the scalar loop's in the last bits, and
+/// between CPUs of different vector widths (AVX2's four lanes, AVX-512's eight) by as much:
+/// deterministic on one machine, the same to round-off across machines.
 fn tridiagonalize(h: &Mat<f64>) -> (Vec<f64>, Reflectors) {
     pulp::Arch::new().dispatch(Tridiagonalize { h })
 }
