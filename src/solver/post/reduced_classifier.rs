@@ -43,24 +43,17 @@ impl ReducedClassifier {
         let r = basis_stations.len();
         let n_st = basis_stations.first().map_or(0, |s| s.weights.len());
         let m = rigid.m;
-        // Rigid fields as rows, `[field][tau * 3 + comp]`.
-        let fields = Mat::<f64>::from_fn(6, 3 * m, |f, i| rigid.fields[f][i]);
+        // The rigid fields by component: `fields[c][(tau, f)]`.
+        let fields: Vec<Mat<f64>> = (0..3)
+            .map(|c| Mat::<f64>::from_fn(m, 6, |tau, f| rigid.fields[f][tau * 3 + c]))
+            .collect();
         let mut inplane = Mat::<f64>::zeros(r, r);
         let mut outplane = Mat::<f64>::zeros(r, r);
-        // Amplitudes of every station, one row per station, per field (and `w`-weighted
-        // copies for the sums of their products).
-        let mut amp_rows = vec![Mat::<f64>::zeros(n_st, r); 6];
-        let mut weighted_rows = vec![Mat::<f64>::zeros(n_st, r); 6];
         let mut amps = vec![vec![0.0; 6 * r]; n_st];
-        // A station's fields `[tau, 3 j + comp]` and their product with the section mass.
+        // A station's fields by component, `u[(tau, c r + j)]` (x, y, z blocks of the `r`
+        // vectors), and their product with the section mass, in the same layout.
         let mut u = Mat::<f64>::zeros(m, 3 * r);
         let mut mu = Mat::<f64>::zeros(m, 3 * r);
-        // The same by components, `[comp-major rows, j]`: x and z (in plane), y (out of plane).
-        let mut u_xz = Mat::<f64>::zeros(2 * m, r);
-        let mut mu_xz = Mat::<f64>::zeros(2 * m, r);
-        let mut u_y = Mat::<f64>::zeros(m, r);
-        let mut mu_y = Mat::<f64>::zeros(m, r);
-        let mut mu_full = Mat::<f64>::zeros(3 * m, r);
         let mut station_amps = Mat::<f64>::zeros(6, r);
         for s in 0..n_st {
             checkpoint()?;
@@ -69,7 +62,7 @@ impl ReducedClassifier {
                 let c = &b.coefficients[s];
                 for tau in 0..m {
                     for comp in 0..3 {
-                        u[(tau, 3 * j + comp)] = c[tau * 3 + comp];
+                        u[(tau, comp * r + j)] = c[tau * 3 + comp];
                     }
                 }
             }
@@ -81,67 +74,51 @@ impl ReducedClassifier {
                 1.0,
                 Par::Seq,
             );
-            for j in 0..r {
-                for tau in 0..m {
-                    for comp in 0..3 {
-                        let (x, mx) = (u[(tau, 3 * j + comp)], mu[(tau, 3 * j + comp)]);
-                        mu_full[(tau * 3 + comp, j)] = mx;
-                        match comp {
-                            1 => {
-                                u_y[(tau, j)] = x;
-                                mu_y[(tau, j)] = mx;
-                            }
-                            _ => {
-                                let row = if comp == 0 { tau } else { m + tau };
-                                u_xz[(row, j)] = x;
-                                mu_xz[(row, j)] = mx;
-                            }
-                        }
-                    }
-                }
+            let (u, mu) = (u.as_ref(), mu.as_ref());
+            let part = |c: usize| (u.subcols(c * r, r), mu.subcols(c * r, r));
+            // In plane: x and z; out of plane: y.
+            for c in 0..3 {
+                let (uc, muc) = part(c);
+                let energy = if c == 1 { &mut outplane } else { &mut inplane };
+                matmul(
+                    energy.as_mut(),
+                    Accum::Add,
+                    uc.transpose(),
+                    muc,
+                    w,
+                    Par::Seq,
+                );
             }
-            matmul(
-                inplane.as_mut(),
-                Accum::Add,
-                u_xz.transpose(),
-                mu_xz.as_ref(),
-                w,
-                Par::Seq,
-            );
-            matmul(
-                outplane.as_mut(),
-                Accum::Add,
-                u_y.transpose(),
-                mu_y.as_ref(),
-                w,
-                Par::Seq,
-            );
-            matmul(
-                station_amps.as_mut(),
-                Accum::Replace,
-                fields.as_ref(),
-                mu_full.as_ref(),
-                1.0,
-                Par::Seq,
-            );
+            for (c, field) in fields.iter().enumerate() {
+                let accum = if c == 0 { Accum::Replace } else { Accum::Add };
+                let (_, muc) = part(c);
+                matmul(
+                    station_amps.as_mut(),
+                    accum,
+                    field.transpose(),
+                    muc,
+                    1.0,
+                    Par::Seq,
+                );
+            }
             for f in 0..6 {
                 for j in 0..r {
-                    let a = station_amps[(f, j)];
-                    amps[s][f * r + j] = a;
-                    amp_rows[f][(s, j)] = a;
-                    weighted_rows[f][(s, j)] = w * a;
+                    amps[s][f * r + j] = station_amps[(f, j)];
                 }
             }
         }
-        // sum_s w_s a_f a_f^T for each field.
+        // sum_s w_s a_f a_f^T for each field, from the amplitudes' rows over all stations.
         let squares: Vec<Mat<f64>> = (0..6)
             .map(|f| {
+                let rows = Mat::<f64>::from_fn(n_st, r, |s, j| amps[s][f * r + j]);
+                let weights = basis_stations[0].weights.as_slice();
+                let weighted = Mat::<f64>::from_fn(n_st, r, |s, j| weights[s] * rows[(s, j)]);
                 let mut q = Mat::<f64>::zeros(r, r);
                 matmul(
                     q.as_mut(),
                     Accum::Replace,
-                    amp_rows[f].transpose(),
-                    weighted_rows[f].as_ref(),
+                    rows.transpose(),
+                    weighted.as_ref(),
                     1.0,
                     Par::Seq,
                 );
