@@ -329,25 +329,7 @@ impl Accumulator {
 
     /// Appends the touched entries to a column (`rows`, `values`) by increasing index, then
     /// clears.
-    ///
-    /// When the touched entries are dense in their range (at least one in eight, as a
-    /// column of a banded product is), by a scan of the range instead of a sort: the sort of
-    /// each column was a third of the Galerkin products' time (`perf`).
     pub(crate) fn drain_sorted(&mut self, rows: &mut Vec<usize>, values: &mut Vec<f64>) {
-        let (Some(&lo), Some(&hi)) = (self.touched.iter().min(), self.touched.iter().max()) else {
-            return;
-        };
-        if hi - lo < 8 * self.touched.len() {
-            for i in lo..=hi {
-                if self.marked[i] {
-                    self.marked[i] = false;
-                    rows.push(i);
-                    values.push(self.values[i]);
-                }
-            }
-            self.touched.clear();
-            return;
-        }
         self.touched.sort_unstable();
         for &i in &self.touched {
             rows.push(i);
@@ -372,18 +354,18 @@ mod tests {
         Csc::try_new_from_triplets(2, 2, &t).expect("matrix")
     }
 
-    /// Both ways of draining (a scan of a dense range, a sort of scattered entries) give the
-    /// touched entries by increasing index, zero sums kept, and leave the accumulator clear.
+    /// Draining gives the touched entries by increasing index, whether close together or
+    /// scattered, zero sums kept, and leaves the accumulator clear.
     #[test]
     fn an_accumulator_drains_sorted_dense_or_scattered() {
         let mut acc = Accumulator::new(1000);
         for (touch, want) in [
-            // Dense in its range: scanned.
+            // Close together, touched out of order.
             (
                 vec![(12, 1.0), (10, 2.0), (11, 0.5), (10, -2.0), (14, 3.0)],
                 vec![(10, 0.0), (11, 0.5), (12, 1.0), (14, 3.0)],
             ),
-            // Two entries 900 apart: sorted.
+            // Two entries 900 apart.
             (vec![(950, 4.0), (50, -1.0)], vec![(50, -1.0), (950, 4.0)]),
         ] {
             for _round in 0..2 {
