@@ -383,7 +383,8 @@ impl Reflectors {
         }
     }
 
-    /// `x <- Q x = P_0 P_1 ... x`.
+    /// `x <- Q x = P_0 P_1 ... x`, one vector (the reference [`Reflectors::apply_all`] is
+    /// tested against, and its fallback for vectors of another length).
     fn apply(&self, x: &mut [c64]) {
         for (k, (beta, v)) in self.steps.iter().enumerate().rev() {
             if *beta == 0.0 {
@@ -556,6 +557,27 @@ mod tests {
     /// every vector an eigenvector of unit norm (residual at round-off of `|H|`), on random
     /// skew matrices, on one with exactly double eigenvalues (two uncoupled equal blocks) and
     /// on the state-space form `[[0, S], [-S, 0]]` of an undamped system (`G = 0`).
+    /// The block application of the reflections is the one-vector-at-a-time one bit for bit,
+    /// for several vectors at once and for a single one.
+    #[test]
+    fn the_block_reflections_are_the_vector_ones_bit_for_bit() {
+        for (big_n, count) in [(2, 1), (9, 1), (40, 7), (98, 14)] {
+            let (_, reflectors) = tridiagonalize(&random_skew(big_n, 11 + big_n as u64));
+            let xs: Vec<Vec<c64>> = (0..count)
+                .map(|c| {
+                    (0..big_n)
+                        .map(|i| c64::new(((i * 7 + c) % 5) as f64 - 2.0, ((i + 3 * c) % 7) as f64))
+                        .collect()
+                })
+                .collect();
+            let mut one_by_one = xs.clone();
+            one_by_one.iter_mut().for_each(|x| reflectors.apply(x));
+            let mut block = xs;
+            reflectors.apply_all(&mut block);
+            assert_eq!(block, one_by_one, "order {big_n}, {count} vectors");
+        }
+    }
+
     #[test]
     fn the_real_reduction_matches_the_hermitian_solve() {
         let mut cases = vec![random_skew(12, 1), random_skew(40, 7), random_skew(2, 3)];
