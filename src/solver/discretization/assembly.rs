@@ -99,51 +99,83 @@ impl DofMap {
 pub fn element_stiffness(si: &SectionIntegrals, axial: &AxialIntegrals) -> Mat<f64> {
     let size = axial.nodes * si.m * 3;
     let mut k = Mat::<f64>::zeros(size, size);
-    element_stiffness_into(si, axial, &mut k);
+    element_stiffness_into(&StiffnessColumns::new(si), axial, &mut k);
     k
+}
+
+/// The section stiffness integrals `S` re-laid for [`element_stiffness_into`]: for each
+/// generalized column `(b, be, s)` and axial derivative `al` of the row, the `3M` values
+/// `S[(a, al, tau), (b, be, s)]` in the element's row order `tau * 3 + a`, contiguous. Made
+/// once per assembly: a node pair's part of an element column is then four contiguous
+/// multiply-adds of these.
+pub struct StiffnessColumns {
+    m: usize,
+    /// Index `(((b * 2 + be) * M + s) * 2 + al) * 3M + tau * 3 + a`.
+    values: Vec<f64>,
+}
+
+impl StiffnessColumns {
+    pub fn new(si: &SectionIntegrals) -> Self {
+        let m = si.m;
+        let rows = 3 * m;
+        let mut values = vec![0.0; 6 * m * 2 * rows];
+        for col in 0..6 * m {
+            for al in 0..2 {
+                let out = &mut values[(col * 2 + al) * rows..][..rows];
+                for tau in 0..m {
+                    for a in 0..3 {
+                        out[tau * 3 + a] = si.stiffness[((a * 2 + al) * m + tau, col)];
+                    }
+                }
+            }
+        }
+        StiffnessColumns { m, values }
+    }
+
+    /// `S[(., al, .), (b, be, s)]` in row order `tau * 3 + a`.
+    #[inline(always)]
+    fn column(&self, b: usize, be: usize, s: usize, al: usize) -> &[f64] {
+        let rows = 3 * self.m;
+        &self.values[((((b * 2 + be) * self.m + s) * 2) + al) * rows..][..rows]
+    }
 }
 
 /// [`element_stiffness`] written into `k` (every entry overwritten; `k` already of the
 /// element's size), so that an assembly loop reuses one buffer: a fresh 336 x 336 matrix per
 /// element was a page fault per 4 KB on the paper's boom (`perf`: page faults 19 % of a
 /// modal solve with the per-element allocations of the assembly).
+///
+/// Column by column of `k`: a node pair's `3M` rows of a column are contiguous, the sum over
+/// `(al, be)` of `I^{al be}_{ij}` times a re-laid column of `S` ([`StiffnessColumns`]), the
+/// terms in the order `al`, then `be`, an exact zero integral skipped: each entry the same
+/// sum as when the element was formed by `3 x 3` component blocks scattered into `k` (a
+/// column stride per entry), bit for bit (asserted while timed), in half the time: the paper
+/// boom's 20 elements 4.5 -> 2.25 ms compiled for SSE2 (a temporary timing test, 10 repeats;
+/// 9.4-10.0 -> 4.3-4.8 ms while the host was busy).
 #[inline(always)]
-pub fn element_stiffness_into(si: &SectionIntegrals, axial: &AxialIntegrals, k: &mut Mat<f64>) {
-    let (m, n) = (si.m, axial.nodes);
-    debug_assert_eq!(k.nrows(), n * m * 3);
-    // The 36 (a, alpha) x (b, beta) blocks of S, each M x M row-major, for cache-friendly loops.
-    let mut blocks = vec![vec![0.0; m * m]; 36];
-    for ra in 0..6 {
-        for cb in 0..6 {
-            let blk = &mut blocks[ra * 6 + cb];
-            for tau in 0..m {
-                for s in 0..m {
-                    blk[tau * m + s] = si.stiffness[(ra * m + tau, cb * m + s)];
-                }
-            }
-        }
-    }
-    let mut acc = vec![0.0; m * m];
-    for i in 0..n {
-        for j in 0..n {
-            let ij = i * n + j;
-            for a in 0..3 {
-                for b in 0..3 {
-                    acc.iter_mut().for_each(|v| *v = 0.0);
+pub fn element_stiffness_into(
+    columns: &StiffnessColumns,
+    axial: &AxialIntegrals,
+    k: &mut Mat<f64>,
+) {
+    let (m, n) = (columns.m, axial.nodes);
+    let rows = 3 * m;
+    debug_assert_eq!(k.nrows(), n * rows);
+    for j in 0..n {
+        for s in 0..m {
+            for b in 0..3 {
+                let col = k.col_as_slice_mut((j * m + s) * 3 + b);
+                for i in 0..n {
+                    let out = &mut col[i * rows..][..rows];
+                    out.fill(0.0);
                     for al in 0..2 {
                         for be in 0..2 {
-                            let w = axial.ints[al * 2 + be][ij];
+                            let w = axial.ints[al * 2 + be][i * n + j];
                             if w == 0.0 {
                                 continue;
                             }
-                            let blk = &blocks[(a * 2 + al) * 6 + (b * 2 + be)];
-                            acc.iter_mut().zip(blk).for_each(|(x, y)| *x += w * y);
-                        }
-                    }
-                    for tau in 0..m {
-                        let row = (i * m + tau) * 3 + a;
-                        for s in 0..m {
-                            k[(row, (j * m + s) * 3 + b)] = acc[tau * m + s];
+                            let y = columns.column(b, be, s, al);
+                            out.iter_mut().zip(y).for_each(|(x, y)| *x += w * y);
                         }
                     }
                 }
@@ -175,8 +207,9 @@ pub fn assemble_stiffness(
             let mut values = self.pattern.zeros();
             let size = self.maps.first().map_or(0, Vec::len);
             let mut element = Mat::<f64>::zeros(size, size);
+            let columns = StiffnessColumns::new(self.integrals);
             for (map, axial) in self.maps.iter().zip(self.axials) {
-                element_stiffness_into(self.integrals, axial, &mut element);
+                element_stiffness_into(&columns, axial, &mut element);
                 self.pattern.add(&mut values, map, &element);
             }
             values
@@ -238,11 +271,15 @@ pub fn element_product(
 /// terms in the same order (`g * 1.0` is `g`). Why: the whole band of the paper's boom is 2.1 million values
 /// zeroed, written and scanned for a matrix with a sixth of them (`perf`: the mass was 15 %
 /// of a static modal solve's assembly and page faults).
+///
+/// Returns the whole matrix and its scalar matrix `S` on the `(node, tau)` pairs
+/// (`A[3p + a, 3q + b] = delta_ab S[p, q]`), which its products read instead
+/// (`linalg::sparse::component_diagonal_times`).
 pub fn assemble_component_diagonal(
     mesh: &Mesh,
     dofs: &DofMap,
     gram: &Mat<f64>,
-) -> SparseColMat<usize, f64> {
+) -> ComponentDiagonal {
     let m = dofs.m;
     let n = dofs.free;
     let scalar_maps: Vec<Vec<Option<usize>>> = (0..mesh.elements())
@@ -267,14 +304,27 @@ pub fn assemble_component_diagonal(
     let (mut row_idx, mut vals) = (Vec::with_capacity(nnz), Vec::with_capacity(nnz));
     for c in 0..n {
         let (q, b) = (c / 3, c % 3);
-        for p in scalar_pattern.col_ptr()[q]..scalar_pattern.col_ptr()[q + 1] {
-            row_idx.push(3 * scalar_pattern.row_idx()[p] + b);
-            vals.push(scalar_values[p]);
-        }
+        let range = scalar_pattern.col_ptr()[q]..scalar_pattern.col_ptr()[q + 1];
+        row_idx.extend(
+            scalar_pattern.row_idx()[range.clone()]
+                .iter()
+                .map(|r| 3 * r + b),
+        );
+        vals.extend_from_slice(&scalar_values[range]);
         col_ptr.push(row_idx.len());
     }
     let symbolic = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
-    SparseColMat::new(symbolic, vals)
+    ComponentDiagonal {
+        whole: SparseColMat::new(symbolic, vals),
+        scalar,
+    }
+}
+
+/// A matrix that couples only equal components of the DOFs, whole and as its scalar matrix
+/// ([`assemble_component_diagonal`]).
+pub struct ComponentDiagonal {
+    pub whole: SparseColMat<usize, f64>,
+    pub scalar: SparseColMat<usize, f64>,
 }
 
 /// Sparsity pattern where each column holds one contiguous band of rows.
@@ -485,7 +535,8 @@ mod tests {
             model.pattern.add(&mut band, &map, &element);
         }
         let pruned = model.pattern.to_sparse_pruned(&band);
-        let direct = assemble_component_diagonal(&model.mesh, &model.dofs, &model.integrals.mass);
+        let direct =
+            assemble_component_diagonal(&model.mesh, &model.dofs, &model.integrals.mass).whole;
         assert_eq!(pruned.symbolic().col_ptr(), direct.symbolic().col_ptr());
         assert_eq!(pruned.symbolic().row_idx(), direct.symbolic().row_idx());
         assert_eq!(pruned.val(), direct.val());

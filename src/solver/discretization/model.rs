@@ -8,7 +8,7 @@ use super::expansion::{BasisError, SectionBasis};
 use super::material::{without_poisson_locking, Isotropic, Stiffness};
 use super::nuclei::SectionIntegrals;
 use super::section::{QuadratureDensity, Section, SectionProperties, SectionQuadrature};
-use crate::solver::linalg::pencil::{lowest_modes, EigenError, EigenOptions, Modes};
+use crate::solver::linalg::pencil::{lowest_modes, EigenError, EigenOptions, Mass, Modes};
 use faer::sparse::SparseColMat;
 use std::time::Instant;
 
@@ -95,6 +95,9 @@ pub struct BeamModel {
     pub(crate) stiffness: SparseColMat<usize, f64>,
     /// Consistent mass `M` [kg].
     pub(crate) mass: SparseColMat<usize, f64>,
+    /// `M`'s scalar matrix: `M[3p + a, 3q + b] = delta_ab S[p, q]` [kg]; its products read
+    /// this third of `M` (`linalg::sparse::component_diagonal_times`).
+    pub(crate) mass_scalar: SparseColMat<usize, f64>,
     /// Whether the N <= 1 Poisson-locking correction of docs/theory.md section 2 was applied.
     pub poisson_correction: bool,
     /// The 6x6 material stiffness actually used (after that correction) [Pa].
@@ -151,7 +154,8 @@ impl BeamModel {
             dofs,
             pattern,
             stiffness,
-            mass,
+            mass: mass.whole,
+            mass_scalar: mass.scalar,
             poisson_correction,
             material_stiffness: c,
             timings: BuildTimings {
@@ -173,7 +177,8 @@ impl BeamModel {
 
     /// Lowest modes of the non-rotating model.
     pub fn modes(&self, opts: &EigenOptions) -> Result<Modes, ModelError> {
-        Ok(lowest_modes(&self.stiffness, &self.mass, opts)?)
+        let mass = Mass::component_diagonal(&self.mass, &self.mass_scalar);
+        Ok(lowest_modes(&self.stiffness, mass, opts)?)
     }
 
     /// Expansion coefficients `(M x 3, row-major tau * 3 + comp)` of every node for one mode.

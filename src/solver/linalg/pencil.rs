@@ -17,11 +17,13 @@ use super::cholesky::SparseCholesky;
 use super::congruence::congruence;
 use super::krylov::{params, start_vector, KrylovOp, RealOperator, KRYLOV_TOLERANCE};
 use super::lanczos;
-use super::sparse::{column, combine, dot, symmetric_times, Csc, PatternMismatch};
+use super::sparse::{
+    column, combine, component_diagonal_times, dot, symmetric_times, Csc, PatternMismatch,
+};
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::triangular_solve::solve_upper_triangular_in_place;
 use faer::matrix_free::eigen::{partial_self_adjoint_eigen, partial_self_adjoint_eigen_scratch};
-use faer::reborrow::Reborrow;
+use faer::reborrow::{Reborrow, ReborrowMut};
 use faer::{Mat, MatMut, MatRef, Par, Side};
 
 /// Models up to this many DOFs use the dense reference path by default: below it the dense
@@ -147,8 +149,51 @@ pub struct Modes {
     pub operator_applications: usize,
 }
 
+/// A pencil's mass matrix `M` (symmetric, stored whole), with its scalar matrix `S` when it
+/// couples only equal components of the DOFs (`M[3p + a, 3q + b] = delta_ab S[p, q]`, the
+/// beam's consistent mass), whose products then read `S` ([`component_diagonal_times`]):
+/// the same products bit for bit, a third of the memory read.
+#[derive(Clone, Copy, Debug)]
+pub struct Mass<'a> {
+    whole: &'a Csc,
+    scalar: Option<&'a Csc>,
+}
+
+impl<'a> Mass<'a> {
+    /// `whole` with its scalar matrix `scalar`, which the caller knows it to be made of.
+    pub fn component_diagonal(whole: &'a Csc, scalar: &'a Csc) -> Self {
+        debug_assert_eq!(3 * scalar.nrows(), whole.nrows());
+        Mass {
+            whole,
+            scalar: Some(scalar),
+        }
+    }
+
+    /// `M B`.
+    fn times(&self, b: MatRef<'_, f64>) -> Mat<f64> {
+        match self.scalar {
+            Some(scalar) if b.ncols() >= 3 => component_diagonal_times(scalar, b),
+            _ => symmetric_times(self.whole, b, Par::Seq),
+        }
+    }
+}
+
+impl<'a> From<&'a Csc> for Mass<'a> {
+    fn from(whole: &'a Csc) -> Self {
+        Mass {
+            whole,
+            scalar: None,
+        }
+    }
+}
+
 /// The lowest `opts.modes` modes of `K phi = w^2 M phi` above the shift.
-pub fn lowest_modes(k: &Csc, m: &Csc, opts: &EigenOptions) -> Result<Modes, EigenError> {
+pub fn lowest_modes<'a>(
+    k: &Csc,
+    m: impl Into<Mass<'a>>,
+    opts: &EigenOptions,
+) -> Result<Modes, EigenError> {
+    let m = m.into();
     let n = k.nrows();
     let wanted = opts.modes.min(n);
     let (mut modes, mass_vectors) = match opts.method_for(n) {
@@ -169,18 +214,18 @@ type ModesAndMass = (Modes, Mat<f64>);
 
 fn dense_inverted_pencil(
     k: &Csc,
-    m: &Csc,
+    m: Mass<'_>,
     wanted: usize,
     shift: f64,
 ) -> Result<ModesAndMass, EigenError> {
     let t0 = std::time::Instant::now();
     let n = k.nrows();
-    let a = shifted(k, m, shift)?.to_dense();
+    let a = shifted(k, m.whole, shift)?.to_dense();
     let llt = a
         .llt(Side::Lower)
         .map_err(|_| EigenError::NotPositiveDefinite { shift })?;
     let l = llt.L().to_owned();
-    let c = congruence(l.as_ref(), m.to_dense().as_ref(), Par::Seq);
+    let c = congruence(l.as_ref(), m.whole.to_dense().as_ref(), Par::Seq);
     let factor_seconds = t0.elapsed().as_secs_f64();
     let t1 = std::time::Instant::now();
     let evd = c
@@ -208,7 +253,7 @@ fn dense_inverted_pencil(
 /// The symmetric operator `L^-1 P M P^T L^-T`.
 struct InvertedPencil<'a> {
     chol: &'a SparseCholesky,
-    m: &'a Csc,
+    m: Mass<'a>,
 }
 
 impl RealOperator for InvertedPencil<'_> {
@@ -225,13 +270,19 @@ impl RealOperator for InvertedPencil<'_> {
         par: Par,
         stack: &mut MemStack,
     ) {
-        let mut x = rhs.to_owned();
-        self.chol.lt_solve(x.as_mut(), par, stack);
-        let mx = symmetric_times(self.m, self.chol.unpermute(&x).as_ref(), Par::Seq);
-        let mut y = self.chol.permute(&mx);
-        self.chol.l_solve(y.as_mut(), par, stack);
+        // In `out` throughout: the permutations' copies, two more copies and three
+        // allocations per block were 0.7 ms of its 3.4 (the paper's boom, eight vectors).
         let mut out = out;
-        out.copy_from(&y);
+        out.copy_from(rhs);
+        self.chol.lt_solve(out.rb_mut(), par, stack);
+        let mx = if self.chol.is_permuted() {
+            let x = self.chol.unpermute(&out.to_owned());
+            self.chol.permute(&self.m.times(x.as_ref()))
+        } else {
+            self.m.times(out.rb())
+        };
+        out.copy_from(&mx);
+        self.chol.l_solve(out.rb_mut(), par, stack);
     }
 }
 
@@ -243,7 +294,7 @@ fn spare_vectors(wanted: usize) -> usize {
 
 fn sparse_shift_invert(
     k: &Csc,
-    m: &Csc,
+    m: Mass<'_>,
     wanted: usize,
     opts: &EigenOptions,
 ) -> Result<ModesAndMass, EigenError> {
@@ -253,7 +304,7 @@ fn sparse_shift_invert(
     let a = if opts.shift == 0.0 {
         std::borrow::Cow::Borrowed(k)
     } else {
-        std::borrow::Cow::Owned(shifted(k, m, opts.shift)?)
+        std::borrow::Cow::Owned(shifted(k, m.whole, opts.shift)?)
     };
     let chol = SparseCholesky::new(&a, opts.par).map_err(|e| match e {
         EigenError::NotPositiveDefinite { .. } => {
@@ -267,12 +318,13 @@ fn sparse_shift_invert(
 /// [`lowest_modes`] with the factor of `K - opts.shift M` given (one the caller holds
 /// already: the system's `K_e` at rest, shared with the reduced basis' static vectors).
 /// The sparse path whatever the size; `chol` must factor exactly that matrix.
-pub fn lowest_modes_factored(
+pub fn lowest_modes_factored<'a>(
     k: &Csc,
-    m: &Csc,
+    m: impl Into<Mass<'a>>,
     chol: &SparseCholesky,
     opts: &EigenOptions,
 ) -> Result<Modes, EigenError> {
+    let m = m.into();
     let wanted = opts.modes.min(k.nrows());
     let (mut modes, mass_vectors) = iterate_shift_invert(chol, m, wanted, opts, 0.0)?;
     modes.residuals = residuals_with(k, &mass_vectors, &modes.omega2, modes.vectors.as_ref());
@@ -283,7 +335,7 @@ pub fn lowest_modes_factored(
 /// Lanczos first, Krylov-Schur if it did not converge.
 fn iterate_shift_invert(
     chol: &SparseCholesky,
-    m: &Csc,
+    m: Mass<'_>,
     wanted: usize,
     opts: &EigenOptions,
     factor_seconds: f64,
@@ -373,7 +425,7 @@ fn krylov_schur(
 /// and `M` times them.
 fn back_transform(
     chol: &SparseCholesky,
-    m: &Csc,
+    m: Mass<'_>,
     mut y: Mat<f64>,
     par: Par,
 ) -> (Mat<f64>, Mat<f64>) {
@@ -425,8 +477,8 @@ fn lanczos_first(
 /// Scales each column to `phi^T M phi = 1`, with its largest entry positive so that results
 /// are reproducible; returns `M phi` of the scaled columns (the product before scaling,
 /// scaled alike), which the residuals reuse.
-fn mass_normalize(m: &Csc, mut v: MatMut<'_, f64>) -> Mat<f64> {
-    let mut mv = symmetric_times(m, v.rb(), Par::Seq);
+fn mass_normalize(m: Mass<'_>, mut v: MatMut<'_, f64>) -> Mat<f64> {
+    let mut mv = m.times(v.rb());
     for j in 0..v.ncols() {
         let x = column(v.rb(), j);
         let norm = dot(&x, &column(mv.as_ref(), j)).sqrt();
@@ -509,7 +561,7 @@ mod tests {
     }
 
     fn dense(k: &Csc, m: &Csc, wanted: usize) -> Vec<f64> {
-        dense_inverted_pencil(k, m, wanted, 0.0)
+        dense_inverted_pencil(k, m.into(), wanted, 0.0)
             .expect("dense")
             .0
             .omega2
@@ -529,7 +581,10 @@ mod tests {
         // sparse iterations share the factor and agree closer.
         let (k, m) = beam(600);
         let chol = SparseCholesky::new(&k, Par::Seq).expect("positive definite");
-        let pencil = InvertedPencil { chol: &chol, m: &m };
+        let pencil = InvertedPencil {
+            chol: &chol,
+            m: (&m).into(),
+        };
         let (omega2, _, applications) = lanczos_first(&pencil, 8, &opts)
             .expect("no error")
             .expect("the block Lanczos converged");
@@ -540,7 +595,10 @@ mod tests {
 
         let (k, m) = string(600);
         let chol = SparseCholesky::new(&k, Par::Seq).expect("positive definite");
-        let pencil = InvertedPencil { chol: &chol, m: &m };
+        let pencil = InvertedPencil {
+            chol: &chol,
+            m: (&m).into(),
+        };
         let spent = lanczos_first(&pencil, 8, &opts)
             .expect("no error")
             .expect_err("the block Lanczos falls back");

@@ -94,6 +94,33 @@ pub fn symmetric_times(a: &Csc, b: MatRef<'_, f64>, par: Par) -> Mat<f64> {
     transpose_times(a, b, par)
 }
 
+/// `A B` for a symmetric `A` (stored whole) that couples only equal components of
+/// three-component DOFs, `A[3p + a, 3q + b] = delta_ab S[p, q]` (the beam's consistent mass),
+/// from `S` alone: in row-major order the three components of a scalar DOF `q` are one row
+/// of `3 w` values, so the product is [`transpose_times`]' gather on `S` with rows three times
+/// as long. The same sums as [`symmetric_times`] on `A`, bit for bit from three columns on
+/// (each entry sums column `3q + b` of `A`, which is column `q` of `S` at rows `3r + b`, in
+/// ascending rows), reading a third of the entries: the paper boom's `M` (688 thousand
+/// entries, `S` 229 thousand) by eight columns 1.60-2.03 -> 0.90-1.11 ms (a temporary timing
+/// test, 8 repeats, bit-identity asserted, on a busy host).
+pub fn component_diagonal_times(scalar: &Csc, b: MatRef<'_, f64>) -> Mat<f64> {
+    in_row_major_passes(b, 3 * scalar.ncols(), component_width, |bt, ot, width| {
+        let arch = pulp::Arch::new();
+        let a = scalar;
+        match width {
+            16 => arch.dispatch(Gather::<48> { a, bt, ot }),
+            _ => arch.dispatch(Gather::<24> { a, bt, ot }),
+        }
+    })
+}
+
+/// Columns and row length of a pass of [`component_diagonal_times`]: at most 16 columns,
+/// in rows of 8 or 16 (scalar rows of 24 or 48 values).
+fn component_width(left: usize) -> (usize, usize) {
+    let w = left.min(16);
+    (w, w.div_ceil(8) * 8)
+}
+
 /// The product of [`sparse_times`] or [`transpose_times`] with `out_rows` rows, by passes
 /// over blocks of at most [`ROW_MAJOR_COLUMNS`] columns of `b`: `widths(left)` gives a pass'
 /// columns and its row length (at least as many; zero columns pad), `pass(bt, ot, width)`
@@ -490,6 +517,44 @@ mod tests {
             symmetric_times(&sym, x.as_ref(), Par::Seq),
             sparse_times(&sym, x.as_ref(), Par::Seq)
         );
+    }
+
+    /// The product from the scalar matrix is the whole matrix's, bit for bit, at every width
+    /// from three columns on.
+    #[test]
+    fn the_component_diagonal_product_is_the_whole_matrixs() {
+        let p = 23;
+        let (s0, mut next) = random_sparse(p, p, 4242);
+        let st = s0.as_ref().transpose().to_col_major().expect("transpose");
+        let full: Vec<Triplet<usize, usize, f64>> = (0..p)
+            .flat_map(|i| (0..p).map(move |j| Triplet::new(i, j, 0.0)))
+            .collect();
+        let zero = Csc::try_new_from_triplets(p, p, &full).expect("full");
+        let scalar = combine(&zero, &[(1.0, &s0), (1.0, &st)]).expect("inside");
+        let mut t = Vec::new();
+        for q in 0..p {
+            for (r, v) in scalar
+                .symbolic()
+                .row_idx_of_col(q)
+                .zip(scalar.val_of_col(q))
+            {
+                for a in 0..3 {
+                    t.push(Triplet::new(3 * r + a, 3 * q + a, *v));
+                }
+            }
+        }
+        let whole = Csc::try_new_from_triplets(3 * p, 3 * p, &t).expect("whole");
+        for r in [3, 5, 8, 9, 14, 16, 17, 30, 33] {
+            let b = Mat::<f64>::from_fn(3 * p, r, |_, _| next());
+            let want = symmetric_times(&whole, b.as_ref(), Par::Seq);
+            let got = component_diagonal_times(&scalar, b.as_ref());
+            assert_eq!((got.nrows(), got.ncols()), (3 * p, r));
+            for j in 0..r {
+                for i in 0..3 * p {
+                    assert_eq!(got[(i, j)].to_bits(), want[(i, j)].to_bits(), "r = {r}");
+                }
+            }
+        }
     }
 
     /// The row-major product is faer's, bit for bit, on a random pattern with rows out of
