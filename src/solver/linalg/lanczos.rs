@@ -231,9 +231,12 @@ pub fn largest_pairs<O: RealOperator>(
     Err(dim)
 }
 
-/// Grows `h = Q^T (A Q)` (symmetrized) by the block of `width` columns at `start`: its rows
-/// and columns against every vector so far, `O(n dim width)` instead of the `O(n dim^2)` of
-/// forming it anew at each convergence check.
+/// Grows `h = Q^T (A Q)` by the block of `width` columns at `start`: its rows and columns
+/// against every vector so far, `O(n dim width)` instead of the `O(n dim^2)` of forming it
+/// anew at each convergence check. From the column block `Q^T (A Q_new)` alone, mirrored,
+/// its square diagonal block symmetrized: `A` is symmetric, and the row block
+/// `Q_new^T (A Q)` that was averaged with it cost a second product as large, for a difference
+/// at the rounding of the products.
 fn extend_projection(
     h: &mut Mat<f64>,
     q: MatRef<'_, f64>,
@@ -243,29 +246,22 @@ fn extend_projection(
     par: Par,
 ) {
     let end = start + width;
-    let (qs, aqs) = (q.subcols(0, end), aq.subcols(0, end));
-    // Column block: Q^T (A Q_new); row block: Q_new^T (A Q).
     let mut col = Mat::<f64>::zeros(end, width);
     matmul(
         col.as_mut(),
         Accum::Replace,
-        qs.transpose(),
-        aqs.subcols(start, width),
+        q.subcols(0, end).transpose(),
+        aq.subcols(start, width),
         1.0,
         par,
     );
-    let mut row = Mat::<f64>::zeros(width, end);
-    matmul(
-        row.as_mut(),
-        Accum::Replace,
-        qs.subcols(start, width).transpose(),
-        aqs,
-        1.0,
-        par,
-    );
-    for i in 0..end {
-        for c in 0..width {
-            let v = 0.5 * (col[(i, c)] + row[(c, i)]);
+    for c in 0..width {
+        for i in 0..end {
+            let v = if i >= start {
+                0.5 * (col[(i, c)] + col[(start + c, i - start)])
+            } else {
+                col[(i, c)]
+            };
             h[(i, start + c)] = v;
             h[(start + c, i)] = v;
         }

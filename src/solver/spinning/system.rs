@@ -20,7 +20,7 @@ use crate::solver::discretization::element::AxialIntegrals;
 use crate::solver::discretization::model::BeamModel;
 use crate::solver::linalg::cholesky::{CholeskyPattern, SparseCholesky};
 use crate::solver::linalg::pencil::{
-    lowest_modes, lowest_modes_factored, EigenError, EigenMethod, EigenOptions, Modes,
+    lowest_modes, lowest_modes_factored, EigenError, EigenMethod, EigenOptions, Mass, Modes,
 };
 use crate::solver::linalg::sparse::{combine, Csc, PatternMismatch};
 use faer::sparse::Triplet;
@@ -117,7 +117,8 @@ pub struct SpinningSystem<'a> {
     pub setup: SpinSetup,
     /// Elastic stiffness `K_e` [N/m].
     pub stiffness: Csc,
-    /// Mass `M` [kg] (boom plus tip body).
+    /// Mass `M` [kg] (boom plus tip body; without one, the model's own, on which
+    /// `pencil_mass` relies).
     pub mass: Csc,
     /// Spin softening plus prestress geometric stiffness per `Omega^2` [kg].
     pub k2: Csc,
@@ -385,14 +386,30 @@ impl<'a> SpinningSystem<'a> {
         if spin_rad_s == 0.0 && opts.shift == 0.0 && sparse {
             let make = || {
                 let chol = self.stiffness_factor(opts.par)?;
-                lowest_modes_factored(&self.stiffness, &self.mass, chol, opts)
+                lowest_modes_factored(&self.stiffness, self.pencil_mass(), chol, opts)
             };
             return match &self.rest {
                 Some(entry) => entry.modes_at_rest(opts, make),
                 None => make(),
             };
         }
-        undamped_modes_of(&self.stiffness, &self.k2, &self.mass, spin_rad_s, opts)
+        undamped_modes_of(
+            &self.stiffness,
+            &self.k2,
+            self.pencil_mass(),
+            spin_rad_s,
+            opts,
+        )
+    }
+
+    /// `M` for the eigensolvers: without a tip body it is the beam's consistent mass, whose
+    /// products read its scalar matrix (`pencil::Mass`); the tip body's condensed masters
+    /// couple components.
+    fn pencil_mass(&self) -> Mass<'_> {
+        match self.tip {
+            None => Mass::component_diagonal(&self.mass, &self.model.mass_scalar),
+            Some(_) => (&self.mass).into(),
+        }
     }
 
     /// Scales one part of `K_2` by `factor` (what the sensitivity of
@@ -471,13 +488,14 @@ impl<'a> SpinningSystem<'a> {
 /// DOFs (`K_2`'s pattern inside `K_e`'s): the spinning system's, or a coarser Galerkin model
 /// of it ([`super::coarse`]). Beyond a divergence speed the solve is shifted below the negative
 /// eigenvalues (`-4^k Omega^2`, [`MAX_SHIFT_STEPS`]), which come out as `w^2 < 0`.
-pub(crate) fn undamped_modes_of(
+pub(crate) fn undamped_modes_of<'a>(
     stiffness: &Csc,
     k2: &Csc,
-    mass: &Csc,
+    mass: impl Into<Mass<'a>>,
     spin_rad_s: f64,
     opts: &EigenOptions,
 ) -> Result<Modes, EigenError> {
+    let mass = mass.into();
     let omega2 = spin_rad_s * spin_rad_s;
     let k = combine(stiffness, &[(omega2, k2)])?;
     let mut last = None;
