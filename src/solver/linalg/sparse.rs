@@ -476,6 +476,19 @@ mod tests {
         (Csc::try_new_from_triplets(m, k, &t).expect("matrix"), next)
     }
 
+    /// `B + B^T` for a random sparse `B` on the full pattern: symmetric bit for bit (a sum
+    /// commutes); and the generator, to go on with.
+    fn random_symmetric(k: usize, seed: u64) -> (Csc, impl FnMut() -> f64) {
+        let (b, next) = random_sparse(k, k, seed);
+        let bt = b.as_ref().transpose().to_col_major().expect("transpose");
+        let full: Vec<Triplet<usize, usize, f64>> = (0..k)
+            .flat_map(|i| (0..k).map(move |j| Triplet::new(i, j, 0.0)))
+            .collect();
+        let zero = Csc::try_new_from_triplets(k, k, &full).expect("full");
+        let sym = combine(&zero, &[(1.0, &b), (1.0, &bt)]).expect("inside the full pattern");
+        (sym, next)
+    }
+
     /// `A^T B` by the gather against a plain loop summing each column of `A` in its stored
     /// order, bit for bit, at every width a pass or the padded last pass can have; and a
     /// symmetric product equal to the scatter's where `A` is symmetric bit for bit.
@@ -504,14 +517,7 @@ mod tests {
                 }
             }
         }
-        // `B + B^T` is symmetric bit for bit (a sum commutes).
-        let (b, _) = random_sparse(k, k, 99);
-        let bt = b.as_ref().transpose().to_col_major().expect("transpose");
-        let full: Vec<Triplet<usize, usize, f64>> = (0..k)
-            .flat_map(|i| (0..k).map(move |j| Triplet::new(i, j, 0.0)))
-            .collect();
-        let zero = Csc::try_new_from_triplets(k, k, &full).expect("full");
-        let sym = combine(&zero, &[(1.0, &b), (1.0, &bt)]).expect("inside the full pattern");
+        let (sym, _) = random_symmetric(k, 99);
         let x = Mat::<f64>::from_fn(k, 45, |i, j| ((i * 7 + j * 3) % 11) as f64 - 5.0);
         assert_eq!(
             symmetric_times(&sym, x.as_ref(), Par::Seq),
@@ -524,13 +530,7 @@ mod tests {
     #[test]
     fn the_component_diagonal_product_is_the_whole_matrixs() {
         let p = 23;
-        let (s0, mut next) = random_sparse(p, p, 4242);
-        let st = s0.as_ref().transpose().to_col_major().expect("transpose");
-        let full: Vec<Triplet<usize, usize, f64>> = (0..p)
-            .flat_map(|i| (0..p).map(move |j| Triplet::new(i, j, 0.0)))
-            .collect();
-        let zero = Csc::try_new_from_triplets(p, p, &full).expect("full");
-        let scalar = combine(&zero, &[(1.0, &s0), (1.0, &st)]).expect("inside");
+        let (scalar, mut next) = random_symmetric(p, 4242);
         let mut t = Vec::new();
         for q in 0..p {
             for (r, v) in scalar
