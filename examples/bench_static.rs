@@ -16,6 +16,29 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+/// One build and sparse modal solve [s].
+fn solve_seconds(spec: &ModelSpec) -> f64 {
+    let t = Instant::now();
+    let model = BeamModel::build(spec).expect("model");
+    model
+        .modes(&EigenOptions {
+            modes: 10,
+            force: Some(EigenMethod::SparseShiftInvertLanczos),
+            ..Default::default()
+        })
+        .expect("modes");
+    t.elapsed().as_secs_f64()
+}
+
+/// The calling thread's minor page faults so far (`/proc/thread-self/stat`, field 10), where
+/// the system has it.
+fn thread_minor_faults() -> Option<u64> {
+    let stat = std::fs::read_to_string("/proc/thread-self/stat").ok()?;
+    // Fields after the command name, which is in parentheses and may hold spaces.
+    let rest = stat.rsplit_once(')')?.1;
+    rest.split_whitespace().nth(7)?.parse().ok()
+}
+
 fn main() {
     // As the `boomcuf` binary does: freed memory kept for the next solve (src/heap.rs).
     boomcuf::heap::keep_freed_memory();
@@ -48,6 +71,16 @@ fn main() {
     }
     let Some((model, sparse)) = last else { return };
     let rss_sparse = common::peak_rss_bytes() / (1024.0 * 1024.0);
+    // The service runs each solve on a worker thread, whose allocations glibc serves from
+    // its own arenas unless the process keeps one (src/heap.rs): the same solves there, with
+    // the thread's minor page faults.
+    let on_worker = std::thread::spawn(move || {
+        let faults0 = thread_minor_faults();
+        let times: Vec<f64> = (0..repeats).map(|_| solve_seconds(&spec)).collect();
+        let faults = thread_minor_faults().zip(faults0).map(|(b, a)| b - a);
+        (median(times), faults.map(|f| f / repeats as u64))
+    })
+    .join();
     println!(
         "paper boom, TE {order}, {elements} root-graded B4, 10 lowest modes, median of {repeats}"
     );
@@ -66,6 +99,13 @@ fn main() {
         sparse.residuals.iter().copied().fold(0.0, f64::max)
     );
     println!("peak RSS (sparse only)  {rss_sparse:8.1} MiB");
+    if let Ok((seconds, faults)) = on_worker {
+        let faults = faults.map_or("-".to_string(), |f| f.to_string());
+        println!(
+            "total on a worker thread{:8.2} ms, {faults} minor page faults per solve",
+            1e3 * seconds
+        );
+    }
 
     let t = Instant::now();
     let dense = model
