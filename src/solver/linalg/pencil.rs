@@ -170,7 +170,7 @@ impl<'a> Mass<'a> {
     }
 
     /// `M B`.
-    fn times(&self, b: MatRef<'_, f64>) -> Mat<f64> {
+    pub(crate) fn times(&self, b: MatRef<'_, f64>) -> Mat<f64> {
         match self.scalar {
             Some(scalar) if b.ncols() >= 3 => component_diagonal_times(scalar, b),
             _ => symmetric_times(self.whole, b, Par::Seq),

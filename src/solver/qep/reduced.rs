@@ -7,7 +7,7 @@ use super::dense::{solve_dense_qep_lowest, QepMode};
 use crate::solver::cancel::checkpoint;
 use crate::solver::linalg::cholesky::SparseCholesky;
 use crate::solver::linalg::congruence::{skew_part, symmetric_part};
-use crate::solver::linalg::pencil::{EigenError, EigenOptions};
+use crate::solver::linalg::pencil::{EigenError, EigenOptions, Mass};
 use crate::solver::linalg::sparse::{
     column, dense_transpose_times, sparse_times, symmetric_times, Csc,
 };
@@ -142,19 +142,19 @@ impl ReducedBasis {
         par: Par,
     ) -> Result<ReducedBasis, EigenError> {
         checkpoint()?;
-        let v = m_orthonormalize(&sys.mass, cols, par)?;
+        let v = m_orthonormalize(sys.pencil_mass(), cols)?;
         let r = v.ncols();
         // Sparse x dense products by blocks of columns, a cancel check after each block: the
         // four products took 7.5 s without a check at 23,760 DOFs and 84 vectors, one of them
         // 9.3 s at 30,888 DOFs and 224 vectors (`examples/cost_calibration`, longest step).
         // Each column of the product depends on its own column only: the blocks change no
         // bit of the result.
-        let apply = |a: &Csc, times: Product| -> Result<Mat<f64>, EigenError> {
-            let mut av = Mat::<f64>::zeros(a.nrows(), r);
+        let apply = |times: &dyn Fn(MatRef<'_, f64>) -> Mat<f64>| -> Result<Mat<f64>, EigenError> {
+            let mut av = Mat::<f64>::zeros(v.nrows(), r);
             let mut c0 = 0;
             while c0 < r {
                 let w = PRODUCT_BLOCK_COLUMNS.min(r - c0);
-                let block = times(a, v.as_ref().subcols(c0, w), par);
+                let block = times(v.as_ref().subcols(c0, w));
                 av.as_mut().subcols_mut(c0, w).copy_from(block.as_ref());
                 checkpoint()?;
                 c0 += w;
@@ -162,10 +162,10 @@ impl ReducedBasis {
             Ok(av)
         };
         let (mv, gv, kv, k2v) = (
-            apply(&sys.mass, symmetric_times)?,
-            apply(&sys.g1, sparse_times)?,
-            apply(&sys.stiffness, symmetric_times)?,
-            apply(&sys.k2, symmetric_times)?,
+            apply(&|b| sys.pencil_mass().times(b))?,
+            apply(&|b| sparse_times(&sys.g1, b, par))?,
+            apply(&|b| symmetric_times(&sys.stiffness, b, par))?,
+            apply(&|b| symmetric_times(&sys.k2, b, par))?,
         );
         let project = |av: &Mat<f64>| dense_transpose_times(v.as_ref(), av.as_ref(), Par::Seq);
         let w = Mat::<f64>::from_fn(v.nrows(), 4 * r, |i, c| {
@@ -421,12 +421,12 @@ fn thin_r(mut a: Mat<f64>, par: Par) -> Mat<f64> {
 /// differs from a fresh product by round-off amplified at most by the dropped fraction (1e8):
 /// it serves only the orthogonalization; the reduced matrices are formed from fresh products
 /// of the final basis ([`ReducedBasis::from_vectors`]).
-fn m_orthonormalize(m: &Csc, cols: Vec<Vec<f64>>, par: Par) -> Result<Mat<f64>, EigenError> {
+fn m_orthonormalize(m: Mass<'_>, cols: Vec<Vec<f64>>) -> Result<Mat<f64>, EigenError> {
     let n = cols.first().map_or(0, |c| c.len());
     let x = Mat::<f64>::from_fn(n, cols.len(), |i, j| cols[j][i]);
     drop(cols);
     checkpoint()?;
-    let mx = symmetric_times(m, x.as_ref(), par);
+    let mx = m.times(x.as_ref());
     let mut q = Mat::<f64>::zeros(n, x.ncols());
     let mut mq = Mat::<f64>::zeros(n, x.ncols());
     let mut k = 0;

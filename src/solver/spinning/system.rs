@@ -405,7 +405,7 @@ impl<'a> SpinningSystem<'a> {
     /// `M` for the eigensolvers: without a tip body it is the beam's consistent mass, whose
     /// products read its scalar matrix (`pencil::Mass`); the tip body's condensed masters
     /// couple components.
-    fn pencil_mass(&self) -> Mass<'_> {
+    pub(crate) fn pencil_mass(&self) -> Mass<'_> {
         match self.tip {
             None => Mass::component_diagonal(&self.mass, &self.model.mass_scalar),
             Some(_) => (&self.mass).into(),
