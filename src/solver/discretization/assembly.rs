@@ -268,9 +268,9 @@ pub fn element_product(
 /// and each entry copied to the three components. The same entries, bit for bit, as adding
 /// [`element_product`] with the identity into the whole band and pruning the zeros
 /// ([`BandedPattern::to_sparse_pruned`]): each entry is the same sum of the same element
-/// terms in the same order (`g * 1.0` is `g`). Why: the whole band of the paper's boom is 2.1 million values
-/// zeroed, written and scanned for a matrix with a sixth of them (`perf`: the mass was 15 %
-/// of a static modal solve's assembly and page faults).
+/// terms in the same order (`g * 1.0` is `g`). Why: the whole band of the paper's boom is
+/// 2.1 million values zeroed, written and scanned for a matrix with a sixth of them (`perf`:
+/// the mass was 15 % of a static modal solve's assembly and page faults).
 ///
 /// Returns the whole matrix and its scalar matrix `S` on the `(node, tau)` pairs
 /// (`A[3p + a, 3q + b] = delta_ab S[p, q]`), which its products read instead

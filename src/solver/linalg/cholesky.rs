@@ -66,9 +66,10 @@ fn symbolic_of(
 }
 
 /// An upper-triangular pattern whose Cholesky factor has the structure of `a`'s lower
-/// triangle's (the one the numeric factorization reads), with at most two entries a column, when `a` has an envelope: `f_i`, the column of
-/// row `i`'s first entry on or below the diagonal, never decreasing with `i` (a banded matrix
-/// numbered along the beam). `None` otherwise (then the analysis needs the whole pattern).
+/// triangle's (the one the numeric factorization reads), with at most two entries a column,
+/// when `a` has an envelope: `f_i`, the column of row `i`'s first entry on or below the
+/// diagonal, never decreasing with `i` (a banded matrix numbered along the beam). `None`
+/// otherwise (then the analysis needs the whole pattern).
 ///
 /// Why the same structure: with `f` non-decreasing, row `i` of the factor is exactly
 /// `f_i..=i` for both patterns. A row's structure is the union of the elimination-tree paths
