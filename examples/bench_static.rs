@@ -72,8 +72,9 @@ fn main() {
     let Some((model, sparse)) = last else { return };
     let rss_sparse = common::peak_rss_bytes() / (1024.0 * 1024.0);
     // The service runs each solve on a worker thread, whose allocations glibc serves from
-    // its own arenas unless the process keeps one (src/heap.rs): the same solves there, with
-    // the thread's minor page faults.
+    // the thread's own arena, where `keep_freed_memory`'s thresholds do not keep a freed heap
+    // (docs/performance.md, issue 10, eighth session): the same solves there, with the
+    // thread's minor page faults.
     let on_worker = std::thread::spawn(move || {
         let faults0 = thread_minor_faults();
         let times: Vec<f64> = (0..repeats).map(|_| solve_seconds(&spec)).collect();

@@ -19,6 +19,7 @@ use super::krylov::{params, start_vector, KrylovOp, RealOperator, KRYLOV_TOLERAN
 use super::lanczos;
 use super::sparse::{
     column, combine, component_diagonal_times, dot, symmetric_times, Csc, PatternMismatch,
+    ROW_MAJOR_MIN_COLUMNS,
 };
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::triangular_solve::solve_upper_triangular_in_place;
@@ -169,10 +170,13 @@ impl<'a> Mass<'a> {
         }
     }
 
-    /// `M B`.
+    /// `M B`: from the scalar matrix where that is [`symmetric_times`]' product bit for bit
+    /// (its row-major gather, from [`ROW_MAJOR_MIN_COLUMNS`] columns on).
     pub(crate) fn times(&self, b: MatRef<'_, f64>) -> Mat<f64> {
         match self.scalar {
-            Some(scalar) if b.ncols() >= 3 => component_diagonal_times(scalar, b),
+            Some(scalar) if b.ncols() >= ROW_MAJOR_MIN_COLUMNS => {
+                component_diagonal_times(scalar, b)
+            }
             _ => symmetric_times(self.whole, b, Par::Seq),
         }
     }

@@ -104,21 +104,15 @@ pub fn symmetric_times(a: &Csc, b: MatRef<'_, f64>, par: Par) -> Mat<f64> {
 /// entries, `S` 229 thousand) by eight columns 1.60-2.03 -> 0.90-1.11 ms (a temporary timing
 /// test, 8 repeats, bit-identity asserted, on a busy host).
 pub fn component_diagonal_times(scalar: &Csc, b: MatRef<'_, f64>) -> Mat<f64> {
-    in_row_major_passes(b, 3 * scalar.ncols(), component_width, |bt, ot, width| {
+    // Passes of at most 16 columns, in rows of 8 or 16: scalar rows of 24 or 48 values.
+    let widths = |left: usize| gather_width(left.min(16));
+    in_row_major_passes(b, 3 * scalar.ncols(), widths, |bt, ot, width| {
         let arch = pulp::Arch::new();
-        let a = scalar;
         match width {
-            16 => arch.dispatch(Gather::<48> { a, bt, ot }),
-            _ => arch.dispatch(Gather::<24> { a, bt, ot }),
+            16 => arch.dispatch(Gather::<48> { a: scalar, bt, ot }),
+            _ => arch.dispatch(Gather::<24> { a: scalar, bt, ot }),
         }
     })
-}
-
-/// Columns and row length of a pass of [`component_diagonal_times`]: at most 16 columns,
-/// in rows of 8 or 16 (scalar rows of 24 or 48 values).
-fn component_width(left: usize) -> (usize, usize) {
-    let w = left.min(16);
-    (w, w.div_ceil(8) * 8)
 }
 
 /// The product of [`sparse_times`] or [`transpose_times`] with `out_rows` rows, by passes
@@ -243,7 +237,7 @@ impl<const W: usize> pulp::WithSimd for Gather<'_, W> {
 /// copies to row-major order do not pay for one or two vectors; on one vector the product is
 /// bound by reading `A`: a loop on slices without faer's two-dimensional indexing measured
 /// the same).
-const ROW_MAJOR_MIN_COLUMNS: usize = 3;
+pub(crate) const ROW_MAJOR_MIN_COLUMNS: usize = 3;
 
 /// Columns of `B` per pass of [`sparse_times`] over `A`: the two row-major copies of 32
 /// columns are 1.3 MB each on the paper's 5,040-DOF model. Measured against 8, 16, 24 and 64
