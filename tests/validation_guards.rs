@@ -219,3 +219,26 @@ fn the_tip_load_note_uses_the_actual_spin_axis() {
         "{note} (expected {expected:.3e})"
     );
 }
+
+/// Valid requests that failed or crashed inside an eigen-solve: 60 modes of the paper's boom at
+/// rest ("shifted stiffness ... not positive definite (sigma = 0)": the reduced basis of 224
+/// vectors was not `M`-orthonormal) and a tiny model forced to the sparse solver (faer's
+/// Krylov-Schur panicked below its space's size). Both run now; the 60 frequencies rise.
+#[test]
+fn many_modes_at_rest_and_tiny_sparse_models_run() {
+    let r = solve(r#"{"spin":{"values_rad_s":[0]},"output":{"modes":60}}"#);
+    let f: Vec<f64> = r.spin_points[0]
+        .modes
+        .iter()
+        .map(|m| m.frequency_hz)
+        .collect();
+    assert_eq!(f.len(), 60);
+    assert!(f.windows(2).all(|w| w[0] <= w[1]), "{f:?}");
+    assert!((f[0] - 3.1302).abs() < 1e-3, "{}", f[0]);
+    for (count, kind, order) in [(2, "B2", 1), (1, "B3", 1), (3, "B2", 2)] {
+        let r = solve(&format!(
+            r#"{{"model":{{"eigen_solver":"sparse","elements":{{"count":{count},"kind":"{kind}"}},"expansion":{{"order":{order}}}}}}}"#
+        ));
+        assert!(!r.spin_points[0].modes.is_empty());
+    }
+}

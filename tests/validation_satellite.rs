@@ -176,7 +176,14 @@ fn rigid_booms_reproduce_eulers_equations() {
         assert!(rel(tilt.lambda.im, spin) < 1e-9, "{}", tilt.lambda);
         assert!(
             modes.modes.iter().all(|m| m.lambda.re <= modes.tolerance),
-            "stable when undamped"
+            "stable when undamped: {:?} (tolerance {:e})",
+            modes
+                .modes
+                .iter()
+                .filter(|m| m.lambda.re > modes.tolerance)
+                .map(|m| m.lambda)
+                .collect::<Vec<_>>(),
+            modes.tolerance
         );
         // The tilt of the angular momentum is fixed in inertial space: backward whirl at Omega.
         assert_eq!(whirl(&tilt.vector, tilt.lambda), Whirl::Backward);
@@ -710,7 +717,7 @@ fn free_responses_of_the_linearized_model_conserve_energy() {
     for spin in [3.0, 10.0, 20.0] {
         let (k, g) = full_matrices(&sat, spin);
         let modes = sys.modes_lowest(spin, 12).expect("modes");
-        let routh = sys.reduced_at(spin, None);
+        let routh = sys.reduced_at(spin, None).expect("routh");
         let cyclic = sys.cyclic(spin);
         let kept: Vec<usize> = (0..n).filter(|i| !cyclic.contains(i)).collect();
         for mode in modes.modes.iter().take(8) {

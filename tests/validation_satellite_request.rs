@@ -213,3 +213,104 @@ fn four_booms_have_a_family_without_the_hub_at_the_clamped_frequencies() {
         assert!(m.hub_share < 1e-9, "hub share {}", m.hub_share);
     }
 }
+
+/// `boomcuf preset cubesat --booms 4 --hub-inertia-kg-m2 1,0.8,1 --spin 8,10`: a minor-axis
+/// spinner whose nutation (0.10 Hz) is far below the booms (1.4 Hz). The root called the
+/// nutation was a boom mode (hub share 0, damped `Re < 0`) and the satellite was reported
+/// stable; the nutation is the root with the rigid motion (rigid share near 1, hub share 0.91,
+/// backward), the boom modes have none (below 1e-3), and with the booms' damping it grows:
+/// unstable by the energy-sink rule, as the rigid-body rule says.
+#[test]
+fn a_slow_minor_axis_nutation_is_not_taken_for_a_boom_mode() {
+    let mut r = with_hub_inertia([1.0, 0.8, 1.0]);
+    if let Some(p) = r.satellite.as_mut().and_then(|s| s.boom_pattern.as_mut()) {
+        p.count = 4;
+    }
+    r.spin = SpinInput {
+        values_rad_s: Some(vec![8.0, 10.0]),
+        ..SpinInput::default()
+    };
+    let s = solve(&r);
+    assert_eq!(s.spin_axis_is, "minor");
+    for p in &s.spin_points {
+        let nut = p.nutation.as_ref().expect("nutation");
+        println!(
+            "{} rad/s: nutation {:.5} Hz (rigid share {:.4}, hub share {:.3}, {}), Euler {:?} Hz, damped Re {:?}",
+            p.spin_rad_s, nut.frequency_hz, nut.rigid_share, nut.hub_share, nut.whirl,
+            p.rigid_nutation_hz, p.damped_nutation_real_part_per_s
+        );
+        assert!(nut.frequency_hz < 0.2, "the nutation is the slow root");
+        assert!(nut.rigid_share > 0.99 && nut.hub_share > 0.8);
+        assert_eq!(nut.whirl, "backward");
+        assert!(p.modes.iter().all(|m| m.rigid_share < 1e-3));
+        assert!(p.damped_nutation_real_part_per_s.expect("damped") > 0.0);
+        // The first-order estimate has the damped root's sign and size (20 %).
+        let (re, est) = (
+            p.damped_nutation_real_part_per_s.unwrap_or(0.0),
+            p.energy_sink_estimate_per_s.expect("estimate"),
+        );
+        assert!((est - re).abs() < 0.2 * re.abs(), "{est} vs {re}");
+    }
+    assert_eq!(
+        (s.stability.verdict.as_str(), s.stability.rule.as_str()),
+        ("unstable", "energy_sink")
+    );
+    assert_eq!(s.stability.decided_by.as_deref(), Some("nutation"));
+    assert!(s.stability.rigid_body_rule.starts_with("unstable"));
+    assert!(s.stability.nutation_time_constant_s.expect("time constant") > 0.0);
+}
+
+/// Two booms on an isotropic hub of 100 and 1000 kg m^2: the coupled list shrank to 6 modes,
+/// then to 1, with `nutation: null` (the inverted solve about zero dropped every boom mode as
+/// unresolved next to the slow nutation). Every asked mode is there now, and the nutation is
+/// Euler's real root of the (barely) intermediate axis, `Omega sqrt(-p)`, to 2 %.
+#[test]
+fn a_huge_isotropic_hub_keeps_every_mode_and_its_nutation() {
+    for j in [100.0, 1000.0] {
+        let s = solve(&with_hub_inertia([j, j, j]));
+        let [i1, i2, i3] = s.principal_inertias_kg_m2;
+        let p_rigid = (i3 - i1) * (i3 - i2) / (i1 * i2);
+        for p in &s.spin_points {
+            assert_eq!(p.modes.len(), 4, "J = {j}, {} rad/s", p.spin_rad_s);
+            if p.spin_rad_s == 0.0 {
+                continue;
+            }
+            let nut = p.nutation.as_ref().expect("nutation");
+            let euler = p.spin_rad_s * p_rigid.abs().sqrt();
+            let got = if p_rigid < 0.0 {
+                nut.real_part_rad_s
+            } else {
+                nut.frequency_hz * 2.0 * PI
+            };
+            println!(
+                "J = {j}: {} rad/s nutation {got:.4e} rad/s, Euler {euler:.4e}",
+                p.spin_rad_s
+            );
+            assert!((got - euler).abs() < 0.02 * euler, "{got} vs {euler}");
+        }
+        assert!(s.notes.is_empty(), "{:?}", s.notes);
+    }
+}
+
+/// An intermediate axis with damping: the real nutation root and its first-order damping
+/// estimate. With `y^H` in place of the left vector the estimate had the wrong sign; with the
+/// left vector it has the damped root's shift to 20 %.
+#[test]
+fn the_energy_sink_estimate_of_a_real_root_has_the_damped_roots_sign() {
+    let s = solve(&with_hub_inertia([0.05, 0.1, 0.12]));
+    assert_eq!(s.spin_axis_is, "intermediate");
+    for p in &s.spin_points[1..] {
+        let nut = p.nutation.as_ref().expect("nutation");
+        let damped = p.damped_nutation_real_part_per_s.expect("damped");
+        let shift = damped - nut.real_part_rad_s;
+        let est = p.energy_sink_estimate_per_s.expect("estimate");
+        println!(
+            "{} rad/s: real root {:.6e}, damped {damped:.6e} (shift {shift:.3e}), estimate {est:.3e}",
+            p.spin_rad_s, nut.real_part_rad_s
+        );
+        assert!(
+            est * shift > 0.0 && (est - shift).abs() < 0.2 * shift.abs(),
+            "{est} vs {shift}"
+        );
+    }
+}

@@ -511,6 +511,7 @@ pub(crate) fn satellite(s: &super::result::SatelliteResult) -> Vec<String> {
         "satellite stability: {} by the {} rule: {}",
         s.stability.verdict, s.stability.rule, s.stability.explanation
     ));
+    out.extend(s.notes.iter().map(|n| format!("satellite: {n}")));
     out
 }
 

@@ -526,6 +526,10 @@ pub struct SatelliteResult {
     /// Crossings of the coupled modes (by frequency order) with the engine-order lines.
     pub crossings: Vec<SatelliteCrossing>,
     pub spin_points: Vec<SatellitePoint>,
+    /// What the coupled sweep could not give as asked, and why (fewer modes than asked, a
+    /// rigid root not found, a nutation shared with a boom mode); empty when nothing.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
     /// Build (components and coupling) and sweep [s].
     pub build_seconds: f64,
     pub sweep_seconds: f64,
@@ -543,6 +547,23 @@ pub struct SatelliteStability {
     /// Lowest spin rate of the sweep judged unstable [rad/s] (absent: none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub first_unstable_spin_rad_s: Option<f64>,
+    /// The root that decided an `unstable` verdict: `nutation`, `tilt` or `coupled mode k`
+    /// (a boom mode; its index at `first_unstable_spin_rad_s`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub decided_by: Option<String>,
+    /// What the rigid-body rule alone says for this spin axis and damping (major axis with
+    /// damping: `stable`; minor axis with damping: `unstable`; intermediate: `unstable`;
+    /// without damping: `stable` for a major or minor axis).
+    pub rigid_body_rule: String,
+    /// With damping: the damped nutation's `Re(lambda)` [1/s] at the spin rate that decided
+    /// (the first unstable one, else the fastest) and its time constant `1 / |Re|` [s]
+    /// (growth time when positive, decay time when negative).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nutation_real_part_per_s: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nutation_time_constant_s: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub at_spin_rad_s: Option<f64>,
     /// Why, in words.
     pub explanation: String,
 }
@@ -559,8 +580,17 @@ pub struct SatellitePoint {
     /// The inertially fixed tilt of the angular momentum, at `Omega` in the spinning frame.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tilt: Option<RigidRootResult>,
+    /// The rigid satellite's nutation at this spin rate, Euler's
+    /// `Omega sqrt((I3 - I1)(I3 - I2) / (I1 I2)) / 2 pi` on the principal inertias [Hz] (absent
+    /// at rest, with a prescribed spin, and for an intermediate axis).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rigid_nutation_hz: Option<f64>,
     /// No root of the undamped gyroscopic problem grows.
     pub undamped_stable: bool,
+    /// The roots of the undamped problem that grow here: `nutation`, `tilt` or `coupled mode
+    /// k` (empty when none).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub growing_roots: Vec<String>,
     /// With damping: `Re(lambda)` of the damped nutation root [1/s] (positive: it grows) and
     /// its first-order energy-sink estimate.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -584,6 +614,10 @@ pub struct SatelliteModeResult {
     pub hub_share: f64,
     pub hub_tilt_share: f64,
     pub hub_spin_share: f64,
+    /// The mode's rigid content (0 to 1): the mass-weighted projection of its motion on the
+    /// rigid satellite's tilts (every boom moving with the hub). Near 0 for a boom mode, near
+    /// 1 for the rigid roots (docs/satellite.md section 5).
+    pub rigid_share: f64,
     /// For equal booms: the cyclic harmonic `k` (0 collective, 1 the one that tilts and moves
     /// the hub, `2..N/2` no hub participation).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -602,6 +636,14 @@ pub struct RigidRootResult {
     /// In the spinning frame [Hz], `Re(lambda)` [rad/s].
     pub frequency_hz: f64,
     pub real_part_rad_s: f64,
+    /// Its rigid content (see `SatelliteModeResult::rigid_share`) and the hub body's share of
+    /// its kinetic energy.
+    pub rigid_share: f64,
+    pub hub_share: f64,
+    /// The rigid motion is shared with a boom mode (rigid share below 0.5: a veering of the
+    /// nutation with a boom mode that tilts the hub); the root named is the one with more of it.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub hybrid: bool,
     pub whirl: String,
     /// Seen from inertial space [Hz].
     #[serde(default, skip_serializing_if = "Option::is_none")]

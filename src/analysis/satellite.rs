@@ -227,11 +227,14 @@ fn hz(w_rad_s: f64) -> f64 {
     w_rad_s / (2.0 * PI)
 }
 
-fn rigid_root(m: &SatelliteMode, spin_rad_s: f64) -> RigidRootResult {
+fn rigid_root(m: &SatelliteMode, spin_rad_s: f64, hub_share: f64, hybrid: bool) -> RigidRootResult {
     let w = whirl(&m.vector, m.lambda);
     RigidRootResult {
         frequency_hz: hz(m.lambda.im.abs()),
         real_part_rad_s: m.lambda.re,
+        rigid_share: m.rigid_share,
+        hub_share,
+        hybrid,
         whirl: whirl_name(w).to_string(),
         inertial_frequency_hz: inertial_frequency(m.lambda.im, spin_rad_s, w).map(hz),
     }
@@ -320,19 +323,60 @@ pub(crate) fn run_satellite(
 
     let t1 = Instant::now();
     let rates = req.spin.rates();
+    let free = spin_model == SpinModel::Free;
     let mut points = Vec::with_capacity(rates.len());
+    let mut notes = Vec::new();
+    let mut short_points = Vec::new();
+    let mut missing_rigid = Vec::new();
+    let mut hybrid_points = Vec::new();
+    let mut unresolved_damped = Vec::new();
     for &spin in &rates {
         crate::solver::cancel::checkpoint()?;
         // The boom modes asked for plus the two rigid roots of a spinning free hub.
-        let modes = built.system.modes_lowest(spin, wanted + 2)?;
+        let rigid_count = if free && spin != 0.0 { 2 } else { 0 };
+        let modes = built
+            .system
+            .modes_lowest(spin, wanted + rigid_count)
+            .map_err(model_error)?;
         let rigid = identify(&modes, &built.system);
-        let verdict = stability(&built.system, &modes, &rigid, d_matrix.as_ref())?;
-        let boom_modes: Vec<SatelliteModeResult> = modes
+        let verdict =
+            stability(&built.system, &modes, &rigid, d_matrix.as_ref()).map_err(model_error)?;
+        if rigid_count > 0 && (rigid.tilt.is_none() || rigid.nutation.is_none()) {
+            missing_rigid.push(spin);
+        }
+        if rigid.hybrid {
+            hybrid_points.push(spin);
+        }
+        if d_matrix.is_some() && rigid.nutation.is_some() && verdict.damped_nutation.is_none() {
+            unresolved_damped.push(spin);
+        }
+        let kept: Vec<(usize, &SatelliteMode)> = modes
             .modes
             .iter()
             .enumerate()
             .filter(|(i, m)| !rigid.contains(*i) && m.lambda.im >= 0.0)
             .take(wanted)
+            .collect();
+        if kept.len() < wanted {
+            short_points.push((spin, kept.len()));
+        }
+        let mut growing_roots = Vec::new();
+        for (i, m) in modes.modes.iter().enumerate() {
+            if m.lambda.re > modes.tolerance {
+                growing_roots.push(if rigid.nutation == Some(i) {
+                    "nutation".to_string()
+                } else if rigid.tilt == Some(i) {
+                    "tilt".to_string()
+                } else {
+                    match kept.iter().position(|(k, _)| *k == i) {
+                        Some(p) => format!("coupled mode {}", p + 1),
+                        None => "a coupled mode above the reported ones".to_string(),
+                    }
+                });
+            }
+        }
+        let boom_modes: Vec<SatelliteModeResult> = kept
+            .iter()
             .enumerate()
             .map(|(k, (_, m))| {
                 let w = if m.tilt_share > TILT_SHARE_FLOOR {
@@ -350,21 +394,66 @@ pub(crate) fn run_satellite(
                     hub_share,
                     hub_tilt_share,
                     hub_spin_share,
+                    rigid_share: m.rigid_share,
                     symmetry_family: symmetry_family(&built.system, &built.components, &m.vector),
                     whirl: whirl_name(w).to_string(),
                     inertial_frequency_hz: inertial_frequency(m.lambda.im, spin, w).map(hz),
                 }
             })
             .collect();
+        let root = |i: usize, hybrid: bool| {
+            let m = &modes.modes[i];
+            let (share, _, _) = built.system.hub_body_shares(&hub, &m.vector);
+            rigid_root(m, spin, share, hybrid)
+        };
         points.push(SatellitePoint {
             spin_rad_s: spin,
             modes: boom_modes,
-            nutation: rigid.nutation.map(|i| rigid_root(&modes.modes[i], spin)),
-            tilt: rigid.tilt.map(|i| rigid_root(&modes.modes[i], spin)),
+            nutation: rigid.nutation.map(|i| root(i, rigid.hybrid)),
+            tilt: rigid.tilt.map(|i| root(i, false)),
+            rigid_nutation_hz: (free && spin != 0.0)
+                .then(|| layout.rigid_nutation_ratio().map(|r| hz(r * spin)))
+                .flatten(),
             undamped_stable: !verdict.undamped_unstable,
+            growing_roots,
             damped_nutation_real_part_per_s: verdict.damped_nutation.map(|l| l.re),
             energy_sink_estimate_per_s: verdict.energy_sink_real_part,
         });
+    }
+    if !short_points.is_empty() {
+        let (spin, got) = short_points[0];
+        notes.push(format!(
+            "fewer coupled modes than the {wanted} asked at {} spin rate(s) (first at {spin} \
+             rad/s: {got}): the component basis of the booms has no more pairs resolved there; \
+             raise `output.modes` for a larger basis",
+            short_points.len()
+        ));
+    }
+    if !missing_rigid.is_empty() {
+        notes.push(format!(
+            "the rigid roots (tilt and nutation) were not both among the lowest coupled pairs at \
+             {} spin rate(s) (first at {} rad/s): more boom modes than asked lie below them",
+            missing_rigid.len(),
+            missing_rigid[0]
+        ));
+    }
+    if !unresolved_damped.is_empty() {
+        notes.push(format!(
+            "the damped nutation root did not converge at {} spin rate(s) (first at {} rad/s: \
+             another damped root as near the undamped nutation); the energy-sink verdict there \
+             rests on the other points",
+            unresolved_damped.len(),
+            unresolved_damped[0]
+        ));
+    }
+    if !hybrid_points.is_empty() {
+        notes.push(format!(
+            "at {} spin rate(s) (first at {} rad/s) the nutation shares its rigid motion with a \
+             boom mode that tilts the hub (rigid share below 0.5): the root called the nutation \
+             is the one with more of it (docs/satellite.md section 5)",
+            hybrid_points.len(),
+            hybrid_points[0]
+        ));
     }
     let sweep_seconds = t1.elapsed().as_secs_f64();
     let [i1, i2, i3] = layout.inertias_kg_m2;
@@ -401,22 +490,87 @@ pub(crate) fn run_satellite(
         stability: verdict_over(&points, sat, spin_axis_is),
         crossings: crossings(&points, &req.output.engine_orders),
         spin_points: points,
+        notes,
         build_seconds,
         sweep_seconds,
     }))
 }
 
-/// The verdict over the sweep and the rule that decided it.
+/// What the rigid-body rule alone says (Euler's equations with the energy-sink argument).
+fn rigid_body_rule(axis: &str, damped: bool, free: bool) -> &'static str {
+    match (free, axis, damped) {
+        (false, _, _) => "stable (the hub's rotation is imposed)",
+        (true, "intermediate", _) => "unstable (intermediate axis: the rigid spin diverges)",
+        (true, "minor", true) => "unstable (minor axis with dissipation: the nutation grows)",
+        (true, "minor", false) => {
+            "stable without dissipation (minor axis: any dissipation makes the nutation grow)"
+        }
+        (true, _, true) => "stable (major axis with dissipation: the nutation decays)",
+        (true, _, false) => "stable (major axis)",
+    }
+}
+
+/// The verdict over the sweep and the rule that decided it. The undamped rule first (any
+/// growing root, named); then, with damping, the sign of the damped nutation's real part.
+/// Where the verdict is not the rigid-body rule's, the explanation says which root made the
+/// difference.
 fn verdict_over(points: &[SatellitePoint], sat: &SatelliteInput, axis: &str) -> SatelliteStability {
+    let free = sat.spin == SpinModelInput::Free;
+    let damped = sat.damping.is_some();
+    let rule_says = rigid_body_rule(axis, damped, free);
+    let rigid_unstable = rule_says.starts_with("unstable");
     let undamped = points.iter().find(|p| !p.undamped_stable);
+    // The damped nutation at the spin rate that decides: the first unstable, else the fastest
+    // spinning point that has one.
+    let growing = points
+        .iter()
+        .find(|p| p.damped_nutation_real_part_per_s.is_some_and(|re| re > 0.0));
+    let decisive = growing.or_else(|| {
+        points
+            .iter()
+            .rev()
+            .find(|p| p.damped_nutation_real_part_per_s.is_some())
+    });
+    let nutation_re = decisive.and_then(|p| p.damped_nutation_real_part_per_s);
+    let base = SatelliteStability {
+        verdict: "stable".into(),
+        rule: "undamped".into(),
+        first_unstable_spin_rad_s: None,
+        decided_by: None,
+        rigid_body_rule: rule_says.to_string(),
+        nutation_real_part_per_s: nutation_re,
+        nutation_time_constant_s: nutation_re.filter(|re| *re != 0.0).map(|re| 1.0 / re.abs()),
+        at_spin_rad_s: decisive.map(|p| p.spin_rad_s),
+        explanation: String::new(),
+    };
     if let Some(p) = undamped {
+        let root = p
+            .growing_roots
+            .first()
+            .cloned()
+            .unwrap_or_else(|| "a coupled mode".to_string());
+        let boom_mode = root.starts_with("coupled mode") || root.starts_with("a coupled");
+        let flexible = if boom_mode {
+            format!(
+                "; it is a boom mode, not a rigid root: the flexible booms make the satellite \
+                 unstable where the rigid-body rule says {rule_says}"
+            )
+        } else if !rigid_unstable {
+            format!(
+                "; the rigid-body rule says {rule_says}: two principal inertias nearly tie, \
+                 and the booms' deformation under spin tips the balance"
+            )
+        } else {
+            String::new()
+        };
         return SatelliteStability {
             verdict: "unstable".into(),
             rule: "undamped".into(),
             first_unstable_spin_rad_s: Some(p.spin_rad_s),
+            decided_by: Some(root.clone()),
             explanation: format!(
-                "a root of the undamped gyroscopic problem grows from {} rad/s (the spin axis is \
-                 the {axis} axis of the whole satellite{})",
+                "the {root} of the undamped gyroscopic problem grows from {} rad/s (the spin axis \
+                 is the {axis} axis of the whole satellite{}){flexible}",
                 p.spin_rad_s,
                 if axis == "intermediate" {
                     ": a rigid spin about it diverges"
@@ -424,57 +578,74 @@ fn verdict_over(points: &[SatellitePoint], sat: &SatelliteInput, axis: &str) -> 
                     ""
                 }
             ),
+            ..base
         };
     }
-    if sat.damping.is_none() {
-        let warning = if axis == "minor" && sat.spin == SpinModelInput::Free {
+    if !damped {
+        let warning = if axis == "minor" && free {
             "; the spin axis is the minor axis: with any energy dissipation in the booms the \
              nutation grows (the energy-sink rule; give `satellite.damping` for its verdict)"
         } else {
             "; give `satellite.damping` for the energy-sink verdict of the nutation"
         };
         return SatelliteStability {
-            verdict: "stable".into(),
-            rule: "undamped".into(),
-            first_unstable_spin_rad_s: None,
             explanation: format!(
                 "no root of the undamped gyroscopic problem grows over the sweep{warning}"
             ),
+            ..base
         };
     }
-    let growing = points
-        .iter()
-        .find(|p| p.damped_nutation_real_part_per_s.is_some_and(|re| re > 0.0));
+    let differs = |unstable: bool| {
+        if unstable != rigid_unstable {
+            format!(
+                "; the rigid-body rule says {rule_says}: the flexible booms change the damped \
+                 nutation's sign here"
+            )
+        } else {
+            String::new()
+        }
+    };
     match growing {
-        Some(p) => SatelliteStability {
-            verdict: "unstable".into(),
-            rule: "energy_sink".into(),
-            first_unstable_spin_rad_s: Some(p.spin_rad_s),
-            explanation: format!(
-                "with the booms' damping the nutation grows (Re(lambda) = {:.3e} 1/s at {} rad/s): \
-                 the spin axis is the {axis} axis and the booms dissipate energy at constant \
-                 angular momentum",
-                p.damped_nutation_real_part_per_s.unwrap_or(0.0),
-                p.spin_rad_s
-            ),
-        },
-        None => SatelliteStability {
-            verdict: "stable".into(),
-            rule: if points
-                .iter()
-                .any(|p| p.damped_nutation_real_part_per_s.is_some())
-            {
-                "energy_sink"
-            } else {
-                "undamped"
+        Some(p) => {
+            let re = p.damped_nutation_real_part_per_s.unwrap_or(0.0);
+            SatelliteStability {
+                verdict: "unstable".into(),
+                rule: "energy_sink".into(),
+                first_unstable_spin_rad_s: Some(p.spin_rad_s),
+                decided_by: Some("nutation".into()),
+                explanation: format!(
+                    "with the booms' damping the nutation grows (Re(lambda) = {re:.3e} 1/s at {} \
+                     rad/s, time constant {:.3e} s): the spin axis is the {axis} axis and the \
+                     booms dissipate energy at constant angular momentum{}",
+                    p.spin_rad_s,
+                    1.0 / re.abs().max(f64::MIN_POSITIVE),
+                    differs(true)
+                ),
+                ..base
             }
-            .into(),
-            first_unstable_spin_rad_s: None,
-            explanation: format!(
-                "no root of the undamped problem grows, and with the booms' damping the nutation \
-                 decays at every spinning point (the spin axis is the {axis} axis)"
-            ),
-        },
+        }
+        None => {
+            let judged = points
+                .iter()
+                .any(|p| p.damped_nutation_real_part_per_s.is_some());
+            SatelliteStability {
+                rule: if judged { "energy_sink" } else { "undamped" }.into(),
+                explanation: if judged {
+                    format!(
+                        "no root of the undamped problem grows, and with the booms' damping the \
+                         nutation decays at every spinning point (the spin axis is the {axis} \
+                         axis){}",
+                        differs(false)
+                    )
+                } else {
+                    format!(
+                        "no root of the undamped problem grows; the damped nutation was not \
+                         found at any spinning point (the spin axis is the {axis} axis)"
+                    )
+                },
+                ..base
+            }
+        }
     }
 }
 

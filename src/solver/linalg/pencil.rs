@@ -14,7 +14,7 @@
 //!   densely and solved by a dense symmetric eigen-decomposition. Never used above the limit.
 
 use super::cholesky::SparseCholesky;
-use super::congruence::congruence;
+use super::congruence::{congruence, symmetric_part};
 use super::krylov::{params, start_vector, KrylovOp, RealOperator, KRYLOV_TOLERANCE};
 use super::lanczos;
 use super::sparse::{
@@ -379,6 +379,9 @@ fn krylov_schur(
 ) -> Result<FoundModes, EigenError> {
     let (chol, m) = (pencil.chol, pencil.m);
     let n = chol.dim();
+    if n <= DENSE_OPERATOR_DOFS {
+        return dense_operator_pairs(pencil, wanted, opts);
+    }
     let op = KrylovOp::new(pencil);
     let nev = (wanted + spare_vectors(wanted)).min(n);
     let params = params(nev, n);
@@ -423,6 +426,52 @@ fn krylov_schur(
     let y = Mat::<f64>::from_fn(n, wanted, |r, col| eigvecs[(r, order[col])]);
     let shapes = back_transform(chol, m, y, opts.par);
     Ok((omega2, shapes, op.applications()))
+}
+
+/// At or below this many DOFs the sparse path's operator is formed as a dense matrix
+/// (`n` applications) and decomposed whole instead of by Krylov-Schur: faer's
+/// `partial_self_adjoint_eigen` panics when its Krylov space does not fit in the operator's
+/// dimension (measured: TE 1 on two B2 elements, 45 DOFs, 10 modes, `"eigen_solver":
+/// "sparse"`, an explicit panic inside faer), and block Lanczos declines below two blocks.
+/// Such a model costs microseconds either way.
+const DENSE_OPERATOR_DOFS: usize = 256;
+
+/// [`krylov_schur`]'s answer for a small operator: `L^-1 P M P^T L^-T` applied to the
+/// identity, symmetrized and decomposed by faer's dense self-adjoint eigen-solver.
+fn dense_operator_pairs(
+    pencil: InvertedPencil<'_>,
+    wanted: usize,
+    opts: &EigenOptions,
+) -> Result<FoundModes, EigenError> {
+    let (chol, m) = (pencil.chol, pencil.m);
+    let n = chol.dim();
+    let identity = Mat::<f64>::identity(n, n);
+    let mut a = Mat::<f64>::zeros(n, n);
+    let mut mem = MemBuffer::new(pencil.scratch(n));
+    pencil.apply_block(
+        a.as_mut(),
+        identity.as_ref(),
+        opts.par,
+        MemStack::new(&mut mem),
+    );
+    let a = symmetric_part(a.as_ref());
+    let evd = a
+        .self_adjoint_eigen(Side::Lower)
+        .map_err(|_| EigenError::Dense)?;
+    let s = evd.S().column_vector();
+    let mut order: Vec<usize> = (0..n).filter(|&i| s[i] > 0.0).collect();
+    order.sort_by(|&x, &y| s[y].total_cmp(&s[x]));
+    order.truncate(wanted);
+    if order.len() < wanted {
+        return Err(EigenError::NotConverged {
+            converged: order.len(),
+            wanted,
+        });
+    }
+    let omega2 = order.iter().map(|&i| opts.shift + 1.0 / s[i]).collect();
+    let y = Mat::<f64>::from_fn(n, wanted, |r, col| evd.U()[(r, order[col])]);
+    let shapes = back_transform(chol, m, y, opts.par);
+    Ok((omega2, shapes, n))
 }
 
 /// The mode shapes `P^T L^-T y` of the inverted pencil's eigenvectors `y`, `M`-normalized,

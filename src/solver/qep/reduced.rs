@@ -29,6 +29,9 @@ const ORTHONORMALIZE_BLOCK: usize = 8;
 /// A vector that keeps less than this fraction of its `M`-norm after the projections of the
 /// Gram-Schmidt passes is taken as dependent on the basis and dropped.
 const DEPENDENCE_TOLERANCE: f64 = 1e-8;
+/// A vector left with less than this fraction of its `M`-norm after the projections has its
+/// `M v` formed anew and is projected again (see `m_orthonormalize`).
+const CANCELLATION_FRACTION: f64 = 1e-4;
 /// Columns per block of the basis' sparse products (a cancel check after each block; 32
 /// columns of a 30,888-DOF product take about 1.3 s).
 const PRODUCT_BLOCK_COLUMNS: usize = 32;
@@ -461,7 +464,26 @@ fn m_orthonormalize(m: Mass<'_>, cols: Vec<Vec<f64>>) -> Result<Mat<f64>, EigenE
                 vc.as_mat_mut(),
                 mvc.as_mat_mut(),
             );
-            let norm = (vc.transpose() * &mvc).max(0.0).sqrt();
+            let mut norm = (vc.transpose() * &mvc).max(0.0).sqrt();
+            if norm < CANCELLATION_FRACTION * norm0[col] {
+                // Most of the vector was in the basis already: the carried `M v` has lost
+                // about `log10(norm0 / norm)` digits, and a basis built on it was not
+                // `M`-orthonormal (measured: 60 modes of the paper's boom at rest, 224
+                // vectors, `V^T M V` off the identity by 5e-6 on its diagonal and not
+                // positive definite, so the sweep's dense solve failed). `M v` is formed
+                // anew and the vector projected again.
+                let fresh = m.times(vc.as_mat());
+                mvc = fresh.col(0).to_owned();
+                project_out_twice(
+                    q.as_ref().subcols(0, k),
+                    mq.as_ref().subcols(0, k),
+                    vc.as_mat_mut(),
+                    mvc.as_mat_mut(),
+                );
+                let fresh = m.times(vc.as_mat());
+                mvc = fresh.col(0).to_owned();
+                norm = (vc.transpose() * &mvc).max(0.0).sqrt();
+            }
             if norm < DEPENDENCE_TOLERANCE * norm0[col] {
                 continue;
             }

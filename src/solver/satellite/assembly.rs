@@ -92,6 +92,18 @@ pub enum SatelliteError {
         /// Index of the boom.
         boom: usize,
     },
+    /// The inertia of the coordinates Routh's procedure eliminates (the spin angle, and at
+    /// rest the tilts) is not positive definite, so they cannot be eliminated.
+    #[error(
+        "the satellite's inertia about its {coordinates} is not positive definite \
+         (smallest pivot {pivot:e} kg m^2): the spin angle cannot be eliminated"
+    )]
+    CyclicInertia {
+        /// Which coordinates ("spin axis" or "three axes").
+        coordinates: &'static str,
+        /// The smallest diagonal entry of the block [kg m^2].
+        pivot: f64,
+    },
     /// An eigen-solve failed.
     #[error(transparent)]
     Eigen(#[from] EigenError),
@@ -302,8 +314,14 @@ pub struct SatelliteMode {
     /// Share of the kinetic energy in the rigid satellite's spin-angle rotation `theta_3`.
     pub spin_angle_share: f64,
     /// Elastic energy over kinetic energy, `y^H K_e y / (|lambda|^2 y^H M y)`: 1 for a boom
-    /// mode at zero spin, near 0 for a rigid-body root (infinite at `lambda = 0`).
+    /// mode at zero spin, near 0 for a rigid-body root of a fast nutation (infinite at
+    /// `lambda = 0`; it grows as `1 / |lambda|^2` for a slow one, which is why it does not
+    /// identify the rigid roots).
     pub elastic_share: f64,
+    /// The mode's rigid content, `0..1`: the `M`-orthogonal projection of `y` on the rigid
+    /// satellite's tilts (`theta_1, theta_2` with every boom moving with the hub, `eta = 0`),
+    /// `(P^T M y)^H (P^T M P)^-1 (P^T M y) / (y^H M y)` ([`SatelliteSystem::rigid_share`]).
+    pub rigid_share: f64,
 }
 
 impl SatelliteMode {
@@ -481,7 +499,11 @@ impl SatelliteSystem {
 
     /// `K(Omega)`, `G(Omega) (+ D)`, `M` after Routh's elimination of `cyclic`, and the map
     /// back: `q_c = -M_cc^-1 (M_cr + G_cr / lambda) q_r`.
-    pub fn reduced_at(&self, spin_rad_s: f64, damping: Option<&Mat<f64>>) -> Routh {
+    pub fn reduced_at(
+        &self,
+        spin_rad_s: f64,
+        damping: Option<&Mat<f64>>,
+    ) -> Result<Routh, SatelliteError> {
         let n = self.dim();
         let w2 = spin_rad_s * spin_rad_s;
         let k = Mat::from_fn(n, n, |i, j| self.ke[(i, j)] + w2 * self.k2[(i, j)]);
@@ -492,9 +514,9 @@ impl SatelliteSystem {
     }
 
     /// All undamped pairs at one spin rate, with their rigid-body shares.
-    pub fn modes_at(&self, spin_rad_s: f64) -> Result<SatelliteModes, EigenError> {
-        let routh = self.reduced_at(spin_rad_s, None);
-        let (pairs, tol) = self.pairs(&routh, usize::MAX)?;
+    pub fn modes_at(&self, spin_rad_s: f64) -> Result<SatelliteModes, SatelliteError> {
+        let routh = self.reduced_at(spin_rad_s, None)?;
+        let (pairs, tol) = self.pairs(&routh, spin_rad_s, usize::MAX)?;
         let modes = pairs
             .into_iter()
             .map(|p| self.mode_of(&routh, p, tol))
@@ -516,7 +538,12 @@ impl SatelliteSystem {
     /// `rigid_booms_reproduce_eulers_equations` came out as the real root sqrt(-K/M) = 2.55
     /// rad/s instead of 2.017i). The inverted linearization resolves the low end to round-off
     /// relative to itself.
-    fn pairs(&self, routh: &Routh, count: usize) -> Result<(Vec<QepMode>, f64), EigenError> {
+    fn pairs(
+        &self,
+        routh: &Routh,
+        spin_rad_s: f64,
+        count: usize,
+    ) -> Result<(Vec<QepMode>, f64), EigenError> {
         if routh.k.llt(Side::Lower).is_ok() {
             solve_dense_qep_lowest(
                 routh.k.as_ref(),
@@ -525,7 +552,7 @@ impl SatelliteSystem {
                 count,
             )
         } else {
-            solve_inverted(&routh.k, &routh.g, &routh.m)
+            solve_inverted(&routh.k, &routh.g, &routh.m, spin_rad_s, count)
         }
     }
 
@@ -540,9 +567,9 @@ impl SatelliteSystem {
         &self,
         spin_rad_s: f64,
         wanted: usize,
-    ) -> Result<SatelliteModes, EigenError> {
-        let routh = self.reduced_at(spin_rad_s, None);
-        let (mut pairs, tol) = self.pairs(&routh, wanted)?;
+    ) -> Result<SatelliteModes, SatelliteError> {
+        let routh = self.reduced_at(spin_rad_s, None)?;
+        let (mut pairs, tol) = self.pairs(&routh, spin_rad_s, wanted)?;
         pairs.sort_by(|a, b| a.lambda.norm().total_cmp(&b.lambda.norm()));
         pairs.truncate(wanted);
         let mut modes: Vec<SatelliteMode> = pairs
@@ -567,6 +594,7 @@ impl SatelliteSystem {
         let vector = routh.restore(pair.lambda, &pair.vector);
         let (tilt_share, spin_angle_share) = self.hub_shares(&vector);
         let elastic_share = self.elastic_share(pair.lambda, &vector);
+        let rigid_share = self.rigid_share(&vector);
         SatelliteMode {
             verdict: verdict(pair.lambda, tol),
             lambda: pair.lambda,
@@ -574,7 +602,42 @@ impl SatelliteSystem {
             tilt_share,
             spin_angle_share,
             elastic_share,
+            rigid_share,
         }
+    }
+
+    /// The rigid content of a mode (see [`SatelliteMode::rigid_share`]): the share of its
+    /// `M`-norm that lies along the rigid satellite's tilts. Why this and not the hub's own
+    /// energy: a boom mode of a free satellite carries no angular momentum at rest (it is
+    /// `M`-orthogonal to the rigid rotations), so its projection is zero there and small at
+    /// low spin, whatever the hub's share of its energy (a light hub turns a lot in the booms'
+    /// torsion); a rigid root is nearly all projection (its booms deform quasi-statically).
+    /// Unlike the elastic share it does not depend on how slow the root is (the
+    /// minor-axis nutation at 0.1 Hz, docs/satellite.md section 5). Zero for a prescribed spin.
+    pub fn rigid_share(&self, y: &[c64]) -> f64 {
+        if self.hub_dofs == 0 || y.len() != self.dim() {
+            return 0.0;
+        }
+        let total = complex_form(y, self.m.as_ref()).re;
+        if total <= 0.0 {
+            return 0.0;
+        }
+        // b = P^T M y on the two tilts, A = P^T M P.
+        let mut b = [c64::new(0.0, 0.0); 2];
+        for (i, bi) in b.iter_mut().enumerate() {
+            for (j, yj) in y.iter().enumerate() {
+                *bi += *yj * self.m[(i, j)];
+            }
+        }
+        let (a11, a12, a22) = (self.m[(0, 0)], self.m[(0, 1)], self.m[(1, 1)]);
+        let det = a11 * a22 - a12 * a12;
+        if det <= 0.0 {
+            return 0.0;
+        }
+        // x = A^-1 b; share = b^H x / total.
+        let x0 = (b[0] * a22 - b[1] * a12) / det;
+        let x1 = (b[1] * a11 - b[0] * a12) / det;
+        ((b[0].conj() * x0 + b[1].conj() * x1).re / total).clamp(0.0, 1.0)
     }
 
     /// `y^H K_e y / (|lambda|^2 y^H M y)` (see [`SatelliteMode::elastic_share`]).
@@ -672,8 +735,16 @@ pub struct Routh {
 
 impl Routh {
     /// Eliminates the coordinates `cyclic` (rows and columns of `K` zero there, `G_cc = 0`)
-    /// with their generalized momenta held at zero.
-    pub fn new(k: &Mat<f64>, g: &Mat<f64>, m: &Mat<f64>, cyclic: &[usize]) -> Routh {
+    /// with their generalized momenta held at zero. `M_cc` must be positive definite (it is the
+    /// whole satellite's inertia about those axes); otherwise the elimination has no meaning
+    /// and [`SatelliteError::CyclicInertia`] says so (before, the identity stood in for
+    /// `M_cc^-1` without a word).
+    pub fn new(
+        k: &Mat<f64>,
+        g: &Mat<f64>,
+        m: &Mat<f64>,
+        cyclic: &[usize],
+    ) -> Result<Routh, SatelliteError> {
         let n = k.nrows();
         let kept: Vec<usize> = (0..n).filter(|i| !cyclic.contains(i)).collect();
         let sub = |a: &Mat<f64>, r: &[usize], c: &[usize]| {
@@ -685,7 +756,7 @@ impl Routh {
             sub(m, &kept, &kept),
         );
         if cyclic.is_empty() {
-            return Routh {
+            return Ok(Routh {
                 k: krr,
                 g: grr,
                 m: mrr,
@@ -693,16 +764,22 @@ impl Routh {
                 kept,
                 mcr: Mat::zeros(0, n),
                 gcr: Mat::zeros(0, n),
-            };
+            });
         }
         let mcc = sub(m, cyclic, cyclic);
-        let llt = mcc.llt(Side::Lower).ok();
-        let solve = |b: Mat<f64>| -> Mat<f64> {
-            match &llt {
-                Some(f) => f.solve(b.as_ref()),
-                None => b,
-            }
-        };
+        let llt = mcc
+            .llt(Side::Lower)
+            .map_err(|_| SatelliteError::CyclicInertia {
+                coordinates: if cyclic.len() == 1 {
+                    "spin axis"
+                } else {
+                    "three axes"
+                },
+                pivot: (0..cyclic.len())
+                    .map(|i| mcc[(i, i)])
+                    .fold(f64::INFINITY, f64::min),
+            })?;
+        let solve = |b: Mat<f64>| -> Mat<f64> { llt.solve(b.as_ref()) };
         let mcr = solve(sub(m, cyclic, &kept));
         let gcr = solve(sub(g, cyclic, &kept));
         let (mrc, grc) = (sub(m, &kept, cyclic), sub(g, &kept, cyclic));
@@ -721,7 +798,7 @@ impl Routh {
         let (a1, a2, a3) = (prod(&mrc, &mcr), prod(&mrc, &gcr), prod(&grc, &mcr));
         let a4 = prod(&grc, &gcr);
         let r = kept.len();
-        Routh {
+        Ok(Routh {
             k: symmetric_part(Mat::from_fn(r, r, |i, j| krr[(i, j)] - a4[(i, j)]).as_ref()),
             g: Mat::from_fn(r, r, |i, j| grr[(i, j)] - a2[(i, j)] - a3[(i, j)]),
             m: symmetric_part(Mat::from_fn(r, r, |i, j| mrr[(i, j)] - a1[(i, j)]).as_ref()),
@@ -729,7 +806,7 @@ impl Routh {
             kept,
             mcr,
             gcr,
-        }
+        })
     }
 
     /// The full vector of a reduced eigenvector: `q_c = -(M_cc^-1 M_cr + M_cc^-1 G_cr / lambda) q_r`
@@ -756,27 +833,65 @@ impl Routh {
     }
 }
 
-/// Roots below this fraction of the largest `|mu| = 1 / |lambda|` of the inverted
-/// linearization are the unresolved stiff end and are dropped (as in `qep/reference.rs`).
+/// Roots below this fraction of the largest `|mu| = 1 / |lambda - sigma|` of the shifted
+/// inverted linearization are the unresolved stiff end and are dropped (as in
+/// `qep/reference.rs`).
 const RESOLVED_FRACTION: f64 = 1e-6;
 
-/// All resolved pairs of `(lambda^2 M + lambda G + K) phi = 0` for an indefinite `K`, from the
-/// inverted linearization `[[-K^-1 G, -K^-1 M], [I, 0]]` (eigenvalues `mu = 1 / lambda`, the
-/// lower half of an eigenvector is `phi`; `K^-1` by pivoted LU), with the tolerance on
-/// `Re(lambda)`, `STABILITY_TOLERANCE` times the largest resolved `|lambda|`.
+/// Doublings of the shift at most, from `Omega`, until `K + sigma^2 M` is positive definite.
+const SHIFT_DOUBLINGS: usize = 64;
+
+/// All resolved pairs of `(lambda^2 M + lambda G + K) phi = 0` for an indefinite (or
+/// singular) `K`, from the inverted linearization about a real shift `sigma`: with `lambda =
+/// sigma + nu`, `nu^2 M + nu (2 sigma M + G) + Q(sigma) = 0`, `Q(sigma) = sigma^2 M + sigma G +
+/// K`, and `mu = 1 / nu` the eigenvalues of `[[-Q^-1 C, -Q^-1 M], [I, 0]]` (`C = 2 sigma M + G`;
+/// the lower half of an eigenvector is `phi`; `Q^-1` by pivoted LU). The shift is the spin rate,
+/// doubled until `K + sigma^2 M` (the symmetric part of `Q(sigma)`) is positive definite, so
+/// that `Q(sigma)` is never singular: the rigid roots lie within `Omega` of the origin
+/// (`|lambda| <= Omega` for the nutation), the boom modes above. Why a shift: about `sigma = 0`
+/// a slow nutation (a near-isotropic hub: `|lambda| ~ 1e-5 Omega`) made every boom mode look
+/// unresolved next to it (their `|mu|` below `1e-6` of its), and they were dropped: two booms on
+/// an isotropic hub of 1000 kg m^2 gave one coupled mode instead of eight; a singular `K` (a
+/// tie of two principal inertias) could not be inverted at all. The tolerance on `Re(lambda)`
+/// is `STABILITY_TOLERANCE` times the largest resolved `|lambda|`.
 fn solve_inverted(
     k: &Mat<f64>,
     g: &Mat<f64>,
     m: &Mat<f64>,
+    spin_rad_s: f64,
+    count: usize,
 ) -> Result<(Vec<QepMode>, f64), EigenError> {
     use crate::solver::qep::dense::STABILITY_TOLERANCE;
     let n = k.nrows();
-    let lu = k.partial_piv_lu();
-    let rhs = Mat::<f64>::from_fn(
-        n,
-        2 * n,
-        |i, j| if j < n { -g[(i, j)] } else { -m[(i, j - n)] },
-    );
+    let mut sigma = spin_rad_s.abs().max(f64::MIN_POSITIVE.sqrt());
+    let mut found = false;
+    for _ in 0..SHIFT_DOUBLINGS {
+        let s2 = sigma * sigma;
+        if Mat::<f64>::from_fn(n, n, |i, j| k[(i, j)] + s2 * m[(i, j)])
+            .llt(Side::Lower)
+            .is_ok()
+        {
+            found = true;
+            break;
+        }
+        sigma *= 2.0;
+    }
+    if !found {
+        return Err(EigenError::NotPositiveDefinite {
+            shift: -sigma * sigma,
+        });
+    }
+    let q0 = Mat::<f64>::from_fn(n, n, |i, j| {
+        sigma * sigma * m[(i, j)] + sigma * g[(i, j)] + k[(i, j)]
+    });
+    let lu = q0.partial_piv_lu();
+    let rhs = Mat::<f64>::from_fn(n, 2 * n, |i, j| {
+        if j < n {
+            -(2.0 * sigma * m[(i, j)] + g[(i, j)])
+        } else {
+            -m[(i, j - n)]
+        }
+    });
     let x = lu.solve(rhs.as_ref());
     let a = Mat::<f64>::from_fn(2 * n, 2 * n, |i, j| {
         if i < n {
@@ -789,10 +904,10 @@ fn solve_inverted(
     let mu_max = mu.iter().fold(0.0f64, |acc, v| acc.max(v.norm()));
     let mut out = Vec::new();
     for (i, v) in mu.iter().enumerate() {
-        if v.norm() <= RESOLVED_FRACTION * mu_max {
+        if v.norm() <= RESOLVED_FRACTION * mu_max || !v.re.is_finite() || !v.im.is_finite() {
             continue;
         }
-        let l = c64::new(1.0, 0.0) / *v;
+        let l = c64::new(sigma, 0.0) + c64::new(1.0, 0.0) / *v;
         let real = l.im.abs() <= STABILITY_TOLERANCE * l.norm();
         if !((l.im > 0.0 && !real) || (real && l.re > 0.0)) {
             continue;
@@ -803,6 +918,40 @@ fn solve_inverted(
             vector,
         });
     }
+    // Far from the shift the roots are resolved only relative to the nearest one: a root
+    // `|lambda - sigma|` more than `SUSPECT_DISTANCE` times the nearest root's distance is kept
+    // only if it solves the quadratic problem to `ROOT_BACKWARD_ERROR` (measured: two
+    // spurious roots at 3.2e6 and 3.3e6 rad/s with `Re = 0.006` and `39.8`, among the stiff
+    // booms of `rigid_booms_reproduce_eulers_equations`, backward errors far above it). Only
+    // the `count` lowest are checked: the rest are not reported.
+    out.sort_by(|a, b| a.lambda.norm().total_cmp(&b.lambda.norm()));
+    let d_min = out
+        .iter()
+        .map(|p| (p.lambda - sigma).norm())
+        .fold(f64::INFINITY, f64::min);
+    let (nm, ng, nk) = (m.norm_l2(), g.norm_l2(), k.norm_l2());
+    let mut kept = Vec::with_capacity(out.len());
+    for (rank, p) in out.into_iter().enumerate() {
+        if rank < count && (p.lambda - sigma).norm() > SUSPECT_DISTANCE * d_min {
+            let l = p.lambda;
+            let y = &p.vector;
+            let norm_y = y.iter().map(|v| v.norm_sqr()).sum::<f64>().sqrt();
+            let mut r2 = 0.0;
+            for i in 0..n {
+                let mut acc = c64::new(0.0, 0.0);
+                for (j, yj) in y.iter().enumerate() {
+                    acc += *yj * (l * l * m[(i, j)] + l * g[(i, j)] + k[(i, j)]);
+                }
+                r2 += acc.norm_sqr();
+            }
+            let scale = (l.norm_sqr() * nm + l.norm() * ng + nk) * norm_y;
+            if !(r2.sqrt() <= ROOT_BACKWARD_ERROR * scale) {
+                continue;
+            }
+        }
+        kept.push(p);
+    }
+    let mut out = kept;
     out.sort_by(|a, b| {
         a.lambda
             .im
@@ -811,4 +960,34 @@ fn solve_inverted(
     });
     let scale = out.iter().fold(1.0f64, |acc, p| acc.max(p.lambda.norm()));
     Ok((out, STABILITY_TOLERANCE * scale))
+}
+
+/// See `solve_inverted`: the distance from the shift, in units of the nearest root's, beyond
+/// which a root is checked, and the backward error it must have, `|Q(lambda) y| / ((|lambda|^2
+/// |M| + |lambda| |G| + |K|) |y|)` (Frobenius norms; a resolved root has about 1e-14).
+const SUSPECT_DISTANCE: f64 = 1e3;
+const ROOT_BACKWARD_ERROR: f64 = 1e-10;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Routh's elimination refuses an inertia block that is not positive definite (it used
+    /// the identity for `M_cc^-1` without a word) and names the cause.
+    #[test]
+    fn routh_refuses_a_cyclic_block_without_inertia() {
+        let n = 3;
+        let k = Mat::<f64>::from_fn(n, n, |i, j| if i == j && i > 0 { 2.0 } else { 0.0 });
+        let g = Mat::<f64>::zeros(n, n);
+        let mut m = Mat::<f64>::identity(n, n);
+        assert!(Routh::new(&k, &g, &m, &[0]).is_ok());
+        m[(0, 0)] = 0.0;
+        match Routh::new(&k, &g, &m, &[0]) {
+            Err(e @ SatelliteError::CyclicInertia { .. }) => {
+                assert!(e.to_string().contains("spin axis"), "{e}")
+            }
+            Err(e) => panic!("wrong error {e}"),
+            Ok(_) => panic!("accepted a zero inertia"),
+        }
+    }
 }

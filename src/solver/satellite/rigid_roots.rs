@@ -5,11 +5,11 @@
 //! eliminated by Routh) two rigid-body roots remain for a spinning free hub: the inertially
 //! fixed tilt of the angular momentum, at exactly `lambda = +-i Omega` in the spinning frame
 //! (a steady spin about a tilted axis seen from the reference frame), and the nutation. Both
-//! strain the booms only quasi-statically (smallest elastic share); the tilt is the one at
-//! `Omega`. At zero spin
+//! move the booms with the hub, straining them only quasi-statically (largest rigid share);
+//! the tilt is the one at `Omega`. At zero spin
 //! the tilts are eliminated as well (free rotations): no rigid root remains.
 
-use super::assembly::{Component, SatelliteModes, SatelliteSystem, SpinModel};
+use super::assembly::{Component, SatelliteError, SatelliteModes, SatelliteSystem, SpinModel};
 use crate::solver::linalg::congruence::{complex_form, symmetric_part};
 use crate::solver::linalg::general;
 use crate::solver::linalg::pencil::EigenError;
@@ -24,6 +24,9 @@ pub struct RigidRoots {
     pub tilt: Option<usize>,
     /// Index of the nutation root.
     pub nutation: Option<usize>,
+    /// The nutation's rigid share is below [`HYBRID_RIGID_SHARE`]: it is shared with a boom
+    /// mode (a veering), and the named root is the one with more of the rigid motion.
+    pub hybrid: bool,
 }
 
 impl RigidRoots {
@@ -33,20 +36,37 @@ impl RigidRoots {
     }
 }
 
-/// The two pairs with the smallest elastic share (the rigid satellite's roots strain the
-/// booms only quasi-statically); of them the one nearer `i Omega` is the tilt. Why not the
-/// largest tilt share: a hub of small inertia about a boom's axis takes part strongly in the
-/// booms' torsion (measured: a 107,764 rad/s torsion-hub mode ahead of the nutation in
-/// `tests/validation_satellite.rs` `rigid_booms_reproduce_eulers_equations`).
+/// Below this rigid share the nutation is not one root but shared with a boom mode (a veering
+/// of the nutation with a family-1 mode): the result says so (`RigidRoots::hybrid`).
+pub const HYBRID_RIGID_SHARE: f64 = 0.5;
+
+/// The two pairs with the largest rigid share (`SatelliteMode::rigid_share`: the
+/// `M`-projection of the mode on the rigid satellite's tilts) are the rigid satellite's
+/// roots; of them the one nearer `i Omega` is the tilt (the inertially fixed tilt of the
+/// angular momentum is exactly there, docs/satellite.md section 5), the other the nutation.
+///
+/// Why not the smallest elastic share `y^H K_e y / (|lambda|^2 y^H M y)` (the rule before):
+/// it divides the quasi-static strain by `|lambda|^2`, so a slow nutation (a minor-axis or
+/// near-isotropic hub: 0.10 Hz against the booms' 1.4 Hz on `boomcuf preset cubesat --booms 4
+/// --hub-inertia-kg-m2 1,0.8,1`) scores worse than a boom mode and the boom mode was taken for
+/// it. Why not the hub's own share of the energy: a hub of small inertia about a boom's axis
+/// takes a large part in the booms' torsion (measured: a 107,764 rad/s torsion-hub mode came
+/// ahead of the nutation in `rigid_booms_reproduce_eulers_equations`); that mode carries no
+/// angular momentum and has no rigid share.
+///
+/// Limits: when the nutation meets a boom mode that tilts the hub (a veering), the two share
+/// the rigid motion and the one with more of it is called the nutation (`hybrid` is set when
+/// its share is below [`HYBRID_RIGID_SHARE`]); when the nutation ratio is 1 to round-off (a flat
+/// disc hub) the two rigid roots coincide at `i Omega` and which is which is arbitrary.
 pub fn identify(modes: &SatelliteModes, sys: &SatelliteSystem) -> RigidRoots {
     if sys.spin == SpinModel::Prescribed || modes.spin_rad_s == 0.0 || modes.modes.len() < 2 {
         return RigidRoots::default();
     }
     let mut order: Vec<usize> = (0..modes.modes.len()).collect();
     order.sort_by(|&a, &b| {
-        modes.modes[a]
-            .elastic_share
-            .total_cmp(&modes.modes[b].elastic_share)
+        modes.modes[b]
+            .rigid_share
+            .total_cmp(&modes.modes[a].rigid_share)
     });
     let (a, b) = (order[0], order[1]);
     let spin = c64::new(0.0, modes.spin_rad_s);
@@ -56,6 +76,7 @@ pub fn identify(modes: &SatelliteModes, sys: &SatelliteSystem) -> RigidRoots {
     RigidRoots {
         tilt: Some(tilt),
         nutation: Some(nutation),
+        hybrid: modes.modes[nutation].rigid_share < HYBRID_RIGID_SHARE,
     }
 }
 
@@ -260,13 +281,14 @@ const INVERSE_TOLERANCE: f64 = 1e-11;
 /// coupled model and a few solves instead of a QR iteration on twice that size, and always
 /// stops. `None` when the iteration does not
 /// reach [`INVERSE_TOLERANCE`] (a root as near `sigma` as another: no single nearest root).
+/// Returns the root, its relative residual and its vector (unit norm).
 pub fn root_nearest(
     k: &Mat<f64>,
     c: &Mat<f64>,
     m: &Mat<f64>,
     sigma: c64,
     x0: &[c64],
-) -> Option<(c64, f64)> {
+) -> Option<(c64, f64, Vec<c64>)> {
     let n = k.nrows();
     if x0.len() != n || n == 0 {
         return None;
@@ -316,7 +338,8 @@ pub fn root_nearest(
         let settled = (lambda - previous).norm() <= 1e-14 * lambda.norm();
         previous = lambda;
         if residual <= INVERSE_TOLERANCE && settled {
-            return Some((lambda, residual));
+            let nx = norm(&x);
+            return Some((lambda, residual, x.iter().map(|v| *v / nx).collect()));
         }
     }
     None
@@ -379,12 +402,20 @@ pub struct Stability {
 
 /// The undamped verdict and, with damping, the nutation root of the damped problem (the one
 /// nearest the undamped nutation) and its energy-sink estimate.
+///
+/// The estimate is the first-order perturbation of a simple root of `Q(lambda) = lambda^2 M +
+/// lambda G + K` by `lambda D`: `d lambda = -lambda z^T D y / (z^T (2 lambda M + G) y)` with
+/// `z` the left vector, `Q(lambda)^T z = 0`. For an imaginary root of a gyroscopic system
+/// `z = conj(y)` (the forms are `y^H A y`); for a real root (the nutation of an
+/// intermediate-axis spin) `z` is the right vector of the transposed problem
+/// `lambda^2 M - lambda G + K` at the same root: taking `y^H` there, as before, gave the
+/// estimate the wrong sign.
 pub fn stability(
     sys: &SatelliteSystem,
     modes: &SatelliteModes,
     rigid: &RigidRoots,
     damping: Option<&Mat<f64>>,
-) -> Result<Stability, EigenError> {
+) -> Result<Stability, SatelliteError> {
     let undamped_unstable = modes.modes.iter().any(|m| m.lambda.re > modes.tolerance);
     let (Some(d), Some(nut)) = (damping, rigid.nutation) else {
         return Ok(Stability {
@@ -394,7 +425,7 @@ pub fn stability(
         });
     };
     let undamped = &modes.modes[nut];
-    let routh = sys.reduced_at(modes.spin_rad_s, Some(d));
+    let routh = sys.reduced_at(modes.spin_rad_s, Some(d))?;
     let target = undamped.lambda;
     // First-order estimate on the reduced coordinates (the spin angle is not damped).
     let kept: Vec<usize> = (0..sys.dim())
@@ -402,13 +433,30 @@ pub fn stability(
         .collect();
     let y: Vec<c64> = kept.iter().map(|&i| undamped.vector[i]).collect();
     // The damped root nearest the undamped nutation, from its vector.
-    let damped = root_nearest(&routh.k, &routh.g, &routh.m, target, &y).map(|(l, _)| l);
-    let plain = sys.reduced_at(modes.spin_rad_s, None);
-    let quad = |a: &Mat<f64>| complex_form(&y, a.as_ref());
+    let damped = root_nearest(&routh.k, &routh.g, &routh.m, target, &y).map(|(l, _, _)| l);
+    let plain = sys.reduced_at(modes.spin_rad_s, None)?;
     let dm = Mat::from_fn(y.len(), y.len(), |i, j| routh.g[(i, j)] - plain.g[(i, j)]);
-    let l = target;
-    let denom = l * 2.0 * quad(&plain.m) + quad(&plain.g);
-    let estimate = (denom.norm() > 0.0).then(|| (-(l * quad(&dm)) / denom).re);
+    let real_root = target.im.abs() <= modes.tolerance;
+    let z: Option<Vec<c64>> = if real_root {
+        let minus_g = Mat::from_fn(y.len(), y.len(), |i, j| -plain.g[(i, j)]);
+        root_nearest(&plain.k, &minus_g, &plain.m, target, &y).map(|(_, _, z)| z)
+    } else {
+        Some(y.iter().map(|v| v.conj()).collect())
+    };
+    let estimate = z.and_then(|z| {
+        let form = |a: &Mat<f64>| -> c64 {
+            let mut s = c64::new(0.0, 0.0);
+            for (i, zi) in z.iter().enumerate() {
+                for (j, yj) in y.iter().enumerate() {
+                    s += *zi * *yj * a[(i, j)];
+                }
+            }
+            s
+        };
+        let l = target;
+        let denom = l * 2.0 * form(&plain.m) + form(&plain.g);
+        (denom.norm() > 0.0).then(|| (-(l * form(&dm)) / denom).re)
+    });
     Ok(Stability {
         undamped_unstable,
         damped_nutation: damped,
@@ -461,7 +509,7 @@ mod tests {
         let x0: Vec<c64> = (0..n)
             .map(|i| c64::new(1.0 + i as f64 * 0.1, 0.0))
             .collect();
-        let (found, residual) = root_nearest(&k, &c, &m, sigma, &x0).expect("converged");
+        let (found, residual, _) = root_nearest(&k, &c, &m, sigma, &x0).expect("converged");
         assert!(residual <= INVERSE_TOLERANCE);
         assert!(
             (found - nearest).norm() <= 1e-10 * nearest.norm(),
