@@ -5,7 +5,7 @@
 #   * a temporary directory stands in for the /data volume (BOOMCUF_DATA_DIR and WORKDIR);
 #   * BOOMCUF_BIND keeps its form but listens on 127.0.0.1 with a free port instead of
 #     0.0.0.0:8080 (the printed address is used).
-# Then checks /healthz, /readyz, the image's HEALTHCHECK command, a small job, the docs, JSON
+# Then checks /healthz, /readyz, the image's HEALTHCHECK script, a small job, the docs, JSON
 # logs, and a clean exit on SIGTERM with the store left in the volume.
 # Usage: docker/test-entrypoint.sh   (BOOMCUF_BIN overrides target/release/boomcuf)
 set -euo pipefail
@@ -65,10 +65,19 @@ body() { curl -fsS "$url$1" || true; }
 grep -q '"status":"ok"' <<<"$(body /healthz)" || fail "/healthz"
 grep -q '"status":"ready"' <<<"$(body /readyz)" || fail "/readyz"
 
-# The HEALTHCHECK command of the image, pointed at this address.
+# The HEALTHCHECK command of the image (docker/healthcheck.sh, copied into the image), with
+# this server's BOOMCUF_BIND: the port it follows, 0.0.0.0 reached over the loopback; and
+# failing where nothing listens.
 hc="$(sed -n 's/^HEALTHCHECK .* CMD \(.*\)$/\1/p' "$dockerfile")"
-[ -n "$hc" ] || fail "no HEALTHCHECK in the Dockerfile"
-bash -c "${hc//http:\/\/127.0.0.1:8080/$url}" || fail "HEALTHCHECK command: $hc"
+[ "$hc" = '["/usr/local/bin/boomcuf-healthcheck"]' ] || fail "unexpected HEALTHCHECK command: $hc"
+grep -q '^COPY docker/healthcheck.sh /usr/local/bin/boomcuf-healthcheck$' "$dockerfile" || fail "the image lacks docker/healthcheck.sh"
+hostport="${url#http://}"
+env -i BOOMCUF_BIND="$hostport" bash "$root/docker/healthcheck.sh" || fail "HEALTHCHECK with BOOMCUF_BIND=$hostport"
+env -i BOOMCUF_BIND="0.0.0.0:${hostport##*:}" bash "$root/docker/healthcheck.sh" || fail "HEALTHCHECK with BOOMCUF_BIND=0.0.0.0:${hostport##*:}"
+closed="$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])' 2>/dev/null || echo 1)"
+if env -i BOOMCUF_BIND="127.0.0.1:$closed" bash "$root/docker/healthcheck.sh" >/dev/null 2>&1; then
+    fail "HEALTHCHECK passes where nothing listens (port $closed)"
+fi
 
 job='{"boom":{"length_m":1.0,"section":{"kind":"rectangle","width_m":0.01,"height_m":0.005}},"model":{"expansion":{"order":1},"elements":{"count":4}},"spin":{"from_rad_s":0,"to_rad_s":10,"steps":5},"output":{"modes":3}}'
 answer="$(curl -fsS -H 'content-type: application/json' -H 'prefer: wait=60' -d "$job" "$url/v1/analyses")" || fail "POST /v1/analyses"
