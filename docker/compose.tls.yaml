@@ -31,12 +31,14 @@ services:
     restart: unless-stopped
 
   caddy:
-    image: caddy:2
+    image: caddy:2.6.2
     depends_on:
       - boomcuf
     ports:
-      - "80:80"
-      - "443:443"
+      # All interfaces (the proxy is the public side; the tokens are required). For a test
+      # on one machine: BOOMCUF_HTTP_PUBLISH=127.0.0.1:8081 BOOMCUF_HTTPS_PUBLISH=127.0.0.1:8443.
+      - "${BOOMCUF_HTTP_PUBLISH:-80}:80"
+      - "${BOOMCUF_HTTPS_PUBLISH:-443}:443"
     environment:
       BOOMCUF_DOMAIN: ${BOOMCUF_DOMAIN:-localhost}
     volumes:
@@ -47,7 +49,8 @@ services:
 
 secrets:
   boomcuf_tokens:
-    file: ./tokens
+    # Readable by uid 10001 (the service's user); BOOMCUF_TOKENS_SECRET names another file.
+    file: ${BOOMCUF_TOKENS_SECRET:-./tokens}
 
 volumes:
   boomcuf-data:
