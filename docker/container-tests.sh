@@ -7,7 +7,7 @@
 #             healthy, a job through the published port, the data kept across docker restart
 #             and in the volume across a new container, docker stop draining a running job
 #             within the grace, the health check following BOOMCUF_BIND, a bind-mounted host
-#             directory owned by uid 10001
+#             directory owned by uid 10001 (and one owned by root refused with a message)
 #   postgres  docker/compose.postgres.yaml with three replicas: 40 jobs; one replica killed
 #             and one cut off from the network while running jobs, the database restarted:
 #             every job succeeded exactly once, the cut-off replica's jobs taken over after
@@ -202,7 +202,15 @@ if want single; then
     [ "$(json_field status <<<"$(submit "$url" "$(job 1.2)" -H 'prefer: wait=60')")" = succeeded ] || fail "a job on port 9090"
     [ -s "$hostdir/boomcuf.sqlite3" ] || fail "no store in the bind-mounted directory"
     docker rm -f "$c2" >/dev/null
-    log "single: healthy on BOOMCUF_BIND=0.0.0.0:9090; the store in a bind-mounted directory owned by 10001"
+    # Not writable by 10001 (owned by root, mode 755): the server stops at once and says why.
+    rootdir="$tmp/rootdata"
+    mkdir -m 755 "$rootdir"
+    docker run -d --name "$c2" -v "$rootdir:/data" "$image" >/dev/null
+    code="$(docker wait "$c2")"
+    [ "$code" != 0 ] || fail "the server started on a /data it cannot write"
+    docker logs "$c2" 2>&1 | grep -q 'data directory /data is not writable' || fail "no message about the unwritable /data"
+    docker rm -f "$c2" >/dev/null
+    log "single: healthy on BOOMCUF_BIND=0.0.0.0:9090; the store in a bind-mounted directory owned by 10001; a root-owned one refused at start-up (exit $code)"
 fi
 
 # ---------------------------------------------------------------------------------------
