@@ -13,7 +13,8 @@
 #             every job succeeded exactly once, the cut-off replica's jobs taken over after
 #             its lease, the replica serving again once reconnected; a pg_dump backup restored
 #   tls       docker/compose.tls.yaml: HTTPS (HTTP/2) through Caddy with its local CA, tokens
-#             required, a body above the service's limit answered by the service (problem+json)
+#             required, a body above the service's limit answered by the service (problem+json),
+#             one above Caddy's refused by Caddy
 # Everything is published on 127.0.0.1 only, on ports the engine picks.
 # Usage: docker/container-tests.sh [build] [single] [postgres] [tls]   (default: all four)
 # The base images must exist or be pullable (docker/base-images.sh makes them without a
@@ -376,7 +377,7 @@ if want tls; then
     [ "$(tls_curl -o /dev/null -w '%{http_version}' "$https/healthz")" = 2 ] || fail "not HTTP/2"
     redirect="$(curl -sS -o /dev/null -w '%{http_code} %{redirect_url}' -H 'Host: localhost' "http://127.0.0.1:$(host_port "$caddy_c" 80)/readyz")"
     grep -q '^30[18] https://localhost/readyz$' <<<"$redirect" || fail "HTTP not redirected to HTTPS: $redirect"
-    code="$(tls_curl -o "$tmp/out" -w '%{http_code} %{content_type}' -H 'content-type: application/json' -d "$(job 1.3)" "$https/v1/analyses")"
+    code="$(tls_curl -o "$tmp/out" -w '%{http_code} %{content_type}' -H 'content-type: application/json' -d "$(job 1.3)" "$https/v1/analyses" || true)"
     grep -q '^401 application/problem+json' <<<"$code" || fail "no token: $code $(cat "$tmp/out")"
     answer="$(tls_curl -H "authorization: Bearer $token" -H 'content-type: application/json' -H 'prefer: wait=60' -d "$(job 1.3)" "$https/v1/analyses")"
     [ "$(json_field status <<<"$answer")" = succeeded ] || fail "a job over HTTPS with the token: $answer"
@@ -384,9 +385,16 @@ if want tls; then
     # A body above the service's 1 MiB but below Caddy's limit: the service's problem+json 413.
     python3 -c 'import sys; sys.stdout.write("{\"pad\":\"" + "x" * 1500000 + "\"}")' > "$tmp/big.json"
     code="$(tls_curl -o "$tmp/out" -w '%{http_code} %{content_type}' -H "authorization: Bearer $token" \
-        -H 'content-type: application/json' --data-binary "@$tmp/big.json" "$https/v1/analyses")"
+        -H 'content-type: application/json' --data-binary "@$tmp/big.json" "$https/v1/analyses" || true)"
     grep -q '^413 application/problem+json' <<<"$code" || fail "a 1.5 MB body: $code $(head -c 300 "$tmp/out")"
     log "tls: a 1.5 MB body answered by the service: $code"
+    # Past Caddy's 2 MiB: refused by Caddy itself, without the service's problem+json (a 3 MB
+    # body got 413 here; with the former `1MB` limit a 1.5 MB body got 502).
+    python3 -c 'import sys; sys.stdout.write("{\"pad\":\"" + "x" * 3000000 + "\"}")' > "$tmp/huge.json"
+    code="$(tls_curl -o "$tmp/out" -w '%{http_code}' -H "authorization: Bearer $token" \
+        -H 'content-type: application/json' --data-binary "@$tmp/huge.json" "$https/v1/analyses" || true)"
+    [ "${code:-000}" -ge 400 ] || fail "a 3 MB body through Caddy: $code"
+    log "tls: a 3 MB body refused by Caddy: $code"
     dct down -v >/dev/null 2>&1
 fi
 echo "container tests OK (${phases[*]})"
