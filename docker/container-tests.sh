@@ -21,7 +21,9 @@
 # registry). Crates: offline-crates.tar is made from `cargo vendor` (crates.io or cargo's
 # cache); BOOMCUF_DOCKER_ONLINE=1 builds from the repository as it is (the crates downloaded
 # inside the build, as on a user's host).
-set -euo pipefail
+set -Eeuo pipefail
+# A command failing outside a check stops the script; say where.
+trap 'echo "FAIL: line $LINENO: $BASH_COMMAND exited with status $?"' ERR
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 phases=("$@")
 [ "${#phases[@]}" -gt 0 ] || phases=(build single postgres tls)
@@ -79,8 +81,8 @@ submit_patiently() {
     done
     printf '%s' "$a"
 }
-status_of() { curl -sS --max-time 10 "$1/v1/analyses/$2" | json_field status; }
-host_port() { docker port "$1" "$2" | grep '^127\.0\.0\.1:' | head -n1 | sed 's/.*://'; }
+status_of() { { curl -sS --max-time 10 "$1/v1/analyses/$2" || true; } | json_field status; }
+host_port() { { docker port "$1" "$2" | grep '^127\.0\.0\.1:' | head -n1 | sed 's/.*://'; } || true; }
 wait_ready() { # URL seconds
     local i
     for i in $(seq 1 $(($2 * 10))); do
@@ -384,16 +386,26 @@ if want tls; then
     log "tls: HTTP/2, HTTP redirected, 401 without the token, a job with it"
     # A body above the service's 1 MiB but below Caddy's limit: the service's problem+json 413.
     python3 -c 'import sys; sys.stdout.write("{\"pad\":\"" + "x" * 1500000 + "\"}")' > "$tmp/big.json"
-    code="$(tls_curl -o "$tmp/out" -w '%{http_code} %{content_type}' -H "authorization: Bearer $token" \
-        -H 'content-type: application/json' --data-binary "@$tmp/big.json" "$https/v1/analyses" || true)"
-    grep -q '^413 application/problem+json' <<<"$code" || fail "a 1.5 MB body: $code $(head -c 300 "$tmp/out")"
-    log "tls: a 1.5 MB body answered by the service: $code"
+    # The service answers 413 once it has read 1 MiB and closes without reading the rest; a
+    # proxy still sending the rest then sometimes sees the connection reset and answers 502
+    # (about 1 in 10 here; docs/service.md, "The container"). So: five tries, at least one
+    # problem+json 413 and nothing accepted. With a Caddy limit below 1 MiB none is the service's.
+    codes=()
+    for _ in 1 2 3 4 5; do
+        codes+=("$(tls_curl -o "$tmp/out" -w '%{http_code}:%{content_type}' -H "authorization: Bearer $token" \
+            -H 'content-type: application/json' --data-binary "@$tmp/big.json" "$https/v1/analyses" 2>/dev/null || true)")
+        case "${codes[-1]}" in 2* | 3*) fail "a 1.5 MB body accepted: ${codes[-1]} $(head -c 300 "$tmp/out")" ;; esac
+    done
+    printf '%s\n' "${codes[@]}" | grep -q '^413:application/problem+json' \
+        || fail "a 1.5 MB body never answered by the service: ${codes[*]}"
+    log "tls: a 1.5 MB body answered by the service (five tries: ${codes[*]})"
     # Past Caddy's 2 MiB: refused by Caddy itself, without the service's problem+json (a 3 MB
-    # body got 413 here; with the former `1MB` limit a 1.5 MB body got 502).
+    # body gets 413, or the connection closed during the upload, 000; with the former `1MB`
+    # limit a 1.5 MB body got 502).
     python3 -c 'import sys; sys.stdout.write("{\"pad\":\"" + "x" * 3000000 + "\"}")' > "$tmp/huge.json"
     code="$(tls_curl -o "$tmp/out" -w '%{http_code}' -H "authorization: Bearer $token" \
         -H 'content-type: application/json' --data-binary "@$tmp/huge.json" "$https/v1/analyses" || true)"
-    [ "${code:-000}" -ge 400 ] || fail "a 3 MB body through Caddy: $code"
+    case "${code:-000}" in 000 | 4* | 5*) ;; *) fail "a 3 MB body through Caddy: $code" ;; esac
     log "tls: a 3 MB body refused by Caddy: $code"
     dct down -v >/dev/null 2>&1
 fi
