@@ -12,7 +12,8 @@
 #             and one cut off from the network while running jobs, the database restarted:
 #             every job succeeded exactly once, the cut-off replica's jobs taken over after
 #             its lease, the replica serving again once reconnected; a pg_dump backup restored
-#   tls       docker/compose.tls.yaml: HTTPS (HTTP/2) through Caddy with its local CA, tokens
+#   tls       docker/compose.yaml with compose.tokens.yaml: on 127.0.0.1, 401 without the token;
+#             docker/compose.tls.yaml: HTTPS (HTTP/2) through Caddy with its local CA, tokens
 #             required, a body above the service's limit answered by the service (problem+json),
 #             one above Caddy's refused by Caddy
 # Everything is published on 127.0.0.1 only, on ports the engine picks.
@@ -348,15 +349,35 @@ if want postgres; then
     dc down -v >/dev/null 2>&1
 fi
 if want tls; then
+    # compose.yaml with compose.tokens.yaml (the documented way to open the port): published
+    # on the address given, /v1 needs the token.
+    token="ci-$(head -c 24 /dev/urandom | od -An -tx1 | tr -d ' \n')"
+    printf 'ci %s\n' "$(printf %s "$token" | sha256sum | cut -d' ' -f1)" > "$tmp/tokens"
+    chmod 644 "$tmp/tokens"
+    export BOOMCUF_TOKENS_SECRET="$tmp/tokens" BOOMCUF_PUBLISH=127.0.0.1:
+    files="$root/docker/compose.yaml"
+    proj="boomcufci$$tok"
+    projects+=("$proj|$files")
+    dck() { docker-compose -p "$proj" -f "$root/docker/compose.yaml" -f "$root/docker/compose.tokens.yaml" "$@"; }
+    dck up -d --no-build >"$tmp/tok-up.log" 2>&1 || { cat "$tmp/tok-up.log"; fail "compose up (compose.yaml + compose.tokens.yaml)"; }
+    c="$(dck ps -q boomcuf)"
+    containers+=("$c")
+    url="http://$(docker port "$c" 8080 | head -n1)"
+    grep -q '^http://127\.0\.0\.1:[0-9]*$' <<<"$url" || fail "compose.yaml published on $url"
+    wait_ready "$url" 60 || fail "/readyz (compose.yaml)"
+    code="$(curl -sS -o /dev/null -w '%{http_code}' "$url/v1/analyses" || true)"
+    [ "$code" = 401 ] || fail "compose.tokens.yaml: $code without the token"
+    answer="$(submit "$url" "$(job 1.4)" -H "authorization: Bearer $token" -H 'prefer: wait=60')"
+    [ "$(json_field status <<<"$answer")" = succeeded ] || fail "compose.yaml: a job with the token: $answer"
+    dck down -v >/dev/null 2>&1
+    log "tls: compose.yaml with compose.tokens.yaml: on $url, 401 without the token, a job with it"
+
     file="$root/docker/compose.tls.yaml"
     proj="boomcufci$$tls"
     projects+=("$proj|$file")
     dct() { docker-compose -p "$proj" -f "$file" "$@"; }
-    token="ci-$(head -c 24 /dev/urandom | od -An -tx1 | tr -d ' \n')"
-    printf 'ci %s\n' "$(printf %s "$token" | sha256sum | cut -d' ' -f1)" > "$tmp/tokens"
-    chmod 644 "$tmp/tokens"
     t0="$(now)"
-    export BOOMCUF_TOKENS_SECRET="$tmp/tokens" BOOMCUF_HTTP_PUBLISH=127.0.0.1: BOOMCUF_HTTPS_PUBLISH=127.0.0.1:
+    export BOOMCUF_HTTP_PUBLISH=127.0.0.1: BOOMCUF_HTTPS_PUBLISH=127.0.0.1:
     dct up -d --no-build >"$tmp/tls-up.log" 2>&1 || { cat "$tmp/tls-up.log"; fail "compose up (tls)"; }
     caddy_c="$(dct ps -q caddy)"
     svc_c="$(dct ps -q boomcuf)"
