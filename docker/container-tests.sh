@@ -409,17 +409,18 @@ if want tls; then
     python3 -c 'import sys; sys.stdout.write("{\"pad\":\"" + "x" * 1500000 + "\"}")' > "$tmp/big.json"
     # The service answers 413 once it has read 1 MiB and closes without reading the rest; a
     # proxy still sending the rest then sometimes sees the connection reset and answers 502
-    # (about 1 in 10 here; docs/service.md, "The container"). So: five tries, at least one
-    # problem+json 413 and nothing accepted. With a Caddy limit below 1 MiB none is the service's.
+    # (from 1 in 10 to 3 in 5 of the tries here; docs/service.md, "The container"). So: ten
+    # tries, at least one problem+json 413 and nothing accepted. With a Caddy limit below
+    # 1 MiB none is the service's.
     codes=()
-    for _ in 1 2 3 4 5; do
+    for _ in 1 2 3 4 5 6 7 8 9 10; do
         codes+=("$(tls_curl -o "$tmp/out" -w '%{http_code}:%{content_type}' -H "authorization: Bearer $token" \
             -H 'content-type: application/json' --data-binary "@$tmp/big.json" "$https/v1/analyses" 2>/dev/null || true)")
         case "${codes[-1]}" in 2* | 3*) fail "a 1.5 MB body accepted: ${codes[-1]} $(head -c 300 "$tmp/out")" ;; esac
     done
     printf '%s\n' "${codes[@]}" | grep -q '^413:application/problem+json' \
         || fail "a 1.5 MB body never answered by the service: ${codes[*]}"
-    log "tls: a 1.5 MB body answered by the service (five tries: ${codes[*]})"
+    log "tls: a 1.5 MB body answered by the service (ten tries: ${codes[*]})"
     # Past Caddy's 2 MiB: refused by Caddy itself, without the service's problem+json (a 3 MB
     # body gets 413, or the connection closed during the upload, 000; with the former `1MB`
     # limit a 1.5 MB body got 502).
