@@ -92,12 +92,13 @@ fn satellite(rng: &mut Rng) -> (AnalysisRequest, f64) {
     };
     let hub_mass = rng.log_range(0.5, 50.0) * booms as f64 * (boom_mass + tip_mass);
     // The booms' first clamped bending frequency (Euler-Bernoulli, the softer plane) bounds
-    // the spin rate: the booms are nearly rigid at Omega <= w_1 / 30.
+    // the spin rate: the booms are nearly rigid at Omega <= w_1 / 100 (their deformation
+    // under spin moves their inertia by a part in (Omega / w_1)^2 <= 1e-4).
     let ei = youngs * width_m * height_m.powi(3) / 12.0;
     let mu = density * width_m * height_m;
     let w1 =
         3.516 * (ei / (mu * length_m.powi(4))).sqrt() / (1.0 + 4.0 * tip_mass / boom_mass).sqrt();
-    let spin = rng.range(0.2, 1.0) * (w1 / 30.0).min(20.0);
+    let spin = rng.range(0.2, 1.0) * (w1 / 100.0).min(20.0);
     let first = rng.range(0.0, 2.0 * PI);
     let arrangement = if booms == 1 {
         json!({"booms": [{"root_m": [radius_m, 0.0, 0.0], "direction": [1.0, 0.0, 0.0]}]})
@@ -150,7 +151,7 @@ fn random_stiff_satellites_follow_the_rigid_body_rule() {
             // A drawn layout may fail a physical limit (e.g. a boom's centrifugal strain);
             // the draw is counted, not judged.
             refused += 1;
-            println!("case {case}: refused: {e}");
+            println!("case {case}: refused: {e:?}");
             continue;
         }
         let result = run(&req).unwrap_or_else(|e| panic!("case {case}: {e}"));
