@@ -314,3 +314,66 @@ fn the_energy_sink_estimate_of_a_real_root_has_the_damped_roots_sign() {
         );
     }
 }
+
+/// The coupled modes followed through the sweep by MAC: the CubeSat at 0-20 rad/s in 11
+/// points. Every boom branch joins with MAC at least 0.5 and keeps its symmetry family; the
+/// nutation and the tilt have branches of their own at every spinning point (the tilt at
+/// `Omega`); each crossing names a branch reported on both sides of it, at the engine-order
+/// line's frequency.
+#[test]
+fn the_coupled_modes_are_tracked_as_branches() {
+    let mut r = cubesat_preset();
+    r.spin = SpinInput {
+        from_rad_s: Some(0.0),
+        to_rad_s: Some(20.0),
+        steps: Some(11),
+        ..SpinInput::default()
+    };
+    r.output.modes = 6;
+    r.output.error_estimate = false;
+    let s = solve(&r);
+    let tilt = s.branches.iter().find(|b| b.label == "tilt").expect("tilt");
+    let nut = s
+        .branches
+        .iter()
+        .find(|b| b.label == "nutation")
+        .expect("nutation");
+    for (p, point) in s.spin_points.iter().enumerate() {
+        assert_eq!(tilt.frequency_hz[p].is_some(), point.spin_rad_s > 0.0);
+        assert_eq!(nut.frequency_hz[p].is_some(), point.spin_rad_s > 0.0);
+        if let Some(f) = tilt.frequency_hz[p] {
+            assert!((f * 2.0 * PI - point.spin_rad_s).abs() < 1e-6 * point.spin_rad_s);
+        }
+        for m in &point.modes {
+            let b = &s.branches[m.branch];
+            assert_eq!(b.frequency_hz[p], Some(m.frequency_hz));
+            assert!(b.label.starts_with("coupled branch"), "{}", b.label);
+        }
+    }
+    for b in s.branches.iter().filter(|b| b.label.starts_with("coupled")) {
+        if let Some(mac) = b.min_mac {
+            assert!(mac >= 0.5, "{}: {mac}", b.label);
+        }
+    }
+    assert!(!s.crossings.is_empty());
+    for c in &s.crossings {
+        let b = &s.branches[c.branch];
+        assert_eq!(b.label, c.branch_label);
+        let p = s
+            .spin_points
+            .iter()
+            .position(|p| p.spin_rad_s >= c.spin_rad_s)
+            .expect("inside the sweep");
+        assert!(p > 0 && b.frequency_hz[p].is_some() && b.frequency_hz[p - 1].is_some());
+        let line = c.engine_order as f64 * c.spin_rad_s / (2.0 * PI);
+        assert!((c.frequency_hz - line).abs() < 1e-12 * line.max(1.0));
+    }
+    println!(
+        "{} branches: {:?}",
+        s.branches.len(),
+        s.branches
+            .iter()
+            .map(|b| b.label.as_str())
+            .collect::<Vec<_>>()
+    );
+}

@@ -523,8 +523,12 @@ pub struct SatelliteResult {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub damping: Option<String>,
     pub stability: SatelliteStability,
-    /// Crossings of the coupled modes (by frequency order) with the engine-order lines.
+    /// Crossings of the coupled branches (and the nutation) with the engine-order lines.
     pub crossings: Vec<SatelliteCrossing>,
+    /// The coupled modes followed through the sweep by their mass-weighted MAC (no join below
+    /// 0.5: a branch may start and end inside the sweep), and the rigid roots' own branches
+    /// (`nutation`, `tilt`).
+    pub branches: Vec<SatelliteBranch>,
     pub spin_points: Vec<SatellitePoint>,
     /// What the coupled sweep could not give as asked, and why (fewer modes than asked, a
     /// rigid root not found, a nutation shared with a boom mode); empty when nothing.
@@ -614,6 +618,8 @@ pub struct SatelliteModeResult {
     pub hub_share: f64,
     pub hub_tilt_share: f64,
     pub hub_spin_share: f64,
+    /// The coupled branch this mode belongs to (`satellite.branches[branch]`).
+    pub branch: usize,
     /// The mode's rigid content (0 to 1): the mass-weighted projection of its motion on the
     /// rigid satellite's tilts (every boom moving with the hub). Near 0 for a boom mode, near
     /// 1 for the rigid roots (docs/satellite.md section 5).
@@ -650,12 +656,33 @@ pub struct RigidRootResult {
     pub inertial_frequency_hz: Option<f64>,
 }
 
-/// A crossing of the `k`-th coupled mode with an engine-order line (linear between sweep
-/// points).
+/// One branch of the coupled satellite over the sweep.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct SatelliteBranch {
+    /// Index in `branches`; the modes' `branch`.
+    pub id: usize,
+    /// `nutation`, `tilt`, or `coupled branch k (family f)`.
+    pub label: String,
+    /// The symmetry family most of its points have (equal booms).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub symmetry_family: Option<usize>,
+    /// Per spin point, the frequency in the spinning frame [Hz] (`null` where the branch is
+    /// not among the reported modes).
+    pub frequency_hz: Vec<Option<f64>>,
+    /// The smallest MAC of its joins (absent for the rigid roots, identified at each point).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_mac: Option<f64>,
+}
+
+/// A crossing of a coupled branch with an engine-order line (linear between sweep points).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct SatelliteCrossing {
     pub engine_order: u32,
-    /// 1-based index of the mode by frequency.
+    /// The branch (`branches[branch]`) and its label.
+    pub branch: usize,
+    pub branch_label: String,
+    /// 1-based index of the mode by frequency at the point before the crossing (0 for a rigid
+    /// root).
     pub mode_index: usize,
     pub spin_rad_s: f64,
     pub frequency_hz: f64,

@@ -9,16 +9,18 @@
 use super::plan::{model_spec, tip_body, Plan};
 use super::request::{AnalysisRequest, HubInput, SatelliteInput, SpinModelInput};
 use super::result::{
-    RigidRootResult, SatelliteCrossing, SatelliteModeResult, SatellitePoint, SatelliteResult,
-    SatelliteStability, Stability,
+    RigidRootResult, SatelliteBranch, SatelliteCrossing, SatelliteModeResult, SatellitePoint,
+    SatelliteResult, SatelliteStability, Stability,
 };
 use super::run::{RunError, RunSettings};
+use crate::solver::campbell::coupled::continuations;
 use crate::solver::satellite::{
     boom_properties_of_spec, build_satellite, damping_matrix, identify, inertial_frequency,
     stability, symmetry_family, whirl, BoomKind, BoomMount, ComponentBasis, Damping, Layout,
     MassProperties, SatelliteError, SatelliteMode, SpinModel, Whirl,
 };
 use crate::solver::{BeamModel, EigenOptions};
+use faer::c64;
 use nalgebra::{Matrix3, Vector3};
 use std::f64::consts::PI;
 use std::time::Instant;
@@ -330,6 +332,7 @@ pub(crate) fn run_satellite(
     let mut missing_rigid = Vec::new();
     let mut hybrid_points = Vec::new();
     let mut unresolved_damped = Vec::new();
+    let mut tracker = BranchTracker::new(rates.len());
     for &spin in &rates {
         crate::solver::cancel::checkpoint()?;
         // The boom modes asked for plus the two rigid roots of a spinning free hub.
@@ -359,6 +362,26 @@ pub(crate) fn run_satellite(
             .collect();
         if kept.len() < wanted {
             short_points.push((spin, kept.len()));
+        }
+        let point_index = points.len();
+        let vectors: Vec<Vec<c64>> = kept.iter().map(|(_, m)| m.vector.clone()).collect();
+        let families: Vec<Option<usize>> = kept
+            .iter()
+            .map(|(_, m)| symmetry_family(&built.system, &built.components, &m.vector))
+            .collect();
+        let frequencies: Vec<f64> = kept.iter().map(|(_, m)| hz(m.lambda.im)).collect();
+        let branch_of = tracker.follow(
+            &built.system.m,
+            point_index,
+            vectors,
+            &families,
+            &frequencies,
+        );
+        if let Some(i) = rigid.nutation {
+            tracker.rigid("nutation", point_index, hz(modes.modes[i].lambda.im.abs()));
+        }
+        if let Some(i) = rigid.tilt {
+            tracker.rigid("tilt", point_index, hz(modes.modes[i].lambda.im.abs()));
         }
         let mut growing_roots = Vec::new();
         for (i, m) in modes.modes.iter().enumerate() {
@@ -394,8 +417,9 @@ pub(crate) fn run_satellite(
                     hub_share,
                     hub_tilt_share,
                     hub_spin_share,
+                    branch: branch_of[k],
                     rigid_share: m.rigid_share,
-                    symmetry_family: symmetry_family(&built.system, &built.components, &m.vector),
+                    symmetry_family: families[k],
                     whirl: whirl_name(w).to_string(),
                     inertial_frequency_hz: inertial_frequency(m.lambda.im, spin, w).map(hz),
                 }
@@ -455,6 +479,7 @@ pub(crate) fn run_satellite(
             hybrid_points[0]
         ));
     }
+    let branches = tracker.finish();
     let sweep_seconds = t1.elapsed().as_secs_f64();
     let [i1, i2, i3] = layout.inertias_kg_m2;
     let spin_axis_is = if i3 >= i1.max(i2) {
@@ -488,7 +513,8 @@ pub(crate) fn run_satellite(
             }
         }),
         stability: verdict_over(&points, sat, spin_axis_is),
-        crossings: crossings(&points, &req.output.engine_orders),
+        crossings: crossings(&points, &branches, &req.output.engine_orders),
+        branches,
         spin_points: points,
         notes,
         build_seconds,
@@ -649,25 +675,35 @@ fn verdict_over(points: &[SatellitePoint], sat: &SatelliteInput, axis: &str) -> 
     }
 }
 
-/// Sign changes of `f_k(Omega) - EO Omega / 2 pi` between neighbouring points, for the `k`-th
-/// coupled mode by frequency (a continuous function of the spin rate), located linearly.
-fn crossings(points: &[SatellitePoint], orders: &[u32]) -> Vec<SatelliteCrossing> {
+/// Sign changes of `f_b(Omega) - EO Omega / 2 pi` between neighbouring points where branch `b`
+/// is reported at both, located linearly; the mode index is the branch's at the first point.
+fn crossings(
+    points: &[SatellitePoint],
+    branches: &[SatelliteBranch],
+    orders: &[u32],
+) -> Vec<SatelliteCrossing> {
     let mut out = Vec::new();
     for &eo in orders {
-        for w in points.windows(2) {
-            let (a, b) = (&w[0], &w[1]);
-            for (ma, mb) in a.modes.iter().zip(&b.modes) {
-                let line = |s: f64| eo as f64 * s / (2.0 * PI);
-                let (da, db) = (
-                    ma.frequency_hz - line(a.spin_rad_s),
-                    mb.frequency_hz - line(b.spin_rad_s),
-                );
+        let line = |s: f64| eo as f64 * s / (2.0 * PI);
+        for b in branches {
+            for p in 1..points.len() {
+                let (Some(fa), Some(fb)) = (b.frequency_hz[p - 1], b.frequency_hz[p]) else {
+                    continue;
+                };
+                let (sa, sb) = (points[p - 1].spin_rad_s, points[p].spin_rad_s);
+                let (da, db) = (fa - line(sa), fb - line(sb));
                 if da > 0.0 && db <= 0.0 {
                     let t = da / (da - db);
-                    let spin = a.spin_rad_s + t * (b.spin_rad_s - a.spin_rad_s);
+                    let spin = sa + t * (sb - sa);
                     out.push(SatelliteCrossing {
                         engine_order: eo,
-                        mode_index: ma.index,
+                        branch: b.id,
+                        branch_label: b.label.clone(),
+                        mode_index: points[p - 1]
+                            .modes
+                            .iter()
+                            .find(|m| m.branch == b.id)
+                            .map_or(0, |m| m.index),
                         spin_rad_s: spin,
                         frequency_hz: line(spin),
                     });
@@ -675,5 +711,108 @@ fn crossings(points: &[SatellitePoint], orders: &[u32]) -> Vec<SatelliteCrossing
             }
         }
     }
+    out.sort_by(|a, b| a.spin_rad_s.total_cmp(&b.spin_rad_s));
     out
+}
+
+/// The coupled branches as the sweep goes: each point's boom modes continue the previous
+/// point's by MAC (`campbell::coupled::continuations`), the rigid roots have branches of
+/// their own (identified at each point, section 5 of docs/satellite.md).
+struct BranchTracker {
+    points: usize,
+    branches: Vec<SatelliteBranch>,
+    families: Vec<Vec<usize>>,
+    previous: Vec<Vec<c64>>,
+    previous_branch: Vec<usize>,
+}
+
+impl BranchTracker {
+    fn new(points: usize) -> BranchTracker {
+        BranchTracker {
+            points,
+            branches: Vec::new(),
+            families: Vec::new(),
+            previous: Vec::new(),
+            previous_branch: Vec::new(),
+        }
+    }
+
+    fn open(&mut self, label: String) -> usize {
+        let id = self.branches.len();
+        self.branches.push(SatelliteBranch {
+            id,
+            label,
+            symmetry_family: None,
+            frequency_hz: vec![None; self.points],
+            min_mac: None,
+        });
+        self.families.push(Vec::new());
+        id
+    }
+
+    /// The branches of one point's boom modes.
+    fn follow(
+        &mut self,
+        m: &faer::Mat<f64>,
+        point: usize,
+        vectors: Vec<Vec<c64>>,
+        families: &[Option<usize>],
+        frequencies: &[f64],
+    ) -> Vec<usize> {
+        let joins = continuations(m, &self.previous, &vectors);
+        let mut ids = Vec::with_capacity(vectors.len());
+        for (k, join) in joins.iter().enumerate() {
+            let id = match join {
+                Some((i, mac)) => {
+                    let id = self.previous_branch[*i];
+                    let b = &mut self.branches[id];
+                    b.min_mac = Some(b.min_mac.map_or(*mac, |x: f64| x.min(*mac)));
+                    id
+                }
+                None => {
+                    let n = self
+                        .branches
+                        .iter()
+                        .filter(|b| b.label.starts_with("coupled"))
+                        .count();
+                    self.open(format!("coupled branch {}", n + 1))
+                }
+            };
+            self.branches[id].frequency_hz[point] = Some(frequencies[k]);
+            if let Some(f) = families[k] {
+                self.families[id].push(f);
+            }
+            ids.push(id);
+        }
+        self.previous = vectors;
+        self.previous_branch = ids.clone();
+        ids
+    }
+
+    /// A rigid root's frequency at one point, on its own branch.
+    fn rigid(&mut self, label: &str, point: usize, frequency_hz: f64) {
+        let id = match self.branches.iter().position(|b| b.label == label) {
+            Some(id) => id,
+            None => self.open(label.to_string()),
+        };
+        self.branches[id].frequency_hz[point] = Some(frequency_hz);
+    }
+
+    /// The branches, each with its most common family in its label.
+    fn finish(mut self) -> Vec<SatelliteBranch> {
+        for (b, fams) in self.branches.iter_mut().zip(&self.families) {
+            let mut counts = std::collections::BTreeMap::<usize, usize>::new();
+            for f in fams {
+                *counts.entry(*f).or_default() += 1;
+            }
+            b.symmetry_family = counts
+                .iter()
+                .max_by_key(|(f, c)| (**c, std::cmp::Reverse(**f)))
+                .map(|(f, _)| *f);
+            if let (Some(f), true) = (b.symmetry_family, b.label.starts_with("coupled")) {
+                b.label = format!("{} (family {f})", b.label);
+            }
+        }
+        self.branches
+    }
 }

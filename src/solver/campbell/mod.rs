@@ -6,6 +6,7 @@
 //! Invariant: depends on [`crate::solver::qep`], [`crate::solver::spinning`] and
 //! [`crate::solver::linalg`]; knows nothing of what a mode looks like ([`crate::solver::post`]).
 
+pub(crate) mod coupled;
 pub(crate) mod crossings;
 pub(crate) mod divergence;
 pub(crate) mod flutter;
