@@ -153,6 +153,35 @@ pub struct ServeArgs {
           value_parser = clap::value_parser!(u32).range(256..=65_000))]
     pub max_uri_bytes: u32,
 
+    // Connections (docs/reliability.md, "Slow and idle clients, open connections").
+    /// Longest time from the first byte of a request head to its end [s]; a slower head
+    /// gets 408 and the connection is closed.
+    #[arg(long, env = "BOOMCUF_HEADER_TIMEOUT_S", default_value_t = 10.0)]
+    pub header_timeout_s: f64,
+
+    /// Longest time from the end of a request head to the end of its body [s]; a slower
+    /// body gets 408 (or the connection is closed).
+    #[arg(long, env = "BOOMCUF_BODY_TIMEOUT_S", default_value_t = 30.0)]
+    pub body_timeout_s: f64,
+
+    /// A connection with nothing outstanding (no request, no answer being computed or sent)
+    /// is closed after this [s]; so is one whose client reads nothing of an answer for as
+    /// long. Keep it above 15 s, the keep-alive interval of the event streams.
+    #[arg(long, env = "BOOMCUF_IDLE_TIMEOUT_S", default_value_t = 30.0)]
+    pub idle_timeout_s: f64,
+
+    /// Most open connections; a connection over it gets 503 and is closed. 0: the limit on
+    /// open files (raised to its hard limit at start) less 96 kept for the store and the
+    /// refusals.
+    #[arg(long, env = "BOOMCUF_MAX_CONNECTIONS", default_value_t = 0)]
+    pub max_connections: usize,
+
+    /// Most open connections from one client address; one more gets 429 and is closed.
+    /// Behind a reverse proxy every client has the proxy's address: raise it there.
+    #[arg(long, env = "BOOMCUF_MAX_CONNECTIONS_PER_CLIENT", default_value_t = 64,
+          value_parser = clap::value_parser!(u32).range(1..))]
+    pub max_connections_per_client: u32,
+
     // Trade studies (`POST /v1/studies`, docs/service.md).
     /// Most points of one study.
     #[arg(long, env = "BOOMCUF_MAX_STUDY_POINTS", default_value_t = 1000,
@@ -351,6 +380,17 @@ impl ServeArgs {
                  largest size could be queued",
                 self.study_queue_capacity, self.max_study_points
             ));
+        }
+        for (flag, v) in [
+            ("--header-timeout-s", self.header_timeout_s),
+            ("--body-timeout-s", self.body_timeout_s),
+            ("--idle-timeout-s", self.idle_timeout_s),
+        ] {
+            if !(v.is_finite() && (0.1..=3600.0).contains(&v)) {
+                return Err(format!(
+                    "{flag} must be between 0.1 and 3600 seconds, not {v}"
+                ));
+            }
         }
         if self.max_body_bytes < 1024 {
             return Err("--max-body-bytes must be at least 1024".to_string());

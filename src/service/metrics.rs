@@ -32,8 +32,10 @@ pub struct Metrics {
     pub auth_failures: AtomicU64,
     /// Cancellations refused with 403 (another client's job).
     pub auth_forbidden: AtomicU64,
-    /// Requests refused before routing (414, 431, 400, 505).
+    /// Requests refused before routing (414, 431, 400, 505, 408, 413, connection caps).
     pub requests_refused: AtomicU64,
+    /// Open connections and the counts of the connection guard (`wire::conns`).
+    pub connections: std::sync::Arc<crate::service::wire::conns::Connections>,
 }
 
 /// What the pool and the store say at scrape time.
@@ -85,8 +87,48 @@ impl Metrics {
                 v.load(Ordering::Relaxed)
             );
         }
+        self.render_connections(&mut out);
         self.render_solve_histogram(&mut out);
         out
+    }
+
+    /// The connection guard's gauge and counters.
+    fn render_connections(&self, out: &mut String) {
+        use crate::service::wire::conns::Timeout;
+        let c = &self.connections;
+        let _ = writeln!(
+            out,
+            "# HELP boomcuf_connections_open Connections being served.\n\
+             # TYPE boomcuf_connections_open gauge\nboomcuf_connections_open {}",
+            c.open()
+        );
+        let _ = writeln!(
+            out,
+            "# HELP boomcuf_connections_refused_total Connections over a cap (--max-connections, \
+             --max-connections-per-client), answered 503 or 429.\n\
+             # TYPE boomcuf_connections_refused_total counter\n\
+             boomcuf_connections_refused_total {}\n\
+             # HELP boomcuf_connections_dropped_total Connections over a cap closed without an \
+             answer (too many refusals in flight).\n\
+             # TYPE boomcuf_connections_dropped_total counter\n\
+             boomcuf_connections_dropped_total {}",
+            c.refused_total.load(Ordering::Relaxed),
+            c.dropped_total.load(Ordering::Relaxed)
+        );
+        let _ = writeln!(
+            out,
+            "# HELP boomcuf_connections_timed_out_total Connections closed at a timeout: head \
+             (408, --header-timeout-s), body (--body-timeout-s), idle or send \
+             (--idle-timeout-s).\n# TYPE boomcuf_connections_timed_out_total counter"
+        );
+        for t in Timeout::ALL {
+            let _ = writeln!(
+                out,
+                "boomcuf_connections_timed_out_total{{phase=\"{}\"}} {}",
+                t.label(),
+                c.timed_out[t as usize].load(Ordering::Relaxed)
+            );
+        }
     }
 
     /// The counters in the order they are rendered: name, help, value.
@@ -144,7 +186,7 @@ impl Metrics {
             ),
             (
                 "boomcuf_requests_refused_total",
-                "Requests refused before routing (over-long target 414, head too large 431, malformed 400, HTTP version 505).",
+                "Requests refused before routing (over-long target 414, head too large 431, malformed 400, HTTP version 505, head timeout 408, declared body too large 413, connection caps 429/503).",
                 &self.requests_refused,
             ),
         ]

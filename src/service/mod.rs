@@ -148,6 +148,8 @@ async fn run(args: ServeArgs, checked: Checked) -> Result<(), ServeError> {
     let pool = start_pool(&args, &par, store.clone(), metrics.clone())?;
     let (listener, addr) = bind(&args, tokens.is_empty()).await?;
     log_job_memory(&args.job_memory());
+    let wire_limits = wire_limits(&args);
+    let metrics_conns = metrics.connections.clone();
     let (shutdown_tx, shutdown_rx) = watch::channel(false);
     let refused_path = refused_path();
     let access = Arc::new(auth::Access {
@@ -178,13 +180,49 @@ async fn run(args: ServeArgs, checked: Checked) -> Result<(), ServeError> {
         tokens = access.tokens.len(),
         max_queued_per_client = access.max_queued_per_client,
         max_uri_bytes = args.max_uri_bytes,
+        max_connections = wire_limits.max_connections,
+        max_connections_per_client = wire_limits.max_connections_per_client,
+        header_timeout_s = args.header_timeout_s,
+        body_timeout_s = args.body_timeout_s,
+        idle_timeout_s = args.idle_timeout_s,
         "boomcuf service started"
     );
     // The tests and the container check read this line.
     println!("listening on http://{addr}");
-    let listener = wire::GuardedListener::new(listener, args.max_uri_bytes as usize, &refused_path);
+    let listener = wire::GuardedListener::new(listener, wire_limits, &refused_path, metrics_conns);
     let drained_rx = drain_on_signal(pool, shutdown_tx, args.shutdown_grace_s);
     serve_until_drained(listener, app, drained_rx).await
+}
+
+/// The connection limits; the cap on open connections fitted to the open-file limit (raised
+/// to its hard limit first), with a warning when a given cap does not fit in it.
+fn wire_limits(args: &ServeArgs) -> wire::WireLimits {
+    use wire::conns::RESERVED_FDS;
+    let fds = wire::conns::raise_fd_limit();
+    let fitted = fds.map(|n| (n as usize).saturating_sub(RESERVED_FDS).max(16));
+    let max_connections = match (args.max_connections, fitted) {
+        (0, Some(f)) => f,
+        (0, None) => 1024,
+        (given, Some(f)) if given > f => {
+            tracing::warn!(
+                max_connections = given,
+                open_file_limit = fds,
+                "--max-connections is above the open-file limit less {RESERVED_FDS}: accept may \
+                 fail with `Too many open files` before the cap is reached (raise `ulimit -n`)"
+            );
+            given
+        }
+        (given, _) => given,
+    };
+    wire::WireLimits {
+        max_uri_bytes: args.max_uri_bytes as usize,
+        max_body_bytes: args.max_body_bytes as u64,
+        header_timeout: Duration::from_secs_f64(args.header_timeout_s),
+        body_timeout: Duration::from_secs_f64(args.body_timeout_s),
+        idle_timeout: Duration::from_secs_f64(args.idle_timeout_s),
+        max_connections,
+        max_connections_per_client: args.max_connections_per_client as usize,
+    }
 }
 
 /// The store `--store` names: SQLite in `--data-dir` (the default) or PostgreSQL (opened on

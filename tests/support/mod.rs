@@ -138,10 +138,15 @@ impl Server {
         args: &[&str],
         env: &[(&str, &str)],
     ) -> Server {
+        Server::spawn(serve_command(data_dir, args, env), data_dir, log_dir)
+    }
+
+    /// Starts `cmd` (a `serve_command`, perhaps changed: run under `prlimit`, say) and waits
+    /// for its address.
+    pub fn spawn(mut cmd: Command, data_dir: &Path, log_dir: &Path) -> Server {
         let n = STARTS.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
         let log = log_dir.join(format!("server-{n}.log"));
         let log_file = std::fs::File::create(&log).expect("log file");
-        let mut cmd = serve_command(data_dir, args, env);
         cmd.stdout(Stdio::piped()).stderr(Stdio::from(log_file));
         let mut child = cmd.spawn().expect("spawn boomcuf serve");
         let stdout = child.stdout.take().expect("stdout");

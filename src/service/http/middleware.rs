@@ -50,7 +50,8 @@ pub async fn sanitize_request_id(mut req: Request, next: Next) -> Response {
 }
 
 /// Answers the synthetic request that stands for one the connection guard refused (an
-/// over-long target, a head too large, a malformed request, another HTTP version).
+/// over-long target, a head too large, a malformed request, another HTTP version, a head
+/// not complete in time, a declared body over the limit, a connection over a cap).
 pub async fn refused_requests(State(ctx): State<AppState>, req: Request, next: Next) -> Response {
     let status = req
         .uri()
@@ -85,13 +86,37 @@ pub async fn refused_requests(State(ctx): State<AppState>, req: Request, next: N
             "http-version-not-supported",
             "HTTP version not supported",
         ),
+        408 => (
+            StatusCode::REQUEST_TIMEOUT,
+            "request-timeout",
+            "The request did not arrive in time",
+        ),
+        413 => (
+            StatusCode::PAYLOAD_TOO_LARGE,
+            "body-too-large",
+            "The request body is too large",
+        ),
+        429 => (
+            StatusCode::TOO_MANY_REQUESTS,
+            "too-many-connections",
+            "Too many connections from this client",
+        ),
+        503 => (
+            StatusCode::SERVICE_UNAVAILABLE,
+            "too-many-connections",
+            "The server has too many open connections",
+        ),
         _ => (
             StatusCode::BAD_REQUEST,
             "malformed-request",
             "The request is malformed",
         ),
     };
-    let mut resp = ApiError::new(code, kind, title, detail).into_response();
+    let mut err = ApiError::new(code, kind, title, detail);
+    if matches!(status, 429 | 503) {
+        err = err.retry_after(ctx.retry_after_s);
+    }
+    let mut resp = err.into_response();
     resp.headers_mut()
         .insert(header::CONNECTION, HeaderValue::from_static("close"));
     resp

@@ -123,6 +123,13 @@ pub(super) fn json_body(
                 "The request body is too large",
                 format!("the body exceeds the limit of {} bytes", ctx.max_body_bytes),
             )
+        } else if let Some(timeout) = body_timeout(&e) {
+            ApiError::new(
+                StatusCode::REQUEST_TIMEOUT,
+                "request-timeout",
+                "The request did not arrive in time",
+                timeout,
+            )
         } else {
             ApiError::new(
                 StatusCode::BAD_REQUEST,
@@ -251,4 +258,20 @@ async fn answer(
         }
     }
     Ok(resp)
+}
+
+/// The connection guard's body timeout, if that is why the body could not be read
+/// (`wire::BODY_TIMEOUT_MESSAGE`, an I/O error somewhere in the rejection's sources).
+fn body_timeout(e: &BytesRejection) -> Option<String> {
+    let mut source: Option<&(dyn std::error::Error + 'static)> = Some(e);
+    while let Some(err) = source {
+        if let Some(io) = err.downcast_ref::<std::io::Error>() {
+            let text = io.to_string();
+            if text.starts_with(crate::service::wire::BODY_TIMEOUT_MESSAGE) {
+                return Some(text);
+            }
+        }
+        source = err.source();
+    }
+    None
 }

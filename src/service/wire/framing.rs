@@ -66,8 +66,23 @@ pub enum Verdict {
 pub struct Tracker {
     state: Framing,
     max_uri_bytes: usize,
+    /// A declared `Content-Length` above it is refused (413) before hyper sees the head.
+    max_body_bytes: u64,
     /// In `Head`: how far the pending bytes were scanned for the end of the head.
     scanned: usize,
+}
+
+/// Where a connection's byte stream is, for its timeouts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    /// Between requests (or before the first one): nothing of a request pending.
+    Idle,
+    /// Inside a request head (some of it arrived).
+    Head,
+    /// Inside a request body.
+    Body,
+    /// No longer framed (an upgrade, or a body hyper refuses itself): no timeouts.
+    Passthrough,
 }
 
 impl Tracker {
@@ -75,7 +90,25 @@ impl Tracker {
         Tracker {
             state: Framing::Head,
             max_uri_bytes,
+            max_body_bytes: MAX_CONTENT_LENGTH,
             scanned: 0,
+        }
+    }
+
+    /// Refuses (413) a declared `Content-Length` over `max` bytes when the head is complete,
+    /// before hyper answers an `Expect: 100-continue` or reads any of the body.
+    pub fn with_max_body_bytes(mut self, max: u64) -> Tracker {
+        self.max_body_bytes = max;
+        self
+    }
+
+    /// The phase of the stream, given whether unjudged bytes of a head are pending.
+    pub fn phase(&self, head_bytes_pending: bool) -> Phase {
+        match self.state {
+            Framing::Passthrough => Phase::Passthrough,
+            Framing::Head if head_bytes_pending => Phase::Head,
+            Framing::Head => Phase::Idle,
+            _ => Phase::Body,
         }
     }
 
@@ -242,6 +275,16 @@ impl Tracker {
             }
             _ if req.method == Some("CONNECT") => Framing::Passthrough,
             (Some(true), _) => Framing::ChunkSize,
+            (None, Some(n)) if n > self.max_body_bytes => {
+                return Err(Refusal::new(
+                    413,
+                    format!(
+                        "the declared body of {n} bytes (Content-Length) exceeds the limit of \
+                         {} bytes (--max-body-bytes)",
+                        self.max_body_bytes
+                    ),
+                ))
+            }
             (None, Some(n)) if n > 0 => Framing::Fixed(n),
             (None, _) => Framing::Head,
         })

@@ -15,12 +15,23 @@
 //! response. What the client sends after it is read and dropped (so that closing the socket
 //! does not reset the connection before the client has read the answer). Everything else is
 //! passed to hyper unchanged; a head only once it is complete and valid.
+//!
+//! The guard also bounds how long a connection may hold the server ([`WireLimits`]): a head
+//! must be complete within the header timeout (else 408), a body within the body timeout
+//! (else the connection is closed with an I/O error the handler answers as 408), a
+//! connection with nothing outstanding is closed after the idle timeout, and so is one whose
+//! client reads nothing of the answer for as long. A declared `Content-Length` over the body
+//! limit is 413 before hyper sees the head (so before any `100 Continue`). The number of
+//! open connections is capped in total and per client address ([`conns`]).
 
+pub mod conns;
 mod framing;
 #[cfg(test)]
 mod tests;
 
-pub use framing::{Refusal, Tracker, Verdict, MAX_HEADERS, MAX_HEAD_BYTES};
+pub use framing::{Phase, Refusal, Tracker, Verdict, MAX_HEADERS, MAX_HEAD_BYTES};
+
+use conns::{Admission, Connections, Slot, Timeout};
 
 use std::future::Future;
 use std::io;
@@ -31,11 +42,14 @@ use std::task::{ready, Context, Poll};
 use std::time::Duration;
 use tokio::io::{AsyncRead, AsyncWrite, ReadBuf};
 use tokio::net::{TcpListener, TcpStream};
+use tokio::time::{Instant, Sleep};
 
 /// After a refusal, at most this much of what the client still sends is read and dropped.
 const DISCARD_MAX_BYTES: usize = 4 * 1024 * 1024;
 /// After a refusal, how long closing the connection waits for the client to stop sending.
 const LINGER: Duration = Duration::from_secs(2);
+/// How long a connection over a cap waits for its request before it is answered anyway.
+const DEFER_REFUSAL: Duration = Duration::from_secs(1);
 
 /// At most `max` characters of `s`, control characters escaped (for messages and logs).
 pub fn printable(s: &str, max: usize) -> String {
@@ -70,11 +84,67 @@ fn synthetic_request(refused_path: &str, r: &Refusal) -> Vec<u8> {
 /// The header of the synthetic request that carries the refusal's detail.
 pub const REFUSAL_HEADER: &str = "x-boomcuf-refusal";
 
+/// The limits of every connection (`serve` flags, `config.rs`).
+#[derive(Clone, Debug)]
+pub struct WireLimits {
+    pub max_uri_bytes: usize,
+    /// A declared body over it is refused (413) before hyper sees the head.
+    pub max_body_bytes: u64,
+    /// From a head's first byte to its end.
+    pub header_timeout: Duration,
+    /// From the end of a head to the end of its body.
+    pub body_timeout: Duration,
+    /// Nothing outstanding on the connection (no request, no answer being sent), or the
+    /// client reading nothing of an answer: closed after this.
+    pub idle_timeout: Duration,
+    pub max_connections: usize,
+    pub max_connections_per_client: usize,
+}
+
+impl WireLimits {
+    /// Limits that never bind (unit tests).
+    pub fn unbounded(max_uri_bytes: usize) -> WireLimits {
+        let long = Duration::from_secs(86_400 * 365);
+        WireLimits {
+            max_uri_bytes,
+            max_body_bytes: u64::MAX,
+            header_timeout: long,
+            body_timeout: long,
+            idle_timeout: long,
+            max_connections: usize::MAX,
+            max_connections_per_client: usize::MAX,
+        }
+    }
+}
+
+/// The message of the I/O error a body gets when it does not arrive in time (the submit
+/// handlers answer 408 when they find it).
+pub const BODY_TIMEOUT_MESSAGE: &str = "the request body did not arrive within";
+
 /// A connection read through the [`Tracker`].
 pub struct GuardedIo<S> {
     inner: S,
     tracker: Tracker,
     refused_path: Arc<str>,
+    limits: Arc<WireLimits>,
+    conns: Arc<Connections>,
+    _slot: Option<Slot>,
+    /// The phase of the stream and when it began.
+    phase: Phase,
+    phase_since: Instant,
+    /// Requests handed to hyper whose answer has not started.
+    outstanding: u64,
+    last_write: Instant,
+    read_timer: Option<Pin<Box<Sleep>>>,
+    /// The waker of a read left pending without a deadline (a request outstanding): woken
+    /// when the answer starts, so that the idle timeout is armed.
+    read_waker: Option<std::task::Waker>,
+    /// A refusal waiting for the client's first bytes (a connection over a cap), and until
+    /// when it waits.
+    deferred: Option<(Refusal, Instant)>,
+    /// Since when the client has taken nothing of what is sent.
+    send_stalled_since: Option<Instant>,
+    send_timer: Option<Pin<Box<Sleep>>>,
     /// Bytes read from the connection and not yet handed to hyper.
     buf: Vec<u8>,
     /// How many of them are judged and may be handed on.
@@ -91,11 +161,30 @@ pub struct GuardedIo<S> {
 }
 
 impl<S> GuardedIo<S> {
-    pub fn new(inner: S, max_uri_bytes: usize, refused_path: Arc<str>) -> GuardedIo<S> {
+    pub fn new(
+        inner: S,
+        limits: Arc<WireLimits>,
+        refused_path: Arc<str>,
+        conns: Arc<Connections>,
+        slot: Option<Slot>,
+    ) -> GuardedIo<S> {
+        let now = Instant::now();
         GuardedIo {
             inner,
-            tracker: Tracker::new(max_uri_bytes),
+            tracker: Tracker::new(limits.max_uri_bytes).with_max_body_bytes(limits.max_body_bytes),
             refused_path,
+            limits,
+            conns,
+            _slot: slot,
+            phase: Phase::Idle,
+            phase_since: now,
+            outstanding: 0,
+            last_write: now,
+            read_timer: None,
+            read_waker: None,
+            deferred: None,
+            send_stalled_since: None,
+            send_timer: None,
             buf: Vec::new(),
             ready: 0,
             synthetic: None,
@@ -111,20 +200,94 @@ impl<S> GuardedIo<S> {
         &self.inner
     }
 
+    /// Answers the connection with `r` (a connection over a cap) once the client has sent
+    /// something, or after [`DEFER_REFUSAL`]: an answer before the request would be an
+    /// unexpected message to most clients.
+    fn refuse_when_asked(mut self, r: Refusal) -> GuardedIo<S> {
+        self.deferred = Some((r, Instant::now() + DEFER_REFUSAL));
+        self
+    }
+
+    fn refuse(&mut self, r: &Refusal) {
+        self.buf.truncate(self.ready);
+        self.synthetic = Some((synthetic_request(&self.refused_path, r), 0));
+        self.refused = true;
+    }
+
     fn judge(&mut self) {
         while self.ready < self.buf.len() {
+            // In a head, the tracker passes bytes only once the head is complete: a request.
+            let in_head = self.tracker.phase(true) == Phase::Head;
             match self.tracker.feed(&self.buf[self.ready..]) {
-                Verdict::Pass(n) => self.ready += n,
+                Verdict::Pass(n) => {
+                    self.ready += n;
+                    if in_head {
+                        self.outstanding += 1;
+                    }
+                    self.set_phase();
+                }
                 Verdict::NeedMore => break,
                 Verdict::Refuse(r) => {
-                    self.buf.truncate(self.ready);
-                    self.synthetic = Some((synthetic_request(&self.refused_path, &r), 0));
-                    self.refused = true;
+                    self.refuse(&r);
                     break;
                 }
             }
         }
+        self.set_phase();
     }
+
+    fn set_phase(&mut self) {
+        let phase = self.tracker.phase(self.buf.len() > self.ready);
+        if phase != self.phase {
+            self.phase = phase;
+            self.phase_since = Instant::now();
+        }
+    }
+
+    /// When the read side times out in the current phase, and as which timeout.
+    fn read_deadline(&self) -> Option<(Instant, Timeout)> {
+        match self.phase {
+            Phase::Head => Some((self.phase_since + self.limits.header_timeout, Timeout::Head)),
+            Phase::Body => Some((self.phase_since + self.limits.body_timeout, Timeout::Body)),
+            Phase::Idle if self.outstanding == 0 => Some((
+                self.phase_since.max(self.last_write) + self.limits.idle_timeout,
+                Timeout::Idle,
+            )),
+            Phase::Idle | Phase::Passthrough => None,
+        }
+    }
+
+    /// A write of `data` went out: an answer's status line (not an interim `100 Continue`)
+    /// starts the answer of the oldest outstanding request.
+    fn wrote(&mut self, data: &[u8]) {
+        self.last_write = Instant::now();
+        self.send_stalled_since = None;
+        if data.starts_with(b"HTTP/1.") && data.get(9) != Some(&b'1') {
+            self.outstanding = self.outstanding.saturating_sub(1);
+            if self.outstanding == 0 {
+                if let Some(w) = self.read_waker.take() {
+                    w.wake();
+                }
+            }
+        }
+    }
+}
+
+/// Polls `timer` set to `deadline`: ready once the deadline has passed.
+fn poll_deadline(
+    timer: &mut Option<Pin<Box<Sleep>>>,
+    deadline: Instant,
+    cx: &mut Context<'_>,
+) -> Poll<()> {
+    let t = timer.get_or_insert_with(|| Box::pin(tokio::time::sleep_until(deadline)));
+    if t.deadline() != deadline {
+        t.as_mut().reset(deadline);
+    }
+    t.as_mut().poll(cx)
+}
+
+fn seconds(d: Duration) -> String {
+    format!("{} s", d.as_secs_f64())
 }
 
 fn hand_out(src: &[u8], out: &mut ReadBuf<'_>) -> usize {
@@ -189,12 +352,63 @@ impl<S: AsyncRead + Unpin> AsyncRead for GuardedIo<S> {
             }
             let mut chunk = [0u8; 16384];
             let mut rb = ReadBuf::new(&mut chunk);
-            ready!(Pin::new(&mut this.inner).poll_read(cx, &mut rb))?;
+            match Pin::new(&mut this.inner).poll_read(cx, &mut rb) {
+                Poll::Ready(r) => r?,
+                Poll::Pending => {
+                    if let Some((r, until)) = &this.deferred {
+                        ready!(poll_deadline(&mut this.read_timer, *until, cx));
+                        let r = r.clone();
+                        this.deferred = None;
+                        this.refuse(&r);
+                        continue;
+                    }
+                    let Some((deadline, timeout)) = this.read_deadline() else {
+                        this.read_waker = Some(cx.waker().clone());
+                        return Poll::Pending;
+                    };
+                    ready!(poll_deadline(&mut this.read_timer, deadline, cx));
+                    this.conns.count_timeout(timeout);
+                    match timeout {
+                        Timeout::Head => {
+                            let r = Refusal::new(
+                                408,
+                                format!(
+                                    "the request head was not complete within {} \
+                                     (--header-timeout-s)",
+                                    seconds(this.limits.header_timeout)
+                                ),
+                            );
+                            this.refuse(&r);
+                            continue;
+                        }
+                        Timeout::Body => {
+                            this.phase = Phase::Passthrough;
+                            return Poll::Ready(Err(io::Error::new(
+                                io::ErrorKind::TimedOut,
+                                format!(
+                                    "{BODY_TIMEOUT_MESSAGE} {} (--body-timeout-s)",
+                                    seconds(this.limits.body_timeout)
+                                ),
+                            )));
+                        }
+                        // Nothing outstanding: the connection ends as if the client closed it.
+                        _ => {
+                            tracing::debug!("idle connection closed (--idle-timeout-s)");
+                            this.eof = true;
+                            continue;
+                        }
+                    }
+                }
+            }
             if rb.filled().is_empty() {
                 this.eof = true;
                 continue;
             }
             this.buf.extend_from_slice(rb.filled());
+            if let Some((r, _)) = this.deferred.take() {
+                this.refuse(&r);
+                continue;
+            }
             this.judge();
         }
     }
@@ -206,7 +420,9 @@ impl<S: AsyncRead + AsyncWrite + Unpin> AsyncWrite for GuardedIo<S> {
         cx: &mut Context<'_>,
         data: &[u8],
     ) -> Poll<io::Result<usize>> {
-        Pin::new(&mut self.get_mut().inner).poll_write(cx, data)
+        let this = self.get_mut();
+        let written = Pin::new(&mut this.inner).poll_write(cx, data);
+        this.after_write(cx, written, data)
     }
 
     fn poll_write_vectored(
@@ -214,7 +430,13 @@ impl<S: AsyncRead + AsyncWrite + Unpin> AsyncWrite for GuardedIo<S> {
         cx: &mut Context<'_>,
         bufs: &[io::IoSlice<'_>],
     ) -> Poll<io::Result<usize>> {
-        Pin::new(&mut self.get_mut().inner).poll_write_vectored(cx, bufs)
+        let this = self.get_mut();
+        let written = Pin::new(&mut this.inner).poll_write_vectored(cx, bufs);
+        let first = bufs
+            .iter()
+            .find(|b| !b.is_empty())
+            .map_or(&[][..], |b| &b[..]);
+        this.after_write(cx, written, first)
     }
 
     fn is_write_vectored(&self) -> bool {
@@ -262,21 +484,85 @@ impl<S: AsyncRead + AsyncWrite + Unpin> AsyncWrite for GuardedIo<S> {
     }
 }
 
-/// The TCP listener whose connections are read through [`GuardedIo`].
+impl<S: AsyncWrite + Unpin> GuardedIo<S> {
+    /// Notes a write's progress; a client that takes nothing for the idle timeout is gone.
+    fn after_write(
+        &mut self,
+        cx: &mut Context<'_>,
+        written: Poll<io::Result<usize>>,
+        data: &[u8],
+    ) -> Poll<io::Result<usize>> {
+        match written {
+            Poll::Ready(Ok(n)) => {
+                if n > 0 {
+                    self.wrote(data);
+                }
+                Poll::Ready(Ok(n))
+            }
+            Poll::Pending => {
+                let since = *self.send_stalled_since.get_or_insert_with(Instant::now);
+                let deadline = since + self.limits.idle_timeout;
+                ready!(poll_deadline(&mut self.send_timer, deadline, cx));
+                self.conns.count_timeout(Timeout::Send);
+                Poll::Ready(Err(io::Error::new(
+                    io::ErrorKind::TimedOut,
+                    format!(
+                        "the client read nothing of the answer for {} (--idle-timeout-s)",
+                        seconds(self.limits.idle_timeout)
+                    ),
+                )))
+            }
+            other => other,
+        }
+    }
+}
+
+/// The TCP listener whose connections are read through [`GuardedIo`], within the caps on
+/// open connections.
 pub struct GuardedListener {
     inner: TcpListener,
-    max_uri_bytes: usize,
+    limits: Arc<WireLimits>,
     refused_path: Arc<str>,
+    conns: Arc<Connections>,
+    /// When `accept` last failed (its errors are logged at most once a second).
+    last_accept_error: Option<std::time::Instant>,
 }
 
 impl GuardedListener {
-    pub fn new(inner: TcpListener, max_uri_bytes: usize, refused_path: &str) -> GuardedListener {
+    pub fn new(
+        inner: TcpListener,
+        limits: WireLimits,
+        refused_path: &str,
+        conns: Arc<Connections>,
+    ) -> GuardedListener {
         GuardedListener {
             inner,
-            max_uri_bytes,
+            limits: Arc::new(limits),
             refused_path: Arc::from(refused_path),
+            conns,
+            last_accept_error: None,
         }
     }
+
+    fn io(&self, stream: TcpStream, slot: Slot) -> GuardedIo<TcpStream> {
+        GuardedIo::new(
+            stream,
+            self.limits.clone(),
+            self.refused_path.clone(),
+            self.conns.clone(),
+            Some(slot),
+        )
+    }
+}
+
+/// Errors of one connection (the client gave up before it was accepted): accept the next.
+fn is_connection_error(e: &io::Error) -> bool {
+    matches!(
+        e.kind(),
+        io::ErrorKind::ConnectionRefused
+            | io::ErrorKind::ConnectionAborted
+            | io::ErrorKind::ConnectionReset
+    )
 }
 
 impl axum::serve::Listener for GuardedListener {
@@ -284,10 +570,37 @@ impl axum::serve::Listener for GuardedListener {
     type Addr = SocketAddr;
 
     async fn accept(&mut self) -> (Self::Io, Self::Addr) {
-        // The TcpListener impl retries (and backs off on) accept errors.
-        let (stream, addr) = axum::serve::Listener::accept(&mut self.inner).await;
-        let io = GuardedIo::new(stream, self.max_uri_bytes, self.refused_path.clone());
-        (io, addr)
+        loop {
+            let (stream, addr) = match self.inner.accept().await {
+                Ok(accepted) => accepted,
+                Err(e) if is_connection_error(&e) => continue,
+                Err(e) => {
+                    // Out of descriptors or memory: wait for some to be freed, as axum does.
+                    let now = std::time::Instant::now();
+                    if self
+                        .last_accept_error
+                        .is_none_or(|t| now.duration_since(t) >= Duration::from_secs(1))
+                    {
+                        tracing::error!(error = %e, "accept failed; retrying");
+                        self.last_accept_error = Some(now);
+                    }
+                    tokio::time::sleep(Duration::from_millis(100)).await;
+                    continue;
+                }
+            };
+            match self.conns.admit(
+                addr.ip(),
+                self.limits.max_connections,
+                self.limits.max_connections_per_client,
+            ) {
+                Admission::Serve(slot) => return (self.io(stream, slot), addr),
+                Admission::Refuse(slot, refusal) => {
+                    tracing::debug!(client = %addr.ip(), reason = %refusal.detail, "connection over a cap");
+                    return (self.io(stream, slot).refuse_when_asked(refusal), addr);
+                }
+                Admission::Drop => drop(stream),
+            }
+        }
     }
 
     fn local_addr(&self) -> io::Result<Self::Addr> {

@@ -129,3 +129,59 @@ fn synthetic_request_is_plain_ascii() {
     );
     assert_eq!(text.matches("\r\n").count(), 5);
 }
+
+#[test]
+fn a_declared_body_over_the_limit_is_refused_with_its_head() {
+    let head = b"POST /v1/analyses HTTP/1.1\r\nexpect: 100-continue\r\ncontent-length: 10000000000\r\n\r\n";
+    let mut t = Tracker::new(100).with_max_body_bytes(1024);
+    match t.feed(head) {
+        Verdict::Refuse(r) => {
+            assert_eq!(r.status, 413);
+            assert!(
+                r.detail.contains("10000000000") && r.detail.contains("1024"),
+                "{r:?}"
+            );
+        }
+        v => panic!("{v:?}"),
+    }
+    // At the limit: passed, the body framed.
+    let mut t = Tracker::new(100).with_max_body_bytes(5);
+    let ok = b"POST / HTTP/1.1\r\ncontent-length: 5\r\n\r\nhello";
+    let head_len = ok.len() - 5;
+    assert_eq!(t.feed(ok), Verdict::Pass(head_len));
+    assert_eq!(t.phase(false), Phase::Body);
+    assert_eq!(t.feed(&ok[head_len..]), Verdict::Pass(5));
+    assert_eq!(t.phase(false), Phase::Idle);
+    assert_eq!(t.phase(true), Phase::Head);
+}
+
+#[test]
+fn connections_are_capped_in_total_and_per_client() {
+    use super::conns::{Admission, Connections, REFUSING_MAX};
+    use std::net::{IpAddr, Ipv4Addr, Ipv6Addr};
+    let conns = std::sync::Arc::new(Connections::default());
+    let a = IpAddr::V4(Ipv4Addr::new(10, 0, 0, 1));
+    // The same client as an IPv4-mapped IPv6 address.
+    let a6 = IpAddr::V6(Ipv4Addr::new(10, 0, 0, 1).to_ipv6_mapped());
+    let b = IpAddr::V6(Ipv6Addr::LOCALHOST);
+    let serve = |ip| match conns.admit(ip, 3, 2) {
+        Admission::Serve(slot) => Ok(slot),
+        Admission::Refuse(_, r) => Err(r.status),
+        Admission::Drop => Err(0),
+    };
+    let s1 = serve(a).unwrap();
+    let _s2 = serve(a6).unwrap();
+    assert_eq!(serve(a).err(), Some(429));
+    let _s3 = serve(b).unwrap();
+    assert_eq!(conns.open(), 3);
+    assert_eq!(serve(b).err(), Some(503));
+    drop(s1);
+    assert_eq!(conns.open(), 2);
+    let _s4 = serve(a).unwrap();
+    // Refusals in flight are bounded; beyond them a connection is dropped.
+    let held: Vec<_> = (0..REFUSING_MAX).map(|_| conns.admit(b, 3, 2)).collect();
+    assert!(held.iter().all(|h| matches!(h, Admission::Refuse(..))));
+    assert!(matches!(conns.admit(b, 3, 2), Admission::Drop));
+    drop(held);
+    assert!(matches!(conns.admit(b, 3, 2), Admission::Refuse(..)));
+}
