@@ -39,6 +39,11 @@ pub struct ServeArgs {
     #[arg(long, env = "BOOMCUF_LEASE_S", default_value_t = 10.0)]
     pub lease_s: f64,
 
+    /// The SQLite store refuses jobs (503, `/readyz` not ready) when its data directory's
+    /// file system has less free space than this [MiB], before a write fails on a full disk.
+    #[arg(long, env = "BOOMCUF_STORE_MIN_FREE_MIB", default_value_t = 64)]
+    pub store_min_free_mib: u64,
+
     /// Jobs computed at the same time [default: the number of cores, or 1 when
     /// --solver-threads is above 1].
     #[arg(long, env = "BOOMCUF_WORKERS", value_parser = clap::value_parser!(u16).range(1..))]

@@ -229,7 +229,10 @@ fn wire_limits(args: &ServeArgs) -> wire::WireLimits {
 /// a blocking thread: its client runs a runtime of its own).
 async fn open_store(args: &ServeArgs) -> Result<Arc<store::Store>, ServeError> {
     match args.postgres_url() {
-        None => Ok(Arc::new(store::SqliteStore::open(&args.data_dir)?)),
+        None => Ok(Arc::new(
+            store::SqliteStore::open(&args.data_dir)?
+                .with_min_free_bytes(args.store_min_free_mib.saturating_mul(1 << 20)),
+        )),
         Some(url) => {
             let url = url.to_string();
             let opened = tokio::task::spawn_blocking(move || store::PgStore::open(&url))

@@ -167,6 +167,28 @@ impl From<super::store::StoreError> for ApiError {
                 "The job store is unavailable",
                 e.to_string(),
             ),
+            super::store::StoreError::Sql(ref sql)
+                if matches!(
+                    sql.sqlite_error_code(),
+                    Some(
+                        rusqlite::ErrorCode::DatabaseCorrupt
+                            | rusqlite::ErrorCode::NotADatabase
+                            | rusqlite::ErrorCode::DiskFull
+                            | rusqlite::ErrorCode::SystemIoFailure
+                            | rusqlite::ErrorCode::ReadOnly
+                    )
+                ) =>
+            {
+                ApiError::new(
+                    StatusCode::SERVICE_UNAVAILABLE,
+                    "store-unavailable",
+                    "The job store is unavailable",
+                    format!(
+                        "the job store cannot be read or written: {e} (damaged, full or \
+                         read-only; GET /readyz names the cause)"
+                    ),
+                )
+            }
             e => ApiError::internal(format!("the job store failed: {e}")),
         }
     }

@@ -36,7 +36,15 @@ pub(super) async fn record(ctx: &AppState, id: &str) -> Result<JobRecord, ApiErr
 
 pub(super) fn job_status(ctx: &AppState, rec: &JobRecord) -> JobStatus {
     let live = ctx.pool.live(&rec.id).map(|l| l.state());
-    JobStatus::from_record(rec, live)
+    let mut status = JobStatus::from_record(rec, live);
+    if rec.state == JobState::Running {
+        // Finished, its outcome not stored yet: it reads as what it ended as.
+        if let Some(u) = ctx.pool.unrecorded(&rec.id) {
+            status.status = u.state;
+            status.error = Some(u.error);
+        }
+    }
+    status
 }
 
 pub(super) fn location(id: &str) -> HeaderValue {

@@ -134,6 +134,9 @@ struct QueueState {
     busy: usize,
     shapes_running: usize,
     closed: bool,
+    /// Finished jobs whose outcome the store did not take (still `running` there), retried
+    /// in the background (`worker::spawn_unrecorded_retry`).
+    unrecorded: HashMap<String, worker::Unrecorded>,
 }
 
 /// What a worker takes next.
@@ -229,6 +232,7 @@ impl Pool {
             busy: 0,
             shapes_running: 0,
             closed: false,
+            unrecorded: HashMap::new(),
         };
         for job in &recovered {
             let in_study = store.job_in_other_live_study(&job.id, "")?;
@@ -312,7 +316,10 @@ impl Pool {
         }
         let mut st = lock(&sh.state);
         if let Some(existing) = sh.store.find_identical(canonical, solver_version)? {
-            return Ok(Submitted::Existing(existing));
+            // A job whose outcome the store did not take is not one to wait for.
+            if !st.unrecorded.contains_key(&existing.id) {
+                return Ok(Submitted::Existing(existing));
+            }
         }
         if st.closed {
             return Err(SubmitError::ShuttingDown);
@@ -521,6 +528,15 @@ impl Pool {
     pub fn cancel(&self, id: &str) -> Result<CancelOutcome, StoreError> {
         let sh = &self.shared;
         let mut st = lock(&sh.state);
+        if let Some(u) = st.unrecorded.get(id).cloned() {
+            // Finished, but its outcome is not stored: cancelling writes the cancellation
+            // now (or says the store cannot take it); the job is never left `running`.
+            drop(st);
+            sh.store.mark_cancelled(id, 0)?;
+            lock(&sh.state).unrecorded.remove(id);
+            tracing::info!(job = %id, was = u.state.as_str(), "cancelled after its outcome could not be stored");
+            return Ok(CancelOutcome::Cancelled);
+        }
         if let Some(pos) = st.queued.iter().position(|j| j.id == id) {
             let job = st.queued.remove(pos);
             st.live.remove(id);
@@ -561,6 +577,12 @@ impl Pool {
     /// Several servers share the store's queue (PostgreSQL).
     pub fn is_shared(&self) -> bool {
         self.shared.store.is_shared()
+    }
+
+    /// The final state of a job whose outcome the store did not take yet (it reads as this
+    /// state, not as `running`).
+    pub fn unrecorded(&self, id: &str) -> Option<worker::Unrecorded> {
+        lock(&self.shared.state).unrecorded.get(id).cloned()
     }
 
     /// The live handle of a queued or running job.

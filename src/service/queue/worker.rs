@@ -10,7 +10,7 @@ use crate::solver::Cancel;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 struct ExitGuard(Arc<Shared>);
 
@@ -215,7 +215,6 @@ fn run_claimed(shared: &Arc<Shared>, job: &Arc<LiveJob>, mut record: JobRecord) 
 /// Runs a job that is running in the store, from its record.
 fn run_record(shared: &Arc<Shared>, job: &Arc<LiveJob>, record: JobRecord) -> JobState {
     let id = job.id.as_str();
-    let store = &shared.store;
     let request: AnalysisRequest = match serde_json::from_str(&record.input_json) {
         Ok(r) => r,
         Err(e) => {
@@ -223,8 +222,7 @@ fn run_record(shared: &Arc<Shared>, job: &Arc<LiveJob>, record: JobRecord) -> Jo
                 kind: "input".to_string(),
                 message: format!("the stored input no longer parses: {e}"),
             };
-            log_store(id, store.mark_failed(id, &err, 0, None));
-            return JobState::Failed;
+            return record_failure(shared, id, &err, 0, None);
         }
     };
     tracing::info!(
@@ -262,7 +260,7 @@ type Outcome = std::thread::Result<Result<AnalysisResult, RunError>>;
 
 /// Writes a finished run's outcome to the store; returns the job's state.
 fn record_outcome(
-    shared: &Shared,
+    shared: &Arc<Shared>,
     job: &LiveJob,
     outcome: Outcome,
     done: usize,
@@ -276,17 +274,37 @@ fn record_outcome(
             kind: kind.to_string(),
             message,
         };
-        log_store(id, store.mark_failed(id, &err, done, Some(seconds)));
-        JobState::Failed
+        record_failure(shared, id, &err, done, Some(seconds))
     };
     match outcome {
         Ok(Ok(result)) => match serde_json::to_string(&result) {
             Ok(json) => {
                 let total = result.spin_points.len();
-                log_store(id, store.mark_succeeded(id, &json, total, seconds));
-                shared.metrics.observe_solve(seconds);
-                tracing::info!(job = %id, seconds, "job succeeded");
-                JobState::Succeeded
+                let stored = with_retries(id, "the result", || {
+                    store.mark_succeeded(id, &json, total, seconds)
+                });
+                match stored {
+                    Ok(()) => {
+                        shared.metrics.observe_solve(seconds);
+                        tracing::info!(job = %id, seconds, "job succeeded");
+                        JobState::Succeeded
+                    }
+                    Err(e) => {
+                        tracing::error!(
+                            job = %id,
+                            error = %e,
+                            "the job's result could not be stored; the job fails"
+                        );
+                        fail(
+                            "store",
+                            format!(
+                                "the result ({total} spin points, {seconds:.1} s) was computed \
+                                 but could not be stored: {e}; submit the request again once \
+                                 the store takes writes"
+                            ),
+                        )
+                    }
+                }
             }
             Err(e) => fail("internal", format!("the result could not be encoded: {e}")),
         },
@@ -304,11 +322,17 @@ fn record_outcome(
         }
         Ok(Err(RunError::Cancelled { points_done, .. })) => {
             if job.is_cancel_requested() {
-                log_store(id, store.mark_cancelled(id, points_done).map(|_| ()));
+                let stored = with_retries(id, "the cancellation", || {
+                    store.mark_cancelled(id, points_done).map(|_| ())
+                });
+                if let Err(e) = stored {
+                    return unrecorded(shared, id, JobState::Cancelled, e);
+                }
                 tracing::info!(job = %id, points_done, "job cancelled");
                 JobState::Cancelled
             } else {
-                log_store(id, store.requeue(id));
+                // If the store does not take it, the next start re-queues the job left running.
+                log_store(id, with_retries(id, "the re-queue", || store.requeue(id)));
                 tracing::info!(
                     job = %id,
                     points_done,
@@ -345,4 +369,124 @@ fn log_store(id: &str, r: Result<(), StoreError>) {
     if let Err(e) = r {
         tracing::error!(job = %id, error = %e, "could not record the job's outcome");
     }
+}
+
+/// How long a worker waits before each new attempt at a store write of a finished run.
+const OUTCOME_RETRIES: [Duration; 3] = [
+    Duration::from_millis(100),
+    Duration::from_millis(500),
+    Duration::from_secs(2),
+];
+
+/// How often an outcome that could not be written is tried again, in the background.
+pub(super) const UNRECORDED_RETRY: Duration = Duration::from_secs(2);
+
+/// `write`, tried again after each of [`OUTCOME_RETRIES`] while it fails.
+fn with_retries(
+    id: &str,
+    what: &str,
+    mut write: impl FnMut() -> Result<(), StoreError>,
+) -> Result<(), StoreError> {
+    let mut result = write();
+    for delay in OUTCOME_RETRIES {
+        let Err(e) = &result else { break };
+        tracing::warn!(job = %id, error = %e, retry_in_s = delay.as_secs_f64(), "could not store {what}; retrying");
+        std::thread::sleep(delay);
+        result = write();
+    }
+    result
+}
+
+/// Marks the job failed with `err` (retried); when even that cannot be written, the job is
+/// kept as [`unrecorded`].
+fn record_failure(
+    shared: &Arc<Shared>,
+    id: &str,
+    err: &JobError,
+    done: usize,
+    seconds: Option<f64>,
+) -> JobState {
+    let stored = with_retries(id, "the failure", || {
+        shared.store.mark_failed(id, err, done, seconds)
+    });
+    match stored {
+        Ok(()) => JobState::Failed,
+        Err(e) => {
+            lock(&shared.state)
+                .unrecorded
+                .insert(id.to_string(), Unrecorded::failed(err.clone()));
+            spawn_unrecorded_retry(shared, id, e, JobState::Failed)
+        }
+    }
+}
+
+/// The final state of a job that the store did not take (it is still `running` there).
+#[derive(Clone, Debug)]
+pub struct Unrecorded {
+    pub state: JobState,
+    /// What it failed with (or why it could not be recorded).
+    pub error: JobError,
+}
+
+impl Unrecorded {
+    fn failed(error: JobError) -> Unrecorded {
+        Unrecorded {
+            state: JobState::Failed,
+            error,
+        }
+    }
+}
+
+/// A cancellation that could not be written: kept as an unrecorded cancelled job.
+fn unrecorded(shared: &Arc<Shared>, id: &str, state: JobState, e: StoreError) -> JobState {
+    let error = JobError {
+        kind: "store".to_string(),
+        message: format!("the job was cancelled but the store could not record it: {e}"),
+    };
+    lock(&shared.state)
+        .unrecorded
+        .insert(id.to_string(), Unrecorded { state, error });
+    spawn_unrecorded_retry(shared, id, e, state)
+}
+
+/// Writes the unrecorded outcome of `id` every [`UNRECORDED_RETRY`] until the store takes it
+/// (or the job is cancelled meanwhile, which writes it itself); until then the job reads as
+/// its unrecorded state (never as `running` without a worker).
+fn spawn_unrecorded_retry(
+    shared: &Arc<Shared>,
+    id: &str,
+    e: StoreError,
+    state: JobState,
+) -> JobState {
+    tracing::error!(
+        job = %id,
+        error = %e,
+        state = state.as_str(),
+        "could not record the job's outcome; the store is tried again every {} s",
+        UNRECORDED_RETRY.as_secs()
+    );
+    let store = shared.store.clone();
+    let id_owned = id.to_string();
+    let pending = shared.clone();
+    let spawned = std::thread::Builder::new()
+        .name("boomcuf-outcome".to_string())
+        .spawn(move || loop {
+            std::thread::sleep(UNRECORDED_RETRY);
+            let Some(u) = lock(&pending.state).unrecorded.get(&id_owned).cloned() else {
+                return;
+            };
+            let written = match u.state {
+                JobState::Cancelled => store.mark_cancelled(&id_owned, 0).map(|_| ()),
+                _ => store.mark_failed(&id_owned, &u.error, 0, None),
+            };
+            if written.is_ok() {
+                lock(&pending.state).unrecorded.remove(&id_owned);
+                tracing::info!(job = %id_owned, state = u.state.as_str(), "the job's outcome is recorded now");
+                return;
+            }
+        });
+    if let Err(e) = spawned {
+        tracing::error!(job = %id, error = %e, "could not start the outcome retry thread");
+    }
+    state
 }

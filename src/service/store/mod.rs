@@ -146,8 +146,19 @@ pub enum StoreError {
 
 pub struct SqliteStore {
     conn: Mutex<Connection>,
+    /// The data directory (its file system's free space is checked).
+    data_dir: PathBuf,
     /// The database file.
     path: PathBuf,
+    /// Below this much free space on the data directory's file system the store refuses jobs
+    /// (`--store-min-free-mib`).
+    min_free_bytes: u64,
+    /// The last write error that meant the store cannot take writes (full, read-only, I/O,
+    /// damaged); cleared by a [`SqliteStore::health`] check that passes.
+    fault: Mutex<Option<String>>,
+    /// When `PRAGMA quick_check` last passed (it reads the whole file: at most every
+    /// [`INTEGRITY_EVERY`]).
+    checked: Mutex<Option<std::time::Instant>>,
     /// Its identity when it was opened (`None` where the platform has no inodes).
     identity: Option<FileId>,
     /// The exclusive lock on the data directory, held as long as the store is open.
@@ -156,6 +167,24 @@ pub struct SqliteStore {
 
 const NOW: &str = "strftime('%Y-%m-%dT%H:%M:%fZ','now')";
 
+/// The one-row table of the health check's write probe (not part of the schema's versions:
+/// created at open if missing, ignored by everything else).
+pub(crate) const PROBE_TABLE_SQL: &str =
+    "CREATE TABLE IF NOT EXISTS store_probe (id INTEGER PRIMARY KEY, at TEXT NOT NULL);";
+
+/// How often the health check re-runs `PRAGMA quick_check` (at most).
+const INTEGRITY_EVERY: std::time::Duration = std::time::Duration::from_secs(10);
+
+/// Free bytes for unprivileged users on the file system of `dir`, if it can be read.
+fn free_bytes(dir: &std::path::Path) -> Option<u64> {
+    use std::os::unix::ffi::OsStrExt;
+    let c = std::ffi::CString::new(dir.as_os_str().as_bytes()).ok()?;
+    // SAFETY: statvfs writes only the struct passed; `c` is a valid C string.
+    let mut st: libc::statvfs = unsafe { std::mem::zeroed() };
+    let rc = unsafe { libc::statvfs(c.as_ptr(), &mut st) };
+    (rc == 0).then(|| (st.f_bavail as u64).saturating_mul(st.f_frsize as u64))
+}
+
 const JOB_COLUMNS: &str = "id, seq, status, input_json, solver_version, points_done, \
      points_total, created_at, started_at, finished_at, attempts, solve_seconds, error_json, \
      owner";
@@ -163,11 +192,11 @@ const JOB_COLUMNS: &str = "id, seq, status, input_json, solver_version, points_d
 fn job_from_row(row: &Row<'_>) -> rusqlite::Result<JobRecord> {
     let status: String = row.get(2)?;
     let error_json: Option<String> = row.get(12)?;
+    let (state, error) = stored_state(&status, error_json.as_deref());
     Ok(JobRecord {
         id: row.get(0)?,
         seq: row.get(1)?,
-        // An unknown status cannot be written by this code; read it as failed.
-        state: JobState::parse(&status).unwrap_or(JobState::Failed),
+        state,
         input_json: row.get(3)?,
         solver_version: row.get(4)?,
         points_done: row.get::<_, i64>(5)?.max(0) as usize,
@@ -177,9 +206,40 @@ fn job_from_row(row: &Row<'_>) -> rusqlite::Result<JobRecord> {
         finished_at: row.get(9)?,
         attempts: row.get::<_, i64>(10)?.max(0) as u32,
         solve_seconds: row.get(11)?,
-        error: error_json.and_then(|s| serde_json::from_str(&s).ok()),
+        error,
         owner: row.get(13)?,
     })
+}
+
+/// The state and error of a stored row. An unknown status (no version of this program writes
+/// one) or an error record that does not parse is shown, not hidden: the state reads as
+/// `failed` with a `store` error saying what was found.
+pub(crate) fn stored_state(status: &str, error_json: Option<&str>) -> (JobState, Option<JobError>) {
+    let error = error_json.map(|text| {
+        serde_json::from_str(text).unwrap_or_else(|e| JobError {
+            kind: "store".to_string(),
+            message: format!(
+                "the stored error record does not parse ({e}): {}",
+                text.chars().take(200).collect::<String>()
+            ),
+        })
+    });
+    match JobState::parse(status) {
+        Some(state) => (state, error),
+        None => (
+            JobState::Failed,
+            Some(JobError {
+                kind: "store".to_string(),
+                message: format!(
+                    "the stored status `{}` is not one this program knows (shown as failed){}",
+                    status.chars().take(40).collect::<String>(),
+                    error
+                        .map(|e| format!("; its error: {}: {}", e.kind, e.message))
+                        .unwrap_or_default()
+                ),
+            }),
+        ),
+    }
 }
 
 /// 64-bit FNV-1a: an index key for the canonical input (equality is checked on the text).
@@ -200,9 +260,43 @@ impl SqliteStore {
         }
     }
 
+    /// Refuses jobs below this much free space on the data directory's file system.
+    pub fn with_min_free_bytes(mut self, bytes: u64) -> SqliteStore {
+        self.min_free_bytes = bytes;
+        self
+    }
+
+    /// Can the store take a job? The file is the one opened ([`Self::check_file`]), its file
+    /// system has `--store-min-free-mib` free, and no write failed since the last health check
+    /// passed. A `stat`, a `statvfs` and a lock: cheap, on every submission.
+    pub fn check_identity(&self) -> Result<(), StoreError> {
+        self.check_file()?;
+        self.check_free_space()?;
+        let fault = self.fault.lock().unwrap_or_else(|e| e.into_inner()).clone();
+        match fault {
+            Some(why) => Err(self.unavailable(format!(
+                "a write failed: {why} (the store takes jobs again once a health check passes: \
+                 GET /readyz)"
+            ))),
+            None => Ok(()),
+        }
+    }
+
+    fn check_free_space(&self) -> Result<(), StoreError> {
+        match free_bytes(&self.data_dir) {
+            Some(free) if free < self.min_free_bytes => Err(self.unavailable(format!(
+                "its file system has {:.1} MiB free, below the {:.0} MiB the store needs \
+                 (--store-min-free-mib); free some space",
+                free as f64 / 1048576.0,
+                self.min_free_bytes as f64 / 1048576.0
+            ))),
+            _ => Ok(()),
+        }
+    }
+
     /// Is the path still the file the store opened? (Deleted or replaced: the service would
     /// write into an unlinked file, lost at the next start.) One `stat`: cheap.
-    pub fn check_identity(&self) -> Result<(), StoreError> {
+    fn check_file(&self) -> Result<(), StoreError> {
         match std::fs::metadata(&self.path) {
             Ok(meta) if FileId::of(&meta) == self.identity => Ok(()),
             Ok(_) => Err(self.unavailable(
@@ -217,12 +311,32 @@ impl SqliteStore {
         }
     }
 
-    /// Readiness: the file is the one opened and the write lock can be taken.
+    /// Readiness: the file is the one opened, its file system has room, the file passes
+    /// `PRAGMA quick_check` (re-run at most every [`INTEGRITY_EVERY`]) and a write commits
+    /// (one row of `store_probe`). A pass clears the fault of an earlier failed write.
     pub fn health(&self) -> Result<(), StoreError> {
-        self.check_identity()?;
-        self.conn()
-            .execute_batch("BEGIN IMMEDIATE; ROLLBACK;")
-            .map_err(|e| self.unavailable(format!("cannot write: {e}")))
+        self.check_file()?;
+        self.check_free_space()?;
+        let conn = self.conn();
+        let due = self
+            .checked
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .is_none_or(|t| t.elapsed() >= INTEGRITY_EVERY);
+        if due {
+            schema::check_integrity(&conn, &self.path.display().to_string())
+                .map_err(|e| self.unavailable(e.to_string()))?;
+            *self.checked.lock().unwrap_or_else(|e| e.into_inner()) =
+                Some(std::time::Instant::now());
+        }
+        conn.execute(
+            &format!("INSERT OR REPLACE INTO store_probe (id, at) VALUES (1, {NOW})"),
+            [],
+        )
+        .map_err(|e| self.unavailable(format!("cannot write: {e}")))?;
+        drop(conn);
+        *self.fault.lock().unwrap_or_else(|e| e.into_inner()) = None;
+        Ok(())
     }
 
     /// A write error that means the store cannot take jobs (read-only, full, I/O) as
@@ -238,7 +352,10 @@ impl SqliteStore {
                 | C::NotADatabase
                 | C::DatabaseCorrupt
                 | C::PermissionDenied,
-            ) => self.unavailable(e.to_string()),
+            ) => {
+                *self.fault.lock().unwrap_or_else(|p| p.into_inner()) = Some(e.to_string());
+                self.unavailable(e.to_string())
+            }
             _ => StoreError::Sql(e),
         }
     }
@@ -346,13 +463,16 @@ impl SqliteStore {
 
     /// Queued -> running (one more attempt). False if the job is not queued any more.
     pub fn mark_running(&self, id: &str) -> Result<bool, StoreError> {
-        let n = self.conn().execute(
-            &format!(
-                "UPDATE jobs SET status = 'running', started_at = {NOW}, points_done = 0, \
+        let n = self
+            .conn()
+            .execute(
+                &format!(
+                    "UPDATE jobs SET status = 'running', started_at = {NOW}, points_done = 0, \
                  attempts = attempts + 1 WHERE id = ?1 AND status = 'queued'"
-            ),
-            params![id],
-        )?;
+                ),
+                params![id],
+            )
+            .map_err(|e| self.write_error(e))?;
         Ok(n == 1)
     }
 
@@ -363,13 +483,15 @@ impl SqliteStore {
         points_done: usize,
         solve_seconds: f64,
     ) -> Result<(), StoreError> {
-        self.conn().execute(
-            &format!(
-                "UPDATE jobs SET status = 'succeeded', finished_at = {NOW}, result_json = ?2, \
+        self.conn()
+            .execute(
+                &format!(
+                    "UPDATE jobs SET status = 'succeeded', finished_at = {NOW}, result_json = ?2, \
                  points_done = ?3, solve_seconds = ?4, error_json = NULL WHERE id = ?1"
-            ),
-            params![id, result_json, points_done as i64, solve_seconds],
-        )?;
+                ),
+                params![id, result_json, points_done as i64, solve_seconds],
+            )
+            .map_err(|e| self.write_error(e))?;
         Ok(())
     }
 
@@ -381,35 +503,42 @@ impl SqliteStore {
         solve_seconds: Option<f64>,
     ) -> Result<(), StoreError> {
         let error_json = serde_json::to_string(error).unwrap_or_else(|_| "{}".to_string());
-        self.conn().execute(
-            &format!(
-                "UPDATE jobs SET status = 'failed', finished_at = {NOW}, error_json = ?2, \
+        self.conn()
+            .execute(
+                &format!(
+                    "UPDATE jobs SET status = 'failed', finished_at = {NOW}, error_json = ?2, \
                  points_done = ?3, solve_seconds = ?4 WHERE id = ?1"
-            ),
-            params![id, error_json, points_done as i64, solve_seconds],
-        )?;
+                ),
+                params![id, error_json, points_done as i64, solve_seconds],
+            )
+            .map_err(|e| self.write_error(e))?;
         Ok(())
     }
 
     /// Queued or running -> cancelled. False if the job had already finished.
     pub fn mark_cancelled(&self, id: &str, points_done: usize) -> Result<bool, StoreError> {
-        let n = self.conn().execute(
-            &format!(
-                "UPDATE jobs SET status = 'cancelled', finished_at = {NOW}, points_done = ?2 \
+        let n = self
+            .conn()
+            .execute(
+                &format!(
+                    "UPDATE jobs SET status = 'cancelled', finished_at = {NOW}, points_done = ?2 \
                  WHERE id = ?1 AND status IN ('queued','running')"
-            ),
-            params![id, points_done as i64],
-        )?;
+                ),
+                params![id, points_done as i64],
+            )
+            .map_err(|e| self.write_error(e))?;
         Ok(n == 1)
     }
 
     /// Running -> queued (shutdown before the job finished: it runs again at the next start).
     pub fn requeue(&self, id: &str) -> Result<(), StoreError> {
-        self.conn().execute(
-            "UPDATE jobs SET status = 'queued', started_at = NULL, points_done = 0 \
+        self.conn()
+            .execute(
+                "UPDATE jobs SET status = 'queued', started_at = NULL, points_done = 0 \
              WHERE id = ?1 AND status = 'running'",
-            params![id],
-        )?;
+                params![id],
+            )
+            .map_err(|e| self.write_error(e))?;
         Ok(())
     }
 

@@ -103,10 +103,11 @@ const JOB_COLUMNS: &str = "id, seq, status, input_json, solver_version, points_d
 fn job_from_row(row: &Row) -> Result<JobRecord, tokio_postgres::Error> {
     let status: String = row.try_get(2)?;
     let error_json: Option<String> = row.try_get(12)?;
+    let (state, error) = super::stored_state(&status, error_json.as_deref());
     Ok(JobRecord {
         id: row.try_get(0)?,
         seq: row.try_get(1)?,
-        state: JobState::parse(&status).unwrap_or(JobState::Failed),
+        state,
         input_json: row.try_get(3)?,
         solver_version: row.try_get(4)?,
         points_done: row.try_get::<_, i64>(5)?.max(0) as usize,
@@ -116,7 +117,7 @@ fn job_from_row(row: &Row) -> Result<JobRecord, tokio_postgres::Error> {
         finished_at: row.try_get(9)?,
         attempts: row.try_get::<_, i64>(10)?.max(0) as u32,
         solve_seconds: row.try_get(11)?,
-        error: error_json.and_then(|s| serde_json::from_str(&s).ok()),
+        error,
         owner: row.try_get(13)?,
     })
 }
@@ -726,14 +727,15 @@ impl JobStore for PgStore {
             let point = |r: &Row| -> Result<StudyPointRecord, tokio_postgres::Error> {
                 let status: String = r.try_get(3)?;
                 let error_json: Option<String> = r.try_get(6)?;
+                let (state, error) = super::stored_state(&status, error_json.as_deref());
                 Ok(StudyPointRecord {
                     index: r.try_get::<_, i64>(0)?.max(0) as usize,
                     job_id: r.try_get(1)?,
                     parameters_json: r.try_get(2)?,
-                    state: JobState::parse(&status).unwrap_or(JobState::Failed),
+                    state,
                     points_done: r.try_get::<_, i64>(4)?.max(0) as usize,
                     points_total: r.try_get::<_, i64>(5)?.max(0) as usize,
-                    error: error_json.and_then(|s| serde_json::from_str(&s).ok()),
+                    error,
                 })
             };
             rows.iter()

@@ -173,12 +173,15 @@ impl SqliteStore {
             path: shown.clone(),
             source,
         };
-        let conn = Connection::open(&path).map_err(at)?;
+        refuse_empty_file(&path)?;
+        let conn = Connection::open(&path).map_err(|e| damaged_or(&shown, e))?;
         let version = SqliteStore::set_up(&conn).map_err(|e| match e {
-            StoreError::Sql(source) => at(source),
+            StoreError::Sql(source) => damaged_or(&shown, source),
             StoreError::Corrupt(why) => StoreError::Corrupt(format!("{shown}: {why}")),
             other => other,
         })?;
+        check_integrity(&conn, &shown)?;
+        conn.execute_batch(super::PROBE_TABLE_SQL).map_err(at)?;
         if (1..SCHEMA_VERSION).contains(&version) {
             tracing::info!(
                 path = %shown,
@@ -193,9 +196,13 @@ impl SqliteStore {
         let identity = std::fs::metadata(&path).ok().and_then(|m| FileId::of(&m));
         Ok(SqliteStore {
             conn: Mutex::new(conn),
+            data_dir: data_dir.to_path_buf(),
             path,
             identity,
             _lock: lock,
+            min_free_bytes: 0,
+            fault: Mutex::new(None),
+            checked: Mutex::new(None),
         })
     }
 
@@ -218,4 +225,57 @@ impl SqliteStore {
         migrate(conn, version)?;
         Ok(version)
     }
+}
+
+/// What to do about a store file that is not one (the service never silently replaces it).
+const DAMAGED_HINT: &str = "restore a backup (`boomcuf restore FILE --data-dir DIR`), or move \
+     the file away (with its -wal and -shm files) to start with an empty store";
+
+/// An existing database file of 0 bytes: SQLite would take it as a new, empty store and every
+/// job would be gone without a word. A store this service wrote is never empty.
+fn refuse_empty_file(path: &Path) -> Result<(), StoreError> {
+    match std::fs::metadata(path) {
+        Ok(meta) if meta.is_file() && meta.len() == 0 => Err(StoreError::Corrupt(format!(
+            "the store file {} is empty (0 bytes): the jobs it held are not in it; {DAMAGED_HINT}",
+            path.display()
+        ))),
+        _ => Ok(()),
+    }
+}
+
+/// An error opening the file: `Corrupt` with what to do when the file is not a database or is
+/// damaged, else `Open`.
+fn damaged_or(shown: &str, source: rusqlite::Error) -> StoreError {
+    use rusqlite::ErrorCode as C;
+    match source.sqlite_error_code() {
+        Some(C::NotADatabase | C::DatabaseCorrupt) => StoreError::Corrupt(format!(
+            "the store file {shown} is damaged ({source}); {DAMAGED_HINT}"
+        )),
+        _ => StoreError::Open {
+            path: shown.to_string(),
+            source,
+        },
+    }
+}
+
+/// `PRAGMA quick_check` (every page and index entry read once; no cross-checks of indexes):
+/// a damaged file stops the start-up with its first problem.
+pub(super) fn check_integrity(conn: &Connection, shown: &str) -> Result<(), StoreError> {
+    let problems: Vec<String> = {
+        let mut stmt = conn
+            .prepare("PRAGMA quick_check(5)")
+            .map_err(|e| damaged_or(shown, e))?;
+        let rows = stmt
+            .query_map([], |r| r.get::<_, String>(0))
+            .map_err(|e| damaged_or(shown, e))?;
+        rows.collect::<Result<_, _>>()
+            .map_err(|e| damaged_or(shown, e))?
+    };
+    if problems.len() == 1 && problems[0] == "ok" {
+        return Ok(());
+    }
+    Err(StoreError::Corrupt(format!(
+        "the store file {shown} is damaged (PRAGMA quick_check: {}); {DAMAGED_HINT}",
+        problems.join("; ")
+    )))
 }

@@ -104,14 +104,15 @@ impl SqliteStore {
         let rows = stmt.query_map(params![id], |r| {
             let status: String = r.get(3)?;
             let error_json: Option<String> = r.get(6)?;
+            let (state, error) = super::stored_state(&status, error_json.as_deref());
             Ok(StudyPointRecord {
                 index: r.get::<_, i64>(0)?.max(0) as usize,
                 job_id: r.get(1)?,
                 parameters_json: r.get(2)?,
-                state: JobState::parse(&status).unwrap_or(JobState::Failed),
+                state,
                 points_done: r.get::<_, i64>(4)?.max(0) as usize,
                 points_total: r.get::<_, i64>(5)?.max(0) as usize,
-                error: error_json.and_then(|s| serde_json::from_str(&s).ok()),
+                error,
             })
         })?;
         Ok(rows.collect::<Result<Vec<_>, _>>()?)
