@@ -281,3 +281,48 @@ fn the_dashboard_is_served_with_its_policy_and_the_index_stays_json() {
     assert_eq!(code, 200);
     assert_eq!(index["links"]["analyses"], "/v1/analyses");
 }
+
+/// Defect: `campbell.svg?f_max_hz=5e-324` answered 500 "capacity overflow" (the axis asked
+/// for more ticks than a vector holds). Now an axis no picture can show is 422 naming the
+/// parameter and its range, and the server goes on answering.
+#[test]
+fn frequency_axes_out_of_their_range_are_422_naming_the_parameter() {
+    let dir = TestDir::new();
+    let s = dir.start(&["--workers", "1"]);
+    let c = client();
+    let (code, job) = submit(&c, &s, SMALL);
+    assert!(code == 202 || code == 200, "{job}");
+    let id = job["id"].as_str().expect("id").to_string();
+    wait_status(&c, &s, &id, "succeeded", T);
+    for (query, field, says) in [
+        ("f_max_hz=5e-324", "f_max_hz", "allowed 0.001..=1000000 Hz"),
+        ("f_max_hz=1e300", "f_max_hz", "allowed 0.001..=1000000 Hz"),
+        (
+            "f_min_hz=1e7&f_max_hz=2e7",
+            "f_min_hz",
+            "allowed 0..=1000000 Hz",
+        ),
+        (
+            "f_min_hz=10&f_max_hz=10.000000001",
+            "f_max_hz",
+            "too narrow",
+        ),
+    ] {
+        for file in ["campbell.svg", "campbell.csv"] {
+            let url = s.url(&format!("/v1/analyses/{id}/{file}?{query}"));
+            let r = get(&c, &url);
+            if file == "campbell.csv" && r.status().as_u16() == 400 {
+                // The table has no frequency axis: the parameters are unknown there.
+                continue;
+            }
+            let p = expect_problem(r, 422);
+            assert_eq!(pointers(&p), [format!("/query/{field}")], "{query}: {p}");
+            assert!(p.to_string().contains(says), "{query}: {p}");
+        }
+    }
+    let r = get(
+        &c,
+        &s.url(&format!("/v1/analyses/{id}/campbell.svg?f_max_hz=50")),
+    );
+    assert_eq!(r.status().as_u16(), 200);
+}

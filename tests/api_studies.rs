@@ -29,6 +29,14 @@ fn post_study(
     post_json(c, &s.url("/v1/studies"), &body.to_string())
 }
 
+/// Posts `body` (expecting 201) and returns the study's id.
+fn posted_study(c: &reqwest::blocking::Client, s: &Server, body: &Value) -> String {
+    let r = post_study(c, s, body);
+    assert_eq!(r.status().as_u16(), 201);
+    let v: Value = r.json().unwrap();
+    v["id"].as_str().unwrap().to_string()
+}
+
 fn wait_study(c: &reqwest::blocking::Client, s: &Server, id: &str, timeout: Duration) -> Value {
     let t0 = Instant::now();
     loop {
@@ -314,4 +322,116 @@ fn cancelling_a_study_cancels_its_points() {
         .unwrap()
         .iter()
         .all(|r| r["status"] == "cancelled"));
+}
+
+/// Defect: during any study larger than the queue, `/readyz` said 503 `queue_full` with
+/// `accepting_jobs: false` while a POST still got 202. Readiness means "can take a job": the
+/// study's points wait in a queue of their own, so it stays 200.
+#[test]
+fn readiness_stays_true_while_a_studys_points_wait() {
+    let dir = TestDir::new();
+    let s = dir.start(&["--workers", "1", "--queue-capacity", "2"]);
+    let c = client();
+    let study = json!({
+        "base": serde_json::from_str::<Value>(&medium(1001)).unwrap(),
+        "parameters": [{"name": "to_rad_s", "pointer": "/spin/to_rad_s"}],
+        "points": [[10.0], [11.0], [12.0], [13.0], [14.0], [15.0], [16.0], [17.0]],
+        "outputs": {"frequencies_at_spin_rad_s": [0.0], "modes": 2}
+    });
+    let id = posted_study(&c, &s, &study);
+    let (code, ready) = get_json(&c, &s.url("/readyz"));
+    let (_, st) = get_json(&c, &s.url(&format!("/v1/studies/{id}")));
+    assert!(st["points"]["queued"].as_u64().unwrap() >= 3, "{st}");
+    assert_eq!(code, 200, "{ready}");
+    assert_eq!(ready["accepting_jobs"], true, "{ready}");
+    assert_eq!(ready["queue_depth"], 0, "{ready}");
+    let (code, job) = submit(&c, &s, SMALL);
+    assert_eq!(code, 202, "{job}");
+    let r = c
+        .delete(s.url(&format!("/v1/studies/{id}")))
+        .send()
+        .unwrap();
+    assert!(r.status().is_success(), "{}", r.status());
+}
+
+/// Defect: DELETE on a study whose points had all succeeded marked it `cancelled`. Now a
+/// finished study is 409 `already-finished` and stays succeeded.
+#[test]
+fn a_finished_study_is_not_cancelled() {
+    let dir = TestDir::new();
+    let s = dir.start(&["--workers", "2"]);
+    let c = client();
+    let id = posted_study(&c, &s, &grid_study());
+    let done = wait_study(&c, &s, &id, T);
+    assert_eq!(done["status"], "succeeded", "{done}");
+    let r = c
+        .delete(s.url(&format!("/v1/studies/{id}")))
+        .send()
+        .unwrap();
+    let p = expect_problem(r, 409);
+    assert_eq!(p["type"], "urn:boomcuf:problem:already-finished", "{p}");
+    assert!(
+        p["detail"].as_str().unwrap().contains("nothing to cancel"),
+        "{p}"
+    );
+    let (_, st) = get_json(&c, &s.url(&format!("/v1/studies/{id}")));
+    assert_eq!(st["status"], "succeeded", "{st}");
+}
+
+/// Defect: a 7.7 KB `POST /v1/studies` took 13 s of CPU before its 422. Now the checks of a
+/// study's points stop at `--max-study-validation-s` with a 422 naming the flag.
+#[test]
+fn the_checks_of_a_study_are_bounded_in_time() {
+    let dir = TestDir::new();
+    let s = dir.start(&["--workers", "1", "--max-study-validation-s", "0.05"]);
+    let c = client();
+    let lengths: Vec<f64> = (0..1000).map(|i| 1.0 + f64::from(i) * 0.001).collect();
+    let study = json!({
+        "parameters": [{"name": "length_m", "pointer": "/boom/length_m"}],
+        "grid": [lengths],
+        "outputs": {"frequencies_at_spin_rad_s": [0.0], "modes": 2}
+    });
+    let body = study.to_string();
+    let t0 = Instant::now();
+    let r = post_json(&c, &s.url("/v1/studies"), &body);
+    let took = t0.elapsed();
+    let p = expect_problem(r, 422);
+    assert!(p.to_string().contains("--max-study-validation-s"), "{p}");
+    assert!(took < Duration::from_secs(3), "{took:?}");
+    println!(
+        "a {} B study of 1000 points: 422 after {:.2} s",
+        body.len(),
+        took.as_secs_f64()
+    );
+}
+
+/// A client may submit `--max-submissions-per-minute` times a minute (analyses and studies
+/// together); one more is 429 `rate-limited` with `Retry-After`.
+#[test]
+fn submissions_are_rate_limited_per_client() {
+    let dir = TestDir::new();
+    let s = dir.start(&["--workers", "1", "--max-submissions-per-minute", "3"]);
+    let c = client();
+    for n in 0..3 {
+        let (code, job) = submit(&c, &s, &small(3, 1.0 + f64::from(n)));
+        assert!(code == 202 || code == 200, "{job}");
+    }
+    let r = post_json(&c, &s.url("/v1/analyses"), &small(3, 9.0));
+    let retry: u64 = r.headers()["retry-after"]
+        .to_str()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!((1..=20).contains(&retry), "{retry}");
+    let p = expect_problem(r, 429);
+    assert_eq!(p["type"], "urn:boomcuf:problem:rate-limited", "{p}");
+    assert!(
+        p["detail"]
+            .as_str()
+            .unwrap()
+            .contains("--max-submissions-per-minute"),
+        "{p}"
+    );
+    let p = expect_problem(post_study(&c, &s, &grid_study()), 429);
+    assert_eq!(p["type"], "urn:boomcuf:problem:rate-limited", "{p}");
 }

@@ -133,3 +133,38 @@ fn bad_inputs_name_their_field() {
         ["/boom/length_m", "/material/poisson_ratio", "/output/modes"]
     );
 }
+
+/// Defects: a duplicate query parameter was reported at pointer `/query/.` with an empty
+/// message; a token put in the query string was logged with the URL. Now the duplicate is
+/// named with its range, and secret-looking parameters are logged as `REDACTED`.
+#[test]
+fn duplicate_query_parameters_are_named_and_secrets_are_not_logged() {
+    let dir = TestDir::new();
+    let s = dir.start(&["--workers", "1"]);
+    let c = client();
+    let r = c.get(s.url("/v1/analyses?limit=5&limit=6")).send().unwrap();
+    let p = expect_problem(r, 400);
+    assert_eq!(pointers(&p), ["/query/limit"], "{p}");
+    let message = p["errors"][0]["message"].as_str().unwrap_or("");
+    assert!(
+        message.contains("more than once") && message.contains("1..=100"),
+        "{p}"
+    );
+
+    let r = c
+        .get(s.url("/v1/analyses?access_token=SECRET-4711&limit=1"))
+        .send()
+        .unwrap();
+    expect_problem(r, 400);
+    let r = c
+        .get(s.url("/v1/analyses?limit=1&api_key=SECRET-4712"))
+        .send()
+        .unwrap();
+    expect_problem(r, 400);
+    let log = s.log_text();
+    assert!(log.contains("access_token=REDACTED"), "{log}");
+    assert!(
+        !log.contains("SECRET-4711") && !log.contains("SECRET-4712"),
+        "{log}"
+    );
+}

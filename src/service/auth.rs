@@ -244,6 +244,63 @@ pub struct Access {
     pub tokens: Tokens,
     pub max_queued_per_client: usize,
     pub metrics: Arc<Metrics>,
+    /// Submissions per client and minute (`--max-submissions-per-minute`).
+    pub submissions: SubmissionRate,
+}
+
+/// A token bucket per client: `per_minute` submissions a minute, in bursts of as many
+/// (0: no limit). Clients with a full bucket are forgotten when the map grows large.
+pub struct SubmissionRate {
+    per_minute: u32,
+    buckets: std::sync::Mutex<std::collections::HashMap<String, (f64, std::time::Instant)>>,
+}
+
+/// Clients remembered before those with a full bucket are dropped.
+const RATE_CLIENTS_MAX: usize = 10_000;
+
+impl SubmissionRate {
+    pub fn new(per_minute: u32) -> SubmissionRate {
+        SubmissionRate {
+            per_minute,
+            buckets: Default::default(),
+        }
+    }
+
+    /// Takes one submission of `client`'s; refused: 429 naming the limit, with the seconds
+    /// until the next one is allowed as `Retry-After`.
+    pub fn take(&self, client: &str) -> Result<(), ApiError> {
+        if self.per_minute == 0 {
+            return Ok(());
+        }
+        let cap = f64::from(self.per_minute);
+        let per_s = cap / 60.0;
+        let now = std::time::Instant::now();
+        let mut buckets = self.buckets.lock().unwrap_or_else(|e| e.into_inner());
+        if buckets.len() >= RATE_CLIENTS_MAX {
+            buckets.retain(|_, (tokens, at)| {
+                *tokens + now.duration_since(*at).as_secs_f64() * per_s < cap
+            });
+        }
+        let (tokens, at) = buckets.entry(client.to_string()).or_insert((cap, now));
+        *tokens = (*tokens + now.duration_since(*at).as_secs_f64() * per_s).min(cap);
+        *at = now;
+        if *tokens >= 1.0 {
+            *tokens -= 1.0;
+            return Ok(());
+        }
+        let wait_s = ((1.0 - *tokens) / per_s).ceil().max(1.0) as u64;
+        Err(ApiError::new(
+            StatusCode::TOO_MANY_REQUESTS,
+            "rate-limited",
+            "Too many submissions",
+            format!(
+                "{client} may submit {} times a minute (--max-submissions-per-minute); retry \
+                 in {wait_s} s",
+                self.per_minute
+            ),
+        )
+        .retry_after(wait_s))
+    }
 }
 
 /// Paths that need a token when tokens are configured: everything under `/v1`.

@@ -198,6 +198,16 @@ pub struct ServeArgs {
     #[arg(long, env = "BOOMCUF_MAX_STUDY_WORK_S", default_value_t = 86_400.0)]
     pub max_study_work_s: f64,
 
+    /// Longest time the checks of one study's points may take [s]; a study whose checks take
+    /// longer gets 422 (use fewer points, or split it).
+    #[arg(long, env = "BOOMCUF_MAX_STUDY_VALIDATION_S", default_value_t = 5.0)]
+    pub max_study_validation_s: f64,
+
+    /// Submissions (`POST /v1/analyses` and `/v1/studies`) one client may make per minute,
+    /// with bursts of as many; one more gets 429 with Retry-After. 0: no limit.
+    #[arg(long, env = "BOOMCUF_MAX_SUBMISSIONS_PER_MINUTE", default_value_t = 0)]
+    pub max_submissions_per_minute: u32,
+
     /// Study points that may wait for a worker, all studies together; a study that does not
     /// fit gets 503 with Retry-After.
     #[arg(long, env = "BOOMCUF_STUDY_QUEUE_CAPACITY", default_value_t = 2000)]
@@ -306,6 +316,7 @@ impl ServeArgs {
             analysis: self.limits(),
             max_points: self.max_study_points as usize,
             max_work_s: self.max_study_work_s,
+            max_validation_s: self.max_study_validation_s,
         }
     }
 
@@ -375,6 +386,13 @@ impl ServeArgs {
                     self.store.as_str()
                 }
             ));
+        }
+        if !(self.max_study_validation_s.is_finite()
+            && (0.01..=3600.0).contains(&self.max_study_validation_s))
+        {
+            return Err(
+                "--max-study-validation-s must be between 0.01 and 3600 seconds".to_string(),
+            );
         }
         if !(self.max_study_work_s.is_finite() && self.max_study_work_s > 0.0) {
             return Err("--max-study-work-s must be a positive number of seconds".to_string());

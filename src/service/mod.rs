@@ -156,6 +156,7 @@ async fn run(args: ServeArgs, checked: Checked) -> Result<(), ServeError> {
         tokens,
         max_queued_per_client: args.max_queued_per_client as usize,
         metrics: metrics.clone(),
+        submissions: auth::SubmissionRate::new(args.max_submissions_per_minute),
     });
     let ctx = Arc::new(http::Ctx {
         store,

@@ -79,6 +79,48 @@ pub fn apply(doc: &mut Value, limits: &Limits) {
     }
     close_section_variants(doc);
     parameters(doc, limits);
+    study_request(doc);
+}
+
+/// `POST /v1/studies`: 1 to 8 parameters, exactly one of `grid` and `points`, each value list
+/// or point non-empty, the values any JSON (what the pointer's field takes; the server
+/// validates each point's request).
+fn study_request(doc: &mut Value) {
+    use crate::trade::MAX_PARAMETERS;
+    let Some(s) = doc.pointer_mut("/components/schemas/StudyRequest") else {
+        return;
+    };
+    let any =
+        json!({"description": "A value for the parameter's field (any JSON; usually a number)."});
+    if let Some(p) = s.pointer_mut("/properties/parameters") {
+        p["minItems"] = json!(1);
+        p["maxItems"] = json!(MAX_PARAMETERS);
+    }
+    if let Some(g) = s.pointer_mut("/properties/grid") {
+        g["minItems"] = json!(1);
+        g["maxItems"] = json!(MAX_PARAMETERS);
+        g["items"] = json!({"type": "array", "minItems": 1, "items": any.clone()});
+        g["description"] = json!(
+            "One list of values per parameter, in the order of `parameters` (as many lists as \
+             parameters): the points are their cartesian product, the last parameter varying \
+             fastest."
+        );
+    }
+    if let Some(p) = s.pointer_mut("/properties/points") {
+        p["minItems"] = json!(1);
+        p["items"] = json!({
+            "type": "array",
+            "minItems": 1,
+            "maxItems": MAX_PARAMETERS,
+            "items": any,
+        });
+        p["description"] =
+            json!("One value per parameter (in the order of `parameters`) for each point.");
+    }
+    s["oneOf"] = json!([
+        {"title": "grid", "required": ["grid"], "properties": {"grid": {"type": "array"}}},
+        {"title": "points", "required": ["points"], "properties": {"points": {"type": "array"}}},
+    ]);
 }
 
 /// The schema of `property` in the component `schema` (`Name::variant` for a variant of a

@@ -31,6 +31,10 @@ pub struct StudyLimits {
     /// Largest estimated work of all the points together on the reference machine [s]
     /// (`analysis::cost`, summed over the points).
     pub max_work_s: f64,
+    /// Longest time the validation of the points may take [s]: each point is validated like
+    /// an analysis (physical checks included); a study whose checks take longer is refused
+    /// before they end, not after seconds of CPU.
+    pub max_validation_s: f64,
 }
 
 impl Default for StudyLimits {
@@ -39,6 +43,7 @@ impl Default for StudyLimits {
             analysis: Limits::default(),
             max_points: 1000,
             max_work_s: 86_400.0,
+            max_validation_s: 5.0,
         }
     }
 }
@@ -68,7 +73,21 @@ pub fn expand(
         return Err(errors);
     }
     let mut points = Vec::new();
+    let started = std::time::Instant::now();
+    let count = study.point_count();
     for (index, values) in point_values(study).enumerate() {
+        let spent_s = started.elapsed().as_secs_f64();
+        if spent_s > limits.max_validation_s {
+            return Err(vec![FieldError {
+                pointer: values_pointer(study).to_string(),
+                message: format!(
+                    "checking the points took over {} s ({index} of {count} points checked \
+                     in {spent_s:.1} s; --max-study-validation-s): use fewer points or smaller \
+                     models, or split the study",
+                    limits.max_validation_s
+                ),
+            }]);
+        }
         match point(study, limits, index, values) {
             Ok(p) => points.push(p),
             Err(mut e) => errors.append(&mut e),

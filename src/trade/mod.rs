@@ -20,7 +20,7 @@ mod run;
 mod spec;
 mod table;
 
-pub use expand::{expand, set_pointer, StudyLimits, StudyPoint};
+pub use expand::{expand, set_pointer, StudyLimits, StudyPoint, MAX_PARAMETERS};
 pub use run::{run_study, StudyProgress};
 pub use spec::{StudyOutputs, StudyParameter, StudyRequest};
 pub use table::{csv, row_outputs, PointOutputs, StudyRow, StudyTable};

@@ -91,6 +91,11 @@ pub const DEFAULT_HEIGHT_PX: f64 = 480.0;
 /// Allowed picture sizes [px] (below, the labels overlap the curves; above, nothing gains).
 pub const MIN_SIZE_PX: f64 = 240.0;
 pub const MAX_SIZE_PX: f64 = 4000.0;
+/// Allowed ends of the frequency axis [Hz]: the top at least 0.001 Hz, both at most 1e6 Hz
+/// (a boom's modes lie far inside), and the span at least [`MIN_SPAN_FRACTION`] of the top.
+pub const MIN_FREQUENCY_MAX_HZ: f64 = 1e-3;
+pub const MAX_FREQUENCY_HZ: f64 = 1e6;
+pub const MIN_SPAN_FRACTION: f64 = 1e-6;
 
 impl Default for CampbellOptions {
     fn default() -> Self {
@@ -156,11 +161,33 @@ impl CampbellOptions {
                 }
             }
         }
+        // A valid number can still make no axis: 5e-324 Hz asked for ticks no vector holds.
+        let axis = |field, v: Option<f64>, lo: f64| match v {
+            Some(v) if !(lo..=MAX_FREQUENCY_HZ).contains(&v) => Err(OptionError {
+                field,
+                message: format!("{v} Hz is out of range: allowed {lo}..={MAX_FREQUENCY_HZ} Hz"),
+                conflicts: true,
+            }),
+            _ => Ok(()),
+        };
+        axis("f_min_hz", self.frequency_min_hz, 0.0)?;
+        axis("f_max_hz", self.frequency_max_hz, MIN_FREQUENCY_MAX_HZ)?;
         if let (Some(lo), Some(hi)) = (self.frequency_min_hz, self.frequency_max_hz) {
             if hi <= lo {
                 return Err(OptionError {
                     field: "f_max_hz",
                     message: format!("{hi} Hz is not above f_min_hz = {lo} Hz"),
+                    conflicts: true,
+                });
+            }
+            let least = (MIN_SPAN_FRACTION * hi).max(MIN_FREQUENCY_MAX_HZ);
+            if hi - lo < least {
+                return Err(OptionError {
+                    field: "f_max_hz",
+                    message: format!(
+                        "the axis {lo}..{hi} Hz is too narrow: f_max_hz - f_min_hz must be at \
+                         least {least} Hz (1e-6 of f_max_hz, and 0.001 Hz)"
+                    ),
                     conflicts: true,
                 });
             }

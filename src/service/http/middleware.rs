@@ -195,6 +195,49 @@ pub async fn problems_for_errors(req: Request, next: Next) -> Response {
     Response::from_parts(new_parts, new_body)
 }
 
+/// Query parameters whose values are secrets (a token put in the URL by mistake): their
+/// values are never logged.
+fn is_secret_key(key: &str) -> bool {
+    let k = key.to_ascii_lowercase();
+    [
+        "token",
+        "auth",
+        "key",
+        "secret",
+        "password",
+        "passwd",
+        "credential",
+        "session",
+    ]
+    .iter()
+    .any(|s| k.contains(s))
+}
+
+/// The request target for the log: the values of secret-looking query parameters replaced by
+/// `REDACTED` (the rest as sent).
+pub fn redacted_uri(uri: &axum::http::Uri) -> String {
+    let path = uri.path();
+    let Some(query) = uri.query() else {
+        return path.to_string();
+    };
+    let parts: Vec<String> = query
+        .split('&')
+        .map(|pair| {
+            let key = pair.split('=').next().unwrap_or("");
+            let decoded: String = form_urlencoded::parse(key.as_bytes())
+                .next()
+                .map(|(k, _)| k.into_owned())
+                .unwrap_or_default();
+            if is_secret_key(&decoded) {
+                format!("{key}=REDACTED")
+            } else {
+                pair.to_string()
+            }
+        })
+        .collect();
+    format!("{path}?{}", parts.join("&"))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -207,5 +250,18 @@ mod tests {
         for bad in ["", "a b", "a\"b", "a\tb", "a/b", "é", &"x".repeat(65)] {
             assert!(!valid_request_id(bad.as_bytes()), "{bad}");
         }
+    }
+
+    #[test]
+    fn secrets_in_the_query_are_redacted() {
+        let uri: axum::http::Uri = "/v1/analyses?limit=5&access_token=abc&Api%2DKey=x&t=1"
+            .parse()
+            .unwrap();
+        assert_eq!(
+            redacted_uri(&uri),
+            "/v1/analyses?limit=5&access_token=REDACTED&Api%2DKey=REDACTED&t=1"
+        );
+        let plain: axum::http::Uri = "/healthz".parse().unwrap();
+        assert_eq!(redacted_uri(&plain), "/healthz");
     }
 }

@@ -232,7 +232,7 @@ fn with_request_ids(api: Router) -> Router {
                         "request",
                         request_id = %id,
                         method = %req.method(),
-                        uri = %req.uri(),
+                        uri = %middleware::redacted_uri(req.uri()),
                         client = tracing::field::Empty
                     );
                     if let Some(refused) = req.extensions().get::<middleware::RefusedRequestId>() {

@@ -33,6 +33,23 @@ impl<T: QueryParams, S: Send + Sync> FromRequestParts<S> for ApiQuery<T> {
 
 /// Parses a query string into `T`, with the problem `/query/NAME` on failure.
 pub fn parse<T: QueryParams>(query: &str) -> Result<T, ApiError> {
+    let mut seen: Vec<String> = Vec::new();
+    for (key, _) in form_urlencoded::parse(query.as_bytes()) {
+        // Unknown ones are refused as such below.
+        if T::NAMES.contains(&key.as_ref()) && seen.iter().any(|k| *k == key) {
+            let allowed = T::allowed(&key);
+            return Err(ApiError::bad_parameter(
+                "query",
+                &key,
+                if allowed.is_empty() {
+                    "is given more than once; give it once".to_string()
+                } else {
+                    format!("is given more than once; give it once (allowed {allowed})")
+                },
+            ));
+        }
+        seen.push(key.into_owned());
+    }
     let pairs = form_urlencoded::parse(query.as_bytes());
     let de = serde_urlencoded::Deserializer::new(pairs);
     serde_path_to_error::deserialize::<_, T>(de).map_err(|e| {

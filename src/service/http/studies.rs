@@ -13,7 +13,7 @@ use crate::service::dto::{StudyCounts, StudyLinks, StudyState, StudyStatus, Stud
 use crate::service::problem::{ApiError, Problem};
 use crate::service::queue::{new_id, SubmitError, Submitted};
 use crate::service::store::{JobState, NewStudyPoint, StudyPointRecord, StudyRecord};
-use crate::trade::{expand, row_outputs, StudyRequest, StudyRow, StudyTable};
+use crate::trade::{expand, row_outputs, PointOutputs, StudyRequest, StudyRow, StudyTable};
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
 use axum::extract::State;
@@ -42,6 +42,7 @@ static STUDY_COUNTER: AtomicU64 = AtomicU64::new(0);
         (status = 201, description = "The study; its points are queued (or reused). Follow `Location`.", body = StudyStatus,
             headers(("Location" = String, description = "The study, `/v1/studies/{id}`"))),
         (status = 400, description = "Not a valid study request (malformed JSON, a wrong type, an unknown field)", body = Problem, content_type = "application/problem+json"),
+        (status = 408, description = "The body did not arrive within `--body-timeout-s`", body = Problem, content_type = "application/problem+json"),
         (status = 413, description = "The body is larger than `--max-body-bytes`", body = Problem, content_type = "application/problem+json"),
         (status = 415, description = "The body is not `application/json`", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "Points out of range or over the limits: every problem with its point and pointer", body = Problem, content_type = "application/problem+json",
@@ -57,6 +58,7 @@ pub async fn submit(
     headers: HeaderMap,
     body: Result<Bytes, BytesRejection>,
 ) -> Result<Response, ApiError> {
+    ctx.access.submissions.take(&client.id)?;
     let body = json_body(&ctx, &headers, body).inspect_err(|_| {
         ctx.metrics.rejected_invalid.fetch_add(1, Ordering::Relaxed);
     })?;
@@ -356,18 +358,24 @@ fn build_table(
 ) -> Result<StudyTable, ApiError> {
     let mut rows = Vec::with_capacity(points.len());
     for p in points {
-        let parameters = serde_json::from_str(&p.parameters_json).unwrap_or_default();
+        // What is stored but cannot be read is said in the row, never left as a blank.
+        let mut problems: Vec<String> = Vec::new();
+        let parameters = serde_json::from_str(&p.parameters_json).unwrap_or_else(|e| {
+            problems.push(format!(
+                "the stored parameters of point {} do not parse: {e}",
+                p.index
+            ));
+            Default::default()
+        });
         let mut outputs = None;
         if p.state == JobState::Succeeded {
-            let input = store.get(&p.job_id)?.map(|r| r.input_json);
-            let request: Option<AnalysisRequest> =
-                input.and_then(|t| serde_json::from_str(&t).ok());
-            let result: Option<AnalysisResult> = store
-                .result_json(&p.job_id)?
-                .and_then(|t| serde_json::from_str(&t).ok());
-            if let (Some(req), Some(res)) = (request, result) {
-                outputs = Some(row_outputs(&study.outputs, &req.output.engine_orders, &res));
+            match point_outputs(store, study, &p.job_id) {
+                Ok(o) => outputs = Some(o),
+                Err(why) => problems.push(why),
             }
+        }
+        if let Some(e) = &p.error {
+            problems.push(format!("{}: {}", e.kind, e.message));
         }
         rows.push(StudyRow {
             index: p.index,
@@ -375,10 +383,7 @@ fn build_table(
             job_id: p.job_id.clone(),
             status: p.state.as_str().to_string(),
             outputs,
-            error: p
-                .error
-                .as_ref()
-                .map(|e| format!("{}: {}", e.kind, e.message)),
+            error: (!problems.is_empty()).then(|| problems.join("; ")),
         });
     }
     Ok(StudyTable {
@@ -386,6 +391,33 @@ fn build_table(
         outputs: study.outputs.clone(),
         rows,
     })
+}
+
+/// The outputs of a succeeded point from its job's stored input and result, or why they
+/// cannot be read. Blocking.
+fn point_outputs(
+    store: &crate::service::store::Store,
+    study: &StudyRequest,
+    job_id: &str,
+) -> Result<PointOutputs, String> {
+    let input = store
+        .get(job_id)
+        .map_err(|e| format!("job {job_id} could not be read: {e}"))?
+        .ok_or_else(|| format!("job {job_id} is not in the store"))?
+        .input_json;
+    let request: AnalysisRequest = serde_json::from_str(&input)
+        .map_err(|e| format!("the stored input of job {job_id} does not parse: {e}"))?;
+    let text = store
+        .result_json(job_id)
+        .map_err(|e| format!("the result of job {job_id} could not be read: {e}"))?
+        .ok_or_else(|| format!("job {job_id} succeeded but has no stored result"))?;
+    let result: AnalysisResult = serde_json::from_str(&text)
+        .map_err(|e| format!("the stored result of job {job_id} does not parse: {e}"))?;
+    Ok(row_outputs(
+        &study.outputs,
+        &request.output.engine_orders,
+        &result,
+    ))
 }
 
 /// Cancel a study and its points.
@@ -403,7 +435,7 @@ fn build_table(
         (status = 202, description = "Cancelled; some points are still stopping (at their next spin point)", body = StudyStatus),
         (status = 403, description = "Another client's study", body = Problem, content_type = "application/problem+json"),
         (status = 404, description = "No such study", body = Problem, content_type = "application/problem+json"),
-        (status = 409, description = "The study was already cancelled", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "The study was already cancelled, or has finished (every point succeeded, failed or was cancelled)", body = Problem, content_type = "application/problem+json"),
     )
 )]
 pub async fn cancel(
@@ -425,11 +457,17 @@ pub async fn cancel(
     let pool = ctx.pool.clone();
     let key = id.clone();
     let cancelled = blocking(move || {
+        let points = store.study_points(&key)?;
+        // A finished study stays what it is (succeeded, or with its failures): nothing to
+        // cancel.
+        if points.iter().all(|p| p.state.is_terminal()) {
+            return Ok(Err(points.len()));
+        }
         if !store.mark_study_cancelled(&key)? {
-            return Ok(None);
+            return Ok(Ok(None));
         }
         let mut n = 0usize;
-        for p in store.study_points(&key)? {
+        for p in points {
             if p.state.is_terminal() || store.job_in_other_live_study(&p.job_id, &key)? {
                 continue;
             }
@@ -439,9 +477,25 @@ pub async fn cancel(
                 n += 1;
             }
         }
-        Ok::<_, crate::service::store::StoreError>(Some(n))
+        Ok::<_, crate::service::store::StoreError>(Ok(Some(n)))
     })
     .await??;
+    let cancelled = match cancelled {
+        Ok(c) => c,
+        Err(points) => {
+            let status = study_status(&ctx, &id).await?;
+            return Err(ApiError::new(
+                StatusCode::CONFLICT,
+                "already-finished",
+                "The study has already finished",
+                format!(
+                    "study `{id}` has finished ({points} points: {} succeeded, {} failed, {} \
+                     cancelled); nothing to cancel",
+                    status.points.succeeded, status.points.failed, status.points.cancelled
+                ),
+            ));
+        }
+    };
     let Some(n) = cancelled else {
         return Err(ApiError::new(
             StatusCode::CONFLICT,

@@ -65,6 +65,7 @@ fn prefer_wait(headers: &HeaderMap) -> Option<u64> {
             example = json!({"type": "urn:boomcuf:problem:malformed-input", "title": "The request body is not a valid analysis request", "status": 400,
                 "detail": "/boom/colour: unknown field `colour`, expected `length_m` or `section`",
                 "errors": [{"pointer": "/boom/colour", "message": "unknown field `colour`, expected `length_m` or `section`"}]})),
+        (status = 408, description = "The body did not arrive within `--body-timeout-s`", body = Problem, content_type = "application/problem+json"),
         (status = 413, description = "The body is larger than `--max-body-bytes`", body = Problem, content_type = "application/problem+json"),
         (status = 415, description = "The body is not `application/json`", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "Values out of range, or a model over the limits; each error names the field and the allowed range", body = Problem, content_type = "application/problem+json",
@@ -80,6 +81,7 @@ pub async fn submit(
     headers: HeaderMap,
     body: Result<Bytes, BytesRejection>,
 ) -> Result<Response, ApiError> {
+    ctx.access.submissions.take(&client.id)?;
     let request = checked_request(&ctx, &headers, body).inspect_err(|_| {
         ctx.metrics.rejected_invalid.fetch_add(1, Ordering::Relaxed);
     })?;
@@ -240,9 +242,22 @@ async fn answer(
     if rec.state == JobState::Succeeded {
         let store = ctx.store.clone();
         let id = rec.id.clone();
-        if let Some(text) = blocking(move || store.result_json(&id)).await?? {
-            status.result = serde_json::from_str(&text).ok();
-        }
+        // A 200 for a succeeded job carries its result; one that cannot be read is an error,
+        // not a 200 without it.
+        let text = blocking(move || store.result_json(&id))
+            .await??
+            .ok_or_else(|| {
+                ApiError::internal(format!(
+                    "job {} succeeded but its result is not in the store",
+                    rec.id
+                ))
+            })?;
+        status.result = Some(serde_json::from_str(&text).map_err(|e| {
+            ApiError::internal(format!(
+                "the stored result of job {} does not parse: {e}",
+                rec.id
+            ))
+        })?);
     }
     let code = if rec.state.is_terminal() {
         StatusCode::OK

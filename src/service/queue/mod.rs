@@ -194,6 +194,8 @@ struct Shared {
     /// Queued jobs in a shared store (all servers), refreshed with the lease renewals.
     shared_depth: AtomicU64,
     id_counter: AtomicU64,
+    /// The lease thread runs (it counts in `alive`, for the drain, but is no worker).
+    lease_alive: AtomicBool,
 }
 
 pub struct Pool {
@@ -259,6 +261,7 @@ impl Pool {
             lease,
             shared_depth: AtomicU64::new(0),
             id_counter: AtomicU64::new(0),
+            lease_alive: AtomicBool::new(false),
         });
         let pool = Arc::new(Pool {
             shared: shared.clone(),
@@ -283,12 +286,14 @@ impl Pool {
         if shared.store.is_shared() {
             let sh = shared.clone();
             *lock(&shared.alive) += 1;
+            shared.lease_alive.store(true, Ordering::SeqCst);
             let spawned = std::thread::Builder::new()
                 .name("boomcuf-leases".to_string())
                 .spawn(move || worker::lease_loop(sh));
             match spawned {
                 Ok(h) => handles.push(h),
                 Err(e) => {
+                    shared.lease_alive.store(false, Ordering::SeqCst);
                     *lock(&pool.shared.alive) -= 1;
                     tracing::error!(error = %e, "could not start the lease thread");
                 }
@@ -590,11 +595,17 @@ impl Pool {
         lock(&self.shared.state).live.get(id).cloned()
     }
 
+    /// Ordinary jobs waiting for a worker (what `--queue-capacity` bounds; the points of
+    /// studies wait in a queue of their own, `--study-queue-capacity`).
     pub fn queue_depth(&self) -> usize {
         if self.shared.store.is_shared() {
             return self.shared.shared_depth.load(Ordering::Relaxed) as usize;
         }
-        lock(&self.shared.state).queued.len()
+        lock(&self.shared.state)
+            .queued
+            .iter()
+            .filter(|j| !j.in_study)
+            .count()
     }
 
     pub fn busy_workers(&self) -> usize {
@@ -605,8 +616,10 @@ impl Pool {
         self.workers
     }
 
+    /// Worker threads running (the lease thread of a shared store is not one).
     pub fn alive_workers(&self) -> usize {
-        *lock(&self.shared.alive)
+        let lease = usize::from(self.shared.lease_alive.load(Ordering::SeqCst));
+        lock(&self.shared.alive).saturating_sub(lease)
     }
 
     pub fn capacity(&self) -> usize {

@@ -72,6 +72,14 @@ fn next_work(shared: &Shared) -> Option<Work> {
 /// of a job a client cancelled on another server, or whose lease was lost; it also refreshes
 /// the queue depth shown by `/readyz` and `/metrics`. Exits with the last worker.
 pub(super) fn lease_loop(shared: Arc<Shared>) {
+    struct LeaseGuard(Arc<Shared>);
+    impl Drop for LeaseGuard {
+        fn drop(&mut self) {
+            self.0.lease_alive.store(false, Ordering::SeqCst);
+        }
+    }
+    // Dropped after the exit guard: for a moment the worker count is one low, never high.
+    let _lease = LeaseGuard(shared.clone());
     let _guard = ExitGuard(shared.clone());
     loop {
         std::thread::sleep(RENEW_EVERY);
