@@ -59,7 +59,7 @@ fn fill(path: &Path) -> u64 {
 #[test]
 fn a_full_disk_is_not_ready_and_a_result_that_cannot_be_stored_fails_the_job() {
     let dir = TestDir::new();
-    let Some(_tmpfs) = Tmpfs::mount(&dir.data(), 16) else {
+    let Some(_tmpfs) = Tmpfs::mount(&dir.data(), 64) else {
         println!("SKIPPED: cannot mount a tmpfs here (needs root)");
         return;
     };
@@ -113,8 +113,12 @@ fn a_full_disk_is_not_ready_and_a_result_that_cannot_be_stored_fails_the_job() {
         .unwrap();
     assert!([409, 503].contains(&r.status().as_u16()), "{}", r.status());
 
-    // Room again: ready, and the same request is a new job that succeeds.
+    // Room again: the same request is a new job at once (no readiness probe needed to clear
+    // the store's fault), it succeeds, and the server is ready.
     std::fs::remove_file(&filler).unwrap();
+    let (code, again) = submit(&c, &s, &body);
+    assert_eq!(code, 202, "{again}");
+    assert_ne!(again["id"], Value::from(id.as_str()), "{again}");
     let (code, ready) = get_json(&c, &s.url("/readyz"));
     assert_eq!(code, 200, "{ready}");
     // The failure is in the store now (the list reads the store alone), whichever way it got
@@ -132,17 +136,18 @@ fn a_full_disk_is_not_ready_and_a_result_that_cannot_be_stored_fails_the_job() {
         if ids.contains(&id.as_str()) {
             break;
         }
-        assert!(t1.elapsed() < Duration::from_secs(10), "{list}");
+        assert!(
+            t1.elapsed() < Duration::from_secs(10),
+            "{list}\n{}",
+            s.log_text()
+        );
         std::thread::sleep(Duration::from_millis(100));
     }
     let kept = s.log_text().contains("the job's outcome is recorded now");
-    let (code, again) = submit(&c, &s, &body);
-    assert_eq!(code, 202, "{again}");
-    assert_ne!(again["id"], Value::from(id.as_str()), "{again}");
     let again_id = again["id"].as_str().unwrap();
     wait_status(&c, &s, again_id, "succeeded", T);
     println!(
-        "filled the 16 MiB tmpfs with {:.1} MiB; the job failed {:.1} s later: {message}; \
+        "filled the 64 MiB tmpfs with {:.1} MiB; the job failed {:.1} s later: {message}; \
          the failure was {}",
         filled as f64 / 1048576.0,
         took.as_secs_f64(),

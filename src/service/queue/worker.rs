@@ -478,19 +478,30 @@ fn spawn_unrecorded_retry(
     let pending = shared.clone();
     let spawned = std::thread::Builder::new()
         .name("boomcuf-outcome".to_string())
-        .spawn(move || loop {
-            std::thread::sleep(UNRECORDED_RETRY);
-            let Some(u) = lock(&pending.state).unrecorded.get(&id_owned).cloned() else {
-                return;
-            };
-            let written = match u.state {
-                JobState::Cancelled => store.mark_cancelled(&id_owned, 0).map(|_| ()),
-                _ => store.mark_failed(&id_owned, &u.error, 0, None),
-            };
-            if written.is_ok() {
-                lock(&pending.state).unrecorded.remove(&id_owned);
-                tracing::info!(job = %id_owned, state = u.state.as_str(), "the job's outcome is recorded now");
-                return;
+        .spawn(move || {
+            let mut attempts = 0u64;
+            loop {
+                std::thread::sleep(UNRECORDED_RETRY);
+                let Some(u) = lock(&pending.state).unrecorded.get(&id_owned).cloned() else {
+                    return;
+                };
+                let written = match u.state {
+                    JobState::Cancelled => store.mark_cancelled(&id_owned, 0).map(|_| ()),
+                    _ => store.mark_failed(&id_owned, &u.error, 0, None),
+                };
+                attempts += 1;
+                match written {
+                    Ok(()) => {
+                        lock(&pending.state).unrecorded.remove(&id_owned);
+                        tracing::info!(job = %id_owned, state = u.state.as_str(), attempts, "the job's outcome is recorded now");
+                        return;
+                    }
+                    // Said at the first attempts, then every 30th (once a minute).
+                    Err(e) if attempts <= 3 || attempts.is_multiple_of(30) => {
+                        tracing::warn!(job = %id_owned, attempts, error = %e, "the store still does not take the job's outcome");
+                    }
+                    Err(_) => {}
+                }
             }
         });
     if let Err(e) = spawned {

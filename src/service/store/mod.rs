@@ -267,17 +267,17 @@ impl SqliteStore {
     }
 
     /// Can the store take a job? The file is the one opened ([`Self::check_file`]), its file
-    /// system has `--store-min-free-mib` free, and no write failed since the last health check
-    /// passed. A `stat`, a `statvfs` and a lock: cheap, on every submission.
+    /// system has `--store-min-free-mib` free, and, once a write failed, a health check passes
+    /// again. A `stat`, a `statvfs` and a lock (and the check while faulty): cheap, on every
+    /// submission.
     pub fn check_identity(&self) -> Result<(), StoreError> {
         self.check_file()?;
         self.check_free_space()?;
         let fault = self.fault.lock().unwrap_or_else(|e| e.into_inner()).clone();
         match fault {
-            Some(why) => Err(self.unavailable(format!(
-                "a write failed: {why} (the store takes jobs again once a health check passes: \
-                 GET /readyz)"
-            ))),
+            // Faulty since a write failed: a health check (its probe write) decides, so that
+            // the store takes jobs again as soon as it can, probes or not.
+            Some(_) => self.health(),
             None => Ok(()),
         }
     }
