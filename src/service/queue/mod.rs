@@ -134,6 +134,9 @@ struct QueueState {
     busy: usize,
     shapes_running: usize,
     closed: bool,
+    /// Finished jobs whose outcome the store did not take (still `running` there), retried
+    /// in the background (`worker::spawn_unrecorded_retry`).
+    unrecorded: HashMap<String, worker::Unrecorded>,
 }
 
 /// What a worker takes next.
@@ -191,6 +194,8 @@ struct Shared {
     /// Queued jobs in a shared store (all servers), refreshed with the lease renewals.
     shared_depth: AtomicU64,
     id_counter: AtomicU64,
+    /// The lease thread runs (it counts in `alive`, for the drain, but is no worker).
+    lease_alive: AtomicBool,
 }
 
 pub struct Pool {
@@ -229,6 +234,7 @@ impl Pool {
             busy: 0,
             shapes_running: 0,
             closed: false,
+            unrecorded: HashMap::new(),
         };
         for job in &recovered {
             let in_study = store.job_in_other_live_study(&job.id, "")?;
@@ -255,6 +261,7 @@ impl Pool {
             lease,
             shared_depth: AtomicU64::new(0),
             id_counter: AtomicU64::new(0),
+            lease_alive: AtomicBool::new(false),
         });
         let pool = Arc::new(Pool {
             shared: shared.clone(),
@@ -279,12 +286,14 @@ impl Pool {
         if shared.store.is_shared() {
             let sh = shared.clone();
             *lock(&shared.alive) += 1;
+            shared.lease_alive.store(true, Ordering::SeqCst);
             let spawned = std::thread::Builder::new()
                 .name("boomcuf-leases".to_string())
                 .spawn(move || worker::lease_loop(sh));
             match spawned {
                 Ok(h) => handles.push(h),
                 Err(e) => {
+                    shared.lease_alive.store(false, Ordering::SeqCst);
                     *lock(&pool.shared.alive) -= 1;
                     tracing::error!(error = %e, "could not start the lease thread");
                 }
@@ -312,7 +321,10 @@ impl Pool {
         }
         let mut st = lock(&sh.state);
         if let Some(existing) = sh.store.find_identical(canonical, solver_version)? {
-            return Ok(Submitted::Existing(existing));
+            // A job whose outcome the store did not take is not one to wait for.
+            if !st.unrecorded.contains_key(&existing.id) {
+                return Ok(Submitted::Existing(existing));
+            }
         }
         if st.closed {
             return Err(SubmitError::ShuttingDown);
@@ -521,6 +533,15 @@ impl Pool {
     pub fn cancel(&self, id: &str) -> Result<CancelOutcome, StoreError> {
         let sh = &self.shared;
         let mut st = lock(&sh.state);
+        if let Some(u) = st.unrecorded.get(id).cloned() {
+            // Finished, but its outcome is not stored: cancelling writes the cancellation
+            // now (or says the store cannot take it); the job is never left `running`.
+            drop(st);
+            sh.store.mark_cancelled(id, 0)?;
+            lock(&sh.state).unrecorded.remove(id);
+            tracing::info!(job = %id, was = u.state.as_str(), "cancelled after its outcome could not be stored");
+            return Ok(CancelOutcome::Cancelled);
+        }
         if let Some(pos) = st.queued.iter().position(|j| j.id == id) {
             let job = st.queued.remove(pos);
             st.live.remove(id);
@@ -563,16 +584,28 @@ impl Pool {
         self.shared.store.is_shared()
     }
 
+    /// The final state of a job whose outcome the store did not take yet (it reads as this
+    /// state, not as `running`).
+    pub fn unrecorded(&self, id: &str) -> Option<worker::Unrecorded> {
+        lock(&self.shared.state).unrecorded.get(id).cloned()
+    }
+
     /// The live handle of a queued or running job.
     pub fn live(&self, id: &str) -> Option<Arc<LiveJob>> {
         lock(&self.shared.state).live.get(id).cloned()
     }
 
+    /// Ordinary jobs waiting for a worker (what `--queue-capacity` bounds; the points of
+    /// studies wait in a queue of their own, `--study-queue-capacity`).
     pub fn queue_depth(&self) -> usize {
         if self.shared.store.is_shared() {
             return self.shared.shared_depth.load(Ordering::Relaxed) as usize;
         }
-        lock(&self.shared.state).queued.len()
+        lock(&self.shared.state)
+            .queued
+            .iter()
+            .filter(|j| !j.in_study)
+            .count()
     }
 
     pub fn busy_workers(&self) -> usize {
@@ -583,8 +616,10 @@ impl Pool {
         self.workers
     }
 
+    /// Worker threads running (the lease thread of a shared store is not one).
     pub fn alive_workers(&self) -> usize {
-        *lock(&self.shared.alive)
+        let lease = usize::from(self.shared.lease_alive.load(Ordering::SeqCst));
+        lock(&self.shared.alive).saturating_sub(lease)
     }
 
     pub fn capacity(&self) -> usize {
