@@ -15,13 +15,12 @@ use std::f64::consts::PI;
 /// Random satellites drawn.
 const SATELLITES: usize = 320;
 
-/// Nutation against Euler's formula: `|f - f_Euler| <= 1e-3 f_Euler + 1e-3 Omega / 2 pi
-/// * NEAR_TIE`, i.e. 1e-3 relative where the inertias are well apart; where two principal
-/// inertias nearly tie (the nutation ratio below 0.05: isotropic hubs and single booms on
-/// light hubs) the nutation frequency is `Omega` times a small difference of inertias, which
-/// the booms' quasi-static deformation moves by a part of the booms' inertia of order
-/// `(Omega / w_1)^2`; there the bound is 1e-3 of the spin rate (measured: see the printed
-/// worst cases).
+/// Nutation against Euler's formula: 1e-3 relative where the inertias are well apart. Where
+/// two principal inertias nearly tie (the nutation ratio below 0.05: isotropic hubs and single
+/// booms on light hubs) the nutation frequency is `Omega` times a small difference of
+/// inertias, which the booms' quasi-static deformation moves by a part of the booms' inertia
+/// of order `(Omega / w_1)^2`; there the bound is 1e-3 of the spin rate (measured: see the
+/// printed worst cases).
 const NUTATION_TOLERANCE: f64 = 1e-3;
 
 struct Rng(u64);

@@ -945,7 +945,9 @@ fn solve_inverted(
                 r2 += acc.norm_sqr();
             }
             let scale = (l.norm_sqr() * nm + l.norm() * ng + nk) * norm_y;
-            if !(r2.sqrt() <= ROOT_BACKWARD_ERROR * scale) {
+            // Written so that a NaN residual is not kept either.
+            let solves = r2.sqrt() <= ROOT_BACKWARD_ERROR * scale;
+            if !solves {
                 continue;
             }
         }
