@@ -263,19 +263,30 @@ fn a_slow_minor_axis_nutation_is_not_taken_for_a_boom_mode() {
 /// Two booms on an isotropic hub of 100 and 1000 kg m^2: the coupled list shrank to 6 modes,
 /// then to 1, with `nutation: null` (the inverted solve about zero dropped every boom mode as
 /// unresolved next to the slow nutation). Every asked mode is there now, and the nutation is
-/// Euler's real root of the (barely) intermediate axis, `Omega sqrt(-p)`, to 2 %.
+/// the real root of the (barely) intermediate axis with the rigid motion (rigid share above
+/// 0.99). The axis is intermediate by 1.85e-6 kg m^2 (the booms' section), and the steel
+/// booms' deformation under spin moves that difference: the root departs from Euler's
+/// `Omega sqrt(-p)` by a fraction that grows as `Omega^2` (measured at 100 kg m^2: 4.6 % at
+/// 10 rad/s, 13.7 % at 20 rad/s, a ratio of 2.97; checked: below 10 % at 10 rad/s, and the ratio
+/// between 2.5 and 4.5). The stiff booms of `tests/validation_satellite_property.rs`
+/// agree with Euler to 1e-3.
 #[test]
 fn a_huge_isotropic_hub_keeps_every_mode_and_its_nutation() {
     for j in [100.0, 1000.0] {
         let s = solve(&with_hub_inertia([j, j, j]));
         let [i1, i2, i3] = s.principal_inertias_kg_m2;
         let p_rigid = (i3 - i1) * (i3 - i2) / (i1 * i2);
+        let mut departure = Vec::new();
         for p in &s.spin_points {
             assert_eq!(p.modes.len(), 4, "J = {j}, {} rad/s", p.spin_rad_s);
             if p.spin_rad_s == 0.0 {
                 continue;
             }
             let nut = p.nutation.as_ref().expect("nutation");
+            assert!(
+                nut.rigid_share > 0.99 && nut.real_part_rad_s > 0.0,
+                "{nut:?}"
+            );
             let euler = p.spin_rad_s * p_rigid.abs().sqrt();
             let got = if p_rigid < 0.0 {
                 nut.real_part_rad_s
@@ -286,8 +297,12 @@ fn a_huge_isotropic_hub_keeps_every_mode_and_its_nutation() {
                 "J = {j}: {} rad/s nutation {got:.4e} rad/s, Euler {euler:.4e}",
                 p.spin_rad_s
             );
-            assert!((got - euler).abs() < 0.02 * euler, "{got} vs {euler}");
+            departure.push((got - euler).abs() / euler);
         }
+        println!("J = {j}: departures from Euler at 10 and 20 rad/s {departure:?}");
+        assert!(departure[0] < 0.1, "{departure:?}");
+        let growth = departure[1] / departure[0];
+        assert!((2.5..4.5).contains(&growth), "{departure:?}");
         assert!(s.notes.is_empty(), "{:?}", s.notes);
     }
 }
