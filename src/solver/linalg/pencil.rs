@@ -407,11 +407,33 @@ fn krylov_schur(
             wanted,
         });
     }
-    // Largest theta = lowest mode; keep the `wanted` largest positive ones.
-    let mut order: Vec<usize> = (0..info.n_converged_eigen)
-        .filter(|&i| eigvals[i] > 0.0)
-        .collect();
-    order.sort_by(|&a, &b| eigvals[b].total_cmp(&eigvals[a]));
+    let (omega2, shapes) = lowest_of_inverted(
+        chol,
+        m,
+        &eigvals[..info.n_converged_eigen],
+        eigvecs.as_ref(),
+        wanted,
+        opts,
+    )?;
+    Ok((omega2, shapes, op.applications()))
+}
+
+/// `omega^2` of the lowest modes, and their `M`-normalized shapes with `M` times them.
+type ShapedModes = (Vec<f64>, (Mat<f64>, Mat<f64>));
+
+/// The `wanted` lowest modes from eigenpairs `theta` (columns of `vectors`) of the inverted
+/// pencil: the largest positive `theta` are the lowest modes, `omega^2 = shift + 1 / theta`,
+/// their shapes back-transformed; fewer positive ones than wanted is `NotConverged`.
+fn lowest_of_inverted(
+    chol: &SparseCholesky,
+    m: Mass<'_>,
+    theta: &[f64],
+    vectors: MatRef<'_, f64>,
+    wanted: usize,
+    opts: &EigenOptions,
+) -> Result<ShapedModes, EigenError> {
+    let mut order: Vec<usize> = (0..theta.len()).filter(|&i| theta[i] > 0.0).collect();
+    order.sort_by(|&a, &b| theta[b].total_cmp(&theta[a]));
     order.truncate(wanted);
     if order.len() < wanted {
         return Err(EigenError::NotConverged {
@@ -419,20 +441,16 @@ fn krylov_schur(
             wanted,
         });
     }
-    let omega2 = order
-        .iter()
-        .map(|&idx| opts.shift + 1.0 / eigvals[idx])
-        .collect();
-    let y = Mat::<f64>::from_fn(n, wanted, |r, col| eigvecs[(r, order[col])]);
-    let shapes = back_transform(chol, m, y, opts.par);
-    Ok((omega2, shapes, op.applications()))
+    let omega2 = order.iter().map(|&i| opts.shift + 1.0 / theta[i]).collect();
+    let y = Mat::<f64>::from_fn(vectors.nrows(), wanted, |r, col| vectors[(r, order[col])]);
+    Ok((omega2, back_transform(chol, m, y, opts.par)))
 }
 
 /// At or below this many DOFs the sparse path's operator is formed as a dense matrix
 /// (`n` applications) and decomposed whole instead of by Krylov-Schur: faer's
 /// `partial_self_adjoint_eigen` panics when its Krylov space does not fit in the operator's
-/// dimension (measured: TE 1 on two B2 elements, 45 DOFs, 10 modes, `"eigen_solver":
-/// "sparse"`, an explicit panic inside faer), and block Lanczos declines below two blocks.
+/// dimension (measured: TE 1 on two B2 elements, 10 modes, `"eigen_solver": "sparse"`, an
+/// explicit panic inside faer), and block Lanczos declines below two blocks.
 /// Such a model costs microseconds either way.
 const DENSE_OPERATOR_DOFS: usize = 256;
 
@@ -458,19 +476,8 @@ fn dense_operator_pairs(
     let evd = a
         .self_adjoint_eigen(Side::Lower)
         .map_err(|_| EigenError::Dense)?;
-    let s = evd.S().column_vector();
-    let mut order: Vec<usize> = (0..n).filter(|&i| s[i] > 0.0).collect();
-    order.sort_by(|&x, &y| s[y].total_cmp(&s[x]));
-    order.truncate(wanted);
-    if order.len() < wanted {
-        return Err(EigenError::NotConverged {
-            converged: order.len(),
-            wanted,
-        });
-    }
-    let omega2 = order.iter().map(|&i| opts.shift + 1.0 / s[i]).collect();
-    let y = Mat::<f64>::from_fn(n, wanted, |r, col| evd.U()[(r, order[col])]);
-    let shapes = back_transform(chol, m, y, opts.par);
+    let theta: Vec<f64> = (0..n).map(|i| evd.S().column_vector()[i]).collect();
+    let (omega2, shapes) = lowest_of_inverted(chol, m, &theta, evd.U(), wanted, opts)?;
     Ok((omega2, shapes, n))
 }
 
