@@ -23,7 +23,10 @@
 # cache); BOOMCUF_DOCKER_ONLINE=1 builds from the repository as it is (the crates downloaded
 # inside the build, as on a user's host).
 set -Eeuo pipefail
-# A command failing outside a check stops the script; say where.
+# A command failing outside a check stops the script; say where. A check on a pipeline reads
+# all of it (`grep >/dev/null`, never `grep -q`): with pipefail, `docker logs | grep -q` fails
+# when grep stops at the first match and docker logs then writes into a closed pipe (CI once
+# failed "no drain in the log" on a log holding the line).
 trap 'echo "FAIL: line $LINENO: $BASH_COMMAND exited with status $?"' ERR
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 phases=("$@")
@@ -87,7 +90,7 @@ host_port() { { docker port "$1" "$2" | grep '^127\.0\.0\.1:' | head -n1 | sed '
 wait_ready() { # URL seconds
     local i
     for i in $(seq 1 $(($2 * 10))); do
-        curl -fsS --max-time 2 "$1/readyz" 2>/dev/null | grep -q '"status":"ready"' && return 0
+        curl -fsS --max-time 2 "$1/readyz" 2>/dev/null | grep '"status":"ready"' >/dev/null && return 0
         sleep 0.1
     done
     return 1
@@ -149,7 +152,7 @@ if want single; then
     vol="$run_id-data"
     containers+=("$c"); volumes+=("$vol")
     [ "$(docker image inspect -f '{{.Config.User}}' "$image")" = boomcuf ] || fail "the image does not run as user boomcuf"
-    if docker image inspect -f '{{json .Config.Volumes}}' "$image" | grep -q /data; then fail "the image declares VOLUME /data"; fi
+    if docker image inspect -f '{{json .Config.Volumes}}' "$image" | grep /data >/dev/null; then fail "the image declares VOLUME /data"; fi
     t0="$(now)"
     docker run -d --name "$c" -p 127.0.0.1::8080 -v "$vol:/data" --health-interval=1s "$image" >/dev/null
     url="http://127.0.0.1:$(host_port "$c" 8080)"
@@ -181,7 +184,7 @@ if want single; then
     stop_s="$(since "$t0")"
     code="$(docker inspect -f '{{.State.ExitCode}}' "$c")"
     [ "$code" = 0 ] || fail "exit code $code after docker stop"
-    docker logs "$c" 2>&1 | grep -q 'shutting down' || fail "no drain in the log"
+    docker logs "$c" 2>&1 | grep 'shutting down' >/dev/null || fail "no drain in the log"
     # A new container on the same volume: the job finished in the drain, not re-queued.
     docker rm "$c" >/dev/null
     docker run -d --name "$c" -p 127.0.0.1::8080 -v "$vol:/data" "$image" >/dev/null
@@ -212,7 +215,7 @@ if want single; then
     docker run -d --name "$c2" -v "$rootdir:/data" "$image" >/dev/null
     code="$(docker wait "$c2")"
     [ "$code" != 0 ] || fail "the server started on a /data it cannot write"
-    docker logs "$c2" 2>&1 | grep -q 'data directory /data is not writable' || fail "no message about the unwritable /data"
+    docker logs "$c2" 2>&1 | grep 'data directory /data is not writable' >/dev/null || fail "no message about the unwritable /data"
     docker rm -f "$c2" >/dev/null
     log "single: healthy on BOOMCUF_BIND=0.0.0.0:9090; the store in a bind-mounted directory owned by 10001; a root-owned one refused at start-up (exit $code)"
 fi
@@ -329,7 +332,7 @@ if want postgres; then
     # recorded".)
     for id in $cut_jobs; do
         docker logs "$cut" 2>&1 | grep -E "lease lost|result not recorded|could not record the job's outcome" \
-            | grep -q "\"job\":\"$id\"" \
+            | grep "\"job\":\"$id\"" >/dev/null \
             || { docker logs "$cut" 2>&1 | grep "$id"; fail "the cut-off replica did not notice it lost job $id"; }
     done
     # Rejoined: serving and claiming jobs again (its new jobs), healthy.
@@ -392,10 +395,10 @@ if want tls; then
     tls_curl() { curl -sS --max-time 90 --cacert "$tmp/root.crt" --resolve "localhost:$port:127.0.0.1" "$@"; }
     https="https://localhost:$port"
     for _ in $(seq 1 300); do
-        tls_curl -f "$https/readyz" 2>/dev/null | grep -q '"status":"ready"' && break
+        tls_curl -f "$https/readyz" 2>/dev/null | grep '"status":"ready"' >/dev/null && break
         sleep 0.2
     done
-    tls_curl -f "$https/readyz" | grep -q '"status":"ready"' || fail "/readyz over HTTPS"
+    tls_curl -f "$https/readyz" | grep '"status":"ready"' >/dev/null || fail "/readyz over HTTPS"
     log "tls: ready over HTTPS (Caddy's local CA) $(since "$t0") s after compose up"
     [ "$(tls_curl -o /dev/null -w '%{http_version}' "$https/healthz")" = 2 ] || fail "not HTTP/2"
     redirect="$(curl -sS -o /dev/null -w '%{http_code} %{redirect_url}' -H 'Host: localhost' "http://127.0.0.1:$(host_port "$caddy_c" 80)/readyz")"
@@ -418,7 +421,7 @@ if want tls; then
             -H 'content-type: application/json' --data-binary "@$tmp/big.json" "$https/v1/analyses" 2>/dev/null || true)")
         case "${codes[-1]}" in 2* | 3*) fail "a 1.5 MB body accepted: ${codes[-1]} $(head -c 300 "$tmp/out")" ;; esac
     done
-    printf '%s\n' "${codes[@]}" | grep -q '^413:application/problem+json' \
+    printf '%s\n' "${codes[@]}" | grep '^413:application/problem+json' >/dev/null \
         || fail "a 1.5 MB body never answered by the service: ${codes[*]}"
     log "tls: a 1.5 MB body answered by the service (ten tries: ${codes[*]})"
     # Past Caddy's 2 MiB: refused by Caddy itself, without the service's problem+json (a 3 MB

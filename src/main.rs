@@ -497,7 +497,7 @@ fn write_files(
     files: &OutputFiles,
 ) -> Result<(), ExitCode> {
     use boomcuf::export::campbell::{csv::campbell_csv, svg::campbell_svg};
-    use boomcuf::export::campbell::{CampbellOptions, SpinUnit};
+    use boomcuf::export::campbell::{view, CampbellOptions, Frame, Model, SpinUnit};
     let write = |dir: &std::path::Path, name: &str, text: &str| {
         let path = dir.join(name);
         std::fs::create_dir_all(dir)
@@ -518,9 +518,39 @@ fn write_files(
             spin_unit: SpinUnit::Rpm,
             ..options.clone()
         };
-        write(dir, "campbell.svg", &campbell_svg(result, &options))?;
-        write(dir, "campbell-rpm.svg", &campbell_svg(result, &rpm))?;
-        write(dir, "campbell.csv", &campbell_csv(result, &options))?;
+        // The default model (the coupled satellite where there is one), and with a satellite
+        // also its inertial frame and the clamped comparison, each file saying which it is.
+        let mut files = vec![
+            ("campbell.svg", options.clone(), true),
+            ("campbell-rpm.svg", rpm, true),
+            ("campbell.csv", options.clone(), false),
+        ];
+        if result.satellite.is_some() {
+            let clamped = CampbellOptions {
+                model: Some(Model::Clamped),
+                ..options.clone()
+            };
+            let inertial = CampbellOptions {
+                frame: Frame::Inertial,
+                ..options.clone()
+            };
+            files.push(("campbell-inertial.svg", inertial.clone(), true));
+            files.push(("campbell-inertial.csv", inertial, false));
+            files.push(("campbell-clamped.svg", clamped.clone(), true));
+            files.push(("campbell-clamped.csv", clamped, false));
+        }
+        for (name, opts, svg) in files {
+            let shown = view(result, &opts).map_err(|e| {
+                eprintln!("boomcuf: cannot draw {name}: {e}");
+                ExitCode::from(1)
+            })?;
+            let text = if svg {
+                campbell_svg(&shown, &opts)
+            } else {
+                campbell_csv(&shown, &opts)
+            };
+            write(dir, name, &text)?;
+        }
     }
     if let Some(dir) = &files.vtk {
         for set in mode_shape_sets(request, result)? {

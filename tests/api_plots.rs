@@ -116,7 +116,10 @@ fn campbell_svg_csv_and_vtu_of_a_finished_job() {
     // Out of their own range: 400; valid alone but not with this result (3 modes) or with
     // the other option: 422.
     for (query, status, pointer) in [
-        ("frame=inertial", 400, "/query/frame"),
+        ("frame=galactic", 400, "/query/frame"),
+        ("model=rigid", 400, "/query/model"),
+        ("frame=inertial", 422, "/query/frame"),
+        ("model=satellite", 422, "/query/model"),
         ("spin_unit=deg_s", 400, "/query/spin_unit"),
         ("modes=0", 400, "/query/modes"),
         ("f_max_hz=abc", 400, "/query/f_max_hz"),
@@ -130,15 +133,16 @@ fn campbell_svg_csv_and_vtu_of_a_finished_job() {
         let p = expect_problem(r, status);
         assert_eq!(pointers(&p), [pointer], "{query}: {p}");
     }
+    // The clamped boom has no whirl about the spin axis: the refusal says why.
     let p = expect_problem(
         get(&c, &s.url(&format!("{base}/campbell.svg?frame=inertial"))),
-        400,
+        422,
     );
     assert!(
         p["errors"][0]["message"]
             .as_str()
             .unwrap_or("")
-            .contains("rotating-frame frequencies only"),
+            .contains("no whirl about the spin"),
         "{p}"
     );
 

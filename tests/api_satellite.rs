@@ -75,6 +75,71 @@ fn the_cubesat_through_the_service_equals_the_command_line() {
         without_timings(cli_result(&req)["satellite"].clone()),
         "the service and the command line disagree"
     );
+    plots_show_the_satellite(&c, &s, &id, &result);
+}
+
+/// The Campbell SVG and CSV of a satellite job show the coupled satellite by default, say so,
+/// label the rigid roots and the boom branches by class, and carry the verdict; the clamped
+/// comparison and the inertial frame are there on request.
+fn plots_show_the_satellite(c: &reqwest::blocking::Client, s: &Server, id: &str, result: &Value) {
+    let text = |q: &str| -> (u16, String) {
+        let r = c
+            .get(s.url(&format!("/v1/analyses/{id}/{q}")))
+            .send()
+            .expect("get");
+        (r.status().as_u16(), r.text().expect("text"))
+    };
+    let sat = &result["satellite"];
+    let (code, svg) = text("campbell.svg");
+    assert_eq!(code, 200, "{svg}");
+    assert!(svg.contains("data-model=\"satellite\""), "{svg}");
+    assert!(svg.contains("coupled satellite: hub and 2 booms, free spin"));
+    let verdict = sat["stability"]["verdict"].as_str().expect("verdict");
+    assert!(svg.contains("class=\"verdict\""), "no verdict line");
+    assert!(
+        svg.contains(&format!(">{verdict} (")),
+        "the verdict {verdict} is not shown"
+    );
+    // One curve per coupled branch, the rigid roots among them, boom branches by class.
+    let branches = sat["branches"].as_array().expect("branches");
+    assert_eq!(svg.matches("class=\"branch\"").count(), branches.len());
+    assert!(svg.contains(">nutation · hub "), "no nutation label");
+    assert!(svg.contains(">tilt · hub "), "no tilt label");
+    assert!(
+        svg.contains(">bending-"),
+        "no boom branch labelled by class"
+    );
+    // The CSV: the same model, one row per point and branch, the coupled frequencies.
+    let (code, csv) = text("campbell.csv");
+    assert_eq!(code, 200);
+    let lines: Vec<&str> = csv.split("\r\n").filter(|l| !l.is_empty()).collect();
+    assert!(
+        lines[0].ends_with(",model,frame,hub_share,whirl"),
+        "{}",
+        lines[0]
+    );
+    let points = sat["spin_points"].as_array().expect("points").len();
+    assert_eq!(lines.len(), 1 + points * branches.len());
+    assert!(lines[1..]
+        .iter()
+        .all(|l| l.contains(",satellite,rotating,")));
+    let f0: f64 = lines[1]
+        .split(',')
+        .nth(6)
+        .expect("f")
+        .parse()
+        .expect("number");
+    assert_eq!(Some(f0), sat["branches"][0]["frequency_hz"][0].as_f64());
+    // The comparison section and the inertial frame.
+    let (code, clamped) = text("campbell.svg?model=clamped");
+    assert_eq!(code, 200);
+    assert!(clamped.contains("data-model=\"clamped\""));
+    assert!(clamped.contains("clamped comparison"));
+    let (code, inertial) = text("campbell.svg?frame=inertial");
+    assert_eq!(code, 200, "{inertial}");
+    assert!(inertial.contains("frequency, inertial frame [Hz]"));
+    let (code, _) = text("campbell.svg?model=clamped&frame=inertial");
+    assert_eq!(code, 422);
 }
 
 #[test]

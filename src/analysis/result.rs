@@ -628,6 +628,13 @@ pub struct SatelliteModeResult {
     /// the hub, `2..N/2` no hub participation).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub symmetry_family: Option<usize>,
+    /// The mode's class on the boom that moves most, in the clamped boom's names
+    /// (`bending-z 2`: the second of that class among this point's modes of its symmetry
+    /// family), and the same with every share of 5 % or more.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub class: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub class_label: Option<String>,
     /// `forward`, `backward` or `undefined`: the sense of the hub's tilt about the spin axis.
     pub whirl: String,
     /// The tilt's frequency seen from inertial space [Hz] (forward `w + Omega`, backward
@@ -663,6 +670,14 @@ pub struct SatelliteBranch {
     pub id: usize,
     /// `nutation`, `tilt`, or `coupled branch k (family f)`.
     pub label: String,
+    /// What it is: `nutation`, `tilt`, or the class of its first mode on the boom that moves
+    /// most (`bending-z 1`; `coupled` where no class is known). Its first word is the plot's
+    /// colour.
+    #[serde(default)]
+    pub class: String,
+    /// The hub body's share of the kinetic energy, the mean over its points (0 to 1).
+    #[serde(default)]
+    pub hub_share: f64,
     /// The symmetry family most of its points have (equal booms).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub symmetry_family: Option<usize>,

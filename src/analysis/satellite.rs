@@ -15,9 +15,9 @@ use super::result::{
 use super::run::{RunError, RunSettings};
 use crate::solver::campbell::coupled::continuations;
 use crate::solver::satellite::{
-    boom_properties_of_spec, build_satellite, damping_matrix, identify, inertial_frequency,
-    stability, symmetry_family, whirl, BoomKind, BoomMount, ComponentBasis, Damping, Layout,
-    MassProperties, SatelliteError, SatelliteMode, SpinModel, Whirl,
+    boom_class, boom_properties_of_spec, build_satellite, damping_matrix, identify,
+    inertial_frequency, stability, symmetry_family, whirl, BoomKind, BoomMount, ComponentBasis,
+    Damping, Layout, MassProperties, SatelliteError, SatelliteMode, SpinModel, Whirl,
 };
 use crate::solver::{BeamModel, EigenOptions};
 use faer::c64;
@@ -370,18 +370,26 @@ pub(crate) fn run_satellite(
             .map(|(_, m)| symmetry_family(&built.system, &built.components, &m.vector))
             .collect();
         let frequencies: Vec<f64> = kept.iter().map(|(_, m)| hz(m.lambda.im)).collect();
+        let classes = coupled_classes(&built, &kept, &families);
+        let hub_shares: Vec<(f64, f64, f64)> = kept
+            .iter()
+            .map(|(_, m)| built.system.hub_body_shares(&hub, &m.vector))
+            .collect();
         let branch_of = tracker.follow(
             &built.system.m,
             point_index,
             vectors,
             &families,
             &frequencies,
+            &classes,
+            &hub_shares,
         );
-        if let Some(i) = rigid.nutation {
-            tracker.rigid("nutation", point_index, hz(modes.modes[i].lambda.im.abs()));
-        }
-        if let Some(i) = rigid.tilt {
-            tracker.rigid("tilt", point_index, hz(modes.modes[i].lambda.im.abs()));
+        for (label, root) in [("nutation", rigid.nutation), ("tilt", rigid.tilt)] {
+            if let Some(i) = root {
+                let m = &modes.modes[i];
+                let (share, _, _) = built.system.hub_body_shares(&hub, &m.vector);
+                tracker.rigid(label, point_index, hz(m.lambda.im.abs()), share);
+            }
         }
         let mut growing_roots = Vec::new();
         for (i, m) in modes.modes.iter().enumerate() {
@@ -407,8 +415,7 @@ pub(crate) fn run_satellite(
                 } else {
                     Whirl::Undefined
                 };
-                let (hub_share, hub_tilt_share, hub_spin_share) =
-                    built.system.hub_body_shares(&hub, &m.vector);
+                let (hub_share, hub_tilt_share, hub_spin_share) = hub_shares[k];
                 SatelliteModeResult {
                     index: k + 1,
                     frequency_hz: hz(m.lambda.im),
@@ -420,6 +427,8 @@ pub(crate) fn run_satellite(
                     branch: branch_of[k],
                     rigid_share: m.rigid_share,
                     symmetry_family: families[k],
+                    class: classes[k].as_ref().map(|c| c.0.clone()),
+                    class_label: classes[k].as_ref().map(|c| c.1.clone()),
                     whirl: whirl_name(w).to_string(),
                     inertial_frequency_hz: inertial_frequency(m.lambda.im, spin, w).map(hz),
                 }
@@ -685,7 +694,9 @@ fn crossings(
     let mut out = Vec::new();
     for &eo in orders {
         let line = |s: f64| eo as f64 * s / (2.0 * PI);
-        for b in branches {
+        // The tilt is at `Omega` by definition (the angular momentum fixed in space): on EO 1
+        // at every spin rate, never a resonance.
+        for b in branches.iter().filter(|b| b.label != "tilt") {
             for p in 1..points.len() {
                 let (Some(fa), Some(fb)) = (b.frequency_hz[p - 1], b.frequency_hz[p]) else {
                     continue;
@@ -715,6 +726,31 @@ fn crossings(
     out
 }
 
+/// Each kept mode's class on the boom that moves most, as (short label, label with shares):
+/// `bending-z 2` is the second mode of that class among the point's modes of the same
+/// symmetry family (equal booms) or among all of them; `None` where no classifier applies.
+fn coupled_classes(
+    built: &crate::solver::satellite::Satellite,
+    kept: &[(usize, &SatelliteMode)],
+    families: &[Option<usize>],
+) -> Vec<Option<(String, String)>> {
+    let mut seen = std::collections::BTreeMap::<(Option<usize>, &'static str), usize>::new();
+    kept.iter()
+        .zip(families)
+        .map(|((_, m), family)| {
+            let c = boom_class(
+                &built.system,
+                &built.components,
+                &built.classifiers,
+                &m.vector,
+            )?;
+            let n = seen.entry((*family, c.class.dominant_name())).or_default();
+            *n += 1;
+            Some((c.class.short_label(*n), c.class.label(*n)))
+        })
+        .collect()
+}
+
 /// The coupled branches as the sweep goes: each point's boom modes continue the previous
 /// point's by MAC (`campbell::coupled::continuations`), the rigid roots have branches of
 /// their own (identified at each point, section 5 of docs/satellite.md).
@@ -723,7 +759,10 @@ struct BranchTracker {
     branches: Vec<SatelliteBranch>,
     families: Vec<Vec<usize>>,
     previous: Vec<Vec<c64>>,
+    previous_hz: Vec<f64>,
     previous_branch: Vec<usize>,
+    /// Per branch, the hub share of each of its points (their mean is the branch's).
+    hub_shares: Vec<Vec<f64>>,
 }
 
 impl BranchTracker {
@@ -733,20 +772,25 @@ impl BranchTracker {
             branches: Vec::new(),
             families: Vec::new(),
             previous: Vec::new(),
+            previous_hz: Vec::new(),
             previous_branch: Vec::new(),
+            hub_shares: Vec::new(),
         }
     }
 
-    fn open(&mut self, label: String) -> usize {
+    fn open(&mut self, label: String, class: String) -> usize {
         let id = self.branches.len();
         self.branches.push(SatelliteBranch {
             id,
             label,
+            class,
+            hub_share: 0.0,
             symmetry_family: None,
             frequency_hz: vec![None; self.points],
             min_mac: None,
         });
         self.families.push(Vec::new());
+        self.hub_shares.push(Vec::new());
         id
     }
 
@@ -758,8 +802,10 @@ impl BranchTracker {
         vectors: Vec<Vec<c64>>,
         families: &[Option<usize>],
         frequencies: &[f64],
+        classes: &[Option<(String, String)>],
+        hub_shares: &[(f64, f64, f64)],
     ) -> Vec<usize> {
-        let joins = continuations(m, &self.previous, &vectors);
+        let joins = continuations(m, &self.previous, &self.previous_hz, &vectors, frequencies);
         let mut ids = Vec::with_capacity(vectors.len());
         for (k, join) in joins.iter().enumerate() {
             let id = match join {
@@ -775,31 +821,42 @@ impl BranchTracker {
                         .iter()
                         .filter(|b| b.label.starts_with("coupled"))
                         .count();
-                    self.open(format!("coupled branch {}", n + 1))
+                    let class = classes[k]
+                        .as_ref()
+                        .map_or_else(|| "coupled".to_string(), |c| c.0.clone());
+                    self.open(format!("coupled branch {}", n + 1), class)
                 }
             };
             self.branches[id].frequency_hz[point] = Some(frequencies[k]);
+            self.hub_shares[id].push(hub_shares[k].0);
             if let Some(f) = families[k] {
                 self.families[id].push(f);
             }
             ids.push(id);
         }
         self.previous = vectors;
+        self.previous_hz = frequencies.to_vec();
         self.previous_branch = ids.clone();
         ids
     }
 
     /// A rigid root's frequency at one point, on its own branch.
-    fn rigid(&mut self, label: &str, point: usize, frequency_hz: f64) {
+    fn rigid(&mut self, label: &str, point: usize, frequency_hz: f64, hub_share: f64) {
         let id = match self.branches.iter().position(|b| b.label == label) {
             Some(id) => id,
-            None => self.open(label.to_string()),
+            None => self.open(label.to_string(), label.to_string()),
         };
         self.branches[id].frequency_hz[point] = Some(frequency_hz);
+        self.hub_shares[id].push(hub_share);
     }
 
     /// The branches, each with its most common family in its label.
     fn finish(mut self) -> Vec<SatelliteBranch> {
+        for (b, shares) in self.branches.iter_mut().zip(&self.hub_shares) {
+            if !shares.is_empty() {
+                b.hub_share = shares.iter().sum::<f64>() / shares.len() as f64;
+            }
+        }
         for (b, fams) in self.branches.iter_mut().zip(&self.families) {
             let mut counts = std::collections::BTreeMap::<usize, usize>::new();
             for f in fams {

@@ -232,6 +232,10 @@ fn parameters(doc: &mut Value, limits: &Limits) {
             json!({"type": "string", "enum": crate::export::campbell::FRAMES}),
         ),
         (
+            "model",
+            json!({"type": "string", "enum": crate::export::campbell::MODELS}),
+        ),
+        (
             "f_min_hz",
             json!({"type": "number", "format": "double", "minimum": 0.0}),
         ),

@@ -16,16 +16,23 @@
 //! | `real_part_rad_s` | `Re(lambda)` [rad/s]; empty in a gap |
 //! | `stability` | `stable`, `divergent` or `flutter`; empty in a gap |
 //! | `mode_label` | the mode's own class label at this point, with its shares |
+//! | `model` | `satellite` (the coupled satellite) or `clamped` (the first boom clamped at its mount) |
+//! | `frame` | `rotating` or `inertial` (the frame of `frequency_hz`) |
+//! | `hub_share` | the coupled mode's hub share of its kinetic energy (0 to 1); empty for the clamped model and in a gap |
+//! | `whirl` | `forward`, `backward` or `undefined` (coupled model); empty otherwise |
+//!
+//! In the coupled model the rigid roots (nutation, tilt) have `mode_index` 0 and their name
+//! in `mode_label`; the boom modes keep `satellite.spin_points[].modes[].index`.
 //!
 //! A gap is a spin point where the branch has no point: its `frequency_hz` is `null` in the
 //! result JSON (the branch is outside the reported modes there, has not started or has
-//! ended), not finite, or missing; the row is still written, with the last five cells empty
-//! (never a 0).
+//! ended), not finite, or missing; the row is still written, with the five cells from
+//! `mode_index` to `mode_label` and the last two empty (never a 0).
 //! Numbers are written in Rust's shortest round-trip form (they read back bit for bit).
 //! The options' `modes` selects branches as the plot does; the frequency range and the spin
 //! unit do not filter rows (both units are columns).
 
-use super::{branch_point, branch_selected, class_of, mode_at, CampbellOptions, SpinUnit};
+use super::{branch_point, branch_selected, class_of, CampbellOptions, SpinUnit, View};
 use crate::analysis::result::{AnalysisResult, Stability};
 use std::fmt::Write as _;
 
@@ -41,10 +48,16 @@ pub const COLUMNS: &[&str] = &[
     "real_part_rad_s",
     "stability",
     "mode_label",
+    "model",
+    "frame",
+    "hub_share",
+    "whirl",
 ];
 
-/// The CSV text of the result's branches.
-pub fn campbell_csv(result: &AnalysisResult, options: &CampbellOptions) -> String {
+/// The CSV text of a diagram's branches (`super::view` of a result).
+pub fn campbell_csv(view: &View<'_>, options: &CampbellOptions) -> String {
+    let result: &AnalysisResult = &view.result;
+    let (model, frame) = (view.model.name(), view.frame.name());
     let mut out =
         String::with_capacity(128 * result.spin_points.len() * result.branches.len().max(1));
     out.push_str(&COLUMNS.join(","));
@@ -67,18 +80,29 @@ pub fn campbell_csv(result: &AnalysisResult, options: &CampbellOptions) -> Strin
             );
             match branch_point(result, b, p) {
                 Some(pt) => {
-                    let mode = mode_at(result, &pt);
+                    // The mode and its place in the point (the view's extras follow it).
+                    let at = point.modes.iter().position(|m| {
+                        m.index == pt.mode_index && (m.index != 0 || m.branch == pt.branch)
+                    });
+                    let mode = at.map(|i| &point.modes[i]);
+                    let extra = at.and_then(|i| view.extras.get(p)?.get(i));
                     let _ = write!(
                         out,
-                        "{},{},{},{},{}",
+                        "{},{},{},{},{},{model},{frame},{},{}",
                         pt.mode_index,
                         pt.frequency_hz,
                         finite(pt.real_part_rad_s),
                         mode.map_or("", |m| stability(m.stability)),
-                        field(mode.map_or("", |m| m.class.label.as_str()))
+                        field(mode.map_or("", |m| m.class.label.as_str())),
+                        extra
+                            .and_then(|e| e.hub_share)
+                            .map_or(String::new(), |h| h.to_string()),
+                        extra.and_then(|e| e.whirl.as_deref()).unwrap_or(""),
                     );
                 }
-                None => out.push_str(",,,,"),
+                None => {
+                    let _ = write!(out, ",,,,,{model},{frame},,");
+                }
             }
             out.push_str("\r\n");
         }
@@ -138,7 +162,8 @@ mod tests {
     #[test]
     fn one_row_per_point_and_branch_with_gaps_empty() {
         let r = fixture::result();
-        let text = campbell_csv(&r, &CampbellOptions::default());
+        let options = CampbellOptions::default();
+        let text = campbell_csv(&super::super::view(&r, &options).expect("a view"), &options);
         let lines: Vec<&str> = text.split("\r\n").filter(|l| !l.is_empty()).collect();
         assert_eq!(lines[0], COLUMNS.join(","));
         let rows: Vec<Vec<String>> = lines[1..].iter().map(|l| split(l)).collect();

@@ -13,6 +13,9 @@
 
 pub mod csv;
 pub mod svg;
+pub mod view;
+
+pub use view::{view, Frame, Model, View, FRAMES, MODELS};
 
 use crate::analysis::result::{AnalysisResult, Branch, InstabilityRange, ModeResult};
 use std::f64::consts::PI;
@@ -55,16 +58,14 @@ impl SpinUnit {
     }
 }
 
-/// The frames a result can be shown in. A result holds the rotating (boom) frame's
-/// frequencies only: the inertial-frame frequency of a mode is `f +- k Omega / 2 pi` with the
-/// mode's whirl direction and circumferential order, which a single boom on a hub does not
-/// have; so `rotating` is the one frame offered, and asking for another is an error naming
-/// the field.
-pub const FRAMES: &[&str] = &["rotating"];
-
 /// What to draw or tabulate.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CampbellOptions {
+    /// The model drawn (`None`: the coupled satellite where the result has one, else the
+    /// clamped boom; [`view`]).
+    pub model: Option<Model>,
+    /// The frame of the frequencies ([`view::Frame`]).
+    pub frame: Frame,
     pub spin_unit: SpinUnit,
     /// Frequency axis [Hz]; `None`: from 0 (frequencies are `|Im lambda| / 2 pi`, never
     /// negative), and to the highest drawn frequency with 5 % headroom, rounded up to a tick.
@@ -100,6 +101,8 @@ pub const MIN_SPAN_FRACTION: f64 = 1e-6;
 impl Default for CampbellOptions {
     fn default() -> Self {
         CampbellOptions {
+            model: None,
+            frame: Frame::Rotating,
             spin_unit: SpinUnit::RadPerS,
             frequency_min_hz: None,
             frequency_max_hz: None,
@@ -129,9 +132,11 @@ impl std::fmt::Display for OptionError {
 }
 
 impl CampbellOptions {
-    /// Checks the options against the result: sizes in range, a frequency range that is an
-    /// interval of finite non-negative numbers, a mode count the result has.
+    /// Checks the options against the result: a model and frame it can be shown in, sizes in
+    /// range, a frequency range that is an interval of finite non-negative numbers, a mode
+    /// count the diagram has.
     pub fn check(&self, result: &AnalysisResult) -> Result<(), OptionError> {
+        let shown = view(result, self)?;
         let size = |field, v: f64| {
             if (MIN_SIZE_PX..=MAX_SIZE_PX).contains(&v) {
                 Ok(())
@@ -192,10 +197,12 @@ impl CampbellOptions {
                 });
             }
         }
-        let available = result
+        // The boom modes' indices (the coupled view's rigid roots have index 0).
+        let available = shown
+            .result
             .spin_points
             .iter()
-            .map(|p| p.modes.len())
+            .flat_map(|p| p.modes.iter().map(|m| m.index))
             .max()
             .unwrap_or(0);
         if let Some(n) = self.modes {
@@ -214,6 +221,7 @@ impl CampbellOptions {
 /// One point of a branch that is drawn: sweep point `p`, spin [rad/s], frequency [Hz].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BranchPoint {
+    pub branch: usize,
     pub point: usize,
     pub spin_rad_s: f64,
     pub frequency_hz: f64,
@@ -227,12 +235,25 @@ pub fn class_of(label: &str) -> &str {
     label.split_whitespace().next().unwrap_or("")
 }
 
-/// Whether the branch is shown under `options.modes`.
+/// Whether the branch is shown under `options.modes`: it holds one of the `modes` lowest
+/// modes somewhere, or it is a rigid root's (every point it has is of index 0: the coupled
+/// view's nutation and tilt, always drawn).
 pub fn branch_selected(branch: &Branch, options: &CampbellOptions) -> bool {
     match options.modes {
         None => true,
-        Some(n) => branch.mode_index.iter().any(|&k| (1..=n).contains(&k)),
+        Some(n) => branch.mode_index.iter().any(|&k| (1..=n).contains(&k)) || is_rigid_root(branch),
     }
+}
+
+/// A branch all of whose points are modes of index 0 (a rigid root of the coupled view).
+pub fn is_rigid_root(branch: &Branch) -> bool {
+    let mut drawn = branch
+        .frequency_hz
+        .iter()
+        .zip(&branch.mode_index)
+        .filter(|(f, _)| f.is_finite())
+        .peekable();
+    drawn.peek().is_some() && drawn.all(|(_, &k)| k == 0)
 }
 
 /// The branch's point at sweep point `p`, or `None` for a gap (no value, or not finite).
@@ -243,6 +264,7 @@ pub fn branch_point(result: &AnalysisResult, branch: &Branch, p: usize) -> Optio
         return None;
     }
     Some(BranchPoint {
+        branch: branch.id,
         point: p,
         spin_rad_s: spin,
         frequency_hz: f,
@@ -263,14 +285,15 @@ pub fn range_extent(range: &InstabilityRange) -> (f64, f64) {
     )
 }
 
-/// The mode of the branch's point, if the sweep point lists it.
+/// The mode of the branch's point, if the sweep point lists it (a rigid root, index 0, by
+/// its branch).
 pub fn mode_at<'a>(result: &'a AnalysisResult, point: &BranchPoint) -> Option<&'a ModeResult> {
     result
         .spin_points
         .get(point.point)?
         .modes
         .iter()
-        .find(|m| m.index == point.mode_index)
+        .find(|m| m.index == point.mode_index && (m.index != 0 || m.branch == point.branch))
 }
 
 #[cfg(test)]

@@ -11,6 +11,7 @@
 
 use super::{
     branch_point, branch_selected, class_of, range_extent, BranchPoint, CampbellOptions, SpinUnit,
+    View,
 };
 use crate::analysis::result::{AnalysisResult, Stability};
 use std::f64::consts::PI;
@@ -26,6 +27,9 @@ pub const CLASS_COLOURS: &[(&str, &str)] = &[
     ("section-rotation", "#9467bd"),
     ("distortion", "#e377c2"),
     ("warping", "#17becf"),
+    // The coupled satellite's rigid roots.
+    ("nutation", "#bcbd22"),
+    ("tilt", "#393b79"),
 ];
 /// A class not in [`CLASS_COLOURS`] (e.g. one a later classifier adds).
 pub const OTHER_COLOUR: &str = "#7f7f7f";
@@ -41,7 +45,14 @@ const FONT_PX: f64 = 11.0;
 /// Plot margins [px]: left (tick labels and the axis title), right (curve labels), top, bottom.
 const MARGIN_LEFT_PX: f64 = 54.0;
 const MARGIN_RIGHT_PX: f64 = 98.0;
-const MARGIN_TOP_PX: f64 = 12.0;
+/// A curve label's width per character [px] at 11 px (sans-serif, measured on DejaVu Sans:
+/// `torsion 2 · family 1 · hub 3.2 %`, 32 characters, 190 px): the right margin grows to the
+/// longest label drawn, up to [`MAX_MARGIN_RIGHT_FRACTION`] of the picture's width.
+const LABEL_PX_PER_CHAR: f64 = 6.0;
+const MAX_MARGIN_RIGHT_FRACTION: f64 = 0.35;
+/// The top margin holds the caption (which model, which frame) and, for the satellite, the
+/// verdict on a second line.
+const MARGIN_TOP_PX: f64 = 34.0;
 const MARGIN_BOTTOM_PX: f64 = 40.0;
 /// Smallest vertical distance between two curve labels [px] (the text height).
 const LABEL_SPACING_PX: f64 = FONT_PX + 1.0;
@@ -59,12 +70,13 @@ pub fn colour_of(class: &str) -> &'static str {
         .map_or(OTHER_COLOUR, |(_, colour)| colour)
 }
 
-/// The SVG document of the result's Campbell diagram (options checked by
-/// [`CampbellOptions::check`]).
-pub fn campbell_svg(result: &AnalysisResult, options: &CampbellOptions) -> String {
+/// The SVG document of a Campbell diagram (`super::view` of a result, with the options
+/// checked by [`CampbellOptions::check`]).
+pub fn campbell_svg(view: &View<'_>, options: &CampbellOptions) -> String {
+    let result: &AnalysisResult = &view.result;
     let frame = Frame::new(result, options);
     let mut out = String::with_capacity(16 * 1024);
-    frame.open(&mut out);
+    frame.open(&mut out, view);
     frame.axes(&mut out);
     let _ = write!(out, "<g clip-path=\"url(#cb-plot)\">");
     instability_bands(&mut out, &frame, result);
@@ -95,11 +107,26 @@ struct Frame {
     f0: f64,
     f1: f64,
     engine_orders: Vec<u32>,
+    /// `rotating` or `inertial` (the frequency axis' title).
+    frame_name: &'static str,
 }
 
 impl Frame {
     fn new(result: &AnalysisResult, options: &CampbellOptions) -> Frame {
         let unit = options.spin_unit;
+        let longest = result
+            .branches
+            .iter()
+            .filter(|b| branch_selected(b, options))
+            .map(|b| b.label.chars().count())
+            .max()
+            .unwrap_or(0);
+        let margin_right = (LABEL_PX_PER_CHAR * longest as f64 + 12.0)
+            .clamp(
+                MARGIN_RIGHT_PX,
+                MAX_MARGIN_RIGHT_FRACTION * options.width_px,
+            )
+            .max(MARGIN_RIGHT_PX.min(options.width_px / 4.0));
         let spins = result.spin_points.iter().map(|p| p.spin_rad_s);
         let (lo, hi) = min_max(spins).unwrap_or((0.0, 1.0));
         let (s0, s1) = widen(unit.of(lo), unit.of(hi));
@@ -122,7 +149,7 @@ impl Frame {
             height: options.height_px,
             left: MARGIN_LEFT_PX,
             top: MARGIN_TOP_PX,
-            plot_w: (options.width_px - MARGIN_LEFT_PX - MARGIN_RIGHT_PX).max(1.0),
+            plot_w: (options.width_px - MARGIN_LEFT_PX - margin_right).max(1.0),
             plot_h: (options.height_px - MARGIN_TOP_PX - MARGIN_BOTTOM_PX).max(1.0),
             unit,
             s0,
@@ -130,6 +157,7 @@ impl Frame {
             f0,
             f1,
             engine_orders: options.engine_orders.clone(),
+            frame_name: options.frame.name(),
         }
     }
 
@@ -154,12 +182,13 @@ impl Frame {
         self.top + self.plot_h
     }
 
-    fn open(&self, out: &mut String) {
+    fn open(&self, out: &mut String, view: &View<'_>) {
         let _ = write!(
             out,
             "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" \
              viewBox=\"0 0 {w} {h}\" font-family=\"sans-serif\" font-size=\"{FONT_PX}\" \
              role=\"img\" aria-labelledby=\"cb-title\" class=\"campbell\" \
+             data-model=\"{model}\" data-frame=\"{frame}\" \
              data-plot-left=\"{l}\" data-plot-top=\"{t}\" data-plot-width=\"{pw}\" \
              data-plot-height=\"{ph}\" data-spin-min=\"{s0}\" data-spin-max=\"{s1}\" \
              data-spin-unit=\"{u}\" data-frequency-min-hz=\"{f0}\" data-frequency-max-hz=\"{f1}\">",
@@ -174,10 +203,12 @@ impl Frame {
             u = self.unit.symbol(),
             f0 = self.f0,
             f1 = self.f1,
+            model = view.model.name(),
+            frame = view.frame.name(),
         );
         let _ = write!(
             out,
-            "<title id=\"cb-title\">Campbell diagram: frequency in the rotating frame against spin rate</title>\
+            "<title id=\"cb-title\">Campbell diagram, {cap}{verdict}: frequency in the {fr} frame against spin rate</title>\
              <defs><clipPath id=\"cb-plot\"><rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\"/></clipPath></defs>\
              <rect x=\"0\" y=\"0\" width=\"{}\" height=\"{}\" fill=\"#ffffff\"/>",
             px(self.left),
@@ -186,7 +217,34 @@ impl Frame {
             px(self.plot_h),
             px(self.width),
             px(self.height),
+            cap = escape(&view.caption),
+            verdict = view
+                .verdict
+                .as_ref()
+                .map_or(String::new(), |v| format!("; {}", escape(v))),
+            fr = view.frame.name(),
         );
+        let _ = write!(
+            out,
+            "<text class=\"caption\" x=\"{}\" y=\"{}\" fill=\"#222222\">{}</text>",
+            px(self.left),
+            px(FONT_PX + 2.0),
+            escape(&view.caption)
+        );
+        if let Some(v) = &view.verdict {
+            let colour = if v.starts_with("stable") {
+                "#2ca02c"
+            } else {
+                DIVERGENCE_COLOUR
+            };
+            let _ = write!(
+                out,
+                "<text class=\"verdict\" x=\"{}\" y=\"{}\" fill=\"{colour}\" font-weight=\"bold\">{}</text>",
+                px(self.left),
+                px(2.0 * FONT_PX + 5.0),
+                escape(v)
+            );
+        }
     }
 
     /// Grid, ticks with their values, the box and the axis titles with units.
@@ -237,9 +295,10 @@ impl Frame {
         let (cx, cy) = (14.0, self.top + self.plot_h / 2.0);
         let _ = write!(
             out,
-            "<text x=\"{x}\" y=\"{y}\" text-anchor=\"middle\" transform=\"rotate(-90 {x} {y})\">frequency, rotating frame [Hz]</text>",
+            "<text x=\"{x}\" y=\"{y}\" text-anchor=\"middle\" transform=\"rotate(-90 {x} {y})\">frequency, {f} frame [Hz]</text>",
             x = px(cx),
-            y = px(cy)
+            y = px(cy),
+            f = self.frame_name
         );
         out.push_str("</g>");
     }
@@ -700,7 +759,7 @@ mod tests {
     fn the_diagram_has_every_curve_mark_and_label() {
         let r = fixture::result();
         let opts = CampbellOptions::default();
-        let svg = campbell_svg(&r, &opts);
+        let svg = campbell_svg(&super::super::view(&r, &opts).expect("a view"), &opts);
         let els = elements(&svg);
         assert_eq!(els[0].0, "svg");
         // One path per branch, coloured by its class, with its label at its end.
@@ -762,7 +821,7 @@ mod tests {
         let r = fixture::result();
         let opts = CampbellOptions::default();
         let frame = Frame::new(&r, &opts);
-        let svg = campbell_svg(&r, &opts);
+        let svg = campbell_svg(&super::super::view(&r, &opts).expect("a view"), &opts);
         let els = elements(&svg);
         let res = &r.critical_speeds.resonances[0];
         let c = with_class(&els, "resonance")[0];
@@ -818,7 +877,7 @@ mod tests {
             ..CampbellOptions::default()
         };
         opts.check(&r).expect("valid options");
-        let svg = campbell_svg(&r, &opts);
+        let svg = campbell_svg(&super::super::view(&r, &opts).expect("a view"), &opts);
         let els = elements(&svg);
         assert_eq!(attr(&els[0], "width"), Some("480"));
         assert_eq!(attr(&els[0], "data-spin-unit"), Some("rpm"));

@@ -10,7 +10,9 @@ use super::{blocking, AppState};
 use crate::analysis::{AnalysisRequest, AnalysisResult};
 use crate::export::campbell::csv::campbell_csv;
 use crate::export::campbell::svg::campbell_svg;
-use crate::export::campbell::{CampbellOptions, OptionError, SpinUnit, FRAMES};
+use crate::export::campbell::{
+    view, CampbellOptions, Frame, Model, OptionError, SpinUnit, View, FRAMES, MODELS,
+};
 use crate::service::problem::{ApiError, Problem, ProblemField};
 use axum::extract::State;
 use axum::http::{header, HeaderValue, StatusCode};
@@ -21,7 +23,15 @@ pub const SVG: &str = "image/svg+xml";
 /// The media type of the table (RFC 4180 with its `header` parameter).
 pub const CSV: &str = "text/csv; charset=utf-8; header=present";
 
-/// Campbell diagram (SVG): rotating-frame frequencies against spin rate.
+/// Campbell diagram (SVG): frequencies against spin rate.
+///
+/// Of the coupled satellite (hub and every boom) where the result has one, else of the boom
+/// clamped at a hub of prescribed spin; `model=clamped` draws a satellite's comparison
+/// section (its first boom clamped at its mount). The caption says which model and frame it
+/// shows and, for the satellite, the spin-stability verdict. The coupled model's nutation and
+/// tilt are branches of their own; its boom branches are labelled by their class on the boom
+/// that moves most, their symmetry family and hub share. `frame=inertial` (coupled model
+/// only): the frequencies of the modes that whirl, seen from inertial space.
 ///
 /// One curve per branch (`result.branches`), coloured by its class (the first word of its
 /// label: bending-x blue, bending-z orange, torsion green, axial brown, section-rotation
@@ -40,7 +50,7 @@ pub const CSV: &str = "text/csv; charset=utf-8; header=present";
         (status = 400, description = "A parameter is invalid (`errors[].pointer` names it, e.g. `/query/frame`)", body = Problem, content_type = "application/problem+json"),
         (status = 404, description = "No such job", body = Problem, content_type = "application/problem+json"),
         (status = 409, description = "The job has not succeeded", body = Problem, content_type = "application/problem+json"),
-        (status = 422, description = "A parameter does not fit this result (`modes` above its modes, `f_max_hz` not above `f_min_hz`)", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "A parameter does not fit this result (`model=satellite` without a satellite, `frame=inertial` with the clamped model, `modes` above its modes, `f_max_hz` not above `f_min_hz`)", body = Problem, content_type = "application/problem+json"),
     )
 )]
 pub async fn campbell_svg_file(
@@ -58,8 +68,9 @@ pub async fn campbell_svg_file(
             )
         })?,
     };
-    check_frame(q.frame.as_deref())?;
     let options = CampbellOptions {
+        model: model_of(q.model.as_deref())?,
+        frame: frame_of(q.frame.as_deref())?,
         spin_unit,
         frequency_min_hz: q.f_min_hz,
         frequency_max_hz: q.f_max_hz,
@@ -76,7 +87,9 @@ pub async fn campbell_svg_file(
 ///
 /// Columns: `spin_rad_s`, `spin_rpm`, `branch` (id), `branch_label`, `class`, `mode_index`
 /// (1-based, at that point), `frequency_hz` (rotating frame), `real_part_rad_s`, `stability`
-/// (`stable`, `divergent`, `flutter`), `mode_label` (the mode's class label with its shares).
+/// (`stable`, `divergent`, `flutter`), `mode_label` (the mode's class label with its shares),
+/// `model` (`satellite` or `clamped`), `frame`, `hub_share` and `whirl` (coupled model). The
+/// model and frame as for the SVG.
 /// The last five are empty where the branch has no point (a gap: its `frequency_hz` is `null`
 /// in the result there, outside the reported modes, before its start or after its end).
 /// RFC 4180 (CRLF, quoted text fields); numbers in shortest round-trip form.
@@ -90,7 +103,7 @@ pub async fn campbell_svg_file(
         (status = 400, description = "A parameter is invalid (`errors[].pointer` names it)", body = Problem, content_type = "application/problem+json"),
         (status = 404, description = "No such job", body = Problem, content_type = "application/problem+json"),
         (status = 409, description = "The job has not succeeded", body = Problem, content_type = "application/problem+json"),
-        (status = 422, description = "`modes` is above the result's modes", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "A parameter does not fit this result (`model=satellite` without a satellite, `frame=inertial` with the clamped model, `modes` above its modes)", body = Problem, content_type = "application/problem+json"),
     )
 )]
 pub async fn campbell_csv_file(
@@ -98,8 +111,9 @@ pub async fn campbell_csv_file(
     ApiPath(id): ApiPath<String>,
     ApiQuery(q): ApiQuery<CampbellCsvQuery>,
 ) -> Result<Response, ApiError> {
-    check_frame(q.frame.as_deref())?;
     let options = CampbellOptions {
+        model: model_of(q.model.as_deref())?,
+        frame: frame_of(q.frame.as_deref())?,
         modes: q.modes,
         ..CampbellOptions::default()
     };
@@ -108,20 +122,33 @@ pub async fn campbell_csv_file(
     Ok(file(text, CSV, Some(&name)))
 }
 
-/// `rotating` or nothing: a result has no other frame (`crate::export::campbell::FRAMES`).
-fn check_frame(frame: Option<&str>) -> Result<(), ApiError> {
+/// `satellite`, `clamped` or nothing (the default: the satellite where the result has one).
+fn model_of(model: Option<&str>) -> Result<Option<Model>, ApiError> {
+    model
+        .map(|m| {
+            Model::parse(m).ok_or_else(|| {
+                ApiError::bad_parameter(
+                    "query",
+                    "model",
+                    format!("`{m}` is not a model (allowed: {})", MODELS.join(", ")),
+                )
+            })
+        })
+        .transpose()
+}
+
+/// `rotating` (the default), `inertial` or nothing; whether this result can be shown in it is
+/// checked with the result (`422`).
+fn frame_of(frame: Option<&str>) -> Result<Frame, ApiError> {
     match frame {
-        None => Ok(()),
-        Some(f) if FRAMES.contains(&f) => Ok(()),
-        Some(f) => Err(ApiError::bad_parameter(
-            "query",
-            "frame",
-            format!(
-                "`{f}` is not available: the result holds the rotating-frame frequencies only \
-                 (allowed: {})",
-                FRAMES.join(", ")
-            ),
-        )),
+        None => Ok(Frame::Rotating),
+        Some(f) => Frame::parse(f).ok_or_else(|| {
+            ApiError::bad_parameter(
+                "query",
+                "frame",
+                format!("`{f}` is not a frame (allowed: {})", FRAMES.join(", ")),
+            )
+        }),
     }
 }
 
@@ -131,7 +158,7 @@ async fn render(
     ctx: &AppState,
     id: &str,
     mut options: CampbellOptions,
-    draw: fn(&AnalysisResult, &CampbellOptions) -> String,
+    draw: fn(&View<'_>, &CampbellOptions) -> String,
 ) -> Result<String, ApiError> {
     let rec = record(ctx, id).await?;
     require_succeeded(&rec)?;
@@ -148,7 +175,8 @@ async fn render(
             .map_err(|e| ApiError::internal(format!("the stored input no longer parses: {e}")))?;
         options.engine_orders = request.output.engine_orders;
         options.check(&result).map_err(option_problem)?;
-        Ok::<_, ApiError>(draw(&result, &options))
+        let shown = view(&result, &options).map_err(option_problem)?;
+        Ok::<_, ApiError>(draw(&shown, &options))
     })
     .await?
 }

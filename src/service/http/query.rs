@@ -131,9 +131,14 @@ impl QueryParams for ModeShapeQuery {
 #[serde(deny_unknown_fields)]
 #[into_params(parameter_in = Query)]
 pub struct CampbellQuery {
+    /// The model drawn: `satellite` (the coupled satellite; the default where the result has
+    /// one) or `clamped` (the boom clamped at a hub of prescribed spin; a satellite's first
+    /// boom at its mount).
+    pub model: Option<String>,
     /// Spin-rate unit of the abscissa: `rad_s` (default) or `rpm`.
     pub spin_unit: Option<String>,
-    /// Frame of the frequencies: `rotating` (default; the only frame a result holds).
+    /// Frame of the frequencies: `rotating` (default) or `inertial` (the coupled satellite's
+    /// whirling modes seen from inertial space).
     pub frame: Option<String>,
     /// Lower end of the frequency axis [Hz], >= 0 (default 0).
     pub f_min_hz: Option<f64>,
@@ -151,6 +156,7 @@ pub struct CampbellQuery {
 
 impl QueryParams for CampbellQuery {
     const NAMES: &'static [&'static str] = &[
+        "model",
         "spin_unit",
         "frame",
         "f_min_hz",
@@ -161,8 +167,9 @@ impl QueryParams for CampbellQuery {
     ];
     fn allowed(name: &str) -> &'static str {
         match name {
+            "model" => "satellite or clamped",
             "spin_unit" => "rad_s or rpm",
-            "frame" => "rotating",
+            "frame" => "rotating or inertial",
             "f_min_hz" | "f_max_hz" => "a frequency >= 0 Hz",
             "modes" => "1..=the result's modes",
             "width" | "height" => "240..=4000 px",
@@ -176,7 +183,9 @@ impl QueryParams for CampbellQuery {
 #[serde(deny_unknown_fields)]
 #[into_params(parameter_in = Query)]
 pub struct CampbellCsvQuery {
-    /// Frame of the frequencies: `rotating` (default; the only frame a result holds).
+    /// The model tabulated: `satellite` (default where the result has one) or `clamped`.
+    pub model: Option<String>,
+    /// Frame of the frequencies: `rotating` (default) or `inertial` (coupled satellite).
     pub frame: Option<String>,
     /// Only the branches that hold one of the `modes` lowest modes at some spin point,
     /// 1..=the result's modes (default: every branch).
@@ -184,7 +193,7 @@ pub struct CampbellCsvQuery {
 }
 
 impl QueryParams for CampbellCsvQuery {
-    const NAMES: &'static [&'static str] = &["frame", "modes"];
+    const NAMES: &'static [&'static str] = &["model", "frame", "modes"];
     fn allowed(name: &str) -> &'static str {
         CampbellQuery::allowed(name)
     }

@@ -6,6 +6,7 @@
 
 use super::tracking::{hungarian, MAC_FLOOR};
 use crate::solver::linalg::congruence::complex_form;
+use faer::linalg::solvers::Solve;
 use faer::{c64, Mat};
 
 /// The mass-weighted MAC `|a^H M b|^2 / ((a^H M a)(b^H M b))` of two vectors of one system.
@@ -32,12 +33,80 @@ pub fn mac(m: &Mat<f64>, a: &[c64], b: &[c64]) -> f64 {
     cross.norm_sqr() / (na * nb)
 }
 
+/// Two modes of one point whose frequencies agree to this fraction are one degenerate pair
+/// (equal booms: the two modes of a symmetry family `1 <= k < N/2` at rest agree to 1e-15):
+/// any combination of them is a mode, so a mode of the neighbouring point continues the pair
+/// by its projection on their span, not on one arbitrary basis vector of it.
+pub const DEGENERATE_FRACTION: f64 = 1e-8;
+
+/// The share of `b`'s mass-weighted norm in the span of `group` (the MAC with a subspace:
+/// `c^H G^-1 c / (b^H M b)`, `G` the group's Gram matrix, `c_i = a_i^H M b`); 0 for a
+/// singular group.
+pub fn subspace_mac(m: &Mat<f64>, group: &[&[c64]], b: &[c64]) -> f64 {
+    let n = m.nrows();
+    let k = group.len();
+    if b.len() != n || group.iter().any(|a| a.len() != n) || k == 0 {
+        return 0.0;
+    }
+    let mv = |v: &[c64]| -> Vec<c64> {
+        (0..n)
+            .map(|i| {
+                let mut s = c64::new(0.0, 0.0);
+                for (j, vj) in v.iter().enumerate() {
+                    s += *vj * m[(i, j)];
+                }
+                s
+            })
+            .collect()
+    };
+    let dot = |a: &[c64], mb: &[c64]| -> c64 {
+        a.iter()
+            .zip(mb)
+            .fold(c64::new(0.0, 0.0), |s, (x, y)| s + x.conj() * *y)
+    };
+    let mb = mv(b);
+    let nb = dot(b, &mb).re;
+    if nb <= 0.0 {
+        return 0.0;
+    }
+    let c: Vec<c64> = group.iter().map(|a| dot(a, &mb)).collect();
+    let gram = faer::Mat::<c64>::from_fn(k, k, |i, j| dot(group[i], &mv(group[j])));
+    let Ok(chol) = gram.as_ref().llt(faer::Side::Lower) else {
+        return 0.0;
+    };
+    let rhs = faer::Mat::<c64>::from_fn(k, 1, |i, _| c[i]);
+    let x = chol.solve(rhs.as_ref());
+    let e: c64 = (0..k).fold(c64::new(0.0, 0.0), |s, i| s + c[i].conj() * x[(i, 0)]);
+    (e.re / nb).clamp(0.0, 1.0)
+}
+
+/// The degenerate groups of a point's modes by frequency (indices, each group of two or more).
+fn degenerate_groups(frequencies: &[f64]) -> Vec<Vec<usize>> {
+    let mut order: Vec<usize> = (0..frequencies.len()).collect();
+    order.sort_by(|&a, &b| frequencies[a].total_cmp(&frequencies[b]));
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    for w in order.windows(2) {
+        let (a, b) = (frequencies[w[0]], frequencies[w[1]]);
+        if (b - a).abs() <= DEGENERATE_FRACTION * a.abs().max(b.abs()) {
+            match groups.last_mut() {
+                Some(g) if g.last() == Some(&w[0]) => g.push(w[1]),
+                _ => groups.push(vec![w[0], w[1]]),
+            }
+        }
+    }
+    groups
+}
+
 /// For each mode of the current point, the mode of the previous point it continues (MAC at
 /// least `MAC_FLOOR` in the best one-to-one assignment) and that MAC; `None`: a branch starts.
+/// The frequencies [any unit] tell degenerate pairs: a mode matched against a degenerate
+/// group of the other point scores its [`subspace_mac`] with the group.
 pub fn continuations(
     m: &Mat<f64>,
     previous: &[Vec<c64>],
+    previous_hz: &[f64],
     current: &[Vec<c64>],
+    current_hz: &[f64],
 ) -> Vec<Option<(usize, f64)>> {
     let size = previous.len().max(current.len());
     if previous.is_empty() || current.is_empty() {
@@ -47,6 +116,28 @@ pub fn continuations(
     for (i, a) in previous.iter().enumerate() {
         for (j, b) in current.iter().enumerate() {
             table[i][j] = mac(m, a, b);
+        }
+    }
+    if previous_hz.len() == previous.len() {
+        for g in degenerate_groups(previous_hz) {
+            let span: Vec<&[c64]> = g.iter().map(|&i| previous[i].as_slice()).collect();
+            for (j, b) in current.iter().enumerate() {
+                let s = subspace_mac(m, &span, b);
+                for &i in &g {
+                    table[i][j] = table[i][j].max(s);
+                }
+            }
+        }
+    }
+    if current_hz.len() == current.len() {
+        for g in degenerate_groups(current_hz) {
+            let span: Vec<&[c64]> = g.iter().map(|&j| current[j].as_slice()).collect();
+            for (i, a) in previous.iter().enumerate() {
+                let s = subspace_mac(m, &span, a);
+                for &j in &g {
+                    table[i][j] = table[i][j].max(s);
+                }
+            }
         }
     }
     let cost: Vec<Vec<f64>> = (0..size)
@@ -93,10 +184,34 @@ mod tests {
             e(2, one),
             e(0, c64::new(-3.0, 1.0)),
         ];
-        let c = continuations(&m, &prev, &cur);
+        let c = continuations(&m, &prev, &[1.0, 2.0], &cur, &[2.0, 3.0, 1.0]);
         assert_eq!(c[0].map(|x| x.0), Some(1));
         assert_eq!(c[1], None);
         assert_eq!(c[2].map(|x| x.0), Some(0));
         assert!((c[0].map_or(0.0, |x| x.1) - 1.0).abs() < 1e-14);
+    }
+
+    /// A degenerate pair at one point and its split at the next: each split mode is mostly a
+    /// combination of the pair (MAC 0.5 / 1.01 with either basis vector, below the floor),
+    /// and it continues the pair by its projection on the pair's span (1 / 1.01).
+    #[test]
+    fn a_split_degenerate_pair_continues_its_span() {
+        let m = Mat::<f64>::from_fn(3, 3, |i, j| if i == j { 1.0 } else { 0.0 });
+        let v = |x: [f64; 3]| -> Vec<c64> { x.iter().map(|&r| c64::new(r, 0.0)).collect() };
+        let prev = vec![v([1.0, 0.0, 0.0]), v([0.0, 1.0, 0.0]), v([0.0, 0.0, 1.0])];
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        let cur = vec![v([h, h, 0.1]), v([h, -h, 0.1]), v([0.0, 0.0, 1.0])];
+        assert!((mac(&m, &prev[0], &cur[0]) - 0.5 / 1.01).abs() < 1e-12);
+        // Without the frequencies: the pair's modes find no continuation.
+        let plain = continuations(&m, &prev, &[], &cur, &[]);
+        assert_eq!((plain[0], plain[1]), (None, None));
+        let c = continuations(&m, &prev, &[1.0, 1.0, 2.0], &cur, &[0.9, 1.1, 2.0]);
+        let from: Vec<Option<usize>> = c.iter().map(|x| x.map(|y| y.0)).collect();
+        assert!(
+            from[0].is_some() && from[1].is_some() && from[0] != from[1],
+            "{from:?}"
+        );
+        assert_eq!(from[2], Some(2));
+        assert!((subspace_mac(&m, &[&prev[0], &prev[1]], &cur[1]) - 1.0 / 1.01).abs() < 1e-12);
     }
 }

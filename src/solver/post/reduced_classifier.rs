@@ -148,8 +148,8 @@ impl ReducedClassifier {
     }
 
     /// Class of the mode `V y` (complex coefficients as `(re, im)` pairs), one form at a
-    /// time: the reference [`ReducedClassifier::classify_modes`] is checked against.
-    #[cfg(test)]
+    /// time: the reference [`ReducedClassifier::classify_modes`] is checked against, and the
+    /// classifier of single vectors ([`ReducedClassifier::classify_vector`]).
     fn classify(&self, y: &[(f64, f64)]) -> ModeClass {
         let r = self.r;
         let form = |q: &[f64]| -> f64 {
@@ -224,6 +224,12 @@ impl ReducedClassifier {
                 self.total[idx] += body.energy(&masters[i], &masters[j]);
             }
         }
+    }
+
+    /// Class of the motion `V y` for complex coordinates `y` (turned in phase first, as
+    /// [`ReducedClassifier::classify_modes`] does): a coupled satellite mode's part on one boom.
+    pub fn classify_vector(&self, y: &[c64]) -> Option<ModeClass> {
+        (y.len() == self.r).then(|| self.classify(&phase_normalized(y)))
     }
 
     /// Class of a reduced QEP mode (turned in phase first, so that the real part carries the

@@ -8,6 +8,8 @@ use super::hub::MassProperties;
 use crate::solver::discretization::model::BeamModel;
 use crate::solver::linalg::pencil::EigenOptions;
 use crate::solver::linalg::sparse::column;
+use crate::solver::post::classify::RigidFields;
+use crate::solver::post::reduced_classifier::ReducedClassifier;
 use crate::solver::qep::reduced::ReducedBasis;
 use crate::solver::spinning::rigid_body::TipBody;
 use crate::solver::spinning::system::{Hub, Prestress, SpinSetup, SpinningSystem};
@@ -58,6 +60,10 @@ pub struct Satellite {
     pub components: Vec<Component>,
     /// Seconds spent on each component (system, couplings, basis).
     pub component_seconds: Vec<f64>,
+    /// Per component, the class energies of its reduced basis, so that a coupled mode's boom
+    /// motion gets the clamped boom's class names (`bending-z 1`); `None` for a full-order
+    /// component (a check's basis, never a request's).
+    pub classifiers: Vec<Option<ReducedClassifier>>,
 }
 
 /// Builds the satellite: `hub` about the satellite frame's origin, `kinds` the distinct booms,
@@ -90,6 +96,7 @@ pub fn build_satellite(
     // Each kind is one component only if all its booms see the same hub (radius, axis).
     let mut components = Vec::with_capacity(kinds.len());
     let mut component_seconds = Vec::with_capacity(kinds.len());
+    let mut classifiers = Vec::with_capacity(kinds.len());
     for (k, kind) in kinds.iter().enumerate() {
         let first = booms.iter().position(|(kk, _)| *kk == k);
         let Some(first) = first else {
@@ -116,7 +123,10 @@ pub fn build_satellite(
         let sys = SpinningSystem::assemble(kind.model, &setup, par)?;
         let coupling = BoomCoupling::new(&sys);
         let component = match basis {
-            ComponentBasis::FullOrder => Component::full_order(&sys, &coupling),
+            ComponentBasis::FullOrder => {
+                classifiers.push(None);
+                Component::full_order(&sys, &coupling)
+            }
             ComponentBasis::Reduced {
                 anchors_rad_s,
                 modes,
@@ -137,6 +147,8 @@ pub fn build_satellite(
                     opts,
                     &loads,
                 )?;
+                let rigid = RigidFields::new(&kind.model.basis, &kind.model.integrals.mass);
+                classifiers.push(Some(ReducedClassifier::for_basis(&sys, &rb, &rigid)?));
                 Component::reduced(&coupling, &rb)
             }
         };
@@ -148,5 +160,6 @@ pub fn build_satellite(
         system,
         components,
         component_seconds,
+        classifiers,
     })
 }

@@ -7,13 +7,15 @@
 //! columns per matrix, once per distinct boom) -> [`assembly`] (the component models of the
 //! booms and the hub in one gyroscopic system; centre of mass held, spin angle eliminated)
 //! -> [`rigid_roots`] (which roots are the rigid satellite's, symmetry families, whirl, the
-//! undamped and energy-sink stability verdicts).
+//! undamped and energy-sink stability verdicts) -> [`classes`] (a coupled mode's class on
+//! the boom that moves most, in the clamped boom's names).
 //!
-//! Invariant: depends on `spinning`, `qep` and `linalg`; the booms' clamped systems and
+//! Invariant: depends on `spinning`, `qep`, `post` (the classifier) and `linalg`; the booms' clamped systems and
 //! reduced bases are built by the caller exactly as for a prescribed spin.
 
 pub(crate) mod assembly;
 pub(crate) mod build;
+pub(crate) mod classes;
 pub(crate) mod coupling;
 pub(crate) mod hub;
 pub(crate) mod rigid_roots;
@@ -23,6 +25,7 @@ pub use assembly::{
     SatelliteSystem, SpinModel, PRINCIPAL_AXIS_TOLERANCE, RADIAL_TOLERANCE,
 };
 pub use build::{build_satellite, BoomKind, ComponentBasis, Satellite};
+pub use classes::{boom_class, BoomClass};
 pub use coupling::{affine_load, boom_properties, boom_properties_of_spec, BoomCoupling};
 pub use hub::{root_map, MassProperties, RigidMatrices};
 pub use rigid_roots::{

@@ -1,0 +1,509 @@
+//! Which model and frame a diagram shows, as one shape: a result whose `spin_points`,
+//! `branches` and `critical_speeds` are the ones to draw, and a caption saying what they are.
+//!
+//! With a satellite the diagram is of the coupled satellite (hub and every boom) unless
+//! `model=clamped` asks for the comparison section (the first boom clamped at its mount at a
+//! prescribed spin, the rest of the result). The coupled view is built from
+//! `result.satellite` as it is: its boom modes keep their index (`satellite.spin_points[].
+//! modes[].index`), the nutation and the tilt are modes of index 0 on branches of their own
+//! (always drawn, whatever `modes` selects), each branch is labelled by its class on the
+//! boom that moves most (`bending-z 1 · family 1 · hub 3 %`, `nutation · hub 91 %`), and its
+//! unstable ranges are the runs of sweep points where its root grows.
+//!
+//! Frames: `rotating` (the frequencies the solver computes, `Im(lambda) / 2 pi` in the frame
+//! spinning with the hub) and, for the coupled satellite, `inertial`: a mode that tilts the
+//! hub whirls about the spin axis, forward at `f + Omega / 2 pi`, backward at
+//! `|f - Omega / 2 pi|` (the tilt root at 0: the angular momentum is fixed in space); a mode
+//! that does not tilt the hub has no whirl and is left out of that frame. A boom clamped at a
+//! hub of prescribed spin has no such whirl (its lag motion is seen at `f - Omega / 2 pi`
+//! and `f + Omega / 2 pi` at once), so `frame=inertial` with `model=clamped` is refused with
+//! that reason.
+
+use super::{CampbellOptions, OptionError};
+use crate::analysis::result::{
+    AnalysisResult, Branch, BranchEnd, CriticalSpeeds, InstabilityRange, ModeClassResult,
+    ModeResult, Resonance, SatelliteResult, Shares, SpinPoint, Stability,
+};
+use std::borrow::Cow;
+use std::f64::consts::PI;
+
+/// Which model a diagram shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Model {
+    /// The first boom clamped at its mount, spin prescribed (a result without a satellite has
+    /// only this one).
+    Clamped,
+    /// The coupled satellite: hub and every boom, free spin or prescribed as requested.
+    Satellite,
+}
+
+/// The query's spellings of [`Model`].
+pub const MODELS: &[&str] = &["satellite", "clamped"];
+
+impl Model {
+    pub fn parse(s: &str) -> Option<Model> {
+        match s {
+            "satellite" => Some(Model::Satellite),
+            "clamped" => Some(Model::Clamped),
+            _ => None,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Model::Clamped => "clamped",
+            Model::Satellite => "satellite",
+        }
+    }
+}
+
+/// The frame of the frequencies.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Frame {
+    #[default]
+    Rotating,
+    Inertial,
+}
+
+/// The query's spellings of [`Frame`].
+pub const FRAMES: &[&str] = &["rotating", "inertial"];
+
+impl Frame {
+    pub fn parse(s: &str) -> Option<Frame> {
+        match s {
+            "rotating" => Some(Frame::Rotating),
+            "inertial" => Some(Frame::Inertial),
+            _ => None,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Frame::Rotating => "rotating",
+            Frame::Inertial => "inertial",
+        }
+    }
+}
+
+/// What one drawn mode is beyond a clamped mode's fields (the coupled model only).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ModeExtra {
+    /// The hub body's share of the kinetic energy (0 to 1).
+    pub hub_share: Option<f64>,
+    /// `forward`, `backward` or `undefined`.
+    pub whirl: Option<String>,
+}
+
+/// A diagram's data.
+#[derive(Clone, Debug)]
+pub struct View<'a> {
+    /// `spin_points`, `branches` and `critical_speeds` to draw (the rest is the result's).
+    pub result: Cow<'a, AnalysisResult>,
+    pub model: Model,
+    pub frame: Frame,
+    /// What the diagram shows, in words (the picture's caption and title).
+    pub caption: String,
+    /// The satellite's spin-stability verdict in words (`stable`/`unstable`, the rule, the
+    /// damped nutation's time constant); `None` for the clamped model.
+    pub verdict: Option<String>,
+    /// Per spin point, per drawn mode (the order of `result.spin_points[p].modes`).
+    pub extras: Vec<Vec<ModeExtra>>,
+}
+
+/// The model drawn when none is asked: the satellite where the result has one.
+pub fn default_model(result: &AnalysisResult) -> Model {
+    if result.satellite.is_some() {
+        Model::Satellite
+    } else {
+        Model::Clamped
+    }
+}
+
+/// The view of `result` in `options.model` (`None`: [`default_model`]) and `options.frame`;
+/// an error names `model` or `frame` when the result cannot be shown so (`conflicts`: the
+/// value is valid alone).
+pub fn view<'a>(
+    result: &'a AnalysisResult,
+    options: &CampbellOptions,
+) -> Result<View<'a>, OptionError> {
+    let frame = options.frame;
+    let model = options.model.unwrap_or_else(|| default_model(result));
+    match (model, &result.satellite) {
+        (Model::Satellite, None) => Err(OptionError {
+            field: "model",
+            message: "this result has no satellite (the request had no `satellite`): the one \
+                      model is `clamped`"
+                .into(),
+            conflicts: true,
+        }),
+        (Model::Satellite, Some(sat)) => {
+            Ok(satellite_view(result, sat, frame, &options.engine_orders))
+        }
+        (Model::Clamped, _) if frame == Frame::Inertial => Err(OptionError {
+            field: "frame",
+            message: "a boom clamped at a hub of prescribed spin has no whirl about the spin \
+                      axis (its lag motion is seen at f - Omega/2pi and f + Omega/2pi at \
+                      once): the inertial frame is drawn for the coupled satellite \
+                      (model=satellite); allowed here: rotating"
+                .into(),
+            conflicts: true,
+        }),
+        (Model::Clamped, sat) => Ok(View {
+            caption: if sat.is_some() {
+                "clamped comparison: the first boom clamped at its mount, spin prescribed (not \
+                 the free satellite); rotating frame"
+                    .to_string()
+            } else {
+                "one boom clamped at a hub of prescribed spin; rotating frame".to_string()
+            },
+            verdict: None,
+            extras: result
+                .spin_points
+                .iter()
+                .map(|p| vec![ModeExtra::default(); p.modes.len()])
+                .collect(),
+            result: Cow::Borrowed(result),
+            model,
+            frame,
+        }),
+    }
+}
+
+/// A drawn root of the coupled model before it becomes a [`ModeResult`].
+struct Root {
+    index: usize,
+    frequency_hz: f64,
+    real_part_rad_s: f64,
+    stability: Stability,
+    branch: usize,
+    label: String,
+    extra: ModeExtra,
+}
+
+fn satellite_view<'a>(
+    result: &'a AnalysisResult,
+    sat: &SatelliteResult,
+    frame: Frame,
+    engine_orders: &[u32],
+) -> View<'a> {
+    let inertial = frame == Frame::Inertial;
+    let branch_of = |label: &str| sat.branches.iter().position(|b| b.label == label);
+    let mut points = Vec::with_capacity(sat.spin_points.len());
+    let mut extras = Vec::with_capacity(sat.spin_points.len());
+    for p in &sat.spin_points {
+        let mut roots: Vec<Root> = Vec::with_capacity(p.modes.len() + 2);
+        for m in &p.modes {
+            let f = if inertial {
+                m.inertial_frequency_hz
+            } else {
+                Some(m.frequency_hz)
+            };
+            let Some(f) = f else { continue };
+            let class = m.class_label.clone().unwrap_or_else(|| "coupled".into());
+            roots.push(Root {
+                index: m.index,
+                frequency_hz: f,
+                real_part_rad_s: m.real_part_rad_s,
+                stability: m.stability,
+                branch: m.branch,
+                label: format!(
+                    "coupled mode {}: {class}; hub {}; {} whirl",
+                    m.index,
+                    percent(m.hub_share),
+                    m.whirl
+                ),
+                extra: ModeExtra {
+                    hub_share: Some(m.hub_share),
+                    whirl: Some(m.whirl.clone()),
+                },
+            });
+        }
+        for (name, root) in [("nutation", &p.nutation), ("tilt", &p.tilt)] {
+            let (Some(r), Some(branch)) = (root, branch_of(name)) else {
+                continue;
+            };
+            let f = if inertial {
+                r.inertial_frequency_hz
+            } else {
+                Some(r.frequency_hz)
+            };
+            let Some(f) = f else { continue };
+            let grows = p.growing_roots.iter().any(|g| g == name);
+            roots.push(Root {
+                index: 0,
+                frequency_hz: f,
+                real_part_rad_s: r.real_part_rad_s,
+                // A growing real root (intermediate axis: frequency 0) is a divergence, a
+                // growing complex one a flutter-like growth.
+                stability: match (grows, r.frequency_hz.abs() < 1e-9) {
+                    (false, _) => Stability::Stable,
+                    (true, true) => Stability::Divergent,
+                    (true, false) => Stability::Flutter,
+                },
+                branch,
+                label: format!(
+                    "{name} (rigid root): hub {}; {} whirl",
+                    percent(r.hub_share),
+                    r.whirl
+                ),
+                extra: ModeExtra {
+                    hub_share: Some(r.hub_share),
+                    whirl: Some(r.whirl.clone()),
+                },
+            });
+        }
+        roots.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
+        extras.push(roots.iter().map(|r| r.extra.clone()).collect());
+        points.push(SpinPoint {
+            spin_rad_s: p.spin_rad_s,
+            modes: roots
+                .into_iter()
+                .map(|r| ModeResult {
+                    index: r.index,
+                    frequency_hz: r.frequency_hz,
+                    real_part_rad_s: r.real_part_rad_s,
+                    stability: r.stability,
+                    branch: r.branch,
+                    flutter_partner_branch: None,
+                    residual: f64::NAN,
+                    class: ModeClassResult {
+                        dominant: r.label.split_whitespace().next().unwrap_or("").into(),
+                        label: r.label,
+                        ordinal: r.index,
+                        nodes: None,
+                        shares: Shares {
+                            bending_x: 0.0,
+                            bending_z: 0.0,
+                            axial: 0.0,
+                            torsion: 0.0,
+                            section_rotation: 0.0,
+                            distortion: 0.0,
+                            warping: 0.0,
+                        },
+                    },
+                    error_estimate: None,
+                    spin_stiffness_sensitivity: None,
+                })
+                .collect(),
+        });
+    }
+    let branches: Vec<Branch> = sat
+        .branches
+        .iter()
+        .map(|b| view_branch(b, &points))
+        .collect();
+    let top = points.last().map_or(0.0, |p| p.spin_rad_s);
+    let critical_speeds = CriticalSpeeds {
+        divergence: Vec::new(),
+        divergent_modes_at_max_spin: 0,
+        resonances: Vec::new(),
+        rejected_crossings: 0,
+        instability_ranges: instability_ranges(&branches, &points),
+        searched_up_to_rad_s: top,
+    };
+    let mut view = AnalysisResult {
+        solver_version: result.solver_version.clone(),
+        model: result.model.clone(),
+        spin_points: points,
+        branches,
+        critical_speeds,
+        static_response: None,
+        mode_shapes: Vec::new(),
+        notes: Vec::new(),
+        satellite: None,
+    };
+    view.critical_speeds.resonances = linear_crossings(&view, engine_orders);
+    let st = &sat.stability;
+    let mut verdict = format!("{} ({} rule", st.verdict, st.rule);
+    match (&st.decided_by, st.nutation_time_constant_s) {
+        (Some(by), Some(_)) if by == "nutation" => {}
+        (Some(by), _) => verdict.push_str(&format!(": the {by} grows")),
+        _ => {}
+    }
+    if let Some(tau) = st.nutation_time_constant_s {
+        let sense = if st.nutation_real_part_per_s.unwrap_or(0.0) > 0.0 {
+            "grows"
+        } else {
+            "decays"
+        };
+        let sep = if verdict.ends_with("rule") {
+            ": "
+        } else {
+            "; "
+        };
+        verdict.push_str(&format!(
+            "{sep}the damped nutation {sense}, time constant {} s",
+            short(tau)
+        ));
+    }
+    verdict.push(')');
+    let caption = format!(
+        "coupled satellite: hub and {} boom{}, {} spin; {} frame",
+        sat.booms,
+        if sat.booms == 1 { "" } else { "s" },
+        sat.spin,
+        frame.name()
+    );
+    View {
+        result: Cow::Owned(view),
+        model: Model::Satellite,
+        frame,
+        caption,
+        verdict: Some(verdict),
+        extras,
+    }
+}
+
+/// A coupled branch in the clamped branches' shape, over the view's points.
+fn view_branch(b: &crate::analysis::result::SatelliteBranch, points: &[SpinPoint]) -> Branch {
+    let n = points.len();
+    let mut frequency_hz = vec![f64::NAN; n];
+    let mut real_part_rad_s = vec![f64::NAN; n];
+    let mut mode_index = vec![0; n];
+    let mut labels = vec![String::new(); n];
+    for (p, point) in points.iter().enumerate() {
+        if let Some(m) = point.modes.iter().find(|m| m.branch == b.id) {
+            frequency_hz[p] = m.frequency_hz;
+            real_part_rad_s[p] = m.real_part_rad_s;
+            mode_index[p] = m.index;
+            labels[p] = m.class.dominant.clone();
+        }
+    }
+    let first = frequency_hz.iter().position(|f| f.is_finite()).unwrap_or(0);
+    let last = frequency_hz
+        .iter()
+        .rposition(|f| f.is_finite())
+        .unwrap_or(0);
+    let spin = |p: usize| points.get(p).map_or(0.0, |x| x.spin_rad_s);
+    let mut label = b.class.clone();
+    if label.is_empty() {
+        label = "coupled".into();
+    }
+    if let Some(f) = b.symmetry_family {
+        label.push_str(&format!(" · family {f}"));
+    }
+    label.push_str(&format!(" · hub {}", percent(b.hub_share)));
+    Branch {
+        id: b.id,
+        label,
+        frequency_hz,
+        real_part_rad_s,
+        mode_index,
+        min_mac: b.min_mac.unwrap_or(1.0),
+        labels,
+        join_mac: vec![f64::NAN; n],
+        first_point: first,
+        last_point: last,
+        from_rad_s: spin(first),
+        to_rad_s: spin(last),
+        starts: BranchEnd::Sweep,
+        ends: BranchEnd::Sweep,
+    }
+}
+
+/// Per branch, the runs of sweep points where its root is not stable.
+fn instability_ranges(branches: &[Branch], points: &[SpinPoint]) -> Vec<InstabilityRange> {
+    let mut out = Vec::new();
+    for b in branches {
+        let state = |p: usize| {
+            points[p]
+                .modes
+                .iter()
+                .find(|m| m.branch == b.id)
+                .map(|m| m.stability)
+                .filter(|s| *s != Stability::Stable)
+        };
+        let mut p = 0;
+        while p < points.len() {
+            let Some(kind) = state(p) else {
+                p += 1;
+                continue;
+            };
+            let start = p;
+            while p + 1 < points.len() && state(p + 1) == Some(kind) {
+                p += 1;
+            }
+            out.push(InstabilityRange {
+                kind,
+                branch: b.id,
+                from_rad_s: points[start].spin_rad_s,
+                to_rad_s: points[p].spin_rad_s,
+                partner_branch: None,
+                onset_rad_s: None,
+                end_rad_s: None,
+                between_sweep_points: false,
+            });
+            p += 1;
+        }
+    }
+    out
+}
+
+/// Crossings of the view's branches with the engine-order lines `f = EO Omega / 2 pi`,
+/// located linearly between neighbouring points where the branch is drawn at both (the rule
+/// of `satellite.crossings`, so the rotating frame's are those).
+pub fn linear_crossings(result: &AnalysisResult, orders: &[u32]) -> Vec<Resonance> {
+    let points = &result.spin_points;
+    let mut out = Vec::new();
+    for &eo in orders {
+        let line = |s: f64| eo as f64 * s / (2.0 * PI);
+        // The tilt runs along EO 1 exactly (the angular momentum fixed in space): never a
+        // resonance.
+        for b in result
+            .branches
+            .iter()
+            .filter(|b| !b.label.starts_with("tilt"))
+        {
+            for p in 1..points.len() {
+                let (Some(&fa), Some(&fb)) = (b.frequency_hz.get(p - 1), b.frequency_hz.get(p))
+                else {
+                    continue;
+                };
+                if !(fa.is_finite() && fb.is_finite()) {
+                    continue;
+                }
+                let (sa, sb) = (points[p - 1].spin_rad_s, points[p].spin_rad_s);
+                let (da, db) = (fa - line(sa), fb - line(sb));
+                if da > 0.0 && db <= 0.0 {
+                    let t = da / (da - db);
+                    let spin = sa + t * (sb - sa);
+                    out.push(Resonance {
+                        engine_order: eo,
+                        branch: b.id,
+                        label: b.label.clone(),
+                        spin_rad_s: spin,
+                        frequency_hz: line(spin),
+                    });
+                }
+            }
+        }
+    }
+    out.sort_by(|a, b| a.spin_rad_s.total_cmp(&b.spin_rad_s));
+    out
+}
+
+/// `12 %`, `0.3 %`, `<0.1 %`.
+fn percent(share: f64) -> String {
+    let p = 100.0 * share;
+    if p >= 9.5 {
+        format!("{p:.0} %")
+    } else if p >= 0.1 {
+        format!("{p:.1} %")
+    } else {
+        "<0.1 %".into()
+    }
+}
+
+/// A time [s] to about four figures (`48210`, `12.35`, `0.5000`, `1.234e6`).
+fn short(v: f64) -> String {
+    let a = v.abs();
+    if (1e4..1e6).contains(&a) {
+        format!("{v:.0}")
+    } else if (1.0..1e4).contains(&a) {
+        format!("{v:.2}")
+    } else if (1e-2..1.0).contains(&a) {
+        format!("{v:.4}")
+    } else {
+        format!("{v:.3e}")
+    }
+}
