@@ -93,12 +93,15 @@ enum Command {
 #[derive(clap::Args, Default)]
 struct OutputFiles {
     /// Write the Campbell diagram to DIR: `campbell.svg` (rad/s), `campbell-rpm.svg` and
-    /// `campbell.csv` (the same as the service's `campbell.svg` / `campbell.csv`).
+    /// `campbell.csv` (the same as the service's `campbell.svg` / `campbell.csv`: the coupled
+    /// satellite where the request has one); with a satellite also `campbell-inertial.*` and
+    /// the clamped comparison `campbell-clamped.*`.
     #[arg(long, value_name = "DIR")]
     plots: Option<std::path::PathBuf>,
     /// Write every mode's shape as VTK XML files to DIR (`mode-KK-spin-Srad_s.vtu`, for
     /// ParaView): at the request's `output.mode_shapes` spin rates, or else at the first and
-    /// the last spin rate of the sweep (41 stations, 13 points across).
+    /// the last spin rate of the sweep (41 stations, 13 points across); with a satellite also
+    /// the coupled satellite's (`satellite-mode-KK-spin-Srad_s.vtu`: hub and every boom).
     #[arg(long, value_name = "DIR")]
     vtk: Option<std::path::PathBuf>,
 }
@@ -553,19 +556,61 @@ fn write_files(
         }
     }
     if let Some(dir) = &files.vtk {
-        for set in mode_shape_sets(request, result)? {
+        // The clamped boom's (`mode-*`) and, with a satellite, the coupled satellite's
+        // (`satellite-mode-*`: hub and every boom).
+        let mut sets: Vec<(&str, analysis::result::ModeShapeSet)> =
+            mode_shape_sets(request, result)?
+                .into_iter()
+                .map(|s| ("", s))
+                .collect();
+        if result.satellite.is_some() {
+            for spin in shape_spins(request, result) {
+                let set = analysis::satellite_shapes_at(
+                    request,
+                    spin,
+                    &analysis::request::ModeShapeOutput::default(),
+                    &analysis::RunSettings::default(),
+                )
+                .map_err(|e| {
+                    eprintln!("boomcuf: the satellite's mode shapes at {spin} rad/s failed: {e}");
+                    ExitCode::from(1)
+                })?;
+                sets.push(("satellite-", set));
+            }
+        }
+        for (prefix, set) in &sets {
             for mode in &set.modes {
                 let text = boomcuf::export::vtu::mode_vtu(&set.mesh, mode, set.spin_rad_s)
                     .map_err(|e| {
                         eprintln!("boomcuf: cannot write the mode shape: {e}");
                         ExitCode::from(1)
                     })?;
-                let name = boomcuf::export::vtu::file_name(mode.index, set.spin_rad_s);
+                let name = format!(
+                    "{prefix}{}",
+                    boomcuf::export::vtu::file_name(mode.index, set.spin_rad_s)
+                );
                 write(dir, &name, &text)?;
             }
         }
     }
     Ok(())
+}
+
+/// The spin rates of the shapes written: the result's mode-shape sets', or else the first
+/// and the last spin rate of the sweep.
+fn shape_spins(request: &analysis::AnalysisRequest, result: &analysis::AnalysisResult) -> Vec<f64> {
+    if !result.mode_shapes.is_empty() {
+        return result.mode_shapes.iter().map(|s| s.spin_rad_s).collect();
+    }
+    let rates = request.spin.rates();
+    let mut spins: Vec<f64> = rates
+        .first()
+        .into_iter()
+        .chain(rates.last())
+        .copied()
+        .collect();
+    spins.dedup();
+    spins
 }
 
 /// The result's mode-shape sets, or (when the request asked for none) those at the first and
@@ -577,16 +622,8 @@ fn mode_shape_sets(
     if !result.mode_shapes.is_empty() {
         return Ok(result.mode_shapes.clone());
     }
-    let rates = request.spin.rates();
-    let mut spins: Vec<f64> = rates
-        .first()
-        .into_iter()
-        .chain(rates.last())
-        .copied()
-        .collect();
-    spins.dedup();
     let output = analysis::request::ModeShapeOutput::default();
-    spins
+    shape_spins(request, result)
         .into_iter()
         .map(|spin| {
             analysis::mode_shapes_at(request, spin, &output, &analysis::RunSettings::default())

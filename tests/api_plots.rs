@@ -224,6 +224,14 @@ fn campbell_svg_csv_and_vtu_of_a_finished_job() {
     );
     assert_eq!(pointers(&p), ["/query/stations"]);
 
+    // A job without a satellite has no coupled shapes.
+    let p = expect_problem(get(&c, &s.url(&format!("{base}/satellite/modes/1"))), 404);
+    assert_eq!(
+        p["type"].as_str().map(|t| t.ends_with("no-satellite")),
+        Some(true),
+        "{p}"
+    );
+
     // Unknown jobs.
     expect_problem(get(&c, &s.url("/v1/analyses/nope/campbell.svg")), 404);
     expect_problem(get(&c, &s.url("/v1/analyses/nope/campbell.csv")), 404);

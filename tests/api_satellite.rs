@@ -140,6 +140,55 @@ fn plots_show_the_satellite(c: &reqwest::blocking::Client, s: &Server, id: &str,
     assert!(inertial.contains("frequency, inertial frame [Hz]"));
     let (code, _) = text("campbell.svg?model=clamped&frame=inertial");
     assert_eq!(code, 422);
+
+    // The coupled mode shapes: hub and both booms, a boom mode and the nutation, JSON and VTK.
+    let (code, shape) = get_json(
+        c,
+        &s.url(&format!(
+            "/v1/analyses/{id}/satellite/modes/1?spin=10&stations=11&points=5"
+        )),
+    );
+    assert_eq!(code, 200, "{shape}");
+    assert_eq!(shape["model"], "satellite");
+    assert_eq!(shape["spin_rad_s"], 10.0);
+    assert_eq!(
+        shape["mesh"]["hub_points_m"].as_array().map(Vec::len),
+        Some(8)
+    );
+    assert_eq!(
+        shape["mesh"]["boom_points_m"].as_array().map(Vec::len),
+        Some(2 * 11 * 5)
+    );
+    let f = shape["modes"][0]["frequency_hz"].as_f64().expect("f");
+    let f_sweep = sat["spin_points"][1]["modes"][0]["frequency_hz"]
+        .as_f64()
+        .expect("f");
+    assert!((f / f_sweep - 1.0).abs() < 1e-6, "{f} vs {f_sweep}");
+    let (code, nutation) = get_json(
+        c,
+        &s.url(&format!(
+            "/v1/analyses/{id}/satellite/modes/nutation?spin=10&stations=11&points=5"
+        )),
+    );
+    assert_eq!(code, 200, "{nutation}");
+    assert!(nutation["modes"][0]["label"]
+        .as_str()
+        .unwrap_or("")
+        .starts_with("nutation"));
+    let f_nut = sat["spin_points"][1]["nutation"]["frequency_hz"]
+        .as_f64()
+        .expect("f");
+    let f = nutation["modes"][0]["frequency_hz"].as_f64().expect("f");
+    assert!((f / f_nut - 1.0).abs() < 1e-6, "{f} vs {f_nut}");
+    let (code, vtu) = text("satellite/modes/1.vtu?spin=10&stations=11&points=5");
+    assert_eq!(code, 200);
+    assert!(vtu.contains("Name=\"boom\""), "no boom cell array");
+    assert!(vtu.contains("Name=\"coupled_satellite\" NumberOfTuples=\"1\" format=\"ascii\">1<"));
+    let (code, _) = text("satellite/modes/99");
+    assert_eq!(code, 404);
+    // At rest there is no nutation.
+    let (code, _) = text("satellite/modes/nutation?spin=0");
+    assert_eq!(code, 404);
 }
 
 #[test]

@@ -427,6 +427,39 @@ async fn the_dashboard_runs_the_cubesat_preset_with_its_satellite_fields() {
         "the satellite's verdict in the table",
     )
     .await;
+    // The coupled satellite's diagram (not the clamped boom's), its rigid roots labelled, the
+    // verdict shown prominently with its rule, and the mode view on the coupled model.
+    wait_js(
+        &c,
+        "const s = document.querySelector('#campbell svg'); return !!s && s.getAttribute('data-model') === 'satellite' && [...s.querySelectorAll('text.branch-label')].some((t) => t.textContent.startsWith('nutation'));",
+        "the coupled diagram with the nutation branch",
+    )
+    .await;
+    wait_js(
+        &c,
+        "const v = document.querySelector('#verdict'); return !v.hidden && v.classList.contains('stable') && document.querySelector('#verdict-word').textContent === 'stable' && document.querySelector('#verdict-detail').textContent.includes('energy_sink rule') && document.querySelector('#verdict-detail').textContent.includes('time constant');",
+        "the verdict banner",
+    )
+    .await;
+    wait_js(
+        &c,
+        "const m = document.querySelector('#mode-canvas'); return m.getAttribute('data-model') === 'satellite';",
+        "the coupled mode in the mode view",
+    )
+    .await;
+    // The comparison section is one choice away.
+    c.execute(
+        "const s = document.querySelector('#model'); s.value = 'clamped'; s.dispatchEvent(new Event('change'));",
+        vec![],
+    )
+    .await
+    .expect("choose the clamped comparison");
+    wait_js(
+        &c,
+        "const s = document.querySelector('#campbell svg'); return !!s && s.getAttribute('data-model') === 'clamped';",
+        "the clamped comparison's diagram",
+    )
+    .await;
     let (_, result) = get_json(&client(), &server.url(&format!("/v1/analyses/{id}/result")));
     assert_eq!(result["satellite"]["booms"], 4, "the form's boom count");
     assert!(result["satellite"]["spin_points"][2]["nutation"].is_object());

@@ -41,6 +41,8 @@ print(json.dumps({
     "meshio_quads": int(sum(len(c.data) for c in m.cells if c.type == "quad")),
     "meshio_point_data": sorted(m.point_data.keys()),
     "meshio_parts": sorted({int(v) for v in m.cell_data["part"][0]}),
+    "meshio_booms": sorted({int(v) for v in m.cell_data["boom"][0]}) if "boom" in m.cell_data else None,
+    "vtk_coupled": int(fd.GetArray("coupled_satellite").GetValue(0)),
 }))
 "#;
 
@@ -153,6 +155,82 @@ fn analyze_writes_plots_and_vtk_files_that_vtk_and_meshio_read() {
         serde_json::json!(["displacement_im", "displacement_modulus", "displacement_re"])
     );
     assert_eq!(got["meshio_parts"], serde_json::json!([0, 1]));
+}
+
+/// A satellite's coupled mode shapes: `--vtk` writes `satellite-mode-*` files beside the
+/// clamped boom's, and both readers find every part (booms, tip bodies, the hub's box), the
+/// boom of each cell, and the coupled frequency of the sweep.
+#[test]
+fn analyze_writes_the_coupled_satellites_mode_shapes() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let preset = Command::new(env!("CARGO_BIN_EXE_boomcuf"))
+        .args(["preset", "cubesat", "--booms", "2", "--spin", "0,10"])
+        .output()
+        .expect("run boomcuf preset");
+    assert!(preset.status.success());
+    let mut req: serde_json::Value = serde_json::from_slice(&preset.stdout).expect("preset");
+    req["output"]["modes"] = 3.into();
+    let request = dir.path().join("request.json");
+    std::fs::write(&request, req.to_string()).expect("request");
+    let vtk = dir.path().join("vtk");
+    let out = Command::new(env!("CARGO_BIN_EXE_boomcuf"))
+        .arg("analyze")
+        .arg(&request)
+        .arg("--vtk")
+        .arg(&vtk)
+        .stdin(Stdio::null())
+        .output()
+        .expect("run boomcuf analyze");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let result: serde_json::Value = serde_json::from_slice(&out.stdout).expect("result JSON");
+    let mut names: Vec<String> = std::fs::read_dir(&vtk)
+        .expect("vtk dir")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with("satellite-"))
+        .collect();
+    names.sort();
+    // Three boom modes at both rates, and the nutation and tilt where the hub spins.
+    assert_eq!(
+        names,
+        [
+            "satellite-mode-01-spin-0rad_s.vtu",
+            "satellite-mode-01-spin-10rad_s.vtu",
+            "satellite-mode-02-spin-0rad_s.vtu",
+            "satellite-mode-02-spin-10rad_s.vtu",
+            "satellite-mode-03-spin-0rad_s.vtu",
+            "satellite-mode-03-spin-10rad_s.vtu",
+            "satellite-mode-04-spin-10rad_s.vtu",
+            "satellite-mode-05-spin-10rad_s.vtu",
+        ]
+    );
+    if !readers_available() {
+        eprintln!("skipped the reader check: python3 cannot import vtk and meshio (pip install vtk meshio)");
+        return;
+    }
+    let got = read(&vtk.join("satellite-mode-01-spin-10rad_s.vtu"));
+    // Two booms of 41 x 13 points with a sensor box each, and the hub's box.
+    let (points, cells) = (2 * (41 * 13 + 8) + 8, 2 * (40 * 12 + 6) + 6);
+    assert_eq!(got["vtk_errors"], 0, "{got}");
+    assert_eq!(got["vtk_points"], points, "{got}");
+    assert_eq!(got["vtk_cells"], cells, "{got}");
+    assert_eq!(got["meshio_points"], points);
+    assert_eq!(got["meshio_parts"], serde_json::json!([0, 1, 2]), "{got}");
+    assert_eq!(got["meshio_booms"], serde_json::json!([-1, 0, 1]), "{got}");
+    assert_eq!(got["vtk_coupled"], 1);
+    let max = got["vtk_max_modulus"].as_f64().expect("max");
+    assert!((max - 1.0).abs() < 1e-12, "{got}");
+    let f1 = result["satellite"]["spin_points"][1]["modes"][0]["frequency_hz"]
+        .as_f64()
+        .expect("f");
+    let f = got["vtk_frequency_hz"].as_f64().expect("f");
+    assert!(
+        (f / f1 - 1.0).abs() < 1e-6,
+        "{f} Hz against the sweep's {f1} Hz"
+    );
 }
 
 fn read(path: &Path) -> serde_json::Value {

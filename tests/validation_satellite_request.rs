@@ -392,3 +392,92 @@ fn the_coupled_modes_are_tracked_as_branches() {
             .collect::<Vec<_>>()
     );
 }
+
+/// The coupled mode shapes (hub box and every boom, satellite frame) show the physics of
+/// their roots: the tilt moves the whole satellite as one rigid body (an affine field
+/// `A p + b` fitted to the hub's eight corners predicts every boom point to 1e-8 of the
+/// largest displacement; measured 1.4e-14: the tilt at `Omega` is an exact rigid rotation),
+/// and with four equal booms the family-2 boom mode leaves the hub at rest (its corners
+/// below 1e-9 of the largest displacement; measured 1.7e-14, the hub share being 1e-29). Each shape's frequency is the sweep's to 1e-6 (the shapes
+/// are solved on a basis anchored at their spin rate).
+#[test]
+fn the_coupled_mode_shapes_move_hub_and_booms_as_their_roots_do() {
+    use boomcuf::analysis::request::ModeShapeOutput;
+    use boomcuf::analysis::{satellite_shapes_at, RunSettings};
+    let mut r = small(cubesat_preset());
+    if let Some(s) = r.satellite.as_mut() {
+        if let Some(p) = s.boom_pattern.as_mut() {
+            p.count = 4;
+        }
+    }
+    let sweep = solve(&r);
+    let output = ModeShapeOutput {
+        spins_rad_s: vec![10.0],
+        stations_along_boom: 11,
+        points_across_section: 5,
+    };
+    let set = satellite_shapes_at(&r, 10.0, &output, &RunSettings::default()).expect("shapes");
+    assert_eq!(set.model.as_deref(), Some("satellite"));
+    assert_eq!(set.mesh.hub_points_m.len(), 8);
+    assert_eq!(set.mesh.boom_points_m.len(), 4 * 11 * 5);
+    let point = &sweep.spin_points[1];
+    for (shape, m) in set.modes.iter().zip(&point.modes) {
+        let rel = (shape.frequency_hz / m.frequency_hz - 1.0).abs();
+        assert!(
+            rel < 1e-6,
+            "{}: {} vs {} Hz",
+            shape.label,
+            shape.frequency_hz,
+            m.frequency_hz
+        );
+    }
+
+    // The tilt: an affine field through the hub's corners, for the real and imaginary parts.
+    let tilt = set
+        .modes
+        .iter()
+        .find(|m| m.label.starts_with("tilt"))
+        .expect("the tilt's shape");
+    let fit = |d: &[[f64; 3]]| -> nalgebra::Matrix3x4<f64> {
+        // Least squares of d = [A | b] [p; 1] over the corners.
+        let x = nalgebra::DMatrix::from_fn(8, 4, |i, j| {
+            if j < 3 {
+                set.mesh.hub_points_m[i][j]
+            } else {
+                1.0
+            }
+        });
+        let y = nalgebra::DMatrix::from_fn(8, 3, |i, j| d[i][j]);
+        let sol = x.svd(true, true).solve(&y, 1e-12).expect("least squares");
+        nalgebra::Matrix3x4::from_fn(|i, j| sol[(j, i)])
+    };
+    let (fre, fim) = (fit(&tilt.hub_re), fit(&tilt.hub_im));
+    let mut worst = 0.0f64;
+    for (k, p) in set.mesh.boom_points_m.iter().enumerate() {
+        let ph = nalgebra::Vector4::new(p[0], p[1], p[2], 1.0);
+        let (pre, pim) = (fre * ph, fim * ph);
+        for c in 0..3 {
+            worst = worst
+                .max((pre[c] - tilt.boom_re[k][c]).abs())
+                .max((pim[c] - tilt.boom_im[k][c]).abs());
+        }
+    }
+    println!("tilt: largest departure of a boom point from the hub's rigid motion {worst:.2e}");
+    assert!(worst < 1e-8, "the tilt bends the booms: {worst}");
+
+    // The family-2 boom mode: the hub at rest.
+    let (k, _) = point
+        .modes
+        .iter()
+        .enumerate()
+        .find(|(_, m)| m.symmetry_family == Some(2))
+        .expect("a family-2 mode");
+    let hub_max = set.modes[k]
+        .hub_re
+        .iter()
+        .chain(&set.modes[k].hub_im)
+        .flat_map(|v| v.iter())
+        .fold(0.0f64, |a, v| a.max(v.abs()));
+    println!("family 2: largest hub displacement {hub_max:.2e}");
+    assert!(hub_max < 1e-9, "{hub_max}");
+}

@@ -11,6 +11,7 @@ mod notes;
 mod plan;
 mod report;
 mod satellite;
+mod satellite_shapes;
 mod shapes;
 
 pub mod inspect;
@@ -24,4 +25,5 @@ pub use result::{AnalysisResult, Stability};
 pub use run::{
     mode_shapes_at, run, run_with, Control, Progress, RunError, RunSettings, SOLVER_VERSION,
 };
+pub use satellite_shapes::satellite_shapes_at;
 pub use validate::{parse_request, validate, FieldError, Limits};

@@ -136,6 +136,10 @@ pub enum RunError {
     /// The satellite cannot be assembled (its layout; validation names these first).
     #[error("satellite: {0}")]
     Satellite(crate::solver::satellite::SatelliteError),
+    /// The request cannot give what was asked of it (the coupled mode shapes of a request
+    /// without a satellite): the reason.
+    #[error("{0}")]
+    Unavailable(String),
     /// The progress callback or the cancel check asked to stop.
     #[error("cancelled after {points_done} of {points_total} spin points")]
     Cancelled {

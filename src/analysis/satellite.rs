@@ -17,7 +17,8 @@ use crate::solver::campbell::coupled::continuations;
 use crate::solver::satellite::{
     boom_class, boom_properties_of_spec, build_satellite, damping_matrix, identify,
     inertial_frequency, stability, symmetry_family, whirl, BoomKind, BoomMount, ComponentBasis,
-    Damping, Layout, MassProperties, SatelliteError, SatelliteMode, SpinModel, Whirl,
+    Damping, Layout, MassProperties, RigidRoots, SatelliteError, SatelliteMode, SatelliteModes,
+    SpinModel, Whirl,
 };
 use crate::solver::{BeamModel, EigenOptions};
 use faer::c64;
@@ -242,18 +243,30 @@ fn rigid_root(m: &SatelliteMode, spin_rad_s: f64, hub_share: f64, hybrid: bool) 
     }
 }
 
-/// The satellite stage: each distinct boom's component model (anchored where the clamped
-/// analysis anchored its basis), the coupled modes at every spin rate, the rigid roots, the
-/// verdicts and the engine-order crossings.
-pub(crate) fn run_satellite(
+/// The coupled satellite of a request, built: each distinct boom's clamped model and
+/// component basis (anchored at `anchors_rad_s`), the hub, the layout. The sweep
+/// ([`run_satellite`]) and the coupled mode shapes (`satellite_shapes_at`) start here.
+pub(crate) struct Assembled {
+    pub booms: Vec<BoomOnHub>,
+    pub layout: Layout,
+    /// Per distinct boom (component), its first boom; per boom, its component.
+    pub firsts: Vec<usize>,
+    pub kind_of: Vec<usize>,
+    /// Per component: the clamped request and model, and the tip body.
+    pub requests: Vec<AnalysisRequest>,
+    pub models: Vec<BeamModel>,
+    pub tips: Vec<Option<crate::solver::TipBody>>,
+    pub built: crate::solver::satellite::Satellite,
+    pub hub: MassProperties,
+    pub spin_model: SpinModel,
+}
+
+pub(crate) fn assemble(
     req: &AnalysisRequest,
+    sat: &SatelliteInput,
     settings: &RunSettings,
     anchors_rad_s: &[f64],
-) -> Result<Option<SatelliteResult>, RunError> {
-    let Some(sat) = &req.satellite else {
-        return Ok(None);
-    };
-    let t0 = Instant::now();
+) -> Result<Assembled, RunError> {
     let booms = booms(req, sat);
     let layout = layout(sat, &booms).map_err(model_error)?;
     let (firsts, kind_of) = kinds(&booms, &layout);
@@ -313,6 +326,69 @@ pub(crate) fn run_satellite(
         settings.par(),
     )
     .map_err(model_error)?;
+    let tips = kinds.iter().map(|k| k.tip).collect();
+    Ok(Assembled {
+        booms,
+        layout,
+        firsts,
+        kind_of,
+        requests,
+        models,
+        tips,
+        built,
+        hub,
+        spin_model,
+    })
+}
+
+/// The roots reported at one spin rate: the lowest pairs (the boom modes asked for plus the
+/// two rigid roots of a spinning free hub), the rigid roots among them, and the boom modes
+/// kept (indices into `modes.modes`, by frequency, at most `wanted`).
+pub(crate) fn point_roots(
+    built: &crate::solver::satellite::Satellite,
+    spin_rad_s: f64,
+    wanted: usize,
+    free: bool,
+) -> Result<(SatelliteModes, RigidRoots, Vec<usize>), RunError> {
+    let rigid_count = if free && spin_rad_s != 0.0 { 2 } else { 0 };
+    let modes = built
+        .system
+        .modes_lowest(spin_rad_s, wanted + rigid_count)
+        .map_err(model_error)?;
+    let rigid = identify(&modes, &built.system);
+    let kept = modes
+        .modes
+        .iter()
+        .enumerate()
+        .filter(|(i, m)| !rigid.contains(*i) && m.lambda.im >= 0.0)
+        .map(|(i, _)| i)
+        .take(wanted)
+        .collect();
+    Ok((modes, rigid, kept))
+}
+
+/// The satellite stage: each distinct boom's component model (anchored where the clamped
+/// analysis anchored its basis), the coupled modes at every spin rate, the rigid roots, the
+/// verdicts and the engine-order crossings.
+pub(crate) fn run_satellite(
+    req: &AnalysisRequest,
+    settings: &RunSettings,
+    anchors_rad_s: &[f64],
+) -> Result<Option<SatelliteResult>, RunError> {
+    let Some(sat) = &req.satellite else {
+        return Ok(None);
+    };
+    let t0 = Instant::now();
+    let Assembled {
+        booms,
+        layout,
+        firsts,
+        built,
+        hub,
+        spin_model,
+        ..
+    } = assemble(req, sat, settings, anchors_rad_s)?;
+    let wanted = req.output.modes;
     let damping = sat.damping.as_ref().map(|d| match d.modal_ratio {
         Some(z) => Damping::ModalRatio(z),
         None => Damping::Rayleigh {
@@ -335,13 +411,8 @@ pub(crate) fn run_satellite(
     let mut tracker = BranchTracker::new(rates.len());
     for &spin in &rates {
         crate::solver::cancel::checkpoint()?;
-        // The boom modes asked for plus the two rigid roots of a spinning free hub.
         let rigid_count = if free && spin != 0.0 { 2 } else { 0 };
-        let modes = built
-            .system
-            .modes_lowest(spin, wanted + rigid_count)
-            .map_err(model_error)?;
-        let rigid = identify(&modes, &built.system);
+        let (modes, rigid, kept_indices) = point_roots(&built, spin, wanted, free)?;
         let verdict =
             stability(&built.system, &modes, &rigid, d_matrix.as_ref()).map_err(model_error)?;
         if rigid_count > 0 && (rigid.tilt.is_none() || rigid.nutation.is_none()) {
@@ -353,13 +424,8 @@ pub(crate) fn run_satellite(
         if d_matrix.is_some() && rigid.nutation.is_some() && verdict.damped_nutation.is_none() {
             unresolved_damped.push(spin);
         }
-        let kept: Vec<(usize, &SatelliteMode)> = modes
-            .modes
-            .iter()
-            .enumerate()
-            .filter(|(i, m)| !rigid.contains(*i) && m.lambda.im >= 0.0)
-            .take(wanted)
-            .collect();
+        let kept: Vec<(usize, &SatelliteMode)> =
+            kept_indices.iter().map(|&i| (i, &modes.modes[i])).collect();
         if kept.len() < wanted {
             short_points.push((spin, kept.len()));
         }

@@ -47,6 +47,8 @@ pub(crate) fn shape_set(
                 boom_im: sampler.displacement(model, &sys.expand(&im)),
                 tip_re,
                 tip_im,
+                hub_re: Vec::new(),
+                hub_im: Vec::new(),
             };
             normalize_shape(&mut shape);
             Ok(shape)
@@ -54,22 +56,35 @@ pub(crate) fn shape_set(
         .collect::<Result<Vec<_>, RunError>>()?;
     let tip = tip.unwrap_or_default();
     Ok(ModeShapeSet {
+        model: None,
         spin_rad_s: point.spin_rad_s,
         mesh: SurfaceMesh {
             boom_points_m: boom.points,
             boom_quads: boom.quads,
             tip_points_m: tip.points,
             tip_quads: tip.quads,
+            hub_points_m: Vec::new(),
+            hub_quads: Vec::new(),
+            boom_of_quad: Vec::new(),
+            boom_of_tip_quad: Vec::new(),
         },
         modes,
     })
 }
 
-/// Largest displacement modulus 1, and that component real.
-fn normalize_shape(shape: &mut ModeShape) {
+/// Largest displacement modulus 1 (over boom, tip body and hub), and that component real.
+pub(crate) fn normalize_shape(shape: &mut ModeShape) {
     let mut best = (0.0f64, 0.0f64, 0.0f64);
-    let all_re = shape.boom_re.iter().chain(&shape.tip_re);
-    let all_im = shape.boom_im.iter().chain(&shape.tip_im);
+    let all_re = shape
+        .boom_re
+        .iter()
+        .chain(&shape.tip_re)
+        .chain(&shape.hub_re);
+    let all_im = shape
+        .boom_im
+        .iter()
+        .chain(&shape.tip_im)
+        .chain(&shape.hub_im);
     let mut max_mod = 0.0f64;
     for (r, i) in all_re.zip(all_im) {
         let m2: f64 = (0..3).map(|c| r[c] * r[c] + i[c] * i[c]).sum();
@@ -103,4 +118,5 @@ fn normalize_shape(shape: &mut ModeShape) {
     };
     rotate(&mut shape.boom_re, &mut shape.boom_im);
     rotate(&mut shape.tip_re, &mut shape.tip_im);
+    rotate(&mut shape.hub_re, &mut shape.hub_im);
 }

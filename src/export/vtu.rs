@@ -4,13 +4,16 @@
 //!
 //! One file holds one mode at one spin rate: the boom's mid-surface quadrilaterals and the
 //! tip body's six faces (VTK_QUAD, cell type 9), in the boom frame [m] (docs/theory.md
-//! section 8), with
+//! section 8); for a coupled satellite (`ModeShapeSet::model` `satellite`), every boom and
+//! tip body and the hub's box in the satellite frame, with
 //!
 //! * point data `displacement_re`, `displacement_im` (3 components each: the displacement at
 //!   time t is `Re((re + i im) e^{i w t})`, normalized so that the largest modulus is 1) and
 //!   `displacement_modulus` (`|re + i im|` per point, for colouring);
-//! * cell data `part` (0 boom, 1 tip body);
-//! * field data `frequency_hz`, `spin_rad_s`, `mode_index` (one value each).
+//! * cell data `part` (0 boom, 1 tip body, 2 the hub of a coupled satellite) and, for a
+//!   coupled satellite, `boom` (the boom of each boom and tip cell, 0-based; -1 on the hub);
+//! * field data `frequency_hz`, `spin_rad_s`, `mode_index` (one value each), and
+//!   `coupled_satellite` (1: the coupled satellite, satellite frame; 0: the clamped boom).
 //!
 //! In ParaView: "Warp By Vector" on `displacement_re` shows the shape at phase 0.
 
@@ -41,10 +44,12 @@ pub enum VtuError {
 pub fn mode_vtu(mesh: &SurfaceMesh, mode: &ModeShape, spin_rad_s: f64) -> Result<String, VtuError> {
     check(mesh, mode)?;
     let nb = mesh.boom_points_m.len();
+    let nt = mesh.tip_points_m.len();
     let points: Vec<[f64; 3]> = mesh
         .boom_points_m
         .iter()
         .chain(&mesh.tip_points_m)
+        .chain(&mesh.hub_points_m)
         .copied()
         .collect();
     let cells: Vec<[usize; 4]> = mesh
@@ -52,9 +57,23 @@ pub fn mode_vtu(mesh: &SurfaceMesh, mode: &ModeShape, spin_rad_s: f64) -> Result
         .iter()
         .copied()
         .chain(mesh.tip_quads.iter().map(|q| q.map(|i| i + nb)))
+        .chain(mesh.hub_quads.iter().map(|q| q.map(|i| i + nb + nt)))
         .collect();
-    let re: Vec<[f64; 3]> = mode.boom_re.iter().chain(&mode.tip_re).copied().collect();
-    let im: Vec<[f64; 3]> = mode.boom_im.iter().chain(&mode.tip_im).copied().collect();
+    let re: Vec<[f64; 3]> = mode
+        .boom_re
+        .iter()
+        .chain(&mode.tip_re)
+        .chain(&mode.hub_re)
+        .copied()
+        .collect();
+    let im: Vec<[f64; 3]> = mode
+        .boom_im
+        .iter()
+        .chain(&mode.tip_im)
+        .chain(&mode.hub_im)
+        .copied()
+        .collect();
+    let coupled = !mesh.hub_quads.is_empty() || !mesh.boom_of_quad.is_empty();
     let mut out = String::with_capacity(120 * points.len() + 40 * cells.len());
     out.push_str(
         "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n<UnstructuredGrid>\n",
@@ -68,6 +87,12 @@ pub fn mode_vtu(mesh: &SurfaceMesh, mode: &ModeShape, spin_rad_s: f64) -> Result
     );
     scalar_field(&mut out, "spin_rad_s", "Float64", &spin_rad_s.to_string());
     scalar_field(&mut out, "mode_index", "Int64", &mode.index.to_string());
+    scalar_field(
+        &mut out,
+        "coupled_satellite",
+        "Int64",
+        if coupled { "1" } else { "0" },
+    );
     out.push_str("</FieldData>\n");
     let _ = writeln!(
         out,
@@ -90,14 +115,32 @@ pub fn mode_vtu(mesh: &SurfaceMesh, mode: &ModeShape, spin_rad_s: f64) -> Result
     out.push_str(
         "<CellData Scalars=\"part\">\n<DataArray type=\"UInt8\" Name=\"part\" format=\"ascii\">\n",
     );
+    let (n_boom, n_tip) = (mesh.boom_quads.len(), mesh.tip_quads.len());
     for (c, _) in cells.iter().enumerate() {
-        out.push_str(if c < mesh.boom_quads.len() {
+        out.push_str(if c < n_boom {
             "0\n"
-        } else {
+        } else if c < n_boom + n_tip {
             "1\n"
+        } else {
+            "2\n"
         });
     }
-    out.push_str("</DataArray>\n</CellData>\n");
+    out.push_str("</DataArray>\n");
+    if coupled {
+        out.push_str("<DataArray type=\"Int64\" Name=\"boom\" format=\"ascii\">\n");
+        for c in 0..cells.len() {
+            let boom = if c < n_boom {
+                mesh.boom_of_quad.get(c).map(|&b| b as i64)
+            } else if c < n_boom + n_tip {
+                mesh.boom_of_tip_quad.get(c - n_boom).map(|&b| b as i64)
+            } else {
+                None
+            };
+            let _ = writeln!(out, "{}", boom.unwrap_or(-1));
+        }
+        out.push_str("</DataArray>\n");
+    }
+    out.push_str("</CellData>\n");
     out.push_str("<Points>\n");
     vectors(&mut out, "points_m", &points);
     out.push_str("</Points>\n<Cells>\n");
@@ -137,6 +180,13 @@ fn check(mesh: &SurfaceMesh, mode: &ModeShape) -> Result<(), VtuError> {
             &mesh.tip_quads,
             &mode.tip_re,
             &mode.tip_im,
+        ),
+        (
+            "hub",
+            &mesh.hub_points_m,
+            &mesh.hub_quads,
+            &mode.hub_re,
+            &mode.hub_im,
         ),
     ];
     for (part, points, quads, re, im) in parts {
@@ -198,6 +248,10 @@ mod tests {
                 [0.0, 2.0, 0.0],
             ],
             tip_quads: vec![[0, 1, 2, 3]],
+            hub_points_m: Vec::new(),
+            hub_quads: Vec::new(),
+            boom_of_quad: Vec::new(),
+            boom_of_tip_quad: Vec::new(),
         };
         let mode = ModeShape {
             index: 2,
@@ -207,6 +261,8 @@ mod tests {
             boom_im: vec![[0.0, 0.0, 0.0]; 4],
             tip_re: vec![[0.0, 0.0, 1.0]; 4],
             tip_im: vec![[0.0, 0.1, 0.0]; 4],
+            hub_re: Vec::new(),
+            hub_im: Vec::new(),
         };
         (mesh, mode)
     }

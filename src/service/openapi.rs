@@ -25,6 +25,7 @@ SI units everywhere, named in the field. Errors are RFC 9457 problem details (`a
         jobs::input,
         modes::mode_shape,
         modes::mode_shape_vtu,
+        modes::satellite_mode_shape,
         campbell::campbell_svg_file,
         campbell::campbell_csv_file,
         events::events,

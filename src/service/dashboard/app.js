@@ -3,7 +3,7 @@
 // downloads). Plain ES modules, no framework; every number comes from the API.
 
 import { ApiProblem, download, getJson, getText, postJson, setToken, streamEvents, token } from "./api.js";
-import { showCampbell } from "./campbell.js";
+import { coupledDiagram, showCampbell } from "./campbell.js";
 import { ModeView } from "./modeview.js";
 
 const $ = (sel) => document.querySelector(sel);
@@ -211,28 +211,76 @@ async function showResult(id) {
   const result = await getJson(`/v1/analyses/${id}/result`);
   current.result = result;
   $("#job-result").hidden = false;
+  const sat = result.satellite;
+  // A satellite: the coupled model first (the clamped boom is the comparison section).
+  $("#model").hidden = !sat;
+  $("#frame").hidden = !sat;
+  $("#model").value = sat ? "satellite" : "clamped";
+  $("#frame").value = "rotating";
+  showVerdict(sat);
   await drawCampbell();
   criticalTable(result);
-  $("#notes").replaceChildren(...result.notes.map((n) => el("li", {}, n)));
+  $("#notes").replaceChildren(...result.notes.concat(sat ? sat.notes || [] : []).map((n) => el("li", {}, n)));
   // The first mode at the first spin point until a point is clicked.
-  const b0 = result.branches[0];
-  if (b0) await pick({ branch: b0.id, label: b0.label, mode: b0.mode_index[0] || 1, spin: result.spin_points[0].spin_rad_s, hz: b0.frequency_hz[0] });
+  const d = diagram();
+  const b0 = d.branches.find((b) => b.mode_index.some((k) => k > 0));
+  if (b0) {
+    const i = Math.max(0, b0.mode_index.findIndex((k) => k > 0));
+    await pick({ branch: b0.id, label: b0.label, mode: b0.mode_index[i], spin: d.spin_points[i].spin_rad_s, hz: b0.frequency_hz[i], root: b0.root });
+  }
+}
+
+/** The model the page shows: `satellite` (coupled) or `clamped`. */
+function model() {
+  return current.result && current.result.satellite && $("#model").value === "satellite" ? "satellite" : "clamped";
+}
+
+/** The drawn branches and points of the model and frame shown. */
+function diagram() {
+  const r = current.result;
+  return model() === "satellite" ? coupledDiagram(r.satellite, $("#frame").value) : r;
+}
+
+/** The satellite's verdict, prominent: stable or not, the rule, the nutation's rate. */
+function showVerdict(sat) {
+  const box = $("#verdict");
+  box.hidden = !sat;
+  if (!sat) return;
+  const st = sat.stability;
+  box.className = `card verdict ${st.verdict}`;
+  $("#verdict-word").textContent = st.verdict;
+  const parts = [`${st.rule} rule`];
+  if (st.decided_by) parts.push(`decided by the ${st.decided_by}`);
+  if (typeof st.first_unstable_spin_rad_s === "number") parts.push(`first unstable at ${fmt(st.first_unstable_spin_rad_s)} rad/s`);
+  if (typeof st.nutation_real_part_per_s === "number") {
+    const grows = st.nutation_real_part_per_s > 0;
+    parts.push(`damped nutation ${grows ? "grows" : "decays"}: Re(λ) = ${fmt(st.nutation_real_part_per_s)} 1/s, time constant ${fmt(st.nutation_time_constant_s)} s at ${fmt(st.at_spin_rad_s)} rad/s`);
+  }
+  parts.push(`rigid-body rule: ${st.rigid_body_rule}`);
+  $("#verdict-detail").textContent = `${parts.join("; ")}. ${st.explanation}`;
 }
 
 async function drawCampbell() {
-  const { id, result } = current;
+  const { id } = current;
   const unit = $("#spin-unit").value;
-  const svg = await getText(`/v1/analyses/${id}/campbell.svg?spin_unit=${unit}`);
-  showCampbell($("#campbell"), $("#tooltip"), svg, result, (p) => pick(p));
+  const m = model();
+  const frame = m === "satellite" ? $("#frame").value : "rotating";
+  const svg = await getText(`/v1/analyses/${id}/campbell.svg?spin_unit=${unit}&model=${m}&frame=${frame}`);
+  showCampbell($("#campbell"), $("#tooltip"), svg, diagram(), (p) => pick(p));
 }
 
 async function pick(p) {
   current.pick = p;
-  $("#mode-info").textContent = `mode ${p.mode} at ${fmt(p.spin)} rad/s (${p.label}, ${fmt(p.hz)} Hz)`;
-  const set = await getJson(`/v1/analyses/${current.id}/modes/${p.mode}?spin=${p.spin}`);
+  const coupled = model() === "satellite";
+  const k = coupled && (p.root === "nutation" || p.root === "tilt") ? p.root : p.mode;
+  $("#mode-info").textContent = `${coupled ? "coupled " : ""}mode ${k} at ${fmt(p.spin)} rad/s (${p.label}, ${fmt(p.hz)} Hz)`;
+  const path = coupled ? `satellite/modes/${k}` : `modes/${k}`;
+  const set = await getJson(`/v1/analyses/${current.id}/${path}?spin=${p.spin}`);
+  current.pick.path = path;
   modeView = modeView || new ModeView($("#mode-canvas"));
   modeView.show(set);
-  $("#mode-canvas").setAttribute("data-mode", String(p.mode));
+  $("#mode-canvas").setAttribute("data-mode", String(k));
+  $("#mode-canvas").setAttribute("data-model", coupled ? "satellite" : "clamped");
   $("#mode-canvas").setAttribute("data-spin", String(set.spin_rad_s));
 }
 
@@ -252,10 +300,16 @@ function criticalTable(result) {
     }),
   ];
   if (!rows.length) rows.push(el("tr", {}, el("td", { colspan: "4" }, `none up to ${fmt(cs.searched_up_to_rad_s)} rad/s`)));
-  // The whole satellite (the rows above are the first boom clamped): its verdict and the rule
-  // that decided, the nutation at the top spin, the coupled modes' engine-order crossings.
+  // A satellite: its rows first (the coupled model: the verdict and the rule that decided,
+  // the nutation at the top spin, the coupled branches' engine-order crossings), then the
+  // clamped comparison's, each named so.
   const sat = result.satellite;
   if (sat) {
+    const clamped = rows.map((r) => {
+      r.firstChild.textContent = `clamped comparison: ${r.firstChild.textContent}`;
+      return r;
+    });
+    rows.length = 0;
     const st = sat.stability;
     const first = typeof st.first_unstable_spin_rad_s === "number" ? st.first_unstable_spin_rad_s : NaN;
     rows.push(row(`satellite: ${st.verdict}`, first, `${st.rule} rule: ${st.explanation}`));
@@ -264,14 +318,17 @@ function criticalTable(result) {
       rows.push(row("satellite nutation", top.spin_rad_s, `${fmt(top.nutation.frequency_hz)} Hz spinning, ${fmt(top.nutation.inertial_frequency_hz)} Hz inertial (${top.nutation.whirl})`));
     }
     for (const c of sat.crossings) {
-      rows.push(row(`satellite EO ${c.engine_order}`, c.spin_rad_s, `coupled mode ${c.mode_index} at ${fmt(c.frequency_hz)} Hz`));
+      rows.push(row(`satellite EO ${c.engine_order}`, c.spin_rad_s, `branch ${c.branch} ${c.branch_label} at ${fmt(c.frequency_hz)} Hz`));
     }
+    rows.push(...clamped);
   }
   $("#critical tbody").replaceChildren(...rows);
 }
 
 function initJobPage() {
   $("#spin-unit").addEventListener("change", () => current.result && drawCampbell());
+  $("#model").addEventListener("change", () => current.result && drawCampbell());
+  $("#frame").addEventListener("change", () => current.result && drawCampbell());
   $("#downloads").addEventListener("click", async (ev) => {
     const kind = ev.target.getAttribute("data-download");
     if (!kind || !current.id) return;
@@ -280,9 +337,9 @@ function initJobPage() {
     const p = current.pick;
     const files = {
       result: [`/v1/analyses/${id}/result`, `result-${id}.json`],
-      csv: [`/v1/analyses/${id}/campbell.csv`, `campbell-${id}.csv`],
-      svg: [`/v1/analyses/${id}/campbell.svg?spin_unit=${$("#spin-unit").value}`, `campbell-${id}.svg`],
-      vtu: p ? [`/v1/analyses/${id}/modes/${p.mode}.vtu?spin=${p.spin}`, `mode-${p.mode}-${id}.vtu`] : null,
+      csv: [`/v1/analyses/${id}/campbell.csv?model=${model()}`, `campbell-${id}.csv`],
+      svg: [`/v1/analyses/${id}/campbell.svg?spin_unit=${$("#spin-unit").value}&model=${model()}`, `campbell-${id}.svg`],
+      vtu: p && p.path ? [`/v1/analyses/${id}/${p.path}.vtu?spin=${p.spin}`, `${p.path.startsWith("satellite") ? "satellite-" : ""}mode-${p.path.split("/").pop()}-${id}.vtu`] : null,
     };
     if (!files[kind]) return;
     try { await download(...files[kind]); } catch (e) { $("#job-error").textContent = String(e.message || e); }

@@ -26,6 +26,29 @@ function frameOf(svg) {
   return f;
 }
 
+/** The satellite's branches in the shape of the clamped ones, in `frameName` (the rigid
+ * roots have mode 0; a point without an inertial frequency is a gap). */
+export function coupledDiagram(sat, frameName) {
+  const inertial = frameName === "inertial";
+  const pct = (s) => `${(100 * s).toPrecision(2)} %`;
+  const freq = (m) => (inertial ? m.inertial_frequency_hz : m.frequency_hz);
+  const branches = sat.branches.map((b) => {
+    const hz = [], modes = [];
+    sat.spin_points.forEach((p) => {
+      let f = null, k = 0;
+      const m = p.modes.find((x) => x.branch === b.id);
+      if (m) { f = freq(m); k = m.index; }
+      else if (b.label === "nutation" && p.nutation) f = freq(p.nutation);
+      else if (b.label === "tilt" && p.tilt) f = freq(p.tilt);
+      hz.push(typeof f === "number" ? f : null);
+      modes.push(k);
+    });
+    const family = typeof b.symmetry_family === "number" ? ` · family ${b.symmetry_family}` : "";
+    return { id: b.id, label: `${b.class || b.label}${family} · hub ${pct(b.hub_share || 0)}`, root: b.label, frequency_hz: hz, mode_index: modes };
+  });
+  return { branches, spin_points: sat.spin_points };
+}
+
 /** Every drawn branch point in picture coordinates. */
 function pointsOf(result, frame, shown) {
   const out = [];
@@ -36,7 +59,7 @@ function pointsOf(result, frame, shown) {
       if (typeof hz !== "number" || !Number.isFinite(hz)) return;
       out.push({
         branch: b.id, label: b.label, cls: classOf(b.label), point: i,
-        spin: p.spin_rad_s, hz, mode: (b.mode_index || [])[i] || 0,
+        spin: p.spin_rad_s, hz, mode: (b.mode_index || [])[i] || 0, root: b.root,
         x: frame.x(p.spin_rad_s), y: frame.y(hz),
       });
     });
@@ -46,7 +69,8 @@ function pointsOf(result, frame, shown) {
 
 /**
  * Puts `svgText` into `host` and wires the pointer: `tooltip` follows it, `onPick(point)`
- * gets {branch, label, cls, point, spin, hz, mode} on click.
+ * gets {branch, label, cls, point, spin, hz, mode, root} on click. `result` holds the drawn
+ * `branches` and `spin_points` (the result itself, or `coupledDiagram` of its satellite).
  */
 export function showCampbell(host, tooltip, svgText, result, onPick) {
   host.innerHTML = svgText;
@@ -100,6 +124,6 @@ export function showCampbell(host, tooltip, svgText, result, onPick) {
   });
   svg.addEventListener("click", (ev) => {
     const p = nearest(ev);
-    if (p && p.mode > 0) onPick(p);
+    if (p && (p.mode > 0 || p.root === "nutation" || p.root === "tilt")) onPick(p);
   });
 }

@@ -1,5 +1,6 @@
 // A small 3-D view of a mode shape on a 2-D canvas (no WebGL: it draws the same in a
-// headless browser without a GPU). The boom's surface quads and the tip box are projected
+// headless browser without a GPU). The boom's surface quads and the tip box (for a coupled
+// satellite, `model: satellite`: every boom, tip box and the hub's box) are projected
 // (orthographic, turned by dragging), sorted back to front and filled by the displacement
 // modulus of the moment; the displacement is animated as Re((re + i im) e^{i w t}).
 
@@ -32,11 +33,23 @@ export class ModeView {
   /** Shows `set` (a ModeShapeSet with one mode) and starts the animation. */
   show(set) {
     this.set = set;
-    const pts = set.mesh.boom_points_m.concat(set.mesh.tip_points_m);
-    const ext = (c) => Math.max(...pts.map((p) => p[c])) - Math.min(...pts.map((p) => p[c]));
-    this.length = Math.max(ext(1), 1e-6);
-    const width = Math.max(ext(0), ext(2), 1e-9);
-    this.widen = Math.max(1, (SECTION_OF_LENGTH * this.length) / width);
+    const hub = set.mesh.hub_points_m || [];
+    const pts = set.mesh.boom_points_m.concat(set.mesh.tip_points_m, hub);
+    const lo = (c) => Math.min(...pts.map((p) => p[c]));
+    const hi = (c) => Math.max(...pts.map((p) => p[c]));
+    const ext = (c) => hi(c) - lo(c);
+    this.satellite = set.model === "satellite";
+    if (this.satellite) {
+      // The whole satellite about the middle of its box, to scale (no widening).
+      this.length = Math.max(ext(0), ext(1), ext(2), 1e-6);
+      this.centre = [0, 1, 2].map((c) => (lo(c) + hi(c)) / 2);
+      this.widen = 1;
+    } else {
+      this.length = Math.max(ext(1), 1e-6);
+      this.centre = [0, this.length / 2, 0];
+      const width = Math.max(ext(0), ext(2), 1e-9);
+      this.widen = Math.max(1, (SECTION_OF_LENGTH * this.length) / width);
+    }
     this.t0 = performance.now();
     if (!this.running) {
       this.running = true;
@@ -66,10 +79,12 @@ export class ModeView {
       });
     const boom = moved(set.mesh.boom_points_m, mode.boom_re, mode.boom_im);
     const tip = moved(set.mesh.tip_points_m, mode.tip_re, mode.tip_im);
+    const hub = moved(set.mesh.hub_points_m || [], mode.hub_re || [], mode.hub_im || []);
+    const [c0, c1, c2] = this.centre;
     const cy = Math.cos(this.yaw), sy = Math.sin(this.yaw), cp = Math.cos(this.pitch), sp = Math.sin(this.pitch);
     // Boom axis (y) across the screen, z up, x towards the viewer; then yaw and pitch.
     const project = ({ p }) => {
-      const [X, Y, Z] = [p[1] - this.length / 2, p[2], p[0]];
+      const [X, Y, Z] = [p[1] - c1, p[2] - c2 * w, p[0] - c0 * w];
       const x1 = X * cy + Z * sy, z1 = -X * sy + Z * cy;
       const y2 = Y * cp - z1 * sp, z2 = Y * sp + z1 * cp;
       return [x1, y2, z2];
@@ -86,6 +101,7 @@ export class ModeView {
     };
     add(boom, set.mesh.boom_quads);
     add(tip, set.mesh.tip_quads);
+    add(hub, set.mesh.hub_quads || []);
     faces.sort((a, b) => a.depth - b.depth);
     const ox = canvas.width / 2, oy = canvas.height / 2;
     ctx.lineWidth = 0.5;

@@ -181,6 +181,10 @@ fn routes(api_doc: serde_json::Value) -> Router<AppState> {
         .route("/v1/analyses/{id}/events", get(events::events))
         .route("/v1/analyses/{id}/modes/{k}", get(modes::mode_shape))
         .route(
+            "/v1/analyses/{id}/satellite/modes/{k}",
+            get(modes::satellite_mode_shape),
+        )
+        .route(
             "/v1/analyses/{id}/campbell.svg",
             get(campbell::campbell_svg_file),
         )

@@ -14,7 +14,7 @@
 mod shapes;
 mod worker;
 
-pub use shapes::{ShapeError, ShapeRefused};
+pub use shapes::{ShapeError, ShapeModel, ShapeRefused};
 
 use super::auth::Client;
 use super::metrics::Metrics;

@@ -6,7 +6,7 @@ use super::worker::{panic_message, settings_for, StopReason};
 use super::{lock, Pool, Shared};
 use crate::analysis::request::ModeShapeOutput;
 use crate::analysis::result::ModeShapeSet;
-use crate::analysis::{mode_shapes_at, AnalysisRequest, RunError};
+use crate::analysis::{mode_shapes_at, satellite_shapes_at, AnalysisRequest, RunError};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -40,8 +40,17 @@ pub enum ShapeRefused {
     ShuttingDown,
 }
 
+/// Which model's shapes: the boom clamped at its mount, or the coupled satellite (hub and
+/// every boom, `analysis::satellite_shapes_at`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ShapeModel {
+    Clamped,
+    Satellite,
+}
+
 /// A mode-shape solve waiting for, or running on, a worker.
 pub(crate) struct ShapeWork {
+    model: ShapeModel,
     request: AnalysisRequest,
     spin_rad_s: f64,
     output: ModeShapeOutput,
@@ -78,6 +87,7 @@ impl Pool {
     /// or the pool is closed.
     pub fn solve_shapes(
         &self,
+        model: ShapeModel,
         request: AnalysisRequest,
         spin_rad_s: f64,
         output: ModeShapeOutput,
@@ -94,6 +104,7 @@ impl Pool {
                 return Err(ShapeRefused::Full(st.shapes.len()));
             }
             st.shapes.push_back(Box::new(ShapeWork {
+                model,
                 request,
                 spin_rad_s,
                 output,
@@ -129,8 +140,13 @@ pub(super) fn run_shapes(shared: &Arc<Shared>, work: Box<ShapeWork>) {
     let reason = Arc::new(StopReason::default());
     let settings = settings_for(shared, work.cancel.clone(), reason.clone());
     let t0 = std::time::Instant::now();
-    let outcome = catch_unwind(AssertUnwindSafe(|| {
-        mode_shapes_at(&work.request, work.spin_rad_s, &work.output, &settings)
+    let outcome = catch_unwind(AssertUnwindSafe(|| match work.model {
+        ShapeModel::Clamped => {
+            mode_shapes_at(&work.request, work.spin_rad_s, &work.output, &settings)
+        }
+        ShapeModel::Satellite => {
+            satellite_shapes_at(&work.request, work.spin_rad_s, &work.output, &settings)
+        }
     }));
     let answer = match outcome {
         Ok(Ok(set)) => Ok(set),

@@ -13,7 +13,7 @@ use crate::solver::post::reduced_classifier::ReducedClassifier;
 use crate::solver::qep::reduced::ReducedBasis;
 use crate::solver::spinning::rigid_body::TipBody;
 use crate::solver::spinning::system::{Hub, Prestress, SpinSetup, SpinningSystem};
-use faer::Par;
+use faer::{Mat, Par};
 use nalgebra::Vector3;
 use std::time::Instant;
 
@@ -64,6 +64,56 @@ pub struct Satellite {
     /// motion gets the clamped boom's class names (`bending-z 1`); `None` for a full-order
     /// component (a check's basis, never a request's).
     pub classifiers: Vec<Option<ReducedClassifier>>,
+    /// Per component, its basis on the boom model's DOFs (for mode shapes); `None` for a
+    /// full-order component.
+    pub shape_bases: Vec<Option<ShapeBasis>>,
+}
+
+/// A component's reduced basis where a mode shape needs it: each basis vector on the boom
+/// model's DOFs (the tip body's constraint expanded) and the tip body's master motion.
+pub struct ShapeBasis {
+    /// Model DOFs x basis vectors.
+    pub model_vectors: Mat<f64>,
+    /// Per basis vector, the tip body's `[a; v]` (translation, rotation), if it has one.
+    pub tip_masters: Option<Vec<nalgebra::Vector6<f64>>>,
+}
+
+impl ShapeBasis {
+    /// `V y` on the model's DOFs as real and imaginary parts, and the tip body's masters of
+    /// each; `None` for coordinates of another length.
+    #[allow(clippy::type_complexity)]
+    pub fn lift(
+        &self,
+        y: &[faer::c64],
+    ) -> Option<(
+        Vec<f64>,
+        Vec<f64>,
+        Option<(nalgebra::Vector6<f64>, nalgebra::Vector6<f64>)>,
+    )> {
+        let (n, r) = (self.model_vectors.nrows(), self.model_vectors.ncols());
+        if y.len() != r {
+            return None;
+        }
+        let mut re = vec![0.0; n];
+        let mut im = vec![0.0; n];
+        for (j, yj) in y.iter().enumerate() {
+            for i in 0..n {
+                let v = self.model_vectors[(i, j)];
+                re[i] += v * yj.re;
+                im[i] += v * yj.im;
+            }
+        }
+        let tip = self.tip_masters.as_ref().map(|t| {
+            let mut a = nalgebra::Vector6::zeros();
+            let mut b = nalgebra::Vector6::zeros();
+            for (yj, m) in y.iter().zip(t) {
+                a += m * yj.re;
+                b += m * yj.im;
+            }
+            (a, b)
+        });
+        Some((re, im, tip))
+    }
 }
 
 /// Builds the satellite: `hub` about the satellite frame's origin, `kinds` the distinct booms,
@@ -97,6 +147,7 @@ pub fn build_satellite(
     let mut components = Vec::with_capacity(kinds.len());
     let mut component_seconds = Vec::with_capacity(kinds.len());
     let mut classifiers = Vec::with_capacity(kinds.len());
+    let mut shape_bases = Vec::with_capacity(kinds.len());
     for (k, kind) in kinds.iter().enumerate() {
         let first = booms.iter().position(|(kk, _)| *kk == k);
         let Some(first) = first else {
@@ -125,6 +176,7 @@ pub fn build_satellite(
         let component = match basis {
             ComponentBasis::FullOrder => {
                 classifiers.push(None);
+                shape_bases.push(None);
                 Component::full_order(&sys, &coupling)
             }
             ComponentBasis::Reduced {
@@ -149,6 +201,18 @@ pub fn build_satellite(
                 )?;
                 let rigid = RigidFields::new(&kind.model.basis, &kind.model.integrals.mass);
                 classifiers.push(Some(ReducedClassifier::for_basis(&sys, &rb, &rigid)?));
+                let vectors: Vec<Vec<f64>> = (0..rb.len())
+                    .map(|j| sys.expand(&rb.basis_vector(j)))
+                    .collect();
+                let n = vectors.first().map_or(0, Vec::len);
+                shape_bases.push(Some(ShapeBasis {
+                    model_vectors: Mat::from_fn(n, vectors.len(), |i, j| vectors[j][i]),
+                    tip_masters: kind.tip.map(|_| {
+                        (0..rb.len())
+                            .filter_map(|j| sys.tip_masters(&rb.basis_vector(j)))
+                            .collect()
+                    }),
+                }));
                 Component::reduced(&coupling, &rb)
             }
         };
@@ -161,5 +225,6 @@ pub fn build_satellite(
         components,
         component_seconds,
         classifiers,
+        shape_bases,
     })
 }

@@ -24,7 +24,7 @@ pub use assembly::{
     BoomMount, Component, Layout, Routh, SatelliteError, SatelliteMode, SatelliteModes,
     SatelliteSystem, SpinModel, PRINCIPAL_AXIS_TOLERANCE, RADIAL_TOLERANCE,
 };
-pub use build::{build_satellite, BoomKind, ComponentBasis, Satellite};
+pub use build::{build_satellite, BoomKind, ComponentBasis, Satellite, ShapeBasis};
 pub use classes::{boom_class, BoomClass};
 pub use coupling::{affine_load, boom_properties, boom_properties_of_spec, BoomCoupling};
 pub use hub::{root_map, MassProperties, RigidMatrices};
