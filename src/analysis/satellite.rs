@@ -445,10 +445,12 @@ pub(crate) fn run_satellite(
             &built.system.m,
             point_index,
             vectors,
-            &families,
-            &frequencies,
-            &classes,
-            &hub_shares,
+            &PointFacts {
+                families: &families,
+                frequencies: &frequencies,
+                classes: &classes,
+                hub_shares: &hub_shares,
+            },
         );
         for (label, root) in [("nutation", rigid.nutation), ("tilt", rigid.tilt)] {
             if let Some(i) = root {
@@ -817,6 +819,15 @@ fn coupled_classes(
         .collect()
 }
 
+/// What the tracker records of one point's boom modes besides their vectors, per mode.
+#[derive(Clone, Copy)]
+struct PointFacts<'a> {
+    families: &'a [Option<usize>],
+    frequencies: &'a [f64],
+    classes: &'a [Option<(String, String)>],
+    hub_shares: &'a [(f64, f64, f64)],
+}
+
 /// The coupled branches as the sweep goes: each point's boom modes continue the previous
 /// point's by MAC (`campbell::coupled::continuations`), the rigid roots have branches of
 /// their own (identified at each point, section 5 of docs/satellite.md).
@@ -866,11 +877,14 @@ impl BranchTracker {
         m: &faer::Mat<f64>,
         point: usize,
         vectors: Vec<Vec<c64>>,
-        families: &[Option<usize>],
-        frequencies: &[f64],
-        classes: &[Option<(String, String)>],
-        hub_shares: &[(f64, f64, f64)],
+        facts: &PointFacts<'_>,
     ) -> Vec<usize> {
+        let PointFacts {
+            families,
+            frequencies,
+            classes,
+            hub_shares,
+        } = *facts;
         let joins = continuations(m, &self.previous, &self.previous_hz, &vectors, frequencies);
         let mut ids = Vec::with_capacity(vectors.len());
         for (k, join) in joins.iter().enumerate() {

@@ -494,16 +494,160 @@ fn percent(share: f64) -> String {
     }
 }
 
-/// A time [s] to about four figures (`48210`, `12.35`, `0.5000`, `1.234e6`).
+/// A time [s] to four significant figures (`1313`, `12.35`, `0.5000`, `1.234e6`).
 fn short(v: f64) -> String {
     let a = v.abs();
-    if (1e4..1e6).contains(&a) {
-        format!("{v:.0}")
-    } else if (1.0..1e4).contains(&a) {
-        format!("{v:.2}")
-    } else if (1e-2..1.0).contains(&a) {
-        format!("{v:.4}")
+    if (1e-2..1e4).contains(&a) {
+        let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
+        format!("{v:.decimals$}")
     } else {
         format!("{v:.3e}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::request::SpinInput;
+    use crate::analysis::{cubesat_preset, run};
+    use crate::export::campbell::branch_selected;
+
+    /// The CubeSat at 0, 10, 20 rad/s, three boom modes (about a second).
+    fn cubesat() -> AnalysisResult {
+        let mut r = cubesat_preset();
+        r.spin = SpinInput {
+            values_rad_s: Some(vec![0.0, 10.0, 20.0]),
+            ..SpinInput::default()
+        };
+        r.output.modes = 3;
+        r.output.error_estimate = false;
+        run(&r).expect("the cubesat solves")
+    }
+
+    #[test]
+    fn the_coupled_view_is_the_satellite_section_in_the_clamped_shape() {
+        let r = cubesat();
+        let sat = r.satellite.as_ref().expect("satellite");
+        let options = CampbellOptions {
+            engine_orders: vec![1, 2, 3],
+            ..CampbellOptions::default()
+        };
+        let v = view(&r, &options).expect("view");
+        assert_eq!((v.model, v.frame), (Model::Satellite, Frame::Rotating));
+        assert!(v
+            .caption
+            .starts_with("coupled satellite: hub and 2 booms, free spin"));
+        assert!(v
+            .verdict
+            .as_deref()
+            .is_some_and(|t| t.starts_with("stable (energy_sink rule")));
+        assert_eq!(v.result.branches.len(), sat.branches.len());
+        // Every coupled mode at its branch and point, with its frequency.
+        for (p, point) in sat.spin_points.iter().enumerate() {
+            for m in &point.modes {
+                assert_eq!(v.result.branches[m.branch].frequency_hz[p], m.frequency_hz);
+                assert_eq!(v.result.branches[m.branch].mode_index[p], m.index);
+            }
+        }
+        // The rigid roots on their own branches, always drawn.
+        let nutation = sat
+            .branches
+            .iter()
+            .position(|b| b.label == "nutation")
+            .expect("nutation");
+        let b = &v.result.branches[nutation];
+        assert!(b.label.starts_with("nutation · hub "), "{}", b.label);
+        assert!(b.frequency_hz[0].is_nan(), "no nutation at rest");
+        assert_eq!(
+            b.frequency_hz[2],
+            sat.spin_points[2]
+                .nutation
+                .as_ref()
+                .expect("nutation")
+                .frequency_hz
+        );
+        let one = CampbellOptions {
+            modes: Some(1),
+            ..options.clone()
+        };
+        assert!(branch_selected(b, &one));
+        // The crossings are the satellite section's (the same rule).
+        let mine: Vec<(u32, usize, f64)> = v
+            .result
+            .critical_speeds
+            .resonances
+            .iter()
+            .map(|c| (c.engine_order, c.branch, c.spin_rad_s))
+            .collect();
+        let theirs: Vec<(u32, usize, f64)> = sat
+            .crossings
+            .iter()
+            .map(|c| (c.engine_order, c.branch, c.spin_rad_s))
+            .collect();
+        assert_eq!(mine, theirs);
+    }
+
+    #[test]
+    fn the_inertial_view_draws_the_whirling_modes_seen_from_space() {
+        let r = cubesat();
+        let sat = r.satellite.as_ref().expect("satellite");
+        let options = CampbellOptions {
+            frame: Frame::Inertial,
+            ..CampbellOptions::default()
+        };
+        let v = view(&r, &options).expect("view");
+        let top = &sat.spin_points[2];
+        let tilt = sat
+            .branches
+            .iter()
+            .position(|b| b.label == "tilt")
+            .expect("tilt");
+        // The angular momentum is fixed in space: the tilt is at 0 Hz there.
+        assert!(v.result.branches[tilt].frequency_hz[2].abs() < 1e-9);
+        let nutation = sat
+            .branches
+            .iter()
+            .position(|b| b.label == "nutation")
+            .expect("nutation");
+        let n = top.nutation.as_ref().expect("nutation");
+        assert_eq!(
+            Some(v.result.branches[nutation].frequency_hz[2]),
+            n.inertial_frequency_hz
+        );
+        // A mode without a whirl is a gap in this frame.
+        for m in &top.modes {
+            let f = v.result.branches[m.branch].frequency_hz[2];
+            match m.inertial_frequency_hz {
+                Some(fi) => assert_eq!(f, fi),
+                None => assert!(f.is_nan()),
+            }
+        }
+    }
+
+    #[test]
+    fn the_clamped_model_has_no_inertial_frame_and_no_satellite_without_one() {
+        let r = crate::export::campbell::fixture::result();
+        let inertial = CampbellOptions {
+            frame: Frame::Inertial,
+            ..CampbellOptions::default()
+        };
+        let e = view(&r, &inertial).expect_err("refused");
+        assert_eq!((e.field, e.conflicts), ("frame", true));
+        let sat = CampbellOptions {
+            model: Some(Model::Satellite),
+            ..CampbellOptions::default()
+        };
+        assert_eq!(view(&r, &sat).expect_err("refused").field, "model");
+        let v = view(&r, &CampbellOptions::default()).expect("clamped");
+        assert_eq!(v.model, Model::Clamped);
+        assert!(v.verdict.is_none());
+    }
+
+    #[test]
+    fn times_have_four_figures() {
+        assert_eq!(short(1312.71), "1313");
+        assert_eq!(short(12.345), "12.35");
+        assert_eq!(short(0.5), "0.5000");
+        assert_eq!(short(1.014e7), "1.014e7");
     }
 }

@@ -318,7 +318,9 @@ function criticalTable(result) {
       rows.push(row("satellite nutation", top.spin_rad_s, `${fmt(top.nutation.frequency_hz)} Hz spinning, ${fmt(top.nutation.inertial_frequency_hz)} Hz inertial (${top.nutation.whirl})`));
     }
     for (const c of sat.crossings) {
-      rows.push(row(`satellite EO ${c.engine_order}`, c.spin_rad_s, `branch ${c.branch} ${c.branch_label} at ${fmt(c.frequency_hz)} Hz`));
+      const b = sat.branches[c.branch];
+      const what = b && b.class ? `${b.class}, ${c.branch_label}` : c.branch_label;
+      rows.push(row(`satellite EO ${c.engine_order}`, c.spin_rad_s, `branch ${c.branch} (${what}) at ${fmt(c.frequency_hz)} Hz`));
     }
     rows.push(...clamped);
   }

@@ -30,7 +30,8 @@ function frameOf(svg) {
  * roots have mode 0; a point without an inertial frequency is a gap). */
 export function coupledDiagram(sat, frameName) {
   const inertial = frameName === "inertial";
-  const pct = (s) => `${(100 * s).toPrecision(2)} %`;
+  // As the plot's labels: 12 %, 1.9 %, <0.1 %.
+  const pct = (s) => (100 * s >= 9.5 ? `${(100 * s).toFixed(0)} %` : 100 * s >= 0.1 ? `${(100 * s).toFixed(1)} %` : "<0.1 %");
   const freq = (m) => (inertial ? m.inertial_frequency_hz : m.frequency_hz);
   const branches = sat.branches.map((b) => {
     const hz = [], modes = [];
