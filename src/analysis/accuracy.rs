@@ -14,7 +14,7 @@
 
 use super::plan::Plan;
 use super::result::{ErrorEstimate, ErrorEstimateFacts, SpinPoint};
-use super::run::{Basis, RunError};
+use super::stages::{Basis, RunError};
 use crate::solver::linalg::sparse::symmetric_times;
 use crate::solver::spinning::coarse::{dense_pencil, CoarseSystem, Coarsening};
 use crate::solver::SpinningSystem;

@@ -428,7 +428,7 @@ fn satellite(t: &mut Tally, req: &AnalysisRequest, matrices: f64) {
 
 /// Modes tracked per point: the reported ones and the spares.
 fn tracked_modes(z: &Sizes) -> f64 {
-    (z.wanted + super::run::SPARE_TRACKING_MODES as f64).min(z.r)
+    (z.wanted + super::stages::SPARE_TRACKING_MODES as f64).min(z.r)
 }
 
 /// Bytes of the points' reduced vectors (complex), kept until the report.

@@ -229,7 +229,7 @@ pub fn small_gyroscopic_sweep(
     use crate::solver::campbell::tracking::track;
     use crate::solver::qep::dense::Verdict;
     let rb = ReducedBasis::from_matrices(ke, k2, g1, m);
-    let spare = super::run::SPARE_TRACKING_MODES;
+    let spare = super::stages::SPARE_TRACKING_MODES;
     let points = rates_rad_s
         .iter()
         .map(|&s| sweep_point_with_spare(&rb, s, true, wanted, spare))

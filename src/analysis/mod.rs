@@ -3,7 +3,7 @@
 //! either.
 //!
 //! Data flow: [`request`] -> [`validate`] -> `plan` (the request in solver terms) -> [`run`]
-//! (the stages) -> `report` and `notes` (the [`result`]).
+//! (the stages, handing each other `stages`' types) -> `report` and `notes` (the [`result`]).
 
 mod accuracy;
 pub mod cost;
@@ -13,6 +13,7 @@ mod report;
 mod satellite;
 mod satellite_shapes;
 mod shapes;
+mod stages;
 
 pub mod inspect;
 pub mod request;

@@ -3,7 +3,7 @@
 
 use super::plan::Plan;
 use super::result::{CriticalSpeeds, ErrorEstimateFacts, SpinPoint, Stability};
-use super::run::{Basis, Critical, Sweep, RESIDUAL_TOLERANCE};
+use super::stages::{Basis, Critical, Sweep, RESIDUAL_TOLERANCE};
 use crate::solver::{
     BeamModel, CentrifugalStatics, ElementKind, Prestress, SpinningSystem, TipBody,
     STABILITY_TOLERANCE,
@@ -251,7 +251,7 @@ pub(crate) fn notes(
     if model.poisson_correction {
         notes.push(Note::PoissonCorrection);
     }
-    let min_order = super::report::torsion_min_order(model);
+    let min_order = super::plan::torsion_min_order(model);
     if model.spec.order < min_order {
         notes.push(Note::OpenSectionTorsion {
             order: model.spec.order,

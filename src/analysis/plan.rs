@@ -195,3 +195,12 @@ fn tip_edges(req: &AnalysisRequest) -> [f64; 3] {
         [t.size.along_y_m, t.size.along_x_m, t.size.along_z_m]
     })
 }
+
+/// The lowest order that resolves the section's torsion
+/// (`validate::ranges::MIN_OPEN_SECTION_TORSION_ORDER` on an open arc, 1 elsewhere).
+pub(crate) fn torsion_min_order(model: &crate::solver::BeamModel) -> usize {
+    match model.spec.section.shape {
+        SectionShape::OpenArc { .. } => super::validate::ranges::MIN_OPEN_SECTION_TORSION_ORDER,
+        SectionShape::ClosedTube { .. } | SectionShape::Rectangle { .. } => 1,
+    }
+}

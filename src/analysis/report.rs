@@ -3,16 +3,14 @@
 
 use super::accuracy::Accuracy;
 use super::notes;
+use super::plan::torsion_min_order;
 use super::plan::Plan;
 use super::result::*;
-use super::run::{Basis, Critical, Sweep, SOLVER_VERSION};
-use super::validate::MIN_OPEN_SECTION_TORSION_ORDER;
+use super::stages::{Basis, Critical, Sweep, SOLVER_VERSION};
 use crate::solver::campbell::SweepPoint;
 use crate::solver::post::classify::MotionClass;
 use crate::solver::qep::dense::Verdict;
-use crate::solver::{
-    BeamModel, CentrifugalStatics, Grading, ModeClass, SectionShape, SpinningSystem, TipBody,
-};
+use crate::solver::{BeamModel, CentrifugalStatics, Grading, ModeClass, SpinningSystem, TipBody};
 use std::f64::consts::PI;
 
 pub(crate) use super::result::Timings;
@@ -162,15 +160,6 @@ impl From<&BeamModel> for ExpansionFacts {
             torsion_min_order: torsion_min_order(model),
             torsion_resolved: model.spec.order >= torsion_min_order(model),
         }
-    }
-}
-
-/// The lowest order that resolves the section's torsion
-/// ([`MIN_OPEN_SECTION_TORSION_ORDER`] on an open arc, 1 elsewhere).
-pub(crate) fn torsion_min_order(model: &BeamModel) -> usize {
-    match model.spec.section.shape {
-        SectionShape::OpenArc { .. } => MIN_OPEN_SECTION_TORSION_ORDER,
-        SectionShape::ClosedTube { .. } | SectionShape::Rectangle { .. } => 1,
     }
 }
 

@@ -14,162 +14,28 @@ use super::report::{self, Timings};
 use super::request::{AnalysisRequest, ModeShapeOutput};
 use super::result::{AnalysisResult, ModeShapeSet};
 use super::shapes;
-use crate::solver::campbell::crossings::{
-    engine_order_crossings, instability_ranges, UnstableRange,
+use super::stages::{
+    Basis, Critical, Sweep, ENRICHMENT_ROUNDS, SPARE_ANCHOR_MODES, SPARE_TRACKING_MODES,
 };
+pub use super::stages::{
+    Control, Progress, RunError, RunSettings, RESIDUAL_TOLERANCE, SOLVER_VERSION,
+};
+use crate::solver::campbell::crossings::{engine_order_crossings, instability_ranges};
 use crate::solver::campbell::divergence::{divergence_speeds, DivergenceSearch};
-use crate::solver::campbell::flutter::{refine_flutter, FlutterRefinement};
+use crate::solver::campbell::flutter::refine_flutter;
 use crate::solver::campbell::sweep::{sweep_point, sweep_point_with_spare};
-use crate::solver::campbell::tracking::{track, Tracking};
-use crate::solver::campbell::{Crossing, Divergence, SweepPoint};
+use crate::solver::campbell::tracking::track;
+use crate::solver::campbell::SweepPoint;
 use crate::solver::post::classify::{ordinals, RigidFields};
 use crate::solver::post::reduced_classifier::ReducedClassifier;
-use crate::solver::post::sensitivity::{ReducedSpinParts, SpinSensitivity};
+use crate::solver::post::sensitivity::ReducedSpinParts;
 use crate::solver::qep::dense::Verdict;
 use crate::solver::{
-    centrifugal_statics, BeamModel, Cancel, EigenError, ModeClass, ModelError, ReducedBasis,
-    RestShare, SharedModel, SpinningSystem,
+    centrifugal_statics, BeamModel, EigenError, ModeClass, ReducedBasis, RestShare, SharedModel,
+    SpinningSystem,
 };
 use std::sync::Arc;
 use std::time::Instant;
-
-/// `boomcuf <version>`; part of the identity of a result.
-pub const SOLVER_VERSION: &str = concat!("boomcuf ", env!("CARGO_PKG_VERSION"));
-
-/// Largest energy-norm residual accepted at the probe points before the basis is enriched.
-pub const RESIDUAL_TOLERANCE: f64 = 1e-2;
-
-/// Enrichment rounds at most (each adds the undamped modes at the worst probe point).
-const ENRICHMENT_ROUNDS: usize = 2;
-
-/// Undamped modes computed per anchor beyond the wanted ones, so that the Ritz values of the
-/// wanted ones converge.
-const SPARE_ANCHOR_MODES: usize = 4;
-
-/// Pairs solved per sweep point above the reported ones, as candidates for the branch
-/// tracking only (docs/validation.md, "Branch tracking"): a branch near the top of the window
-/// is matched against them rather than against a mode entering the window. They come from the
-/// same dense QEP (which returns all pairs of the basis), so they cost their MACs only. As many
-/// as the anchors' spare modes: those are in the basis at the anchors (their Ritz vectors are
-/// shapes of the model, good enough to be matched by MAC); pairs further up are combinations
-/// of Krylov vectors whose shapes are not converged.
-pub(crate) const SPARE_TRACKING_MODES: usize = SPARE_ANCHOR_MODES;
-
-/// How far a running analysis has got (reported after every spin point).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Progress {
-    /// Spin points finished.
-    pub points_done: usize,
-    /// Spin points of the sweep.
-    pub points_total: usize,
-    /// The spin rate just finished [rad/s].
-    pub spin_rad_s: f64,
-}
-
-/// What the progress callback wants next.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Control {
-    /// Go on.
-    Continue,
-    /// Stop at this spin point; the run returns [`RunError::Cancelled`].
-    Cancel,
-}
-
-/// How the run may use the machine, and when it must stop.
-#[derive(Clone, Debug)]
-pub struct RunSettings {
-    /// Threads for the linear algebra of this run (1: single-threaded). Do not combine
-    /// several multi-threaded runs on one machine (docs/theory.md section 6).
-    pub threads: usize,
-    /// Polled between the solver's steps (`solver::cancel`): answering true stops the run
-    /// within one step with [`RunError::Cancelled`].
-    pub cancel: Cancel,
-    /// Rest-state quantities shared with the other runs of a study (`solver::RestShare`:
-    /// the factor of `K_e`, the modes at rest, the coarser restrictions of `K_e` and `M`),
-    /// for runs whose boom and tip body are the same. Every run of one share must have the
-    /// same `threads`. The service's jobs run without one (its memory limit counts one factor
-    /// per job, `cost.rs`); the in-process studies (`trade::run_study`, the paper study)
-    /// use one.
-    pub rest: Option<Arc<RestShare>>,
-}
-
-impl PartialEq for RunSettings {
-    /// Equal threads and cancel, and the same share (or none).
-    fn eq(&self, other: &RunSettings) -> bool {
-        self.threads == other.threads
-            && self.cancel == other.cancel
-            && match (&self.rest, &other.rest) {
-                (None, None) => true,
-                (Some(a), Some(b)) => Arc::ptr_eq(a, b),
-                _ => false,
-            }
-    }
-}
-
-impl Default for RunSettings {
-    fn default() -> Self {
-        RunSettings {
-            threads: 1,
-            cancel: Cancel::never(),
-            rest: None,
-        }
-    }
-}
-
-impl RunSettings {
-    /// faer's parallelism for these settings.
-    pub fn par(&self) -> faer::Par {
-        if self.threads <= 1 {
-            faer::Par::Seq
-        } else {
-            faer::Par::rayon(self.threads)
-        }
-    }
-}
-
-/// Why a run stopped without a result.
-#[derive(Debug, Clone, thiserror::Error)]
-pub enum RunError {
-    /// The solver could not compute this model.
-    #[error(transparent)]
-    Model(ModelError),
-    /// The satellite cannot be assembled (its layout; validation names these first).
-    #[error("satellite: {0}")]
-    Satellite(crate::solver::satellite::SatelliteError),
-    /// The request cannot give what was asked of it (the coupled mode shapes of a request
-    /// without a satellite): the reason.
-    #[error("{0}")]
-    Unavailable(String),
-    /// The progress callback or the cancel check asked to stop.
-    #[error("cancelled after {points_done} of {points_total} spin points")]
-    Cancelled {
-        /// Spin points finished.
-        points_done: usize,
-        /// Spin points of the sweep.
-        points_total: usize,
-    },
-}
-
-impl From<EigenError> for RunError {
-    fn from(e: EigenError) -> Self {
-        match e {
-            EigenError::Interrupted => RunError::Cancelled {
-                points_done: 0,
-                points_total: 0,
-            },
-            e => RunError::Model(ModelError::Eigen(e)),
-        }
-    }
-}
-
-impl From<ModelError> for RunError {
-    fn from(e: ModelError) -> Self {
-        match e {
-            ModelError::Eigen(e) => e.into(),
-            e => RunError::Model(e),
-        }
-    }
-}
 
 /// Runs the analysis single-threaded with no progress reporting.
 /// The request must have passed [`super::validate::validate`].
@@ -308,40 +174,6 @@ fn spinning_system_on<'m>(
     )?)
 }
 
-/// The reduced basis a sweep is solved on, and how it was checked.
-pub(crate) struct Basis {
-    pub rb: ReducedBasis,
-    /// Modes kept per spin point.
-    pub wanted: usize,
-    /// Undamped modes computed per anchor.
-    per_anchor: usize,
-    /// Enrichments left (before and during the sweep, [`ENRICHMENT_ROUNDS`] in all).
-    enrichments_left: usize,
-    /// The largest residual of a kept pair over the sweep and its spin rate [rad/s] (set by
-    /// [`sweep`]).
-    pub worst_residual: (f64, f64),
-}
-
-impl Basis {
-    /// Adds the undamped modes at `spin_rad_s` to the basis (one enrichment); false when none
-    /// is left or `spin_rad_s` is an anchor already.
-    fn enrich(
-        &mut self,
-        plan: &Plan<'_>,
-        sys: &SpinningSystem<'_>,
-        spin_rad_s: f64,
-    ) -> Result<bool, RunError> {
-        if self.enrichments_left == 0 || self.rb.anchors_rad_s.contains(&spin_rad_s) {
-            return Ok(false);
-        }
-        let mut anchors = self.rb.anchors_rad_s.clone();
-        anchors.push(spin_rad_s);
-        self.rb = ReducedBasis::build(sys, &anchors, self.per_anchor, plan.coriolis, &plan.eigen)?;
-        self.enrichments_left -= 1;
-        Ok(true)
-    }
-}
-
 /// Largest residual of a sweep point's kept pairs.
 fn worst_of(point: &SweepPoint) -> f64 {
     point.residuals.iter().copied().fold(0.0f64, f64::max)
@@ -382,26 +214,6 @@ pub(crate) fn reduced_basis(plan: &Plan<'_>, sys: &SpinningSystem<'_>) -> Result
         }
     }
     Ok(basis)
-}
-
-/// The sweep: one point per spin rate, the branches through it, and every mode's class.
-pub(crate) struct Sweep {
-    pub points: Vec<SweepPoint>,
-    /// `branch[p][k]`: the branch of mode `k` of point `p`.
-    pub branch: Vec<Vec<usize>>,
-    /// Smallest MAC along each branch.
-    pub min_mac: Vec<f64>,
-    /// The whole tracking: spare modes' branches, join MACs, where branches start and end.
-    pub tracking: Tracking,
-    /// `classes[p][k]` and its ordinal within its class at that point.
-    pub classes: Vec<Vec<ModeClass>>,
-    pub ordinals: Vec<Vec<usize>>,
-    /// `sensitivities[p][k]`: how much mode `k` of point `p` hinges on the spin-dependent
-    /// stiffness (`None` for a divergent or fluttering pair, and at rest).
-    pub sensitivities: Vec<Vec<Option<SpinSensitivity>>>,
-    pub classifier: RigidFields,
-    pub seconds: f64,
-    pub classification_seconds: f64,
 }
 
 /// Stage 4: the sweep on the reduced basis (progress after every point), MAC tracking, and
@@ -498,24 +310,6 @@ pub(crate) fn sweep(
         seconds,
         classification_seconds: t1.elapsed().as_secs_f64(),
     })
-}
-
-/// Critical speeds: divergence speeds from the pencil (with the buckling mode's class),
-/// engine-order crossings and instability ranges on the sweep.
-pub(crate) struct Critical {
-    pub divergences: Vec<(Divergence, ModeClass)>,
-    pub crossings: Vec<Crossing>,
-    /// Sign changes not reported as crossings (across a break of the branch, or the mode lost
-    /// inside the bracket).
-    pub rejected_crossings: usize,
-    /// Divergent and flutter ranges (flutter edges bisected between sweep points).
-    pub unstable: Vec<UnstableRange>,
-    /// What the flutter refinement did.
-    pub flutter: FlutterRefinement,
-    pub searched_up_to_rad_s: f64,
-    /// Negative eigenvalues of `K` at `searched_up_to_rad_s` (inertia count).
-    pub divergent_modes_at_max: usize,
-    pub seconds: f64,
 }
 
 /// Stage 5: divergence speeds up to the top of the sweep, crossings, instability ranges.

@@ -12,7 +12,7 @@ use super::result::{
     RigidRootResult, SatelliteBranch, SatelliteCrossing, SatelliteModeResult, SatellitePoint,
     SatelliteResult, SatelliteStability, Stability,
 };
-use super::run::{RunError, RunSettings};
+use super::stages::{RunError, RunSettings};
 use crate::solver::campbell::coupled::continuations;
 use crate::solver::satellite::{
     boom_class, boom_properties_of_spec, build_satellite, damping_matrix, identify,
@@ -27,7 +27,7 @@ use std::f64::consts::PI;
 use std::time::Instant;
 
 /// Clamped modes per anchor in each boom's component basis beyond the reported modes (the
-/// driver's own spare modes, `run::SPARE_ANCHOR_MODES`): the Ritz values of the wanted
+/// driver's own spare modes, `stages::SPARE_ANCHOR_MODES`): the Ritz values of the wanted
 /// coupled modes converge with them.
 const SPARE_COMPONENT_MODES: usize = 4;
 

@@ -17,9 +17,9 @@
 use super::plan::Plan;
 use super::request::{AnalysisRequest, ModeShapeOutput};
 use super::result::{ModeShape, ModeShapeSet, SurfaceMesh};
-use super::run::{RunError, RunSettings};
 use super::satellite::{assemble, point_roots};
 use super::shapes::normalize_shape;
+use super::stages::{RunError, RunSettings};
 use crate::solver::cancel::checkpoint;
 use crate::solver::post::mode_shape::{boom_surface, tip_box, tip_displacement, BoomSampler};
 use crate::solver::satellite::{boom_class, SpinModel};

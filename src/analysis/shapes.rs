@@ -3,8 +3,7 @@
 use super::plan::Plan;
 use super::request::ModeShapeOutput;
 use super::result::{ModeShape, ModeShapeSet, SurfaceMesh};
-use super::run::RunError;
-use super::run::Sweep;
+use super::stages::{RunError, Sweep};
 use crate::solver::cancel::checkpoint;
 use crate::solver::post::mode_shape::{boom_surface, tip_box, tip_displacement, BoomSampler};
 use crate::solver::{ReducedBasis, SpinningSystem};
