@@ -90,3 +90,38 @@ fn document_describes_every_endpoint() {
     assert!(schemas["JobStatus"]["example"].is_object());
     assert!(schemas["Problem"]["example"].is_object());
 }
+
+/// What schemathesis with its default settings found missing (issue 27): the rate limit's
+/// `429` on `POST /v1/studies` (both submissions take from `--max-submissions-per-minute`)
+/// and the frequency axis' allowed ends on the Campbell picture's `f_min_hz` / `f_max_hz`
+/// (a schema-valid `f_max_hz=5e248` was refused with 422).
+#[test]
+fn submissions_document_their_429_and_the_frequency_axis_its_range() {
+    let doc: Value = serde_json::from_str(&boomcuf::service::openapi::document().unwrap()).unwrap();
+    for path in ["/v1/analyses", "/v1/studies"] {
+        let r = &doc["paths"][path]["post"]["responses"]["429"];
+        let text = r["description"].as_str().unwrap_or("");
+        assert!(
+            text.contains("--max-submissions-per-minute")
+                && r["headers"]["Retry-After"].is_object(),
+            "{path}: {r}"
+        );
+    }
+    // The CSV has no axis: the SVG's.
+    let params = doc["paths"]["/v1/analyses/{id}/campbell.svg"]["get"]["parameters"]
+        .as_array()
+        .cloned()
+        .unwrap_or_default();
+    let schema = |name: &str| {
+        params
+            .iter()
+            .find(|p| p["name"] == name)
+            .map(|p| p["schema"].clone())
+            .unwrap_or_else(|| panic!("campbell.svg: no parameter {name}"))
+    };
+    let (lo, hi) = (schema("f_min_hz"), schema("f_max_hz"));
+    assert_eq!(lo["minimum"], 0.0, "{lo}");
+    assert_eq!(lo["maximum"], 1e6, "{lo}");
+    assert_eq!(hi["minimum"], 1e-3, "{hi}");
+    assert_eq!(hi["maximum"], 1e6, "{hi}");
+}

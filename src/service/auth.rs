@@ -458,7 +458,22 @@ fn document_token_answers(op: &mut utoipa::openapi::path::Operation, method: &st
                 .into(),
         );
     }
-    if method == "post" && path == "/v1/analyses" {
+    // Both submissions take from the client's rate (`--max-submissions-per-minute`) before
+    // the body is read; an analysis also counts against the waiting-job quota.
+    let too_many = match (method, path) {
+        ("post", "/v1/analyses") => Some(
+            "This client already has `--max-queued-per-client` jobs waiting \
+             (`quota-exceeded`), or submitted more than `--max-submissions-per-minute` \
+             analyses and studies in the last minute (`rate-limited`): retry after \
+             `Retry-After` seconds",
+        ),
+        ("post", "/v1/studies") => Some(
+            "This client submitted more than `--max-submissions-per-minute` analyses and \
+             studies in the last minute (`rate-limited`): retry after `Retry-After` seconds",
+        ),
+        _ => None,
+    };
+    if let Some(description) = too_many {
         if let Some(utoipa::openapi::RefOr::T(r)) = responses.get_mut("503") {
             r.description.push_str(
                 "; or the store is unavailable (`store-unavailable`: the database \
@@ -467,13 +482,10 @@ fn document_token_answers(op: &mut utoipa::openapi::path::Operation, method: &st
         }
         responses.insert(
             "429".to_string(),
-            problem_answer(
-                "This client already has `--max-queued-per-client` jobs waiting: \
-                 retry after `Retry-After` seconds",
-            )
-            .header("Retry-After", retry_after())
-            .build()
-            .into(),
+            problem_answer(description)
+                .header("Retry-After", retry_after())
+                .build()
+                .into(),
         );
     }
 }

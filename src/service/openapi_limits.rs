@@ -79,7 +79,34 @@ pub fn apply(doc: &mut Value, limits: &Limits) {
     }
     close_section_variants(doc);
     parameters(doc, limits);
+    frequency_axis(doc);
     study_request(doc);
+}
+
+/// The Campbell picture's `f_min_hz` and `f_max_hz`: the ends of a frequency axis a picture
+/// can show (`export::campbell` refuses others with 422; a schema-valid `f_max_hz=5e248` was
+/// one). That the span is wide enough involves both, which JSON Schema cannot state: a
+/// documented 422.
+fn frequency_axis(doc: &mut Value) {
+    use crate::export::campbell::{MAX_FREQUENCY_HZ, MIN_FREQUENCY_MAX_HZ};
+    let Some(paths) = doc.get_mut("paths").and_then(Value::as_object_mut) else {
+        return;
+    };
+    let params = paths
+        .values_mut()
+        .filter_map(Value::as_object_mut)
+        .flat_map(|ops| ops.values_mut())
+        .filter_map(|op| op.get_mut("parameters").and_then(Value::as_array_mut))
+        .flatten();
+    for p in params {
+        let lowest = match p["name"].as_str() {
+            Some("f_min_hz") => 0.0,
+            Some("f_max_hz") => MIN_FREQUENCY_MAX_HZ,
+            _ => continue,
+        };
+        p["schema"]["minimum"] = json!(lowest);
+        p["schema"]["maximum"] = json!(MAX_FREQUENCY_HZ);
+    }
 }
 
 /// `POST /v1/studies`: 1 to 8 parameters, exactly one of `grid` and `points`, each value list
