@@ -6,6 +6,7 @@
 
 mod support;
 
+use reqwest::blocking::Client;
 use serde_json::{json, Value};
 use std::os::unix::process::CommandExt;
 use std::path::PathBuf;
@@ -182,6 +183,28 @@ fn all_started(servers: &[&Server]) -> Vec<Vec<String>> {
         .collect()
 }
 
+/// `/readyz` and `/metrics` count the worker threads only: with `--workers 1` on a shared
+/// store (whose lease thread is a thread of the pool too) both say 1 of 1, never 2
+/// (`workers: 1, workers_alive: 2` was seen before).
+fn assert_workers_counted(c: &Client, s: &Server) {
+    let (code, ready) = get_json(c, &s.url("/readyz"));
+    assert_eq!(code, 200, "{ready}");
+    assert_eq!(ready["workers"], 1, "{ready}");
+    assert_eq!(ready["workers_alive"], 1, "{ready}");
+    let metrics = c
+        .get(s.url("/metrics"))
+        .send()
+        .and_then(|r| r.text())
+        .expect("metrics");
+    for name in ["boomcuf_workers", "boomcuf_workers_alive"] {
+        let line = metrics
+            .lines()
+            .find(|l| l.split_whitespace().next() == Some(name))
+            .unwrap_or_else(|| panic!("no {name} in the metrics:\n{metrics}"));
+        assert_eq!(line.split_whitespace().nth(1), Some("1"), "{line}");
+    }
+}
+
 #[test]
 fn three_servers_share_one_queue_and_a_study() {
     let Some(pg) = Cluster::start() else { return };
@@ -189,8 +212,7 @@ fn three_servers_share_one_queue_and_a_study() {
     let servers: Vec<Server> = (0..3).map(|n| server(&dir, &pg, n)).collect();
     let c = client();
     for s in &servers {
-        let (code, ready) = get_json(&c, &s.url("/readyz"));
-        assert_eq!(code, 200, "{ready}");
+        assert_workers_counted(&c, s);
     }
     // Nine distinct jobs, submitted round-robin.
     let mut ids = Vec::new();
@@ -202,10 +224,17 @@ fn three_servers_share_one_queue_and_a_study() {
     // The same request again, to another server: the same job.
     let (_, again) = submit(&c, &servers[2], &small(5, 10.0));
     assert_eq!(again["id"], ids[0]);
+    // While the jobs run (the lease threads renewing) the counts stay 1 of 1.
+    for s in &servers {
+        assert_workers_counted(&c, s);
+    }
     for (k, id) in ids.iter().enumerate() {
         // Read from a server other than the one it was submitted to.
         let done = wait_status(&c, &servers[(k + 1) % 3], id, "succeeded", T);
         assert_eq!(done["attempts"], 1, "{done}");
+    }
+    for s in &servers {
+        assert_workers_counted(&c, s);
     }
     // Each computed exactly once, over all servers.
     let started: Vec<String> = all_started(&[&servers[0], &servers[1], &servers[2]]).concat();
@@ -271,6 +300,12 @@ fn three_servers_share_one_queue_and_a_study() {
         f1.windows(2).all(|w| w[1] < w[0]),
         "longer booms are lower: {f1:?}"
     );
+    // No server was stopped: no lease was lost, and none may be reported lost (a job that
+    // finished between the lease thread's look and its renewal was once).
+    for s in &servers {
+        let log = s.log_text();
+        assert!(!log.contains("lease lost"), "{log}");
+    }
 }
 
 #[test]

@@ -47,6 +47,9 @@ pub struct LiveJob {
     /// queue capacity, but in the study queue's (`--study-queue-capacity`).
     pub in_study: bool,
     cancel: Arc<AtomicBool>,
+    /// Set by the worker before it writes the run's outcome: the store then no longer holds
+    /// the job as running, and the lease thread must not take that for a lost lease.
+    finishing: AtomicBool,
     tx: watch::Sender<LiveState>,
 }
 
@@ -63,6 +66,7 @@ impl LiveJob {
             owner: owner.to_string(),
             in_study,
             cancel: Arc::new(AtomicBool::new(false)),
+            finishing: AtomicBool::new(false),
             tx,
         })
     }
@@ -285,16 +289,23 @@ impl Pool {
         }
         if shared.store.is_shared() {
             let sh = shared.clone();
-            *lock(&shared.alive) += 1;
-            shared.lease_alive.store(true, Ordering::SeqCst);
+            // The count and the flag change together under the lock that `alive_workers`
+            // reads them under: `/readyz` never counts the lease thread as a worker.
+            {
+                let mut alive = lock(&shared.alive);
+                *alive += 1;
+                shared.lease_alive.store(true, Ordering::SeqCst);
+            }
             let spawned = std::thread::Builder::new()
                 .name("boomcuf-leases".to_string())
                 .spawn(move || worker::lease_loop(sh));
             match spawned {
                 Ok(h) => handles.push(h),
                 Err(e) => {
+                    let mut alive = lock(&pool.shared.alive);
                     shared.lease_alive.store(false, Ordering::SeqCst);
-                    *lock(&pool.shared.alive) -= 1;
+                    *alive -= 1;
+                    drop(alive);
                     tracing::error!(error = %e, "could not start the lease thread");
                 }
             }
@@ -617,9 +628,12 @@ impl Pool {
     }
 
     /// Worker threads running (the lease thread of a shared store is not one).
+    /// The flag is read under the count's lock, which its changes take too (at start, the
+    /// thread's exit lowers the count first): never more than the configured workers.
     pub fn alive_workers(&self) -> usize {
+        let alive = lock(&self.shared.alive);
         let lease = usize::from(self.shared.lease_alive.load(Ordering::SeqCst));
-        lock(&self.shared.alive).saturating_sub(lease)
+        alive.saturating_sub(lease)
     }
 
     pub fn capacity(&self) -> usize {

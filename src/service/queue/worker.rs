@@ -106,6 +106,12 @@ pub(super) fn lease_loop(shared: Arc<Shared>) {
                     }
                     job.cancel.store(true, Ordering::SeqCst);
                 }
+                // The worker wrote the outcome between the snapshot above and the renewal:
+                // the job is no longer running, and its lease was not lost (a result written
+                // after a real loss is refused and logged by the store).
+                Ok(None) if job.finishing.load(Ordering::SeqCst) => {
+                    tracing::debug!(job = %job.id, "lease not renewed: the job finished meanwhile");
+                }
                 Ok(None) => {
                     tracing::warn!(job = %job.id, "lease lost (another server took the job); stopping it");
                     job.cancel.store(true, Ordering::SeqCst);
@@ -230,6 +236,7 @@ fn run_record(shared: &Arc<Shared>, job: &Arc<LiveJob>, record: JobRecord) -> Jo
                 kind: "input".to_string(),
                 message: format!("the stored input no longer parses: {e}"),
             };
+            job.finishing.store(true, Ordering::SeqCst);
             return record_failure(shared, id, &err, 0, None);
         }
     };
@@ -276,6 +283,7 @@ fn record_outcome(
     timed_out: bool,
 ) -> JobState {
     let id = job.id.as_str();
+    job.finishing.store(true, Ordering::SeqCst);
     let store = &shared.store;
     let fail = |kind: &str, message: String| {
         let err = JobError {
