@@ -92,6 +92,34 @@ const POOL_SIZE: usize = 8;
 /// as unavailable [s].
 const CONNECT_TIMEOUT_S: u64 = 5;
 
+/// TCP keepalive on the store's connections, where the connection string does not set it:
+/// probes after this long idle [s] (tokio-postgres' default is 2 hours, so a database host
+/// that vanished without a reset, a dropped NAT entry or a failed-over address, held a
+/// claim's or renewal's query for hours), every [`KEEPALIVE_INTERVAL_S`], given up after
+/// [`KEEPALIVE_RETRIES`] unanswered: a dead connection is an error within about a minute,
+/// which the pool replaces, and the lease (`--lease-s`) decides about the job.
+const KEEPALIVE_IDLE_S: u64 = 30;
+/// Between keepalive probes [s].
+const KEEPALIVE_INTERVAL_S: u64 = 10;
+/// Unanswered keepalive probes before the connection is dropped.
+const KEEPALIVE_RETRIES: u32 = 3;
+/// tokio-postgres' own idle time before the first keepalive probe (a connection string
+/// without `keepalives_idle`).
+const DRIVER_KEEPALIVE_IDLE: Duration = Duration::from_secs(2 * 60 * 60);
+
+/// The keepalive settings the connection string leaves at the driver's defaults.
+fn keepalive_defaults(config: &mut tokio_postgres::Config) {
+    if config.get_keepalives_idle() == DRIVER_KEEPALIVE_IDLE {
+        config.keepalives_idle(Duration::from_secs(KEEPALIVE_IDLE_S));
+    }
+    if config.get_keepalives_interval().is_none() {
+        config.keepalives_interval(Duration::from_secs(KEEPALIVE_INTERVAL_S));
+    }
+    if config.get_keepalives_retries().is_none() {
+        config.keepalives_retries(KEEPALIVE_RETRIES);
+    }
+}
+
 /// The time of a write, as SQLite writes it (RFC 3339, milliseconds, UTC).
 const NOW: &str =
     "to_char(clock_timestamp() AT TIME ZONE 'UTC', 'YYYY-MM-DD\"T\"HH24:MI:SS.MS\"Z\"')";
@@ -167,6 +195,7 @@ impl PgStore {
             })?;
         config.application_name("boomcuf");
         config.connect_timeout(Duration::from_secs(CONNECT_TIMEOUT_S));
+        keepalive_defaults(&mut config);
         let shown = describe(&config);
         let rt = tokio::runtime::Builder::new_multi_thread()
             .worker_threads(2)
@@ -855,5 +884,36 @@ impl JobStore for PgStore {
             let n: i64 = row.try_get(0).map_err(|e| self.err(e))?;
             Ok(n.max(0) as usize)
         })
+    }
+}
+
+#[cfg(test)]
+mod keepalive_tests {
+    use super::*;
+
+    #[test]
+    fn keepalives_default_to_a_minute_and_the_connection_string_wins() {
+        let mut plain: tokio_postgres::Config = "postgres://u@db.example:5432/boomcuf"
+            .parse()
+            .expect("a connection string");
+        keepalive_defaults(&mut plain);
+        assert!(plain.get_keepalives());
+        assert_eq!(plain.get_keepalives_idle(), Duration::from_secs(30));
+        assert_eq!(
+            plain.get_keepalives_interval(),
+            Some(Duration::from_secs(10))
+        );
+        assert_eq!(plain.get_keepalives_retries(), Some(3));
+        let mut given: tokio_postgres::Config =
+            "postgres://u@db.example/boomcuf?keepalives_idle=300&keepalives_interval=7&keepalives_retries=9"
+                .parse()
+                .expect("a connection string");
+        keepalive_defaults(&mut given);
+        assert_eq!(given.get_keepalives_idle(), Duration::from_secs(300));
+        assert_eq!(
+            given.get_keepalives_interval(),
+            Some(Duration::from_secs(7))
+        );
+        assert_eq!(given.get_keepalives_retries(), Some(9));
     }
 }
