@@ -22,7 +22,10 @@ use boomcuf::analysis::request::{
 };
 use boomcuf::analysis::validate::dof_count;
 use boomcuf::analysis::validate::ranges::{self, FieldRange};
-use boomcuf::analysis::{paper_preset, run, validate, AnalysisRequest, Limits};
+use boomcuf::analysis::{
+    paper_preset, run, run_with, validate, AnalysisRequest, Control, Limits, RunError, RunSettings,
+};
+use boomcuf::solver::Cancel;
 use std::collections::BTreeMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::time::{Duration, Instant};
@@ -34,6 +37,12 @@ const SEED: u64 = 0x2027_0027_2026_1224;
 /// The work limit of the validation here [s on the reference machine]: the service's
 /// `--max-job-work-s`, lowered so that the test stays within its time.
 const MAX_WORK_S: f64 = 1.0;
+/// A run still going after this long is stopped (the solver polls its cancellation between
+/// steps, as a job over `--job-time-limit-s` is) and counted as a failure: with at most
+/// [`MAX_WORK_S`] of estimated work, it is a cost-model miss or a hang [s].
+const CASE_TIME_LIMIT_S: f64 = 30.0;
+/// How long after its cancellation a run may take to stop before it counts as hung [s].
+const HANG_GRACE_S: f64 = 30.0;
 
 /// A 64-bit linear congruential generator (Knuth's MMIX constants), the top 53 bits as the
 /// fraction.
@@ -402,7 +411,7 @@ enum Outcome {
     Known(String),
 }
 
-/// KNOWN, NOT FIXED (found by this test; `docs/reliability.md`, section 24): the sparse
+/// KNOWN, NOT FIXED (found by this test; `docs/reliability.md`, section 25): the sparse
 /// eigen-solver forced on a small model (`"eigen_solver": "sparse"`, at most 256 DOFs, where
 /// `pencil.rs` decomposes the inverted pencil densely) with so many modes that the reduced
 /// basis asks its anchor for every mode of the model (`output.modes + 4 >= DOFs`), on a
@@ -431,6 +440,31 @@ fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
         .unwrap_or_else(|| "(a panic without a message)".to_string())
 }
 
+/// What a run ended with: its result or error, or the payload of its panic.
+type Ran = std::thread::Result<Result<boomcuf::analysis::AnalysisResult, RunError>>;
+
+/// Runs `req` on a thread of its own, cancelled after [`CASE_TIME_LIMIT_S`]; `None` when it
+/// has not ended [`HANG_GRACE_S`] later (the cancellation is polled between the solver's
+/// steps, so a loop inside a step that never ends is not stopped: the thread is left
+/// running and the test goes on).
+fn run_bounded(req: &AnalysisRequest) -> Option<Ran> {
+    let (tx, rx) = std::sync::mpsc::channel();
+    let req = req.clone();
+    std::thread::spawn(move || {
+        let start = Instant::now();
+        let settings = RunSettings {
+            cancel: Cancel::when(move || start.elapsed().as_secs_f64() > CASE_TIME_LIMIT_S),
+            ..RunSettings::default()
+        };
+        let ran = catch_unwind(AssertUnwindSafe(|| {
+            run_with(&req, &settings, &mut |_| Control::Continue)
+        }));
+        let _ = tx.send(ran);
+    });
+    rx.recv_timeout(Duration::from_secs_f64(CASE_TIME_LIMIT_S + HANG_GRACE_S))
+        .ok()
+}
+
 fn outcome(req: &AnalysisRequest, limits: &Limits) -> Outcome {
     let checked = match catch_unwind(AssertUnwindSafe(|| validate(req, limits))) {
         Ok(c) => c,
@@ -447,8 +481,23 @@ fn outcome(req: &AnalysisRequest, limits: &Limits) -> Outcome {
         }
         return Outcome::Refused(errors.into_iter().map(|e| (e.pointer, e.message)).collect());
     }
-    let result = match catch_unwind(AssertUnwindSafe(|| run(req))) {
+    let ran = match run_bounded(req) {
+        Some(ran) => ran,
+        None => {
+            return Outcome::Failed(format!(
+                "valid, still running {HANG_GRACE_S} s after its cancellation at \
+                 {CASE_TIME_LIMIT_S} s: a loop that does not poll it (the thread is left)"
+            ))
+        }
+    };
+    let result = match ran {
         Ok(Ok(result)) => result,
+        Ok(Err(RunError::Cancelled { points_done, .. })) => {
+            return Outcome::Failed(format!(
+                "valid, estimated at most {MAX_WORK_S} s of work, still running after \
+                 {CASE_TIME_LIMIT_S} s (stopped after {points_done} spin points)"
+            ))
+        }
         Ok(Err(e)) if whole_spectrum_not_converged(req, &e.to_string()) => {
             return Outcome::Known(format!("valid, then failed to run: {e}"))
         }
@@ -507,8 +556,16 @@ fn valid_requests_across_every_range_succeed_or_are_refused_naming_the_field() {
     // What the successful runs covered: the smallest models per element kind and solver.
     let mut covered: BTreeMap<String, usize> = BTreeMap::new();
     let (t0, mut slowest) = (Instant::now(), (Duration::ZERO, 0usize, String::new()));
+    // Each request before it runs, to find one that hangs.
+    let trace = std::env::var_os("BOOMCUF_RANGES_TRACE").is_some();
     for case in 0..cases {
         let req = random_request(&mut g);
+        if trace {
+            eprintln!(
+                "case {case}: {}",
+                serde_json::to_string(&req).unwrap_or_default()
+            );
+        }
         let t = Instant::now();
         let o = outcome(&req, &limits);
         if t.elapsed() > slowest.0 {
@@ -579,7 +636,7 @@ fn valid_requests_across_every_range_succeed_or_are_refused_naming_the_field() {
     }
     if !known.is_empty() {
         println!(
-            "KNOWN, NOT FIXED (whole_spectrum_not_converged, docs/reliability.md section 24):\n{}",
+            "KNOWN, NOT FIXED (whole_spectrum_not_converged, docs/reliability.md section 25):\n{}",
             known.join("\n")
         );
     }
@@ -614,7 +671,7 @@ fn valid_requests_across_every_range_succeed_or_are_refused_naming_the_field() {
 /// fixes it; `cargo test --release --test validation_request_ranges -- --ignored` shows
 /// whether it still fails. With `"eigen_solver": "auto"` the same request runs.
 #[test]
-#[ignore = "known, not fixed: the sparse solver asked for every mode of a small model (docs/reliability.md section 24)"]
+#[ignore = "known, not fixed: the sparse solver asked for every mode of a small model (docs/reliability.md section 25)"]
 fn every_mode_of_a_small_model_with_the_sparse_solver_runs() {
     let json = r#"{"boom":{"length_m":2.9877293431888736,"section":{"kind":"open_arc","radius_m":5.012261064794783,"angle_rad":0.00766938972975273,"thickness_m":0.0015596767930744111}},
         "material":{"youngs_modulus_pa":980558266095.9797,"poisson_ratio":-0.999,"density_kg_m3":911.2713717575832},
@@ -636,5 +693,38 @@ fn every_mode_of_a_small_model_with_the_sparse_solver_runs() {
     );
     if let Err(e) = run(&req) {
         panic!("{e}");
+    }
+}
+
+/// KNOWN, NOT FIXED (found by this test with `BOOMCUF_RANGES_CASES=2500`, case 1361;
+/// docs/reliability.md section 25): a valid request of at most 1 s of estimated work on which
+/// the run never ends, with the `sparse` solver as with `auto`: faer's Krylov-Schur
+/// (`partial_self_adjoint_eigen`, the fallback of `pencil::krylov_schur` after block Lanczos)
+/// loops for ever in its re-orthogonalization inside `campbell::divergence::refine`; the
+/// solver's cancellation is not polled there, so `--job-time-limit-s` cannot stop such a job.
+/// Ignored (it would spin a core); run with `-- --ignored`: it fails after 60 s.
+#[test]
+#[ignore = "known, not fixed: faer's Krylov-Schur never returns on this valid request (docs/reliability.md section 25)"]
+fn a_divergence_refinement_that_never_returns_stops() {
+    let json = r#"{"boom":{"length_m":0.19980754348088411,"section":{"kind":"open_arc","radius_m":0.00011947207958744995,"angle_rad":3.399601480729791,"thickness_m":0.000027913196236403485}},
+        "material":{"youngs_modulus_pa":8839351.287951512,"poisson_ratio":0.37931565616857654,"density_kg_m3":1.2080724508702125},
+        "tip_load":{"mass_ratio":5.081142848558196,"size":{"along_y_m":0.07367364110724438,"along_x_m":0.03725279856308049,"along_z_m":0.000717242812196234},"offset_m":[-0.00040944513289342075,0.0,-0.2310817260727971]},
+        "hub":{"base_radius_ratio":678.8545949733509,"spin_axis":[0.0,0.0,-1.0]},
+        "spin":{"values_rad_s":[0.9807829895386612,2.429043396666458,5.354868476026951]},
+        "model":{"expansion":{"order":1},"elements":{"count":56,"kind":"B4"},"eigen_solver":"sparse"},
+        "output":{"modes":3,"engine_orders":[71,61,84,41,11,57,70,33,87,19,81,69,98,11,46,53,71],"error_estimate":false}}"#;
+    let req = boomcuf::analysis::parse_request(json).expect("parses");
+    let limits = Limits {
+        max_job_work_s: MAX_WORK_S,
+        ..Limits::default()
+    };
+    validate(&req, &limits).expect("valid, at most 1 s of estimated work");
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let _ = tx.send(run(&req).is_ok());
+    });
+    match rx.recv_timeout(Duration::from_secs(60)) {
+        Ok(ok) => assert!(ok, "ended, but failed"),
+        Err(_) => panic!("still running after 60 s"),
     }
 }
