@@ -414,11 +414,12 @@ enum Outcome {
 /// KNOWN, NOT FIXED (found by this test; `docs/reliability.md`, section 25): the sparse
 /// eigen-solver forced on a small model (`"eigen_solver": "sparse"`, at most 256 DOFs, where
 /// `pencil.rs` decomposes the inverted pencil densely) with so many modes that the reduced
-/// basis asks its anchor for every mode of the model (`output.modes + 4 >= DOFs`), on a
+/// basis asks its anchor for every mode of the system (`output.modes + 4 >= DOFs`; with a
+/// tip body the system has fewer DOFs than the model: 24 for 27), on a
 /// spectrum wider than double precision resolves (e.g. Poisson's ratio -0.999: the shear
 /// stiffness 500 times Young's modulus): the highest mode's `1 / (w^2 - sigma)` rounds to
-/// zero or below, and the run fails with "the eigen-solver converged only N-1 of N modes"
-/// after validation accepted it (`auto` and `dense` run the same request). The fix belongs
+/// zero or below, and the run fails with "the eigen-solver converged only K of N modes"
+/// (K = N - 1 to N - 3 seen) after validation accepted it (`auto` and `dense` run the same request). The fix belongs
 /// to the solver (`solver/qep/reduced.rs`: a basis asked for the whole space can take the
 /// whole space) and is left to its owner; this signature, and only it, is reported apart.
 fn whole_spectrum_not_converged(req: &AnalysisRequest, message: &str) -> bool {
@@ -427,10 +428,12 @@ fn whole_spectrum_not_converged(req: &AnalysisRequest, message: &str) -> bool {
         .and_then(|rest| rest.split(" of ").nth(1))
         .and_then(|rest| rest.strip_suffix(" modes"))
         .and_then(|n| n.parse::<usize>().ok());
+    // The system's DOFs: the model's, or fewer with a tip body (its end section condensed
+    // onto the body's six); the basis asks `modes + 4` of them.
+    let whole = |n: usize| dof_count(req).is_some_and(|d| n <= d) && req.output.modes + 4 >= n;
     req.model.eigen_solver == EigenSolverChoice::Sparse
         && req.satellite.is_none()
-        && asked.is_some()
-        && asked == dof_count(req)
+        && asked.is_some_and(whole)
 }
 
 fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
