@@ -104,6 +104,18 @@ struct OutputFiles {
     /// the coupled satellite's (`satellite-mode-KK-spin-Srad_s.vtu`: hub and every boom).
     #[arg(long, value_name = "DIR")]
     vtk: Option<std::path::PathBuf>,
+    /// What is printed: `json` (the result, as the service's `/result`) or `table` (the
+    /// Campbell table with labels, the critical speeds, the satellite's verdict and the notes,
+    /// for a person) [default: `table` when standard output is a terminal, else `json`].
+    #[arg(long, value_enum)]
+    format: Option<Format>,
+}
+
+/// The printed form of a result.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum Format {
+    Json,
+    Table,
 }
 
 #[derive(Subcommand)]
@@ -482,7 +494,21 @@ fn run_request(request: &analysis::AnalysisRequest, files: &OutputFiles) -> Exit
 fn run_valid(request: &analysis::AnalysisRequest, files: &OutputFiles) -> ExitCode {
     match analysis::run(request) {
         Ok(result) => match write_files(request, &result, files) {
-            Ok(()) => print_json(&result),
+            Ok(()) => {
+                use std::io::IsTerminal;
+                let format = files.format.unwrap_or(if std::io::stdout().is_terminal() {
+                    Format::Table
+                } else {
+                    Format::Json
+                });
+                match format {
+                    Format::Json => print_json(&result),
+                    Format::Table => {
+                        print!("{}", boomcuf::export::table::table(&result));
+                        ExitCode::SUCCESS
+                    }
+                }
+            }
             Err(code) => code,
         },
         Err(e) => {

@@ -699,16 +699,17 @@ fn every_mode_of_a_small_model_with_the_sparse_solver_runs() {
     }
 }
 
-/// KNOWN, NOT FIXED (found by this test with `BOOMCUF_RANGES_CASES=2500`, case 1361;
-/// docs/reliability.md section 25): a valid request of at most 1 s of estimated work on which
-/// the run never ends, with the `sparse` solver as with `auto`: faer's Krylov-Schur
-/// (`partial_self_adjoint_eigen`, the fallback of `pencil::krylov_schur` after block Lanczos)
-/// loops for ever in its re-orthogonalization inside `campbell::divergence::refine`; the
-/// solver's cancellation is not polled there, so `--job-time-limit-s` cannot stop such a job.
-/// Ignored (it would spin a core); run with `-- --ignored`: it fails after 60 s.
+/// Found by this test with `BOOMCUF_RANGES_CASES=2500`, case 1361 (docs/reliability.md
+/// section 25): a valid request of at most 1 s of estimated work on which the run never
+/// ended, and no cancel reached it: block Lanczos did not converge on its numerically
+/// singular operator (a tip body of five boom masses on a boom of 1.2 kg/m3) inside
+/// `campbell::divergence::refine`, and faer's Krylov-Schur, the fallback, looped for ever in
+/// its re-orthogonalization. Up to 2048 DOFs the fallback is now the dense decomposition of
+/// the operator (`pencil::DENSE_FALLBACK_DOFS`): the run is slow (each fallback about 1.4 s of
+/// its 1521 DOFs) but it polls its cancel between solves, so a time limit stops it. Checked:
+/// cancelled after 3 s, the run returns `Cancelled` within 30 s (before: never).
 #[test]
-#[ignore = "known, not fixed: faer's Krylov-Schur never returns on this valid request (docs/reliability.md section 25)"]
-fn a_divergence_refinement_that_never_returns_stops() {
+fn a_divergence_refinement_of_a_singular_model_stops_when_cancelled() {
     let json = r#"{"boom":{"length_m":0.19980754348088411,"section":{"kind":"open_arc","radius_m":0.00011947207958744995,"angle_rad":3.399601480729791,"thickness_m":0.000027913196236403485}},
         "material":{"youngs_modulus_pa":8839351.287951512,"poisson_ratio":0.37931565616857654,"density_kg_m3":1.2080724508702125},
         "tip_load":{"mass_ratio":5.081142848558196,"size":{"along_y_m":0.07367364110724438,"along_x_m":0.03725279856308049,"along_z_m":0.000717242812196234},"offset_m":[-0.00040944513289342075,0.0,-0.2310817260727971]},
@@ -723,11 +724,24 @@ fn a_divergence_refinement_that_never_returns_stops() {
     };
     validate(&req, &limits).expect("valid, at most 1 s of estimated work");
     let (tx, rx) = std::sync::mpsc::channel();
+    let t0 = Instant::now();
     std::thread::spawn(move || {
-        let _ = tx.send(run(&req).is_ok());
+        let started = Instant::now();
+        let settings = boomcuf::analysis::RunSettings {
+            cancel: Cancel::when(move || started.elapsed() > Duration::from_secs(3)),
+            ..boomcuf::analysis::RunSettings::default()
+        };
+        let out = boomcuf::analysis::run_with(&req, &settings, &mut |_| {
+            boomcuf::analysis::Control::Continue
+        });
+        let _ = tx.send(out.map(|_| ()).map_err(|e| e.to_string()));
     });
-    match rx.recv_timeout(Duration::from_secs(60)) {
-        Ok(ok) => assert!(ok, "ended, but failed"),
-        Err(_) => panic!("still running after 60 s"),
+    match rx.recv_timeout(Duration::from_secs(30)) {
+        Ok(Ok(())) => println!("finished in {:.1} s", t0.elapsed().as_secs_f64()),
+        Ok(Err(e)) => {
+            println!("stopped after {:.1} s: {e}", t0.elapsed().as_secs_f64());
+            assert!(e.contains("cancelled"), "{e}");
+        }
+        Err(_) => panic!("still running 30 s after its cancel at 3 s"),
     }
 }

@@ -10,10 +10,13 @@
 //!   `boomcuf analyze --plots`.
 //! * [`vtu`]: a mode shape as a VTK XML UnstructuredGrid (`.vtu`) for ParaView, for the
 //!   service's `modes/{k}.vtu` and `boomcuf analyze --vtk`.
+//! * [`table`]: the result as text for a person at a terminal (`boomcuf analyze --format
+//!   table`).
 
 pub mod calculix;
 pub mod campbell;
 pub mod ccx_run;
+pub mod table;
 pub mod vtu;
 
 pub use calculix::{

@@ -121,12 +121,10 @@ impl Frame {
             .map(|b| b.label.chars().count())
             .max()
             .unwrap_or(0);
-        let margin_right = (LABEL_PX_PER_CHAR * longest as f64 + 12.0)
-            .clamp(
-                MARGIN_RIGHT_PX,
-                MAX_MARGIN_RIGHT_FRACTION * options.width_px,
-            )
-            .max(MARGIN_RIGHT_PX.min(options.width_px / 4.0));
+        // Never below the fixed margin, so the cap is at least that (a 240 px picture's 35 %
+        // is 84 px: `clamp` with its ends crossed panics, which schemathesis found).
+        let cap = (MAX_MARGIN_RIGHT_FRACTION * options.width_px).max(MARGIN_RIGHT_PX);
+        let margin_right = (LABEL_PX_PER_CHAR * longest as f64 + 12.0).clamp(MARGIN_RIGHT_PX, cap);
         let spins = result.spin_points.iter().map(|p| p.spin_rad_s);
         let (lo, hi) = min_max(spins).unwrap_or((0.0, 1.0));
         let (s0, s1) = widen(unit.of(lo), unit.of(hi));
@@ -863,6 +861,26 @@ mod tests {
         assert!(svg.contains("flutter: branch 1 "), "{svg}");
         assert!(svg.contains(" with branch 2 "), "{svg}");
     }
+
+    /// Long labels widen the right margin up to 35 % of the width, never below the fixed
+    /// margin: at the smallest width (240 px, where 35 % is less than it) the picture is drawn.
+    #[test]
+    fn long_labels_at_the_smallest_width() {
+        let mut r = fixture::result();
+        r.branches[0].label = "bending-z 1 · family 1 · hub 12 % and more".into();
+        for width in [MIN_SIZE_PX_TEST, 720.0] {
+            let opts = CampbellOptions {
+                width_px: width,
+                height_px: 240.0,
+                ..CampbellOptions::default()
+            };
+            opts.check(&r).expect("valid options");
+            let svg = campbell_svg(&super::super::view(&r, &opts).expect("a view"), &opts);
+            assert!(svg.contains("bending-z 1 · family 1"), "{width}");
+        }
+    }
+
+    const MIN_SIZE_PX_TEST: f64 = super::super::MIN_SIZE_PX;
 
     #[test]
     fn rpm_modes_and_range_options() {

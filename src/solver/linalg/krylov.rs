@@ -67,6 +67,8 @@ pub struct KrylovOp<O> {
     /// The operator.
     pub op: O,
     applications: AtomicUsize,
+    /// An application gave a vector that is not finite, or zero (see `apply`).
+    degenerate: std::sync::atomic::AtomicBool,
 }
 
 impl<O: RealOperator> KrylovOp<O> {
@@ -75,7 +77,14 @@ impl<O: RealOperator> KrylovOp<O> {
         KrylovOp {
             op,
             applications: AtomicUsize::new(0),
+            degenerate: std::sync::atomic::AtomicBool::new(false),
         }
+    }
+
+    /// Whether an application gave a vector that is not finite, or zero: the iteration's
+    /// answer is then meaningless (its caller reports [`super::pencil::EigenError::Degenerate`]).
+    pub fn degenerate(&self) -> bool {
+        self.degenerate.load(Ordering::Relaxed)
     }
 
     /// Vectors the operator was applied to so far.
@@ -111,7 +120,27 @@ impl<O: RealOperator> LinOp<f64> for KrylovOp<O> {
             return;
         }
         self.applications.fetch_add(rhs.ncols(), Ordering::Relaxed);
-        self.op.apply_block(out, rhs, par, stack);
+        let mut out = out;
+        self.op.apply_block(out.as_mut(), rhs, par, stack);
+        // faer's re-orthogonalization loops until each coefficient is below a multiple of the
+        // new vector's norm: a NaN, or a zero vector (norm 0, coefficient 0), never is, and the
+        // iteration never returns nor polls a cancel (found by tests/validation_request_ranges.rs:
+        // a valid request whose shifted stiffness is numerically singular at a divergence
+        // bracket hung its worker for ever). Such a vector is replaced by a fixed, well-spread
+        // one, which the iteration orthogonalizes at once, and the answer is refused.
+        for j in 0..out.ncols() {
+            let col = out.as_ref().col(j);
+            let bad = col.iter().any(|v| !v.is_finite()) || col.iter().all(|v| *v == 0.0);
+            if bad {
+                self.degenerate.store(true, Ordering::Relaxed);
+                let n = out.nrows().max(1) as f64;
+                for i in 0..out.nrows() {
+                    // A deterministic vector with no structure of the model's.
+                    out[(i, j)] =
+                        ((i as f64 + 1.0) * 0.618_033_988_749_895).fract() - 0.5 + 1.0 / n;
+                }
+            }
+        }
     }
     fn conj_apply(
         &self,

@@ -123,6 +123,10 @@ pub enum EigenError {
     /// The caller asked to stop (`solver::cancel`).
     #[error("stopped on request")]
     Interrupted,
+    /// The iterative eigen-solver's operator gave a vector that is not finite, or zero: the
+    /// model is numerically singular there (`krylov::KrylovOp::apply`).
+    #[error("the eigen-solver's operator is numerically singular (a vector that is not finite, or zero); the model is too ill-conditioned at this spin rate")]
+    Degenerate,
 }
 
 impl From<PatternMismatch> for EigenError {
@@ -349,6 +353,10 @@ fn iterate_shift_invert(
     let (omega2, (vectors, mass_vectors), applications) =
         match lanczos_first(&pencil, wanted, opts)? {
             Ok(found) => found,
+            Err(spent) if chol.dim() <= DENSE_FALLBACK_DOFS => {
+                let (omega2, shapes, applications) = dense_operator_pairs(pencil, wanted, opts)?;
+                (omega2, shapes, spent + applications)
+            }
             Err(spent) => {
                 let (omega2, shapes, applications) = krylov_schur(pencil, wanted, opts)?;
                 (omega2, shapes, spent + applications)
@@ -401,6 +409,9 @@ fn krylov_schur(
         params,
     );
     crate::solver::cancel::checkpoint()?;
+    if op.degenerate() {
+        return Err(EigenError::Degenerate);
+    }
     if info.n_converged_eigen < wanted {
         return Err(EigenError::NotConverged {
             converged: info.n_converged_eigen,
@@ -453,6 +464,16 @@ fn lowest_of_inverted(
 /// explicit panic inside faer), and block Lanczos declines below two blocks.
 /// Such a model costs microseconds either way.
 const DENSE_OPERATOR_DOFS: usize = 256;
+
+/// Where block Lanczos did not converge, up to this many DOFs the operator is decomposed whole
+/// (as [`DENSE_OPERATOR_DOFS`]) rather than by Krylov-Schur. Lanczos fails on a hard
+/// operator (clustered, or of a tiny effective rank: a tip body of 5 boom masses on a boom of
+/// 1.2 kg/m3), and there faer's Krylov-Schur can loop for ever in its re-orthogonalization
+/// (each pass leaves a coefficient above `8 eps` of a vanishing vector), which no cancel
+/// reaches (found by tests/validation_request_ranges.rs: a valid 1521-DOF request held its
+/// worker for ever). The dense decomposition of 1521 DOFs took 1.4 s here; above this size
+/// Krylov-Schur stays the fallback (docs/reliability.md, the property test).
+const DENSE_FALLBACK_DOFS: usize = 2048;
 
 /// [`krylov_schur`]'s answer for a small operator: `L^-1 P M P^T L^-T` applied to the
 /// identity, symmetrized and decomposed by faer's dense self-adjoint eigen-solver.

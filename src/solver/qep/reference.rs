@@ -60,6 +60,9 @@ pub fn full_order_qep(
         params,
     );
     crate::solver::cancel::checkpoint()?;
+    if op.degenerate() {
+        return Err(EigenError::Degenerate);
+    }
     let mut out: Vec<(c64, Vec<c64>)> = (0..info.n_converged_eigen)
         .filter_map(|i| {
             let mu = eigvals[i];
