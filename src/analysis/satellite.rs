@@ -13,7 +13,7 @@ use super::result::{
     SatelliteResult, SatelliteStability, Stability,
 };
 use super::stages::{RunError, RunSettings};
-use crate::solver::campbell::coupled::continuations;
+use crate::solver::campbell::coupled::{continuations, linear_crossings};
 use crate::solver::satellite::{
     boom_class, boom_properties_of_spec, build_satellite, damping_matrix, identify,
     inertial_frequency, stability, symmetry_family, whirl, BoomKind, BoomMount, ComponentBasis,
@@ -753,40 +753,33 @@ fn verdict_over(points: &[SatellitePoint], sat: &SatelliteInput, axis: &str) -> 
 }
 
 /// Sign changes of `f_b(Omega) - EO Omega / 2 pi` between neighbouring points where branch `b`
-/// is reported at both, located linearly; the mode index is the branch's at the first point.
+/// Sign changes of `f_b(Omega) - EO Omega / 2 pi` between neighbouring points where branch `b`
+/// is reported at both, located linearly (`campbell::coupled::linear_crossings`); the mode
+/// index is the branch's at the first point.
 fn crossings(
     points: &[SatellitePoint],
     branches: &[SatelliteBranch],
     orders: &[u32],
 ) -> Vec<SatelliteCrossing> {
+    let spins: Vec<f64> = points.iter().map(|p| p.spin_rad_s).collect();
     let mut out = Vec::new();
     for &eo in orders {
-        let line = |s: f64| eo as f64 * s / (2.0 * PI);
         // The tilt is at `Omega` by definition (the angular momentum fixed in space): on EO 1
         // at every spin rate, never a resonance.
         for b in branches.iter().filter(|b| b.label != "tilt") {
-            for p in 1..points.len() {
-                let (Some(fa), Some(fb)) = (b.frequency_hz[p - 1], b.frequency_hz[p]) else {
-                    continue;
-                };
-                let (sa, sb) = (points[p - 1].spin_rad_s, points[p].spin_rad_s);
-                let (da, db) = (fa - line(sa), fb - line(sb));
-                if da > 0.0 && db <= 0.0 {
-                    let t = da / (da - db);
-                    let spin = sa + t * (sb - sa);
-                    out.push(SatelliteCrossing {
-                        engine_order: eo,
-                        branch: b.id,
-                        branch_label: b.label.clone(),
-                        mode_index: points[p - 1]
-                            .modes
-                            .iter()
-                            .find(|m| m.branch == b.id)
-                            .map_or(0, |m| m.index),
-                        spin_rad_s: spin,
-                        frequency_hz: line(spin),
-                    });
-                }
+            for (p, spin, frequency_hz) in linear_crossings(&spins, &b.frequency_hz, eo) {
+                out.push(SatelliteCrossing {
+                    engine_order: eo,
+                    branch: b.id,
+                    branch_label: b.label.clone(),
+                    mode_index: points[p]
+                        .modes
+                        .iter()
+                        .find(|m| m.branch == b.id)
+                        .map_or(0, |m| m.index),
+                    spin_rad_s: spin,
+                    frequency_hz,
+                });
             }
         }
     }

@@ -21,7 +21,9 @@ use super::satellite::{assemble, point_roots};
 use super::shapes::normalize_shape;
 use super::stages::{RunError, RunSettings};
 use crate::solver::cancel::checkpoint;
-use crate::solver::post::mode_shape::{boom_surface, tip_box, tip_displacement, BoomSampler};
+use crate::solver::post::mode_shape::{
+    boom_surface, tip_box, tip_displacement, BoomSampler, BOX_QUADS,
+};
 use crate::solver::satellite::{boom_class, SpinModel};
 use faer::c64;
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
@@ -298,15 +300,7 @@ fn hub_box(hub: &crate::solver::satellite::MassProperties) -> (Vec<[f64; 3]>, Ve
         }
         points.push([p.x, p.y, p.z]);
     }
-    let quads = vec![
-        [0, 2, 3, 1],
-        [4, 5, 7, 6],
-        [0, 1, 5, 4],
-        [2, 6, 7, 3],
-        [0, 4, 6, 2],
-        [1, 3, 7, 5],
-    ];
-    (points, quads)
+    (points, BOX_QUADS.to_vec())
 }
 
 #[cfg(test)]

@@ -25,7 +25,6 @@ use crate::analysis::result::{
     ModeResult, Resonance, SatelliteResult, Shares, SpinPoint, Stability,
 };
 use std::borrow::Cow;
-use std::f64::consts::PI;
 
 /// Which model a diagram shows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -443,10 +442,9 @@ fn instability_ranges(branches: &[Branch], points: &[SpinPoint]) -> Vec<Instabil
 /// located linearly between neighbouring points where the branch is drawn at both (the rule
 /// of `satellite.crossings`, so the rotating frame's are those).
 pub fn linear_crossings(result: &AnalysisResult, orders: &[u32]) -> Vec<Resonance> {
-    let points = &result.spin_points;
+    let spins: Vec<f64> = result.spin_points.iter().map(|p| p.spin_rad_s).collect();
     let mut out = Vec::new();
     for &eo in orders {
-        let line = |s: f64| eo as f64 * s / (2.0 * PI);
         // The tilt runs along EO 1 exactly (the angular momentum fixed in space): never a
         // resonance.
         for b in result
@@ -454,27 +452,21 @@ pub fn linear_crossings(result: &AnalysisResult, orders: &[u32]) -> Vec<Resonanc
             .iter()
             .filter(|b| !b.label.starts_with("tilt"))
         {
-            for p in 1..points.len() {
-                let (Some(&fa), Some(&fb)) = (b.frequency_hz.get(p - 1), b.frequency_hz.get(p))
-                else {
-                    continue;
-                };
-                if !(fa.is_finite() && fb.is_finite()) {
-                    continue;
-                }
-                let (sa, sb) = (points[p - 1].spin_rad_s, points[p].spin_rad_s);
-                let (da, db) = (fa - line(sa), fb - line(sb));
-                if da > 0.0 && db <= 0.0 {
-                    let t = da / (da - db);
-                    let spin = sa + t * (sb - sa);
-                    out.push(Resonance {
-                        engine_order: eo,
-                        branch: b.id,
-                        label: b.label.clone(),
-                        spin_rad_s: spin,
-                        frequency_hz: line(spin),
-                    });
-                }
+            let f: Vec<Option<f64>> = b
+                .frequency_hz
+                .iter()
+                .map(|v| v.is_finite().then_some(*v))
+                .collect();
+            for (_, spin, frequency_hz) in
+                crate::solver::campbell::coupled::linear_crossings(&spins, &f, eo)
+            {
+                out.push(Resonance {
+                    engine_order: eo,
+                    branch: b.id,
+                    label: b.label.clone(),
+                    spin_rad_s: spin,
+                    frequency_hz,
+                });
             }
         }
     }

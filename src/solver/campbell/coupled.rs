@@ -163,6 +163,31 @@ pub fn continuations(
     out
 }
 
+/// Crossings of a sampled branch `f(Omega_p)` [Hz] with the engine-order line
+/// `f = EO Omega / 2 pi`, from above to on or below it, located linearly between neighbouring
+/// points where both values are present: `(p, spin_rad_s, frequency_hz)`, `p` the point before
+/// the crossing. The coupled satellite's crossings (its branches are sampled, not refined).
+pub fn linear_crossings(
+    spins_rad_s: &[f64],
+    frequencies_hz: &[Option<f64>],
+    engine_order: u32,
+) -> Vec<(usize, f64, f64)> {
+    let line = |s: f64| engine_order as f64 * s / (2.0 * std::f64::consts::PI);
+    let mut out = Vec::new();
+    for p in 1..spins_rad_s.len().min(frequencies_hz.len()) {
+        let (Some(fa), Some(fb)) = (frequencies_hz[p - 1], frequencies_hz[p]) else {
+            continue;
+        };
+        let (sa, sb) = (spins_rad_s[p - 1], spins_rad_s[p]);
+        let (da, db) = (fa - line(sa), fb - line(sb));
+        if da > 0.0 && db <= 0.0 {
+            let spin = sa + da / (da - db) * (sb - sa);
+            out.push((p - 1, spin, line(spin)));
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -142,6 +142,17 @@ fn element_of(ends: &[f64], y: f64) -> usize {
         .min(last)
 }
 
+/// The six outward faces of a box whose corner `k` is at `(+-x, +-y, +-z)` with bit 0 of `k`
+/// for `x`, bit 1 for `y`, bit 2 for `z` (set: the `+` side).
+pub const BOX_QUADS: [[usize; 4]; 6] = [
+    [0, 2, 3, 1],
+    [4, 5, 7, 6],
+    [0, 1, 5, 4],
+    [2, 6, 7, 3],
+    [0, 4, 6, 2],
+    [1, 3, 7, 5],
+];
+
 /// The tip body's box: 8 corners and 6 outward faces, beyond the tip section at `y = L`.
 pub fn tip_box(body: &TipBody, edges_yxz_m: [f64; 3], length_m: f64) -> Surface {
     let [ly, lx, lz] = edges_yxz_m;
@@ -153,15 +164,10 @@ pub fn tip_box(body: &TipBody, edges_yxz_m: [f64; 3], length_m: f64) -> Surface 
         let sz = if k & 4 == 0 { -0.5 } else { 0.5 };
         points.push([c[0] + sx * lx, length_m + c[1] + sy * ly, c[2] + sz * lz]);
     }
-    let quads = vec![
-        [0, 2, 3, 1],
-        [4, 5, 7, 6],
-        [0, 1, 5, 4],
-        [2, 6, 7, 3],
-        [0, 4, 6, 2],
-        [1, 3, 7, 5],
-    ];
-    Surface { points, quads }
+    Surface {
+        points,
+        quads: BOX_QUADS.to_vec(),
+    }
 }
 
 /// Rigid-body displacement `a + v x p` of the box points (`p` from the tip-section centroid).
