@@ -745,3 +745,31 @@ fn a_divergence_refinement_of_a_singular_model_stops_when_cancelled() {
         Err(_) => panic!("still running 30 s after its cancel at 3 s"),
     }
 }
+
+/// Found by this test (docs/reliability.md section 25, "fewer modes than asked"): with a tip
+/// body the end section is rigid, so the system solved has the model's DOFs less the end
+/// section's `3 m` plus the body's 6 (27 -> 24 for TE 1 on one B4 element). Validation now
+/// counts those: 27 modes are refused naming `/output/modes` and the reason, 24 run and give
+/// 24 modes at every spin rate.
+#[test]
+fn a_tip_body_is_counted_in_the_modes_a_model_has() {
+    let at = |modes: usize| {
+        format!(
+            r#"{{"boom":{{"length_m":1.0,"section":{{"kind":"rectangle","width_m":0.01,"height_m":0.005}}}},"tip_load":{{"mass_ratio":1.0}},"model":{{"expansion":{{"order":1}},"elements":{{"count":1,"kind":"B4"}}}},"spin":{{"values_rad_s":[0.0,5.0]}},"output":{{"modes":{modes},"error_estimate":false}}}}"#
+        )
+    };
+    let too_many = boomcuf::analysis::parse_request(&at(27)).expect("parses");
+    assert_eq!(dof_count(&too_many), Some(27));
+    let errors = validate(&too_many, &Limits::default()).expect_err("refused");
+    let e = errors
+        .iter()
+        .find(|e| e.pointer == "/output/modes")
+        .unwrap_or_else(|| panic!("{errors:?}"));
+    assert!(e.message.contains("only 24 DOFs"), "{}", e.message);
+    let all = boomcuf::analysis::parse_request(&at(24)).expect("parses");
+    validate(&all, &Limits::default()).expect("valid");
+    let r = run(&all).expect("runs");
+    for p in &r.spin_points {
+        assert_eq!(p.modes.len(), 24, "at {} rad/s", p.spin_rad_s);
+    }
+}

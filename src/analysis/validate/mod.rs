@@ -260,15 +260,38 @@ fn check_size(c: &mut Checker, req: &AnalysisRequest, limits: &Limits) {
     }
     if dofs > limits.max_dofs {
         c.fail("/model", format!("the model would have {dofs} DOFs; the limit is {} (lower the expansion order or the element count)", limits.max_dofs));
-    } else if req.output.modes > dofs {
+    } else if req.output.modes > system_dof_count(req, dofs) {
+        let system = system_dof_count(req, dofs);
+        let why = if system < dofs {
+            format!(
+                " ({dofs} DOFs, the end section's {} made rigid with the tip body's 6)",
+                dofs + 6 - system
+            )
+        } else {
+            String::new()
+        };
         c.fail(
             "/output/modes",
             format!(
-                "{} modes asked but the model has only {dofs} DOFs",
+                "{} modes asked but the model has only {system} DOFs{why}",
                 req.output.modes
             ),
         );
     }
+}
+
+/// The DOFs of the system solved: the clamped model's, or with a tip body (a rigid end
+/// section) those less the end section's `3 m` plus the body's 6 (found by
+/// tests/validation_request_ranges.rs: 27 modes of a 27-DOF model with a tip body gave 24
+/// modes without a word).
+fn system_dof_count(req: &AnalysisRequest, dofs: usize) -> usize {
+    // Any positive mass makes the body (the boom's mass only scales a ratio).
+    if super::plan::tip_body(req, 1.0).is_none() {
+        return dofs;
+    }
+    let order = req.model.expansion.order;
+    let m = (order + 1) * (order + 2) / 2;
+    (dofs + 6).saturating_sub(3 * m).min(dofs)
 }
 
 /// The fields that drive a stage's cost.
