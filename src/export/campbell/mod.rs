@@ -160,7 +160,7 @@ impl CampbellOptions {
                 if !(v.is_finite() && v >= 0.0) {
                     return Err(OptionError {
                         field,
-                        message: format!("`{v}` is not a frequency >= 0 Hz"),
+                        message: format!("`{}` is not a frequency >= 0 Hz", short_number(v)),
                         conflicts: false,
                     });
                 }
@@ -170,7 +170,10 @@ impl CampbellOptions {
         let axis = |field, v: Option<f64>, lo: f64| match v {
             Some(v) if !(lo..=MAX_FREQUENCY_HZ).contains(&v) => Err(OptionError {
                 field,
-                message: format!("{v} Hz is out of range: allowed {lo}..={MAX_FREQUENCY_HZ} Hz"),
+                message: format!(
+                    "{} Hz is out of range: allowed {lo}..={MAX_FREQUENCY_HZ} Hz",
+                    short_number(v)
+                ),
                 conflicts: true,
             }),
             _ => Ok(()),
@@ -181,7 +184,11 @@ impl CampbellOptions {
             if hi <= lo {
                 return Err(OptionError {
                     field: "f_max_hz",
-                    message: format!("{hi} Hz is not above f_min_hz = {lo} Hz"),
+                    message: format!(
+                        "{} Hz is not above f_min_hz = {} Hz",
+                        short_number(hi),
+                        short_number(lo)
+                    ),
                     conflicts: true,
                 });
             }
@@ -215,6 +222,18 @@ impl CampbellOptions {
             }
         }
         Ok(())
+    }
+}
+
+/// A number as a message shows it: as written where it is short, in exponent form where
+/// Rust's shortest form would print hundreds of digits (`5.48e248`, not 249 digits; found by
+/// schemathesis' default run).
+fn short_number(v: f64) -> String {
+    let plain = v.to_string();
+    if plain.len() <= 24 {
+        plain
+    } else {
+        format!("{v:e}")
     }
 }
 
@@ -312,6 +331,23 @@ mod tests {
             end_rad_s: end,
             between_sweep_points: false,
         }
+    }
+
+    #[test]
+    fn huge_frequencies_are_named_in_exponent_form() {
+        let r = fixture::result();
+        let o = CampbellOptions {
+            frequency_max_hz: Some(5.48e248),
+            ..CampbellOptions::default()
+        };
+        let e = o.check(&r).expect_err("out of range");
+        assert_eq!(e.field, "f_max_hz");
+        assert!(
+            e.message.starts_with("5.48e248 Hz is out of range"),
+            "{}",
+            e.message
+        );
+        assert_eq!(short_number(12.5), "12.5");
     }
 
     #[test]
