@@ -447,6 +447,13 @@ async fn the_dashboard_runs_the_cubesat_preset_with_its_satellite_fields() {
         "the coupled mode in the mode view",
     )
     .await;
+    // The frequency table of the model shown: the coupled branches, the nutation among them.
+    wait_js(
+        &c,
+        "const rows = [...document.querySelectorAll('#freq-table tbody tr td:first-child')].map((t) => t.textContent); return document.querySelector('#freq-caption').textContent.startsWith('coupled satellite') && rows.some((t) => t.startsWith('nutation')) && rows.some((t) => t.startsWith('bending-'));",
+        "the coupled frequency table",
+    )
+    .await;
     // The comparison section is one choice away.
     c.execute(
         "const s = document.querySelector('#model'); s.value = 'clamped'; s.dispatchEvent(new Event('change'));",
@@ -458,6 +465,12 @@ async fn the_dashboard_runs_the_cubesat_preset_with_its_satellite_fields() {
         &c,
         "const s = document.querySelector('#campbell svg'); return !!s && s.getAttribute('data-model') === 'clamped';",
         "the clamped comparison's diagram",
+    )
+    .await;
+    wait_js(
+        &c,
+        "return document.querySelector('#freq-caption').textContent.startsWith('clamped boom');",
+        "the clamped comparison's frequency table",
     )
     .await;
     let (_, result) = get_json(&client(), &server.url(&format!("/v1/analyses/{id}/result")));

@@ -260,6 +260,28 @@ function showVerdict(sat) {
   $("#verdict-detail").textContent = `${parts.join("; ")}. ${st.explanation}`;
 }
 
+/** Columns of the frequency table at most (evenly spread over the sweep, ends included). */
+const TABLE_COLUMNS = 7;
+
+/** The frequency table of the model shown: one row per branch (lowest first), its label, the
+ * frequency at up to TABLE_COLUMNS spin rates ("–" where the branch is not reported). */
+function frequencyTable() {
+  const d = diagram();
+  const n = d.spin_points.length;
+  const cols = [];
+  for (let i = 0; i < Math.min(n, TABLE_COLUMNS); i++) {
+    const p = n <= TABLE_COLUMNS ? i : Math.round((i * (n - 1)) / (TABLE_COLUMNS - 1));
+    if (!cols.includes(p)) cols.push(p);
+  }
+  const lowest = (b) => Math.min(...b.frequency_hz.filter((f) => typeof f === "number" && Number.isFinite(f)));
+  const rows = [...d.branches].sort((a, b) => lowest(a) - lowest(b));
+  const head = el("tr", {}, el("th", {}, "branch \\ spin [rad/s]"), ...cols.map((p) => el("th", { class: "num" }, fmt(d.spin_points[p].spin_rad_s))));
+  $("#freq-table thead").replaceChildren(head);
+  $("#freq-table tbody").replaceChildren(...rows.map((b) =>
+    el("tr", { "data-branch": String(b.id) }, el("td", {}, b.label), ...cols.map((p) => el("td", { class: "num" }, fmt(b.frequency_hz[p]))))));
+  $("#freq-caption").textContent = `${model() === "satellite" ? "coupled satellite" : "clamped boom"}, ${model() === "satellite" ? $("#frame").value : "rotating"} frame${cols.length < n ? `; ${cols.length} of ${n} spin rates (all in the CSV)` : ""}`;
+}
+
 async function drawCampbell() {
   const { id } = current;
   const unit = $("#spin-unit").value;
@@ -267,6 +289,7 @@ async function drawCampbell() {
   const frame = m === "satellite" ? $("#frame").value : "rotating";
   const svg = await getText(`/v1/analyses/${id}/campbell.svg?spin_unit=${unit}&model=${m}&frame=${frame}`);
   showCampbell($("#campbell"), $("#tooltip"), svg, diagram(), (p) => pick(p));
+  frequencyTable();
 }
 
 async function pick(p) {
