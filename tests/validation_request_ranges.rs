@@ -406,34 +406,6 @@ enum Outcome {
     Succeeded,
     /// A panic, a run error after validation, or a result that breaks its contract.
     Failed(String),
-    /// The known, unfixed failure [`whole_spectrum_not_converged`] describes: reported, not
-    /// counted as a pass.
-    Known(String),
-}
-
-/// KNOWN, NOT FIXED (found by this test; `docs/reliability.md`, section 25): the sparse
-/// eigen-solver forced on a small model (`"eigen_solver": "sparse"`, at most 256 DOFs, where
-/// `pencil.rs` decomposes the inverted pencil densely) with so many modes that the reduced
-/// basis asks its anchor for every mode of the system (`output.modes + 4 >= DOFs`; with a
-/// tip body the system has fewer DOFs than the model: 24 for 27), on a
-/// spectrum wider than double precision resolves (e.g. Poisson's ratio -0.999: the shear
-/// stiffness 500 times Young's modulus): the highest mode's `1 / (w^2 - sigma)` rounds to
-/// zero or below, and the run fails with "the eigen-solver converged only K of N modes"
-/// (K = N - 1 to N - 3 seen) after validation accepted it (`auto` and `dense` run the same request). The fix belongs
-/// to the solver (`solver/qep/reduced.rs`: a basis asked for the whole space can take the
-/// whole space) and is left to its owner; this signature, and only it, is reported apart.
-fn whole_spectrum_not_converged(req: &AnalysisRequest, message: &str) -> bool {
-    let asked = message
-        .strip_prefix("the eigen-solver converged only ")
-        .and_then(|rest| rest.split(" of ").nth(1))
-        .and_then(|rest| rest.strip_suffix(" modes"))
-        .and_then(|n| n.parse::<usize>().ok());
-    // The system's DOFs: the model's, or fewer with a tip body (its end section condensed
-    // onto the body's six); the basis asks `modes + 4` of them.
-    let whole = |n: usize| dof_count(req).is_some_and(|d| n <= d) && req.output.modes + 4 >= n;
-    req.model.eigen_solver == EigenSolverChoice::Sparse
-        && req.satellite.is_none()
-        && asked.is_some_and(whole)
 }
 
 fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
@@ -501,9 +473,6 @@ fn outcome(req: &AnalysisRequest, limits: &Limits) -> Outcome {
                  {CASE_TIME_LIMIT_S} s (stopped after {points_done} spin points)"
             ))
         }
-        Ok(Err(e)) if whole_spectrum_not_converged(req, &e.to_string()) => {
-            return Outcome::Known(format!("valid, then failed to run: {e}"))
-        }
         Ok(Err(e)) => return Outcome::Failed(format!("valid, then failed to run: {e}")),
         Err(p) => return Outcome::Failed(format!("panicked: {}", panic_text(&*p))),
     };
@@ -555,7 +524,7 @@ fn valid_requests_across_every_range_succeed_or_are_refused_naming_the_field() {
     let (mut succeeded, mut refused) = (0usize, 0usize);
     // Per field: how many requests it refused, and the first message (an example).
     let mut by_field: BTreeMap<String, (usize, String)> = BTreeMap::new();
-    let (mut failures, mut known) = (Vec::new(), Vec::new());
+    let mut failures = Vec::new();
     // What the successful runs covered: the smallest models per element kind and solver.
     let mut covered: BTreeMap<String, usize> = BTreeMap::new();
     let (t0, mut slowest) = (Instant::now(), (Duration::ZERO, 0usize, String::new()));
@@ -607,10 +576,6 @@ fn valid_requests_across_every_range_succeed_or_are_refused_naming_the_field() {
                     entry.0 += 1;
                 }
             }
-            Outcome::Known(why) => known.push(format!(
-                "case {case}: {why}\n  {}",
-                serde_json::to_string(&req).unwrap_or_default()
-            )),
             Outcome::Failed(why) => failures.push(format!(
                 "case {case}: {why}\n  {}",
                 serde_json::to_string(&req).unwrap_or_default()
@@ -620,10 +585,9 @@ fn valid_requests_across_every_range_succeed_or_are_refused_naming_the_field() {
     let elapsed = t0.elapsed();
     println!(
         "{cases} requests (seed {seed:#x}) in {:.1} s: {succeeded} succeeded, {refused} refused \
-         naming a field, {} failed, {} failed as known (not fixed); slowest case {} took {:.2} s",
+         naming a field, {} failed; slowest case {} took {:.2} s",
         elapsed.as_secs_f64(),
         failures.len(),
-        known.len(),
         slowest.1,
         slowest.0.as_secs_f64()
     );
@@ -636,12 +600,6 @@ fn valid_requests_across_every_range_succeed_or_are_refused_naming_the_field() {
     println!("successful runs by element kind, order, size and eigen-solver:");
     for (k, n) in &covered {
         println!("  {n:5}  {k}");
-    }
-    if !known.is_empty() {
-        println!(
-            "KNOWN, NOT FIXED (whole_spectrum_not_converged, docs/reliability.md section 25):\n{}",
-            known.join("\n")
-        );
     }
     assert!(
         failures.is_empty(),
@@ -669,12 +627,11 @@ fn valid_requests_across_every_range_succeed_or_are_refused_naming_the_field() {
     );
 }
 
-/// The known failure of [`whole_spectrum_not_converged`], as the property test first drew it
-/// (case 559 of its first run): valid, and the run fails. Ignored until the solver's owner
-/// fixes it; `cargo test --release --test validation_request_ranges -- --ignored` shows
-/// whether it still fails. With `"eigen_solver": "auto"` the same request runs.
+/// A failure the property test first drew (case
+/// 559 of its first run): valid, and the run failed with "converged only 53 of 54 modes" with
+/// the `sparse` solver (`auto` ran). Every mode of a small model is now solved by the dense
+/// path whatever the choice (`pencil::lowest_modes`): it runs.
 #[test]
-#[ignore = "known, not fixed: the sparse solver asked for every mode of a small model (docs/reliability.md section 25)"]
 fn every_mode_of_a_small_model_with_the_sparse_solver_runs() {
     let json = r#"{"boom":{"length_m":2.9877293431888736,"section":{"kind":"open_arc","radius_m":5.012261064794783,"angle_rad":0.00766938972975273,"thickness_m":0.0015596767930744111}},
         "material":{"youngs_modulus_pa":980558266095.9797,"poisson_ratio":-0.999,"density_kg_m3":911.2713717575832},

@@ -204,7 +204,17 @@ pub fn lowest_modes<'a>(
     let m = m.into();
     let n = k.nrows();
     let wanted = opts.modes.min(n);
-    let (mut modes, mass_vectors) = match opts.method_for(n) {
+    // Every mode of a small model: the dense path whatever was chosen. The sparse path's
+    // inverted operator `1 / (w^2 - sigma)` rounds the top of a stiff spectrum to zero and
+    // loses a pair (found by tests/validation_request_ranges.rs: 53 of 54 modes with
+    // Poisson's ratio -0.999; a reduced basis asks its anchor for `modes + 4`, which can be
+    // the whole space).
+    let method = if wanted == n && n <= DENSE_OPERATOR_DOFS {
+        EigenMethod::DenseInvertedPencil
+    } else {
+        opts.method_for(n)
+    };
+    let (mut modes, mass_vectors) = match method {
         EigenMethod::DenseInvertedPencil => dense_inverted_pencil(k, m, wanted, opts.shift)?,
         EigenMethod::SparseShiftInvertLanczos => sparse_shift_invert(k, m, wanted, opts)?,
     };
