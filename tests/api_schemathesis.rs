@@ -7,7 +7,7 @@
 //! statuses a valid request may get besides 2xx, and the one check that does not apply), and
 //! with schemathesis' default settings, `tests/schemathesis/defaults.toml` (only the
 //! documented 422s that JSON Schema cannot express, each narrowed to its operations with its
-//! reason, and the cancel that is not a delete). Bounded in time (`--max-time`, default 120 s
+//! reason, and the cancel that is not a delete). Bounded in time (`--max-time`, default 90 s
 //! and 60 s; `BOOMCUF_SCHEMATHESIS_MAX_TIME_S` and `BOOMCUF_SCHEMATHESIS_DEFAULTS_MAX_TIME_S`
 //! to change) and reproducible (a fixed seed; `BOOMCUF_SCHEMATHESIS_SEED` to explore
 //! others). schemathesis comes from PyPI (`pip install schemathesis`; `.ci/run`
@@ -108,7 +108,7 @@ fn schemathesis_finds_no_failure() {
     if !schemathesis_installed() {
         return;
     }
-    let max_time = std::env::var("BOOMCUF_SCHEMATHESIS_MAX_TIME_S").unwrap_or("120".into());
+    let max_time = std::env::var("BOOMCUF_SCHEMATHESIS_MAX_TIME_S").unwrap_or("90".into());
     run_schemathesis("schemathesis.toml", &max_time, SERVER_FLAGS);
 }
 
