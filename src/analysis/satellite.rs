@@ -790,7 +790,7 @@ fn crossings(
 /// Each kept mode's class on the boom that moves most, as (short label, label with shares):
 /// `bending-z 2` is the second mode of that class among the point's modes of the same
 /// symmetry family (equal booms) or among all of them; `None` where no classifier applies.
-fn coupled_classes(
+pub(crate) fn coupled_classes(
     built: &crate::solver::satellite::Satellite,
     kept: &[(usize, &SatelliteMode)],
     families: &[Option<usize>],

@@ -17,14 +17,14 @@
 use super::plan::Plan;
 use super::request::{AnalysisRequest, ModeShapeOutput};
 use super::result::{ModeShape, ModeShapeSet, SurfaceMesh};
-use super::satellite::{assemble, point_roots};
+use super::satellite::{assemble, coupled_classes, point_roots};
 use super::shapes::normalize_shape;
 use super::stages::{RunError, RunSettings};
 use crate::solver::cancel::checkpoint;
 use crate::solver::post::mode_shape::{
     boom_surface, tip_box, tip_displacement, BoomSampler, BOX_QUADS,
 };
-use crate::solver::satellite::{boom_class, SpinModel};
+use crate::solver::satellite::{symmetry_family, SatelliteMode, SpinModel};
 use faer::c64;
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 use std::f64::consts::PI;
@@ -129,20 +129,23 @@ pub fn satellite_shapes_at(
         }
 
         // The roots drawn: the kept boom modes, then the nutation and the tilt.
-        let mut roots: Vec<(usize, String)> = kept
+        // Each boom mode's class as the sweep names it (`satellite::coupled_classes`).
+        let kept_modes: Vec<(usize, &SatelliteMode)> =
+            kept.iter().map(|&i| (i, &modes.modes[i])).collect();
+        let families: Vec<Option<usize>> = kept_modes
             .iter()
+            .map(|(_, m)| symmetry_family(sys, &a.built.components, &m.vector))
+            .collect();
+        let classes = coupled_classes(&a.built, &kept_modes, &families);
+        let mut roots: Vec<(usize, String)> = kept_modes
+            .iter()
+            .zip(&classes)
             .enumerate()
-            .map(|(k, &i)| {
-                let class = boom_class(
-                    sys,
-                    &a.built.components,
-                    &a.built.classifiers,
-                    &modes.modes[i].vector,
-                )
-                .map_or_else(|| "coupled".to_string(), |c| c.class.label(1));
-                let (hub_share, _, _) = sys.hub_body_shares(&a.hub, &modes.modes[i].vector);
+            .map(|(k, ((i, m), class))| {
+                let class = class.as_ref().map_or("coupled", |c| c.1.as_str());
+                let (hub_share, _, _) = sys.hub_body_shares(&a.hub, &m.vector);
                 (
-                    i,
+                    *i,
                     format!(
                         "coupled mode {}: {class}; hub {:.1} % of the kinetic energy",
                         k + 1,

@@ -32,7 +32,9 @@
 //! The options' `modes` selects branches as the plot does; the frequency range and the spin
 //! unit do not filter rows (both units are columns).
 
-use super::{branch_point, branch_selected, class_of, CampbellOptions, SpinUnit, View};
+use super::{
+    branch_point, branch_selected, class_of, mode_position, CampbellOptions, SpinUnit, View,
+};
 use crate::analysis::result::{AnalysisResult, Stability};
 use std::fmt::Write as _;
 
@@ -81,9 +83,7 @@ pub fn campbell_csv(view: &View<'_>, options: &CampbellOptions) -> String {
             match branch_point(result, b, p) {
                 Some(pt) => {
                     // The mode and its place in the point (the view's extras follow it).
-                    let at = point.modes.iter().position(|m| {
-                        m.index == pt.mode_index && (m.index != 0 || m.branch == pt.branch)
-                    });
+                    let at = mode_position(result, &pt);
                     let mode = at.map(|i| &point.modes[i]);
                     let extra = at.and_then(|i| view.extras.get(p)?.get(i));
                     let _ = write!(

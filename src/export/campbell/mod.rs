@@ -307,12 +307,19 @@ pub fn range_extent(range: &InstabilityRange) -> (f64, f64) {
 /// The mode of the branch's point, if the sweep point lists it (a rigid root, index 0, by
 /// its branch).
 pub fn mode_at<'a>(result: &'a AnalysisResult, point: &BranchPoint) -> Option<&'a ModeResult> {
+    let at = mode_position(result, point)?;
+    result.spin_points.get(point.point)?.modes.get(at)
+}
+
+/// Where [`mode_at`]'s mode stands in its sweep point's `modes` (a view's per-mode extras
+/// follow that order).
+pub fn mode_position(result: &AnalysisResult, point: &BranchPoint) -> Option<usize> {
     result
         .spin_points
         .get(point.point)?
         .modes
         .iter()
-        .find(|m| m.index == point.mode_index && (m.index != 0 || m.branch == point.branch))
+        .position(|m| m.index == point.mode_index && (m.index != 0 || m.branch == point.branch))
 }
 
 #[cfg(test)]

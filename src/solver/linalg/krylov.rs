@@ -152,3 +152,62 @@ impl<O: RealOperator> LinOp<f64> for KrylovOp<O> {
         self.apply(out, rhs, par, stack)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::dyn_stack::MemBuffer;
+    use faer::matrix_free::eigen::{
+        partial_self_adjoint_eigen, partial_self_adjoint_eigen_scratch,
+    };
+    use faer::Mat;
+
+    /// An operator whose every output is NaN.
+    struct Poisoned(usize);
+
+    impl RealOperator for Poisoned {
+        fn dim(&self) -> usize {
+            self.0
+        }
+        fn apply_block(
+            &self,
+            mut out: MatMut<'_, f64>,
+            _rhs: MatRef<'_, f64>,
+            _par: Par,
+            _stack: &mut MemStack,
+        ) {
+            out.fill(f64::NAN);
+        }
+    }
+
+    /// A NaN output would keep faer's re-orthogonalization looping for ever (read from its
+    /// source, `operator/self_adjoint_eigen/mod.rs`: no coefficient
+    /// is ever below a multiple of a NaN norm); replaced, the iteration returns within its
+    /// restarts and the operator says it was degenerate.
+    #[test]
+    fn a_non_finite_operator_ends_the_iteration_and_is_flagged() {
+        let n = 300;
+        let op = KrylovOp::new(Poisoned(n));
+        let nev = 8;
+        let params = params(nev, n);
+        let mut vectors = Mat::<f64>::zeros(n, nev);
+        let mut values = vec![0.0; nev];
+        let mut mem = MemBuffer::new(partial_self_adjoint_eigen_scratch(
+            &op,
+            nev,
+            Par::Seq,
+            params,
+        ));
+        partial_self_adjoint_eigen(
+            vectors.as_mut(),
+            &mut values,
+            &op,
+            start_vector(n).as_ref(),
+            KRYLOV_TOLERANCE,
+            Par::Seq,
+            MemStack::new(&mut mem),
+            params,
+        );
+        assert!(op.degenerate());
+    }
+}
