@@ -94,8 +94,9 @@ enum Command {
 struct OutputFiles {
     /// Write the Campbell diagram to DIR: `campbell.svg` (rad/s), `campbell-rpm.svg` and
     /// `campbell.csv` (the same as the service's `campbell.svg` / `campbell.csv`: the coupled
-    /// satellite where the request has one); with a satellite also `campbell-inertial.*` and
-    /// the clamped comparison `campbell-clamped.*`.
+    /// satellite where the request has one), `campbell-inertial.*` (its inertial frame); with a
+    /// satellite also the clamped comparison `campbell-clamped.*` and
+    /// `campbell-clamped-inertial.*`.
     #[arg(long, value_name = "DIR")]
     plots: Option<std::path::PathBuf>,
     /// Write every mode's shape as VTK XML files to DIR (`mode-KK-spin-Srad_s.vtu`, for
@@ -547,26 +548,36 @@ fn write_files(
             spin_unit: SpinUnit::Rpm,
             ..options.clone()
         };
-        // The default model (the coupled satellite where there is one), and with a satellite
-        // also its inertial frame and the clamped comparison, each file saying which it is.
+        // The default model (the coupled satellite where there is one) in both frames, and
+        // with a satellite also the clamped comparison in both, each file saying which it is.
+        let inertial = CampbellOptions {
+            frame: Frame::Inertial,
+            ..options.clone()
+        };
         let mut files = vec![
             ("campbell.svg", options.clone(), true),
             ("campbell-rpm.svg", rpm, true),
             ("campbell.csv", options.clone(), false),
+            ("campbell-inertial.svg", inertial.clone(), true),
+            ("campbell-inertial.csv", inertial, false),
         ];
         if result.satellite.is_some() {
             let clamped = CampbellOptions {
                 model: Some(Model::Clamped),
                 ..options.clone()
             };
-            let inertial = CampbellOptions {
+            let clamped_inertial = CampbellOptions {
                 frame: Frame::Inertial,
-                ..options.clone()
+                ..clamped.clone()
             };
-            files.push(("campbell-inertial.svg", inertial.clone(), true));
-            files.push(("campbell-inertial.csv", inertial, false));
             files.push(("campbell-clamped.svg", clamped.clone(), true));
             files.push(("campbell-clamped.csv", clamped, false));
+            files.push((
+                "campbell-clamped-inertial.svg",
+                clamped_inertial.clone(),
+                true,
+            ));
+            files.push(("campbell-clamped-inertial.csv", clamped_inertial, false));
         }
         for (name, opts, svg) in files {
             let shown = view(result, &opts).map_err(|e| {

@@ -118,7 +118,6 @@ fn campbell_svg_csv_and_vtu_of_a_finished_job() {
     for (query, status, pointer) in [
         ("frame=galactic", 400, "/query/frame"),
         ("model=rigid", 400, "/query/model"),
-        ("frame=inertial", 422, "/query/frame"),
         ("model=satellite", 422, "/query/model"),
         ("spin_unit=deg_s", 400, "/query/spin_unit"),
         ("modes=0", 400, "/query/modes"),
@@ -133,18 +132,17 @@ fn campbell_svg_csv_and_vtu_of_a_finished_job() {
         let p = expect_problem(r, status);
         assert_eq!(pointers(&p), [pointer], "{query}: {p}");
     }
-    // The clamped boom has no whirl about the spin axis: the refusal says why.
-    let p = expect_problem(
-        get(&c, &s.url(&format!("{base}/campbell.svg?frame=inertial"))),
-        422,
-    );
-    assert!(
-        p["errors"][0]["message"]
-            .as_str()
-            .unwrap_or("")
-            .contains("no whirl about the spin"),
-        "{p}"
-    );
+    // The clamped boom in the inertial frame: each mode's forward part at f + Omega/2pi,
+    // its backward part at |f - Omega/2pi|, its part along the spin axis at f.
+    let r = get(&c, &s.url(&format!("{base}/campbell.svg?frame=inertial")));
+    assert_eq!(r.status().as_u16(), 200);
+    let svg = r.text().expect("text");
+    assert!(svg.contains("frequency, inertial frame [Hz]"), "{svg}");
+    assert!(svg.contains("(forward whirl)"), "the caption says how");
+    let r = get(&c, &s.url(&format!("{base}/campbell.csv?frame=inertial")));
+    assert_eq!(r.status().as_u16(), 200);
+    let csv = r.text().expect("text");
+    assert!(csv.lines().skip(1).any(|l| l.contains(",forward")), "{csv}");
 
     // The CSV: header, one row per spin point and branch, values as in the result.
     let r = get(&c, &s.url(&format!("{base}/campbell.csv")));

@@ -138,8 +138,10 @@ fn plots_show_the_satellite(c: &reqwest::blocking::Client, s: &Server, id: &str,
     let (code, inertial) = text("campbell.svg?frame=inertial");
     assert_eq!(code, 200, "{inertial}");
     assert!(inertial.contains("frequency, inertial frame [Hz]"));
-    let (code, _) = text("campbell.svg?model=clamped&frame=inertial");
-    assert_eq!(code, 422);
+    let (code, clamped_inertial) = text("campbell.svg?model=clamped&frame=inertial");
+    assert_eq!(code, 200, "{clamped_inertial}");
+    assert!(clamped_inertial.contains("clamped comparison"));
+    assert!(clamped_inertial.contains("inertial frame"));
 
     // The coupled mode shapes: hub and both booms, a boom mode and the nutation, JSON and VTK.
     let (code, shape) = get_json(

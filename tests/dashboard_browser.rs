@@ -473,6 +473,20 @@ async fn the_dashboard_runs_the_cubesat_preset_with_its_satellite_fields() {
         "the clamped comparison's frequency table",
     )
     .await;
+    // The clamped boom seen from space: each mode's forward and backward parts drawn apart,
+    // the SVG and the page's own points in the same frame.
+    c.execute(
+        "const s = document.querySelector('#frame'); s.value = 'inertial'; s.dispatchEvent(new Event('change'));",
+        vec![],
+    )
+    .await
+    .expect("choose the inertial frame");
+    wait_js(
+        &c,
+        "const s = document.querySelector('#campbell svg'); return !!s && s.getAttribute('data-model') === 'clamped' && s.textContent.includes('inertial frame') && document.querySelector('#freq-caption').textContent.includes('inertial frame') && [...document.querySelectorAll('#freq-table tbody tr td:first-child')].some((t) => t.textContent.includes('forward'));",
+        "the clamped comparison in the inertial frame",
+    )
+    .await;
     let (_, result) = get_json(&client(), &server.url(&format!("/v1/analyses/{id}/result")));
     assert_eq!(result["satellite"]["booms"], 4, "the form's boom count");
     assert!(result["satellite"]["spin_points"][2]["nutation"].is_object());

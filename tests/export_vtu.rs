@@ -91,9 +91,20 @@ fn analyze_writes_plots_and_vtk_files_that_vtk_and_meshio_read() {
     );
 
     // The plots.
-    for name in ["campbell.svg", "campbell-rpm.svg", "campbell.csv"] {
+    for name in [
+        "campbell.svg",
+        "campbell-rpm.svg",
+        "campbell.csv",
+        "campbell-inertial.svg",
+        "campbell-inertial.csv",
+    ] {
         assert!(plots.join(name).is_file(), "{name}");
     }
+    let inertial = std::fs::read_to_string(plots.join("campbell-inertial.svg")).expect("svg");
+    assert!(
+        inertial.contains("inertial frame"),
+        "the file says its frame"
+    );
     let svg = std::fs::read_to_string(plots.join("campbell.svg")).expect("svg");
     assert!(svg.starts_with("<svg xmlns=\"http://www.w3.org/2000/svg\""));
     assert_eq!(svg.matches("class=\"branch\"").count(), 3);

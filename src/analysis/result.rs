@@ -202,6 +202,65 @@ pub struct ModeResult {
     /// spinning; docs/theory.md section 7.8).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub spin_stiffness_sensitivity: Option<SpinSensitivityResult>,
+    /// How the boom's motion in this mode is seen from the inertial frame (absent where the
+    /// boom does not move, and in results made before it was reported).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub whirl: Option<WhirlResult>,
+}
+
+/// A clamped boom's mode seen from the inertial frame (docs/theory.md section 7.9): the
+/// plane normal to the spin axis turns with the hub, so the part of the motion circling
+/// with the spin is seen at `f + Omega/2pi`, the part circling against it at
+/// `|f - Omega/2pi|`, and the motion along the axis at `f`. A planar lag mode is half of
+/// each: it has no single inertial frequency.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct WhirlResult {
+    /// Shares (0 to 1, adding up to 1) of the boom's time-averaged `<rho |u|^2>`.
+    pub forward_share: f64,
+    pub backward_share: f64,
+    pub along_axis_share: f64,
+    /// `f + Omega/2pi` and `|f - Omega/2pi|` [Hz].
+    pub forward_frequency_hz: f64,
+    pub backward_frequency_hz: f64,
+    /// `forward`, `backward` or `along_axis` where that part holds at least 90 % of the
+    /// motion (then `inertial_frequency_hz` is its frequency), otherwise `mixed`.
+    pub dominant: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inertial_frequency_hz: Option<f64>,
+}
+
+/// The share of a mode's motion above which [`WhirlResult::dominant`] names its part.
+pub const WHIRL_DOMINANT_SHARE: f64 = 0.9;
+
+impl WhirlResult {
+    /// The result of `shares` for a mode of frequency `frequency_hz` at `spin_rad_s`.
+    pub fn of(
+        shares: &crate::solver::post::WhirlShares,
+        frequency_hz: f64,
+        spin_rad_s: f64,
+    ) -> Self {
+        let spin_hz = spin_rad_s / (2.0 * std::f64::consts::PI);
+        let forward_frequency_hz = frequency_hz + spin_hz;
+        let backward_frequency_hz = (frequency_hz - spin_hz).abs();
+        let (dominant, inertial_frequency_hz) = if shares.forward >= WHIRL_DOMINANT_SHARE {
+            ("forward", Some(forward_frequency_hz))
+        } else if shares.backward >= WHIRL_DOMINANT_SHARE {
+            ("backward", Some(backward_frequency_hz))
+        } else if shares.along_axis >= WHIRL_DOMINANT_SHARE {
+            ("along_axis", Some(frequency_hz))
+        } else {
+            ("mixed", None)
+        };
+        WhirlResult {
+            forward_share: shares.forward,
+            backward_share: shares.backward,
+            along_axis_share: shares.along_axis,
+            forward_frequency_hz,
+            backward_frequency_hz,
+            dominant: dominant.to_string(),
+            inertial_frequency_hz,
+        }
+    }
 }
 
 /// The sensitivity of a mode's frequency to the spin-dependent stiffness `Omega^2 K_2` and

@@ -27,8 +27,9 @@ use crate::solver::campbell::sweep::{sweep_point, sweep_point_with_spare};
 use crate::solver::campbell::tracking::track;
 use crate::solver::campbell::SweepPoint;
 use crate::solver::post::classify::{ordinals, RigidFields};
-use crate::solver::post::reduced_classifier::ReducedClassifier;
+use crate::solver::post::reduced_classifier::{basis_stations, ReducedClassifier};
 use crate::solver::post::sensitivity::ReducedSpinParts;
+use crate::solver::post::whirl::ReducedWhirl;
 use crate::solver::qep::dense::Verdict;
 use crate::solver::{
     centrifugal_statics, BeamModel, EigenError, ModeClass, ReducedBasis, RestShare, SharedModel,
@@ -275,7 +276,10 @@ pub(crate) fn sweep(
 
     let t1 = Instant::now();
     let rigid = RigidFields::new(&sys.model.basis, &sys.model.integrals.mass);
-    let reduced = ReducedClassifier::for_basis(sys, &basis.rb, &rigid)?;
+    let stations = basis_stations(sys, &basis.rb)?;
+    let reduced = ReducedClassifier::for_basis_stations(sys, &basis.rb, &rigid, &stations)?;
+    let whirl = ReducedWhirl::new(&rigid, &stations, sys.setup.hub.unit_axis());
+    drop(stations);
     // A cancel check per point: classifying 60 modes at 948 points took 16 s at 224 basis
     // vectors (`examples/cost_calibration`).
     let classes = points
@@ -286,6 +290,10 @@ pub(crate) fn sweep(
         })
         .collect::<Result<Vec<Vec<ModeClass>>, EigenError>>()?;
     let ordinals = classes.iter().map(|c| ordinals(c)).collect();
+    let whirls = points
+        .iter()
+        .map(|p| p.modes.iter().map(|m| whirl.shares(&m.vector)).collect())
+        .collect();
     let parts = ReducedSpinParts::for_basis(sys, &basis.rb, plan.eigen.par);
     // A cancel check per point here too: six `r x r` forms per mode and point, 722 points x
     // 60 modes at 224 vectors went 12.8 s without one (`examples/cost_calibration`, the
@@ -305,6 +313,7 @@ pub(crate) fn sweep(
         tracking,
         classes,
         ordinals,
+        whirls,
         sensitivities,
         classifier: rigid,
         seconds,

@@ -14,6 +14,7 @@ use crate::solver::campbell::tracking::Tracking;
 use crate::solver::campbell::{Crossing, Divergence, SweepPoint};
 use crate::solver::post::classify::RigidFields;
 use crate::solver::post::sensitivity::SpinSensitivity;
+use crate::solver::post::whirl::WhirlShares;
 use crate::solver::{
     Cancel, EigenError, ModeClass, ModelError, ReducedBasis, RestShare, SpinningSystem,
 };
@@ -203,6 +204,9 @@ pub(crate) struct Sweep {
     /// `classes[p][k]` and its ordinal within its class at that point.
     pub classes: Vec<Vec<ModeClass>>,
     pub ordinals: Vec<Vec<usize>>,
+    /// `whirls[p][k]`: how mode `k` of point `p` splits into forward, backward and axial
+    /// motion seen from the inertial frame (`None` where the boom does not move).
+    pub whirls: Vec<Vec<Option<WhirlShares>>>,
     /// `sensitivities[p][k]`: how much mode `k` of point `p` hinges on the spin-dependent
     /// stiffness (`None` for a divergent or fluttering pair, and at rest).
     pub sensitivities: Vec<Vec<Option<SpinSensitivity>>>,

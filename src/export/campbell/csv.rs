@@ -19,7 +19,7 @@
 //! | `model` | `satellite` (the coupled satellite) or `clamped` (the first boom clamped at its mount) |
 //! | `frame` | `rotating` or `inertial` (the frame of `frequency_hz`) |
 //! | `hub_share` | the coupled mode's hub share of its kinetic energy (0 to 1); empty for the clamped model and in a gap |
-//! | `whirl` | `forward`, `backward` or `undefined` (coupled model); empty otherwise |
+//! | `whirl` | `forward`, `backward` or `undefined` (coupled model); in the clamped model's inertial frame the part of the mode the row draws: `forward`, `backward` or `along_axis`; empty otherwise |
 //!
 //! In the coupled model the rigid roots (nutation, tilt) have `mode_index` 0 and their name
 //! in `mode_label`; the boom modes keep `satellite.spin_points[].modes[].index`.

@@ -15,9 +15,11 @@
 //! hub whirls about the spin axis, forward at `f + Omega / 2 pi`, backward at
 //! `|f - Omega / 2 pi|` (the tilt root at 0: the angular momentum is fixed in space); a mode
 //! that does not tilt the hub has no whirl and is left out of that frame. A boom clamped at a
-//! hub of prescribed spin has no such whirl (its lag motion is seen at `f - Omega / 2 pi`
-//! and `f + Omega / 2 pi` at once), so `frame=inertial` with `model=clamped` is refused with
-//! that reason.
+//! hub of prescribed spin has no single whirl: each of its modes splits into a part circling
+//! with the spin (seen at `f + Omega / 2 pi`), one circling against it (`|f - Omega / 2 pi|`)
+//! and one along the spin axis (`f`), `ModeResult::whirl`; the clamped model's inertial frame
+//! draws each part of at least [`INERTIAL_DRAW_SHARE`] on a branch of its own (a lag mode is
+//! two lines, a flap mode one).
 
 use super::{CampbellOptions, OptionError};
 use crate::analysis::result::{
@@ -138,15 +140,9 @@ pub fn view<'a>(
         (Model::Satellite, Some(sat)) => {
             Ok(satellite_view(result, sat, frame, &options.engine_orders))
         }
-        (Model::Clamped, _) if frame == Frame::Inertial => Err(OptionError {
-            field: "frame",
-            message: "a boom clamped at a hub of prescribed spin has no whirl about the spin \
-                      axis (its lag motion is seen at f - Omega/2pi and f + Omega/2pi at \
-                      once): the inertial frame is drawn for the coupled satellite \
-                      (model=satellite); allowed here: rotating"
-                .into(),
-            conflicts: true,
-        }),
+        (Model::Clamped, sat) if frame == Frame::Inertial => {
+            clamped_inertial_view(result, sat.is_some(), &options.engine_orders)
+        }
         (Model::Clamped, sat) => Ok(View {
             caption: if sat.is_some() {
                 "clamped comparison: the first boom clamped at its mount, spin prescribed (not \
@@ -165,6 +161,185 @@ pub fn view<'a>(
             model,
             frame,
         }),
+    }
+}
+
+/// The smallest share of a clamped mode's motion drawn as a line of its own in the inertial
+/// frame: a lag mode (half forward, half backward) is two lines, a flap mode one; a part
+/// below a tenth is left out so that the picture is not a cloud of faint copies.
+pub const INERTIAL_DRAW_SHARE: f64 = 0.1;
+
+/// The parts of a clamped mode's motion in the inertial frame ([`WhirlResult`]).
+const PARTS: [&str; 3] = ["forward", "backward", "along axis"];
+
+/// The clamped model in the inertial frame: every mode at the frequencies its parts are seen
+/// at (`f + Omega/2pi` forward, `|f - Omega/2pi|` backward, `f` along the spin axis), each
+/// part of at least [`INERTIAL_DRAW_SHARE`] of the motion on a branch of its own (the
+/// clamped branch and the part).
+fn clamped_inertial_view<'a>(
+    result: &'a AnalysisResult,
+    comparison: bool,
+    engine_orders: &[u32],
+) -> Result<View<'a>, OptionError> {
+    let has_whirl = result
+        .spin_points
+        .iter()
+        .flat_map(|p| &p.modes)
+        .any(|m| m.whirl.is_some());
+    if !has_whirl {
+        return Err(OptionError {
+            field: "frame",
+            message: "this result has no whirl shares (it was made before they were reported):                       run the analysis again for its inertial frame; allowed here: rotating"
+                .into(),
+            conflicts: true,
+        });
+    }
+    let parts_of = |m: &ModeResult| -> Vec<(usize, f64, f64)> {
+        let Some(w) = &m.whirl else {
+            return Vec::new();
+        };
+        [
+            (0, w.forward_share, w.forward_frequency_hz),
+            (1, w.backward_share, w.backward_frequency_hz),
+            (2, w.along_axis_share, m.frequency_hz),
+        ]
+        .into_iter()
+        .filter(|(_, share, f)| *share >= INERTIAL_DRAW_SHARE && f.is_finite())
+        .collect()
+    };
+    // The drawn (clamped branch, part) pairs, numbered in that order.
+    let mut present = std::collections::BTreeSet::new();
+    for m in result.spin_points.iter().flat_map(|p| &p.modes) {
+        for (part, _, _) in parts_of(m) {
+            present.insert((m.branch, part));
+        }
+    }
+    let ids: std::collections::BTreeMap<(usize, usize), usize> = present
+        .iter()
+        .enumerate()
+        .map(|(id, key)| (*key, id))
+        .collect();
+    let mut points = Vec::with_capacity(result.spin_points.len());
+    let mut extras = Vec::with_capacity(result.spin_points.len());
+    for p in &result.spin_points {
+        let mut roots: Vec<(ModeResult, ModeExtra)> = Vec::new();
+        for m in &p.modes {
+            for (part, share, f) in parts_of(m) {
+                let Some(&id) = ids.get(&(m.branch, part)) else {
+                    continue;
+                };
+                let mut mode = m.clone();
+                mode.frequency_hz = f;
+                mode.branch = id;
+                mode.flutter_partner_branch = m
+                    .flutter_partner_branch
+                    .and_then(|b| ids.get(&(b, part)).copied());
+                mode.class.label =
+                    format!("{} · {} {}", m.class.label, PARTS[part], percent(share));
+                roots.push((
+                    mode,
+                    ModeExtra {
+                        hub_share: None,
+                        whirl: Some(PARTS[part].replace(' ', "_")),
+                    },
+                ));
+            }
+        }
+        roots.sort_by(|a, b| a.0.frequency_hz.total_cmp(&b.0.frequency_hz));
+        extras.push(roots.iter().map(|r| r.1.clone()).collect());
+        points.push(SpinPoint {
+            spin_rad_s: p.spin_rad_s,
+            modes: roots.into_iter().map(|r| r.0).collect(),
+        });
+    }
+    let branches: Vec<Branch> = present
+        .iter()
+        .enumerate()
+        .map(|(id, &(b, part))| {
+            let source = result.branches.iter().find(|x| x.id == b);
+            let label = match source {
+                Some(x) => format!("{} · {}", x.label, PARTS[part]),
+                None => format!("branch {b} · {}", PARTS[part]),
+            };
+            let mut branch = branch_over(id, label, &points);
+            if let Some(x) = source {
+                branch.min_mac = x.min_mac;
+                branch.starts = x.starts;
+                branch.ends = x.ends;
+            }
+            branch
+        })
+        .collect();
+    let mut critical_speeds = result.critical_speeds.clone();
+    critical_speeds.instability_ranges = instability_ranges(&branches, &points);
+    let mut view = AnalysisResult {
+        spin_points: points,
+        branches,
+        critical_speeds,
+        static_response: None,
+        mode_shapes: Vec::new(),
+        notes: Vec::new(),
+        satellite: None,
+        solver_version: result.solver_version.clone(),
+        model: result.model.clone(),
+    };
+    view.critical_speeds.resonances = linear_crossings(&view, engine_orders);
+    let what = if comparison {
+        "clamped comparison: the first boom clamped at its mount, spin prescribed (not the free \
+         satellite)"
+    } else {
+        "one boom clamped at a hub of prescribed spin"
+    };
+    Ok(View {
+        caption: format!(
+            "{what}; inertial frame: each mode at f + Omega/2pi (forward whirl), |f - Omega/2pi| \
+             (backward) and f (along the spin axis) where that part is {} of its motion or more",
+            percent(INERTIAL_DRAW_SHARE)
+        ),
+        verdict: None,
+        extras,
+        result: Cow::Owned(view),
+        model: Model::Clamped,
+        frame: Frame::Inertial,
+    })
+}
+
+/// A branch `id` over the view's points: the frequencies of its modes where it has one.
+fn branch_over(id: usize, label: String, points: &[SpinPoint]) -> Branch {
+    let n = points.len();
+    let mut frequency_hz = vec![f64::NAN; n];
+    let mut real_part_rad_s = vec![f64::NAN; n];
+    let mut mode_index = vec![0; n];
+    let mut labels = vec![String::new(); n];
+    for (p, point) in points.iter().enumerate() {
+        if let Some(m) = point.modes.iter().find(|m| m.branch == id) {
+            frequency_hz[p] = m.frequency_hz;
+            real_part_rad_s[p] = m.real_part_rad_s;
+            mode_index[p] = m.index;
+            labels[p] = m.class.dominant.clone();
+        }
+    }
+    let first = frequency_hz.iter().position(|f| f.is_finite()).unwrap_or(0);
+    let last = frequency_hz
+        .iter()
+        .rposition(|f| f.is_finite())
+        .unwrap_or(0);
+    let spin = |p: usize| points.get(p).map_or(0.0, |x| x.spin_rad_s);
+    Branch {
+        id,
+        label,
+        frequency_hz,
+        real_part_rad_s,
+        mode_index,
+        min_mac: 1.0,
+        labels,
+        join_mac: vec![f64::NAN; n],
+        first_point: first,
+        last_point: last,
+        from_rad_s: spin(first),
+        to_rad_s: spin(last),
+        starts: BranchEnd::Sweep,
+        ends: BranchEnd::Sweep,
     }
 }
 
@@ -282,6 +457,7 @@ fn satellite_view<'a>(
                     },
                     error_estimate: None,
                     spin_stiffness_sensitivity: None,
+                    whirl: None,
                 })
                 .collect(),
         });
@@ -355,25 +531,6 @@ fn satellite_view<'a>(
 
 /// A coupled branch in the clamped branches' shape, over the view's points.
 fn view_branch(b: &crate::analysis::result::SatelliteBranch, points: &[SpinPoint]) -> Branch {
-    let n = points.len();
-    let mut frequency_hz = vec![f64::NAN; n];
-    let mut real_part_rad_s = vec![f64::NAN; n];
-    let mut mode_index = vec![0; n];
-    let mut labels = vec![String::new(); n];
-    for (p, point) in points.iter().enumerate() {
-        if let Some(m) = point.modes.iter().find(|m| m.branch == b.id) {
-            frequency_hz[p] = m.frequency_hz;
-            real_part_rad_s[p] = m.real_part_rad_s;
-            mode_index[p] = m.index;
-            labels[p] = m.class.dominant.clone();
-        }
-    }
-    let first = frequency_hz.iter().position(|f| f.is_finite()).unwrap_or(0);
-    let last = frequency_hz
-        .iter()
-        .rposition(|f| f.is_finite())
-        .unwrap_or(0);
-    let spin = |p: usize| points.get(p).map_or(0.0, |x| x.spin_rad_s);
     let mut label = b.class.clone();
     if label.is_empty() {
         label = "coupled".into();
@@ -382,22 +539,9 @@ fn view_branch(b: &crate::analysis::result::SatelliteBranch, points: &[SpinPoint
         label.push_str(&format!(" · family {f}"));
     }
     label.push_str(&format!(" · hub {}", percent(b.hub_share)));
-    Branch {
-        id: b.id,
-        label,
-        frequency_hz,
-        real_part_rad_s,
-        mode_index,
-        min_mac: b.min_mac.unwrap_or(1.0),
-        labels,
-        join_mac: vec![f64::NAN; n],
-        first_point: first,
-        last_point: last,
-        from_rad_s: spin(first),
-        to_rad_s: spin(last),
-        starts: BranchEnd::Sweep,
-        ends: BranchEnd::Sweep,
-    }
+    let mut branch = branch_over(b.id, label, points);
+    branch.min_mac = b.min_mac.unwrap_or(1.0);
+    branch
 }
 
 /// Per branch, the runs of sweep points where its root is not stable.
@@ -617,14 +761,77 @@ mod tests {
     }
 
     #[test]
-    fn the_clamped_model_has_no_inertial_frame_and_no_satellite_without_one() {
+    fn the_clamped_model_in_the_inertial_frame_draws_each_part_of_a_mode_where_it_is_seen() {
         let r = crate::export::campbell::fixture::result();
         let inertial = CampbellOptions {
             frame: Frame::Inertial,
             ..CampbellOptions::default()
         };
-        let e = view(&r, &inertial).expect_err("refused");
+        let v = view(&r, &inertial).expect("the clamped model's inertial frame");
+        assert_eq!((v.model, v.frame), (Model::Clamped, Frame::Inertial));
+        assert!(v.caption.contains("inertial frame"), "{}", v.caption);
+        let (mut lag, mut flap) = (0, 0);
+        for (p, point) in r.spin_points.iter().enumerate() {
+            let spin_hz = point.spin_rad_s / (2.0 * std::f64::consts::PI);
+            for m in &point.modes {
+                let w = m
+                    .whirl
+                    .as_ref()
+                    .expect("every mode of the boom has a whirl");
+                let sum = w.forward_share + w.backward_share + w.along_axis_share;
+                assert!((sum - 1.0).abs() < 1e-12, "{w:?}");
+                assert!((w.forward_frequency_hz - (m.frequency_hz + spin_hz)).abs() < 1e-12);
+                // Each part of a tenth or more is drawn at its frequency, with its name.
+                for (share, f, name) in [
+                    (w.forward_share, w.forward_frequency_hz, "forward"),
+                    (w.backward_share, w.backward_frequency_hz, "backward"),
+                    (w.along_axis_share, m.frequency_hz, "along axis"),
+                ] {
+                    let drawn = v.result.spin_points[p].modes.iter().any(|d| {
+                        d.index == m.index && d.frequency_hz == f && d.class.label.contains(name)
+                    });
+                    assert_eq!(drawn, share >= INERTIAL_DRAW_SHARE, "{name} of {m:?}");
+                }
+                if point.spin_rad_s > 0.0 && m.class.dominant == "bending-z" {
+                    // Lag (in the rotation plane, planar): half forward, half backward, no
+                    // single inertial frequency.
+                    assert!(w.forward_share > 0.4 && w.backward_share > 0.4, "{w:?}");
+                    assert_eq!(
+                        (w.dominant.as_str(), w.inertial_frequency_hz),
+                        ("mixed", None)
+                    );
+                    lag += 1;
+                }
+                if m.class.dominant == "bending-x" {
+                    // Flap (along the spin axis): seen at its own frequency.
+                    assert!(w.along_axis_share > 0.99, "{w:?}");
+                    assert_eq!(w.inertial_frequency_hz, Some(m.frequency_hz));
+                    flap += 1;
+                }
+            }
+        }
+        assert!(lag > 0 && flap > 0, "lag {lag}, flap {flap}");
+        // Branches numbered as drawn, every drawn mode on its own.
+        for (id, b) in v.result.branches.iter().enumerate() {
+            assert_eq!(b.id, id);
+        }
+        for (p, point) in v.result.spin_points.iter().enumerate() {
+            for m in &point.modes {
+                assert_eq!(v.result.branches[m.branch].frequency_hz[p], m.frequency_hz);
+            }
+        }
+        // A result made before the whirl was reported is refused in that frame, naming it.
+        let mut old = r.clone();
+        for m in old.spin_points.iter_mut().flat_map(|p| p.modes.iter_mut()) {
+            m.whirl = None;
+        }
+        let e = view(&old, &inertial).expect_err("refused");
         assert_eq!((e.field, e.conflicts), ("frame", true));
+    }
+
+    #[test]
+    fn a_result_without_a_satellite_has_only_the_clamped_model() {
+        let r = crate::export::campbell::fixture::result();
         let sat = CampbellOptions {
             model: Some(Model::Satellite),
             ..CampbellOptions::default()

@@ -3,7 +3,7 @@
 // downloads). Plain ES modules, no framework; every number comes from the API.
 
 import { ApiProblem, download, getJson, getText, postJson, setToken, streamEvents, token } from "./api.js";
-import { coupledDiagram, showCampbell } from "./campbell.js";
+import { clampedInertialDiagram, coupledDiagram, showCampbell } from "./campbell.js";
 import { ModeView } from "./modeview.js";
 
 const $ = (sel) => document.querySelector(sel);
@@ -214,7 +214,6 @@ async function showResult(id) {
   const sat = result.satellite;
   // A satellite: the coupled model first (the clamped boom is the comparison section).
   $("#model").hidden = !sat;
-  $("#frame").hidden = !sat;
   $("#model").value = sat ? "satellite" : "clamped";
   $("#frame").value = "rotating";
   showVerdict(sat);
@@ -238,7 +237,8 @@ function model() {
 /** The drawn branches and points of the model and frame shown. */
 function diagram() {
   const r = current.result;
-  return model() === "satellite" ? coupledDiagram(r.satellite, $("#frame").value) : r;
+  if (model() === "satellite") return coupledDiagram(r.satellite, $("#frame").value);
+  return $("#frame").value === "inertial" ? clampedInertialDiagram(r) : r;
 }
 
 /** The satellite's verdict, prominent: stable or not, the rule, the nutation's rate. */
@@ -279,14 +279,14 @@ function frequencyTable() {
   $("#freq-table thead").replaceChildren(head);
   $("#freq-table tbody").replaceChildren(...rows.map((b) =>
     el("tr", { "data-branch": String(b.id) }, el("td", {}, b.label), ...cols.map((p) => el("td", { class: "num" }, fmt(b.frequency_hz[p]))))));
-  $("#freq-caption").textContent = `${model() === "satellite" ? "coupled satellite" : "clamped boom"}, ${model() === "satellite" ? $("#frame").value : "rotating"} frame${cols.length < n ? `; ${cols.length} of ${n} spin rates (all in the CSV)` : ""}`;
+  $("#freq-caption").textContent = `${model() === "satellite" ? "coupled satellite" : "clamped boom"}, ${$("#frame").value} frame${cols.length < n ? `; ${cols.length} of ${n} spin rates (all in the CSV)` : ""}`;
 }
 
 async function drawCampbell() {
   const { id } = current;
   const unit = $("#spin-unit").value;
   const m = model();
-  const frame = m === "satellite" ? $("#frame").value : "rotating";
+  const frame = $("#frame").value;
   const svg = await getText(`/v1/analyses/${id}/campbell.svg?spin_unit=${unit}&model=${m}&frame=${frame}`);
   showCampbell($("#campbell"), $("#tooltip"), svg, diagram(), (p) => pick(p));
   frequencyTable();

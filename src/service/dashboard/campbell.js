@@ -50,6 +50,35 @@ export function coupledDiagram(sat, frameName) {
   return { branches, spin_points: sat.spin_points };
 }
 
+/** As the service's `INERTIAL_DRAW_SHARE`: the smallest part of a clamped mode drawn. */
+const INERTIAL_DRAW_SHARE = 0.1;
+
+/** The clamped boom in the inertial frame, as the service draws it: each mode's part that
+ * circles with the spin at `f + Omega/2pi`, against it at `|f - Omega/2pi|`, along the spin
+ * axis at `f`, each part of a tenth or more on a branch of its own (clamped branch, part). */
+export function clampedInertialDiagram(result) {
+  const parts = [["forward", "forward_share", "forward_frequency_hz"], ["backward", "backward_share", "backward_frequency_hz"], ["along axis", "along_axis_share", null]];
+  const keys = new Map();
+  result.spin_points.forEach((p) => p.modes.forEach((m) => {
+    if (!m.whirl) return;
+    parts.forEach(([name, share], k) => {
+      if (m.whirl[share] >= INERTIAL_DRAW_SHARE) keys.set(`${m.branch}/${k}`, [m.branch, k]);
+    });
+  }));
+  const ordered = [...keys.values()].sort((a, b) => a[0] - b[0] || a[1] - b[1]);
+  const branches = ordered.map(([b, k], id) => {
+    const source = result.branches.find((x) => x.id === b);
+    const hz = [], modes = [];
+    result.spin_points.forEach((p) => {
+      const m = p.modes.find((x) => x.branch === b && x.whirl && x.whirl[parts[k][1]] >= INERTIAL_DRAW_SHARE);
+      hz.push(m ? (parts[k][2] ? m.whirl[parts[k][2]] : m.frequency_hz) : null);
+      modes.push(m ? m.index : 0);
+    });
+    return { id, label: `${source ? source.label : `branch ${b}`} · ${parts[k][0]}`, frequency_hz: hz, mode_index: modes };
+  });
+  return { branches, spin_points: result.spin_points };
+}
+
 /** Every drawn branch point in picture coordinates. */
 function pointsOf(result, frame, shown) {
   const out = [];

@@ -30,8 +30,11 @@ pub const CSV: &str = "text/csv; charset=utf-8; header=present";
 /// section (its first boom clamped at its mount). The caption says which model and frame it
 /// shows and, for the satellite, the spin-stability verdict. The coupled model's nutation and
 /// tilt are branches of their own; its boom branches are labelled by their class on the boom
-/// that moves most, their symmetry family and hub share. `frame=inertial` (coupled model
-/// only): the frequencies of the modes that whirl, seen from inertial space.
+/// that moves most, their symmetry family and hub share. `frame=inertial`: the frequencies
+/// seen from inertial space; for the coupled model those of the modes that whirl, for the
+/// clamped boom each mode's forward part at `f + Omega/2pi`, backward part at
+/// `|f - Omega/2pi|` and part along the spin axis at `f` (each part of 10 % or more of the
+/// mode's motion; `modes[].whirl` of the result).
 ///
 /// One curve per branch (`result.branches`), coloured by its class (the first word of its
 /// label: bending-x blue, bending-z orange, torsion green, axial brown, section-rotation
@@ -50,7 +53,7 @@ pub const CSV: &str = "text/csv; charset=utf-8; header=present";
         (status = 400, description = "A parameter is invalid (`errors[].pointer` names it, e.g. `/query/frame`)", body = Problem, content_type = "application/problem+json"),
         (status = 404, description = "No such job", body = Problem, content_type = "application/problem+json"),
         (status = 409, description = "The job has not succeeded", body = Problem, content_type = "application/problem+json"),
-        (status = 422, description = "A parameter does not fit this result (`model=satellite` without a satellite, `frame=inertial` with the clamped model, `modes` above its modes, `f_max_hz` not above `f_min_hz`)", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "A parameter does not fit this result (`model=satellite` without a satellite, `frame=inertial` for a result made before whirl shares were reported, `modes` above its modes, `f_max_hz` not above `f_min_hz`)", body = Problem, content_type = "application/problem+json"),
     )
 )]
 pub async fn campbell_svg_file(
@@ -103,7 +106,7 @@ pub async fn campbell_svg_file(
         (status = 400, description = "A parameter is invalid (`errors[].pointer` names it)", body = Problem, content_type = "application/problem+json"),
         (status = 404, description = "No such job", body = Problem, content_type = "application/problem+json"),
         (status = 409, description = "The job has not succeeded", body = Problem, content_type = "application/problem+json"),
-        (status = 422, description = "A parameter does not fit this result (`model=satellite` without a satellite, `frame=inertial` with the clamped model, `modes` above its modes)", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "A parameter does not fit this result (`model=satellite` without a satellite, `frame=inertial` for a result made before whirl shares were reported, `modes` above its modes)", body = Problem, content_type = "application/problem+json"),
     )
 )]
 pub async fn campbell_csv_file(

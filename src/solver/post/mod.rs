@@ -1,6 +1,7 @@
 //! After the solve: what each mode is ([`classify`], and [`reduced_classifier`] for modes in a
 //! reduced basis), how much its frequency hinges on the spin-dependent stiffness
-//! ([`sensitivity`]) and how it looks ([`mode_shape`]).
+//! ([`sensitivity`]), how it whirls seen from the inertial frame ([`whirl`]) and how it looks
+//! ([`mode_shape`]).
 //!
 //! Invariant: depends on [`crate::solver::discretization`] and the rigid body of
 //! [`crate::solver::spinning`]; knows nothing of eigen-solvers.
@@ -9,6 +10,8 @@ pub(crate) mod classify;
 pub(crate) mod mode_shape;
 pub(crate) mod reduced_classifier;
 pub(crate) mod sensitivity;
+pub(crate) mod whirl;
 
 pub use classify::{ordinals, ModeClass, MotionClass, Shares};
 pub use sensitivity::{ReducedSpinParts, SpinSensitivity};
+pub use whirl::WhirlShares;

@@ -191,15 +191,18 @@ impl ReducedClassifier {
         rb: &ReducedBasis,
         rigid: &RigidFields,
     ) -> Result<Self, EigenError> {
-        let model = sys.model;
-        let stations = (0..rb.len())
-            .map(|j| {
-                checkpoint()?;
-                let nodes = model.node_coefficients(&sys.expand(&rb.basis_vector(j)));
-                Ok(sample_stations(model.mesh.kind, &model.mesh.ends, &nodes))
-            })
-            .collect::<Result<Vec<Stations>, EigenError>>()?;
-        let mut classifier = ReducedClassifier::new(rigid, &stations)?;
+        Self::for_basis_stations(sys, rb, rigid, &basis_stations(sys, rb)?)
+    }
+
+    /// [`ReducedClassifier::for_basis`] on the basis' stations sampled already
+    /// ([`basis_stations`], which [`super::whirl::ReducedWhirl`] reads too).
+    pub fn for_basis_stations(
+        sys: &SpinningSystem<'_>,
+        rb: &ReducedBasis,
+        rigid: &RigidFields,
+        stations: &[Stations],
+    ) -> Result<Self, EigenError> {
+        let mut classifier = ReducedClassifier::new(rigid, stations)?;
         if let Some(body) = BodyFields::of(sys) {
             let masters: Vec<_> = (0..rb.len())
                 .filter_map(|j| sys.tip_masters(&rb.basis_vector(j)))
@@ -293,6 +296,21 @@ impl ReducedClassifier {
             })
             .collect()
     }
+}
+
+/// Every basis vector of `rb` sampled at the classifier's stations along the boom.
+pub fn basis_stations(
+    sys: &SpinningSystem<'_>,
+    rb: &ReducedBasis,
+) -> Result<Vec<Stations>, EigenError> {
+    let model = sys.model;
+    (0..rb.len())
+        .map(|j| {
+            checkpoint()?;
+            let nodes = model.node_coefficients(&sys.expand(&rb.basis_vector(j)));
+            Ok(sample_stations(model.mesh.kind, &model.mesh.ends, &nodes))
+        })
+        .collect()
 }
 
 /// `y` turned in phase so that its largest coefficient is real.
