@@ -3,7 +3,7 @@
 //! clamped analysis of the same result. Each check states its tolerance.
 
 use boomcuf::analysis::request::{SpinInput, SpinModelInput};
-use boomcuf::analysis::{cubesat_preset, run, validate, AnalysisRequest, Limits};
+use boomcuf::analysis::{cubesat_preset, run, validate, AnalysisRequest, Limits, Stability};
 use std::f64::consts::PI;
 
 /// The CubeSat at 0, 10 and 20 rad/s with four boom modes (a few seconds).
@@ -102,6 +102,18 @@ fn a_minor_axis_spinner_with_damped_booms_is_flagged_by_the_energy_sink_rule() {
         ("unstable", "energy_sink")
     );
     assert_eq!(s.stability.first_unstable_spin_rad_s, Some(10.0));
+    // The instability range: the nutation's, over every spinning point; no onset bisected,
+    // since there is no nutation at rest to be stable.
+    let nutation = s
+        .branches
+        .iter()
+        .position(|b| b.label == "nutation")
+        .expect("nutation branch");
+    assert_eq!(s.instability_ranges.len(), 1, "{:?}", s.instability_ranges);
+    let range = &s.instability_ranges[0];
+    assert_eq!(range.branch, nutation);
+    assert_eq!((range.from_rad_s, range.to_rad_s), (10.0, 20.0));
+    assert_eq!((range.onset_rad_s, range.end_rad_s), (None, None));
     // Without damping the verdict is the undamped one, with the warning.
     let mut undamped = r.clone();
     if let Some(sat) = undamped.satellite.as_mut() {
@@ -132,6 +144,87 @@ fn an_intermediate_axis_spin_is_unstable_by_the_undamped_rule() {
         ("unstable", "undamped")
     );
     assert_eq!(s.stability.first_unstable_spin_rad_s, Some(10.0));
+    // A real nutation root: a divergent range of the nutation branch.
+    assert!(
+        s.instability_ranges
+            .iter()
+            .any(|r| r.kind == Stability::Divergent
+                && s.branches[r.branch].label == "nutation"
+                && r.from_rad_s == 10.0),
+        "{:?}",
+        s.instability_ranges
+    );
+}
+
+/// A boom that diverges on the satellite: the paper's boom with a heavy tip box reaching
+/// back along the boom (`tests/validation_divergence.rs`: its clamped divergence speeds are
+/// exact by the inertia count, the lowest 4.35 rad/s, torsion), one boom on a hub of 1e6 kg
+/// m^2, swept at 0 to 6 rad/s in steps of 1. The coupled model finds the same instability by
+/// itself: a divergent range of its torsion branch from 5 rad/s, its onset bisected between 4
+/// and 5 rad/s on the coupled model (eight halvings: to 1/512 of the step either side) and
+/// equal to the clamped comparison's exact speed within that (measured 4.3535 against 4.3522
+/// rad/s), both with the hub's spin prescribed and free (the huge hub barely turns).
+#[test]
+fn a_divergence_of_the_boom_on_the_satellite_has_its_onset_bisected_on_the_coupled_model() {
+    use boomcuf::analysis::request::{GradingInput, TipLoadInput, TipSizeInput};
+    let mut r = boomcuf::analysis::paper_preset();
+    r.model.expansion.order = 3;
+    r.model.elements.count = 6;
+    r.model.elements.grading = GradingInput::Root;
+    r.output.modes = 4;
+    r.output.error_estimate = false;
+    r.tip_load = Some(TipLoadInput {
+        mass_ratio: Some(5.0),
+        size: TipSizeInput {
+            along_y_m: 0.01,
+            along_x_m: 0.2,
+            along_z_m: 0.01,
+        },
+        offset_m: [0.0, -0.3, 0.0],
+        ..TipLoadInput::default()
+    });
+    r.spin = SpinInput {
+        from_rad_s: Some(0.0),
+        to_rad_s: Some(6.0),
+        steps: Some(7),
+        values_rad_s: None,
+    };
+    for spin in ["prescribed", "free"] {
+        let mut q = r.clone();
+        q.satellite = Some(
+            serde_json::from_value(serde_json::json!({
+                "spin": spin,
+                "hub": {"mass_kg": 1e6, "inertia_kg_m2": [[1e6, 0, 0], [0, 1e6, 0], [0, 0, 2e6]]},
+                "spin_axis": [0, 0, 1],
+                "boom_pattern": {"count": 1, "radius_m": 1.2, "first_direction": [1, 0, 0]}
+            }))
+            .expect("the satellite parses"),
+        );
+        validate(&q, &Limits::default()).expect("valid");
+        let result = run(&q).expect("run");
+        let exact = result.critical_speeds.divergence[0].spin_rad_s;
+        assert!((exact - 4.352).abs() < 1e-3, "the clamped speed {exact}");
+        let s = result.satellite.expect("satellite");
+        let range = s
+            .instability_ranges
+            .iter()
+            .find(|x| x.kind == Stability::Divergent && s.branches[x.branch].class == "torsion 1")
+            .unwrap_or_else(|| {
+                panic!(
+                    "{spin}: no divergent torsion range: {:?}",
+                    s.instability_ranges
+                )
+            });
+        assert_eq!((range.from_rad_s, range.to_rad_s), (5.0, 6.0));
+        let onset = range.onset_rad_s.expect("the onset bisected");
+        println!("{spin}: coupled onset {onset} rad/s, clamped exact {exact} rad/s");
+        assert!((4.0..5.0).contains(&onset));
+        assert!(
+            (onset - exact).abs() < 1.0 / 256.0,
+            "{spin}: onset {onset} against {exact}"
+        );
+        assert_eq!(range.end_rad_s, None, "it diverges to the top of the sweep");
+    }
 }
 
 /// `spin: prescribed`: the coupled model's boom modes are the clamped boom's, each once per

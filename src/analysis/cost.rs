@@ -407,7 +407,12 @@ fn satellite(t: &mut Tally, req: &AnalysisRequest, matrices: f64) {
         coordinates += count * r;
     }
     t.add("satellite components", build);
-    let points = req.spin.rates().len() as f64;
+    // The sweep's points and the instability ranges' bisection, its budget counted in full
+    // (`satellite_critical::refinement_solves_at_most`: none for a single spin rate).
+    let rates = req.spin.rates().len();
+    let points = (rates
+        + super::satellite_critical::refinement_solves_at_most(rates, req.output.modes + 2))
+        as f64;
     let state = 2.0 * coordinates;
     let damped = if sat.damping.is_some() {
         DAMPED_EIGEN_FLOPS_PER_CUBE * state.powi(3)

@@ -608,6 +608,14 @@ pub struct SatelliteResult {
     pub stability: SatelliteStability,
     /// Crossings of the coupled branches (and the nutation) with the engine-order lines.
     pub crossings: Vec<SatelliteCrossing>,
+    /// Per branch, the runs of sweep points where its root grows (a boom branch's or the
+    /// tilt's `Re(lambda) > 0`; the nutation's undamped root, or with damping the damped
+    /// nutation), with `onset_rad_s` and `end_rad_s` bisected on the coupled model between
+    /// the sweep points around them (absent at the ends of the sweep, where the root does not
+    /// exist on the stable side, e.g. the nutation at rest, and beyond the refinement's
+    /// budget); `branch` indexes `branches` (docs/satellite.md section 7).
+    #[serde(default)]
+    pub instability_ranges: Vec<InstabilityRange>,
     /// The coupled modes followed through the sweep by their mass-weighted MAC (no join below
     /// 0.5: a branch may start and end inside the sweep), and the rigid roots' own branches
     /// (`nutation`, `tilt`).

@@ -12,6 +12,7 @@ use super::result::{
     RigidRootResult, SatelliteBranch, SatelliteCrossing, SatelliteModeResult, SatellitePoint,
     SatelliteResult, SatelliteStability, Stability,
 };
+use super::satellite_critical::{Probe, Ranges, Refinement, MAX_REFINED_EDGES};
 use super::stages::{RunError, RunSettings};
 use crate::solver::campbell::coupled::{continuations, linear_crossings};
 use crate::solver::satellite::{
@@ -409,6 +410,7 @@ pub(crate) fn run_satellite(
     let mut hybrid_points = Vec::new();
     let mut unresolved_damped = Vec::new();
     let mut tracker = BranchTracker::new(rates.len());
+    let mut growing_vectors = std::collections::HashMap::new();
     for &spin in &rates {
         crate::solver::cancel::checkpoint()?;
         let rigid_count = if free && spin != 0.0 { 2 } else { 0 };
@@ -431,6 +433,9 @@ pub(crate) fn run_satellite(
         }
         let point_index = points.len();
         let vectors: Vec<Vec<c64>> = kept.iter().map(|(_, m)| m.vector.clone()).collect();
+        let growing_kept: Vec<usize> = (0..kept.len())
+            .filter(|&k| kept[k].1.lambda.re > modes.tolerance)
+            .collect();
         let families: Vec<Option<usize>> = kept
             .iter()
             .map(|(_, m)| symmetry_family(&built.system, &built.components, &m.vector))
@@ -452,6 +457,9 @@ pub(crate) fn run_satellite(
                 hub_shares: &hub_shares,
             },
         );
+        for k in growing_kept {
+            growing_vectors.insert((point_index, branch_of[k]), kept[k].1.vector.clone());
+        }
         for (label, root) in [("nutation", rigid.nutation), ("tilt", rigid.tilt)] {
             if let Some(i) = root {
                 let m = &modes.modes[i];
@@ -557,6 +565,39 @@ pub(crate) fn run_satellite(
         ));
     }
     let branches = tracker.finish();
+    // The instability ranges, their onsets and ends bisected on the coupled model.
+    let solve = |spin: f64, damped: bool| -> Result<Probe, RunError> {
+        let (modes, rigid, _) = point_roots(&built, spin, wanted, free)?;
+        let damped_nutation = match (damped, d_matrix.as_ref()) {
+            (true, Some(d)) => {
+                stability(&built.system, &modes, &rigid, Some(d))
+                    .map_err(model_error)?
+                    .damped_nutation
+            }
+            _ => None,
+        };
+        Ok(Probe {
+            modes,
+            rigid,
+            damped_nutation,
+        })
+    };
+    let refinement = Refinement {
+        mass: &built.system.m,
+        solve: &solve,
+        growing_vectors,
+    };
+    let Ranges {
+        ranges: instability_ranges,
+        unrefined_edges,
+    } = refinement.ranges(&points, &branches)?;
+    if unrefined_edges > 0 {
+        notes.push(format!(
+            "{unrefined_edges} onset(s) or end(s) of the instability ranges were not bisected \
+             between sweep points (the refinement's budget of {MAX_REFINED_EDGES} edges, or \
+             the root not found again between them): those ranges give their sweep points only"
+        ));
+    }
     let sweep_seconds = t1.elapsed().as_secs_f64();
     let [i1, i2, i3] = layout.inertias_kg_m2;
     let spin_axis_is = if i3 >= i1.max(i2) {
@@ -591,6 +632,7 @@ pub(crate) fn run_satellite(
         }),
         stability: verdict_over(&points, sat, spin_axis_is),
         crossings: crossings(&points, &branches, &req.output.engine_orders),
+        instability_ranges,
         branches,
         spin_points: points,
         notes,

@@ -8,7 +8,7 @@
 //! modes[].index`), the nutation and the tilt are modes of index 0 on branches of their own
 //! (always drawn, whatever `modes` selects), each branch is labelled by its class on the
 //! boom that moves most (`bending-z 1 · family 1 · hub 3 %`, `nutation · hub 91 %`), and its
-//! unstable ranges are the runs of sweep points where its root grows.
+//! unstable ranges are `satellite.instability_ranges`.
 //!
 //! Frames: `rotating` (the frequencies the solver computes, `Im(lambda) / 2 pi` in the frame
 //! spinning with the hub) and, for the coupled satellite, `inertial`: a mode that tilts the
@@ -473,7 +473,13 @@ fn satellite_view<'a>(
         divergent_modes_at_max_spin: 0,
         resonances: Vec::new(),
         rejected_crossings: 0,
-        instability_ranges: instability_ranges(&branches, &points),
+        // The satellite section's own ranges (onsets and ends bisected on the coupled model);
+        // a result made before they were reported: the runs of growing points.
+        instability_ranges: if sat.instability_ranges.is_empty() {
+            instability_ranges(&branches, &points)
+        } else {
+            sat.instability_ranges.clone()
+        },
         searched_up_to_rad_s: top,
     };
     let mut view = AnalysisResult {

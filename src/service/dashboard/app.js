@@ -340,6 +340,14 @@ function criticalTable(result) {
     if (top && top.nutation) {
       rows.push(row("satellite nutation", top.spin_rad_s, `${fmt(top.nutation.frequency_hz)} Hz spinning, ${fmt(top.nutation.inertial_frequency_hz)} Hz inertial (${top.nutation.whirl})`));
     }
+    for (const u of sat.instability_ranges || []) {
+      // The onset and end bisected on the coupled model where the result has them.
+      const b = sat.branches[u.branch];
+      const from = typeof u.onset_rad_s === "number" ? u.onset_rad_s : u.from_rad_s;
+      const to = typeof u.end_rad_s === "number" ? u.end_rad_s : u.to_rad_s;
+      const what = b ? (b.class && b.class !== b.label ? `${b.class}, ${b.label}` : b.label) : `branch ${u.branch}`;
+      rows.push(row(`satellite ${u.kind} range`, from, `to ${fmt(to)} rad/s, branch ${u.branch} (${what})`));
+    }
     for (const c of sat.crossings) {
       const b = sat.branches[c.branch];
       const what = b && b.class ? `${b.class}, ${c.branch_label}` : c.branch_label;
