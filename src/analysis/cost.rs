@@ -261,12 +261,14 @@ fn after_basis(t: &mut Tally, req: &AnalysisRequest, sh: &Shape, z: &Sizes) {
     let stations = sh.elements * (sh.k + 2.0);
     // The forms per basis, then eight Hermitian forms `y^H Q y` per mode and point (16 s for
     // 60 modes at 948 points and 224 vectors, which the first version of this model, counting
-    // the forms only, put at 1.9 s; `examples/cost_calibration`).
+    // the forms only, put at 1.9 s; `examples/cost_calibration`). With them the whirl's three
+    // forms (five `r x m` by `m x r` products per station, then `4 r^2` per form, mode and
+    // point) and the participation's modal mass (`4 r^2`).
     t.add(
         "classification",
         Flops {
             scalar: stations * (r * 3.0 * sh.m * sh.m + r * r * 3.0 * sh.m),
-            dense: points * wanted * 32.0 * r * r,
+            dense: stations * 10.0 * sh.m * r * r + points * wanted * (32.0 + 16.0) * r * r,
             ..Flops::default()
         },
     );

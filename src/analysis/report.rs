@@ -269,6 +269,8 @@ fn spin_point(sweep: &Sweep, p: usize) -> SpinPoint {
                 error_estimate: None,
                 whirl: sweep.whirls[p][k]
                     .map(|w| WhirlResult::of(&w, m.omega() / (2.0 * PI), point.spin_rad_s)),
+                participation: sweep.participations[p][k]
+                    .map(|x| ParticipationResult::of(&x, &sweep.rigid_mass)),
             })
             .collect(),
     }

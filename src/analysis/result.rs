@@ -206,6 +206,51 @@ pub struct ModeResult {
     /// boom does not move, and in results made before it was reported).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub whirl: Option<WhirlResult>,
+    /// Which motions of the root (the hub's) drive this mode: its modal effective masses
+    /// (absent where the modal mass is not positive, and in results made before they were
+    /// reported).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub participation: Option<ParticipationResult>,
+}
+
+/// A mode's modal effective masses for the root section's rigid motions (docs/theory.md
+/// section 7.10): `|phi^H M R_k|^2 / phi^H M phi`, `R_k` the root's translation along the
+/// boom frame's `x`, `y` (the boom's axis), `z`, or its rotation about them through the
+/// root-section centroid, the tip body moving with it. At rest the effective masses of all
+/// the modes add up to the mass (the moment of inertia) of everything not clamped, so the
+/// fractions of the reported modes say how much of a base excitation they carry; under spin
+/// the complex modes are not mass-orthogonal and no longer partition it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct ParticipationResult {
+    /// Along `x`, `y`, `z` [kg].
+    pub effective_mass_kg: [f64; 3],
+    /// Over the boom's and tip body's mass.
+    pub effective_mass_fraction: [f64; 3],
+    /// About `x`, `y`, `z` through the root-section centroid [kg m^2].
+    pub effective_inertia_kg_m2: [f64; 3],
+    /// Over the boom's and tip body's moment of inertia about that axis.
+    pub effective_inertia_fraction: [f64; 3],
+}
+
+impl ParticipationResult {
+    /// `p` as fractions of the mass properties `rigid` (about the root-section centroid).
+    pub fn of(
+        p: &crate::solver::post::Participation,
+        rigid: &crate::solver::satellite::MassProperties,
+    ) -> Self {
+        let s = rigid.second_moment_kg_m2;
+        let trace = s.trace();
+        let inertia = [trace - s[(0, 0)], trace - s[(1, 1)], trace - s[(2, 2)]];
+        let over = |v: f64, total: f64| if total > 0.0 { v / total } else { 0.0 };
+        ParticipationResult {
+            effective_mass_kg: p.effective_mass_kg,
+            effective_mass_fraction: p.effective_mass_kg.map(|m| over(m, rigid.mass_kg)),
+            effective_inertia_kg_m2: p.effective_inertia_kg_m2,
+            effective_inertia_fraction: std::array::from_fn(|j| {
+                over(p.effective_inertia_kg_m2[j], inertia[j])
+            }),
+        }
+    }
 }
 
 /// A clamped boom's mode seen from the inertial frame (docs/theory.md section 7.9): the

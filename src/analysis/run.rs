@@ -26,7 +26,9 @@ use crate::solver::campbell::flutter::refine_flutter;
 use crate::solver::campbell::sweep::{sweep_point, sweep_point_with_spare};
 use crate::solver::campbell::tracking::track;
 use crate::solver::campbell::SweepPoint;
+use crate::solver::linalg::sparse::dense_transpose_times;
 use crate::solver::post::classify::{ordinals, RigidFields};
+use crate::solver::post::participation::ReducedParticipation;
 use crate::solver::post::reduced_classifier::{basis_stations, ReducedClassifier};
 use crate::solver::post::sensitivity::ReducedSpinParts;
 use crate::solver::post::whirl::ReducedWhirl;
@@ -175,6 +177,11 @@ fn spinning_system_on<'m>(
     )?)
 }
 
+/// A sweep point's mode vectors (reduced coordinates), for the batched per-mode forms.
+fn vectors_of(point: &SweepPoint) -> Vec<&[faer::c64]> {
+    point.modes.iter().map(|m| m.vector.as_slice()).collect()
+}
+
 /// Largest residual of a sweep point's kept pairs.
 fn worst_of(point: &SweepPoint) -> f64 {
     point.residuals.iter().copied().fold(0.0f64, f64::max)
@@ -290,10 +297,27 @@ pub(crate) fn sweep(
         })
         .collect::<Result<Vec<Vec<ModeClass>>, EigenError>>()?;
     let ordinals = classes.iter().map(|c| ordinals(c)).collect();
+    // Three forms per mode and point, batched (a cancel check per point, as above).
     let whirls = points
         .iter()
-        .map(|p| p.modes.iter().map(|m| whirl.shares(&m.vector)).collect())
-        .collect();
+        .map(|p| {
+            crate::solver::cancel::checkpoint()?;
+            Ok(whirl.shares_of_all(&vectors_of(p)))
+        })
+        .collect::<Result<Vec<_>, EigenError>>()?;
+    let (root_mass, rigid_mass) = crate::solver::satellite::root_mass(sys);
+    let participation = ReducedParticipation::new(
+        dense_transpose_times(basis.rb.v.as_ref(), root_mass.as_ref(), plan.eigen.par),
+        basis.rb.m.as_ref(),
+    );
+    drop(root_mass);
+    let participations = points
+        .iter()
+        .map(|p| {
+            crate::solver::cancel::checkpoint()?;
+            Ok(participation.of_all(&vectors_of(p)))
+        })
+        .collect::<Result<Vec<_>, EigenError>>()?;
     let parts = ReducedSpinParts::for_basis(sys, &basis.rb, plan.eigen.par);
     // A cancel check per point here too: six `r x r` forms per mode and point, 722 points x
     // 60 modes at 224 vectors went 12.8 s without one (`examples/cost_calibration`, the
@@ -314,6 +338,8 @@ pub(crate) fn sweep(
         classes,
         ordinals,
         whirls,
+        participations,
+        rigid_mass,
         sensitivities,
         classifier: rigid,
         seconds,

@@ -13,8 +13,10 @@ use crate::solver::campbell::flutter::FlutterRefinement;
 use crate::solver::campbell::tracking::Tracking;
 use crate::solver::campbell::{Crossing, Divergence, SweepPoint};
 use crate::solver::post::classify::RigidFields;
+use crate::solver::post::participation::Participation;
 use crate::solver::post::sensitivity::SpinSensitivity;
 use crate::solver::post::whirl::WhirlShares;
+use crate::solver::satellite::MassProperties;
 use crate::solver::{
     Cancel, EigenError, ModeClass, ModelError, ReducedBasis, RestShare, SpinningSystem,
 };
@@ -207,6 +209,11 @@ pub(crate) struct Sweep {
     /// `whirls[p][k]`: how mode `k` of point `p` splits into forward, backward and axial
     /// motion seen from the inertial frame (`None` where the boom does not move).
     pub whirls: Vec<Vec<Option<WhirlShares>>>,
+    /// `participations[p][k]`: the effective masses of the root's rigid motions in mode `k`
+    /// of point `p`, and the boom's and tip body's mass properties about the root-section
+    /// centroid they are fractions of.
+    pub participations: Vec<Vec<Option<Participation>>>,
+    pub rigid_mass: MassProperties,
     /// `sensitivities[p][k]`: how much mode `k` of point `p` hinges on the spin-dependent
     /// stiffness (`None` for a divergent or fluttering pair, and at rest).
     pub sensitivities: Vec<Vec<Option<SpinSensitivity>>>,

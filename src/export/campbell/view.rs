@@ -458,6 +458,7 @@ fn satellite_view<'a>(
                     error_estimate: None,
                     spin_stiffness_sensitivity: None,
                     whirl: None,
+                    participation: None,
                 })
                 .collect(),
         });

@@ -1,6 +1,7 @@
 //! After the solve: what each mode is ([`classify`], and [`reduced_classifier`] for modes in a
 //! reduced basis), how much its frequency hinges on the spin-dependent stiffness
-//! ([`sensitivity`]), how it whirls seen from the inertial frame ([`whirl`]) and how it looks
+//! ([`sensitivity`]), how it whirls seen from the inertial frame ([`whirl`]), how much of the
+//! mass a motion of the root drives in it ([`participation`]) and how it looks
 //! ([`mode_shape`]).
 //!
 //! Invariant: depends on [`crate::solver::discretization`] and the rigid body of
@@ -8,10 +9,12 @@
 
 pub(crate) mod classify;
 pub(crate) mod mode_shape;
+pub(crate) mod participation;
 pub(crate) mod reduced_classifier;
 pub(crate) mod sensitivity;
 pub(crate) mod whirl;
 
 pub use classify::{ordinals, ModeClass, MotionClass, Shares};
+pub use participation::Participation;
 pub use sensitivity::{ReducedSpinParts, SpinSensitivity};
 pub use whirl::WhirlShares;

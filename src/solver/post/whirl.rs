@@ -113,28 +113,59 @@ impl ReducedWhirl {
 
     /// The shares of the mode `V y` of frequency `Im(lambda) >= 0`; `None` when `y` is not of
     /// the basis' size or the boom does not move (a mode of the tip body alone).
+    #[cfg(test)]
     pub fn shares(&self, y: &[c64]) -> Option<WhirlShares> {
-        if y.len() != self.r {
-            return None;
+        self.shares_of_all(&[y]).pop().flatten()
+    }
+
+    /// [`ReducedWhirl::shares`] of every vector at once: each form applied to all of them in
+    /// one dense product (a matrix-vector loop per mode and form would cost as much as the
+    /// classification's did before it was batched, `reduced_classifier.rs`).
+    pub fn shares_of_all(&self, ys: &[&[c64]]) -> Vec<Option<WhirlShares>> {
+        let (r, m) = (self.r, ys.len());
+        if m == 0 || ys.iter().any(|y| y.len() != r) {
+            return vec![None; m];
         }
-        let re: Vec<f64> = y.iter().map(|v| v.re).collect();
-        let im: Vec<f64> = y.iter().map(|v| v.im).collect();
-        let bilinear = |q: &Mat<f64>, a: &[f64], b: &[f64]| -> f64 {
-            let mut s = 0.0;
-            for (i, ai) in a.iter().enumerate() {
-                let mut row = 0.0;
-                for (j, bj) in b.iter().enumerate() {
-                    row += q[(i, j)] * bj;
+        // Real parts in columns 0..m, imaginary parts in m..2m.
+        let y = Mat::<f64>::from_fn(
+            r,
+            2 * m,
+            |i, c| {
+                if c < m {
+                    ys[c][i].re
+                } else {
+                    ys[c - m][i].im
                 }
-                s += ai * row;
-            }
-            s
+            },
+        );
+        let mut qy = Mat::<f64>::zeros(r, 2 * m);
+        let mut apply = |q: &Mat<f64>| -> Vec<(f64, f64)> {
+            matmul(
+                qy.as_mut(),
+                Accum::Replace,
+                q.as_ref(),
+                y.as_ref(),
+                1.0,
+                Par::Seq,
+            );
+            // Per mode: y_r^T Q y_r + y_i^T Q y_i, and y_r^T Q y_i.
+            (0..m)
+                .map(|k| {
+                    let (mut energy, mut cross) = (0.0, 0.0);
+                    for i in 0..r {
+                        energy += y[(i, k)] * qy[(i, k)] + y[(i, m + k)] * qy[(i, m + k)];
+                        cross += y[(i, k)] * qy[(i, m + k)];
+                    }
+                    (energy, cross)
+                })
+                .collect()
         };
-        let energy = |q: &Mat<f64>| bilinear(q, &re, &re) + bilinear(q, &im, &im);
-        let e_n = energy(&self.along_axis).max(0.0);
-        let e_p = energy(&self.in_plane).max(0.0);
-        let d = bilinear(&self.cross, &re, &im);
-        split(e_n, e_p, d)
+        let along = apply(&self.along_axis);
+        let plane = apply(&self.in_plane);
+        let cross = apply(&self.cross);
+        (0..m)
+            .map(|k| split(along[k].0.max(0.0), plane[k].0.max(0.0), cross[k].1))
+            .collect()
     }
 }
 

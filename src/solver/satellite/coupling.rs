@@ -159,11 +159,7 @@ impl BoomCoupling {
         let tip_radius = r0 + length;
         let proj = perpendicular_projector(&axis);
         let n = sys.dim();
-        let (mut mass, mut g1, mut k2) = (
-            Mat::<f64>::zeros(n, 6),
-            Mat::<f64>::zeros(n, 6),
-            Mat::<f64>::zeros(n, 6),
-        );
+        let (mut g1, mut k2) = (Mat::<f64>::zeros(n, 6), Mat::<f64>::zeros(n, 6));
         let body = setup.tip.map(|b| BodyParts::of(&b, &axis, tip_radius));
         let to_system = |load: Vec<f64>| -> Vec<f64> {
             match &sys.tip {
@@ -173,7 +169,6 @@ impl BoomCoupling {
         };
         for k in 0..6 {
             let (a, b) = rigid_field(k);
-            let mut cm = to_system(affine_load(model, &a, &b));
             let mut cg = to_system(affine_load(
                 model,
                 &(axis.cross_matrix() * 2.0 * a),
@@ -201,7 +196,6 @@ impl BoomCoupling {
                         col[first + i] += y[i];
                     }
                 };
-                add(&mut cm, &parts.mass);
                 add(&mut cg, &parts.g1);
                 add(&mut ck, &parts.k2);
                 if k >= 3 {
@@ -226,15 +220,11 @@ impl BoomCoupling {
                 }
             }
             for i in 0..n {
-                mass[(i, k)] = cm[i];
                 g1[(i, k)] = cg[i];
                 k2[(i, k)] = ck[i];
             }
         }
-        let mut props = boom_properties(model);
-        if let Some(tip) = &setup.tip {
-            props = props.plus(&MassProperties::of_tip(tip, Vector3::new(0.0, length, 0.0)));
-        }
+        let (mass, props) = root_mass(sys);
         BoomCoupling {
             props,
             mass,
@@ -244,10 +234,45 @@ impl BoomCoupling {
     }
 }
 
+/// `J^T M_full T_X` (system DOFs x 6: the mass load of the root section's three rigid
+/// translations and three rigid rotations, tip body included) and the mass properties of
+/// boom and tip body about the root-section centroid (boom frame): the mass coupling of a
+/// boom with its hub, and the modal participation of a clamped boom's modes
+/// (`post::participation`).
+pub fn root_mass(sys: &SpinningSystem<'_>) -> (Mat<f64>, MassProperties) {
+    let model = sys.model;
+    let setup = &sys.setup;
+    let length = model.spec.length_m;
+    let n = sys.dim();
+    let mut mass = Mat::<f64>::zeros(n, 6);
+    let body_mass = setup.tip.map(|b| b.mass_matrix());
+    for k in 0..6 {
+        let (a, b) = rigid_field(k);
+        let load = affine_load(model, &a, &b);
+        let mut cm = match &sys.tip {
+            Some(t) => t.restrict(&load),
+            None => load,
+        };
+        if let Some(m6) = &body_mass {
+            let y = m6 * tip_motion(k, length);
+            for i in 0..6 {
+                cm[n - 6 + i] += y[i];
+            }
+        }
+        for (i, c) in cm.iter().enumerate() {
+            mass[(i, k)] = *c;
+        }
+    }
+    let mut props = boom_properties(model);
+    if let Some(tip) = &setup.tip {
+        props = props.plus(&MassProperties::of_tip(tip, Vector3::new(0.0, length, 0.0)));
+    }
+    (mass, props)
+}
+
 /// The tip body's matrices on its masters (as `SpinningSystem` adds them) and its centrifugal
 /// load `[F; M]` per `Omega^2`.
 struct BodyParts {
-    mass: Matrix6<f64>,
     g1: Matrix6<f64>,
     k2: Matrix6<f64>,
     load: Vector6<f64>,
@@ -256,7 +281,6 @@ struct BodyParts {
 impl BodyParts {
     fn of(body: &TipBody, axis: &Vector3<f64>, tip_radius_m: f64) -> BodyParts {
         BodyParts {
-            mass: body.mass_matrix(),
             g1: body.coriolis_per_omega(axis),
             k2: body.softening_per_omega2(axis)
                 + body.rotational_stiffening_per_omega2(axis, tip_radius_m),

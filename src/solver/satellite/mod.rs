@@ -26,7 +26,9 @@ pub use assembly::{
 };
 pub use build::{build_satellite, BoomKind, ComponentBasis, Satellite, ShapeBasis};
 pub use classes::{boom_class, BoomClass};
-pub use coupling::{affine_load, boom_properties, boom_properties_of_spec, BoomCoupling};
+pub use coupling::{
+    affine_load, boom_properties, boom_properties_of_spec, root_mass, BoomCoupling,
+};
 pub use hub::{root_map, MassProperties, RigidMatrices};
 pub use rigid_roots::{
     damping_matrix, general_roots, identify, inertial_frequency, stability, symmetry_family, whirl,
