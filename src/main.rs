@@ -615,19 +615,36 @@ fn write_files(
                 sets.push(("satellite-", set));
             }
         }
+        use boomcuf::export::vtu;
+        // The collections: per (prefix, mode) over the spin rates, per (prefix, spin) over
+        // the modes, in the order written.
+        let mut by_mode: std::collections::BTreeMap<(&str, usize), Vec<(f64, String)>> =
+            std::collections::BTreeMap::new();
+        let mut by_spin: Vec<(&str, f64, Vec<(f64, String)>)> = Vec::new();
         for (prefix, set) in &sets {
+            let mut at_spin = Vec::new();
             for mode in &set.modes {
-                let text = boomcuf::export::vtu::mode_vtu(&set.mesh, mode, set.spin_rad_s)
-                    .map_err(|e| {
-                        eprintln!("boomcuf: cannot write the mode shape: {e}");
-                        ExitCode::from(1)
-                    })?;
-                let name = format!(
-                    "{prefix}{}",
-                    boomcuf::export::vtu::file_name(mode.index, set.spin_rad_s)
-                );
+                let text = vtu::mode_vtu(&set.mesh, mode, set.spin_rad_s).map_err(|e| {
+                    eprintln!("boomcuf: cannot write the mode shape: {e}");
+                    ExitCode::from(1)
+                })?;
+                let name = format!("{prefix}{}", vtu::file_name(mode.index, set.spin_rad_s));
                 write(dir, &name, &text)?;
+                by_mode
+                    .entry((prefix, mode.index))
+                    .or_default()
+                    .push((set.spin_rad_s, name.clone()));
+                at_spin.push((mode.index as f64, name));
             }
+            by_spin.push((prefix, set.spin_rad_s, at_spin));
+        }
+        for ((prefix, k), files) in &by_mode {
+            let name = format!("{prefix}{}", vtu::mode_collection_name(*k));
+            write(dir, &name, &vtu::pvd_collection(files))?;
+        }
+        for (prefix, spin, files) in &by_spin {
+            let name = format!("{prefix}{}", vtu::spin_collection_name(*spin));
+            write(dir, &name, &vtu::pvd_collection(files))?;
         }
     }
     Ok(())

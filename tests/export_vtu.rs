@@ -111,7 +111,7 @@ fn analyze_writes_plots_and_vtk_files_that_vtk_and_meshio_read() {
     let csv = std::fs::read_to_string(plots.join("campbell.csv")).expect("csv");
     assert_eq!(csv.lines().count(), 1 + 3 * 3);
 
-    // The VTK files: every mode at the first and the last spin rate.
+    // The VTK files: every mode at the first and the last spin rate, and the collections.
     let mut names: Vec<String> = std::fs::read_dir(&vtk)
         .expect("vtk dir")
         .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
@@ -122,11 +122,30 @@ fn analyze_writes_plots_and_vtk_files_that_vtk_and_meshio_read() {
         [
             "mode-01-spin-0rad_s.vtu",
             "mode-01-spin-10rad_s.vtu",
+            "mode-01.pvd",
             "mode-02-spin-0rad_s.vtu",
             "mode-02-spin-10rad_s.vtu",
+            "mode-02.pvd",
             "mode-03-spin-0rad_s.vtu",
             "mode-03-spin-10rad_s.vtu",
+            "mode-03.pvd",
+            "spin-0rad_s.pvd",
+            "spin-10rad_s.pvd",
         ]
+    );
+    // One mode over the spin rates (its time the spin rate), every mode at one spin rate (its
+    // time the mode index), each naming files that are there.
+    assert_eq!(
+        collection(&vtk, "mode-02.pvd"),
+        [
+            (0.0, "mode-02-spin-0rad_s.vtu".to_string()),
+            (10.0, "mode-02-spin-10rad_s.vtu".to_string())
+        ]
+    );
+    let at_ten = collection(&vtk, "spin-10rad_s.pvd");
+    assert_eq!(
+        at_ten.iter().map(|(t, _)| *t).collect::<Vec<_>>(),
+        [1.0, 2.0, 3.0]
     );
     if !readers_available() {
         eprintln!("skipped the reader check: python3 cannot import vtk and meshio (pip install vtk meshio)");
@@ -201,7 +220,7 @@ fn analyze_writes_the_coupled_satellites_mode_shapes() {
     let mut names: Vec<String> = std::fs::read_dir(&vtk)
         .expect("vtk dir")
         .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
-        .filter(|n| n.starts_with("satellite-"))
+        .filter(|n| n.starts_with("satellite-") && n.ends_with(".vtu"))
         .collect();
     names.sort();
     // Three boom modes at both rates, and the nutation and tilt where the hub spins.
@@ -218,6 +237,13 @@ fn analyze_writes_the_coupled_satellites_mode_shapes() {
             "satellite-mode-05-spin-10rad_s.vtu",
         ]
     );
+    // The coupled modes' collections beside the clamped boom's.
+    assert_eq!(
+        collection(&vtk, "satellite-spin-10rad_s.pvd").len(),
+        5,
+        "every coupled mode at 10 rad/s"
+    );
+    assert_eq!(collection(&vtk, "satellite-mode-04.pvd").len(), 1);
     if !readers_available() {
         eprintln!("skipped the reader check: python3 cannot import vtk and meshio (pip install vtk meshio)");
         return;
@@ -242,6 +268,28 @@ fn analyze_writes_the_coupled_satellites_mode_shapes() {
         (f / f1 - 1.0).abs() < 1e-6,
         "{f} Hz against the sweep's {f1} Hz"
     );
+}
+
+/// The `(timestep, file)` entries of a `.pvd` collection in `dir`, each file checked to exist.
+fn collection(dir: &Path, name: &str) -> Vec<(f64, String)> {
+    let text = std::fs::read_to_string(dir.join(name)).expect("the collection");
+    assert!(text.contains("<VTKFile type=\"Collection\""), "{text}");
+    let attr = |line: &str, key: &str| -> String {
+        let start = line.find(&format!("{key}=\"")).expect("attribute") + key.len() + 2;
+        let end = line[start..].find('"').expect("closing quote") + start;
+        line[start..end].to_string()
+    };
+    text.lines()
+        .filter(|l| l.starts_with("<DataSet "))
+        .map(|l| {
+            let file = attr(l, "file");
+            assert!(
+                dir.join(&file).is_file(),
+                "{name} names {file}, which is not there"
+            );
+            (attr(l, "timestep").parse().expect("a number"), file)
+        })
+        .collect()
 }
 
 fn read(path: &Path) -> serde_json::Value {

@@ -15,7 +15,9 @@
 //! * field data `frequency_hz`, `spin_rad_s`, `mode_index` (one value each), and
 //!   `coupled_satellite` (1: the coupled satellite, satellite frame; 0: the clamped boom).
 //!
-//! In ParaView: "Warp By Vector" on `displacement_re` shows the shape at phase 0.
+//! In ParaView: "Warp By Vector" on `displacement_re` shows the shape at phase 0. Beside the
+//! files, `.pvd` collections ([`pvd_collection`]) group one mode over the spin rates (its
+//! time the spin rate) and every mode at one spin rate (its time the mode index).
 
 use crate::analysis::result::{ModeShape, SurfaceMesh};
 use std::fmt::Write as _;
@@ -165,6 +167,41 @@ pub fn file_name(k: usize, spin_rad_s: f64) -> String {
     format!("mode-{k:02}-spin-{spin_rad_s}rad_s.vtu")
 }
 
+/// The collection of one mode over the spin rates: `mode-03.pvd`.
+pub fn mode_collection_name(k: usize) -> String {
+    format!("mode-{k:02}.pvd")
+}
+
+/// The collection of every mode at one spin rate: `spin-12.5rad_s.pvd`.
+pub fn spin_collection_name(spin_rad_s: f64) -> String {
+    format!("spin-{spin_rad_s}rad_s.pvd")
+}
+
+/// A ParaView collection (`.pvd`) of `.vtu` files, each at its "time" `timestep`: for one
+/// mode over the spin rates the time is the spin rate [rad/s] (ParaView's time slider then
+/// steps through the Campbell sweep), for every mode at one spin rate it is the mode's
+/// index. `files` are names relative to the collection's directory; `&`, `<`, `>` and `"`
+/// are escaped.
+pub fn pvd_collection(files: &[(f64, String)]) -> String {
+    let mut out = String::from(
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" \
+         byte_order=\"LittleEndian\">\n<Collection>\n",
+    );
+    for (timestep, file) in files {
+        let file = file
+            .replace('&', "&amp;")
+            .replace('<', "&lt;")
+            .replace('>', "&gt;")
+            .replace('"', "&quot;");
+        let _ = writeln!(
+            out,
+            "<DataSet timestep=\"{timestep}\" group=\"\" part=\"0\" file=\"{file}\"/>"
+        );
+    }
+    out.push_str("</Collection>\n</VTKFile>\n");
+    out
+}
+
 fn check(mesh: &SurfaceMesh, mode: &ModeShape) -> Result<(), VtuError> {
     let parts = [
         (
@@ -231,6 +268,24 @@ fn vectors(out: &mut String, name: &str, values: &[[f64; 3]]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_collection_lists_its_files_at_their_times() {
+        let text = pvd_collection(&[
+            (0.0, file_name(1, 0.0)),
+            (12.5, file_name(1, 12.5)),
+            (1.0, "a&b.vtu".into()),
+        ]);
+        assert!(text.starts_with("<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\""));
+        assert!(text.contains(
+            "<DataSet timestep=\"12.5\" group=\"\" part=\"0\" file=\"mode-01-spin-12.5rad_s.vtu\"/>"
+        ));
+        assert!(text.contains("file=\"a&amp;b.vtu\""));
+        assert_eq!(text.matches("<DataSet ").count(), 3);
+        assert!(text.ends_with("</Collection>\n</VTKFile>\n"));
+        assert_eq!(mode_collection_name(3), "mode-03.pvd");
+        assert_eq!(spin_collection_name(12.5), "spin-12.5rad_s.pvd");
+    }
 
     fn square() -> (SurfaceMesh, ModeShape) {
         let mesh = SurfaceMesh {
