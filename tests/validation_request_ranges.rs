@@ -657,16 +657,16 @@ fn every_mode_of_a_small_model_with_the_sparse_solver_runs() {
 }
 
 /// Found by this test with `BOOMCUF_RANGES_CASES=2500`, case 1361 (docs/reliability.md
-/// section 25): a valid request of at most 1 s of estimated work on which the run never
-/// ended, and no cancel reached it: block Lanczos did not converge on its numerically
-/// singular operator (a tip body of five boom masses on a boom of 1.2 kg/m3) inside
-/// `campbell::divergence::refine`, and faer's Krylov-Schur, the fallback, looped for ever in
-/// its re-orthogonalization. Up to 2048 DOFs the fallback is now the dense decomposition of
-/// the operator (`pencil::DENSE_FALLBACK_DOFS`): the run is slow (each fallback about 1.4 s of
-/// its 1521 DOFs) but it polls its cancel between solves, so a time limit stops it. Checked:
-/// cancelled after 3 s, the run returns `Cancelled` within 30 s (before: never).
+/// section 25): a valid request of at most 1 s of estimated work on which the run took
+/// minutes: the tip body's pull about its 0.23 m offset strains the 0.12 mm wall by 0.37 at
+/// 1 rad/s (10.7 at its top rate); 45 divergence speeds lay between 0.080 and 1.01 rad/s,
+/// and on the clustered modes the divergence refinement asks for, block Lanczos failed from
+/// the third speed on and each solve fell back to the dense operator (1.4 s at its 1509 DOFs;
+/// before that, faer's Krylov-Schur looped for ever). Validation now counts the bending by the tip body's offset in the centrifugal
+/// strain and refuses the request naming `/spin`; run anyway (the library does not
+/// validate), a cancel after 3 s still stops it.
 #[test]
-fn a_divergence_refinement_of_a_singular_model_stops_when_cancelled() {
+fn a_tip_body_bending_the_wall_beyond_the_linear_model_is_refused_and_stops_when_cancelled() {
     let json = r#"{"boom":{"length_m":0.19980754348088411,"section":{"kind":"open_arc","radius_m":0.00011947207958744995,"angle_rad":3.399601480729791,"thickness_m":0.000027913196236403485}},
         "material":{"youngs_modulus_pa":8839351.287951512,"poisson_ratio":0.37931565616857654,"density_kg_m3":1.2080724508702125},
         "tip_load":{"mass_ratio":5.081142848558196,"size":{"along_y_m":0.07367364110724438,"along_x_m":0.03725279856308049,"along_z_m":0.000717242812196234},"offset_m":[-0.00040944513289342075,0.0,-0.2310817260727971]},
@@ -679,7 +679,13 @@ fn a_divergence_refinement_of_a_singular_model_stops_when_cancelled() {
         max_job_work_s: MAX_WORK_S,
         ..Limits::default()
     };
-    validate(&req, &limits).expect("valid, at most 1 s of estimated work");
+    let errors = validate(&req, &limits).expect_err("refused: the strain");
+    assert!(
+        errors.iter().any(|e| e.pointer == "/spin"
+            && e.message.contains("offset")
+            && e.message.contains("centrifugal strain")),
+        "{errors:?}"
+    );
     let (tx, rx) = std::sync::mpsc::channel();
     let t0 = Instant::now();
     std::thread::spawn(move || {

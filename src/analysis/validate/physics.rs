@@ -68,30 +68,101 @@ pub(super) fn check(c: &mut Checker, req: &AnalysisRequest) {
     }
     let boom_mass = props.area_m2 * spec.length_m * spec.material.density_kg_m3;
     check_tip_ratio(c, req, boom_mass);
-    check_strain(c, req, boom_mass);
+    check_strain(c, req, boom_mass, &SectionStrainInputs::of(&props));
 }
 
-/// The centrifugal strain at the root at the top spin rate (the tip body's pull as a point
-/// mass at the tip section) against [`MAX_CENTRIFUGAL_STRAIN`].
-fn check_strain(c: &mut Checker, req: &AnalysisRequest, boom_mass_kg: f64) {
+/// The centrifugal strain at the root at the top spin rate against
+/// [`MAX_CENTRIFUGAL_STRAIN`]: the axial pull (the tip body's as a point mass at the tip
+/// section) and the bending by the tip body's pull about its lever, the offset of its centre
+/// from the boom axis (`tip_load.offset_m`'s x and z), at the section's fibre farthest from
+/// the centroid and about its least principal second moment.
+///
+/// Why the bending (found by tests/validation_request_ranges.rs, docs/reliability.md
+/// section 25): a 0.2 m open arc of 0.12 mm radius, 136 m from the axis, with a tip body of
+/// five boom masses 0.23 m off its axis, passed at an axial strain of 6.4e-4 at its top rate
+/// of 5.4 rad/s, but the body's pull about that lever strains the wall by 0.37 already at
+/// 1 rad/s (10.7 at the top rate; the limit allows that request 0.16 rad/s). Measured on that
+/// request: 45 divergence speeds between 0.080 and 1.01 rad/s in the first minute, `K(Omega)`
+/// so indefinite that the shift ladder went to -4.1e9 rad^2/s^2 at 0.98 rad/s (its lowest
+/// eigenvalue about -4.0e9), and the refinement's solves (up to 48 modes) on a cluster (the
+/// inverted pencil's top 56 Ritz values within a factor 1.41 of each other at 1.01 rad/s):
+/// block Lanczos cannot converge on it within its space, it failed on 116 solves from
+/// 0.21 rad/s on, and each dense fallback (1.4 s at its 1509 DOFs) took the request to
+/// minutes. Such a boom is outside the linear model about the undeformed boom whatever the
+/// solver.
+fn check_strain(
+    c: &mut Checker,
+    req: &AnalysisRequest,
+    boom_mass_kg: f64,
+    props: &SectionStrainInputs,
+) {
     let omega = req.spin.rates().iter().copied().fold(0.0f64, f64::max);
     let l = req.boom.length_m;
     let r0 = crate::analysis::plan::base_radius_m(req);
-    let tip_mass = crate::analysis::plan::tip_body(req, boom_mass_kg).map_or(0.0, |b| b.mass_kg);
+    let tip = crate::analysis::plan::tip_body(req, boom_mass_kg);
+    let tip_mass = tip.as_ref().map_or(0.0, |b| b.mass_kg);
     let rho = req.material.density_kg_m3;
+    let e = req.material.youngs_modulus_pa;
     let pull = rho * omega * omega * (r0 * l + 0.5 * l * l)
         + tip_mass / boom_mass_kg * rho * omega * omega * l * (r0 + l);
-    let strain = pull / req.material.youngs_modulus_pa;
+    // The tip body's pull `m Omega^2 (r0 + L + c_y)` about its lever `sqrt(c_x^2 + c_z^2)`.
+    let bending_stress_pa = tip.as_ref().map_or(0.0, |b| {
+        let radius_m = (r0 + l + b.centre_m.y).max(0.0);
+        let lever_m = b.centre_m.x.hypot(b.centre_m.z);
+        let moment_n_m = b.mass_kg * omega * omega * radius_m * lever_m;
+        if props.least_second_moment_m4 > 0.0 {
+            moment_n_m * props.max_distance_m / props.least_second_moment_m4
+        } else {
+            f64::INFINITY
+        }
+    });
+    let axial = pull / e;
+    let strain = axial + bending_stress_pa / e;
     if strain > MAX_CENTRIFUGAL_STRAIN {
+        // Both parts grow with Omega^2.
         let allowed = omega * (MAX_CENTRIFUGAL_STRAIN / strain).sqrt();
+        let bending = if bending_stress_pa > 0.0 {
+            format!(
+                " ({axial:.3e} axial, {:.3e} from the tip body's pull about its {:.4e} m offset \
+                 from the boom axis, /tip_load/offset_m)",
+                bending_stress_pa / e,
+                tip.as_ref()
+                    .map_or(0.0, |b| b.centre_m.x.hypot(b.centre_m.z))
+            )
+        } else {
+            String::new()
+        };
         c.fail(
             "/spin",
             format!(
-                "at {omega:?} rad/s the centrifugal strain at the root would be {strain:.3e}, \
-                 more than the linear model's {MAX_CENTRIFUGAL_STRAIN:?}: spin this boom at most \
-                 about {allowed:.4e} rad/s (or stiffen or shorten it)"
+                "at {omega:?} rad/s the centrifugal strain at the root would be {strain:.3e}\
+                 {bending}, more than the linear model's {MAX_CENTRIFUGAL_STRAIN:?}: spin this \
+                 boom at most about {allowed:.4e} rad/s (or stiffen or shorten it)"
             ),
         );
+    }
+}
+
+/// What [`check_strain`] needs of the section.
+struct SectionStrainInputs {
+    /// The least principal second moment of area [m^4].
+    least_second_moment_m4: f64,
+    /// The fibre farthest from the centroid [m].
+    max_distance_m: f64,
+}
+
+impl SectionStrainInputs {
+    fn of(p: &crate::solver::discretization::section::SectionProperties) -> Self {
+        let (a, b, ab) = (
+            p.second_moment_x_m4,
+            p.second_moment_z_m4,
+            p.product_moment_xz_m4,
+        );
+        let least = 0.5 * (a + b) - (0.25 * (a - b) * (a - b) + ab * ab).sqrt();
+        SectionStrainInputs {
+            least_second_moment_m4: least,
+            max_distance_m: p.max_distance_m,
+        }
     }
 }
 

@@ -6,7 +6,7 @@ use faer::dyn_stack::{MemStack, StackReq};
 use faer::matrix_free::eigen::PartialEigenParams;
 use faer::matrix_free::LinOp;
 use faer::{Col, MatMut, MatRef, Par};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::Ordering;
 
 /// Relative residual at which faer's Krylov-Schur accepts a Ritz pair.
 pub const KRYLOV_TOLERANCE: f64 = 1e-12;
@@ -62,11 +62,10 @@ pub trait RealOperator: Sync {
     );
 }
 
-/// The `LinOp` of a [`RealOperator`], counting the vectors it is applied to.
+/// The `LinOp` of a [`RealOperator`].
 pub struct KrylovOp<O> {
     /// The operator.
     pub op: O,
-    applications: AtomicUsize,
     /// An application gave a vector that is not finite, or zero (see `apply`).
     degenerate: std::sync::atomic::AtomicBool,
 }
@@ -76,7 +75,6 @@ impl<O: RealOperator> KrylovOp<O> {
     pub fn new(op: O) -> Self {
         KrylovOp {
             op,
-            applications: AtomicUsize::new(0),
             degenerate: std::sync::atomic::AtomicBool::new(false),
         }
     }
@@ -85,11 +83,6 @@ impl<O: RealOperator> KrylovOp<O> {
     /// answer is then meaningless (its caller reports [`super::pencil::EigenError::Degenerate`]).
     pub fn degenerate(&self) -> bool {
         self.degenerate.load(Ordering::Relaxed)
-    }
-
-    /// Vectors the operator was applied to so far.
-    pub fn applications(&self) -> usize {
-        self.applications.load(Ordering::Relaxed)
     }
 }
 
@@ -119,7 +112,6 @@ impl<O: RealOperator> LinOp<f64> for KrylovOp<O> {
             out.copy_from(rhs);
             return;
         }
-        self.applications.fetch_add(rhs.ncols(), Ordering::Relaxed);
         let mut out = out;
         self.op.apply_block(out.as_mut(), rhs, par, stack);
         // faer's re-orthogonalization loops until each coefficient is below a multiple of the

@@ -11,8 +11,10 @@
 //! bookkeeping of the fourth (`examples/bench_static`, docs/performance.md). The inverted spectrum
 //! `1 / omega^2` falls off quickly (bending `omega_k ~ k^2`), so the wanted pairs converge
 //! in a space a few times their number without restarts. When the space reaches its cap
-//! without every wanted pair converged, the caller falls back to the Krylov-Schur
-//! iteration (`Err`, with the applications spent).
+//! without every wanted pair converged, the caller falls back (`Err`, with the applications
+//! spent): to the dense operator on small models, and above `pencil::DENSE_FALLBACK_DOFS` to
+//! this iteration thick-restarted in the same space ([`restarted_largest_pairs`]), which
+//! replaced faer's Krylov-Schur there.
 //!
 //! The method: `Q = [Q_0, Q_1, ...]` orthonormal, `Q_{j+1}` the part of `A Q_j` orthogonal to
 //! every block so far (projected off the last two blocks first, then block classical
@@ -174,6 +176,28 @@ pub fn largest_pairs<O: RealOperator>(
     par: Par,
     checkpoint: &mut dyn FnMut() -> bool,
 ) -> Result<LanczosPairs, usize> {
+    restarted_largest_pairs(op, wanted, max_dim, 0, tolerance, par, checkpoint)
+}
+
+/// [`largest_pairs`] restarted up to `restarts` times when the space is full: the thick
+/// restart (Wu and Simon's, by blocks) keeps the largest `wanted + spares` Ritz vectors `X`
+/// with `A X` (from the stored products, no application), `X^T A X` their Ritz values, and
+/// goes on from the residual block `(I - Q Q^T) A Q_last`, along which every kept pair's
+/// residual lies; the Krylov relation `A Q = Q H + N E_last^T` of the residual estimate in
+/// [`ritz`] holds again from the first new block on. Its memory is the same space of
+/// `max_dim` vectors; its work at most `restarts + 1` spaces, and `checkpoint` is polled
+/// between blocks: bounded and cancellable (the fallback above
+/// `pencil::DENSE_FALLBACK_DOFS`, where faer's Krylov-Schur could loop for ever in its
+/// re-orthogonalization).
+pub fn restarted_largest_pairs<O: RealOperator>(
+    op: &O,
+    wanted: usize,
+    max_dim: usize,
+    restarts: usize,
+    tolerance: f64,
+    par: Par,
+    checkpoint: &mut dyn FnMut() -> bool,
+) -> Result<LanczosPairs, usize> {
     let n = op.dim();
     let max_dim = max_dim.min(n);
     if wanted == 0 || max_dim < wanted + BLOCK || n < 2 * BLOCK {
@@ -188,9 +212,17 @@ pub fn largest_pairs<O: RealOperator>(
     let mut mem = MemBuffer::new(op.scratch(BLOCK));
     let mut h = Mat::<f64>::zeros(max_dim, max_dim);
     let mut dim = 0;
+    // Vectors the operator was applied to, over every restart.
+    let mut applied = 0;
+    let mut restarts_left = restarts;
+    // The Ritz vectors a restart keeps: the wanted and as many spares (at least a block),
+    // leaving room for two blocks.
+    let kept = (2 * wanted)
+        .max(wanted + BLOCK)
+        .min(max_dim.saturating_sub(2 * BLOCK));
     while dim + BLOCK <= max_dim {
         if !checkpoint() {
-            return Err(dim);
+            return Err(applied);
         }
         q.as_mut().subcols_mut(dim, BLOCK).copy_from(&block);
         op.apply_block(
@@ -201,6 +233,7 @@ pub fn largest_pairs<O: RealOperator>(
         );
         extend_projection(&mut h, q.as_ref(), aq.as_ref(), dim, BLOCK, par);
         dim += BLOCK;
+        applied += BLOCK;
         let room = dim + BLOCK <= max_dim;
         let check = dim >= wanted + BLOCK;
         if !room && !check {
@@ -218,17 +251,88 @@ pub fn largest_pairs<O: RealOperator>(
                 return Ok(LanczosPairs {
                     values,
                     vectors,
-                    applications: dim,
+                    applications: applied,
                 });
             }
         }
         if !room {
-            break;
+            if restarts_left == 0 || kept < wanted {
+                break;
+            }
+            restarts_left -= 1;
+            dim = thick_restart(&mut q, &mut aq, &mut h, dim, kept, par);
         }
         orthonormalize(q.as_ref().subcols(0, dim), &mut next, &mut fresh, par);
         block = next;
     }
-    Err(dim)
+    Err(applied)
+}
+
+/// Replaces the space `q[:, ..dim]` (with `aq = A q`, `h = q^T A q`) by its `kept` largest
+/// Ritz vectors `X = Q Y`, `A X = (A Q) Y` and `X^T A X = Y^T H Y`; returns the new size.
+fn thick_restart(
+    q: &mut Mat<f64>,
+    aq: &mut Mat<f64>,
+    h: &mut Mat<f64>,
+    dim: usize,
+    kept: usize,
+    par: Par,
+) -> usize {
+    let hd = h.as_ref().submatrix(0, 0, dim, dim).to_owned();
+    let Ok(evd) = hd.self_adjoint_eigen(Side::Lower) else {
+        // No decomposition of a small symmetric matrix: go on in a fresh space of the same
+        // start (the caller's cap on restarts bounds it).
+        return 0;
+    };
+    let s = evd.S().column_vector();
+    let mut order: Vec<usize> = (0..dim).collect();
+    order.sort_by(|&a, &b| s[b].total_cmp(&s[a]));
+    let y = Mat::<f64>::from_fn(dim, kept, |i, j| evd.U()[(i, order[j])]);
+    let n = q.nrows();
+    let mut x = Mat::<f64>::zeros(n, kept);
+    matmul(
+        x.as_mut(),
+        Accum::Replace,
+        q.as_ref().subcols(0, dim),
+        y.as_ref(),
+        1.0,
+        par,
+    );
+    let mut ax = Mat::<f64>::zeros(n, kept);
+    matmul(
+        ax.as_mut(),
+        Accum::Replace,
+        aq.as_ref().subcols(0, dim),
+        y.as_ref(),
+        1.0,
+        par,
+    );
+    let mut hy = Mat::<f64>::zeros(dim, kept);
+    matmul(
+        hy.as_mut(),
+        Accum::Replace,
+        hd.as_ref(),
+        y.as_ref(),
+        1.0,
+        par,
+    );
+    let mut yhy = Mat::<f64>::zeros(kept, kept);
+    matmul(
+        yhy.as_mut(),
+        Accum::Replace,
+        y.as_ref().transpose(),
+        hy.as_ref(),
+        1.0,
+        par,
+    );
+    q.as_mut().subcols_mut(0, kept).copy_from(&x);
+    aq.as_mut().subcols_mut(0, kept).copy_from(&ax);
+    for i in 0..kept {
+        for j in 0..kept {
+            h[(i, j)] = 0.5 * (yhy[(i, j)] + yhy[(j, i)]);
+        }
+    }
+    kept
 }
 
 /// Grows `h = Q^T (A Q)` by the block of `width` columns at `start`: its rows and columns
@@ -400,6 +504,42 @@ mod tests {
             largest_pairs(&op, 10, 24, 1e-12, Par::Seq, &mut || true).err(),
             Some(24)
         );
+    }
+
+    /// A slowly falling spectrum (`theta_k = 1 / (k + 1)`): 4 pairs do not converge in one
+    /// space of 40 vectors, they do with thick restarts in the same space, and a spectrum
+    /// too clustered to converge ends after the restarts asked for, no later.
+    #[test]
+    fn thick_restarts_converge_in_the_same_space_and_end_when_spent() {
+        let d: Vec<f64> = (0..400).map(|k| 1.0 / (k as f64 + 1.0)).collect();
+        let op = Diagonal(d);
+        assert!(largest_pairs(&op, 4, 40, TOLERANCE, Par::Seq, &mut || true).is_err());
+        let pairs = restarted_largest_pairs(&op, 4, 40, 200, TOLERANCE, Par::Seq, &mut || true)
+            .unwrap_or_else(|spent| panic!("not converged in {spent}"));
+        for (k, v) in pairs.values.iter().enumerate() {
+            let want = 1.0 / (k as f64 + 1.0);
+            assert!((v / want - 1.0).abs() < 1e-10, "{k}: {v} vs {want}");
+        }
+        assert!(pairs.applications > 40, "{}", pairs.applications);
+        let g = pairs.vectors.transpose() * &pairs.vectors;
+        for i in 0..4 {
+            for j in 0..4 {
+                let e = if i == j { 1.0 } else { 0.0 };
+                assert!((g[(i, j)] - e).abs() < 1e-10);
+            }
+        }
+        let cluster: Vec<f64> = (0..400).map(|k| 1.0 / (1.0 + 1e-6 * k as f64)).collect();
+        let op = Diagonal(cluster);
+        let spent = restarted_largest_pairs(&op, 4, 40, 5, TOLERANCE, Par::Seq, &mut || true)
+            .err()
+            .expect("too clustered to converge");
+        assert!(spent <= 6 * 40, "{spent}");
+        let mut polls = 0;
+        let stopped = restarted_largest_pairs(&op, 4, 40, 1000, TOLERANCE, Par::Seq, &mut || {
+            polls += 1;
+            polls < 20
+        });
+        assert_eq!(stopped.err(), Some(19 * BLOCK), "stopped at the 20th poll");
     }
 
     #[test]

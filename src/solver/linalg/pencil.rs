@@ -7,15 +7,16 @@
 //! `theta = 1 / (w^2 - sigma)` are the lowest modes and are well separated.
 //!
 //! * Production path: the sparse supernodal Cholesky of [`super::cholesky`] (natural banded
-//!   order) and the block Lanczos of [`super::lanczos`] on that operator, with the restarted
-//!   Lanczos / Krylov-Schur of `faer::matrix_free::eigen` (setup in [`super::krylov`]) as the
-//!   fallback when the block space reaches its cap.
+//!   order) and the block Lanczos of [`super::lanczos`] on that operator; when the block space
+//!   reaches its cap, the operator decomposed whole up to [`DENSE_FALLBACK_DOFS`] and the same
+//!   block Lanczos thick-restarted above (bounded, cancellable: faer's Krylov-Schur, the
+//!   fallback before, could loop for ever).
 //! * Reference path (small models only, `n <= dense_limit`): the same inverted pencil formed
 //!   densely and solved by a dense symmetric eigen-decomposition. Never used above the limit.
 
 use super::cholesky::SparseCholesky;
 use super::congruence::{congruence, symmetric_part};
-use super::krylov::{params, start_vector, KrylovOp, RealOperator, KRYLOV_TOLERANCE};
+use super::krylov::RealOperator;
 use super::lanczos;
 use super::sparse::{
     column, combine, component_diagonal_times, dot, symmetric_times, Csc, PatternMismatch,
@@ -23,7 +24,6 @@ use super::sparse::{
 };
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::triangular_solve::solve_upper_triangular_in_place;
-use faer::matrix_free::eigen::{partial_self_adjoint_eigen, partial_self_adjoint_eigen_scratch};
 use faer::reborrow::{Reborrow, ReborrowMut};
 use faer::{Mat, MatMut, MatRef, Par, Side};
 
@@ -45,7 +45,7 @@ impl EigenMethod {
     pub fn name(self) -> &'static str {
         match self {
             EigenMethod::SparseShiftInvertLanczos => {
-                "sparse shift-invert block Lanczos (Krylov-Schur fallback)"
+                "sparse shift-invert block Lanczos (thick-restarted fallback)"
             }
             EigenMethod::DenseInvertedPencil => "dense inverted pencil",
         }
@@ -113,6 +113,17 @@ pub enum EigenError {
         converged: usize,
         /// Pairs asked for.
         wanted: usize,
+    },
+    /// The fallback iteration (the thick-restarted block Lanczos above
+    /// `DENSE_FALLBACK_DOFS`) ran all its restarts without the wanted pairs converging.
+    #[error("the eigen-solver did not converge the {wanted} lowest modes in {restarts} restarts ({applications} operator applications): the spectrum is too clustered at this spin rate")]
+    RestartsExhausted {
+        /// Pairs asked for.
+        wanted: usize,
+        /// Restarts spent.
+        restarts: usize,
+        /// Operator applications spent.
+        applications: usize,
     },
     /// The sparse factorization could not be set up.
     #[error("sparse factorization failed: {0}")]
@@ -304,12 +315,6 @@ impl RealOperator for InvertedPencil<'_> {
     }
 }
 
-/// Ritz vectors kept beyond the wanted ones: spares help the wanted pairs converge and catch
-/// near-multiple pairs.
-fn spare_vectors(wanted: usize) -> usize {
-    (wanted / 2).max(4)
-}
-
 fn sparse_shift_invert(
     k: &Csc,
     m: Mass<'_>,
@@ -350,7 +355,8 @@ pub fn lowest_modes_factored<'a>(
 }
 
 /// The iteration on the inverted pencil with the factor `chol` of `K - sigma M`: block
-/// Lanczos first, Krylov-Schur if it did not converge.
+/// Lanczos first; if it did not converge, the dense operator up to [`DENSE_FALLBACK_DOFS`],
+/// the thick-restarted block Lanczos above.
 fn iterate_shift_invert(
     chol: &SparseCholesky,
     m: Mass<'_>,
@@ -368,7 +374,7 @@ fn iterate_shift_invert(
                 (omega2, shapes, spent + applications)
             }
             Err(spent) => {
-                let (omega2, shapes, applications) = krylov_schur(pencil, wanted, opts)?;
+                let (omega2, shapes, applications) = restarted_lanczos(&pencil, wanted, opts)?;
                 (omega2, shapes, spent + applications)
             }
         };
@@ -388,56 +394,44 @@ fn iterate_shift_invert(
 /// operator applications spent.
 type FoundModes = (Vec<f64>, (Mat<f64>, Mat<f64>), usize);
 
-/// The `wanted` lowest pairs by faer's Krylov-Schur iteration (the fallback of
-/// [`lanczos_first`]).
-fn krylov_schur(
-    pencil: InvertedPencil<'_>,
+/// The `wanted` lowest pairs by the thick-restarted block Lanczos (the fallback of
+/// [`lanczos_first`] above [`DENSE_FALLBACK_DOFS`]): the same space of [`lanczos_cap`]
+/// vectors restarted at most [`FALLBACK_RESTARTS`] times, polling the cancel between blocks;
+/// `NotConverged` when the wanted pairs have not converged by then. It replaces faer's
+/// Krylov-Schur, whose re-orthogonalization can loop for ever on a degenerate operator and
+/// polls no cancel (docs/reliability.md section 25).
+fn restarted_lanczos(
+    pencil: &InvertedPencil<'_>,
     wanted: usize,
     opts: &EigenOptions,
 ) -> Result<FoundModes, EigenError> {
-    let (chol, m) = (pencil.chol, pencil.m);
-    let n = chol.dim();
-    if n <= DENSE_OPERATOR_DOFS {
-        return dense_operator_pairs(pencil, wanted, opts);
-    }
-    let op = KrylovOp::new(pencil);
-    let nev = (wanted + spare_vectors(wanted)).min(n);
-    let params = params(nev, n);
-    let mut eigvecs = Mat::<f64>::zeros(n, nev);
-    let mut eigvals = vec![0.0; nev];
-    let mut mem = MemBuffer::new(partial_self_adjoint_eigen_scratch(
-        &op, nev, opts.par, params,
-    ));
-    let info = partial_self_adjoint_eigen(
-        eigvecs.as_mut(),
-        &mut eigvals,
-        &op,
-        start_vector(n).as_ref(),
-        KRYLOV_TOLERANCE,
+    let pairs = lanczos::restarted_largest_pairs(
+        pencil,
+        wanted,
+        lanczos_cap(wanted),
+        FALLBACK_RESTARTS,
+        lanczos::TOLERANCE,
         opts.par,
-        MemStack::new(&mut mem),
-        params,
+        &mut || crate::solver::cancel::checkpoint().is_ok(),
     );
     crate::solver::cancel::checkpoint()?;
-    if op.degenerate() {
-        return Err(EigenError::Degenerate);
-    }
-    if info.n_converged_eigen < wanted {
-        return Err(EigenError::NotConverged {
-            converged: info.n_converged_eigen,
-            wanted,
-        });
-    }
-    let (omega2, shapes) = lowest_of_inverted(
-        chol,
-        m,
-        &eigvals[..info.n_converged_eigen],
-        eigvecs.as_ref(),
+    let pairs = pairs.map_err(|applications| EigenError::RestartsExhausted {
         wanted,
-        opts,
-    )?;
-    Ok((omega2, shapes, op.applications()))
+        restarts: FALLBACK_RESTARTS,
+        applications,
+    })?;
+    let omega2 = pairs
+        .values
+        .iter()
+        .map(|&theta| opts.shift + 1.0 / theta)
+        .collect();
+    let vectors = back_transform(pencil.chol, pencil.m, pairs.vectors, opts.par);
+    Ok((omega2, vectors, pairs.applications))
 }
+
+/// Thick restarts of the fallback iteration at most ([`restarted_lanczos`]): its work is at
+/// most `FALLBACK_RESTARTS + 1` spaces of [`lanczos_cap`] vectors.
+const FALLBACK_RESTARTS: usize = 60;
 
 /// `omega^2` of the lowest modes, and their `M`-normalized shapes with `M` times them.
 type ShapedModes = (Vec<f64>, (Mat<f64>, Mat<f64>));
@@ -476,16 +470,17 @@ fn lowest_of_inverted(
 const DENSE_OPERATOR_DOFS: usize = 256;
 
 /// Where block Lanczos did not converge, up to this many DOFs the operator is decomposed whole
-/// (as [`DENSE_OPERATOR_DOFS`]) rather than by Krylov-Schur. Lanczos fails on a hard
-/// operator (clustered, or of a tiny effective rank: a tip body of 5 boom masses on a boom of
-/// 1.2 kg/m3), and there faer's Krylov-Schur can loop for ever in its re-orthogonalization
-/// (each pass leaves a coefficient above `8 eps` of a vanishing vector), which no cancel
-/// reaches (found by tests/validation_request_ranges.rs: a valid 1521-DOF request held its
-/// worker for ever). The dense decomposition of 1521 DOFs took 1.4 s here; above this size
-/// Krylov-Schur stays the fallback (docs/reliability.md, the property test).
+/// (as [`DENSE_OPERATOR_DOFS`]); above it the block Lanczos is thick-restarted
+/// ([`restarted_lanczos`]). Lanczos fails on a clustered operator (measured: a valid 1509-DOF
+/// request with 45 divergence speeds between 0.080 and 1.01 rad/s, the inverted pencil's top
+/// 56 Ritz values within a factor 1.41 of each other at 1.01 rad/s), and there faer's Krylov-Schur, the
+/// fallback before, looped for ever in its re-orthogonalization (each pass leaves a
+/// coefficient above `8 eps` of a vanishing vector), which no cancel reaches (found by
+/// tests/validation_request_ranges.rs; that request is now refused by validation, its strain).
+/// The dense decomposition of 1509 DOFs took 1.4 s here.
 const DENSE_FALLBACK_DOFS: usize = 2048;
 
-/// [`krylov_schur`]'s answer for a small operator: `L^-1 P M P^T L^-T` applied to the
+/// The answer for a small operator: `L^-1 P M P^T L^-T` applied to the
 /// identity, symmetrized and decomposed by faer's dense self-adjoint eigen-solver.
 fn dense_operator_pairs(
     pencil: InvertedPencil<'_>,
@@ -527,11 +522,11 @@ fn back_transform(
     (vectors, mass_vectors)
 }
 
-/// The block Lanczos's space for `wanted` pairs before the Krylov-Schur fallback: six times
+/// The block Lanczos's space for `wanted` pairs before the fallback: six times
 /// the pairs and two blocks. Measured (`examples/bench_static`, `examples/study_stages`): the
 /// paper boom's 10 modes converge at 64 vectors, the reduced basis' 14 modes per anchor at
 /// 80, both `4 wanted + 24`; the cap leaves half as much again (a fallback costs the cap on
-/// top of Krylov-Schur's 64 applications).
+/// top of the fallback's).
 fn lanczos_cap(wanted: usize) -> usize {
     6 * wanted + 2 * lanczos::BLOCK
 }
@@ -660,7 +655,8 @@ mod tests {
 
     /// On a beam-like spectrum the block Lanczos converges within its cap; on a string's
     /// (`omega_k ~ k`: the inverted spectrum falls off slowly) it does not, and the modes
-    /// come from the Krylov-Schur fallback. Both agree with the dense reference.
+    /// come from the fallback (the dense operator at 600 DOFs, the thick-restarted block
+    /// Lanczos when called). All agree with the dense reference.
     #[test]
     fn the_block_lanczos_converges_on_a_beam_and_falls_back_on_a_string() {
         let opts = EigenOptions {
@@ -680,8 +676,8 @@ mod tests {
             .expect("no error")
             .expect("the block Lanczos converged");
         assert!(applications <= lanczos_cap(8), "{applications}");
-        let (fallback, _, _) = krylov_schur(pencil, 8, &opts).expect("converged");
-        agree(&omega2, &fallback, 1e-10);
+        let (fallback, _, _) = dense_operator_pairs(pencil, 8, &opts).expect("converged");
+        agree(&omega2, &fallback, 1e-9);
         agree(&omega2, &dense(&k, &m, 8), 1e-5);
 
         let (k, m) = string(600);
@@ -694,16 +690,88 @@ mod tests {
             .expect("no error")
             .expect_err("the block Lanczos falls back");
         assert_eq!(spent, lanczos_cap(8));
+        let reference = dense(&k, &m, 8);
+        let (restarted, _, applications) =
+            restarted_lanczos(&pencil, 8, &opts).expect("the restarted Lanczos converged");
+        assert!(applications > lanczos_cap(8), "restarted: {applications}");
+        agree(&restarted, &reference, 1e-9);
         let modes = lowest_modes(&k, &m, &opts).expect("converged");
         assert!(
             modes.operator_applications > spent,
             "both iterations counted"
         );
-        agree(&modes.omega2, &dense(&k, &m, 8), 1e-9);
+        agree(&modes.omega2, &reference, 1e-9);
         assert!(
             modes.residuals.iter().all(|r| *r < 1e-9),
             "{:?}",
             modes.residuals
         );
+    }
+
+    /// Above `DENSE_FALLBACK_DOFS` the fallback is the thick-restarted block Lanczos, bounded
+    /// and cancellable (faer's Krylov-Schur before it could loop for ever and polled no
+    /// cancel): on a string of 2100 DOFs, where block Lanczos does not converge in its cap,
+    /// `lowest_modes` converges through the restarts to the dense reference; a cancel
+    /// during the fallback returns `Interrupted`; a spectrum too clustered to converge (every
+    /// wanted pair within 1e-13 of the others and of the next) ends in `RestartsExhausted`
+    /// within its bounded work.
+    #[test]
+    fn above_the_dense_fallback_the_restarted_lanczos_converges_or_ends_bounded() {
+        let n = DENSE_FALLBACK_DOFS + 52;
+        let opts = EigenOptions {
+            force: Some(EigenMethod::SparseShiftInvertLanczos),
+            ..EigenOptions::default().with_modes(6)
+        };
+        let (k, m) = string(n);
+        let modes = lowest_modes(&k, &m, &opts).expect("converged");
+        assert!(
+            modes.operator_applications > lanczos_cap(6),
+            "the fallback ran: {}",
+            modes.operator_applications
+        );
+        agree(&modes.omega2, &dense(&k, &m, 6), 1e-8);
+        assert!(
+            modes.residuals.iter().all(|r| *r < 1e-8),
+            "{:?}",
+            modes.residuals
+        );
+        let blocks = modes.operator_applications / lanczos::BLOCK;
+
+        // Cancelled at the first poll past the first block Lanczos' (one per block and one
+        // after it): inside the fallback, which stops.
+        let polls = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+        let cancel = crate::solver::Cancel::when({
+            let polls = polls.clone();
+            let first = lanczos_cap(6) / lanczos::BLOCK + 1;
+            move || polls.fetch_add(1, std::sync::atomic::Ordering::Relaxed) > first + 2
+        });
+        let stopped = crate::solver::cancel::scope(&cancel, || lowest_modes(&k, &m, &opts));
+        assert!(
+            matches!(stopped, Err(EigenError::Interrupted)),
+            "{:?}",
+            stopped.map(|m| m.operator_applications)
+        );
+        assert!(
+            blocks > lanczos_cap(6) / lanczos::BLOCK + 4,
+            "{blocks} blocks"
+        );
+
+        // A cluster: K the identity, M diagonal with its entries 1 + 1e-3 i / n: the wanted
+        // theta 5e-7 apart relatively in a spectrum 1e-3 wide, which the restarts cannot
+        // separate to 1e-10.
+        let eye: Vec<_> = (0..n).map(|i| Triplet::new(i, i, 1.0)).collect();
+        let k = Csc::try_new_from_triplets(n, n, &eye).expect("K");
+        let cluster: Vec<_> = (0..n)
+            .map(|i| Triplet::new(i, i, 1.0 + 1e-3 * (i as f64 / n as f64)))
+            .collect();
+        let m = Csc::try_new_from_triplets(n, n, &cluster).expect("M");
+        match lowest_modes(&k, &m, &opts) {
+            Err(EigenError::RestartsExhausted { applications, .. }) => assert!(
+                applications <= (FALLBACK_RESTARTS + 2) * lanczos_cap(6),
+                "{applications}"
+            ),
+            Ok(modes) => panic!("converged: {:?}", modes.omega2),
+            Err(e) => panic!("{e}"),
+        }
     }
 }
