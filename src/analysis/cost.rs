@@ -39,6 +39,20 @@ const BASIS_COPIES: f64 = 19.0;
 /// at r = 154, 6 per cube; 19 keeps the small sizes, where the sweep dominates, bounded).
 const QEP_FLOPS_PER_CUBE: f64 = 19.0;
 
+/// The dense eigen-solver's anchor solve (the whole inverted pencil formed and decomposed,
+/// `linalg::pencil`) per `n^3`, in flops at [`RATE_DENSE_FLOP_S`]: calibrated, not counted.
+/// Measured (`boomcuf analyze`, a closed tube on B4 elements of TE 1 with
+/// `"eigen_solver": "dense"`, 1 mode, 5 spin points; the same request with `sparse` took
+/// 0.03 s): 0.28 s at 1080 DOFs, 1.31 s at 2160, 4.1 to 4.7 s at 2970 (1.6e-10 s per `n^3`
+/// there); 0.75 puts them at 0.31, 2.5 and 6.5 s. Before it the estimate counted no dense
+/// solve and put the 2970-DOF request at most 1 s (found by
+/// tests/validation_request_ranges.rs, docs/reliability.md section 25).
+const DENSE_EIGEN_FLOPS_PER_CUBE: f64 = 0.75;
+/// `n x n` arrays alive in the dense eigen-solve (the shifted stiffness, its factor and a copy,
+/// `M`, the congruence and the eigenvectors; measured: peak RSS 113, 289 and 522 MB at 1080,
+/// 2160 and 2970 DOFs, 7.4 arrays at 2970).
+const DENSE_EIGEN_COPIES: f64 = 8.0;
+
 /// The estimated cost of a request.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Cost {
@@ -201,6 +215,24 @@ pub fn estimate(req: &AnalysisRequest) -> Cost {
         },
     );
     t.memory(matrices + BASIS_COPIES * F64 * r * n);
+    // The dense path: `"eigen_solver": "dense"`, and `auto` up to the dense limit.
+    let dense = match req.model.eigen_solver {
+        super::request::EigenSolverChoice::Dense => true,
+        super::request::EigenSolverChoice::Sparse => false,
+        super::request::EigenSolverChoice::Auto => {
+            n <= crate::solver::linalg::pencil::DEFAULT_DENSE_LIMIT as f64
+        }
+    };
+    if dense {
+        t.add(
+            "dense eigen-solve",
+            Flops {
+                dense: DENSE_EIGEN_FLOPS_PER_CUBE * n.powi(3),
+                ..Flops::default()
+            },
+        );
+        t.memory(matrices + DENSE_EIGEN_COPIES * F64 * n * n);
+    }
     let sizes = Sizes {
         n,
         wanted,
@@ -515,6 +547,32 @@ mod tests {
         assert!(more_modes.work_seconds > more_points.work_seconds);
         assert!(more_modes.memory_bytes > base.memory_bytes);
         assert_eq!(base.dofs, 5040);
+    }
+
+    /// The dense eigen-solver is counted: a 2970-DOF model (measured 4.1 to 4.7 s with it,
+    /// 0.03 s with `sparse`) is estimated above 4 s with it and below 1 s without.
+    #[test]
+    fn the_dense_eigen_solver_is_counted() {
+        let json = r#"{"boom":{"length_m":12.55696108905332,"section":{"kind":"closed_tube","radius_m":0.0005088898764674621,"thickness_m":0.00007298122709993235,"rotation_rad":0.33640351300171734}},"material":{"youngs_modulus_pa":6083969104519.914,"poisson_ratio":-0.2159432278003497,"density_kg_m3":67.50973018952675},"hub":{"base_radius_ratio":722.7845472869906,"spin_axis":[-25.536068401168325,0.0,14.157620917410002]},"spin":{"from_rad_s":0.26217770138266006,"to_rad_s":1.3368888026024164,"steps":5},"model":{"expansion":{"family":"taylor","order":1},"elements":{"count":110,"kind":"B4","grading":"auto"},"poisson_locking_fix":true,"eigen_solver":"dense","coriolis":true,"prestress":"analytic","tip_load_introduction":"free_section_traction"},"output":{"modes":1,"engine_orders":[42,6,61,42,76,70,21,100,26,5,7,57,78,44],"error_estimate":false}}"#;
+        let mut req = crate::analysis::parse_request(json).expect("parses");
+        let dense = estimate(&req);
+        assert_eq!(dense.dofs, 2970);
+        assert!(dense.work_seconds > 4.0, "{dense:?}");
+        assert!(dense.memory_bytes > 5e8, "{dense:?}");
+        // Refused at a work limit of 1 s, naming the solver choice first.
+        let limits = crate::analysis::Limits {
+            max_job_work_s: 1.0,
+            ..crate::analysis::Limits::default()
+        };
+        let errors = crate::analysis::validate(&req, &limits).expect_err("over 1 s");
+        assert_eq!(errors[0].pointer, "/model/eigen_solver", "{errors:?}");
+        assert!(
+            errors[0].message.contains("dense eigen-solve"),
+            "{errors:?}"
+        );
+        req.model.eigen_solver = crate::analysis::request::EigenSolverChoice::Sparse;
+        let sparse = estimate(&req);
+        assert!(sparse.work_seconds < 1.0, "{sparse:?}");
     }
 
     #[test]

@@ -300,6 +300,11 @@ fn cost_fields(stage: &str) -> &'static [&'static str] {
         "sweep" => &["/spin", "/output/modes"],
         "satellite sweep" => &["/spin", "/output/modes", "/satellite"],
         "mode shapes" => &["/output/mode_shapes", "/output/modes"],
+        "dense eigen-solve" => &[
+            "/model/eigen_solver",
+            "/model/expansion/order",
+            "/model/elements/count",
+        ],
         "classification" => &[
             "/model/expansion/order",
             "/model/elements/count",
