@@ -709,6 +709,53 @@ fn a_tip_body_bending_the_wall_beyond_the_linear_model_is_refused_and_stops_when
     }
 }
 
+/// The request of [`a_tip_body_bending_the_wall_beyond_the_linear_model_is_refused_and_stops_when_cancelled`]
+/// on 78 elements instead of 56 (2106 DOFs, 2103 in the system with the tip body; above
+/// `pencil::DENSE_FALLBACK_DOFS`), run without validation: where block Lanczos does not
+/// converge in the divergence refinement, the fallback there was faer's Krylov-Schur, which
+/// looped in its re-orthogonalization and polled no cancel (measured with the code before, on
+/// this request: in `operator/self_adjoint_eigen/mod.rs:53` under
+/// `divergence::newton_divergence` at 1.5 s, at 4 s and still after 60 s, `gdb -p PID -batch -ex
+/// bt`).
+/// Now it is the thick-restarted block Lanczos, bounded and polling the cancel: the run ends
+/// by itself (measured: after 3.0 to 3.8 s, "the eigen-solver did not converge the 21 lowest modes
+/// in 60 restarts (5896 operator applications)"), long before its cancel at 30 s.
+#[test]
+fn above_the_dense_fallback_a_clustered_divergence_refinement_ends() {
+    let json = r#"{"boom":{"length_m":0.19980754348088411,"section":{"kind":"open_arc","radius_m":0.00011947207958744995,"angle_rad":3.399601480729791,"thickness_m":0.000027913196236403485}},
+        "material":{"youngs_modulus_pa":8839351.287951512,"poisson_ratio":0.37931565616857654,"density_kg_m3":1.2080724508702125},
+        "tip_load":{"mass_ratio":5.081142848558196,"size":{"along_y_m":0.07367364110724438,"along_x_m":0.03725279856308049,"along_z_m":0.000717242812196234},"offset_m":[-0.00040944513289342075,0.0,-0.2310817260727971]},
+        "hub":{"base_radius_ratio":678.8545949733509,"spin_axis":[0.0,0.0,-1.0]},
+        "spin":{"values_rad_s":[0.9807829895386612,2.429043396666458,5.354868476026951]},
+        "model":{"expansion":{"order":1},"elements":{"count":78,"kind":"B4"},"eigen_solver":"sparse"},
+        "output":{"modes":3,"engine_orders":[71,61,84,41,11,57,70,33,87,19,81,69,98,11,46,53,71],"error_estimate":false}}"#;
+    let req = boomcuf::analysis::parse_request(json).expect("parses");
+    assert!(
+        dof_count(&req).is_some_and(|n| n > 2048),
+        "{:?}",
+        dof_count(&req)
+    );
+    let (tx, rx) = std::sync::mpsc::channel();
+    let t0 = Instant::now();
+    std::thread::spawn(move || {
+        let started = Instant::now();
+        let settings = RunSettings {
+            cancel: Cancel::when(move || started.elapsed() > Duration::from_secs(30)),
+            ..RunSettings::default()
+        };
+        let out = run_with(&req, &settings, &mut |_| Control::Continue);
+        let _ = tx.send(out.map(|_| ()).map_err(|e| e.to_string()));
+    });
+    match rx.recv_timeout(Duration::from_secs(60)) {
+        Ok(Ok(())) => println!("finished in {:.1} s", t0.elapsed().as_secs_f64()),
+        Ok(Err(e)) => {
+            println!("ended after {:.1} s: {e}", t0.elapsed().as_secs_f64());
+            assert!(e.contains("restarts") || e.contains("cancelled"), "{e}");
+        }
+        Err(_) => panic!("still running 60 s after it started (its cancel at 30 s)"),
+    }
+}
+
 /// Found by this test (docs/reliability.md section 25, "fewer modes than asked"): with a tip
 /// body the end section is rigid, so the system solved has the model's DOFs less the end
 /// section's `3 m` plus the body's 6 (27 -> 24 for TE 1 on one B4 element). Validation now
