@@ -110,7 +110,9 @@ fn check_strain(
         let radius_m = (r0 + l + b.centre_m.y).max(0.0);
         let lever_m = b.centre_m.x.hypot(b.centre_m.z);
         let moment_n_m = b.mass_kg * omega * omega * radius_m * lever_m;
-        if props.least_second_moment_m4 > 0.0 {
+        if moment_n_m == 0.0 {
+            0.0
+        } else if props.least_second_moment_m4 > 0.0 {
             moment_n_m * props.max_distance_m / props.least_second_moment_m4
         } else {
             f64::INFINITY
