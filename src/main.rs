@@ -618,9 +618,10 @@ fn write_files(
         use boomcuf::export::vtu;
         // The collections: per (prefix, mode) over the spin rates, per (prefix, spin) over
         // the modes, in the order written.
-        let mut by_mode: std::collections::BTreeMap<(&str, usize), Vec<(f64, String)>> =
+        type Collection = Vec<(f64, String)>;
+        let mut by_mode: std::collections::BTreeMap<(&str, usize), Collection> =
             std::collections::BTreeMap::new();
-        let mut by_spin: Vec<(&str, f64, Vec<(f64, String)>)> = Vec::new();
+        let mut by_spin: Vec<(&str, f64, Collection)> = Vec::new();
         for (prefix, set) in &sets {
             let mut at_spin = Vec::new();
             for mode in &set.modes {

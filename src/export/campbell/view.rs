@@ -272,17 +272,7 @@ fn clamped_inertial_view<'a>(
         .collect();
     let mut critical_speeds = result.critical_speeds.clone();
     critical_speeds.instability_ranges = instability_ranges(&branches, &points);
-    let mut view = AnalysisResult {
-        spin_points: points,
-        branches,
-        critical_speeds,
-        static_response: None,
-        mode_shapes: Vec::new(),
-        notes: Vec::new(),
-        satellite: None,
-        solver_version: result.solver_version.clone(),
-        model: result.model.clone(),
-    };
+    let mut view = drawn(result, points, branches, critical_speeds);
     view.critical_speeds.resonances = linear_crossings(&view, engine_orders);
     let what = if comparison {
         "clamped comparison: the first boom clamped at its mount, spin prescribed (not the free \
@@ -302,6 +292,27 @@ fn clamped_inertial_view<'a>(
         model: Model::Clamped,
         frame: Frame::Inertial,
     })
+}
+
+/// The result a view draws: `result`'s identity and model facts with these points, branches
+/// and critical speeds (no shapes, notes or satellite section: the caption says the rest).
+fn drawn(
+    result: &AnalysisResult,
+    spin_points: Vec<SpinPoint>,
+    branches: Vec<Branch>,
+    critical_speeds: CriticalSpeeds,
+) -> AnalysisResult {
+    AnalysisResult {
+        solver_version: result.solver_version.clone(),
+        model: result.model.clone(),
+        spin_points,
+        branches,
+        critical_speeds,
+        static_response: None,
+        mode_shapes: Vec::new(),
+        notes: Vec::new(),
+        satellite: None,
+    }
 }
 
 /// A branch `id` over the view's points: the frequencies of its modes where it has one.
@@ -483,17 +494,7 @@ fn satellite_view<'a>(
         },
         searched_up_to_rad_s: top,
     };
-    let mut view = AnalysisResult {
-        solver_version: result.solver_version.clone(),
-        model: result.model.clone(),
-        spin_points: points,
-        branches,
-        critical_speeds,
-        static_response: None,
-        mode_shapes: Vec::new(),
-        notes: Vec::new(),
-        satellite: None,
-    };
+    let mut view = drawn(result, points, branches, critical_speeds);
     view.critical_speeds.resonances = linear_crossings(&view, engine_orders);
     let st = &sat.stability;
     let mut verdict = format!("{} ({} rule", st.verdict, st.rule);

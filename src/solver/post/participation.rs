@@ -16,6 +16,7 @@
 //! In reduced coordinates `phi = V y`: `L = y^H (V^T M R)`, `mu = y^H (V^T M V) y`, with
 //! `V^T M R` formed once per basis.
 
+use super::reduced_classifier::real_imaginary_columns;
 use faer::linalg::matmul::matmul;
 use faer::{c64, Accum, Mat, MatRef, Par};
 
@@ -58,17 +59,7 @@ impl ReducedParticipation {
         if m == 0 || self.coupling.nrows() != r || ys.iter().any(|y| y.len() != r) {
             return vec![None; m];
         }
-        let y = Mat::<f64>::from_fn(
-            r,
-            2 * m,
-            |i, c| {
-                if c < m {
-                    ys[c][i].re
-                } else {
-                    ys[c - m][i].im
-                }
-            },
-        );
+        let y = real_imaginary_columns(r, ys);
         let mut my = Mat::<f64>::zeros(r, 2 * m);
         matmul(
             my.as_mut(),

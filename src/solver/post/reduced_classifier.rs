@@ -313,6 +313,24 @@ pub fn basis_stations(
         .collect()
 }
 
+/// The vectors `ys` (each of length `r`) as an `r x 2m` matrix: real parts in columns
+/// `0..m`, imaginary parts in `m..2m`, for the batched forms of the whirl and the
+/// participation (`y_r^T Q y_r + y_i^T Q y_i` per column pair).
+pub(crate) fn real_imaginary_columns(r: usize, ys: &[&[c64]]) -> Mat<f64> {
+    let m = ys.len();
+    Mat::<f64>::from_fn(
+        r,
+        2 * m,
+        |i, c| {
+            if c < m {
+                ys[c][i].re
+            } else {
+                ys[c - m][i].im
+            }
+        },
+    )
+}
+
 /// `y` turned in phase so that its largest coefficient is real.
 fn phase_normalized(y: &[c64]) -> Vec<(f64, f64)> {
     let big = y

@@ -14,15 +14,18 @@
 //!
 //! Shares of the boom's time-averaged `<rho |u|^2>`, with `phi = phi_r + i phi_i`:
 //!
-//!     E     = <rho (|phi_r|^2 + |phi_i|^2)>,     E_n = <rho ((n.phi_r)^2 + (n.phi_i)^2)>,
-//!     E_p   = E - E_n,                           D   = <rho ((phi_r.e2)(phi_i.e1) - (phi_r.e1)(phi_i.e2))>,
-//!     forward = (E_p + 2 D) / 2E,   backward = (E_p - 2 D) / 2E,   along_axis = E_n / E.
+//! ```text
+//! E     = <rho (|phi_r|^2 + |phi_i|^2)>,     E_n = <rho ((n.phi_r)^2 + (n.phi_i)^2)>,
+//! E_p   = E - E_n,                           D   = <rho ((phi_r.e2)(phi_i.e1) - (phi_r.e1)(phi_i.e2))>,
+//! forward = (E_p + 2 D) / 2E,   backward = (E_p - 2 D) / 2E,   along_axis = E_n / E.
+//! ```
 //!
 //! Each is a quadratic form of the section fields, so in a reduced basis `V` each is
 //! `y^H Q y` (`D` with an antisymmetric `Q`), precomputed once per basis from the stations
 //! the classifier samples. The boom's material only: a tip body moves with the end section.
 
 use super::classify::{RigidFields, Stations};
+use super::reduced_classifier::real_imaginary_columns;
 use faer::linalg::matmul::matmul;
 use faer::{c64, Accum, Mat, Par};
 use nalgebra::Vector3;
@@ -126,18 +129,7 @@ impl ReducedWhirl {
         if m == 0 || ys.iter().any(|y| y.len() != r) {
             return vec![None; m];
         }
-        // Real parts in columns 0..m, imaginary parts in m..2m.
-        let y = Mat::<f64>::from_fn(
-            r,
-            2 * m,
-            |i, c| {
-                if c < m {
-                    ys[c][i].re
-                } else {
-                    ys[c - m][i].im
-                }
-            },
-        );
+        let y = real_imaginary_columns(r, ys);
         let mut qy = Mat::<f64>::zeros(r, 2 * m);
         let mut apply = |q: &Mat<f64>| -> Vec<(f64, f64)> {
             matmul(
