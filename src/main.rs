@@ -21,7 +21,9 @@ struct Cli {
 enum Command {
     /// Print a ready-made analysis request as JSON.
     Preset {
-        /// Preset name: `paper` (the seed paper's boom, steel, TE 6, 20 graded B4).
+        /// Preset name: `paper` (the seed paper's boom, steel, TE 6, 20 graded B4) or `cubesat`
+        /// (a 3U CubeSat, hub free, with two of the paper's booms and tip sensors; the
+        /// satellite what-ifs below apply to it).
         name: String,
         #[command(flatten)]
         what_if: WhatIf,
@@ -31,7 +33,7 @@ enum Command {
         /// Path of the request, or `-` for standard input.
         #[arg(required_unless_present = "preset")]
         file: Option<String>,
-        /// Run a preset instead of a file (e.g. `paper`).
+        /// Run a preset instead of a file: `paper` or `cubesat` (`boomcuf preset --help`).
         #[arg(long, conflicts_with = "file")]
         preset: Option<String>,
         #[command(flatten)]

@@ -116,9 +116,38 @@ fn a_grid_study_runs_to_its_table_in_json_and_csv() {
                 .map(|x| x.as_f64().unwrap())
                 .collect();
             assert_eq!(got, f[..2].to_vec());
+            // Each frequency's label: the class of the result's lowest mode there.
+            let lowest = point["modes"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .min_by(|a, b| {
+                    a["frequency_hz"]
+                        .as_f64()
+                        .unwrap()
+                        .total_cmp(&b["frequency_hz"].as_f64().unwrap())
+                })
+                .unwrap();
+            assert_eq!(
+                out["frequencies"][k]["labels"][0],
+                json!(format!(
+                    "{} {}",
+                    lowest["class"]["dominant"].as_str().unwrap(),
+                    lowest["class"]["ordinal"]
+                )),
+                "{out}"
+            );
         }
         assert!(out["divergence_rad_s"].is_array(), "{out}");
         assert!(out["first_crossings"].is_array(), "{out}");
+        // A crossing names its branch.
+        for c in out["first_crossings"].as_array().unwrap() {
+            assert_eq!(
+                c["spin_rad_s"].is_f64(),
+                c["branch_label"].is_string(),
+                "{c}"
+            );
+        }
     }
     // Physics: the longer boom (row 2, 1.5 m) is lower than the shorter (row 0, 1 m), and a
     // heavier tip lowers the first frequency (row 1 below row 0).
@@ -154,14 +183,23 @@ fn a_grid_study_runs_to_its_table_in_json_and_csv() {
     let lines: Vec<&str> = text.split("\r\n").filter(|l| !l.is_empty()).collect();
     assert_eq!(lines.len(), 7, "{text}");
     assert!(lines[0].starts_with(
-        "index,length_m,tip_mass_kg,status,job_id,f1_hz_at_0_rad_s,f2_hz_at_0_rad_s,f1_hz_at_10_rad_s,f2_hz_at_10_rad_s,first_divergence_rad_s,divergence_count"
+        "index,length_m,tip_mass_kg,status,job_id,f1_hz_at_0_rad_s,f1_label_at_0_rad_s,f2_hz_at_0_rad_s,f2_label_at_0_rad_s,f1_hz_at_10_rad_s,f1_label_at_10_rad_s,f2_hz_at_10_rad_s,f2_label_at_10_rad_s,first_divergence_rad_s,divergence_count"
     ), "{}", lines[0]);
     let cells: Vec<&str> = lines[3].split(',').collect();
     assert_eq!(
         (cells[0], cells[1], cells[2], cells[3]),
         ("2", "1.5", "0.01", "succeeded")
     );
-    assert_eq!(cells[5].parse::<f64>().unwrap(), f1(&rows[2]));
+    // Six significant figures in the CSV, every digit in the JSON; the label beside.
+    let csv_f1 = cells[5].parse::<f64>().unwrap();
+    assert!(
+        (csv_f1 - f1(&rows[2])).abs() <= 5e-6 * f1(&rows[2]),
+        "{csv_f1}"
+    );
+    assert_eq!(
+        json!(cells[6]),
+        rows[2]["outputs"]["frequencies"][0]["labels"][0]
+    );
     let r = c
         .get(s.url(&format!("/v1/studies/{id}/table?format=xml")))
         .send()

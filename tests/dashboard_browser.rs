@@ -397,6 +397,14 @@ async fn the_dashboard_runs_the_cubesat_preset_with_its_satellite_fields() {
     else {
         return;
     };
+    // The paper preset's form shows no satellite fields (a `display: grid` rule once showed
+    // the hidden fieldset).
+    wait_js(
+        &c,
+        "const f = document.querySelector('#satellite-fields'); return f.hidden && getComputedStyle(f).display === 'none';",
+        "no satellite fields on the paper preset",
+    )
+    .await;
     c.execute(
         "const s = document.querySelector('#preset'); s.value = 'cubesat'; s.dispatchEvent(new Event('change'));",
         vec![],
@@ -405,7 +413,7 @@ async fn the_dashboard_runs_the_cubesat_preset_with_its_satellite_fields() {
     .expect("choose the preset");
     wait_js(
         &c,
-        "return !document.querySelector('#satellite-fields').hidden && document.querySelector('input[name=\"hub_mass_kg\"]').value === '4';",
+        "const f = document.querySelector('#satellite-fields'); return !f.hidden && getComputedStyle(f).display !== 'none' && document.querySelector('input[name=\"hub_mass_kg\"]').value === '4';",
         "the satellite's fields from the preset",
     )
     .await;

@@ -18,6 +18,11 @@ pub struct SpinFrequencies {
     /// shorter when the result has fewer modes there.
     #[schema(value_type = Vec<Option<f64>>)]
     pub frequencies_hz: Vec<Option<f64>>,
+    /// The class of each of those modes (`bending-z 1`: its dominant class and ordinal, as
+    /// the result labels it), in the same order; empty where the frequency is unknown (and in
+    /// tables of points stored before labels were reported).
+    #[serde(default)]
+    pub labels: Vec<String>,
 }
 
 /// The first crossing of one engine order.
@@ -27,6 +32,13 @@ pub struct EngineOrderCrossing {
     /// The lowest spin rate at which a branch crosses `engine_order x spin`; `null`: none in
     /// the sweep [rad/s].
     pub spin_rad_s: Option<f64>,
+    /// The branch that crosses there (its label, `bending-z 1 (100 % bending-z)`) and the
+    /// frequency of the crossing [Hz]; absent with no crossing (and in tables of points
+    /// stored before they were reported).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub branch_label: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frequency_hz: Option<f64>,
 }
 
 /// The outputs of one succeeded point.
@@ -72,6 +84,10 @@ pub struct SatelliteAtSpin {
     /// The lowest `outputs.modes` coupled boom modes, ascending [Hz].
     #[schema(value_type = Vec<Option<f64>>)]
     pub frequencies_hz: Vec<Option<f64>>,
+    /// Their classes on the boom that moves most (`bending-z 1`), in the same order; empty
+    /// where not known.
+    #[serde(default)]
+    pub labels: Vec<String>,
 }
 
 /// One point of the table.
@@ -118,15 +134,21 @@ pub fn row_outputs(
         .iter()
         .map(|&w| {
             let point = sweep_index(&rates, w).and_then(|i| result.spin_points.get(i));
-            let f = lowest_known(
-                point
-                    .into_iter()
-                    .flat_map(|p| p.modes.iter().map(|m| m.frequency_hz)),
+            let (frequencies_hz, labels) = lowest_known(
+                point.into_iter().flat_map(|p| {
+                    p.modes.iter().map(|m| {
+                        (
+                            m.frequency_hz,
+                            format!("{} {}", m.class.dominant, m.class.ordinal),
+                        )
+                    })
+                }),
                 outputs.modes,
             );
             SpinFrequencies {
                 spin_rad_s: sweep_index(&rates, w).map_or(w, |i| rates[i]),
-                frequencies_hz: f,
+                frequencies_hz,
+                labels,
             }
         })
         .collect();
@@ -152,15 +174,19 @@ pub fn row_outputs(
         orders.dedup();
         orders
             .into_iter()
-            .map(|n| EngineOrderCrossing {
-                engine_order: n,
-                spin_rad_s: result
+            .map(|n| {
+                let first = result
                     .critical_speeds
                     .resonances
                     .iter()
                     .filter(|r| r.engine_order == n)
-                    .map(|r| r.spin_rad_s)
-                    .min_by(f64::total_cmp),
+                    .min_by(|a, b| a.spin_rad_s.total_cmp(&b.spin_rad_s));
+                EngineOrderCrossing {
+                    engine_order: n,
+                    spin_rad_s: first.map(|r| r.spin_rad_s),
+                    branch_label: first.map(|r| r.label.clone()),
+                    frequency_hz: first.map(|r| r.frequency_hz),
+                }
             })
             .collect()
     });
@@ -175,10 +201,12 @@ pub fn row_outputs(
                 .iter()
                 .map(|&w| {
                     let point = sweep_index(&rates, w).and_then(|i| sat.spin_points.get(i));
-                    let f = lowest_known(
-                        point
-                            .into_iter()
-                            .flat_map(|p| p.modes.iter().map(|m| m.frequency_hz)),
+                    let (f, labels) = lowest_known(
+                        point.into_iter().flat_map(|p| {
+                            p.modes
+                                .iter()
+                                .map(|m| (m.frequency_hz, m.class.clone().unwrap_or_default()))
+                        }),
                         outputs.modes,
                     );
                     SatelliteAtSpin {
@@ -187,6 +215,7 @@ pub fn row_outputs(
                         nutation_real_part_per_s: point
                             .and_then(|p| p.damped_nutation_real_part_per_s),
                         frequencies_hz: f,
+                        labels,
                     }
                 })
                 .collect(),
@@ -200,19 +229,38 @@ pub fn row_outputs(
     }
 }
 
-/// The `count` lowest of `frequencies_hz`, a non-finite one as unknown (`None`, last).
-fn lowest_known(frequencies_hz: impl Iterator<Item = f64>, count: usize) -> Vec<Option<f64>> {
-    let mut f: Vec<Option<f64>> = frequencies_hz
-        .map(|x| Some(x).filter(|x| x.is_finite()))
+/// The `count` lowest of the modes' `(frequency [Hz], label)`, a non-finite frequency as
+/// unknown (`None`, last, with an empty label).
+fn lowest_known(
+    modes: impl Iterator<Item = (f64, String)>,
+    count: usize,
+) -> (Vec<Option<f64>>, Vec<String>) {
+    let mut f: Vec<(Option<f64>, String)> = modes
+        .map(|(x, label)| {
+            let known = Some(x).filter(|x| x.is_finite());
+            let label = if known.is_some() {
+                label
+            } else {
+                String::new()
+            };
+            (known, label)
+        })
         .collect();
-    f.sort_by(ascending_known_first);
+    f.sort_by(|a, b| ascending_known_first(&a.0, &b.0));
     f.truncate(count);
-    f
+    f.into_iter().unzip()
 }
 
-/// A number's CSV cell; empty when not known.
+/// Significant figures of a number in the CSV (the JSON keeps every digit): six, past the
+/// model's own accuracy (0.2 % against a solid-element model) and the sweep's tolerances.
+const CSV_SIGNIFICANT_FIGURES: usize = 6;
+
+/// A number's CSV cell, to [`CSV_SIGNIFICANT_FIGURES`]; empty when not known.
 fn cell(v: Option<f64>) -> String {
-    v.map_or_else(String::new, |x| x.to_string())
+    v.map_or_else(String::new, |x| {
+        let rounded = format!("{:.*e}", CSV_SIGNIFICANT_FIGURES - 1, x);
+        rounded.parse::<f64>().unwrap_or(x).to_string()
+    })
 }
 
 /// Known frequencies ascending, then the unknown ones.
@@ -226,12 +274,13 @@ fn ascending_known_first(a: &Option<f64>, b: &Option<f64>) -> std::cmp::Ordering
 }
 
 /// The table as CSV (RFC 4180, `\r\n` line ends): `index`, the parameters, `status`,
-/// `job_id`, then `f{m}_hz_at_{w}_rad_s` for each rate and mode, `first_divergence_rad_s`
-/// and `divergence_count`, and `eo{n}_first_crossing_rad_s` for every engine order of any
-/// row; when any row has a satellite, `satellite_verdict`, `satellite_rule`,
-/// `satellite_first_unstable_rad_s` and per rate `nutation_hz_at_{w}_rad_s`,
-/// `nutation_re_per_s_at_{w}_rad_s` and `satellite_f{m}_hz_at_{w}_rad_s`. An empty cell: not
-/// (yet) known, or none.
+/// `job_id`, then `f{m}_hz_at_{w}_rad_s` and its `f{m}_label_at_{w}_rad_s` for each rate and
+/// mode, `first_divergence_rad_s` and `divergence_count`, and `eo{n}_first_crossing_rad_s`
+/// with its `eo{n}_first_crossing_branch` for every engine order of any row; when any row has
+/// a satellite, `satellite_verdict`, `satellite_rule`, `satellite_first_unstable_rad_s` and
+/// per rate `nutation_hz_at_{w}_rad_s`, `nutation_re_per_s_at_{w}_rad_s` and
+/// `satellite_f{m}_hz_at_{w}_rad_s` with `satellite_f{m}_label_at_{w}_rad_s`. Numbers to
+/// six significant figures. An empty cell: not (yet) known, or none.
 pub fn csv(table: &StudyTable) -> String {
     let o = &table.outputs;
     let mut orders: Vec<u32> = table
@@ -249,13 +298,17 @@ pub fn csv(table: &StudyTable) -> String {
     for w in &o.frequencies_at_spin_rad_s {
         for m in 1..=o.modes {
             header.push(format!("f{m}_hz_at_{w}_rad_s"));
+            header.push(format!("f{m}_label_at_{w}_rad_s"));
         }
     }
     if o.divergence {
         header.extend(["first_divergence_rad_s".into(), "divergence_count".into()]);
     }
     if o.crossings {
-        header.extend(orders.iter().map(|n| format!("eo{n}_first_crossing_rad_s")));
+        for n in &orders {
+            header.push(format!("eo{n}_first_crossing_rad_s"));
+            header.push(format!("eo{n}_first_crossing_branch"));
+        }
     }
     let satellite = table
         .rows
@@ -272,6 +325,7 @@ pub fn csv(table: &StudyTable) -> String {
             header.push(format!("nutation_re_per_s_at_{w}_rad_s"));
             for m in 1..=o.modes {
                 header.push(format!("satellite_f{m}_hz_at_{w}_rad_s"));
+                header.push(format!("satellite_f{m}_label_at_{w}_rad_s"));
             }
         }
     }
@@ -289,10 +343,10 @@ pub fn csv(table: &StudyTable) -> String {
         cells.extend([r.status.clone(), r.job_id.clone()]);
         let outs = r.outputs.as_ref();
         for k in 0..o.frequencies_at_spin_rad_s.len() {
+            let at = outs.and_then(|x| x.frequencies.get(k));
             for m in 0..o.modes {
-                cells.push(cell(
-                    outs.and_then(|x| *x.frequencies.get(k)?.frequencies_hz.get(m)?),
-                ));
+                cells.push(cell(at.and_then(|a| *a.frequencies_hz.get(m)?)));
+                cells.push(label(at.map(|a| a.labels.as_slice()), m));
             }
         }
         if o.divergence {
@@ -302,10 +356,15 @@ pub fn csv(table: &StudyTable) -> String {
         }
         if o.crossings {
             for n in &orders {
-                cells.push(cell(
-                    outs.and_then(|x| x.first_crossings.as_ref())
-                        .and_then(|c| c.iter().find(|c| c.engine_order == *n)?.spin_rad_s),
-                ));
+                let first = outs
+                    .and_then(|x| x.first_crossings.as_ref())
+                    .and_then(|c| c.iter().find(|c| c.engine_order == *n));
+                cells.push(cell(first.and_then(|c| c.spin_rad_s)));
+                cells.push(
+                    first
+                        .and_then(|c| c.branch_label.clone())
+                        .unwrap_or_default(),
+                );
             }
         }
         if satellite {
@@ -319,12 +378,18 @@ pub fn csv(table: &StudyTable) -> String {
                 cells.push(cell(at.and_then(|a| a.nutation_real_part_per_s)));
                 for m in 0..o.modes {
                     cells.push(cell(at.and_then(|a| *a.frequencies_hz.get(m)?)));
+                    cells.push(label(at.map(|a| a.labels.as_slice()), m));
                 }
             }
         }
         line(&mut out, &cells);
     }
     out
+}
+
+/// The label of mode `m` in `labels`; empty when not known.
+fn label(labels: Option<&[String]>, m: usize) -> String {
+    labels.and_then(|l| l.get(m)).cloned().unwrap_or_default()
 }
 
 fn line(out: &mut String, cells: &[String]) {
@@ -369,12 +434,15 @@ mod tests {
                     outputs: Some(PointOutputs {
                         frequencies: vec![SpinFrequencies {
                             spin_rad_s: 0.0,
-                            frequencies_hz: vec![Some(1.25), Some(3.5)],
+                            frequencies_hz: vec![Some(1.25), Some(3.123456789)],
+                            labels: vec!["bending-z 1".into(), "torsion 1".into()],
                         }],
                         divergence_rad_s: Some(vec![]),
                         first_crossings: Some(vec![EngineOrderCrossing {
                             engine_order: 1,
                             spin_rad_s: Some(7.0),
+                            branch_label: Some("torsion 1 (77 % torsion, 23 % bending-x)".into()),
+                            frequency_hz: Some(1.1),
                         }]),
                         satellite: None,
                     }),
@@ -395,10 +463,12 @@ mod tests {
         };
         assert_eq!(
             csv(&table),
-            "index,grading,length_m,status,job_id,f1_hz_at_0_rad_s,f2_hz_at_0_rad_s,\
-             first_divergence_rad_s,divergence_count,eo1_first_crossing_rad_s\r\n\
-             0,\"a,b\",1.5,succeeded,j0,1.25,3.5,,0,7\r\n\
-             1,root,2,queued,j1,,,,,\r\n"
+            "index,grading,length_m,status,job_id,f1_hz_at_0_rad_s,f1_label_at_0_rad_s,\
+             f2_hz_at_0_rad_s,f2_label_at_0_rad_s,first_divergence_rad_s,divergence_count,\
+             eo1_first_crossing_rad_s,eo1_first_crossing_branch\r\n\
+             0,\"a,b\",1.5,succeeded,j0,1.25,bending-z 1,3.12346,torsion 1,,0,7,\
+             \"torsion 1 (77 % torsion, 23 % bending-x)\"\r\n\
+             1,root,2,queued,j1,,,,,,,,\r\n"
         );
     }
 
@@ -423,6 +493,15 @@ mod tests {
             out.frequencies[0].frequencies_hz,
             [Some(known), Some(highest), None]
         );
+        // Each label beside its frequency, none for the unknown one.
+        let label = |k: usize| {
+            let c = &result.spin_points[0].modes[k].class;
+            format!("{} {}", c.dominant, c.ordinal)
+        };
+        assert_eq!(
+            out.frequencies[0].labels,
+            [label(1), label(2), String::new()]
+        );
         let json = serde_json::to_value(&out).expect("serializes");
         assert_eq!(json["frequencies"][0]["frequencies_hz"][2], Value::Null);
         let table = StudyTable {
@@ -437,9 +516,22 @@ mod tests {
                 error: None,
             }],
         };
+        let six = |x: f64| cell(Some(x));
         assert_eq!(
             csv(&table).lines().nth(1),
-            Some(format!("0,succeeded,j0,{known},{highest},").as_str())
+            Some(
+                format!(
+                    "0,succeeded,j0,{},{},{},{},,",
+                    six(known),
+                    label(1),
+                    six(highest),
+                    label(2)
+                )
+                .as_str()
+            )
         );
+        assert_eq!(six(3.123456789), "3.12346");
+        assert_eq!(six(1234567.8), "1234570");
+        assert_eq!(six(0.000123456789), "0.000123457");
     }
 }

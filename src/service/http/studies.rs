@@ -311,7 +311,7 @@ pub async fn status(
     responses(
         (status = 200, description = "The table", content(
             (StudyTableAnswer = "application/json"),
-            (String = "text/csv", example = json!("index,length_m,status,job_id,f1_hz_at_0_rad_s,first_divergence_rad_s,divergence_count\r\n0,0.5,succeeded,3f2a9c41d07be5a8,4.12,,0\r\n")))),
+            (String = "text/csv", example = json!("index,length_m,status,job_id,f1_hz_at_0_rad_s,f1_label_at_0_rad_s,first_divergence_rad_s,divergence_count\r\n0,0.5,succeeded,3f2a9c41d07be5a8,4.12,bending-z 1,,0\r\n")))),
         (status = 400, description = "A parameter is invalid", body = Problem, content_type = "application/problem+json"),
         (status = 404, description = "No such study", body = Problem, content_type = "application/problem+json"),
     )
