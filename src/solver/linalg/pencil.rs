@@ -420,13 +420,7 @@ fn restarted_lanczos(
         restarts: FALLBACK_RESTARTS,
         applications,
     })?;
-    let omega2 = pairs
-        .values
-        .iter()
-        .map(|&theta| opts.shift + 1.0 / theta)
-        .collect();
-    let vectors = back_transform(pencil.chol, pencil.m, pairs.vectors, opts.par);
-    Ok((omega2, vectors, pairs.applications))
+    Ok(found_modes(pencil, pairs, opts))
 }
 
 /// Thick restarts of the fallback iteration at most ([`restarted_lanczos`]): its work is at
@@ -551,13 +545,23 @@ fn lanczos_first(
         Ok(pairs) => pairs,
         Err(spent) => return Ok(Err(spent)),
     };
+    Ok(Ok(found_modes(pencil, pairs, opts)))
+}
+
+/// Lanczos' Ritz pairs of the inverted pencil as modes: `omega^2 = shift + 1 / theta`, the
+/// shapes back-transformed and `M`-normalized.
+fn found_modes(
+    pencil: &InvertedPencil<'_>,
+    pairs: lanczos::LanczosPairs,
+    opts: &EigenOptions,
+) -> FoundModes {
     let omega2 = pairs
         .values
         .iter()
         .map(|&theta| opts.shift + 1.0 / theta)
         .collect();
     let vectors = back_transform(pencil.chol, pencil.m, pairs.vectors, opts.par);
-    Ok(Ok((omega2, vectors, pairs.applications)))
+    (omega2, vectors, pairs.applications)
 }
 
 /// Scales each column to `phi^T M phi = 1`, with its largest entry positive so that results

@@ -161,12 +161,7 @@ impl BoomCoupling {
         let n = sys.dim();
         let (mut g1, mut k2) = (Mat::<f64>::zeros(n, 6), Mat::<f64>::zeros(n, 6));
         let body = setup.tip.map(|b| BodyParts::of(&b, &axis, tip_radius));
-        let to_system = |load: Vec<f64>| -> Vec<f64> {
-            match &sys.tip {
-                Some(t) => t.restrict(&load),
-                None => load,
-            }
-        };
+        let to_system = |load: Vec<f64>| on_system(sys, load);
         for k in 0..6 {
             let (a, b) = rigid_field(k);
             let mut cg = to_system(affine_load(
@@ -234,6 +229,15 @@ impl BoomCoupling {
     }
 }
 
+/// A load on the model's free DOFs restricted to the system's (the tip node condensed onto
+/// the tip body's masters, when there is one).
+fn on_system(sys: &SpinningSystem<'_>, load: Vec<f64>) -> Vec<f64> {
+    match &sys.tip {
+        Some(t) => t.restrict(&load),
+        None => load,
+    }
+}
+
 /// `J^T M_full T_X` (system DOFs x 6: the mass load of the root section's three rigid
 /// translations and three rigid rotations, tip body included) and the mass properties of
 /// boom and tip body about the root-section centroid (boom frame): the mass coupling of a
@@ -248,11 +252,7 @@ pub fn root_mass(sys: &SpinningSystem<'_>) -> (Mat<f64>, MassProperties) {
     let body_mass = setup.tip.map(|b| b.mass_matrix());
     for k in 0..6 {
         let (a, b) = rigid_field(k);
-        let load = affine_load(model, &a, &b);
-        let mut cm = match &sys.tip {
-            Some(t) => t.restrict(&load),
-            None => load,
-        };
+        let mut cm = on_system(sys, affine_load(model, &a, &b));
         if let Some(m6) = &body_mass {
             let y = m6 * tip_motion(k, length);
             for i in 0..6 {
