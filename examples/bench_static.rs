@@ -1,4 +1,4 @@
-//! Benchmark of the non-rotating solve of the paper's boom (issue 2): time split, DOFs, peak
+//! Benchmark of the non-rotating solve of the paper's boom: time split, DOFs, peak
 //! memory, and the dense inverted-pencil solve of the same model as baseline.
 //!
 //! `cargo run --release --example bench_static [-- ORDER ELEMENTS REPEATS]`
@@ -73,7 +73,7 @@ fn main() {
     let rss_sparse = common::peak_rss_bytes() / (1024.0 * 1024.0);
     // The service runs each solve on a worker thread, whose allocations glibc serves from
     // the thread's own arena, where `keep_freed_memory`'s thresholds do not keep a freed heap
-    // (docs/performance.md, issue 10, eighth session): the same solves there, with the
+    // (docs/performance.md): the same solves there, with the
     // thread's minor page faults.
     let on_worker = std::thread::spawn(move || {
         let faults0 = thread_minor_faults();

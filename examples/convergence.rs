@@ -1,4 +1,4 @@
-//! Convergence study of the paper's boom (issue 2), printed as the Markdown of
+//! Convergence study of the paper's boom, printed as the Markdown of
 //! `docs/validation.md`:
 //!
 //! `cargo run --release --example convergence > docs/validation.md`

@@ -1,4 +1,4 @@
-//! Convergence of the paper's boom with a tip body (issue 14, item 5): Taylor order x element
+//! Convergence of the paper's boom with a tip body: Taylor order x element
 //! count x grading, the undamped frequencies of the spinning system at 0 and 20 rad/s,
 //! printed as the Markdown section "Tip body: convergence with the mesh" of
 //! `docs/validation.md`:

@@ -9,7 +9,7 @@
 //! search: the requests the default limits accept with the largest estimated memory (order
 //! 10, the most modes, the most elements accepted) and the largest estimated work (order 10,
 //! 60 modes, mode shapes at 5 spins, the paper's 20 elements, the most spin points accepted;
-//! mode shapes at 50 spins, as in the request, exceed the mesh limit of one answer).
+//! mode shapes at 50 spins, as in the reliability review's request, exceed the mesh limit of one answer).
 
 use boomcuf::analysis::cost::estimate;
 use boomcuf::analysis::request::{ModeShapeOutput, SpinInput};

@@ -6,7 +6,7 @@
 //! (the paper's boom: the 17 MB band of `K_e`, its row indices, the factor's values, the bases),
 //! so the next solve takes every page again through a page fault and the kernel's zeroing: on
 //! this machine that was a third of a static modal solve's assembly and factorization
-//! (docs/performance.md, issue 10, sixth session). Called first by `main` and by the examples
+//! (docs/performance.md). Called first by `main` and by the examples
 //! that measure; the solver itself does not depend on it.
 //!
 //! What it costs: the process keeps the high-water mark of its heap (up to

@@ -91,7 +91,7 @@ fn document_describes_every_endpoint() {
     assert!(schemas["Problem"]["example"].is_object());
 }
 
-/// What schemathesis with its default settings found missing (issue 27): the rate limit's
+/// What schemathesis with its default settings found missing: the rate limit's
 /// `429` on `POST /v1/studies` (both submissions take from `--max-submissions-per-minute`)
 /// and the frequency axis' allowed ends on the Campbell picture's `f_min_hz` / `f_max_hz`
 /// (a schema-valid `f_max_hz=5e248` was refused with 422).

@@ -73,7 +73,7 @@ fn sigterm_lets_a_running_job_finish_within_the_grace_period() {
     let c = client();
     let mut s = dir.start(&["--workers", "1", "--shutdown-grace-s", "60"]);
     // Long enough to be seen running by a 40 ms poll, far inside the 60 s grace: 40 points
-    // took 0.09 s in the service after issue 10's reduced-basis work and the job had
+    // took 0.09 s in the service after the reduced-basis work and the job had
     // finished before the first poll (CI, 2026-12-15); 2001 points take 0.9 s
     // (`boomcuf analyze`).
     let (_, a) = submit(&c, &s, &medium(2001));

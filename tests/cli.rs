@@ -209,7 +209,7 @@ fn json_of(args: &[&str], input: Option<&str>) -> serde_json::Value {
     serde_json::from_slice(&out.stdout).expect("JSON")
 }
 
-/// `boomcuf preset cubesat | boomcuf analyze -` (issue 9's must-show, shortened to three spin
+/// `boomcuf preset cubesat | boomcuf analyze -` (the satellite's first example, shortened to three spin
 /// rates by the what-if): the satellite section with its nutation and verdict; the what-if
 /// overrides of the hub and the boom count; satellite overrides on a preset without one
 /// refused with exit status 2.

@@ -1,4 +1,4 @@
-//! Non-rotating CUF models against beam theory and published CUF values (issue 2).
+//! Non-rotating CUF models against beam theory and published CUF values.
 #![allow(clippy::needless_range_loop)]
 
 mod common;
@@ -37,7 +37,7 @@ fn slender_rectangle_matches_euler_bernoulli_axial_and_torsion() {
     let bz = s.of_class("bending-z");
     let bx = s.of_class("bending-x");
     for n in 0..3 {
-        // Tolerance 0.5 % (issue 2): shear and rotary inertia make TE slightly lower at n = 3.
+        // Tolerance 0.5 %: shear and rotary inertia make TE slightly lower at n = 3.
         let fz = euler_bernoulli_hz(n, e * ix, rho_a, l);
         let fx = euler_bernoulli_hz(n, e * iz, rho_a, l);
         assert!(
@@ -96,7 +96,7 @@ fn thin_walled_closed_tube_bending_matches_euler_bernoulli() {
         let f = s.of_class(name);
         for n in 0..2 {
             let eb = euler_bernoulli_hz(n, mat.youngs_modulus_pa * i, rho_a, l);
-            // Tolerance 1 % (issue 2).
+            // Tolerance 1 %.
             assert!(
                 rel(f[n], eb) < 1e-2,
                 "{name} {}: {} vs EB {}",

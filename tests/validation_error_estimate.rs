@@ -1,4 +1,4 @@
-//! The error estimate against converged models (issue 14, item 4; docs/validation.md, "Error
+//! The error estimate against converged models (docs/validation.md, "Error
 //! estimate against converged models"): on the paper's boom without and with its tip body
 //! (omega = 1, the 20 mm cube), at 0, 10 and 20 rad/s, every reported frequency of the default
 //! model (TE 6, 20 B4) must lie within its `error_estimate` of the converged model's

@@ -1,4 +1,4 @@
-//! The guards of issue 14 (items 6 and 7): the static deflection under the centrifugal load
+//! The guards of the linearization and the model's flags: the static deflection under the centrifugal load
 //! against Euler-Bernoulli beam theory, the root reactions against the whole centrifugal load
 //! (exact equilibrium), the open-arc torsion order flag, the spin axis normal to the boom, the
 //! axis-aware tip-load note and the linearization warning.

@@ -1,5 +1,5 @@
-//! Valid requests across every field's allowed range (issue 27, "no panic on any request that
-//! passes validation"): a deterministic generator draws each field of the request inside the
+//! Valid requests across every field's allowed range (no panic on any request that
+//! passes validation): a deterministic generator draws each field of the request inside the
 //! range `validate/ranges.rs` states (the ends themselves now and then), every enum value and
 //! flag, the smallest models (1 or 2 elements, order 1, B2/B3/B4) with the sparse and the dense
 //! eigen-solver and up to as many modes as the model has DOFs, extreme materials and geometry,

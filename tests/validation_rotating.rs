@@ -6,7 +6,7 @@
 //! non-rotating tip-mass frequency equation (Hindawi MPE 2017, 1568019, Table 1; rotary-inertia
 //! rows verified by closed form, FE and series).
 #![allow(clippy::needless_range_loop)]
-//! Tolerance 0.2 % (issue 3). Analytic prestress, no Coriolis; the tip mass is a rigid body on
+//! Tolerance 0.2 %. Analytic prestress, no Coriolis; the tip mass is a rigid body on
 //! a rigid end section (docs/theory.md section 5) with its centre on the tip section.
 
 mod common;
@@ -169,8 +169,7 @@ fn nondimensional(
 
 /// A bending mode of the direction `class` (`bending-x` or `bending-z`). With a tip body of
 /// large rotary inertia the body's rocking (section rotation) can hold more of the kinetic
-/// energy than the boom's bending (the tip body's energy is in the classification, issue 14
-/// item 8): such a mode counts by the larger of its two bending shares.
+/// energy than the boom's bending (the tip body's energy is in the classification): such a mode counts by the larger of its two bending shares.
 fn is_bending(c: &ModeClass, class: &str) -> bool {
     let (x, z) = (
         c.shares[MotionClass::BendingX],

@@ -26,7 +26,7 @@ fn the_full_stress_routine_fed_the_analytic_tension_reproduces_the_analytic_matr
 }
 
 /// docs/theory.md section 9: omega = 0, Omega = 20 rad/s, delta = 1, 2, 3 raise the first frequency
-/// by 53.15, 91.89 and 123.88 % over delta = 0. Tolerance: 1 percentage point (issue 3).
+/// by 53.15, 91.89 and 123.88 % over delta = 0. Tolerance: 1 percentage point.
 #[test]
 fn the_papers_rise_of_the_first_frequency_with_base_radius_is_reproduced() {
     let f1 = |delta: f64| {

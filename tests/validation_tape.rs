@@ -1,4 +1,4 @@
-//! The paper's tape boom, non-rotating (issue 2), and numerical checks of the solver itself.
+//! The paper's tape boom, non-rotating, and numerical checks of the solver itself.
 #![allow(clippy::needless_range_loop)]
 
 mod common;
@@ -18,7 +18,7 @@ fn tape_boom_matches_the_papers_static_frequencies() {
         None,
     );
     for (k, p) in PAPER.iter().enumerate() {
-        // Tolerance 1 % (issue 2); measured differences are below 0.4 %.
+        // Tolerance 1 %; measured differences are below 0.4 %.
         assert!(
             rel(s.freqs_hz[k], *p) < 1e-2,
             "mode {}: {} vs {p}",

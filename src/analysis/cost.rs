@@ -202,7 +202,7 @@ pub fn estimate(req: &AnalysisRequest) -> Cost {
     // Anchor modes: one factorization and the Krylov-Schur cycles (about two restarts of a
     // 4 nev subspace), the Krylov vectors with the factor of K_e, orthonormalization,
     // projections and the residual QR, and the three probe points. Kept as calibrated after
-    // the space became 3 nev and the factor at rest was shared (issue 10, docs/performance.md):
+    // the space became 3 nev and the factor at rest was shared (docs/performance.md):
     // the stage is about 25 % cheaper than this counts, on the safe side of the limits; the
     // block Lanczos (linalg/lanczos.rs) made the anchor modes cheaper again (same side).
     t.add(

@@ -31,7 +31,7 @@ pub fn medium(steps: usize) -> String {
 /// A job that runs far longer than any grace period or wait of the tests unless cancelled:
 /// the paper's model, 2001 spin points, 20 modes (`tag` makes distinct requests: the top of
 /// the sweep is 100 + tag/1000 rad/s). Measured 21 s (`boomcuf analyze`); with 10 modes it
-/// had become 4 s after issue 14's solver work, and finished inside
+/// had become 4 s after the tracking and error-estimate work, and finished inside
 /// `sigterm_answers_503_while_running_jobs_drain`'s 3 s grace period.
 pub fn long(tag: u32) -> String {
     // Distinct requests for distinct tags, all well below the centrifugal-strain limit.

@@ -7,8 +7,8 @@
 //! bound by reading the factor from memory. Block Lanczos applies it to eight vectors at
 //! once, reading the factor once per block: on the paper's boom (5,040 DOFs, 10 modes) the
 //! same 64 applications took 78 ms in eight blocks against 145 ms one by one in faer's
-//! Krylov-Schur when this was written (third session of issue 10), 65-72 ms with the
-//! bookkeeping of the fourth (`examples/bench_static`, docs/performance.md). The inverted spectrum
+//! Krylov-Schur when this was written, 65-72 ms with the
+//! later bookkeeping (`examples/bench_static`, docs/performance.md). The inverted spectrum
 //! `1 / omega^2` falls off quickly (bending `omega_k ~ k^2`), so the wanted pairs converge
 //! in a space a few times their number without restarts. When the space reaches its cap
 //! without every wanted pair converged, the caller falls back (`Err`, with the applications

@@ -241,7 +241,7 @@ pub(crate) const ROW_MAJOR_MIN_COLUMNS: usize = 3;
 
 /// Columns of `B` per pass of [`sparse_times`] over `A`: the two row-major copies of 32
 /// columns are 1.3 MB each on the paper's 5,040-DOF model. Measured against 8, 16, 24 and 64
-/// on the paper study (docs/performance.md, fourth session of issue 10): 32 and 64 fastest,
+/// on the paper study (docs/performance.md): 32 and 64 fastest,
 /// within the noise of each other; 8 was 0.85 s slower over the study's reduced bases.
 const ROW_MAJOR_COLUMNS: usize = 32;
 

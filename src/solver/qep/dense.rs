@@ -149,7 +149,7 @@ fn sort_by_frequency(modes: &mut [QepMode]) {
 /// `G' = L^-1 G L^-T`: real skew-symmetric for any factor of `B'`, so the eigen-decomposition
 /// `B' = Q Lambda Q^T` of [`structured_pairs`] (whose `Q Lambda^1/2` is another factor,
 /// `H` orthogonally similar) is not needed. It and its two products with `Q` were a third of
-/// each sweep point's solve (docs/performance.md, fifth session of issue 10). A `B'` whose
+/// each sweep point's solve (docs/performance.md). A `B'` whose
 /// Cholesky factorization fails in round-off (a condition number near `1 / eps`) goes the
 /// eigen-decomposition's way, whose floor on `Lambda` keeps it finite.
 fn definite_pairs(

@@ -18,7 +18,7 @@
 //! Every eigenvalue comes out exactly imaginary (an eigenvalue of a real symmetric matrix), as
 //! with the complex Hermitian `i H` it replaces, at a fraction of the arithmetic: the real
 //! reduction of the `2n` matrix, `O(n^2)` for the values and `O(n)` per kept vector before its
-//! reflections. (Until the fourth session of issue 10 the values and vectors came from faer's
+//! reflections. (At first the values and vectors came from faer's
 //! dense SVD of `B`, which forms every singular vector: 5 % of the paper study's CPU.)
 //! Measured in docs/performance.md.
 

@@ -387,7 +387,7 @@ pub fn add_consistent_geometric(
 /// contraction's in-plane stresses); the consistent counterpart is the work of the fitting's
 /// reactions on the second-order motion of the rigid section, `u2 = 1/2 v x (v x p)`:
 /// `R . u2 = 1/2 v^T (sym(Q) - tr(Q) I) v`, `Q = sum_tau R_tau (x) p_tau`, `R` the
-/// fitting's force on the boom's tip node. (On the body, the reaction is `-R`: the issue's
+/// fitting's force on the boom's tip node. (On the body, the reaction is `-R`: the often-quoted
 /// `tr(Q) I - sym(Q)` with `Q` of the reaction on the body.)
 pub fn add_rigid_section_geometric(
     model: &BeamModel,
