@@ -101,6 +101,19 @@ struct OutputFiles {
     /// `campbell-clamped-inertial.*`.
     #[arg(long, value_name = "DIR")]
     plots: Option<std::path::PathBuf>,
+    /// The `--plots` frequency axis [Hz], as the service's `f_min_hz` / `f_max_hz`
+    /// [default: from 0 to above the five lowest branches and the crossings].
+    #[arg(long, value_name = "HZ", requires = "plots")]
+    plot_f_min_hz: Option<f64>,
+    #[arg(long, value_name = "HZ", requires = "plots")]
+    plot_f_max_hz: Option<f64>,
+    /// Draw only the branches holding one of the N lowest modes (the service's `modes`).
+    #[arg(long, value_name = "N", requires = "plots")]
+    plot_modes: Option<usize>,
+    /// The abscissa of `campbell.svg`, `campbell-inertial.svg` and the clamped ones: `rad_s`
+    /// or `rpm` (the service's `spin_unit`; `campbell-rpm.svg` is always in rpm).
+    #[arg(long, value_name = "UNIT", requires = "plots", value_parser = ["rad_s", "rpm"])]
+    plot_spin_unit: Option<String>,
     /// Write every mode's shape as VTK XML files to DIR (`mode-KK-spin-Srad_s.vtu`, for
     /// ParaView): at the request's `output.mode_shapes` spin rates, or else at the first and
     /// the last spin rate of the sweep (41 stations, 13 points across); with a satellite also
@@ -544,8 +557,25 @@ fn write_files(
     if let Some(dir) = &files.plots {
         let options = CampbellOptions {
             engine_orders: request.output.engine_orders.clone(),
+            frequency_min_hz: files.plot_f_min_hz,
+            frequency_max_hz: files.plot_f_max_hz,
+            modes: files.plot_modes,
+            spin_unit: files
+                .plot_spin_unit
+                .as_deref()
+                .and_then(SpinUnit::parse)
+                .unwrap_or_default(),
             ..CampbellOptions::default()
         };
+        // The service's checks of the same options, named by their flags.
+        options.check(result).map_err(|e| {
+            eprintln!(
+                "boomcuf: --plot-{}: {}",
+                e.field.replace('_', "-"),
+                e.message
+            );
+            ExitCode::from(2)
+        })?;
         let rpm = CampbellOptions {
             spin_unit: SpinUnit::Rpm,
             ..options.clone()

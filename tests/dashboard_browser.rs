@@ -246,6 +246,25 @@ async fn the_dashboard_runs_the_preset_and_shows_the_diagram_and_the_mode() {
         .unwrap_or("")
         .is_empty());
 
+    // Two fields that are not numbers: both marked at once, the message without a parser's
+    // "line 1 column N".
+    set_field(&c, "spin_to", "abc").await;
+    set_field(&c, "spin_steps", "").await;
+    c.find(Locator::Id("submit"))
+        .await
+        .expect("button")
+        .click()
+        .await
+        .expect("submit");
+    wait_js(
+        &c,
+        "return !!document.querySelector('.field-error[data-pointer=\"/spin/to_rad_s\"]') && !!document.querySelector('.field-error[data-pointer=\"/spin/steps\"]') && !document.body.textContent.includes('column');",
+        "both bad fields marked",
+    )
+    .await;
+    set_field(&c, "spin_to", "20").await;
+    set_field(&c, "spin_steps", "5").await;
+
     // The good value: the job page, its progress to the end.
     set_field(&c, "modes", "4").await;
     let id = submit_to_the_job_page(&c).await;
@@ -351,6 +370,54 @@ async fn the_dashboard_runs_the_preset_and_shows_the_diagram_and_the_mode() {
     let (drawn, area) = (a[0].as_f64().expect("n"), a[2].as_f64().expect("area"));
     assert!(drawn > 0.01 * area, "the mode view is blank: {a}");
     assert_ne!(a[1], b[1], "the mode view is not animated: {a} then {b}");
+
+    // Zoom: `+` narrows both axes about the centre (the server draws the new ranges), the
+    // wheel zooms about the pointer, `reset` brings the automatic ranges back.
+    const AXES: &str = "const s = document.querySelector('#campbell svg'); return [parseFloat(s.getAttribute('data-frequency-max-hz')), parseFloat(s.getAttribute('data-spin-max'))];";
+    let whole = c.execute(AXES, vec![]).await.expect("axes");
+    let (f1, s1) = (
+        whole[0].as_f64().expect("f1"),
+        whole[1].as_f64().expect("s1"),
+    );
+    c.execute("document.querySelector('#zoom-in').click();", vec![])
+        .await
+        .expect("zoom in");
+    wait_js(
+        &c,
+        &format!(
+            "const s = document.querySelector('#campbell svg'); return !!s && parseFloat(s.getAttribute('data-frequency-max-hz')) < {f1} && parseFloat(s.getAttribute('data-spin-max')) < {s1} && !document.querySelector('#zoom-reset').disabled;"
+        ),
+        "zooming in with the button",
+    )
+    .await;
+    let zoomed = c.execute(AXES, vec![]).await.expect("axes");
+    let zf1 = zoomed[0].as_f64().expect("f1");
+    c.execute(
+        "const s = document.querySelector('#campbell svg'); const r = s.getBoundingClientRect();\
+         s.dispatchEvent(new WheelEvent('wheel', {deltaY: -100, clientX: r.left + r.width / 2, clientY: r.top + r.height / 2, bubbles: true, cancelable: true}));",
+        vec![],
+    )
+    .await
+    .expect("wheel");
+    wait_js(
+        &c,
+        &format!(
+            "const s = document.querySelector('#campbell svg'); return !!s && parseFloat(s.getAttribute('data-frequency-max-hz')) < {zf1};"
+        ),
+        "zooming in with the wheel",
+    )
+    .await;
+    c.execute("document.querySelector('#zoom-reset').click();", vec![])
+        .await
+        .expect("reset");
+    wait_js(
+        &c,
+        &format!(
+            "const s = document.querySelector('#campbell svg'); return !!s && parseFloat(s.getAttribute('data-frequency-max-hz')) === {f1} && document.querySelector('#zoom-reset').disabled;"
+        ),
+        "the whole diagram again",
+    )
+    .await;
 
     if let Some(dir) = std::env::var_os("BOOMCUF_SCREENSHOT_DIR") {
         // The whole job page from its top, the pointer off the diagram (no tooltip).

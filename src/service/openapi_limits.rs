@@ -271,6 +271,14 @@ fn parameters(doc: &mut Value, limits: &Limits) {
             json!({"type": "number", "format": "double", "minimum": 0.0}),
         ),
         (
+            "spin_min_rad_s",
+            json!({"type": "number", "format": "double", "minimum": 0.0, "maximum": crate::export::campbell::MAX_SPIN_AXIS_RAD_S}),
+        ),
+        (
+            "spin_max_rad_s",
+            json!({"type": "number", "format": "double", "minimum": 0.0, "maximum": crate::export::campbell::MAX_SPIN_AXIS_RAD_S}),
+        ),
+        (
             "modes",
             json!({"type": "integer", "minimum": 1, "maximum": limits.max_modes}),
         ),

@@ -9,11 +9,11 @@ use serde_json::Value;
 /// Parses JSON into a request, reporting the failing field as a JSON pointer.
 pub fn parse_request(json: &str) -> Result<AnalysisRequest, FieldError> {
     let mut de = serde_json::Deserializer::from_str(json);
-    let request: AnalysisRequest =
-        serde_path_to_error::deserialize(&mut de).map_err(|e| FieldError {
-            pointer: path_to_pointer(e.path()),
-            message: e.into_inner().to_string(),
-        })?;
+    let request: AnalysisRequest = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let pointer = path_to_pointer(e.path());
+        let message = for_a_person(&e.into_inner().to_string(), pointer != "/");
+        FieldError { pointer, message }
+    })?;
     de.end().map_err(|e| FieldError {
         pointer: "/".to_string(),
         message: format!("{e}: exactly one JSON object is expected, with nothing after it"),
@@ -40,6 +40,38 @@ pub fn parse_request(json: &str) -> Result<AnalysisRequest, FieldError> {
         });
     }
     Ok(request)
+}
+
+/// serde's message as a person reads it: without serde_json's `at line 1 column 399` where the
+/// pointer already names the field (`located`), and with the JSON kinds instead of Rust's
+/// (`expected f64` -> `expected a number`).
+fn for_a_person(message: &str, located: bool) -> String {
+    let mut m = message.to_string();
+    if located {
+        if let Some(i) = m.rfind(" at line ") {
+            let tail = &m[i + " at line ".len()..];
+            let mut words = tail.split(' ');
+            let positional = matches!(
+                (words.next(), words.next(), words.next(), words.next()),
+                (Some(l), Some("column"), Some(c), None)
+                    if l.bytes().all(|b| b.is_ascii_digit()) && c.bytes().all(|b| b.is_ascii_digit())
+            );
+            if positional {
+                m.truncate(i);
+            }
+        }
+    }
+    for (rust, json) in [
+        ("expected f64", "expected a number"),
+        ("expected u32", "expected a whole number"),
+        ("expected u64", "expected a whole number"),
+        ("expected usize", "expected a whole number"),
+        ("expected u16", "expected a whole number"),
+        ("expected u8", "expected a whole number"),
+    ] {
+        m = m.replace(rust, json);
+    }
+    m
 }
 
 /// The first place where the input has an array and the typed request (re-encoded) an
@@ -102,6 +134,11 @@ mod tests {
         assert_eq!(pointer_of(r#"{"spin":[null,null]}"#), "/spin");
         assert_eq!(pointer_of("[]"), "/");
         assert_eq!(pointer_of(r#"{"boom":{"section":[]}}"#), "/boom/section");
+        // The pointer names the field: no serde position, JSON's kinds.
+        let e = parse_request(r#"{"spin":{"from_rad_s":"abc","to_rad_s":1,"steps":3}}"#)
+            .expect_err("a string for a number");
+        assert_eq!(e.pointer, "/spin/from_rad_s");
+        assert_eq!(e.message, "invalid type: string \"abc\", expected a number");
         // Arrays the schema has stay arrays.
         assert!(
             parse_request(r#"{"hub":{"spin_axis":[0,0,1]},"spin":{"values_rad_s":[1,2]}}"#).is_ok()

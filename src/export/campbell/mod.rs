@@ -71,6 +71,10 @@ pub struct CampbellOptions {
     /// negative), and to the highest drawn frequency with 5 % headroom, rounded up to a tick.
     pub frequency_min_hz: Option<f64>,
     pub frequency_max_hz: Option<f64>,
+    /// Spin axis [rad/s, whatever `spin_unit` draws]; `None`: the sweep's lowest and highest
+    /// rate. Curves outside are clipped (the dashboard's zoom and pan ask for these).
+    pub spin_min_rad_s: Option<f64>,
+    pub spin_max_rad_s: Option<f64>,
     /// Only the branches holding one of the `modes` lowest modes at some spin point
     /// (`None`: every branch).
     pub modes: Option<usize>,
@@ -97,6 +101,10 @@ pub const MAX_SIZE_PX: f64 = 4000.0;
 pub const MIN_FREQUENCY_MAX_HZ: f64 = 1e-3;
 pub const MAX_FREQUENCY_HZ: f64 = 1e6;
 pub const MIN_SPAN_FRACTION: f64 = 1e-6;
+/// Allowed ends of the spin axis [rad/s]: `0..=1e6` (a request's spin rates lie far inside),
+/// the span at least [`MIN_SPAN_FRACTION`] of the top and [`MIN_SPIN_SPAN_RAD_S`].
+pub const MAX_SPIN_AXIS_RAD_S: f64 = 1e6;
+pub const MIN_SPIN_SPAN_RAD_S: f64 = 1e-6;
 
 impl Default for CampbellOptions {
     fn default() -> Self {
@@ -106,6 +114,8 @@ impl Default for CampbellOptions {
             spin_unit: SpinUnit::RadPerS,
             frequency_min_hz: None,
             frequency_max_hz: None,
+            spin_min_rad_s: None,
+            spin_max_rad_s: None,
             modes: None,
             engine_orders: vec![1, 2, 3],
             width_px: DEFAULT_WIDTH_PX,
@@ -204,6 +214,7 @@ impl CampbellOptions {
                 });
             }
         }
+        self.check_spin_axis()?;
         // The boom modes' indices (the coupled view's rigid roots have index 0).
         let available = shown
             .result
@@ -218,6 +229,46 @@ impl CampbellOptions {
                     field: "modes",
                     message: format!("{n} is out of range: this result has modes 1..={available}"),
                     conflicts: n > 0,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+impl CampbellOptions {
+    /// The spin axis' ends: finite, in `0..=1e6` rad/s, the top above the bottom by a span a
+    /// picture can tick.
+    fn check_spin_axis(&self) -> Result<(), OptionError> {
+        for (field, v) in [
+            ("spin_min_rad_s", self.spin_min_rad_s),
+            ("spin_max_rad_s", self.spin_max_rad_s),
+        ] {
+            if let Some(v) = v {
+                if !(v.is_finite() && (0.0..=MAX_SPIN_AXIS_RAD_S).contains(&v)) {
+                    return Err(OptionError {
+                        field,
+                        message: format!(
+                            "`{}` is out of range: allowed 0..={MAX_SPIN_AXIS_RAD_S} rad/s",
+                            short_number(v)
+                        ),
+                        conflicts: false,
+                    });
+                }
+            }
+        }
+        if let (Some(lo), Some(hi)) = (self.spin_min_rad_s, self.spin_max_rad_s) {
+            let least = (MIN_SPAN_FRACTION * hi).max(MIN_SPIN_SPAN_RAD_S);
+            if hi - lo < least {
+                return Err(OptionError {
+                    field: "spin_max_rad_s",
+                    message: format!(
+                        "the axis {}..{} rad/s is too narrow: spin_max_rad_s - spin_min_rad_s \
+                         must be at least {least} rad/s (1e-6 of spin_max_rad_s, and 1e-6 rad/s)",
+                        short_number(lo),
+                        short_number(hi)
+                    ),
+                    conflicts: true,
                 });
             }
         }

@@ -3,7 +3,7 @@
 // downloads). Plain ES modules, no framework; every number comes from the API.
 
 import { ApiProblem, download, getJson, getText, postJson, setToken, streamEvents, token } from "./api.js";
-import { clampedInertialDiagram, coupledDiagram, showCampbell } from "./campbell.js";
+import { clampedInertialDiagram, coupledDiagram, showCampbell, zoomed, ZOOM_STEP } from "./campbell.js";
 import { ModeView } from "./modeview.js";
 
 const $ = (sel) => document.querySelector(sel);
@@ -14,7 +14,7 @@ const LIST_REFRESH_MS = 2000;
 let listTimer = null;
 let jobAbort = null;
 let modeView = null;
-let current = { id: null, result: null, pick: null };
+let current = { id: null, result: null, pick: null, zoom: null, frame: null };
 
 function fmt(v, digits = 4) {
   return typeof v === "number" && Number.isFinite(v) ? Number(v.toPrecision(digits)).toString() : "–";
@@ -130,6 +130,22 @@ function initForm() {
   form.addEventListener("submit", async (ev) => {
     ev.preventDefault();
     clearErrors(form);
+    // Every field that is not a number is marked at once (the server's parse stops at the
+    // first); the ranges are the server's to judge.
+    const ratio = form.elements.tip_mass_ratio.value.trim();
+    const used = (i) => {
+      if (i.disabled || i.closest("[hidden]")) return false;
+      if (i.name === "tip_mass_ratio") return ratio !== ""; // empty: the preset's tip load
+      if (i.name.startsWith("tip_")) return ratio !== "" && Number(ratio) !== 0;
+      return true;
+    };
+    const notNumbers = [...form.querySelectorAll("input[inputmode]")]
+      .filter((i) => used(i) && (i.value.trim() === "" || !Number.isFinite(Number(i.value.trim()))))
+      .map((i) => ({ pointer: i.getAttribute("data-pointer"), message: `${JSON.stringify(i.value)} is not a number` }));
+    if (notNumbers.length) {
+      showErrors(form, { detail: `${notNumbers.length} field${notNumbers.length > 1 ? "s are" : " is"} not a number`, errors: notNumbers });
+      return;
+    }
     try {
       const preset = await getJson(`/v1/presets/${encodeURIComponent(form.elements.preset.value)}`);
       const job = await postJson("/v1/analyses", requestOf(preset, form));
@@ -180,7 +196,7 @@ function showStatus(s) {
 }
 
 async function openJob(id) {
-  current = { id, result: null, pick: null };
+  current = { id, result: null, pick: null, zoom: null, frame: null };
   $("#job-id").textContent = id;
   $("#job-error").textContent = "";
   $("#job-result").hidden = true;
@@ -287,9 +303,18 @@ async function drawCampbell() {
   const unit = $("#spin-unit").value;
   const m = model();
   const frame = $("#frame").value;
-  const svg = await getText(`/v1/analyses/${id}/campbell.svg?spin_unit=${unit}&model=${m}&frame=${frame}`);
-  showCampbell($("#campbell"), $("#tooltip"), svg, diagram(), (p) => pick(p));
+  const z = current.zoom;
+  const range = z ? `&f_min_hz=${z.f0}&f_max_hz=${z.f1}&spin_min_rad_s=${z.s0}&spin_max_rad_s=${z.s1}` : "";
+  const svg = await getText(`/v1/analyses/${id}/campbell.svg?spin_unit=${unit}&model=${m}&frame=${frame}${range}`);
+  current.frame = showCampbell($("#campbell"), $("#tooltip"), svg, diagram(), (p) => pick(p), zoomTo);
+  $("#zoom-reset").disabled = !z;
   frequencyTable();
+}
+
+/** Redraws the diagram over new axis ranges (Hz, rad/s), `null` for the automatic ones. */
+function zoomTo(range) {
+  current.zoom = range;
+  if (current.result) drawCampbell();
 }
 
 async function pick(p) {
@@ -360,8 +385,11 @@ function criticalTable(result) {
 
 function initJobPage() {
   $("#spin-unit").addEventListener("change", () => current.result && drawCampbell());
-  $("#model").addEventListener("change", () => current.result && drawCampbell());
+  $("#model").addEventListener("change", () => { current.zoom = null; if (current.result) drawCampbell(); });
   $("#frame").addEventListener("change", () => current.result && drawCampbell());
+  $("#zoom-in").addEventListener("click", () => current.frame && zoomTo(zoomed(current.frame, 1 / ZOOM_STEP)));
+  $("#zoom-out").addEventListener("click", () => current.frame && zoomTo(zoomed(current.frame, ZOOM_STEP)));
+  $("#zoom-reset").addEventListener("click", () => zoomTo(null));
   $("#downloads").addEventListener("click", async (ev) => {
     const kind = ev.target.getAttribute("data-download");
     if (!kind || !current.id) return;

@@ -26,6 +26,39 @@ function frameOf(svg) {
   return f;
 }
 
+/** How much one zoom step (a button, a wheel notch) narrows or widens each axis. */
+const ZOOM_STEP = 1.5;
+
+/**
+ * The axis ranges after zooming `frame` by `factor` (< 1 in, > 1 out) about the data point
+ * under picture coordinates (`cx`, `cy`), or about the centre: `{f0, f1, s0, s1}` in Hz and
+ * rad/s, the spin axis never below 0 and the frequency axis never below 0 Hz.
+ */
+export function zoomed(frame, factor, cx, cy) {
+  const fx = cx === undefined ? 0.5 : (cx - frame.left) / frame.width;
+  const fy = cy === undefined ? 0.5 : 1 - (cy - frame.top) / frame.height;
+  const s0 = frame.s0 / frame.perRad, s1 = frame.s1 / frame.perRad;
+  const sAt = s0 + fx * (s1 - s0), fAt = frame.f0 + fy * (frame.f1 - frame.f0);
+  return clampRange({
+    s0: sAt - fx * (s1 - s0) * factor, s1: sAt + (1 - fx) * (s1 - s0) * factor,
+    f0: fAt - fy * (frame.f1 - frame.f0) * factor, f1: fAt + (1 - fy) * (frame.f1 - frame.f0) * factor,
+  });
+}
+
+/** The axis ranges moved by (`dx`, `dy`) picture px (a drag), in Hz and rad/s. */
+export function panned(frame, dx, dy) {
+  const ds = (-dx / frame.width) * (frame.s1 - frame.s0) / frame.perRad;
+  const df = (dy / frame.height) * (frame.f1 - frame.f0);
+  return clampRange({ s0: frame.s0 / frame.perRad + ds, s1: frame.s1 / frame.perRad + ds, f0: frame.f0 + df, f1: frame.f1 + df });
+}
+
+function clampRange(r) {
+  const shift = (lo, hi) => (lo < 0 ? [0, hi - lo] : [lo, hi]);
+  const [s0, s1] = shift(r.s0, r.s1);
+  const [f0, f1] = shift(r.f0, r.f1);
+  return { s0, s1, f0, f1 };
+}
+
 /** The satellite's branches in the shape of the clamped ones, in `frameName` (the rigid
  * roots have mode 0; a point without an inertial frequency is a gap). */
 export function coupledDiagram(sat, frameName) {
@@ -87,10 +120,13 @@ function pointsOf(result, frame, shown) {
     result.spin_points.forEach((p, i) => {
       const hz = b.frequency_hz[i];
       if (typeof hz !== "number" || !Number.isFinite(hz)) return;
+      const x = frame.x(p.spin_rad_s), y = frame.y(hz);
+      // Outside the plot box a point is clipped from the picture: not to be picked either.
+      if (x < frame.left - 0.5 || x > frame.left + frame.width + 0.5 || y < frame.top - 0.5 || y > frame.top + frame.height + 0.5) return;
       out.push({
         branch: b.id, label: b.label, cls: classOf(b.label), point: i,
         spin: p.spin_rad_s, hz, mode: (b.mode_index || [])[i] || 0, root: b.root,
-        x: frame.x(p.spin_rad_s), y: frame.y(hz),
+        x, y,
       });
     });
   }
@@ -102,10 +138,10 @@ function pointsOf(result, frame, shown) {
  * gets {branch, label, cls, point, spin, hz, mode, root} on click. `result` holds the drawn
  * `branches` and `spin_points` (the result itself, or `coupledDiagram` of its satellite).
  */
-export function showCampbell(host, tooltip, svgText, result, onPick) {
+export function showCampbell(host, tooltip, svgText, result, onPick, onZoom) {
   host.innerHTML = svgText;
   const svg = host.querySelector("svg");
-  if (!svg) return;
+  if (!svg) return null;
   const frame = frameOf(svg);
   const shown = new Set([...svg.querySelectorAll("path.branch")].map((p) => p.getAttribute("data-branch")));
   const points = pointsOf(result, frame, shown);
@@ -153,7 +189,34 @@ export function showCampbell(host, tooltip, svgText, result, onPick) {
     tooltip.hidden = true;
   });
   svg.addEventListener("click", (ev) => {
+    if (dragged) { dragged = false; return; }
     const p = nearest(ev);
     if (p && (p.mode > 0 || p.root === "nutation" || p.root === "tilt")) onPick(p);
   });
+  // Zoom with the wheel about the pointer, pan by dragging (both ask the server for the
+  // picture of the new ranges through `onZoom`).
+  const local = (ev) => {
+    const ctm = svg.getScreenCTM();
+    return ctm ? new DOMPoint(ev.clientX, ev.clientY).matrixTransform(ctm.inverse()) : null;
+  };
+  svg.addEventListener("wheel", (ev) => {
+    const pt = local(ev);
+    if (!pt || !onZoom) return;
+    ev.preventDefault();
+    onZoom(zoomed(frame, ev.deltaY < 0 ? 1 / ZOOM_STEP : ZOOM_STEP, pt.x, pt.y));
+  }, { passive: false });
+  let start = null;
+  let dragged = false;
+  svg.addEventListener("pointerdown", (ev) => { start = local(ev); });
+  svg.addEventListener("pointerup", (ev) => {
+    const end = local(ev);
+    if (start && end && onZoom && Math.hypot(end.x - start.x, end.y - start.y) > 4) {
+      dragged = true;
+      onZoom(panned(frame, end.x - start.x, end.y - start.y));
+    }
+    start = null;
+  });
+  return frame;
 }
+
+export { ZOOM_STEP };

@@ -2,7 +2,11 @@
 // headless browser without a GPU). The boom's surface quads and the tip box (for a coupled
 // satellite, `model: satellite`: every boom, tip box and the hub's box) are projected
 // (orthographic, turned by dragging), sorted back to front and filled by the displacement
-// modulus of the moment; the displacement is animated as Re((re + i im) e^{i w t}).
+// modulus of the moment; the displacement is animated as Re((re + i im) e^{i w t}). Beside the
+// moving surface: the undeformed outline (the boom's edges and tip box at rest, dashed), the
+// clamp at the root (hatched; for a satellite the hub's box is the moving body itself), the
+// frame's axes (x, y along the boom, z; the satellite frame for a satellite) and a colour bar
+// of the displacement modulus (0 to the mode's largest, 1 in the file).
 
 /** Visual displacement: the largest displacement (1 in the file) drawn as this share of L. */
 const AMPLITUDE_OF_LENGTH = 0.12;
@@ -90,6 +94,12 @@ export class ModeView {
       return [x1, y2, z2];
     };
     const scale = (0.8 * canvas.width) / this.length;
+    const ox = canvas.width / 2, oy = canvas.height / 2;
+    const screen = (v) => { const [x, y] = project(v); return [ox + x * scale, oy - y * scale]; };
+    const atRest = (points) => points.map((p) => ({ p: [p[0] * w, p[1], p[2] * w] }));
+    this.outline(atRest(set.mesh.boom_points_m), set.mesh.boom_quads, screen);
+    this.outline(atRest(set.mesh.tip_points_m), set.mesh.tip_quads, screen);
+    if (!this.satellite) this.clamp(atRest(set.mesh.boom_points_m), screen);
     const faces = [];
     const add = (verts, quads) => {
       const proj = verts.map(project);
@@ -103,7 +113,6 @@ export class ModeView {
     add(tip, set.mesh.tip_quads);
     add(hub, set.mesh.hub_quads || []);
     faces.sort((a, b) => a.depth - b.depth);
-    const ox = canvas.width / 2, oy = canvas.height / 2;
     ctx.lineWidth = 0.5;
     ctx.strokeStyle = "rgba(30,30,30,0.35)";
     for (const f of faces) {
@@ -118,6 +127,113 @@ export class ModeView {
       ctx.fill();
       ctx.stroke();
     }
+    this.axes(project, scale);
+    this.colourBar();
+  }
+
+  /** The undeformed surface's outer edges (quad edges used once), dashed grey. */
+  outline(points, quads, screen) {
+    if (!points.length) return;
+    const { ctx } = this;
+    const count = new Map();
+    for (const q of quads) {
+      for (let k = 0; k < 4; k++) {
+        const a = q[k], b = q[(k + 1) % 4];
+        const key = a < b ? `${a},${b}` : `${b},${a}`;
+        count.set(key, (count.get(key) || 0) + 1);
+      }
+    }
+    ctx.save();
+    ctx.setLineDash([4, 3]);
+    ctx.strokeStyle = "rgba(90,90,90,0.7)";
+    ctx.lineWidth = 1;
+    ctx.beginPath();
+    for (const [key, n] of count) {
+      if (n !== 1) continue;
+      const [a, b] = key.split(",").map(Number);
+      const [x0, y0] = screen(points[a]), [x1, y1] = screen(points[b]);
+      ctx.moveTo(x0, y0);
+      ctx.lineTo(x1, y1);
+    }
+    ctx.stroke();
+    ctx.restore();
+  }
+
+  /** The clamp: a hatched plate across the root section (the points at the smallest y). */
+  clamp(points, screen) {
+    const { ctx } = this;
+    const y0 = Math.min(...points.map((v) => v.p[1]));
+    const root = points.filter((v) => Math.abs(v.p[1] - y0) < 1e-12).map(screen);
+    if (root.length < 2) return;
+    const xs = root.map((p) => p[0]), ys = root.map((p) => p[1]);
+    const [x0, x1, ya, yb] = [Math.min(...xs), Math.max(...xs), Math.min(...ys), Math.max(...ys)];
+    const pad = 10;
+    ctx.save();
+    ctx.strokeStyle = "#333";
+    ctx.lineWidth = 2;
+    ctx.beginPath();
+    ctx.moveTo((x0 + x1) / 2, ya - pad);
+    ctx.lineTo((x0 + x1) / 2, yb + pad);
+    ctx.stroke();
+    ctx.lineWidth = 1;
+    ctx.beginPath();
+    for (let y = ya - pad; y <= yb + pad; y += 5) {
+      ctx.moveTo((x0 + x1) / 2, y);
+      ctx.lineTo((x0 + x1) / 2 - 6, y + 5);
+    }
+    ctx.stroke();
+    ctx.fillStyle = "#333";
+    ctx.font = "11px sans-serif";
+    ctx.fillText("clamp", (x0 + x1) / 2 - 34, ya - pad - 3);
+    ctx.restore();
+  }
+
+  /** The frame's axes, bottom left, turned with the view. */
+  axes(project, scale) {
+    const { ctx, canvas } = this;
+    const [c0, c1, c2] = this.centre;
+    const origin = project({ p: [c0 * this.widen, c1, c2 * this.widen] });
+    const at = [38, canvas.height - 38];
+    const unit = 26 / scale;
+    const names = this.satellite ? ["x", "y", "z"] : ["x", "y (boom)", "z"];
+    const colours = ["#d62728", "#2ca02c", "#1f77b4"];
+    ctx.save();
+    ctx.lineWidth = 1.5;
+    ctx.font = "11px sans-serif";
+    [0, 1, 2].forEach((k) => {
+      const p = [c0 * this.widen, c1, c2 * this.widen];
+      p[k] += unit;
+      const e = project({ p });
+      const dx = (e[0] - origin[0]) * scale, dy = -(e[1] - origin[1]) * scale;
+      ctx.strokeStyle = colours[k];
+      ctx.fillStyle = colours[k];
+      ctx.beginPath();
+      ctx.moveTo(at[0], at[1]);
+      ctx.lineTo(at[0] + dx, at[1] + dy);
+      ctx.stroke();
+      ctx.fillText(names[k], at[0] + dx * 1.15 + 2, at[1] + dy * 1.15 + 4);
+    });
+    ctx.restore();
+  }
+
+  /** The colour scale of the displacement modulus, right edge. */
+  colourBar() {
+    const { ctx, canvas } = this;
+    const [x, top, h, wBar] = [canvas.width - 28, 24, canvas.height - 60, 10];
+    ctx.save();
+    for (let i = 0; i < h; i++) {
+      ctx.fillStyle = colour(1 - i / (h - 1));
+      ctx.fillRect(x, top + i, wBar, 1);
+    }
+    ctx.strokeStyle = "#555";
+    ctx.strokeRect(x, top, wBar, h);
+    ctx.fillStyle = "#333";
+    ctx.font = "10px sans-serif";
+    ctx.textAlign = "right";
+    ctx.fillText("max", x - 3, top + 8);
+    ctx.fillText("0", x - 3, top + h);
+    ctx.fillText("|u|", x + wBar, top - 6);
+    ctx.restore();
   }
 }
 

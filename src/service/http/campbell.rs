@@ -53,7 +53,7 @@ pub const CSV: &str = "text/csv; charset=utf-8; header=present";
         (status = 400, description = "A parameter is invalid (`errors[].pointer` names it, e.g. `/query/frame`)", body = Problem, content_type = "application/problem+json"),
         (status = 404, description = "No such job", body = Problem, content_type = "application/problem+json"),
         (status = 409, description = "The job has not succeeded", body = Problem, content_type = "application/problem+json"),
-        (status = 422, description = "A parameter does not fit this result (`model=satellite` without a satellite, `frame=inertial` for a result made before whirl shares were reported, `modes` above its modes, `f_max_hz` not above `f_min_hz`)", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "A parameter does not fit this result (`model=satellite` without a satellite, `frame=inertial` for a result made before whirl shares were reported, `modes` above its modes, `f_max_hz` not above `f_min_hz`, a spin axis narrower than 1e-6 of its top)", body = Problem, content_type = "application/problem+json"),
     )
 )]
 pub async fn campbell_svg_file(
@@ -77,6 +77,8 @@ pub async fn campbell_svg_file(
         spin_unit,
         frequency_min_hz: q.f_min_hz,
         frequency_max_hz: q.f_max_hz,
+        spin_min_rad_s: q.spin_min_rad_s,
+        spin_max_rad_s: q.spin_max_rad_s,
         modes: q.modes,
         width_px: q.width.unwrap_or(CampbellOptions::default().width_px),
         height_px: q.height.unwrap_or(CampbellOptions::default().height_px),

@@ -145,6 +145,10 @@ pub struct CampbellQuery {
     /// Upper end of the frequency axis [Hz], above `f_min_hz` (default: the highest
     /// frequency drawn, rounded up).
     pub f_max_hz: Option<f64>,
+    /// Ends of the spin axis [rad/s, whichever `spin_unit` draws], 0..=1e6 (default: the
+    /// sweep's lowest and highest rate); curves outside are clipped.
+    pub spin_min_rad_s: Option<f64>,
+    pub spin_max_rad_s: Option<f64>,
     /// Only the branches that hold one of the `modes` lowest modes at some spin point,
     /// 1..=the result's modes (default: every branch).
     pub modes: Option<usize>,
@@ -161,6 +165,8 @@ impl QueryParams for CampbellQuery {
         "frame",
         "f_min_hz",
         "f_max_hz",
+        "spin_min_rad_s",
+        "spin_max_rad_s",
         "modes",
         "width",
         "height",
@@ -171,6 +177,7 @@ impl QueryParams for CampbellQuery {
             "spin_unit" => "rad_s or rpm",
             "frame" => "rotating or inertial",
             "f_min_hz" | "f_max_hz" => "a frequency >= 0 Hz",
+            "spin_min_rad_s" | "spin_max_rad_s" => "a spin rate in 0..=1e6 rad/s",
             "modes" => "1..=the result's modes",
             "width" | "height" => "240..=4000 px",
             _ => "",
