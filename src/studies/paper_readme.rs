@@ -75,9 +75,27 @@ impl PaperStudy {
             "| omega = 5, delta = 0: 4.4 rad/s | EO 1 at {:.2} rad/s |",
             c(5.0, 0.0, 1)
         );
+        // Nothing of omega = 1, delta = 1 is at the paper's 13.2 rad/s: say so, with that
+        // configuration's own crossing nearest to it, before the other configuration's that is.
+        let own = self
+            .get(1.0, 1.0)
+            .critical_speeds
+            .resonances
+            .iter()
+            .min_by(|a, b| {
+                (a.spin_rad_s - 13.2)
+                    .abs()
+                    .total_cmp(&(b.spin_rad_s - 13.2).abs())
+            })
+            .map_or("no engine-order crossing below 20 rad/s".to_string(), |x| {
+                format!(
+                    "its crossing nearest to 13.2 rad/s is EO {} of {} at {:.2} rad/s",
+                    x.engine_order, x.label, x.spin_rad_s
+                )
+            });
         let _ = writeln!(
             out,
-            "| 13.2 rad/s (quoted for omega = 1, delta = 1) | omega = 0, delta = 1: EO 2 at {:.2} rad/s |",
+            "| 13.2 rad/s (quoted for omega = 1, delta = 1) | nothing there for omega = 1, delta = 1 ({own}); the nearest is another configuration's, omega = 0, delta = 1: EO 2 at {:.2} rad/s |",
             c(0.0, 1.0, 2)
         );
         out
