@@ -16,8 +16,16 @@
 #             docker/compose.tls.yaml: HTTPS (HTTP/2) through Caddy with its local CA, tokens
 #             required, a body above the service's limit answered by the service (problem+json),
 #             one above Caddy's refused by Caddy
-# Everything is published on 127.0.0.1 only, on ports the engine picks.
-# Usage: docker/container-tests.sh [build] [single] [postgres] [tls]   (default: all four)
+#   readme    the README's container commands as written (read from its "The container"
+#             section): its `docker build` line is the build phase's (same tag, same
+#             Dockerfile); its `docker run` line run verbatim (127.0.0.1:8080, the named volume
+#             boomcuf-data), healthy and answering a job; its `docker compose ... up --build`
+#             line as `docker-compose` where the engine has no compose plugin, detached, and
+#             without `--build` (which would fetch the crates: the build phase made the image
+#             it names), answering a job on 127.0.0.1:8080
+# Everything else is published on 127.0.0.1 only, on ports the engine picks; the readme
+# phase needs 127.0.0.1:8080 free.
+# Usage: docker/container-tests.sh [build] [single] [postgres] [tls] [readme] (default: all)
 # The base images must exist or be pullable (docker/base-images.sh makes them without a
 # registry). Crates: offline-crates.tar is made from `cargo vendor` (crates.io or cargo's
 # cache); BOOMCUF_DOCKER_ONLINE=1 builds from the repository as it is (the crates downloaded
@@ -30,7 +38,7 @@ set -Eeuo pipefail
 trap 'echo "FAIL: line $LINENO: $BASH_COMMAND exited with status $?"' ERR
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 phases=("$@")
-[ "${#phases[@]}" -gt 0 ] || phases=(build single postgres tls)
+[ "${#phases[@]}" -gt 0 ] || phases=(build single postgres tls readme)
 want() { local p; for p in "${phases[@]}"; do [ "$p" = "$1" ] && return 0; done; return 1; }
 image=boomcuf:latest
 run_id="boomcuf-ci-$$"
@@ -433,5 +441,44 @@ if want tls; then
     case "${code:-000}" in 000 | 4* | 5*) ;; *) fail "a 3 MB body through Caddy: $code" ;; esac
     log "tls: a 3 MB body refused by Caddy: $code"
     dct down -v >/dev/null 2>&1
+fi
+# ---------------------------------------------------------------------------------------
+if want readme; then
+    lines="$(awk '/^### The container/ { f = 1; next } /^#/ { f = 0 } f && /^    docker / { sub(/^    /, ""); sub(/ +#.*/, ""); print }' "$root/README.md")"
+    build_line="$(grep '^docker build ' <<<"$lines" || true)"
+    run_line="$(grep '^docker run ' <<<"$lines" || true)"
+    compose_line="$(grep '^docker compose ' <<<"$lines" || true)"
+    [ -n "$build_line" ] && [ -n "$run_line" ] && [ -n "$compose_line" ] || fail "the README's container commands: $lines"
+    [ "$build_line" = "docker build -t $image ." ] || fail "the README builds '$build_line', the build phase 'docker build -t $image .'"
+    if curl -sS --max-time 2 http://127.0.0.1:8080/ >/dev/null 2>&1; then fail "127.0.0.1:8080 is taken: the README's commands need it"; fi
+    docker volume rm -f boomcuf-data >/dev/null 2>&1 || true
+    volumes+=(boomcuf-data)
+    log "readme: $run_line"
+    c="$(cd "$root" && eval "$run_line")"
+    containers+=("$c")
+    wait_ready http://127.0.0.1:8080 60 || fail "the README's docker run: /readyz on 127.0.0.1:8080"
+    wait_healthy "$c" 90 || fail "the README's docker run: HEALTHCHECK"
+    answer="$(submit http://127.0.0.1:8080 "$(job 1.5)" -H 'prefer: wait=60')"
+    [ "$(json_field status <<<"$answer")" = succeeded ] || fail "the README's docker run: a job: $answer"
+    docker rm -f "$c" >/dev/null
+    docker volume rm -f boomcuf-data >/dev/null
+    log "readme: docker run as written: healthy, a job succeeded"
+
+    compose=(docker compose)
+    docker compose version >/dev/null 2>&1 || compose=(docker-compose)
+    # `docker compose -f docker/compose.yaml up --build` -> the engine's compose, detached,
+    # the image the build phase made.
+    args="${compose_line#docker compose }"
+    args="${args/ --build/}"
+    proj="boomcufci$$readme"
+    projects+=("$proj|$root/docker/compose.yaml")
+    log "readme: ${compose[*]} -p $proj $args -d"
+    # shellcheck disable=SC2086
+    (cd "$root" && "${compose[@]}" -p "$proj" $args -d) >"$tmp/readme-up.log" 2>&1 || { cat "$tmp/readme-up.log"; fail "the README's compose line"; }
+    wait_ready http://127.0.0.1:8080 60 || fail "the README's compose line: /readyz on 127.0.0.1:8080"
+    answer="$(submit http://127.0.0.1:8080 "$(job 1.6)" -H 'prefer: wait=60')"
+    [ "$(json_field status <<<"$answer")" = succeeded ] || fail "the README's compose line: a job: $answer"
+    (cd "$root" && "${compose[@]}" -p "$proj" -f docker/compose.yaml down -v) >/dev/null 2>&1
+    log "readme: the compose line as written: a job succeeded on 127.0.0.1:8080"
 fi
 echo "container tests OK (${phases[*]})"
