@@ -435,6 +435,17 @@ async fn the_dashboard_runs_the_preset_and_shows_the_diagram_and_the_mode() {
         std::fs::create_dir_all(&dir).expect("screenshot directory");
         let png = c.screenshot().await.expect("screenshot");
         std::fs::write(dir.join("dashboard-job.png"), png).expect("write the screenshot");
+        // The same job's diagram at the dashboard's tile size (docs/service.md, "Plots and
+        // files"): the picture alone in a 480 x 320 window.
+        c.set_window_size(480, 320).await.expect("window size");
+        c.goto(&server.url(&format!(
+            "/v1/analyses/{id}/campbell.svg?width=480&height=320"
+        )))
+        .await
+        .expect("the tile");
+        tokio::time::sleep(Duration::from_millis(300)).await;
+        let png = c.screenshot().await.expect("screenshot");
+        std::fs::write(dir.join("campbell-tile.png"), png).expect("write the tile");
     }
 
     // The job list shows the job, succeeded.

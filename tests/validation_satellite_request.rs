@@ -351,6 +351,23 @@ fn a_slow_minor_axis_nutation_is_not_taken_for_a_boom_mode() {
     assert_eq!(s.stability.decided_by.as_deref(), Some("nutation"));
     assert!(s.stability.rigid_body_rule.starts_with("unstable"));
     assert!(s.stability.nutation_time_constant_s.expect("time constant") > 0.0);
+    // A growing nutation: negative damping ratio and log decrement, each the other's by
+    // delta = 2 pi zeta / sqrt(1 - zeta^2) (to round-off), from the decisive point's root.
+    let zeta = s.stability.nutation_damping_ratio.expect("damping ratio");
+    let delta = s.stability.nutation_log_decrement.expect("log decrement");
+    assert!(zeta < 0.0 && delta < 0.0, "{zeta} {delta}");
+    let from_zeta = 2.0 * std::f64::consts::PI * zeta / (1.0 - zeta * zeta).sqrt();
+    assert!((delta - from_zeta).abs() < 1e-12 * delta.abs().max(1.0), "{delta} vs {from_zeta}");
+    let at = s
+        .spin_points
+        .iter()
+        .find(|p| Some(p.spin_rad_s) == s.stability.at_spin_rad_s)
+        .expect("the decisive point");
+    let (re, f) = (
+        at.damped_nutation_real_part_per_s.expect("Re"),
+        at.damped_nutation_frequency_hz.expect("f"),
+    );
+    assert!((delta + re / f).abs() < 1e-12 * delta.abs(), "{delta} vs {re} / {f}");
 }
 
 /// Two booms on an isotropic hub of 100 and 1000 kg m^2: the coupled list shrank to 6 modes,

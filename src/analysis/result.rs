@@ -702,6 +702,13 @@ pub struct SatelliteStability {
     pub nutation_real_part_per_s: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub nutation_time_constant_s: Option<f64>,
+    /// With damping: the damped nutation's damping ratio `zeta = -Re(lambda) / |lambda|` and
+    /// logarithmic decrement `delta = -2 pi Re(lambda) / Im(lambda)` (the log of the ratio of
+    /// two successive peaks) at the same spin rate; negative when it grows.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nutation_damping_ratio: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nutation_log_decrement: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub at_spin_rad_s: Option<f64>,
     /// Why, in words.
@@ -735,6 +742,10 @@ pub struct SatellitePoint {
     /// its first-order energy-sink estimate.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub damped_nutation_real_part_per_s: Option<f64>,
+    /// With damping: the damped nutation's frequency `|Im(lambda)| / 2 pi` in the spinning
+    /// frame [Hz].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damped_nutation_frequency_hz: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub energy_sink_estimate_per_s: Option<f64>,
 }

@@ -526,6 +526,7 @@ pub(crate) fn run_satellite(
             undamped_stable: !verdict.undamped_unstable,
             growing_roots,
             damped_nutation_real_part_per_s: verdict.damped_nutation.map(|l| l.re),
+            damped_nutation_frequency_hz: verdict.damped_nutation.map(|l| hz(l.im.abs())),
             energy_sink_estimate_per_s: verdict.energy_sink_real_part,
         });
     }
@@ -677,6 +678,15 @@ fn verdict_over(points: &[SatellitePoint], sat: &SatelliteInput, axis: &str) -> 
             .find(|p| p.damped_nutation_real_part_per_s.is_some())
     });
     let nutation_re = decisive.and_then(|p| p.damped_nutation_real_part_per_s);
+    // zeta = -sigma / |lambda|, delta = -2 pi sigma / omega_d = -sigma / f_d.
+    let nutation_hz = decisive.and_then(|p| p.damped_nutation_frequency_hz);
+    let (damping_ratio, log_decrement) = match (nutation_re, nutation_hz) {
+        (Some(re), Some(f)) if f > 0.0 => {
+            let modulus = re.hypot(2.0 * std::f64::consts::PI * f);
+            (Some(-re / modulus), Some(-re / f))
+        }
+        _ => (None, None),
+    };
     let base = SatelliteStability {
         verdict: "stable".into(),
         rule: "undamped".into(),
@@ -685,6 +695,8 @@ fn verdict_over(points: &[SatellitePoint], sat: &SatelliteInput, axis: &str) -> 
         rigid_body_rule: rule_says.to_string(),
         nutation_real_part_per_s: nutation_re,
         nutation_time_constant_s: nutation_re.filter(|re| *re != 0.0).map(|re| 1.0 / re.abs()),
+        nutation_damping_ratio: damping_ratio,
+        nutation_log_decrement: log_decrement,
         at_spin_rad_s: decisive.map(|p| p.spin_rad_s),
         explanation: String::new(),
     };

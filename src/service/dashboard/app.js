@@ -270,7 +270,7 @@ function showVerdict(sat) {
   if (typeof st.first_unstable_spin_rad_s === "number") parts.push(`first unstable at ${fmt(st.first_unstable_spin_rad_s)} rad/s`);
   if (typeof st.nutation_real_part_per_s === "number") {
     const grows = st.nutation_real_part_per_s > 0;
-    parts.push(`damped nutation ${grows ? "grows" : "decays"}: Re(λ) = ${fmt(st.nutation_real_part_per_s)} 1/s, time constant ${fmt(st.nutation_time_constant_s)} s at ${fmt(st.at_spin_rad_s)} rad/s`);
+    parts.push(`damped nutation ${grows ? "grows" : "decays"}: Re(λ) = ${fmt(st.nutation_real_part_per_s)} 1/s, time constant ${fmt(st.nutation_time_constant_s)} s${st.nutation_damping_ratio !== undefined ? `, damping ratio ${fmt(st.nutation_damping_ratio)}, log decrement ${fmt(st.nutation_log_decrement)}` : ""} at ${fmt(st.at_spin_rad_s)} rad/s`);
   }
   parts.push(`rigid-body rule: ${st.rigid_body_rule}`);
   $("#verdict-detail").textContent = `${parts.join("; ")}. ${st.explanation}`;
