@@ -185,7 +185,9 @@ mod tests {
     fn backup_of_an_open_store_restores_elsewhere() {
         let a = tempfile::tempdir().unwrap();
         let store = Store::open(a.path()).unwrap();
-        store.insert("j1", "{}", "v", 1, "addr:1.2.3.4").unwrap();
+        store
+            .insert("j1", "{}", "v", 1, "addr:1.2.3.4", None)
+            .unwrap();
         let out = a.path().join("copies").join("b.sqlite3");
         let copied = backup(a.path(), &out).unwrap();
         assert_eq!((copied.jobs, copied.schema_version), (1, SCHEMA_VERSION));

@@ -123,6 +123,13 @@ pub struct ServeArgs {
     #[arg(long, env = "BOOMCUF_SHAPE_QUEUE_CAPACITY", default_value_t = 8)]
     pub shape_queue_capacity: usize,
 
+    /// Remove finished jobs (succeeded, failed, cancelled) with their results and mode shapes
+    /// once their finish time is more than this many days ago (fractions allowed: 0.5 is 12
+    /// hours); checked every tenth of it, at least every hour. Points of trade studies stay.
+    /// Default: kept until deleted.
+    #[arg(long, env = "BOOMCUF_RETAIN_DAYS", value_name = "DAYS")]
+    pub retain_days: Option<f64>,
+
     /// Log filter (tracing EnvFilter syntax, e.g. `info`, `boomcuf=debug,tower_http=info`).
     #[arg(long, env = "BOOMCUF_LOG", default_value = "info")]
     pub log: String,
@@ -213,6 +220,9 @@ pub struct ServeArgs {
     #[arg(long, env = "BOOMCUF_STUDY_QUEUE_CAPACITY", default_value_t = 2000)]
     pub study_queue_capacity: usize,
 }
+
+/// Longest retention [days] (100 years: beyond it, leave `--retain-days` out).
+pub const MAX_RETAIN_DAYS: f64 = 36_525.0;
 
 /// How jobs use the cores.
 #[derive(Clone, Debug, PartialEq)]
@@ -412,6 +422,13 @@ impl ServeArgs {
             if !(v.is_finite() && (0.1..=3600.0).contains(&v)) {
                 return Err(format!(
                     "{flag} must be between 0.1 and 3600 seconds, not {v}"
+                ));
+            }
+        }
+        if let Some(d) = self.retain_days {
+            if !(d.is_finite() && d > 0.0 && d <= MAX_RETAIN_DAYS) {
+                return Err(format!(
+                    "--retain-days must be above 0 and at most {MAX_RETAIN_DAYS} days, not {d}"
                 ));
             }
         }

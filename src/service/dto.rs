@@ -41,6 +41,7 @@ pub struct JobLinks {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 #[schema(example = json!({
     "id": "3f2a9c41d07be5a8",
+    "label": "tip mass 0.5, 0-20 rad/s",
     "status": "running",
     "progress": {"points_done": 7, "points_total": 21, "fraction": 0.3333333333333333, "spin_rad_s": 6.0},
     "solver_version": "boomcuf 0.1.0",
@@ -55,6 +56,10 @@ pub struct JobLinks {
 }))]
 pub struct JobStatus {
     pub id: String,
+    /// The submitter's name for the job (`label` of the submission that created it; `null`
+    /// without one). Not part of the job's identity: an identical request submitted with
+    /// another label gets this job, its label unchanged.
+    pub label: Option<String>,
     pub status: JobState,
     pub progress: JobProgress,
     /// Solver that computes (computed) the job; part of its identity.
@@ -89,6 +94,7 @@ impl JobStatus {
         let succeeded = rec.state == JobState::Succeeded;
         JobStatus {
             id: rec.id.clone(),
+            label: rec.label.clone(),
             status: rec.state,
             progress: JobProgress {
                 points_done: done,

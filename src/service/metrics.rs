@@ -34,6 +34,10 @@ pub struct Metrics {
     pub auth_forbidden: AtomicU64,
     /// Requests refused before routing (414, 431, 400, 505, 408, 413, connection caps).
     pub requests_refused: AtomicU64,
+    /// Finished jobs removed by `DELETE`.
+    pub removed_deleted: AtomicU64,
+    /// Finished jobs removed by the retention (`--retain-days`).
+    pub removed_retention: AtomicU64,
     /// Open connections and the counts of the connection guard (`wire::conns`).
     pub connections: std::sync::Arc<crate::service::wire::conns::Connections>,
 }
@@ -132,7 +136,7 @@ impl Metrics {
     }
 
     /// The counters in the order they are rendered: name, help, value.
-    fn counters(&self) -> [(&'static str, &'static str, &AtomicU64); 11] {
+    fn counters(&self) -> [(&'static str, &'static str, &AtomicU64); 13] {
         [
             (
                 "boomcuf_jobs_submitted_total",
@@ -188,6 +192,16 @@ impl Metrics {
                 "boomcuf_requests_refused_total",
                 "Requests refused before routing (over-long target 414, head too large 431, malformed 400, HTTP version 505, head timeout 408, declared body too large 413, connection caps 429/503).",
                 &self.requests_refused,
+            ),
+            (
+                "boomcuf_jobs_removed_deleted_total",
+                "Finished jobs removed by DELETE, with their results and mode shapes.",
+                &self.removed_deleted,
+            ),
+            (
+                "boomcuf_jobs_removed_retention_total",
+                "Finished jobs removed by the retention (--retain-days), with their results and mode shapes.",
+                &self.removed_retention,
             ),
         ]
     }

@@ -6,7 +6,8 @@
 //! * `queue`: the bounded queue, the worker threads, cancellation and progress;
 //! * `http`: axum routing and thin handlers; `problem`: RFC 9457 errors;
 //!   `dto`: the service's JSON types; [`openapi`]: the OpenAPI document;
-//! * `metrics`: Prometheus text format; `canonical`: the identity of a request;
+//! * `metrics`: Prometheus text format; `canonical`: the identity of a request; `label`: a
+//!   job's free-text name;
 //! * `auth`: bearer tokens and the client identity; `wire`: the connection guard (request
 //!   lines and heads checked before hyper parses them); [`backup`]: backup and restore.
 
@@ -17,11 +18,13 @@ pub mod config;
 pub(crate) mod dashboard;
 pub(crate) mod dto;
 pub(crate) mod http;
+pub(crate) mod label;
 pub(crate) mod metrics;
 pub mod openapi;
 mod openapi_limits;
 pub(crate) mod problem;
 pub(crate) mod queue;
+mod retention;
 pub(crate) mod store;
 /// Public for the fuzz target (tests/fuzz); not part of the library's API.
 #[doc(hidden)]
@@ -146,6 +149,9 @@ async fn run(args: ServeArgs, checked: Checked) -> Result<(), ServeError> {
     let store_shown = store.describe();
     let metrics = Arc::new(metrics::Metrics::default());
     let pool = start_pool(&args, &par, store.clone(), metrics.clone())?;
+    if let Some(days) = args.retain_days {
+        retention::spawn(store.clone(), metrics.clone(), days);
+    }
     let (listener, addr) = bind(&args, tokens.is_empty()).await?;
     log_job_memory(&args.job_memory());
     let wire_limits = wire_limits(&args);

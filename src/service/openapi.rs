@@ -57,7 +57,42 @@ pub fn openapi_with(limits: &Limits) -> Result<Value, serde_json::Error> {
     let mut value = serde_json::to_value(ApiDoc::openapi())?;
     super::openapi_limits::apply(&mut value, limits);
     describe_event_stream(&mut value);
+    analysis_submission(&mut value);
     Ok(value)
+}
+
+/// The body of `POST /v1/analyses`: the analysis request's fields and the job's `label`
+/// (`AnalysisSubmission`; `AnalysisRequest` itself, which `GET .../input` returns and
+/// `boomcuf analyze` reads, has no label).
+fn analysis_submission(doc: &mut Value) {
+    let Some(mut schema) = doc.pointer("/components/schemas/AnalysisRequest").cloned() else {
+        return;
+    };
+    schema["description"] = json!(
+        "An analysis request (the fields of `AnalysisRequest`) with an optional `label`, the \
+         job's name. The label is no part of the job's identity: an identical request submitted \
+         again, with another label or none, gets the existing job with its first label."
+    );
+    if let Some(props) = schema.get_mut("properties").and_then(Value::as_object_mut) {
+        props.insert(
+            "label".to_string(),
+            crate::service::label::label_schema(
+                "Free text naming the job, returned in its status and the job list \
+                 (`GET /v1/analyses?label=...` filters on it, exact match).",
+            ),
+        );
+    }
+    if let Some(schemas) = doc
+        .pointer_mut("/components/schemas")
+        .and_then(Value::as_object_mut)
+    {
+        schemas.insert("AnalysisSubmission".to_string(), schema);
+    }
+    if let Some(slot) =
+        doc.pointer_mut("/paths/~1v1~1analyses/post/requestBody/content/application~1json/schema")
+    {
+        *slot = json!({"$ref": "#/components/schemas/AnalysisSubmission"});
+    }
 }
 
 /// The `text/event-stream` schema of `GET /v1/analyses/{id}/events`: one event, as OpenAPI

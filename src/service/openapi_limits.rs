@@ -240,6 +240,12 @@ fn parameters(doc: &mut Value, limits: &Limits) {
             json!({"type": "string", "pattern": "^[1-9][0-9]{0,17}$"}),
         ),
         (
+            "label",
+            crate::service::label::label_schema(
+                "Only the jobs with exactly this label (every character as submitted; no prefix or pattern matching).",
+            ),
+        ),
+        (
             "status",
             json!({"type": "string", "pattern": format!("^{statuses}(,{statuses})*$")}),
         ),

@@ -153,6 +153,7 @@ async function refreshList() {
           "tr",
           { "data-job": j.id },
           el("td", {}, el("a", { href: `#/jobs/${j.id}` }, j.id)),
+          el("td", {}, j.label || ""),
           el("td", {}, el("span", { class: `status ${j.status}` }, j.status)),
           el("td", { class: "num" }, done),
           el("td", {}, (j.created_at || "").replace("T", " ").replace("Z", "")),

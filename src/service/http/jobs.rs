@@ -9,7 +9,7 @@ use crate::service::auth::Client;
 use crate::service::dto::{JobList, JobStatus};
 use crate::service::problem::{ApiError, Problem};
 use crate::service::queue::CancelOutcome;
-use crate::service::store::{JobRecord, JobState};
+use crate::service::store::{JobRecord, JobState, Removal};
 use axum::extract::State;
 use axum::http::{header, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
@@ -193,12 +193,15 @@ pub async fn input(
     Ok(json_response(StatusCode::OK, rec.input_json))
 }
 
-/// Cancel a queued or running analysis.
+/// Cancel a queued or running analysis; remove a finished one.
 ///
 /// A queued job is cancelled at once (200). A running one stops at its next spin point:
 /// the answer waits up to 2 s for that (200 with the final status), else it is 202 and the
-/// job is still `running` for a moment. With tokens configured, only the client (token) that
-/// submitted the job may cancel it.
+/// job is still `running` for a moment. A cancelled job stays (with its status) until it is
+/// deleted again. A finished job (succeeded, failed or cancelled) is removed with its result
+/// and cached mode shapes (204); afterwards every path of it is 404. A job that is a point of
+/// a trade study is not removed (409 naming the study: the study's table reads it). With
+/// tokens configured, only the client (token) that submitted the job may cancel or remove it.
 #[utoipa::path(
     delete,
     path = "/v1/analyses/{id}",
@@ -207,8 +210,12 @@ pub async fn input(
     responses(
         (status = 200, description = "Cancelled (or it finished meanwhile: see `status`)", body = JobStatus),
         (status = 202, description = "Cancellation requested; the worker stops at its next spin point", body = JobStatus),
-        (status = 404, description = "No such job", body = Problem, content_type = "application/problem+json"),
-        (status = 409, description = "The job had already finished", body = Problem, content_type = "application/problem+json"),
+        (status = 204, description = "The finished job was removed, with its result and mode shapes"),
+        (status = 403, description = "With tokens: the job was submitted by another client", body = Problem, content_type = "application/problem+json"),
+        (status = 404, description = "No such job (or it was removed)", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "The finished job is a point of a trade study and stays (`detail` names the study)", body = Problem, content_type = "application/problem+json",
+            example = json!({"type": "urn:boomcuf:problem:in-study", "title": "The analysis is part of a trade study", "status": 409,
+                "detail": "job 3f2a9c41d07be5a8 is a point of study 9c1e07a2b34f5d68; it stays while the study refers to it"})),
     )
 )]
 pub async fn cancel(
@@ -242,12 +249,7 @@ pub async fn cancel(
         CancelOutcome::NotActive => {
             let rec = record(&ctx, &id).await?;
             if rec.state.is_terminal() {
-                return Err(ApiError::new(
-                    StatusCode::CONFLICT,
-                    "already-finished",
-                    "The analysis has already finished",
-                    format!("the job is {}", rec.state.as_str()),
-                ));
+                return remove(&ctx, &id).await;
             }
         }
     }
@@ -258,6 +260,35 @@ pub async fn cancel(
         StatusCode::ACCEPTED
     };
     Ok((code, Json(job_status(&ctx, &rec))).into_response())
+}
+
+/// Removes a finished job (the `DELETE` of one): 204, or why not.
+async fn remove(ctx: &AppState, id: &str) -> Result<Response, ApiError> {
+    let store = ctx.store.clone();
+    let key = id.to_string();
+    match blocking(move || store.remove_finished(&key)).await?? {
+        Removal::Removed => {
+            ctx.metrics.removed_deleted.fetch_add(1, Ordering::Relaxed);
+            tracing::info!(job = %id, "finished job removed");
+            Ok(StatusCode::NO_CONTENT.into_response())
+        }
+        Removal::NotFound => Err(ApiError::not_found(format!("no analysis `{id}`"))),
+        Removal::NotFinished => Err(ApiError::new(
+            StatusCode::CONFLICT,
+            "not-finished",
+            "The analysis is not finished",
+            format!("job `{id}` was queued again meanwhile; cancel it first"),
+        )),
+        Removal::InStudies(studies) => Err(ApiError::new(
+            StatusCode::CONFLICT,
+            "in-study",
+            "The analysis is part of a trade study",
+            format!(
+                "job {id} is a point of study {}; it stays while the study refers to it",
+                studies.join(", study ")
+            ),
+        )),
+    }
 }
 
 /// List analyses, newest first.
@@ -278,9 +309,12 @@ pub async fn list(
     let states = q.states()?;
     let limit = in_range("limit", q.limit.unwrap_or(20), 1, 100)?;
     let before = q.before()?;
+    let label = q.label()?.map(str::to_string);
     let store = ctx.store.clone();
     let filter = states.clone();
-    let mut rows = blocking(move || store.list(&filter, before, limit + 1)).await??;
+    let wanted = label.clone();
+    let mut rows =
+        blocking(move || store.list(&filter, wanted.as_deref(), before, limit + 1)).await??;
     let next_cursor = if rows.len() > limit {
         rows.truncate(limit);
         rows.last().map(|r| r.seq.to_string())
@@ -292,6 +326,10 @@ pub async fn list(
         if !states.is_empty() {
             let names: Vec<&str> = states.iter().map(|s| s.as_str()).collect();
             url.push_str(&format!("&status={}", names.join(",")));
+        }
+        if let Some(l) = &label {
+            let encoded: String = form_urlencoded::byte_serialize(l.as_bytes()).collect();
+            url.push_str(&format!("&label={encoded}"));
         }
         url
     });

@@ -210,15 +210,19 @@ pub struct ListQuery {
     pub limit: Option<usize>,
     /// `next_cursor` of the previous page.
     pub cursor: Option<String>,
+    /// Only the jobs with exactly this label (case and every character as submitted; no
+    /// prefix or pattern matching): 1 to 200 characters, no control characters.
+    pub label: Option<String>,
 }
 
 impl QueryParams for ListQuery {
-    const NAMES: &'static [&'static str] = &["status", "limit", "cursor"];
+    const NAMES: &'static [&'static str] = &["status", "limit", "cursor", "label"];
     fn allowed(name: &str) -> &'static str {
         match name {
             "limit" => "1..=100",
             "status" => "queued, running, succeeded, failed, cancelled",
             "cursor" => "a next_cursor returned by this API",
+            "label" => crate::service::label::LABEL_RULE,
             _ => "",
         }
     }
@@ -254,6 +258,17 @@ impl ListQuery {
             }
         }
         Ok(states)
+    }
+
+    /// The label asked for, checked as a submission's is.
+    pub fn label(&self) -> Result<Option<&str>, ApiError> {
+        match self.label.as_deref() {
+            None => Ok(None),
+            Some(l) => match crate::service::label::label_problem(l) {
+                None => Ok(Some(l)),
+                Some(why) => Err(ApiError::bad_parameter("query", "label", why)),
+            },
+        }
     }
 
     /// The cursor as the sequence number it encodes.
@@ -333,7 +348,7 @@ mod tests {
         assert_eq!(err.problem.errors[0].pointer, "/query/colour");
         assert!(err.problem.errors[0]
             .message
-            .contains("allowed: status, limit, cursor"));
+            .contains("allowed: status, limit, cursor, label"));
         let err = parse::<ListQuery>("limit=abc").expect_err("not a number");
         assert_eq!(err.problem.errors[0].pointer, "/query/limit");
         assert!(

@@ -3,10 +3,13 @@
 
 use super::jobs::{job_status, location, record, wait_terminal};
 use super::{blocking, AppState};
-use crate::analysis::{paper_preset, parse_request, validate, AnalysisRequest, SOLVER_VERSION};
+use crate::analysis::{
+    paper_preset, parse_request, validate, AnalysisRequest, FieldError, SOLVER_VERSION,
+};
 use crate::service::auth::Client;
 use crate::service::canonical::canonical_json;
 use crate::service::dto::JobStatus;
+use crate::service::label::{label_problem, split_label};
 use crate::service::problem::{ApiError, Problem};
 use crate::service::queue::{SubmitError, Submitted};
 use crate::service::store::{JobRecord, JobState};
@@ -82,10 +85,10 @@ pub async fn submit(
     body: Result<Bytes, BytesRejection>,
 ) -> Result<Response, ApiError> {
     ctx.access.submissions.take(&client.id)?;
-    let request = checked_request(&ctx, &headers, body).inspect_err(|_| {
+    let (request, label) = checked_request(&ctx, &headers, body).inspect_err(|_| {
         ctx.metrics.rejected_invalid.fetch_add(1, Ordering::Relaxed);
     })?;
-    let mut rec = queue(&ctx, &request, client).await?;
+    let mut rec = queue(&ctx, &request, label, client).await?;
     let applied = prefer_wait(&headers).map(|w| w.min(ctx.max_wait.as_secs()));
     if let Some(wait) = applied {
         if !rec.state.is_terminal() && wait > 0 {
@@ -96,18 +99,35 @@ pub async fn submit(
     answer(&ctx, &rec, applied).await
 }
 
-/// The body as a validated request: size, content type, UTF-8, a JSON object, the schema,
-/// the ranges.
+/// The body as a validated request and its label: size, content type, UTF-8, a JSON object,
+/// the schema, the ranges (the label's with the request's).
 fn checked_request(
     ctx: &AppState,
     headers: &HeaderMap,
     body: Result<Bytes, BytesRejection>,
-) -> Result<AnalysisRequest, ApiError> {
+) -> Result<(AnalysisRequest, Option<String>), ApiError> {
     let body = json_body(ctx, headers, body)?;
     let text = std::str::from_utf8(&body).unwrap_or_default();
-    let request = parse_request(text).map_err(|e| ApiError::malformed(e.pointer, e.message))?;
-    validate(&request, &ctx.limits).map_err(ApiError::invalid)?;
-    Ok(request)
+    let split = split_label(text).map_err(|e| ApiError::malformed(e.pointer, e.message))?;
+    let request = parse_request(split.request_json.as_deref().unwrap_or(text))
+        .map_err(|e| ApiError::malformed(e.pointer, e.message))?;
+    let mut errors = match validate(&request, &ctx.limits) {
+        Ok(()) => Vec::new(),
+        Err(errors) => errors,
+    };
+    if let Some(message) = split.label.as_deref().and_then(label_problem) {
+        errors.insert(
+            0,
+            FieldError {
+                pointer: "/label".to_string(),
+                message,
+            },
+        );
+    }
+    if !errors.is_empty() {
+        return Err(ApiError::invalid(errors));
+    }
+    Ok((request, split.label))
 }
 
 /// The body checked to be a UTF-8 JSON object within the size limit, sent as JSON (the
@@ -174,14 +194,23 @@ pub(super) fn json_body(
 async fn queue(
     ctx: &AppState,
     request: &AnalysisRequest,
+    label: Option<String>,
     client: Client,
 ) -> Result<JobRecord, ApiError> {
     let canonical = canonical_json(request)
         .map_err(|e| ApiError::internal(format!("could not encode the request: {e}")))?;
     let points = request.spin.rates().len();
     let pool = ctx.pool.clone();
-    let submitted =
-        blocking(move || pool.submit(&canonical, SOLVER_VERSION, points, &client)).await?;
+    let submitted = blocking(move || {
+        pool.submit(
+            &canonical,
+            SOLVER_VERSION,
+            points,
+            &client,
+            label.as_deref(),
+        )
+    })
+    .await?;
     match submitted {
         Ok(Submitted::New(rec)) => {
             ctx.metrics.submitted.fetch_add(1, Ordering::Relaxed);

@@ -21,6 +21,19 @@ pub enum CancelRequest {
     NotActive,
 }
 
+/// What removing a finished job did.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Removal {
+    /// It is gone, with its result and mode shapes.
+    Removed,
+    /// No such job.
+    NotFound,
+    /// It is queued or running (cancel it first).
+    NotFinished,
+    /// Points of these studies are this job: it stays while they refer to it.
+    InStudies(Vec<String>),
+}
+
 /// A job store.
 pub trait JobStore: Send + Sync {
     /// Where the store is, for logs and errors (a data directory, or `postgres://host/db`
@@ -42,12 +55,16 @@ pub trait JobStore: Send + Sync {
         solver_version: &str,
         points_total: usize,
         owner: &str,
+        label: Option<&str>,
     ) -> Result<JobRecord, StoreError>;
     fn get(&self, id: &str) -> Result<Option<JobRecord>, StoreError>;
     fn result_json(&self, id: &str) -> Result<Option<String>, StoreError>;
+    /// Jobs newest first: those in `states` (all: empty), with exactly this `label` (any:
+    /// `None`), strictly older than `before_seq`.
     fn list(
         &self,
         states: &[JobState],
+        label: Option<&str>,
         before_seq: Option<i64>,
         limit: usize,
     ) -> Result<Vec<JobRecord>, StoreError>;
@@ -96,6 +113,12 @@ pub trait JobStore: Send + Sync {
     fn study_points(&self, id: &str) -> Result<Vec<StudyPointRecord>, StoreError>;
     fn mark_study_cancelled(&self, id: &str) -> Result<bool, StoreError>;
     fn job_in_other_live_study(&self, job_id: &str, except: &str) -> Result<bool, StoreError>;
+    /// Removes a finished (succeeded, failed or cancelled) job with its result and mode
+    /// shapes, unless a study's point is this job.
+    fn remove_finished(&self, id: &str) -> Result<Removal, StoreError>;
+    /// Removes up to `limit` finished jobs (oldest first) whose finish time is more than
+    /// `age` ago (those of studies excepted), with their results and mode shapes; their ids.
+    fn purge_finished(&self, age: Duration, limit: usize) -> Result<Vec<String>, StoreError>;
 
     // The shared queue (PostgreSQL). SQLite's queue is the server's memory: these are unused.
     /// Several servers share this store's queue.
@@ -110,11 +133,12 @@ pub trait JobStore: Send + Sync {
         solver_version: &str,
         points_total: usize,
         owner: &str,
+        label: Option<&str>,
     ) -> Result<(JobRecord, bool), StoreError> {
         match self.find_identical(canonical, solver_version)? {
             Some(existing) => Ok((existing, false)),
             None => Ok((
-                self.insert(id, canonical, solver_version, points_total, owner)?,
+                self.insert(id, canonical, solver_version, points_total, owner, label)?,
                 true,
             )),
         }
@@ -168,8 +192,9 @@ impl JobStore for SqliteStore {
         v: &str,
         n: usize,
         owner: &str,
+        label: Option<&str>,
     ) -> Result<JobRecord, StoreError> {
-        SqliteStore::insert(self, id, c, v, n, owner)
+        SqliteStore::insert(self, id, c, v, n, owner, label)
     }
     fn get(&self, id: &str) -> Result<Option<JobRecord>, StoreError> {
         SqliteStore::get(self, id)
@@ -180,10 +205,11 @@ impl JobStore for SqliteStore {
     fn list(
         &self,
         states: &[JobState],
+        label: Option<&str>,
         before: Option<i64>,
         limit: usize,
     ) -> Result<Vec<JobRecord>, StoreError> {
-        SqliteStore::list(self, states, before, limit)
+        SqliteStore::list(self, states, label, before, limit)
     }
     fn mark_running(&self, id: &str) -> Result<bool, StoreError> {
         SqliteStore::mark_running(self, id)
@@ -251,5 +277,11 @@ impl JobStore for SqliteStore {
     }
     fn job_in_other_live_study(&self, job: &str, except: &str) -> Result<bool, StoreError> {
         SqliteStore::job_in_other_live_study(self, job, except)
+    }
+    fn remove_finished(&self, id: &str) -> Result<Removal, StoreError> {
+        SqliteStore::remove_finished(self, id)
+    }
+    fn purge_finished(&self, age: Duration, limit: usize) -> Result<Vec<String>, StoreError> {
+        SqliteStore::purge_finished(self, age, limit)
     }
 }

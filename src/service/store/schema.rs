@@ -9,10 +9,10 @@ use std::path::Path;
 use std::sync::Mutex;
 
 /// The schema this program writes; older stores are migrated in place at open.
-pub const SCHEMA_VERSION: i64 = 3;
+pub const SCHEMA_VERSION: i64 = 4;
 
 /// `MIGRATIONS[v]` takes a store from schema version `v` to `v + 1` (in one transaction).
-pub(super) const MIGRATIONS: [&str; 3] = [
+pub(super) const MIGRATIONS: [&str; 4] = [
     // 0 -> 1: the first schema.
     "CREATE TABLE IF NOT EXISTS jobs (
          seq            INTEGER PRIMARY KEY AUTOINCREMENT,
@@ -61,6 +61,11 @@ pub(super) const MIGRATIONS: [&str; 3] = [
          PRIMARY KEY (study_id, idx)
      );
      CREATE INDEX IF NOT EXISTS study_points_by_job ON study_points(job_id);",
+    // 3 -> 4: the submitter's label of a job (NULL for older jobs); the finish time indexed
+    // for the retention (`--retain-days`).
+    "ALTER TABLE jobs ADD COLUMN label TEXT;
+     CREATE INDEX IF NOT EXISTS jobs_by_label ON jobs(label, seq);
+     CREATE INDEX IF NOT EXISTS jobs_by_finished ON jobs(finished_at);",
 ];
 
 /// Which file a path named when it was opened (device and inode).
