@@ -229,18 +229,21 @@ fn cancel_stops_a_running_sweep_and_removes_a_queued_job() {
     assert!(t0.elapsed() < Duration::from_secs(30));
     let done = v["progress"]["points_done"].as_u64().unwrap();
     assert!((1..2001).contains(&done), "{v}");
-    // No result; a second cancel is a conflict; unknown: 404.
+    // No result; a second DELETE removes the cancelled job (204, then 404); unknown: 404.
     expect_problem(
         c.get(s.url(&format!("/v1/analyses/{a}/result")))
             .send()
             .unwrap(),
         409,
     );
+    let r = c
+        .delete(s.url(&format!("/v1/analyses/{a}")))
+        .send()
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 204);
     expect_problem(
-        c.delete(s.url(&format!("/v1/analyses/{a}")))
-            .send()
-            .unwrap(),
-        409,
+        c.get(s.url(&format!("/v1/analyses/{a}"))).send().unwrap(),
+        404,
     );
     expect_problem(
         c.delete(s.url("/v1/analyses/ffffffffffffffff"))

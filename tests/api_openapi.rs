@@ -59,10 +59,27 @@ fn document_describes_every_endpoint() {
     }
     let post = &paths["/v1/analyses"]["post"];
     let body = &post["requestBody"]["content"]["application/json"];
+    // The submission: the request's properties and the job's label (which the request
+    // itself, as `input` returns it, does not have).
     assert_eq!(
         body["schema"]["$ref"],
-        "#/components/schemas/AnalysisRequest"
+        "#/components/schemas/AnalysisSubmission"
     );
+    let submission = &doc["components"]["schemas"]["AnalysisSubmission"]["properties"];
+    let request = &doc["components"]["schemas"]["AnalysisRequest"]["properties"];
+    assert_eq!(submission["label"]["maxLength"], 200);
+    assert!(request.get("label").is_none());
+    for (name, schema) in request.as_object().unwrap() {
+        assert_eq!(&submission[name], schema, "{name}");
+    }
+    let delete = &paths["/v1/analyses/{id}"]["delete"]["responses"];
+    for code in ["200", "202", "204", "403", "404", "409"] {
+        assert!(delete[code].is_object(), "DELETE {code}");
+    }
+    let list = paths["/v1/analyses"]["get"]["parameters"]
+        .as_array()
+        .unwrap();
+    assert!(list.iter().any(|p| p["name"] == "label"));
     assert_eq!(body["example"]["model"]["expansion"]["order"], 6);
     for code in ["200", "202", "400", "413", "415", "422", "503"] {
         assert!(post["responses"][code].is_object(), "POST {code}");

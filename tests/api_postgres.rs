@@ -373,3 +373,80 @@ fn a_killed_servers_job_finishes_on_another_and_cancellation_crosses_servers() {
     let (code, _) = get_json(&c, &survivor.url(&format!("/v1/analyses/{id}/result")));
     assert_eq!(code, 200);
 }
+
+/// Labels, `DELETE` of a finished job and the retention on the shared store: a job
+/// submitted with a label on one server is listed and filtered on the other; removed on one,
+/// it is gone on both; the retention of one server removes the other's old jobs too.
+#[test]
+fn labels_removal_and_retention_across_servers() {
+    let Some(pg) = Cluster::start() else { return };
+    let dir = TestDir::new();
+    let a = Server::start_with(
+        &dir.root.path().join("unused-a"),
+        dir.root.path(),
+        &[
+            "--workers",
+            "1",
+            "--lease-s",
+            "3",
+            "--retain-days",
+            "0.00005",
+        ],
+        &[("BOOMCUF_STORE", &pg.url())],
+    );
+    let b = server(&dir, &pg, 1);
+    let c = client();
+    let mut body: Value = serde_json::from_str(SMALL).unwrap();
+    body["label"] = json!("pg run");
+    let (code, job) = submit(&c, &b, &body.to_string());
+    assert_eq!(code, 202, "{job}");
+    let id = job["id"].as_str().unwrap().to_string();
+    wait_status(&c, &a, &id, "succeeded", T);
+    let (_, page) = get_json(&c, &a.url("/v1/analyses?label=pg%20run"));
+    assert_eq!(page["items"][0]["id"], id.as_str());
+    assert_eq!(page["items"][0]["label"], "pg run");
+    assert_eq!(page["items"].as_array().unwrap().len(), 1);
+    body["label"] = json!("renamed");
+    let (code, same) = submit(&c, &a, &body.to_string());
+    assert_eq!((code, same["label"].as_str()), (200, Some("pg run")));
+
+    // The retention (server a's) removes it within its 4.32 s and a pass of 1 s; then the
+    // same request is computed anew, and removed by DELETE on the other server.
+    let t0 = Instant::now();
+    while c
+        .get(b.url(&format!("/v1/analyses/{id}")))
+        .send()
+        .unwrap()
+        .status()
+        .as_u16()
+        == 200
+    {
+        assert!(t0.elapsed() < T, "not removed by the retention");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let (code, fresh) = submit(&c, &b, SMALL);
+    assert_eq!(code, 202, "{fresh}");
+    let fid = fresh["id"].as_str().unwrap().to_string();
+    wait_status(&c, &b, &fid, "succeeded", T);
+    let r = c
+        .delete(a.url(&format!("/v1/analyses/{fid}")))
+        .send()
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 204);
+    for s in [&a, &b] {
+        let r = c
+            .get(s.url(&format!("/v1/analyses/{fid}/result")))
+            .send()
+            .unwrap();
+        expect_problem(r, 404);
+    }
+    let metrics = c.get(a.url("/metrics")).send().unwrap().text().unwrap();
+    assert_eq!(
+        metric(&metrics, "boomcuf_jobs_removed_retention_total"),
+        Some(1.0)
+    );
+    assert_eq!(
+        metric(&metrics, "boomcuf_jobs_removed_deleted_total"),
+        Some(1.0)
+    );
+}

@@ -105,13 +105,18 @@ fn a_full_disk_is_not_ready_and_a_result_that_cannot_be_stored_fails_the_job() {
             .any(|l| l.contains(&id) && l.contains("job succeeded")),
         "{log}"
     );
-    // Not cancellable as if it still ran: it is finished (409), or, if even its failure is
-    // not stored yet, the store's 503.
+    // Never cancelled as if it still ran: it is finished, so DELETE removes it (204); its
+    // outcome not stored yet, the cancellation is written instead (200); a store that takes
+    // neither: 503.
     let r = c
         .delete(s.url(&format!("/v1/analyses/{id}")))
         .send()
         .unwrap();
-    assert!([409, 503].contains(&r.status().as_u16()), "{}", r.status());
+    assert!(
+        [200, 204, 503].contains(&r.status().as_u16()),
+        "{}",
+        r.status()
+    );
 
     // Room again: the same request is a new job at once (no readiness probe needed to clear
     // the store's fault), it succeeds, and the server is ready.
