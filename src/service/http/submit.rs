@@ -88,7 +88,7 @@ pub async fn submit(
     let (request, label) = checked_request(&ctx, &headers, body).inspect_err(|_| {
         ctx.metrics.rejected_invalid.fetch_add(1, Ordering::Relaxed);
     })?;
-    let mut rec = queue(&ctx, &request, label, client).await?;
+    let mut rec = queue(&ctx, &request, label.clone(), client.clone()).await?;
     let applied = prefer_wait(&headers).map(|w| w.min(ctx.max_wait.as_secs()));
     if let Some(wait) = applied {
         if !rec.state.is_terminal() && wait > 0 {
@@ -96,7 +96,15 @@ pub async fn submit(
             rec = record(&ctx, &rec.id).await?;
         }
     }
-    answer(&ctx, &rec, applied).await
+    if let Some(response) = answer(&ctx, &rec, applied).await? {
+        return Ok(response);
+    }
+    // The identical job found was removed (DELETE, retention) before its result was read:
+    // the request is queued again, once.
+    let rec = queue(&ctx, &request, label, client).await?;
+    answer(&ctx, &rec, applied).await?.ok_or_else(|| {
+        ApiError::internal(format!("job {} was removed while it was answered", rec.id))
+    })
 }
 
 /// The body as a validated request and its label: size, content type, UTF-8, a JSON object,
@@ -261,26 +269,31 @@ async fn queue(
 }
 
 /// `200` with the finished job (and its result when it succeeded) or `202` with the queued
-/// or running one; `Location`, and `Preference-Applied` when a wait was honoured.
+/// or running one; `Location`, and `Preference-Applied` when a wait was honoured. `None`
+/// when the succeeded job is gone from the store (removed since it was found).
 async fn answer(
     ctx: &AppState,
     rec: &JobRecord,
     applied: Option<u64>,
-) -> Result<Response, ApiError> {
+) -> Result<Option<Response>, ApiError> {
     let mut status = job_status(ctx, rec);
     if rec.state == JobState::Succeeded {
         let store = ctx.store.clone();
         let id = rec.id.clone();
-        // A 200 for a succeeded job carries its result; one that cannot be read is an error,
-        // not a 200 without it.
-        let text = blocking(move || store.result_json(&id))
-            .await??
-            .ok_or_else(|| {
-                ApiError::internal(format!(
-                    "job {} succeeded but its result is not in the store",
-                    rec.id
-                ))
-            })?;
+        let text = blocking(move || store.result_json(&id)).await??;
+        let Some(text) = text else {
+            let store = ctx.store.clone();
+            let id = rec.id.clone();
+            if blocking(move || store.get(&id)).await??.is_none() {
+                return Ok(None);
+            }
+            // A 200 for a succeeded job carries its result; one that cannot be read is an
+            // error, not a 200 without it.
+            return Err(ApiError::internal(format!(
+                "job {} succeeded but its result is not in the store",
+                rec.id
+            )));
+        };
         status.result = Some(serde_json::from_str(&text).map_err(|e| {
             ApiError::internal(format!(
                 "the stored result of job {} does not parse: {e}",
@@ -301,7 +314,7 @@ async fn answer(
             resp.headers_mut().insert("preference-applied", v);
         }
     }
-    Ok(resp)
+    Ok(Some(resp))
 }
 
 /// The connection guard's body timeout, if that is why the body could not be read
