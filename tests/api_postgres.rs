@@ -450,3 +450,95 @@ fn labels_removal_and_retention_across_servers() {
         Some(1.0)
     );
 }
+
+/// The schema of version 1 (the previous release's `PG_MIGRATIONS[0]`, as it was shipped),
+/// to check the migration to version 2 on a database that has jobs.
+const PG_SCHEMA_V1: &str = "CREATE TABLE boomcuf_schema (version BIGINT NOT NULL);
+     INSERT INTO boomcuf_schema (version) VALUES (1);
+     CREATE TABLE jobs (
+         seq BIGSERIAL PRIMARY KEY, id TEXT NOT NULL UNIQUE, status TEXT NOT NULL,
+         input_key BIGINT NOT NULL, input_json TEXT NOT NULL, solver_version TEXT NOT NULL,
+         points_done BIGINT NOT NULL DEFAULT 0, points_total BIGINT NOT NULL,
+         created_at TEXT NOT NULL, started_at TEXT, finished_at TEXT,
+         attempts BIGINT NOT NULL DEFAULT 0, solve_seconds DOUBLE PRECISION, result_json TEXT,
+         error_json TEXT, owner TEXT NOT NULL DEFAULT '', worker TEXT,
+         lease_until TIMESTAMPTZ, cancel_requested BOOLEAN NOT NULL DEFAULT FALSE);
+     CREATE INDEX jobs_by_input ON jobs(input_key, solver_version);
+     CREATE INDEX jobs_by_status ON jobs(status, seq);
+     CREATE TABLE mode_shapes (
+         job_id TEXT NOT NULL REFERENCES jobs(id) ON DELETE CASCADE,
+         spin_rad_s DOUBLE PRECISION NOT NULL, stations BIGINT NOT NULL, points BIGINT NOT NULL,
+         shapes_json TEXT NOT NULL, PRIMARY KEY (job_id, spin_rad_s, stations, points));
+     CREATE TABLE studies (
+         seq BIGSERIAL PRIMARY KEY, id TEXT NOT NULL UNIQUE, owner TEXT NOT NULL,
+         spec_json TEXT NOT NULL, points_total BIGINT NOT NULL, created_at TEXT NOT NULL,
+         cancelled_at TEXT);
+     CREATE TABLE study_points (
+         study_id TEXT NOT NULL REFERENCES studies(id) ON DELETE CASCADE,
+         idx BIGINT NOT NULL, job_id TEXT NOT NULL REFERENCES jobs(id),
+         parameters_json TEXT NOT NULL, PRIMARY KEY (study_id, idx));
+     CREATE INDEX study_points_by_job ON study_points(job_id);
+     INSERT INTO jobs (id, status, input_key, input_json, solver_version, points_total,
+         created_at, finished_at, result_json, owner)
+     VALUES ('00000000000000aa', 'succeeded', 1, '{}', 'boomcuf 0.0.0', 1,
+         '2026-01-01T00:00:00.000Z', '2026-01-01T00:00:01.000Z', '{}', 'addr:127.0.0.1');";
+
+/// A database of schema version 1 with a job in it: the server migrates it (the job kept,
+/// without a label), labels work, and the old finished job can be removed.
+#[test]
+fn a_version_1_database_is_migrated_and_keeps_its_jobs() {
+    let Some(pg) = Cluster::start() else { return };
+    let out = pg
+        .cmd("psql")
+        .args([
+            "-h",
+            "127.0.0.1",
+            "-p",
+            &pg.port.to_string(),
+            "-U",
+            "boomcuf",
+        ])
+        .args([
+            "-d",
+            "postgres",
+            "-v",
+            "ON_ERROR_STOP=1",
+            "-q",
+            "-c",
+            PG_SCHEMA_V1,
+        ])
+        .output()
+        .expect("psql");
+    assert!(
+        out.status.success(),
+        "psql: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let dir = TestDir::new();
+    let s = server(&dir, &pg, 0);
+    assert!(
+        s.log_text().contains("migrated the PostgreSQL schema"),
+        "{}",
+        s.log_text()
+    );
+    let c = client();
+    let (code, old) = get_json(&c, &s.url("/v1/analyses/00000000000000aa"));
+    assert_eq!(
+        (code, old["status"].as_str()),
+        (200, Some("succeeded")),
+        "{old}"
+    );
+    assert!(old["label"].is_null(), "{old}");
+    let mut body: Value = serde_json::from_str(SMALL).unwrap();
+    body["label"] = json!("after the migration");
+    let (code, job) = submit(&c, &s, &body.to_string());
+    assert_eq!(
+        (code, job["label"].as_str()),
+        (202, Some("after the migration"))
+    );
+    let r = c
+        .delete(s.url("/v1/analyses/00000000000000aa"))
+        .send()
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 204);
+}
