@@ -323,15 +323,18 @@ fn a_version_1_store_is_migrated_in_place() {
         s.log_text()
     );
     drop(s);
-    // Migrated to the current schema (3 since the study tables).
-    assert_eq!(user_version(&db), 3);
+    // Migrated to the current schema (4 since the jobs' labels).
+    assert_eq!(user_version(&db), 4);
     let conn = rusqlite::Connection::open(&db).unwrap();
-    let owners: Vec<String> = conn
-        .prepare("SELECT owner FROM jobs ORDER BY seq")
+    let rows: Vec<(String, Option<String>)> = conn
+        .prepare("SELECT owner, label FROM jobs ORDER BY seq")
         .unwrap()
-        .query_map([], |r| r.get(0))
+        .query_map([], |r| Ok((r.get(0)?, r.get(1)?)))
         .unwrap()
         .map(|r| r.unwrap())
         .collect();
-    assert_eq!(owners, ["", "addr:127.0.0.1"]);
+    assert_eq!(
+        rows,
+        [(String::new(), None), ("addr:127.0.0.1".to_string(), None)]
+    );
 }
