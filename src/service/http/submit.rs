@@ -3,10 +3,13 @@
 
 use super::jobs::{job_status, location, record, wait_terminal};
 use super::{blocking, AppState};
-use crate::analysis::{paper_preset, parse_request, validate, AnalysisRequest, SOLVER_VERSION};
+use crate::analysis::{
+    paper_preset, parse_request, validate, AnalysisRequest, FieldError, SOLVER_VERSION,
+};
 use crate::service::auth::Client;
 use crate::service::canonical::canonical_json;
 use crate::service::dto::JobStatus;
+use crate::service::label::{label_problem, split_label};
 use crate::service::problem::{ApiError, Problem};
 use crate::service::queue::{SubmitError, Submitted};
 use crate::service::store::{JobRecord, JobState};
@@ -82,10 +85,10 @@ pub async fn submit(
     body: Result<Bytes, BytesRejection>,
 ) -> Result<Response, ApiError> {
     ctx.access.submissions.take(&client.id)?;
-    let request = checked_request(&ctx, &headers, body).inspect_err(|_| {
+    let (request, label) = checked_request(&ctx, &headers, body).inspect_err(|_| {
         ctx.metrics.rejected_invalid.fetch_add(1, Ordering::Relaxed);
     })?;
-    let mut rec = queue(&ctx, &request, client).await?;
+    let mut rec = queue(&ctx, &request, label.clone(), client.clone()).await?;
     let applied = prefer_wait(&headers).map(|w| w.min(ctx.max_wait.as_secs()));
     if let Some(wait) = applied {
         if !rec.state.is_terminal() && wait > 0 {
@@ -93,21 +96,46 @@ pub async fn submit(
             rec = record(&ctx, &rec.id).await?;
         }
     }
-    answer(&ctx, &rec, applied).await
+    if let Some(response) = answer(&ctx, &rec, applied).await? {
+        return Ok(response);
+    }
+    // The identical job found was removed (DELETE, retention) before its result was read:
+    // the request is queued again, once.
+    let rec = queue(&ctx, &request, label, client).await?;
+    answer(&ctx, &rec, applied).await?.ok_or_else(|| {
+        ApiError::internal(format!("job {} was removed while it was answered", rec.id))
+    })
 }
 
-/// The body as a validated request: size, content type, UTF-8, a JSON object, the schema,
-/// the ranges.
+/// The body as a validated request and its label: size, content type, UTF-8, a JSON object,
+/// the schema, the ranges (the label's with the request's).
 fn checked_request(
     ctx: &AppState,
     headers: &HeaderMap,
     body: Result<Bytes, BytesRejection>,
-) -> Result<AnalysisRequest, ApiError> {
+) -> Result<(AnalysisRequest, Option<String>), ApiError> {
     let body = json_body(ctx, headers, body)?;
     let text = std::str::from_utf8(&body).unwrap_or_default();
-    let request = parse_request(text).map_err(|e| ApiError::malformed(e.pointer, e.message))?;
-    validate(&request, &ctx.limits).map_err(ApiError::invalid)?;
-    Ok(request)
+    let split = split_label(text).map_err(|e| ApiError::malformed(e.pointer, e.message))?;
+    let request = parse_request(split.request_json.as_deref().unwrap_or(text))
+        .map_err(|e| ApiError::malformed(e.pointer, e.message))?;
+    let mut errors = match validate(&request, &ctx.limits) {
+        Ok(()) => Vec::new(),
+        Err(errors) => errors,
+    };
+    if let Some(message) = split.label.as_deref().and_then(label_problem) {
+        errors.insert(
+            0,
+            FieldError {
+                pointer: "/label".to_string(),
+                message,
+            },
+        );
+    }
+    if !errors.is_empty() {
+        return Err(ApiError::invalid(errors));
+    }
+    Ok((request, split.label))
 }
 
 /// The body checked to be a UTF-8 JSON object within the size limit, sent as JSON (the
@@ -174,14 +202,23 @@ pub(super) fn json_body(
 async fn queue(
     ctx: &AppState,
     request: &AnalysisRequest,
+    label: Option<String>,
     client: Client,
 ) -> Result<JobRecord, ApiError> {
     let canonical = canonical_json(request)
         .map_err(|e| ApiError::internal(format!("could not encode the request: {e}")))?;
     let points = request.spin.rates().len();
     let pool = ctx.pool.clone();
-    let submitted =
-        blocking(move || pool.submit(&canonical, SOLVER_VERSION, points, &client)).await?;
+    let submitted = blocking(move || {
+        pool.submit(
+            &canonical,
+            SOLVER_VERSION,
+            points,
+            &client,
+            label.as_deref(),
+        )
+    })
+    .await?;
     match submitted {
         Ok(Submitted::New(rec)) => {
             ctx.metrics.submitted.fetch_add(1, Ordering::Relaxed);
@@ -232,26 +269,31 @@ async fn queue(
 }
 
 /// `200` with the finished job (and its result when it succeeded) or `202` with the queued
-/// or running one; `Location`, and `Preference-Applied` when a wait was honoured.
+/// or running one; `Location`, and `Preference-Applied` when a wait was honoured. `None`
+/// when the succeeded job is gone from the store (removed since it was found).
 async fn answer(
     ctx: &AppState,
     rec: &JobRecord,
     applied: Option<u64>,
-) -> Result<Response, ApiError> {
+) -> Result<Option<Response>, ApiError> {
     let mut status = job_status(ctx, rec);
     if rec.state == JobState::Succeeded {
         let store = ctx.store.clone();
         let id = rec.id.clone();
-        // A 200 for a succeeded job carries its result; one that cannot be read is an error,
-        // not a 200 without it.
-        let text = blocking(move || store.result_json(&id))
-            .await??
-            .ok_or_else(|| {
-                ApiError::internal(format!(
-                    "job {} succeeded but its result is not in the store",
-                    rec.id
-                ))
-            })?;
+        let text = blocking(move || store.result_json(&id)).await??;
+        let Some(text) = text else {
+            let store = ctx.store.clone();
+            let id = rec.id.clone();
+            if blocking(move || store.get(&id)).await??.is_none() {
+                return Ok(None);
+            }
+            // A 200 for a succeeded job carries its result; one that cannot be read is an
+            // error, not a 200 without it.
+            return Err(ApiError::internal(format!(
+                "job {} succeeded but its result is not in the store",
+                rec.id
+            )));
+        };
         status.result = Some(serde_json::from_str(&text).map_err(|e| {
             ApiError::internal(format!(
                 "the stored result of job {} does not parse: {e}",
@@ -272,7 +314,7 @@ async fn answer(
             resp.headers_mut().insert("preference-applied", v);
         }
     }
-    Ok(resp)
+    Ok(Some(resp))
 }
 
 /// The connection guard's body timeout, if that is why the body could not be read
