@@ -11,6 +11,7 @@ use crate::export::campbell::{CampbellOptions, SpinUnit};
 use std::f64::consts::PI;
 use std::fmt::Write as _;
 
+/// The plot box and the maps from data to pixels.
 pub(super) struct Frame {
     pub(super) width: f64,
     pub(super) height: f64,
@@ -254,9 +255,6 @@ impl Frame {
         s / self.unit.of(1.0)
     }
 }
-
-/// A branch the automatic frequency axis makes room for: one holding one of the
-/// `modes` (default [`DEFAULT_VIEW_MODES`]) lowest modes at some spin point, or a rigid root.
 
 pub(super) fn min_max(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     values

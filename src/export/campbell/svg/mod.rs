@@ -107,7 +107,8 @@ pub fn campbell_svg(view: &View<'_>, options: &CampbellOptions) -> String {
     out
 }
 
-/// The plot box and the maps from data to pixels.
+/// A branch the automatic frequency axis makes room for: one holding one of the
+/// `modes` (default [`DEFAULT_VIEW_MODES`]) lowest modes at some spin point, or a rigid root.
 pub(super) fn in_default_view(branch: &Branch, options: &CampbellOptions) -> bool {
     let n = options.modes.unwrap_or(DEFAULT_VIEW_MODES);
     branch.mode_index.iter().any(|&k| (1..=n).contains(&k)) || is_rigid_root(branch)
