@@ -1,4 +1,5 @@
-//! One boom prescribed against four booms free, 201 spin points (docs/satellite.md section 9).
+//! One boom prescribed against four and sixteen booms free, 201 spin points
+//! (docs/satellite.md sections 9 and 12).
 //!
 //! The CubeSat's boom (examples/satellite_cubesat.rs: paper tape boom, TE 6, 20 root-graded
 //! B4, steel, consistent prestress, 30 g 20 mm tip sensor) on the CubeSat's hub (4 kg,
@@ -8,7 +9,10 @@
 //!   clamped model of today's analysis);
 //! * B: four equal booms from the four long faces (90 degrees apart in the plane normal to the
 //!   spin axis), `SpinModel::Free`, with the energy-sink verdict at every point (modal damping
-//!   0.5 %, `stability`), as a real analysis would compute it.
+//!   0.5 %, `stability`), as a real analysis would compute it: once as the dense coupled
+//!   problem, once by cyclic families (the symmetric path, docs/satellite.md section 12);
+//! * C: sixteen equal booms at 22.5 degrees, the same, by cyclic families only (the dense
+//!   problem takes minutes; `dense16` runs it too).
 //!
 //! Same component basis in both (Reduced, anchor 0 rad/s, 8 + 6 clamped modes, Coriolis
 //! Krylov vectors). Everything single-threaded (`faer::Par::Seq`). Build (per component) and
@@ -16,7 +20,10 @@
 //! also the one-boom prescribed case through today's ordinary analysis
 //! (`boomcuf::analysis::run`, 201 points, no error estimate) as a reference.
 //!
-//! `cargo run --release --example bench_satellite [-- ref]`
+//! The symmetric and dense answers of B are compared (every root to 1e-8, the damped
+//! nutation at every point).
+//!
+//! `cargo run --release --example bench_satellite [-- ref] [dense16]`
 
 use boomcuf::analysis::request::TipLoadInput;
 use boomcuf::solver::satellite::{
@@ -41,6 +48,10 @@ const MODAL_DAMPING_RATIO: f64 = 0.005;
 
 struct Case {
     name: &'static str,
+    booms: usize,
+    /// Every point's roots and damped nutation (to compare the two paths).
+    roots: Vec<Vec<faer::c64>>,
+    damped_roots: Vec<Option<faer::c64>>,
     component_s: Vec<f64>,
     build_s: f64,
     sweep_s: f64,
@@ -55,10 +66,11 @@ struct Case {
     top_damped_re: Option<f64>,
 }
 
-/// Boom `b` of four, from the hub's long face normal to `(cos, sin, 0)` of `90 b` degrees:
-/// boom x along the spin axis, y radial, z tangential (as tests/validation_satellite.rs).
-fn mount(b: usize) -> BoomMount {
-    let phi = 0.5 * PI * b as f64;
+/// Boom `b` of `n`, from the hub's side at `(cos, sin, 0)` of `360 b / n` degrees (the long
+/// faces for four): boom x along the spin axis, y radial, z tangential (as
+/// tests/validation_satellite.rs).
+fn mount(b: usize, n: usize) -> BoomMount {
+    let phi = 2.0 * PI * b as f64 / n as f64;
     let radial = Vector3::new(phi.cos(), phi.sin(), 0.0);
     let axis = Vector3::z();
     BoomMount {
@@ -73,6 +85,7 @@ fn run_case(
     tip: TipBody,
     booms: usize,
     spin_model: SpinModel,
+    symmetric: bool,
 ) -> Case {
     let i_long = HUB_MASS_KG * (2.0 * HUB_SIDE_M * HUB_SIDE_M) / 12.0;
     let i_trans = HUB_MASS_KG * (HUB_SIDE_M * HUB_SIDE_M + HUB_LENGTH_M * HUB_LENGTH_M) / 12.0;
@@ -82,7 +95,7 @@ fn run_case(
         Matrix3::from_diagonal(&Vector3::new(i_trans, i_trans, i_long)),
     );
     let axis = Vector3::z();
-    let mounts: Vec<(usize, BoomMount)> = (0..booms).map(|b| (0, mount(b))).collect();
+    let mounts: Vec<(usize, BoomMount)> = (0..booms).map(|b| (0, mount(b, booms))).collect();
     let kinds = [BoomKind {
         model,
         tip: Some(tip),
@@ -95,7 +108,7 @@ fn run_case(
         opts: EigenOptions::default(),
     };
     let t0 = Instant::now();
-    let sat = build_satellite(
+    let mut sat = build_satellite(
         &hub,
         &kinds,
         &mounts,
@@ -105,6 +118,9 @@ fn run_case(
         faer::Par::Seq,
     )
     .expect("satellite");
+    if !symmetric {
+        sat.system.cyclic = None;
+    }
     // The damping matrix is spin-independent: part of the build.
     let damping = damping_matrix(
         &sat.system,
@@ -114,11 +130,15 @@ fn run_case(
     let build_s = t0.elapsed().as_secs_f64();
     let layout = &sat.system.layout;
     println!(
-        "{name}: principal inertias {:.5} {:.5} {:.5} kg m^2 (spin axis last), rigid nutation ratio {:?}",
+        "{name}: principal inertias {:.5} {:.5} {:.5} kg m^2 (spin axis last), rigid nutation ratio {:?}; problems per point {:?}",
         layout.inertias_kg_m2[0],
         layout.inertias_kg_m2[1],
         layout.inertias_kg_m2[2],
-        layout.rigid_nutation_ratio()
+        layout.rigid_nutation_ratio(),
+        sat.system
+            .cyclic
+            .as_ref()
+            .map_or_else(|| vec![sat.system.dim()], |c| c.problem_sizes())
     );
     let rigid_roots = if spin_model == SpinModel::Free { 2 } else { 0 };
     let wanted = booms * BOOM_MODES + rigid_roots;
@@ -127,6 +147,7 @@ fn run_case(
         .collect();
     let (mut undamped_unstable, mut damped, mut damped_decaying) = (0, 0, 0);
     let (mut top_lowest_hz, mut top_damped_re) = (f64::NAN, None);
+    let (mut roots, mut damped_roots) = (Vec::new(), Vec::new());
     let t1 = Instant::now();
     for &spin in &spins {
         let modes = sat.system.modes_lowest(spin, wanted).expect("modes");
@@ -145,10 +166,15 @@ fn run_case(
             .map(|(_, m)| m.frequency_hz())
             .fold(f64::INFINITY, f64::min);
         top_damped_re = verdict.damped_nutation.map(|l| l.re);
+        roots.push(modes.modes.iter().map(|m| m.lambda).collect());
+        damped_roots.push(verdict.damped_nutation);
     }
     let sweep_s = t1.elapsed().as_secs_f64();
     Case {
         name,
+        booms,
+        roots,
+        damped_roots,
         component_s: sat.component_seconds.clone(),
         build_s,
         sweep_s,
@@ -193,37 +219,92 @@ fn main() {
     faer::set_global_parallelism(faer::Par::Seq);
     let model = BeamModel::build(&ModelSpec::paper_boom(6, 20, Grading::Root)).expect("model");
     let tip = TipBody::cuboid(TIP_MASS_KG, [TIP_EDGE_M; 3], [0.0; 3]);
+    let dense16 = std::env::args().any(|a| a == "dense16");
     let a = run_case(
         "A: 1 boom, prescribed",
         &model,
         tip,
         1,
         SpinModel::Prescribed,
+        false,
     );
-    let b = run_case("B: 4 booms, free", &model, tip, 4, SpinModel::Free);
+    let b_dense = run_case(
+        "B: 4 booms, free, dense",
+        &model,
+        tip,
+        4,
+        SpinModel::Free,
+        false,
+    );
+    let b_sym = run_case(
+        "B: 4 booms, free, cyclic",
+        &model,
+        tip,
+        4,
+        SpinModel::Free,
+        true,
+    );
+    let c_sym = run_case(
+        "C: 16 booms, free, cyclic",
+        &model,
+        tip,
+        16,
+        SpinModel::Free,
+        true,
+    );
+    let mut cases = vec![&a, &b_dense, &b_sym, &c_sym];
+    let c_dense;
+    if dense16 {
+        c_dense = run_case(
+            "C: 16 booms, free, dense",
+            &model,
+            tip,
+            16,
+            SpinModel::Free,
+            false,
+        );
+        cases.push(&c_dense);
+    }
     println!();
-    println!("| case | build s (per component) | sweep s | total s | per point ms | coupled coordinates |");
-    println!("|---|---|---|---|---|---|");
-    for c in [&a, &b] {
+    println!("| case | build s (per component) | sweep s | total s | per point ms | coupled coordinates | total / A |");
+    println!("|---|---|---|---|---|---|---|");
+    let a_total = a.build_s + a.sweep_s;
+    for c in &cases {
         let per: Vec<String> = c.component_s.iter().map(|s| format!("{s:.2}")).collect();
         println!(
-            "| {} | {:.2} ({}) | {:.2} | {:.2} | {:.1} | {} |",
+            "| {} | {:.2} ({}) | {:.2} | {:.2} | {:.1} | {} | {:.2} |",
             c.name,
             c.build_s,
             per.join(", "),
             c.sweep_s,
             c.build_s + c.sweep_s,
             1e3 * c.sweep_s / POINTS as f64,
-            c.coordinates
+            c.coordinates,
+            (c.build_s + c.sweep_s) / a_total
         );
     }
     println!();
     println!(
-        "ratio B/A: total {:.2}, sweep {:.2}",
-        (b.build_s + b.sweep_s) / (a.build_s + a.sweep_s),
-        b.sweep_s / a.sweep_s
+        "B dense / B cyclic: total {:.2}, sweep {:.2}",
+        (b_dense.build_s + b_dense.sweep_s) / (b_sym.build_s + b_sym.sweep_s),
+        b_dense.sweep_s / b_sym.sweep_s
     );
-    for c in [&a, &b] {
+    // The two paths' answers.
+    let (mut worst_root, mut worst_damped) = (0.0f64, 0.0f64);
+    for (p, (x, y)) in b_dense.roots.iter().zip(&b_sym.roots).enumerate() {
+        assert_eq!(x.len(), y.len(), "point {p}: root counts");
+        for (u, v) in x.iter().zip(y) {
+            worst_root = worst_root.max((u - v).norm() / u.norm().max(f64::MIN_POSITIVE));
+        }
+        if let (Some(u), Some(v)) = (b_dense.damped_roots[p], b_sym.damped_roots[p]) {
+            worst_damped = worst_damped.max((u - v).norm() / u.norm());
+        }
+    }
+    println!(
+        "B cyclic vs dense, {} booms: largest root difference {worst_root:.1e} of |lambda|, damped nutation {worst_damped:.1e}",
+        b_sym.booms
+    );
+    for c in &cases {
         println!(
             "{}: {} points undamped-unstable, {} damped nutation roots ({} decaying); at {TOP_SPIN_RAD_S} rad/s lowest boom mode {:.3} Hz, damped Re(nutation) {:?} 1/s",
             c.name, c.undamped_unstable, c.damped, c.damped_decaying, c.top_lowest_hz, c.top_damped_re

@@ -878,3 +878,273 @@ fn the_angular_momentum_is_conserved_about_and_normal_to_the_spin_axis() {
         }
     }
 }
+
+/// The dense coupled problem of a satellite built with the symmetric path taken out.
+fn dense_twin(sat: &mut Satellite) -> boomcuf::solver::satellite::CyclicSymmetry {
+    sat.system
+        .cyclic
+        .take()
+        .expect("a symmetric pattern of equal booms is detected as cyclic")
+}
+
+/// `max |(lambda^2 M + lambda Omega G_1 + K(Omega)) y| / ((|lambda|^2 |M| + |lambda| |G| + |K|)
+/// |y|)` over `modes` on all coordinates (the spin angle restored).
+fn full_residual(
+    sat: &Satellite,
+    spin: f64,
+    modes: &[boomcuf::solver::satellite::SatelliteMode],
+) -> f64 {
+    let sys = &sat.system;
+    let n = sys.dim();
+    let k = faer::Mat::<f64>::from_fn(n, n, |i, j| sys.ke[(i, j)] + spin * spin * sys.k2[(i, j)]);
+    let g = faer::Mat::<f64>::from_fn(n, n, |i, j| spin * sys.g1[(i, j)]);
+    let (nk, ng, nm) = (k.norm_l2(), g.norm_l2(), sys.m.norm_l2());
+    let mut worst = 0.0f64;
+    for m in modes {
+        let (l, y) = (m.lambda, &m.vector);
+        let mut r2 = 0.0;
+        for i in 0..n {
+            let mut acc = faer::c64::new(0.0, 0.0);
+            for j in 0..n {
+                acc += y[j] * (l * l * sys.m[(i, j)] + l * g[(i, j)] + k[(i, j)]);
+            }
+            r2 += acc.norm_sqr();
+        }
+        let ny = y.iter().map(|v| v.norm_sqr()).sum::<f64>().sqrt();
+        worst = worst.max(r2.sqrt() / ((l.norm_sqr() * nm + l.norm() * ng + nk) * ny));
+    }
+    worst
+}
+
+/// Equal booms in a symmetric pattern are solved by cyclic families (the hub's families
+/// `k = 0` and `k = 1`, the clamped boom's problem once for every other family) and give the
+/// dense coupled model's roots to 1e-8 (frequencies relative; real parts relative to
+/// `|lambda|`), the same rigid roots, undamped verdict, damped nutation and energy-sink
+/// estimate (1e-8), each mode's family as `symmetry_family` detects it on its vector, and
+/// vectors that solve the full unreduced equations (1e-9): 2, 3, 4, 6 and 8 booms, with and
+/// without tip bodies, modal or Rayleigh damping, at rest and spinning, the hub free (a
+/// major- and a minor-axis spin) and prescribed. A pattern out of order stays dense.
+#[test]
+fn the_cyclic_families_reproduce_the_dense_coupled_model() {
+    let model = rectangle_model(aluminium(), 4);
+    let tip = TipBody::cuboid(0.05, [0.02, 0.02, 0.02], [0.0; 3]);
+    let basis = reduced_basis(6);
+    let mut worst = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let cases: Vec<(usize, Option<TipBody>, [f64; 3], SpinModel, Damping)> = vec![
+        (
+            2,
+            None,
+            [0.04, 0.05, 0.09],
+            SpinModel::Free,
+            Damping::ModalRatio(0.01),
+        ),
+        (
+            2,
+            Some(tip),
+            [0.40, 0.30, 0.01],
+            SpinModel::Free,
+            Damping::ModalRatio(0.01),
+        ),
+        (
+            3,
+            Some(tip),
+            [0.04, 0.05, 0.09],
+            SpinModel::Free,
+            Damping::ModalRatio(0.01),
+        ),
+        (
+            3,
+            None,
+            [0.40, 0.30, 0.01],
+            SpinModel::Free,
+            Damping::Rayleigh {
+                alpha: 0.05,
+                beta: 1e-5,
+            },
+        ),
+        (
+            4,
+            Some(tip),
+            [0.04, 0.05, 0.09],
+            SpinModel::Free,
+            Damping::ModalRatio(0.01),
+        ),
+        (
+            4,
+            None,
+            [0.04, 0.05, 0.09],
+            SpinModel::Prescribed,
+            Damping::ModalRatio(0.01),
+        ),
+        (
+            6,
+            None,
+            [0.04, 0.05, 0.09],
+            SpinModel::Free,
+            Damping::ModalRatio(0.005),
+        ),
+        (
+            6,
+            Some(tip),
+            [0.40, 0.30, 0.01],
+            SpinModel::Free,
+            Damping::ModalRatio(0.01),
+        ),
+        (
+            8,
+            Some(tip),
+            [0.04, 0.05, 0.09],
+            SpinModel::Free,
+            Damping::ModalRatio(0.01),
+        ),
+        (
+            8,
+            Some(tip),
+            [0.04, 0.05, 0.09],
+            SpinModel::Prescribed,
+            Damping::ModalRatio(0.01),
+        ),
+    ];
+    for (booms, tip, inertia, spin_model, damping) in cases {
+        let mut sat = satellite(
+            &model,
+            tip,
+            Prestress::Consistent,
+            &hub(4.0, inertia),
+            booms,
+            0.05,
+            spin_model,
+            &basis,
+        );
+        let mut cyclic = Some(dense_twin(&mut sat));
+        let d = damping_matrix(&sat.system, &sat.components, damping);
+        let wanted = booms * 4 + 2;
+        for spin in [0.0, 4.0, 12.0] {
+            let dense = sat.system.modes_lowest(spin, wanted).expect("dense modes");
+            let dense_rigid = identify(&dense, &sat.system);
+            let dense_verdict =
+                stability(&sat.system, &dense, &dense_rigid, Some(&d)).expect("dense verdict");
+            sat.system.cyclic = cyclic.take();
+            let sym = sat.system.modes_lowest(spin, wanted).expect("cyclic modes");
+            let sym_rigid = identify(&sym, &sat.system);
+            let sym_verdict =
+                stability(&sat.system, &sym, &sym_rigid, Some(&d)).expect("cyclic verdict");
+            let case = format!(
+                "{booms} booms, tip {}, {inertia:?}, {spin_model:?}, {spin} rad/s",
+                tip.is_some()
+            );
+            assert_eq!(dense.modes.len(), sym.modes.len(), "{case}");
+            for (a, b) in dense.modes.iter().zip(&sym.modes) {
+                let scale = a.lambda.norm().max(f64::MIN_POSITIVE);
+                let df = (a.lambda.im - b.lambda.im).abs() / a.lambda.im.abs().max(1e-300);
+                let dr = (a.lambda.re - b.lambda.re).abs() / scale;
+                worst.0 = worst.0.max(df);
+                worst.1 = worst.1.max(dr);
+                assert!(
+                    df < 1e-8 && dr < 1e-8,
+                    "{case}: {} vs {}",
+                    a.lambda,
+                    b.lambda
+                );
+                assert_eq!(a.verdict, b.verdict, "{case}: {}", a.lambda);
+            }
+            // Each mode's family is the one today's detection reads off its vector.
+            for m in &sym.modes {
+                let detected = symmetry_family(&sat.system, &sat.components, &m.vector);
+                assert_eq!(m.family, detected, "{case}: {}", m.lambda);
+            }
+            // Where a root is simple, the dense mode's detected family is the cyclic one's
+            // (not for the tilt: a rigid motion of the whole satellite, its booms' relative
+            // motion is round-off and so is its detected family).
+            for (i, a) in dense.modes.iter().enumerate() {
+                if dense_rigid.tilt == Some(i) {
+                    continue;
+                }
+                let near = |m: &boomcuf::solver::satellite::SatelliteMode| {
+                    (m.lambda - a.lambda).norm() <= 1e-6 * a.lambda.norm()
+                };
+                if dense.modes.iter().filter(|m| near(m)).count() == 1 {
+                    let fam = symmetry_family(&sat.system, &sat.components, &a.vector);
+                    assert_eq!(fam, sym.modes[i].family, "{case}: {}", a.lambda);
+                    let ds = (a.rigid_share - sym.modes[i].rigid_share).abs()
+                        + (a.tilt_share - sym.modes[i].tilt_share).abs()
+                        + (a.spin_angle_share - sym.modes[i].spin_angle_share).abs();
+                    assert!(ds < 1e-8, "{case}: {} shares differ by {ds}", a.lambda);
+                }
+            }
+            // The rigid roots: the same roots, the same hybrid flag.
+            let root = |m: &boomcuf::solver::satellite::SatelliteModes, i: Option<usize>| {
+                i.map(|i| m.modes[i].lambda)
+            };
+            for (x, y) in [
+                (root(&dense, dense_rigid.tilt), root(&sym, sym_rigid.tilt)),
+                (
+                    root(&dense, dense_rigid.nutation),
+                    root(&sym, sym_rigid.nutation),
+                ),
+            ] {
+                match (x, y) {
+                    (Some(x), Some(y)) => {
+                        assert!((x - y).norm() <= 1e-8 * x.norm(), "{case}: {x} vs {y}")
+                    }
+                    (None, None) => {}
+                    _ => panic!("{case}: rigid roots {x:?} vs {y:?}"),
+                }
+            }
+            assert_eq!(dense_rigid.hybrid, sym_rigid.hybrid, "{case}");
+            assert_eq!(
+                dense_verdict.undamped_unstable, sym_verdict.undamped_unstable,
+                "{case}"
+            );
+            match (dense_verdict.damped_nutation, sym_verdict.damped_nutation) {
+                (Some(x), Some(y)) => {
+                    let e = (x - y).norm() / x.norm();
+                    worst.2 = worst.2.max(e);
+                    assert!(e <= 1e-8, "{case}: damped {x} vs {y}");
+                }
+                (None, None) => {}
+                (x, y) => panic!("{case}: damped nutation {x:?} vs {y:?}"),
+            }
+            match (
+                dense_verdict.energy_sink_real_part,
+                sym_verdict.energy_sink_real_part,
+            ) {
+                (Some(x), Some(y)) => assert!(
+                    (x - y).abs() <= 1e-8 * x.abs().max(1e-12),
+                    "{case}: estimate {x} vs {y}"
+                ),
+                (None, None) => {}
+                (x, y) => panic!("{case}: estimate {x:?} vs {y:?}"),
+            }
+            let res = full_residual(&sat, spin, &sym.modes);
+            worst.3 = worst.3.max(res);
+            assert!(res < 1e-9, "{case}: residual {res}");
+            cyclic = sat.system.cyclic.take();
+        }
+    }
+    println!(
+        "worst: frequency {:.1e}, real part / |lambda| {:.1e}, damped nutation {:.1e}, residual {:.1e}",
+        worst.0, worst.1, worst.2, worst.3
+    );
+    // Out of pattern order (0, 180, 90, 270 degrees): the dense path.
+    let kinds = [BoomKind {
+        model: &model,
+        tip: None,
+        prestress: Prestress::Consistent,
+    }];
+    let mounts: Vec<(usize, BoomMount)> = [0, 2, 1, 3]
+        .iter()
+        .map(|&b| (0, mount(b, 4, 0.05)))
+        .collect();
+    let sat = build_satellite(
+        &hub(4.0, [0.04, 0.05, 0.09]),
+        &kinds,
+        &mounts,
+        &Vector3::z(),
+        SpinModel::Free,
+        &basis,
+        faer::Par::Seq,
+    )
+    .expect("satellite");
+    assert!(sat.system.cyclic.is_none());
+}

@@ -9,7 +9,7 @@
 //! Both are meant to within a factor of about two: they bound, they do not predict.
 
 use super::plan::element_kind;
-use super::request::AnalysisRequest;
+use super::request::{AnalysisRequest, SpinModelInput};
 
 /// Supernodal factorization [flop/s] (blocked, compute-bound; measured in the paper
 /// study's static solve: 5e8 flops in 35 ms).
@@ -418,6 +418,7 @@ fn satellite(t: &mut Tally, req: &AnalysisRequest, matrices: f64) {
     }
     let mut build = Flops::default();
     let mut coordinates = 2.0;
+    let mut component_r = 0.0;
     let mut peak: f64 = 0.0;
     for d in &distinct {
         let sh = Shape::of(d);
@@ -439,6 +440,7 @@ fn satellite(t: &mut Tally, req: &AnalysisRequest, matrices: f64) {
         );
         let count = booms.iter().filter(|b| &&b.request == d).count() as f64;
         coordinates += count * r;
+        component_r = r;
     }
     t.add("satellite components", build);
     // The sweep's points and the instability ranges' bisection, its budget counted in full
@@ -447,22 +449,65 @@ fn satellite(t: &mut Tally, req: &AnalysisRequest, matrices: f64) {
     let points = (rates
         + super::satellite_critical::refinement_solves_at_most(rates, req.output.modes + 2))
         as f64;
+    let damped = sat.damping.is_some();
     let state = 2.0 * coordinates;
-    let damped = if sat.damping.is_some() {
-        DAMPED_EIGEN_FLOPS_PER_CUBE * state.powi(3)
+    let per_point = if super::satellite::is_cyclic(sat, &booms) {
+        cyclic_point_flops(
+            booms.len(),
+            component_r,
+            sat.spin == SpinModelInput::Free,
+            damped,
+            req.output.modes as f64,
+            coordinates,
+        )
     } else {
-        0.0
+        SATELLITE_QEP_FLOPS_PER_CUBE * state.powi(3)
+            + if damped {
+                DAMPED_EIGEN_FLOPS_PER_CUBE * state.powi(3)
+            } else {
+                0.0
+            }
     };
     t.add(
         "satellite sweep",
         Flops {
-            dense: points * (SATELLITE_QEP_FLOPS_PER_CUBE * state.powi(3) + damped),
+            dense: points * per_point,
             ..Flops::default()
         },
     );
     // The components' matrices (six `r x r` each) and the coupled model's dense matrices and
     // companion forms (about twelve of `(2 d)^2`) beside the run's own, then released.
     t.memory(matrices + peak + 12.0 * F64 * state * state);
+}
+
+/// `(2 d)^2` products per kept mode and point besides the eigen-solves, `d` the coupled
+/// coordinates: the mode's hub-body shares (`y^H M y`), its `M y` for the branch tracker's
+/// MACs (once per vector), its class and family, and the expansion of a family vector
+/// (docs/satellite.md section 12); they are what grows with the boom count on the cyclic path.
+const CYCLIC_FORMS_PER_MODE: f64 = 3.0;
+
+/// Flops of one spin point on the cyclic path (docs/satellite.md section 12): the families
+/// that carry the hub (free: `k = 0`, `r` coordinates after Routh, and `k = 1`, `2 r + 2`, or
+/// `r + 2` for two booms) and, once for every other family, the clamped boom's problem (`r`),
+/// each a dense QEP of [`SATELLITE_QEP_FLOPS_PER_CUBE`]; with damping the energy-sink solve
+/// on family 1 only; and the forms of the kept modes on all `d` coordinates.
+fn cyclic_point_flops(n: usize, r: f64, free: bool, damped: bool, modes: f64, d: f64) -> f64 {
+    let cube = |size: f64| (2.0 * size).powi(3);
+    let family1 = if n == 2 { r + 2.0 } else { 2.0 * r + 2.0 };
+    let (hub_families, copies) = if free {
+        (cube(r) + cube(family1), n.saturating_sub(3))
+    } else {
+        (0.0, n)
+    };
+    let clamped = if copies > 0 { cube(r) } else { 0.0 };
+    let damping = if damped && free {
+        DAMPED_EIGEN_FLOPS_PER_CUBE * cube(family1)
+    } else {
+        0.0
+    };
+    SATELLITE_QEP_FLOPS_PER_CUBE * (hub_families + clamped)
+        + damping
+        + CYCLIC_FORMS_PER_MODE * (modes + 2.0) * (2.0 * d).powi(2)
 }
 
 /// Modes tracked per point: the reported ones and the spares.

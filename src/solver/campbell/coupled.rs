@@ -5,9 +5,28 @@
 //! is one physical mode through veerings and crossings rather than "the k-th frequency".
 
 use super::tracking::{hungarian, MAC_FLOOR};
-use crate::solver::linalg::congruence::complex_form;
 use faer::linalg::solvers::Solve;
 use faer::{c64, Mat};
+
+/// `M v` for a complex `v` (by columns of `M`, contiguous).
+fn times(m: &Mat<f64>, v: &[c64]) -> Vec<c64> {
+    let n = m.nrows();
+    let mut out = vec![c64::new(0.0, 0.0); n];
+    for (j, vj) in v.iter().enumerate() {
+        let col = m.col(j);
+        for (i, o) in out.iter_mut().enumerate() {
+            *o += *vj * col[i];
+        }
+    }
+    out
+}
+
+/// `a^H b`.
+fn dot(a: &[c64], b: &[c64]) -> c64 {
+    a.iter()
+        .zip(b)
+        .fold(c64::new(0.0, 0.0), |s, (x, y)| s + x.conj() * *y)
+}
 
 /// The mass-weighted MAC `|a^H M b|^2 / ((a^H M a)(b^H M b))` of two vectors of one system.
 pub fn mac(m: &Mat<f64>, a: &[c64], b: &[c64]) -> f64 {
@@ -15,22 +34,17 @@ pub fn mac(m: &Mat<f64>, a: &[c64], b: &[c64]) -> f64 {
     if a.len() != n || b.len() != n {
         return 0.0;
     }
-    let mut cross = c64::new(0.0, 0.0);
-    for i in 0..n {
-        let mut mb = c64::new(0.0, 0.0);
-        for (j, bj) in b.iter().enumerate() {
-            mb += *bj * m[(i, j)];
-        }
-        cross += a[i].conj() * mb;
-    }
-    let (na, nb) = (
-        complex_form(a, m.as_ref()).re,
-        complex_form(b, m.as_ref()).re,
-    );
+    let (ma, mb) = (times(m, a), times(m, b));
+    mac_of(a, &ma, b, &mb)
+}
+
+/// [`mac`] from the products `M a`, `M b`.
+fn mac_of(a: &[c64], ma: &[c64], b: &[c64], mb: &[c64]) -> f64 {
+    let (na, nb) = (dot(a, ma).re, dot(b, mb).re);
     if na <= 0.0 || nb <= 0.0 {
         return 0.0;
     }
-    cross.norm_sqr() / (na * nb)
+    dot(a, mb).norm_sqr() / (na * nb)
 }
 
 /// Two modes of one point whose frequencies agree to this fraction are one degenerate pair
@@ -42,35 +56,31 @@ pub const DEGENERATE_FRACTION: f64 = 1e-8;
 /// The share of `b`'s mass-weighted norm in the span of `group` (the MAC with a subspace:
 /// `c^H G^-1 c / (b^H M b)`, `G` the group's Gram matrix, `c_i = a_i^H M b`); 0 for a
 /// singular group.
+#[cfg(test)]
 pub fn subspace_mac(m: &Mat<f64>, group: &[&[c64]], b: &[c64]) -> f64 {
     let n = m.nrows();
+    if b.len() != n || group.iter().any(|a| a.len() != n) || group.is_empty() {
+        return 0.0;
+    }
+    let products: Vec<Vec<c64>> = group.iter().map(|a| times(m, a)).collect();
+    let with: Vec<(&[c64], &[c64])> = group
+        .iter()
+        .zip(&products)
+        .map(|(a, ma)| (*a, ma.as_slice()))
+        .collect();
+    subspace_mac_of(&with, b, &times(m, b))
+}
+
+/// The MAC with a subspace from the products (`subspace_mac`): `group` as `(a_i, M a_i)`,
+/// `mb = M b`.
+fn subspace_mac_of(group: &[(&[c64], &[c64])], b: &[c64], mb: &[c64]) -> f64 {
     let k = group.len();
-    if b.len() != n || group.iter().any(|a| a.len() != n) || k == 0 {
+    let nb = dot(b, mb).re;
+    if nb <= 0.0 || k == 0 {
         return 0.0;
     }
-    let mv = |v: &[c64]| -> Vec<c64> {
-        (0..n)
-            .map(|i| {
-                let mut s = c64::new(0.0, 0.0);
-                for (j, vj) in v.iter().enumerate() {
-                    s += *vj * m[(i, j)];
-                }
-                s
-            })
-            .collect()
-    };
-    let dot = |a: &[c64], mb: &[c64]| -> c64 {
-        a.iter()
-            .zip(mb)
-            .fold(c64::new(0.0, 0.0), |s, (x, y)| s + x.conj() * *y)
-    };
-    let mb = mv(b);
-    let nb = dot(b, &mb).re;
-    if nb <= 0.0 {
-        return 0.0;
-    }
-    let c: Vec<c64> = group.iter().map(|a| dot(a, &mb)).collect();
-    let gram = faer::Mat::<c64>::from_fn(k, k, |i, j| dot(group[i], &mv(group[j])));
+    let c: Vec<c64> = group.iter().map(|(a, _)| dot(a, mb)).collect();
+    let gram = faer::Mat::<c64>::from_fn(k, k, |i, j| dot(group[i].0, group[j].1));
     let Ok(chol) = gram.as_ref().llt(faer::Side::Lower) else {
         return 0.0;
     };
@@ -100,7 +110,7 @@ fn degenerate_groups(frequencies: &[f64]) -> Vec<Vec<usize>> {
 /// For each mode of the current point, the mode of the previous point it continues (MAC at
 /// least `MAC_FLOOR` in the best one-to-one assignment) and that MAC; `None`: a branch starts.
 /// The frequencies [any unit] tell degenerate pairs: a mode matched against a degenerate
-/// group of the other point scores its [`subspace_mac`] with the group.
+/// group of the other point scores its MAC with the group's span (`subspace_mac_of`).
 pub fn continuations(
     m: &Mat<f64>,
     previous: &[Vec<c64>],
@@ -112,17 +122,28 @@ pub fn continuations(
     if previous.is_empty() || current.is_empty() {
         return vec![None; current.len()];
     }
+    let n = m.nrows();
+    if previous.iter().chain(current).any(|v| v.len() != n) {
+        return vec![None; current.len()];
+    }
+    // `M v` once per vector: every MAC below is then a few dot products (the products per
+    // pair were most of a sixteen-boom sweep's tracking, docs/satellite.md section 12).
+    let mp: Vec<Vec<c64>> = previous.iter().map(|v| times(m, v)).collect();
+    let mc: Vec<Vec<c64>> = current.iter().map(|v| times(m, v)).collect();
     let mut table = vec![vec![0.0f64; current.len()]; previous.len()];
     for (i, a) in previous.iter().enumerate() {
         for (j, b) in current.iter().enumerate() {
-            table[i][j] = mac(m, a, b);
+            table[i][j] = mac_of(a, &mp[i], b, &mc[j]);
         }
     }
     if previous_hz.len() == previous.len() {
         for g in degenerate_groups(previous_hz) {
-            let span: Vec<&[c64]> = g.iter().map(|&i| previous[i].as_slice()).collect();
+            let span: Vec<(&[c64], &[c64])> = g
+                .iter()
+                .map(|&i| (previous[i].as_slice(), mp[i].as_slice()))
+                .collect();
             for (j, b) in current.iter().enumerate() {
-                let s = subspace_mac(m, &span, b);
+                let s = subspace_mac_of(&span, b, &mc[j]);
                 for &i in &g {
                     table[i][j] = table[i][j].max(s);
                 }
@@ -131,9 +152,12 @@ pub fn continuations(
     }
     if current_hz.len() == current.len() {
         for g in degenerate_groups(current_hz) {
-            let span: Vec<&[c64]> = g.iter().map(|&j| current[j].as_slice()).collect();
+            let span: Vec<(&[c64], &[c64])> = g
+                .iter()
+                .map(|&j| (current[j].as_slice(), mc[j].as_slice()))
+                .collect();
             for (i, a) in previous.iter().enumerate() {
-                let s = subspace_mac(m, &span, a);
+                let s = subspace_mac_of(&span, a, &mp[i]);
                 for &j in &g {
                     table[i][j] = table[i][j].max(s);
                 }

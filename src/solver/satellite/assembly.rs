@@ -21,6 +21,7 @@
 //! and is solved by the structure-preserving dense QEP.
 
 use super::coupling::BoomCoupling;
+use super::cyclic::{sparse_congruence, CyclicSymmetry, SparseColumn};
 use super::hub::{root_map, MassProperties, RigidMatrices};
 use crate::solver::linalg::congruence::{complex_form, skew_part, symmetric_part};
 use crate::solver::linalg::general;
@@ -298,6 +299,10 @@ pub struct SatelliteSystem {
     pub blocks: Vec<(usize, std::ops::Range<usize>)>,
     /// The hub translation `a = A x` held by the centre of mass (3 x coordinates).
     pub translation: Mat<f64>,
+    /// Equal booms in a rotationally symmetric pattern: the problem split into its cyclic
+    /// families, which [`SatelliteSystem::modes_lowest`] and `rigid_roots::stability` solve
+    /// instead of the dense problem (`None`: the dense path; set by `build_satellite`).
+    pub cyclic: Option<CyclicSymmetry>,
 }
 
 /// One root of the coupled problem at one spin rate.
@@ -322,6 +327,9 @@ pub struct SatelliteMode {
     /// satellite's tilts (`theta_1, theta_2` with every boom moving with the hub, `eta = 0`),
     /// `(P^T M y)^H (P^T M P)^-1 (P^T M y) / (y^H M y)` ([`SatelliteSystem::rigid_share`]).
     pub rigid_share: f64,
+    /// The cyclic family the root was solved in (the symmetric path, [`CyclicSymmetry`]);
+    /// `None` from the dense coupled problem.
+    pub family: Option<usize>,
 }
 
 impl SatelliteMode {
@@ -340,13 +348,6 @@ pub struct SatelliteModes {
     pub modes: Vec<SatelliteMode>,
     /// Tolerance on `Re(lambda)` [rad/s].
     pub tolerance: f64,
-}
-
-/// `T^T A T` (dense).
-fn congruence_dense(t: MatRef<'_, f64>, a: MatRef<'_, f64>) -> Mat<f64> {
-    let mut at = Mat::<f64>::zeros(a.nrows(), t.ncols());
-    matmul(at.as_mut(), Accum::Replace, a, t, 1.0, Par::Seq);
-    dense_transpose_times(t, at.as_ref(), Par::Seq)
 }
 
 fn mat3_to_faer(
@@ -443,6 +444,7 @@ impl SatelliteSystem {
                         .map(|(c, r)| (c, r.start - 6..r.end - 6))
                         .collect(),
                     translation: Mat::zeros(3, keep),
+                    cyclic: None,
                 }
             }
             SpinModel::Free => {
@@ -464,19 +466,32 @@ impl SatelliteSystem {
                     }
                 }
                 let translation = Mat::from_fn(3, keep, |i, j| t[(i, j)]);
+                // `T` has at most four entries per column: its congruence by columns costs
+                // `O(n^2)` where the dense products cost `O(n^3)` (0.2 s of the build at
+                // sixteen booms, docs/satellite.md section 12).
+                let cols: Vec<SparseColumn> = (0..keep)
+                    .map(|j| {
+                        (0..n)
+                            .filter(|&i| t[(i, j)] != 0.0)
+                            .map(|i| (i, t[(i, j)]))
+                            .collect()
+                    })
+                    .collect();
+                let tat = |a: &Mat<f64>| sparse_congruence(a.as_ref(), &cols);
                 SatelliteSystem {
                     spin,
                     layout: layout.clone(),
-                    ke: symmetric_part(congruence_dense(t.as_ref(), ke.as_ref()).as_ref()),
-                    k2: symmetric_part(congruence_dense(t.as_ref(), k2.as_ref()).as_ref()),
-                    g1: skew_part(congruence_dense(t.as_ref(), g1.as_ref()).as_ref()),
-                    m: symmetric_part(congruence_dense(t.as_ref(), m.as_ref()).as_ref()),
+                    ke: symmetric_part(tat(&ke).as_ref()),
+                    k2: symmetric_part(tat(&k2).as_ref()),
+                    g1: skew_part(tat(&g1).as_ref()),
+                    m: symmetric_part(tat(&m).as_ref()),
                     hub_dofs: 3,
                     blocks: blocks
                         .into_iter()
                         .map(|(c, r)| (c, r.start - 3..r.end - 3))
                         .collect(),
                     translation,
+                    cyclic: None,
                 }
             }
         }
@@ -516,7 +531,7 @@ impl SatelliteSystem {
     /// All undamped pairs at one spin rate, with their rigid-body shares.
     pub fn modes_at(&self, spin_rad_s: f64) -> Result<SatelliteModes, SatelliteError> {
         let routh = self.reduced_at(spin_rad_s, None)?;
-        let (pairs, tol) = self.pairs(&routh, spin_rad_s, usize::MAX)?;
+        let (pairs, tol) = pairs(&routh, spin_rad_s, usize::MAX)?;
         let modes = pairs
             .into_iter()
             .map(|p| self.mode_of(&routh, p, tol))
@@ -526,34 +541,6 @@ impl SatelliteSystem {
             modes,
             tolerance: tol,
         })
-    }
-
-    /// The pairs of the reduced problem (at least the `count` lowest) and the tolerance.
-    ///
-    /// A definite K goes to the structure-preserving inverted solve, which forms only the
-    /// `count` lowest pairs' vectors. An indefinite one (a minor-axis spin: the tilts have
-    /// negative stiffness) does not go to its general `lambda` path: with the stiff boom modes
-    /// in the problem its state matrix spans 1e7 rad/s and the rigid roots (a few rad/s) lost
-    /// their gyroscopic coupling (measured: the minor-axis nutation of
-    /// `rigid_booms_reproduce_eulers_equations` came out as the real root sqrt(-K/M) = 2.55
-    /// rad/s instead of 2.017i). The inverted linearization resolves the low end to round-off
-    /// relative to itself.
-    fn pairs(
-        &self,
-        routh: &Routh,
-        spin_rad_s: f64,
-        count: usize,
-    ) -> Result<(Vec<QepMode>, f64), EigenError> {
-        if routh.k.llt(Side::Lower).is_ok() {
-            solve_dense_qep_lowest(
-                routh.k.as_ref(),
-                routh.g.as_ref(),
-                Some(routh.m.as_ref()),
-                count,
-            )
-        } else {
-            solve_inverted(&routh.k, &routh.g, &routh.m, spin_rad_s, count)
-        }
     }
 
     /// The `wanted` lowest pairs (by `|lambda|`) at one spin rate, the tolerance taken over
@@ -568,8 +555,11 @@ impl SatelliteSystem {
         spin_rad_s: f64,
         wanted: usize,
     ) -> Result<SatelliteModes, SatelliteError> {
+        if let Some(c) = &self.cyclic {
+            return c.modes_lowest(self, spin_rad_s, wanted);
+        }
         let routh = self.reduced_at(spin_rad_s, None)?;
-        let (mut pairs, tol) = self.pairs(&routh, spin_rad_s, wanted)?;
+        let (mut pairs, tol) = pairs(&routh, spin_rad_s, wanted)?;
         pairs.sort_by(|a, b| a.lambda.norm().total_cmp(&b.lambda.norm()));
         pairs.truncate(wanted);
         let mut modes: Vec<SatelliteMode> = pairs
@@ -603,6 +593,7 @@ impl SatelliteSystem {
             spin_angle_share,
             elastic_share,
             rigid_share,
+            family: None,
         }
     }
 
@@ -618,26 +609,7 @@ impl SatelliteSystem {
         if self.hub_dofs == 0 || y.len() != self.dim() {
             return 0.0;
         }
-        let total = complex_form(y, self.m.as_ref()).re;
-        if total <= 0.0 {
-            return 0.0;
-        }
-        // b = P^T M y on the two tilts, A = P^T M P.
-        let mut b = [c64::new(0.0, 0.0); 2];
-        for (i, bi) in b.iter_mut().enumerate() {
-            for (j, yj) in y.iter().enumerate() {
-                *bi += *yj * self.m[(i, j)];
-            }
-        }
-        let (a11, a12, a22) = (self.m[(0, 0)], self.m[(0, 1)], self.m[(1, 1)]);
-        let det = a11 * a22 - a12 * a12;
-        if det <= 0.0 {
-            return 0.0;
-        }
-        // x = A^-1 b; share = b^H x / total.
-        let x0 = (b[0] * a22 - b[1] * a12) / det;
-        let x1 = (b[1] * a11 - b[0] * a12) / det;
-        ((b[0].conj() * x0 + b[1].conj() * x1).re / total).clamp(0.0, 1.0)
+        rigid_share_of(self.m.as_ref(), y)
     }
 
     /// `y^H K_e y / (|lambda|^2 y^H M y)` (see [`SatelliteMode::elastic_share`]).
@@ -715,6 +687,58 @@ impl SatelliteSystem {
             return (0.0, 0.0);
         }
         (quad(0..2) / total, quad(2..3) / total)
+    }
+}
+
+/// The rigid share of `y` (see [`SatelliteMode::rigid_share`]) for a mass matrix whose first
+/// two coordinates are the tilts: the system's, or a cyclic family's with the tilts first.
+pub(super) fn rigid_share_of(m: MatRef<'_, f64>, y: &[c64]) -> f64 {
+    let total = complex_form(y, m).re;
+    if total <= 0.0 || y.len() < 2 {
+        return 0.0;
+    }
+    // b = P^T M y on the two tilts, A = P^T M P.
+    let mut b = [c64::new(0.0, 0.0); 2];
+    for (i, bi) in b.iter_mut().enumerate() {
+        for (j, yj) in y.iter().enumerate() {
+            *bi += *yj * m[(i, j)];
+        }
+    }
+    let (a11, a12, a22) = (m[(0, 0)], m[(0, 1)], m[(1, 1)]);
+    let det = a11 * a22 - a12 * a12;
+    if det <= 0.0 {
+        return 0.0;
+    }
+    // x = A^-1 b; share = b^H x / total.
+    let x0 = (b[0] * a22 - b[1] * a12) / det;
+    let x1 = (b[1] * a11 - b[0] * a12) / det;
+    ((b[0].conj() * x0 + b[1].conj() * x1).re / total).clamp(0.0, 1.0)
+}
+
+/// The pairs of the reduced problem (at least the `count` lowest) and the tolerance.
+///
+/// A definite K goes to the structure-preserving inverted solve, which forms only the
+/// `count` lowest pairs' vectors. An indefinite one (a minor-axis spin: the tilts have
+/// negative stiffness) does not go to its general `lambda` path: with the stiff boom modes
+/// in the problem its state matrix spans 1e7 rad/s and the rigid roots (a few rad/s) lost
+/// their gyroscopic coupling (measured: the minor-axis nutation of
+/// `rigid_booms_reproduce_eulers_equations` came out as the real root sqrt(-K/M) = 2.55
+/// rad/s instead of 2.017i). The inverted linearization resolves the low end to round-off
+/// relative to itself.
+pub(super) fn pairs(
+    routh: &Routh,
+    spin_rad_s: f64,
+    count: usize,
+) -> Result<(Vec<QepMode>, f64), EigenError> {
+    if routh.k.llt(Side::Lower).is_ok() {
+        solve_dense_qep_lowest(
+            routh.k.as_ref(),
+            routh.g.as_ref(),
+            Some(routh.m.as_ref()),
+            count,
+        )
+    } else {
+        solve_inverted(&routh.k, &routh.g, &routh.m, spin_rad_s, count)
     }
 }
 

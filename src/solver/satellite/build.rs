@@ -4,6 +4,7 @@
 
 use super::assembly::{BoomMount, Component, Layout, SatelliteError, SatelliteSystem, SpinModel};
 use super::coupling::{boom_properties, BoomCoupling};
+use super::cyclic::CyclicSymmetry;
 use super::hub::MassProperties;
 use crate::solver::discretization::model::BeamModel;
 use crate::solver::linalg::pencil::EigenOptions;
@@ -219,7 +220,10 @@ pub fn build_satellite(
         component_seconds.push(t0.elapsed().as_secs_f64());
         components.push(component);
     }
-    let system = SatelliteSystem::assemble(&layout, &components, booms, spin);
+    let mut system = SatelliteSystem::assemble(&layout, &components, booms, spin);
+    // Equal booms in a symmetric pattern: solved by cyclic families (docs/satellite.md
+    // section 12); any other satellite keeps the dense coupled problem.
+    system.cyclic = CyclicSymmetry::detect(&system, &components, booms);
     Ok(Satellite {
         system,
         components,

@@ -8,7 +8,8 @@
 //! booms and the hub in one gyroscopic system; centre of mass held, spin angle eliminated)
 //! -> [`rigid_roots`] (which roots are the rigid satellite's, symmetry families, whirl, the
 //! undamped and energy-sink stability verdicts) -> [`classes`] (a coupled mode's class on
-//! the boom that moves most, in the clamped boom's names).
+//! the boom that moves most, in the clamped boom's names). [`cyclic`]: equal booms in a
+//! rotationally symmetric pattern solved family by family instead of as one dense problem.
 //!
 //! Invariant: depends on `spinning`, `qep`, `post` (the classifier) and `linalg`; the booms' clamped systems and
 //! reduced bases are built by the caller exactly as for a prescribed spin.
@@ -17,6 +18,7 @@ pub(crate) mod assembly;
 pub(crate) mod build;
 pub(crate) mod classes;
 pub(crate) mod coupling;
+pub(crate) mod cyclic;
 pub(crate) mod hub;
 pub(crate) mod rigid_roots;
 
@@ -29,6 +31,7 @@ pub use classes::{boom_class, BoomClass};
 pub use coupling::{
     affine_load, boom_properties, boom_properties_of_spec, root_mass, BoomCoupling,
 };
+pub use cyclic::{is_rotational_pattern, CyclicSymmetry, CYCLIC_TOLERANCE};
 pub use hub::{root_map, MassProperties, RigidMatrices};
 pub use rigid_roots::{
     damping_matrix, general_roots, identify, inertial_frequency, stability, symmetry_family, whirl,

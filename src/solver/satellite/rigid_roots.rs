@@ -9,7 +9,9 @@
 //! the tilt is the one at `Omega`. At zero spin
 //! the tilts are eliminated as well (free rotations): no rigid root remains.
 
-use super::assembly::{Component, SatelliteError, SatelliteModes, SatelliteSystem, SpinModel};
+use super::assembly::{
+    Component, Routh, SatelliteError, SatelliteModes, SatelliteSystem, SpinModel,
+};
 use crate::solver::linalg::congruence::{complex_form, symmetric_part};
 use crate::solver::linalg::general;
 use crate::solver::linalg::pencil::EigenError;
@@ -424,22 +426,45 @@ pub fn stability(
             energy_sink_real_part: None,
         });
     };
+    if let Some(c) = &sys.cyclic {
+        if let Some(s) = c.stability(sys, modes, rigid, damping)? {
+            return Ok(s);
+        }
+    }
     let undamped = &modes.modes[nut];
     let routh = sys.reduced_at(modes.spin_rad_s, Some(d))?;
-    let target = undamped.lambda;
-    // First-order estimate on the reduced coordinates (the spin angle is not damped).
+    // On the reduced coordinates (the spin angle is not damped).
     let kept: Vec<usize> = (0..sys.dim())
         .filter(|i| !sys.cyclic(modes.spin_rad_s).contains(i))
         .collect();
     let y: Vec<c64> = kept.iter().map(|&i| undamped.vector[i]).collect();
-    // The damped root nearest the undamped nutation, from its vector.
-    let damped = root_nearest(&routh.k, &routh.g, &routh.m, target, &y).map(|(l, _, _)| l);
     let plain = sys.reduced_at(modes.spin_rad_s, None)?;
-    let dm = Mat::from_fn(y.len(), y.len(), |i, j| routh.g[(i, j)] - plain.g[(i, j)]);
-    let real_root = target.im.abs() <= modes.tolerance;
+    let (damped, estimate) = damped_nutation(&routh, &plain, undamped.lambda, &y, modes.tolerance);
+    Ok(Stability {
+        undamped_unstable,
+        damped_nutation: damped,
+        energy_sink_real_part: estimate,
+    })
+}
+
+/// The damped root nearest the undamped nutation `target` (vector `y` on the reduced
+/// coordinates) of the problem `with` (damping in its `g`), and the first-order estimate of
+/// its real part from the undamped problem `plain` (see [`stability`]); `tolerance` on
+/// `Im(lambda)` tells a real root. The dense path and each cyclic family use it alike.
+pub(super) fn damped_nutation(
+    with: &Routh,
+    plain: &Routh,
+    target: c64,
+    y: &[c64],
+    tolerance: f64,
+) -> (Option<c64>, Option<f64>) {
+    // The damped root nearest the undamped nutation, from its vector.
+    let damped = root_nearest(&with.k, &with.g, &with.m, target, y).map(|(l, _, _)| l);
+    let dm = Mat::from_fn(y.len(), y.len(), |i, j| with.g[(i, j)] - plain.g[(i, j)]);
+    let real_root = target.im.abs() <= tolerance;
     let z: Option<Vec<c64>> = if real_root {
         let minus_g = Mat::from_fn(y.len(), y.len(), |i, j| -plain.g[(i, j)]);
-        root_nearest(&plain.k, &minus_g, &plain.m, target, &y).map(|(_, _, z)| z)
+        root_nearest(&plain.k, &minus_g, &plain.m, target, y).map(|(_, _, z)| z)
     } else {
         Some(y.iter().map(|v| v.conj()).collect())
     };
@@ -457,11 +482,7 @@ pub fn stability(
         let denom = l * 2.0 * form(&plain.m) + form(&plain.g);
         (denom.norm() > 0.0).then(|| (-(l * form(&dm)) / denom).re)
     });
-    Ok(Stability {
-        undamped_unstable,
-        damped_nutation: damped,
-        energy_sink_real_part: estimate,
-    })
+    (damped, estimate)
 }
 
 #[cfg(test)]
