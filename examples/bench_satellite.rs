@@ -23,7 +23,8 @@
 //! The symmetric and dense answers of B are compared (every root to 1e-8, the damped
 //! nutation at every point).
 //!
-//! `cargo run --release --example bench_satellite [-- ref] [dense16]`
+//! `cargo run --release --example bench_satellite [-- ref] [dense16] [profile]` (`profile`:
+//! the cyclic cases without the dense one, for a profiler)
 
 use boomcuf::analysis::request::TipLoadInput;
 use boomcuf::solver::satellite::{
@@ -228,12 +229,18 @@ fn main() {
         SpinModel::Prescribed,
         false,
     );
+    // `profile`: the cyclic cases alone (the dense one shrunk to one clamped boom).
+    let profile = std::env::args().any(|a| a == "profile");
     let b_dense = run_case(
         "B: 4 booms, free, dense",
         &model,
         tip,
-        4,
-        SpinModel::Free,
+        if profile { 1 } else { 4 },
+        if profile {
+            SpinModel::Prescribed
+        } else {
+            SpinModel::Free
+        },
         false,
     );
     let b_sym = run_case(
@@ -292,6 +299,9 @@ fn main() {
     // The two paths' answers.
     let (mut worst_root, mut worst_damped) = (0.0f64, 0.0f64);
     for (p, (x, y)) in b_dense.roots.iter().zip(&b_sym.roots).enumerate() {
+        if profile {
+            break;
+        }
         assert_eq!(x.len(), y.len(), "point {p}: root counts");
         for (u, v) in x.iter().zip(y) {
             worst_root = worst_root.max((u - v).norm() / u.norm().max(f64::MIN_POSITIVE));

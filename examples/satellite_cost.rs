@@ -2,7 +2,8 @@
 //! and "satellite sweep") against measurements: the `cubesat` preset with 2, 4 and 8 booms on
 //! 201 spin points, single-threaded. Prints the estimated and measured seconds of the
 //! satellite's build and sweep and of the whole run, and the coupled model's size. Recorded
-//! in docs/satellite.md section 9.
+//! in docs/satellite.md section 9 (and 12: equal booms in a pattern take the cyclic path),
+//! with the run's estimate at 2001 points.
 //!
 //! `cargo run --release --example satellite_cost [-- BOOMS...]`
 
@@ -22,8 +23,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .filter_map(|a| a.parse().ok())
         .collect();
     let booms = if args.is_empty() { vec![2, 4, 8] } else { args };
-    println!("| booms | coordinates | components est. / measured [s] | sweep est. / measured [s] | run est. / measured [s] |");
-    println!("|---|---|---|---|---|");
+    println!("| booms | coordinates | components est. / measured [s] | sweep est. / measured [s] | run est. / measured [s] | run est. at 2001 points [s] |");
+    println!("|---|---|---|---|---|---|");
     for n in booms {
         let mut r = cubesat_preset();
         r.spin = SpinInput {
@@ -40,6 +41,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             continue;
         }
         let cost = estimate(&r);
+        let mut long = r.clone();
+        long.spin.steps = Some(2001);
+        let long_estimate = estimate(&long).work_seconds;
         let stage = |name: &str| {
             cost.stages
                 .iter()
@@ -53,7 +57,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             continue;
         };
         println!(
-            "| {n} | {} | {:.2} / {:.2} | {:.2} / {:.2} | {:.2} / {:.2} |",
+            "| {n} | {} | {:.2} / {:.2} | {:.2} / {:.2} | {:.2} / {:.2} | {long_estimate:.1} |",
             s.coordinates,
             stage("satellite components"),
             s.build_seconds,

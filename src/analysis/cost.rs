@@ -640,4 +640,65 @@ mod tests {
         assert!(off.work_seconds < on.work_seconds);
         assert!(!off.stages.iter().any(|s| s.0 == "error estimate"));
     }
+
+    /// Sixteen equal booms in a pattern are estimated on the cyclic path: on 2001 spin points
+    /// within the default limits, which the dense estimate (the same booms listed out of
+    /// pattern order) is far over; the explicit list in pattern order is estimated as the
+    /// pattern is.
+    #[test]
+    fn sixteen_equal_booms_on_2001_points_fit_the_default_limits_by_cyclic_families() {
+        use crate::analysis::request::SatelliteBoomInput;
+        let mut req = crate::analysis::cubesat_preset();
+        req.spin.steps = Some(2001);
+        let sat = req.satellite.as_mut().expect("a satellite");
+        if let Some(p) = sat.boom_pattern.as_mut() {
+            p.count = 16;
+        }
+        let limits = crate::analysis::Limits::default();
+        let cyclic = estimate(&req);
+        assert!(
+            cyclic.work_seconds < limits.max_job_work_s,
+            "{} s: {:?}",
+            cyclic.work_seconds,
+            cyclic.stages
+        );
+        assert!(crate::analysis::validate(&req, &limits).is_ok());
+        // The same booms one by one: in pattern order, then with two swapped.
+        let Some(sat_in) = req.satellite.clone() else {
+            panic!("a satellite");
+        };
+        let listed: Vec<SatelliteBoomInput> = crate::analysis::satellite::booms(&req, &sat_in)
+            .iter()
+            .map(|b| {
+                let d = b.mount.frame.column(1);
+                SatelliteBoomInput {
+                    root_m: [b.mount.root_m.x, b.mount.root_m.y, b.mount.root_m.z],
+                    direction: [d[0], d[1], d[2]],
+                    boom: None,
+                    material: None,
+                    tip_load: None,
+                    expansion: None,
+                    elements: None,
+                }
+            })
+            .collect();
+        let with_list = |list: Vec<SatelliteBoomInput>| {
+            let mut r = req.clone();
+            if let Some(s) = r.satellite.as_mut() {
+                s.boom_pattern = None;
+                s.booms = Some(list);
+            }
+            estimate(&r)
+        };
+        let in_order = with_list(listed.clone());
+        assert!((in_order.work_seconds - cyclic.work_seconds).abs() < 1e-9 * cyclic.work_seconds);
+        let mut swapped = listed;
+        swapped.swap(1, 2);
+        let dense = with_list(swapped);
+        assert!(
+            dense.work_seconds > 2.0 * limits.max_job_work_s,
+            "{} s",
+            dense.work_seconds
+        );
+    }
 }

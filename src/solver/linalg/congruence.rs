@@ -41,11 +41,16 @@ pub fn lower_transpose_solve_complex(l: MatRef<'_, f64>, x: &mut [faer::c64]) {
 /// `y^H A y` for a complex vector and a real square matrix of its length (a Hermitian form
 /// when `A` is symmetric: its real part is the energy of `A` in the motion `y`).
 pub fn complex_form(y: &[faer::c64], a: MatRef<'_, f64>) -> faer::c64 {
+    // By columns of `a` (contiguous): `sum_j y_j (sum_i conj(y_i) a_ij)`.
     let mut s = faer::c64::new(0.0, 0.0);
-    for (i, yi) in y.iter().enumerate() {
-        for (j, yj) in y.iter().enumerate() {
-            s += yi.conj() * *yj * a[(i, j)];
+    for (j, yj) in y.iter().enumerate() {
+        let col = a.col(j);
+        let (mut re, mut im) = (0.0, 0.0);
+        for (i, yi) in y.iter().enumerate() {
+            re += yi.re * col[i];
+            im -= yi.im * col[i];
         }
+        s += faer::c64::new(re, im) * *yj;
     }
     s
 }

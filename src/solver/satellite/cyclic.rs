@@ -343,15 +343,20 @@ impl CyclicSymmetry {
     fn project(&self, f: &Family, y: &[c64]) -> Vec<c64> {
         let mut z: Vec<c64> = f.hub.iter().map(|&h| y[h]).collect();
         for w in &f.weights {
-            for i in 0..self.r {
-                let mut s = c64::new(0.0, 0.0);
-                for (x, st) in w.iter().zip(&self.starts) {
-                    s += y[st + i] * *x;
-                }
-                z.push(s);
-            }
+            z.extend(self.project_on(w, y));
         }
         z
+    }
+
+    /// A full-system vector's boom coordinates along one weight column: `sum_b w_b eta_b`.
+    fn project_on(&self, w: &[f64], y: &[c64]) -> Vec<c64> {
+        (0..self.r)
+            .map(|i| {
+                w.iter()
+                    .zip(&self.starts)
+                    .fold(c64::new(0.0, 0.0), |s, (x, st)| s + y[st + i] * *x)
+            })
+            .collect()
     }
 
     /// The local coordinates of family `f` that Routh's procedure eliminates at this spin.
@@ -374,55 +379,119 @@ impl CyclicSymmetry {
             Coupled(usize),
             Copy(usize),
         }
-        let mut solved: Vec<(Routh, Vec<QepMode>)> = Vec::with_capacity(self.coupled.len());
-        let mut tol_all = 0.0f64;
-        let mut candidates: Vec<(f64, Source, usize)> = Vec::new();
-        for (f, fam) in self.coupled.iter().enumerate() {
-            let routh =
-                fam.problem
-                    .reduced(spin_rad_s, None, &Self::cyclic_of(fam, sys, spin_rad_s))?;
-            let (found, tol) = pairs(&routh, spin_rad_s, wanted)?;
-            tol_all = tol_all.max(tol);
-            candidates.extend(
-                found
-                    .iter()
-                    .enumerate()
-                    .map(|(i, p)| (p.lambda.norm(), Source::Coupled(f), i)),
-            );
-            solved.push((routh, found));
+        // The problems: the hub's families, then the clamped boom's (once for all copies).
+        let mut problems: Vec<(&Problem, Vec<usize>, usize)> = self
+            .coupled
+            .iter()
+            .map(|f| {
+                (
+                    &f.problem,
+                    Self::cyclic_of(f, sys, spin_rad_s),
+                    f.weights.len(),
+                )
+            })
+            .collect();
+        if !self.copies.is_empty() {
+            problems.push((&self.clamped, Vec::new(), 1));
         }
-        let clamped = if self.copies.is_empty() {
-            Vec::new()
-        } else {
-            let routh = self.clamped.reduced(spin_rad_s, None, &[])?;
-            let (found, tol) = pairs(&routh, spin_rad_s, wanted)?;
-            tol_all = tol_all.max(tol);
-            for (i, p) in found.iter().enumerate() {
-                for c in 0..self.copies.len() {
-                    candidates.push((p.lambda.norm(), Source::Copy(c), i));
+        // Each family first for its likely share of the `wanted` lowest pairs (a family of
+        // `c` boom columns holds about `c / N` of them), all `wanted` where that is too few.
+        let share = wanted.div_ceil(self.booms) + 2;
+        let mut counts: Vec<usize> = problems
+            .iter()
+            .map(|(_, _, columns)| (share * columns + 2).min(wanted))
+            .collect();
+        let mut solved: Vec<Option<(Routh, Vec<QepMode>, f64)>> =
+            (0..problems.len()).map(|_| None).collect();
+        let copies_of = |p: usize| {
+            if p < self.coupled.len() {
+                1
+            } else {
+                self.copies.len()
+            }
+        };
+        let candidates = loop {
+            for (p, (problem, cyclic, _)) in problems.iter().enumerate() {
+                if solved[p].is_none() {
+                    let routh = problem.reduced(spin_rad_s, None, cyclic)?;
+                    let (found, tol) = pairs(&routh, spin_rad_s, counts[p])?;
+                    solved[p] = Some((routh, found, tol));
                 }
             }
-            found
+            let mut candidates: Vec<(f64, Source, usize)> = Vec::new();
+            for (p, entry) in solved.iter().enumerate() {
+                let Some((_, found, _)) = entry else {
+                    continue;
+                };
+                for (i, pair) in found.iter().enumerate() {
+                    for c in 0..copies_of(p) {
+                        let source = if p < self.coupled.len() {
+                            Source::Coupled(p)
+                        } else {
+                            Source::Copy(c)
+                        };
+                        candidates.push((pair.lambda.norm(), source, i));
+                    }
+                }
+            }
+            candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
+            candidates.truncate(wanted);
+            // A problem solved for fewer than `wanted` pairs that gives as many below the cut,
+            // or all it returned, may hold more there: solved again for all `wanted`, as the
+            // dense problem is (its pairs are its lowest, so one with a pair above the cut
+            // has none missing below it; the indefinite path returns every resolved pair
+            // but checks only the `count` lowest for spurious ones).
+            let cut = candidates.last().map_or(f64::INFINITY, |c| c.0);
+            let mut again = false;
+            for (p, entry) in solved.iter_mut().enumerate() {
+                let short = entry.as_ref().is_some_and(|(routh, found, _)| {
+                    let taken = found.iter().filter(|q| q.lambda.norm() <= cut).count();
+                    counts[p] < wanted
+                        && (taken >= counts[p]
+                            || (taken == found.len() && found.len() < routh.m.nrows()))
+                });
+                if short {
+                    counts[p] = wanted;
+                    *entry = None;
+                    again = true;
+                }
+            }
+            if !again {
+                break candidates;
+            }
         };
-        candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
-        candidates.truncate(wanted);
+        let tol_all = solved
+            .iter()
+            .flatten()
+            .fold(0.0f64, |acc, (_, _, tol)| acc.max(*tol));
+        let solved: Vec<(Routh, Vec<QepMode>, f64)> = solved.into_iter().flatten().collect();
+        let clamped: &[QepMode] = match solved.get(self.coupled.len()) {
+            Some((_, found, _)) => found,
+            None => &[],
+        };
         let dim = sys.dim();
+        let mut clamped_forms: Vec<Option<Forms>> = vec![None; clamped.len()];
         let mut modes: Vec<SatelliteMode> = candidates
             .into_iter()
             .map(|(_, source, i)| match source {
                 Source::Coupled(f) => {
-                    let (routh, found) = &solved[f];
+                    let (routh, found, _) = &solved[f];
                     let fam = &self.coupled[f];
                     let p = &found[i];
                     let z = routh.restore(p.lambda, &p.vector);
                     let weights: Vec<&[f64]> = fam.weights.iter().map(Vec::as_slice).collect();
                     let vector = self.expand(dim, &fam.hub, &weights, &z);
+                    let forms = Forms::of(&fam.problem, &z);
+                    let restored = QepMode {
+                        lambda: p.lambda,
+                        vector: z,
+                    };
                     family_mode(
                         fam.family,
                         &fam.hub,
                         &fam.problem,
-                        p.lambda,
-                        z,
+                        &restored,
+                        forms,
                         vector,
                         tol_all,
                     )
@@ -431,15 +500,10 @@ impl CyclicSymmetry {
                     let (family, w) = &self.copies[c];
                     let p = &clamped[i];
                     let vector = self.expand(dim, &[], &[w.as_slice()], &p.vector);
-                    family_mode(
-                        *family,
-                        &[],
-                        &self.clamped,
-                        p.lambda,
-                        p.vector.clone(),
-                        vector,
-                        tol_all,
-                    )
+                    // Every copy of a clamped pair has the same forms: taken once.
+                    let forms = *clamped_forms[i]
+                        .get_or_insert_with(|| Forms::of(&self.clamped, &p.vector));
+                    family_mode(*family, &[], &self.clamped, p, forms, vector, tol_all)
                 }
             })
             .collect();
@@ -459,8 +523,8 @@ impl CyclicSymmetry {
 
     /// [`super::rigid_roots::stability`] on the nutation's family (`k = 1`: the damping of
     /// equal booms, `I_N` times one boom's, keeps the families apart). `None` when it does
-    /// not apply (the nutation outside family 1, or a damping matrix that is not one boom's
-    /// repeated on every boom and zero on the hub): the caller takes the dense path.
+    /// not apply (a damping matrix that is not one boom's repeated on every boom and zero on
+    /// the hub): the caller takes the dense path.
     pub fn stability(
         &self,
         sys: &SatelliteSystem,
@@ -477,18 +541,39 @@ impl CyclicSymmetry {
             }));
         };
         let undamped = &modes.modes[nut];
-        let Some(fam) = self
-            .coupled
-            .iter()
-            .find(|f| Some(f.family) == undamped.family && f.hub.contains(&0))
-        else {
-            return Ok(None);
-        };
         let Some(dc) = self.boom_damping(sys, d) else {
             return Ok(None);
         };
-        let nh = fam.hub.len();
-        let size = fam.problem.m.nrows();
+        let spin = modes.spin_rad_s;
+        // The root's problem: its hub family, or (a root taken for the nutation where the
+        // rigid roots are not among the lowest pairs) the clamped boom's, on the copy that
+        // holds it; the inverse iteration stays in it as it does in the dense problem.
+        let (problem, nh, z, cyclic) = match self
+            .coupled
+            .iter()
+            .find(|f| Some(f.family) == undamped.family)
+        {
+            Some(fam) => (
+                &fam.problem,
+                fam.hub.len(),
+                self.project(fam, &undamped.vector),
+                Self::cyclic_of(fam, sys, spin),
+            ),
+            None => {
+                let norm = |z: &[c64]| z.iter().map(|v| v.norm_sqr()).sum::<f64>();
+                let Some(z) = self
+                    .copies
+                    .iter()
+                    .filter(|(family, _)| Some(*family) == undamped.family)
+                    .map(|(_, w)| self.project_on(w, &undamped.vector))
+                    .max_by(|a, b| norm(a).total_cmp(&norm(b)))
+                else {
+                    return Ok(None);
+                };
+                (&self.clamped, 0, z, Vec::new())
+            }
+        };
+        let size = problem.m.nrows();
         let d_fam = Mat::from_fn(size, size, |i, j| {
             if i < nh || j < nh || (i - nh) / self.r != (j - nh) / self.r {
                 0.0
@@ -496,15 +581,12 @@ impl CyclicSymmetry {
                 dc[((i - nh) % self.r, (j - nh) % self.r)]
             }
         });
-        let spin = modes.spin_rad_s;
-        let cyclic = Self::cyclic_of(fam, sys, spin);
-        let z = self.project(fam, &undamped.vector);
         let y: Vec<c64> = (0..size)
             .filter(|i| !cyclic.contains(i))
             .map(|i| z[i])
             .collect();
-        let with = fam.problem.reduced(spin, Some(&d_fam), &cyclic)?;
-        let plain = fam.problem.reduced(spin, None, &cyclic)?;
+        let with = problem.reduced(spin, Some(&d_fam), &cyclic)?;
+        let plain = problem.reduced(spin, None, &cyclic)?;
         let (damped, estimate) =
             damped_nutation(&with, &plain, undamped.lambda, &y, modes.tolerance);
         Ok(Some(Stability {
@@ -521,24 +603,47 @@ impl CyclicSymmetry {
         if d.nrows() != n || d.ncols() != n {
             return None;
         }
+        let r = self.r;
         let s0 = self.starts[0];
-        let block = d.as_ref().submatrix(s0, s0, self.r, self.r).to_owned();
-        let owner = |i: usize| -> Option<usize> {
-            self.starts.iter().position(|&s| i >= s && i < s + self.r)
-        };
+        let block = d.as_ref().submatrix(s0, s0, r, r).to_owned();
+        // Column by column (contiguous): each boom's column holds the block in its own rows
+        // and zeros elsewhere; the hub's columns are zero.
+        let mut owner = vec![usize::MAX; n];
+        for (b, &s) in self.starts.iter().enumerate() {
+            owner[s..s + r].iter_mut().for_each(|o| *o = b);
+        }
         for j in 0..n {
-            let bj = owner(j);
+            let col = d.col(j);
+            let b = owner[j];
             for i in 0..n {
-                let expected = match (owner(i), bj) {
-                    (Some(a), Some(b)) if a == b => block[(i - self.starts[a], j - self.starts[b])],
-                    _ => 0.0,
+                let expected = if b != usize::MAX && owner[i] == b {
+                    block[(i - self.starts[b], j - self.starts[b])]
+                } else {
+                    0.0
                 };
-                if d[(i, j)] != expected {
+                if col[i] != expected {
                     return None;
                 }
             }
         }
         Some(block)
+    }
+}
+
+/// `z^H M z` and `z^H K_e z` of a family vector (`y^H A y` of its expansion: `U` is
+/// orthogonal).
+#[derive(Clone, Copy)]
+struct Forms {
+    kinetic: f64,
+    elastic: f64,
+}
+
+impl Forms {
+    fn of(p: &Problem, z: &[c64]) -> Forms {
+        Forms {
+            kinetic: complex_form(z, p.m.as_ref()).re,
+            elastic: complex_form(z, p.ke.as_ref()).re,
+        }
     }
 }
 
@@ -549,12 +654,13 @@ fn family_mode(
     family: usize,
     hub: &[usize],
     p: &Problem,
-    lambda: c64,
-    z: Vec<c64>,
+    pair: &QepMode,
+    forms: Forms,
     vector: Vec<c64>,
     tol: f64,
 ) -> SatelliteMode {
-    let total = complex_form(&z, p.m.as_ref()).re;
+    let (lambda, z) = (pair.lambda, &pair.vector);
+    let total = forms.kinetic;
     let part = |idx: &[usize]| -> f64 {
         if idx.is_empty() || total <= 0.0 {
             return 0.0;
@@ -567,12 +673,12 @@ fn family_mode(
     let spin: Vec<usize> = (0..hub.len()).filter(|&i| hub[i] == 2).collect();
     let kinetic = lambda.norm_sqr() * total;
     let elastic_share = if kinetic > 0.0 {
-        complex_form(&z, p.ke.as_ref()).re / kinetic
+        forms.elastic / kinetic
     } else {
         f64::INFINITY
     };
     let rigid_share = if hub == [0, 1] {
-        rigid_share_of(p.m.as_ref(), &z)
+        rigid_share_of(p.m.as_ref(), z)
     } else {
         0.0
     };
