@@ -17,9 +17,9 @@ use super::stages::{RunError, RunSettings};
 use crate::solver::campbell::coupled::{continuations, linear_crossings};
 use crate::solver::satellite::{
     boom_class, boom_properties_of_spec, build_satellite, damping_matrix, identify,
-    inertial_frequency, is_rotational_pattern, stability, symmetry_family, whirl, BoomKind,
-    BoomMount, ComponentBasis, Damping, Layout, MassProperties, RigidRoots, SatelliteError,
-    SatelliteMode, SatelliteModes, SpinModel, Whirl,
+    inertial_frequency, stability, symmetry_family, whirl, BoomKind, BoomMount, ComponentBasis,
+    Damping, Layout, MassProperties, RigidRoots, SatelliteError, SatelliteMode, SatelliteModes,
+    SpinModel, Whirl,
 };
 use crate::solver::{BeamModel, EigenOptions};
 use faer::c64;
@@ -162,26 +162,6 @@ pub(crate) fn layout(sat: &SatelliteInput, booms: &[BoomOnHub]) -> Result<Layout
         .map(|b| (boom_rigid_properties(&b.request), b.mount))
         .collect();
     Layout::new(&hub_properties(sat), &parts, &spin_axis(sat))
-}
-
-/// Whether the booms are equal requests in a rotationally symmetric pattern about the spin
-/// axis through the centre of mass, so that the solver takes the cyclic path
-/// (`solver::satellite::CyclicSymmetry`, docs/satellite.md section 12): the test of the
-/// build on the same layout, for the cost estimate. (The build also checks the assembled
-/// matrices; a pattern that passes here and fails there is solved densely, and costs less
-/// than the dense estimate only in the estimate.)
-pub(crate) fn is_cyclic(sat: &SatelliteInput, booms: &[BoomOnHub]) -> bool {
-    let Some(first) = booms.first() else {
-        return false;
-    };
-    if booms.len() < 2 || booms.iter().any(|b| b.request != first.request) {
-        return false;
-    }
-    let Ok(layout) = layout(sat, booms) else {
-        return false;
-    };
-    let mounts: Vec<BoomMount> = booms.iter().map(|b| b.mount).collect();
-    is_rotational_pattern(&layout.axis, &layout.centre_m, &mounts)
 }
 
 /// The request of boom `b` clamped to the hub at its mount: base radius from the satellite's

@@ -19,6 +19,7 @@ pub(crate) mod build;
 pub(crate) mod classes;
 pub(crate) mod coupling;
 pub(crate) mod cyclic;
+pub(crate) mod cyclic_solve;
 pub(crate) mod hub;
 pub(crate) mod rigid_roots;
 
