@@ -930,7 +930,9 @@ fn the_cyclic_families_reproduce_the_dense_coupled_model() {
     let tip = TipBody::cuboid(0.05, [0.02, 0.02, 0.02], [0.0; 3]);
     let basis = reduced_basis(6);
     let mut worst = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
-    let cases: Vec<(usize, Option<TipBody>, [f64; 3], SpinModel, Damping)> = vec![
+    // (booms, tip body, hub inertias, spin model, damping)
+    type Case = (usize, Option<TipBody>, [f64; 3], SpinModel, Damping);
+    let cases: Vec<Case> = vec![
         (
             2,
             None,
