@@ -23,7 +23,7 @@
 //! The solve at one spin rate: [`super::cyclic_solve`].
 
 use super::assembly::{BoomMount, Component, Routh, SatelliteError, SatelliteSystem, SpinModel};
-use crate::solver::linalg::congruence::{skew_part, symmetric_part};
+use crate::solver::linalg::congruence::{complex_form, skew_part, symmetric_part};
 use faer::{c64, Mat, MatRef};
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 use std::f64::consts::PI;
@@ -372,4 +372,29 @@ impl CyclicSymmetry {
             .filter(|&i| global.contains(&f.hub[i]))
             .collect()
     }
+}
+
+/// The rigid share of `y` (see `SatelliteMode::rigid_share`) for a mass matrix whose first
+/// two coordinates are the tilts: the system's, or a cyclic family's with the tilts first.
+pub(super) fn rigid_share_of(m: MatRef<'_, f64>, y: &[c64]) -> f64 {
+    let total = complex_form(y, m).re;
+    if total <= 0.0 || y.len() < 2 {
+        return 0.0;
+    }
+    // b = P^T M y on the two tilts, A = P^T M P.
+    let mut b = [c64::new(0.0, 0.0); 2];
+    for (i, bi) in b.iter_mut().enumerate() {
+        for (j, yj) in y.iter().enumerate() {
+            *bi += *yj * m[(i, j)];
+        }
+    }
+    let (a11, a12, a22) = (m[(0, 0)], m[(0, 1)], m[(1, 1)]);
+    let det = a11 * a22 - a12 * a12;
+    if det <= 0.0 {
+        return 0.0;
+    }
+    // x = A^-1 b; share = b^H x / total.
+    let x0 = (b[0] * a22 - b[1] * a12) / det;
+    let x1 = (b[1] * a11 - b[0] * a12) / det;
+    ((b[0].conj() * x0 + b[1].conj() * x1).re / total).clamp(0.0, 1.0)
 }

@@ -2,9 +2,9 @@
 //! pairs of every family merged as the dense problem's, and the energy-sink root on the
 //! family that holds the nutation. The families themselves: [`super::cyclic`].
 
-use super::assembly::{pairs, rigid_share_of, Routh, SatelliteError};
+use super::assembly::{pairs, Routh, SatelliteError};
 use super::assembly::{SatelliteMode, SatelliteModes, SatelliteSystem};
-use super::cyclic::{CyclicSymmetry, Problem};
+use super::cyclic::{rigid_share_of, CyclicSymmetry, Problem};
 use super::rigid_roots::{damped_nutation, RigidRoots, Stability};
 use crate::solver::linalg::congruence::complex_form;
 use crate::solver::qep::dense::{verdict, QepMode, STABILITY_TOLERANCE};
