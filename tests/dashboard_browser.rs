@@ -152,12 +152,7 @@ async fn wait_css(c: &Client, css: &str) -> fantoccini::elements::Element {
 
 /// Clicks the form's submit button, waits for the job page and returns the job's id.
 async fn submit_to_the_job_page(c: &Client) -> String {
-    c.find(Locator::Id("submit"))
-        .await
-        .expect("button")
-        .click()
-        .await
-        .expect("submit");
+    click_submit(c).await;
     wait_js(
         c,
         "return location.hash.startsWith('#/jobs/');",
@@ -183,6 +178,15 @@ async fn wait_js(c: &Client, script: &str, what: &str) {
         assert!(t0.elapsed() < STEP, "not {what} within {STEP:?}");
         tokio::time::sleep(Duration::from_millis(100)).await;
     }
+}
+
+async fn click_submit(c: &Client) {
+    c.find(Locator::Id("submit"))
+        .await
+        .expect("button")
+        .click()
+        .await
+        .expect("submit");
 }
 
 async fn set_field(c: &Client, name: &str, value: &str) {
@@ -221,12 +225,7 @@ async fn the_dashboard_runs_the_preset_and_shows_the_diagram_and_the_mode() {
     set_field(&c, "spin_steps", "5").await;
     // A bad value first: the problem's pointer puts the message at the field.
     set_field(&c, "modes", "0").await;
-    c.find(Locator::Id("submit"))
-        .await
-        .expect("button")
-        .click()
-        .await
-        .expect("submit");
+    click_submit(&c).await;
     let err = wait_css(&c, ".field-error[data-pointer=\"/output/modes\"]").await;
     let message = err.text().await.expect("text");
     assert!(!message.is_empty(), "an empty field error");
@@ -250,12 +249,7 @@ async fn the_dashboard_runs_the_preset_and_shows_the_diagram_and_the_mode() {
     // "line 1 column N".
     set_field(&c, "spin_to", "abc").await;
     set_field(&c, "spin_steps", "").await;
-    c.find(Locator::Id("submit"))
-        .await
-        .expect("button")
-        .click()
-        .await
-        .expect("submit");
+    click_submit(&c).await;
     wait_js(
         &c,
         "return !!document.querySelector('.field-error[data-pointer=\"/spin/to_rad_s\"]') && !!document.querySelector('.field-error[data-pointer=\"/spin/steps\"]') && !document.body.textContent.includes('column');",

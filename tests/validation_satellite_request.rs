@@ -357,7 +357,10 @@ fn a_slow_minor_axis_nutation_is_not_taken_for_a_boom_mode() {
     let delta = s.stability.nutation_log_decrement.expect("log decrement");
     assert!(zeta < 0.0 && delta < 0.0, "{zeta} {delta}");
     let from_zeta = 2.0 * std::f64::consts::PI * zeta / (1.0 - zeta * zeta).sqrt();
-    assert!((delta - from_zeta).abs() < 1e-12 * delta.abs().max(1.0), "{delta} vs {from_zeta}");
+    assert!(
+        (delta - from_zeta).abs() < 1e-12 * delta.abs().max(1.0),
+        "{delta} vs {from_zeta}"
+    );
     let at = s
         .spin_points
         .iter()
@@ -367,7 +370,10 @@ fn a_slow_minor_axis_nutation_is_not_taken_for_a_boom_mode() {
         at.damped_nutation_real_part_per_s.expect("Re"),
         at.damped_nutation_frequency_hz.expect("f"),
     );
-    assert!((delta + re / f).abs() < 1e-12 * delta.abs(), "{delta} vs {re} / {f}");
+    assert!(
+        (delta + re / f).abs() < 1e-12 * delta.abs(),
+        "{delta} vs {re} / {f}"
+    );
 }
 
 /// Two booms on an isotropic hub of 100 and 1000 kg m^2: the coupled list shrank to 6 modes,

@@ -350,6 +350,26 @@ pub struct SatelliteModes {
     pub tolerance: f64,
 }
 
+impl SatelliteModes {
+    /// The roots of one spin rate in the order every reader takes them (by frequency, the
+    /// faster-growing first at equal frequency), with the stability tolerance: the solve's,
+    /// at most `STABILITY_TOLERANCE` of the largest root (and of 1 rad/s).
+    pub(crate) fn in_order(spin_rad_s: f64, mut modes: Vec<SatelliteMode>, tol: f64) -> Self {
+        modes.sort_by(|a, b| {
+            a.lambda
+                .im
+                .total_cmp(&b.lambda.im)
+                .then(b.lambda.re.total_cmp(&a.lambda.re))
+        });
+        let top = modes.iter().fold(1.0f64, |acc, m| acc.max(m.lambda.norm()));
+        SatelliteModes {
+            spin_rad_s,
+            modes,
+            tolerance: tol.min(crate::solver::qep::dense::STABILITY_TOLERANCE * top),
+        }
+    }
+}
+
 fn mat3_to_faer(
     a: &nalgebra::Matrix6<f64>,
     rows: std::ops::Range<usize>,
@@ -562,22 +582,11 @@ impl SatelliteSystem {
         let (mut pairs, tol) = pairs(&routh, spin_rad_s, wanted)?;
         pairs.sort_by(|a, b| a.lambda.norm().total_cmp(&b.lambda.norm()));
         pairs.truncate(wanted);
-        let mut modes: Vec<SatelliteMode> = pairs
+        let modes: Vec<SatelliteMode> = pairs
             .into_iter()
             .map(|p| self.mode_of(&routh, p, tol))
             .collect();
-        modes.sort_by(|a, b| {
-            a.lambda
-                .im
-                .total_cmp(&b.lambda.im)
-                .then(b.lambda.re.total_cmp(&a.lambda.re))
-        });
-        let top = modes.iter().fold(1.0f64, |acc, m| acc.max(m.lambda.norm()));
-        Ok(SatelliteModes {
-            spin_rad_s,
-            modes,
-            tolerance: tol.min(crate::solver::qep::dense::STABILITY_TOLERANCE * top),
-        })
+        Ok(SatelliteModes::in_order(spin_rad_s, modes, tol))
     }
 
     fn mode_of(&self, routh: &Routh, pair: QepMode, tol: f64) -> SatelliteMode {

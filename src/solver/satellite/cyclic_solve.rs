@@ -7,7 +7,7 @@ use super::assembly::{SatelliteMode, SatelliteModes, SatelliteSystem};
 use super::cyclic::{rigid_share_of, CyclicSymmetry, Problem};
 use super::rigid_roots::{damped_nutation, RigidRoots, Stability};
 use crate::solver::linalg::congruence::complex_form;
-use crate::solver::qep::dense::{verdict, QepMode, STABILITY_TOLERANCE};
+use crate::solver::qep::dense::{verdict, QepMode};
 use faer::{c64, Mat};
 
 impl CyclicSymmetry {
@@ -115,7 +115,7 @@ impl CyclicSymmetry {
         };
         let dim = sys.dim();
         let mut clamped_forms: Vec<Option<Forms>> = vec![None; clamped.len()];
-        let mut modes: Vec<SatelliteMode> = candidates
+        let modes: Vec<SatelliteMode> = candidates
             .into_iter()
             .map(|(_, source, i)| match source {
                 Source::Coupled(f) => {
@@ -151,18 +151,7 @@ impl CyclicSymmetry {
                 }
             })
             .collect();
-        modes.sort_by(|a, b| {
-            a.lambda
-                .im
-                .total_cmp(&b.lambda.im)
-                .then(b.lambda.re.total_cmp(&a.lambda.re))
-        });
-        let top = modes.iter().fold(1.0f64, |acc, m| acc.max(m.lambda.norm()));
-        Ok(SatelliteModes {
-            spin_rad_s,
-            modes,
-            tolerance: tol_all.min(STABILITY_TOLERANCE * top),
-        })
+        Ok(SatelliteModes::in_order(spin_rad_s, modes, tol_all))
     }
 
     /// [`super::rigid_roots::stability`] on the nutation's family (`k = 1`: the damping of
