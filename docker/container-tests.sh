@@ -444,6 +444,9 @@ if want tls; then
 fi
 # ---------------------------------------------------------------------------------------
 if want readme; then
+    # As a user runs them: none of the other phases' settings (the tls phase exports
+    # BOOMCUF_PUBLISH, which would move compose.yaml's port off 8080).
+    unset BOOMCUF_PUBLISH BOOMCUF_TOKENS_SECRET
     lines="$(awk '/^### The container/ { f = 1; next } /^#/ { f = 0 } f && /^    docker / { sub(/^    /, ""); sub(/ +#.*/, ""); print }' "$root/README.md")"
     build_line="$(grep '^docker build ' <<<"$lines" || true)"
     run_line="$(grep '^docker run ' <<<"$lines" || true)"
