@@ -430,15 +430,21 @@ async fn the_dashboard_runs_the_preset_and_shows_the_diagram_and_the_mode() {
         let png = c.screenshot().await.expect("screenshot");
         std::fs::write(dir.join("dashboard-job.png"), png).expect("write the screenshot");
         // The same job's diagram at the dashboard's tile size (docs/service.md, "Plots and
-        // files"): the picture alone in a 480 x 320 window.
-        c.set_window_size(480, 320).await.expect("window size");
+        // files"): the 480 x 320 picture alone, shot as its element (a window of that size
+        // would crop it by the browser's scroll bars).
         c.goto(&server.url(&format!(
             "/v1/analyses/{id}/campbell.svg?width=480&height=320"
         )))
         .await
         .expect("the tile");
         tokio::time::sleep(Duration::from_millis(300)).await;
-        let png = c.screenshot().await.expect("screenshot");
+        let png = c
+            .find(Locator::Css("svg"))
+            .await
+            .expect("the picture")
+            .screenshot()
+            .await
+            .expect("screenshot");
         std::fs::write(dir.join("campbell-tile.png"), png).expect("write the tile");
     }
 
