@@ -6,25 +6,11 @@
 //! curl walk-through of the service and the container commands are run by
 //! `tests/readme_service.rs` and `docker/container-tests.sh`.
 
+mod support;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
-
-fn readme() -> String {
-    std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).expect("README.md")
-}
-
-/// The README's indented code lines (four spaces stripped), with their line numbers.
-fn code_lines(text: &str) -> Vec<(usize, String)> {
-    text.lines()
-        .enumerate()
-        .filter_map(|(i, l)| l.strip_prefix("    ").map(|c| (i + 1, c.to_string())))
-        .collect()
-}
-
-/// A command line without its trailing `# comment`.
-fn without_comment(line: &str) -> &str {
-    line.find("  #").map_or(line, |i| &line[..i]).trim_end()
-}
+use support::readme::{code_lines, shown_below, without_comment};
 
 fn bin_dir() -> PathBuf {
     Path::new(env!("CARGO_BIN_EXE_boomcuf"))
@@ -60,7 +46,7 @@ fn scratch(tag: &str) -> PathBuf {
 /// `analyze`; `--plots` and `--vtk` write their files.
 #[test]
 fn the_use_commands_run_as_written() {
-    let text = readme();
+    let text = support::readme::text();
     let lines: Vec<(usize, String)> = code_lines(&text)
         .into_iter()
         .filter(|(_, l)| l.starts_with("boomcuf preset") || l.starts_with("boomcuf analyze"))
@@ -113,7 +99,7 @@ fn the_use_commands_run_as_written() {
 /// on stderr, with exit status 2.
 #[test]
 fn the_printed_examples_print_what_the_readme_shows() {
-    let text = readme();
+    let text = support::readme::text();
     let lines = code_lines(&text);
     let mut checked = 0;
     let dir = scratch("printed");
@@ -125,13 +111,7 @@ fn the_printed_examples_print_what_the_readme_shows() {
         if !cmd.contains("boomcuf") || cmd.starts_with("curl") {
             continue;
         }
-        // The output: the indented lines right below it, up to a blank line or the next `$`.
-        let shown: Vec<&str> = lines[i + 1..]
-            .iter()
-            .enumerate()
-            .take_while(|(k, (m, l))| *m == n + 1 + k && !l.starts_with("$ ") && !l.is_empty())
-            .map(|(_, (_, l))| l.as_str())
-            .collect();
+        let shown = shown_below(&lines, i);
         if shown.is_empty() {
             continue;
         }

@@ -10,15 +10,8 @@ mod support;
 
 use std::path::Path;
 use std::process::{Command, Stdio};
+use support::readme::{code_lines, shown_below, without_comment};
 use support::TestDir;
-
-fn readme() -> String {
-    std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).expect("README.md")
-}
-
-fn without_comment(line: &str) -> &str {
-    line.find("  #").map_or(line, |i| &line[..i]).trim_end()
-}
 
 fn curl(dir: &Path, line: &str) -> (bool, String) {
     // A stream that never ended would hang the test: every command gets 120 s.
@@ -41,12 +34,7 @@ fn the_curl_walk_through_runs_as_written() {
         eprintln!("skipped: no curl (.ci/run installs it)");
         return;
     }
-    let text = readme();
-    let lines: Vec<(usize, &str)> = text
-        .lines()
-        .enumerate()
-        .filter_map(|(i, l)| l.strip_prefix("    ").map(|c| (i + 1, c)))
-        .collect();
+    let lines = code_lines(&support::readme::text());
     let readme_id = lines
         .iter()
         .find_map(|(_, l)| l.strip_prefix("location: /v1/analyses/"))
@@ -78,12 +66,7 @@ fn the_curl_walk_through_runs_as_written() {
         }
         let (ok, out) = curl(&scratch, &cmd);
         assert!(ok, "README line {n}: `{cmd}` failed:\n{out}");
-        let shown: Vec<&str> = lines[i + 1..]
-            .iter()
-            .enumerate()
-            .take_while(|(k, (m, l))| *m == n + 1 + k && !l.starts_with("$ "))
-            .map(|(_, (_, l))| *l)
-            .collect();
+        let shown = shown_below(&lines, i);
         if cmd.contains(" -si ") && cmd.contains("/v1/analyses") && cmd.contains(" -d ") {
             // The submission: its status line, and the id the README prints.
             let first = out.lines().next().unwrap_or_default().trim();

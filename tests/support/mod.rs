@@ -10,6 +10,8 @@ use std::process::{Child, Command, ExitStatus, Stdio};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
+pub mod readme;
+
 /// A small model: TE 1 on 4 B4 elements (108 DOFs), 5 spin points, 3 modes; milliseconds.
 pub const SMALL: &str = r#"{"boom":{"length_m":1.0,"section":{"kind":"rectangle","width_m":0.01,"height_m":0.005}},"model":{"expansion":{"order":1},"elements":{"count":4}},"spin":{"from_rad_s":0,"to_rad_s":10,"steps":5},"output":{"modes":3}}"#;
 
