@@ -43,6 +43,9 @@ fn without_timings(mut sat: Value) -> Value {
     if let Some(o) = sat.as_object_mut() {
         o.remove("build_seconds");
         o.remove("sweep_seconds");
+        if let Some(e) = o.get_mut("error_estimate").and_then(Value::as_object_mut) {
+            e.remove("seconds");
+        }
     }
     sat
 }

@@ -9,9 +9,9 @@
 
 mod common;
 use boomcuf::solver::satellite::{
-    build_satellite, damping_matrix, identify, inertial_frequency, stability, symmetry_family,
-    whirl, BoomKind, BoomMount, ComponentBasis, Damping, MassProperties, Satellite, SpinModel,
-    Whirl,
+    build_satellite, damping_matrix, first_order_real_part, general_roots, identify,
+    inertial_frequency, stability, symmetry_family, whirl, BoomKind, BoomMount, ComponentBasis,
+    Damping, MassProperties, Satellite, SpinModel, Whirl,
 };
 use boomcuf::solver::TipBody;
 use boomcuf::solver::{
@@ -607,6 +607,82 @@ fn energy_sink_flags_the_minor_axis_spinner() {
             damped.re
         );
     }
+}
+
+/// The damping ratios of the coupled boom modes to first order in the damping
+/// (`first_order_real_part`) against the damped roots themselves (every root of the damped
+/// Routh-reduced problem by the dense general solve, the one nearest each undamped root): two
+/// and three booms with 50 g tips on a major- and a minor-axis hub, 1 % modal and Rayleigh
+/// damping, 0, 4 and 12 rad/s, the twelve lowest boom modes. The first-order ratio must be the
+/// damped root's `-Re / |lambda|` to 2 % of it (the error is second order in the damping);
+/// measured (printed): at most 3.2e-3 of it. And the hub's share is undamped: 9 of the modes
+/// under 1 % modal damping have a ratio below 0.99 %.
+#[test]
+fn the_first_order_damping_ratios_are_the_damped_roots() {
+    let model = rectangle_model(aluminium(), 8);
+    let tip = TipBody::cuboid(0.05, [0.02, 0.02, 0.02], [0.0; 3]);
+    let mut worst: f64 = 0.0;
+    let mut below = 0;
+    for (booms, inertia) in [(2, [0.02, 0.03, 0.30]), (3, [0.40, 0.35, 0.01])] {
+        let h = hub(4.0, inertia);
+        let sat = satellite(
+            &model,
+            Some(tip),
+            Prestress::Consistent,
+            &h,
+            booms,
+            0.05,
+            SpinModel::Free,
+            &reduced_basis(16),
+        );
+        for damping in [
+            Damping::ModalRatio(0.01),
+            Damping::Rayleigh {
+                alpha: 0.05,
+                beta: 2e-5,
+            },
+        ] {
+            let d = damping_matrix(&sat.system, &sat.components, damping);
+            for spin in [0.0, 4.0, 12.0] {
+                let modes = sat.system.modes_lowest(spin, 16).expect("modes");
+                let rigid = identify(&modes, &sat.system);
+                let routh = sat.system.reduced_at(spin, Some(&d)).expect("routh");
+                let roots = general_roots(&routh.k, &routh.g, &routh.m).expect("damped roots");
+                let mut checked = 0;
+                for (i, m) in modes.modes.iter().enumerate() {
+                    if rigid.contains(i) || m.lambda.im <= 0.0 || checked == 12 {
+                        continue;
+                    }
+                    checked += 1;
+                    let re = first_order_real_part(&sat.system, &d, spin, m.lambda, &m.vector)
+                        .expect("estimate");
+                    let exact = roots
+                        .iter()
+                        .min_by(|a, b| (**a - m.lambda).norm().total_cmp(&(**b - m.lambda).norm()))
+                        .expect("a root");
+                    let zeta = -re / m.lambda.norm();
+                    let zeta_exact = -exact.re / exact.norm();
+                    let err = (zeta - zeta_exact).abs() / zeta_exact.abs();
+                    worst = worst.max(err);
+                    if matches!(damping, Damping::ModalRatio(_)) && zeta < 0.0099 {
+                        below += 1;
+                    }
+                    assert!(
+                        err < 0.02,
+                        "{booms} booms, {damping:?}, {spin} rad/s, {} rad/s: zeta {zeta:.6e} vs \
+                         the damped root's {zeta_exact:.6e}",
+                        m.lambda.im
+                    );
+                }
+                assert_eq!(checked, 12);
+            }
+        }
+    }
+    println!(
+        "largest relative difference of the first-order damping ratio from the damped root's: \
+         {worst:.2e}; modes below 0.99 % under 1 % modal damping: {below}"
+    );
+    assert!(below > 0, "the hub's undamped share lowers some ratios");
 }
 
 // ---------------------------------------------------------------------------------------

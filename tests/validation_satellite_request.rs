@@ -67,6 +67,11 @@ fn the_cubesat_is_a_stable_major_axis_spinner_with_the_rigid_nutation() {
         assert!((tilt.frequency_hz * 2.0 * PI - p.spin_rad_s).abs() < 1e-6 * p.spin_rad_s);
         assert!(p.damped_nutation_real_part_per_s.expect("damped") < 0.0);
         assert!(p.undamped_stable);
+        // Every boom mode is damped by the booms' 0.5 %, by less where the hub moves.
+        for m in &p.modes {
+            let zeta = m.damping_ratio.expect("damping ratio");
+            assert!(zeta > 0.0 && zeta < 0.01, "{} Hz: {zeta}", m.frequency_hz);
+        }
     }
     assert_eq!(s.spin_points[0].nutation, None, "no nutation at rest");
     assert_eq!(
@@ -596,4 +601,140 @@ fn the_coupled_mode_shapes_move_hub_and_booms_as_their_roots_do() {
         .fold(0.0f64, |a, v| a.max(v.abs()));
     println!("family 2: largest hub displacement {hub_max:.2e}");
     assert!(hub_max < 1e-9, "{hub_max}");
+}
+
+/// Sixteen booms with eight modes asked (`boomcuf preset cubesat --booms 16 --spin 0,10,20`
+/// with `"modes": 8`): the lowest pairs are the hub-free families' copies of the first boom
+/// modes, and the root called the nutation was one of them (rigid share 0, its damping the
+/// verdict's). The rigid roots are searched for beyond the lowest pairs now: the nutation is
+/// the root with the rigid motion (rigid share above 0.5), the same root as with 48 modes
+/// asked (frequency to 1e-9: the same coupled problem, more pairs kept), within 5 % of Euler's
+/// rigid formula, and the tilt is at the spin rate (1e-6). The reported modes are still the
+/// eight lowest boom modes.
+#[test]
+fn sixteen_booms_with_few_modes_keep_their_nutation() {
+    let with_modes = |modes: usize| {
+        let mut r = small(cubesat_preset());
+        if let Some(p) = r.satellite.as_mut().and_then(|s| s.boom_pattern.as_mut()) {
+            p.count = 16;
+        }
+        r.output.modes = modes;
+        solve(&r)
+    };
+    let few = with_modes(8);
+    let many = with_modes(48);
+    let ratio = few.rigid_nutation_ratio.expect("ratio");
+    for (p, q) in few.spin_points.iter().zip(&many.spin_points).skip(1) {
+        let nut = p.nutation.as_ref().expect("nutation");
+        let reference = q.nutation.as_ref().expect("nutation with 48 modes");
+        let euler_hz = ratio * p.spin_rad_s / (2.0 * PI);
+        println!(
+            "{} rad/s: nutation {:.6} Hz (rigid share {:.3}), with 48 modes {:.6} Hz, Euler \
+             {euler_hz:.6} Hz; lowest boom mode {:.4} Hz",
+            p.spin_rad_s,
+            nut.frequency_hz,
+            nut.rigid_share,
+            reference.frequency_hz,
+            p.modes[0].frequency_hz
+        );
+        assert_eq!(p.modes.len(), 8);
+        assert!(nut.rigid_share > 0.5, "{nut:?}");
+        assert!(
+            (nut.frequency_hz - reference.frequency_hz).abs() < 1e-9 * reference.frequency_hz,
+            "{} vs {}",
+            nut.frequency_hz,
+            reference.frequency_hz
+        );
+        assert!((nut.frequency_hz - euler_hz).abs() < 0.05 * euler_hz);
+        let tilt = p.tilt.as_ref().expect("tilt");
+        assert!((tilt.frequency_hz * 2.0 * PI - p.spin_rad_s).abs() < 1e-6 * p.spin_rad_s);
+        assert!(p.modes.iter().all(|m| m.rigid_share < 0.5));
+    }
+    assert_eq!(few.stability.verdict, many.stability.verdict);
+    assert_eq!(few.stability.rule, many.stability.rule);
+}
+
+/// The coupled error estimate against a converged satellite: the CubeSat (two booms with
+/// their 30 g tip sensors, 0.5 % modal damping) at 0, 10 and 20 rad/s, four boom modes, the
+/// default boom model (TE 6 on 20 B4) against TE 10 on 40 B4 graded at both ends (within
+/// 0.01 % of TE 10 on 80 for the clamped boom, docs/validation.md; 80 elements would take
+/// 7.5 GB here). Every boom mode's
+/// and the nutation's frequency must lie within its `error_estimate` of the converged one,
+/// and the estimate must not be vacuous (below 1 %). Printed: the table of docs/satellite.md,
+/// "The error estimate of the coupled modes".
+#[test]
+fn the_coupled_error_estimate_bounds_the_error_against_a_converged_satellite() {
+    use boomcuf::analysis::request::GradingInput;
+    let mut r = small(cubesat_preset());
+    r.output.error_estimate = true;
+    let default = solve(&r);
+    let mut c = r.clone();
+    c.model.expansion.order = 10;
+    c.model.elements.count = 40;
+    c.model.elements.grading = GradingInput::Ends;
+    c.output.error_estimate = false;
+    // Beyond the service's memory limit (its estimate is for the worst case): run directly.
+    let converged = run(&c)
+        .expect("converged run")
+        .satellite
+        .expect("satellite section");
+    let facts = default.error_estimate.as_ref().expect("estimate facts");
+    assert_eq!(facts.check_spins_rad_s, vec![0.0, 20.0]);
+    assert_eq!(facts.lower_order, Some(5));
+    assert_eq!(facts.coarser_elements, Some(10));
+    assert!(converged.error_estimate.is_none());
+    println!("| spin [rad/s] | mode | default [Hz] | converged [Hz] | error | estimate (order + mesh) | estimate / error |");
+    println!("|---|---|---|---|---|---|---|");
+    let mut failures = Vec::new();
+    let mut largest: f64 = 0.0;
+    for (p, q) in default.spin_points.iter().zip(&converged.spin_points) {
+        let mut rows: Vec<(
+            String,
+            f64,
+            f64,
+            Option<&boomcuf::analysis::result::ErrorEstimate>,
+        )> = p
+            .modes
+            .iter()
+            .zip(&q.modes)
+            .map(|(m, n)| {
+                (
+                    m.class_label.clone().unwrap_or_default(),
+                    m.frequency_hz,
+                    n.frequency_hz,
+                    m.error_estimate.as_ref(),
+                )
+            })
+            .collect();
+        if let (Some(n), Some(nc)) = (&p.nutation, &q.nutation) {
+            rows.push((
+                "nutation".to_string(),
+                n.frequency_hz,
+                nc.frequency_hz,
+                n.error_estimate.as_ref(),
+            ));
+        }
+        for (label, f, fc, e) in rows {
+            let e = e.expect("every mode has an estimate");
+            let error = (f - fc).abs() / fc;
+            largest = largest.max(e.relative);
+            println!(
+                "| {} | {label} | {f:.6} | {fc:.6} | {error:.2e} | {:.2e} ({:.1e} + {:.1e}) | {:.1} |",
+                p.spin_rad_s,
+                e.relative,
+                e.order_relative.unwrap_or(0.0),
+                e.mesh_relative.unwrap_or(0.0),
+                e.relative / error.max(1e-300)
+            );
+            if error > e.relative {
+                failures.push(format!(
+                    "{} rad/s {label}: error {error:.3e} above the estimate {:.3e}",
+                    p.spin_rad_s, e.relative
+                ));
+            }
+        }
+    }
+    println!("largest estimate {largest:.3e} ({:.3e} s)", facts.seconds);
+    assert!(largest < 1e-2, "a vacuous estimate: {largest}");
+    assert!(failures.is_empty(), "{failures:#?}");
 }

@@ -11,6 +11,7 @@ mod notes;
 mod plan;
 mod report;
 mod satellite;
+mod satellite_accuracy;
 mod satellite_critical;
 mod satellite_shapes;
 mod shapes;

@@ -673,6 +673,13 @@ pub struct SatelliteResult {
     /// Build (components and coupling) and sweep [s].
     pub build_seconds: f64,
     pub sweep_seconds: f64,
+    /// How the coupled frequencies' error estimates were made and the largest of them: the
+    /// coupled satellite solved again with every boom's model coarsened (Taylor order N - 1;
+    /// neighbouring elements merged) at the lowest and highest spin rate (docs/satellite.md,
+    /// "The error estimate of the coupled modes"). Absent when `output.error_estimate` is
+    /// false, and in results made before it was reported.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error_estimate: Option<ErrorEstimateFacts>,
 }
 
 /// The spin-stability verdict of the satellite over the sweep.
@@ -788,6 +795,19 @@ pub struct SatelliteModeResult {
     /// `|w - Omega|`); absent where the whirl is undefined.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub inertial_frequency_hz: Option<f64>,
+    /// Estimated discretization error of `frequency_hz` from the coarsened satellites
+    /// (`satellite.error_estimate`): per mode index the larger of the check spin rates'
+    /// `|f_c - f| / f`, order part plus mesh part. Absent for a real root (frequency 0), when
+    /// `output.error_estimate` is false, and in results made before it was reported.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error_estimate: Option<ErrorEstimate>,
+    /// With the request's `satellite.damping`: the mode's damping ratio `zeta = -Re(lambda) /
+    /// |lambda|` under it, to first order in the damping (docs/satellite.md section 5; the
+    /// nutation's damped root itself is in `damped_nutation_real_part_per_s`). Not the
+    /// clamped modes' ratio: the hub's share of a mode's motion is undamped. Absent without
+    /// damping and for a real root.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping_ratio: Option<f64>,
 }
 
 /// A rigid-body root of the free satellite.
@@ -808,6 +828,10 @@ pub struct RigidRootResult {
     /// Seen from inertial space [Hz].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub inertial_frequency_hz: Option<f64>,
+    /// Estimated discretization error of `frequency_hz` (the nutation only; absent as for a
+    /// coupled mode's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error_estimate: Option<ErrorEstimate>,
 }
 
 /// One branch of the coupled satellite over the sweep.

@@ -12,14 +12,15 @@ use super::result::{
     RigidRootResult, SatelliteBranch, SatelliteCrossing, SatelliteModeResult, SatellitePoint,
     SatelliteResult, SatelliteStability, Stability,
 };
+use super::satellite_accuracy::coupled_error_estimate;
 use super::satellite_critical::{Probe, Ranges, Refinement, MAX_REFINED_EDGES};
 use super::stages::{RunError, RunSettings};
 use crate::solver::campbell::coupled::{continuations, linear_crossings};
 use crate::solver::satellite::{
-    boom_class, boom_properties_of_spec, build_satellite, damping_matrix, identify,
-    inertial_frequency, stability, symmetry_family, whirl, BoomKind, BoomMount, ComponentBasis,
-    Damping, Layout, MassProperties, RigidRoots, SatelliteError, SatelliteMode, SatelliteModes,
-    SpinModel, Whirl,
+    boom_class, boom_properties_of_spec, build_satellite_with_coarser, damping_matrix,
+    first_order_real_part, inertial_frequency, lowest_with_rigid_roots, stability, symmetry_family,
+    whirl, BoomKind, BoomMount, ComponentBasis, Damping, Layout, MassProperties, RigidRoots,
+    SatelliteError, SatelliteMode, SatelliteModes, SpinModel, Whirl,
 };
 use crate::solver::{BeamModel, EigenOptions};
 use faer::c64;
@@ -190,7 +191,7 @@ pub(crate) fn primary_request(req: &AnalysisRequest) -> Result<AnalysisRequest, 
     Ok(clamped_request(first, &layout, 0))
 }
 
-fn model_error(e: SatelliteError) -> RunError {
+pub(crate) fn model_error(e: SatelliteError) -> RunError {
     match e {
         SatelliteError::Eigen(e) => e.into(),
         e => RunError::Satellite(e),
@@ -241,6 +242,7 @@ fn rigid_root(m: &SatelliteMode, spin_rad_s: f64, hub_share: f64, hybrid: bool) 
         hybrid,
         whirl: whirl_name(w).to_string(),
         inertial_frequency_hz: inertial_frequency(m.lambda.im, spin_rad_s, w).map(hz),
+        error_estimate: None,
     }
 }
 
@@ -267,6 +269,7 @@ pub(crate) fn assemble(
     sat: &SatelliteInput,
     settings: &RunSettings,
     anchors_rad_s: &[f64],
+    coarser: bool,
 ) -> Result<Assembled, RunError> {
     let booms = booms(req, sat);
     let layout = layout(sat, &booms).map_err(model_error)?;
@@ -317,7 +320,7 @@ pub(crate) fn assemble(
         SpinModelInput::Prescribed => SpinModel::Prescribed,
     };
     let hub = hub_properties(sat);
-    let built = build_satellite(
+    let built = build_satellite_with_coarser(
         &hub,
         &kinds,
         &mounts,
@@ -325,6 +328,7 @@ pub(crate) fn assemble(
         spin_model,
         &basis,
         settings.par(),
+        coarser,
     )
     .map_err(model_error)?;
     let tips = kinds.iter().map(|k| k.tip).collect();
@@ -343,20 +347,16 @@ pub(crate) fn assemble(
 }
 
 /// The roots reported at one spin rate: the lowest pairs (the boom modes asked for plus the
-/// two rigid roots of a spinning free hub), the rigid roots among them, and the boom modes
-/// kept (indices into `modes.modes`, by frequency, at most `wanted`).
+/// two rigid roots of a spinning free hub, searched for beyond the lowest pairs where they
+/// are not among them: `solver::satellite::lowest_with_rigid_roots`), the rigid roots, and
+/// the boom modes kept (indices into `modes.modes`, by frequency, at most `wanted`).
 pub(crate) fn point_roots(
     built: &crate::solver::satellite::Satellite,
     spin_rad_s: f64,
     wanted: usize,
-    free: bool,
 ) -> Result<(SatelliteModes, RigidRoots, Vec<usize>), RunError> {
-    let rigid_count = if free && spin_rad_s != 0.0 { 2 } else { 0 };
-    let modes = built
-        .system
-        .modes_lowest(spin_rad_s, wanted + rigid_count)
-        .map_err(model_error)?;
-    let rigid = identify(&modes, &built.system);
+    let (modes, rigid) =
+        lowest_with_rigid_roots(&built.system, spin_rad_s, wanted).map_err(model_error)?;
     let kept = modes
         .modes
         .iter()
@@ -388,7 +388,7 @@ pub(crate) fn run_satellite(
         hub,
         spin_model,
         ..
-    } = assemble(req, sat, settings, anchors_rad_s)?;
+    } = assemble(req, sat, settings, anchors_rad_s, req.output.error_estimate)?;
     let wanted = req.output.modes;
     let damping = sat.damping.as_ref().map(|d| match d.modal_ratio {
         Some(z) => Damping::ModalRatio(z),
@@ -414,7 +414,7 @@ pub(crate) fn run_satellite(
     for &spin in &rates {
         crate::solver::cancel::checkpoint()?;
         let rigid_count = if free && spin != 0.0 { 2 } else { 0 };
-        let (modes, rigid, kept_indices) = point_roots(&built, spin, wanted, free)?;
+        let (modes, rigid, kept_indices) = point_roots(&built, spin, wanted)?;
         let verdict =
             stability(&built.system, &modes, &rigid, d_matrix.as_ref()).map_err(model_error)?;
         if rigid_count > 0 && (rigid.tilt.is_none() || rigid.nutation.is_none()) {
@@ -507,6 +507,11 @@ pub(crate) fn run_satellite(
                     class_label: classes[k].as_ref().map(|c| c.1.clone()),
                     whirl: whirl_name(w).to_string(),
                     inertial_frequency_hz: inertial_frequency(m.lambda.im, spin, w).map(hz),
+                    error_estimate: None,
+                    damping_ratio: d_matrix.as_ref().and_then(|d| {
+                        first_order_real_part(&built.system, d, spin, m.lambda, &m.vector)
+                            .map(|re| -re / m.lambda.norm())
+                    }),
                 }
             })
             .collect();
@@ -541,8 +546,8 @@ pub(crate) fn run_satellite(
     }
     if !missing_rigid.is_empty() {
         notes.push(format!(
-            "the rigid roots (tilt and nutation) were not both among the lowest coupled pairs at \
-             {} spin rate(s) (first at {} rad/s): more boom modes than asked lie below them",
+            "the rigid roots (tilt and nutation) were not both found among the coupled pairs at \
+             {} spin rate(s) (first at {} rad/s)",
             missing_rigid.len(),
             missing_rigid[0]
         ));
@@ -568,7 +573,7 @@ pub(crate) fn run_satellite(
     let branches = tracker.finish();
     // The instability ranges, their onsets and ends bisected on the coupled model.
     let solve = |spin: f64, damped: bool| -> Result<Probe, RunError> {
-        let (modes, rigid, _) = point_roots(&built, spin, wanted, free)?;
+        let (modes, rigid, _) = point_roots(&built, spin, wanted)?;
         let damped_nutation = match (damped, d_matrix.as_ref()) {
             (true, Some(d)) => {
                 stability(&built.system, &modes, &rigid, Some(d))
@@ -600,6 +605,11 @@ pub(crate) fn run_satellite(
         ));
     }
     let sweep_seconds = t1.elapsed().as_secs_f64();
+    let error_estimate = if req.output.error_estimate {
+        coupled_error_estimate(&built.coarser, &mut points, wanted)?
+    } else {
+        None
+    };
     let [i1, i2, i3] = layout.inertias_kg_m2;
     let spin_axis_is = if i3 >= i1.max(i2) {
         "major"
@@ -639,6 +649,7 @@ pub(crate) fn run_satellite(
         notes,
         build_seconds,
         sweep_seconds,
+        error_estimate,
     }))
 }
 

@@ -24,7 +24,7 @@ use crate::solver::cancel::checkpoint;
 use crate::solver::post::mode_shape::{
     boom_surface, tip_box, tip_displacement, BoomSampler, BOX_QUADS,
 };
-use crate::solver::satellite::{symmetry_family, SatelliteMode, SpinModel};
+use crate::solver::satellite::{symmetry_family, SatelliteMode};
 use faer::c64;
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 use std::f64::consts::PI;
@@ -48,9 +48,8 @@ pub fn satellite_shapes_at(
                     .to_string(),
             ));
         };
-        let a = assemble(req, sat, settings, &[spin_rad_s])?;
-        let free = a.spin_model == SpinModel::Free;
-        let (modes, rigid, kept) = point_roots(&a.built, spin_rad_s, req.output.modes, free)?;
+        let a = assemble(req, sat, settings, &[spin_rad_s], false)?;
+        let (modes, rigid, kept) = point_roots(&a.built, spin_rad_s, req.output.modes)?;
         let sys = &a.built.system;
         let centre = a.layout.centre_m;
 

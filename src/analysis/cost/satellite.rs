@@ -72,6 +72,15 @@ pub(super) fn satellite(t: &mut Tally, req: &AnalysisRequest, matrices: f64) {
         build.dense += 2.0 * sh.n * (4.0 * nev).powi(2) + 2.0 * sh.n * (4.0 * r).powi(2);
         build.scalar +=
             216.0 * sh.m * sh.m * sh.points + sh.elements * (3.0 * sh.k * sh.m).powi(2) * 8.0;
+        if req.output.error_estimate {
+            // The coupled error estimate: per coarsening (order, mesh) one factorization of
+            // the coarser stiffness, `r` solves of the energy projection, and a second
+            // orthonormalization and projection of the `r` vectors.
+            build.factor += 2.0 * sh.factor_flops;
+            build.solve +=
+                2.0 * r * sh.solve_flops() + 2.0 * (2.0 * r * sh.nnz_l + 8.0 * r * sh.nnz_k);
+            build.dense += 2.0 * 2.0 * sh.n * (4.0 * r).powi(2);
+        }
         peak = peak.max(
             BASE_MEMORY_BYTES + MATRIX_COPIES * F64 * sh.nnz_k + BASIS_COPIES * F64 * r * sh.n,
         );
@@ -83,7 +92,14 @@ pub(super) fn satellite(t: &mut Tally, req: &AnalysisRequest, matrices: f64) {
     // The sweep's points and the instability ranges' bisection, its budget counted in full
     // (`satellite_critical::refinement_solves_at_most`: none for a single spin rate).
     let rates = req.spin.rates().len();
+    // The error estimate: both coarsened satellites at the lowest and the highest rate.
+    let estimate_points = if req.output.error_estimate {
+        2 * rates.min(2)
+    } else {
+        0
+    };
     let points = (rates
+        + estimate_points
         + crate::analysis::satellite_critical::refinement_solves_at_most(
             rates,
             req.output.modes + 2,

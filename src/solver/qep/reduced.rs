@@ -137,6 +137,19 @@ impl ReducedBasis {
         Self::from_vectors(sys, chol, cols, anchors_rad_s, opts.par)
     }
 
+    /// The columns `cols` (system DOFs) as a basis: `M`-orthonormalized (dependent columns
+    /// dropped) and the system's matrices projected on it, as for a built basis. A coarser
+    /// model's copy of a component basis (`solver::satellite::build_satellite_with_coarser`).
+    pub fn from_columns(
+        sys: &SpinningSystem<'_>,
+        cols: Vec<Vec<f64>>,
+        anchors_rad_s: &[f64],
+        par: Par,
+    ) -> Result<ReducedBasis, EigenError> {
+        let chol = sys.stiffness_factor(par)?;
+        Self::from_vectors(sys, chol, cols, anchors_rad_s, par)
+    }
+
     fn from_vectors(
         sys: &SpinningSystem<'_>,
         ke_factor: &SparseCholesky,

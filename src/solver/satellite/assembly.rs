@@ -215,6 +215,7 @@ impl Layout {
 
 /// One distinct boom's component model: the clamped system projected on a basis `V`, and its
 /// root couplings projected the same way.
+#[derive(Clone)]
 pub struct Component {
     /// Boom and tip body about the root centroid, boom frame.
     pub props: MassProperties,

@@ -12,6 +12,7 @@ use crate::solver::linalg::sparse::column;
 use crate::solver::post::classify::RigidFields;
 use crate::solver::post::reduced_classifier::ReducedClassifier;
 use crate::solver::qep::reduced::ReducedBasis;
+use crate::solver::spinning::coarse::{CoarseSystem, Coarsening};
 use crate::solver::spinning::rigid_body::TipBody;
 use crate::solver::spinning::system::{Hub, Prestress, SpinSetup, SpinningSystem};
 use faer::{Mat, Par};
@@ -68,6 +69,21 @@ pub struct Satellite {
     /// Per component, its basis on the boom model's DOFs (for mode shapes); `None` for a
     /// full-order component.
     pub shape_bases: Vec<Option<ShapeBasis>>,
+    /// The same satellite with every boom's space coarsened (Taylor order N - 1, then the
+    /// mesh with neighbouring elements merged), for the error estimate of the coupled modes;
+    /// empty unless asked for ([`build_satellite_with_coarser`]).
+    pub coarser: Vec<CoarserSatellite>,
+}
+
+/// The satellite with its booms' models coarsened one way: each component basis carried to
+/// the coarser boom model by its energy projection (`CoarseSystem::energy_projection`), the
+/// hub and the layout unchanged. A boom kind without that coarsening (order 1, or one
+/// element) keeps its own component.
+pub struct CoarserSatellite {
+    /// How the booms were coarsened (the first kind's; every kind is coarsened the same way).
+    pub coarsening: Coarsening,
+    /// The coupled system on the coarsened components.
+    pub system: SatelliteSystem,
 }
 
 /// A component's reduced basis where a mode shape needs it: each basis vector on the boom
@@ -128,6 +144,23 @@ pub fn build_satellite(
     basis: &ComponentBasis,
     par: Par,
 ) -> Result<Satellite, SatelliteError> {
+    build_satellite_with_coarser(hub, kinds, booms, axis, spin, basis, par, false)
+}
+
+/// [`build_satellite`], and with `coarser` (and a reduced basis) the coarsened satellites of
+/// [`Satellite::coarser`] as well: per component two sparse factorizations and solves and a
+/// second orthonormalization and projection of its basis, no new assembly or eigen-solve.
+#[allow(clippy::too_many_arguments)]
+pub fn build_satellite_with_coarser(
+    hub: &MassProperties,
+    kinds: &[BoomKind<'_>],
+    booms: &[(usize, BoomMount)],
+    axis: &Vector3<f64>,
+    spin: SpinModel,
+    basis: &ComponentBasis,
+    par: Par,
+    coarser: bool,
+) -> Result<Satellite, SatelliteError> {
     let props: Vec<MassProperties> = kinds
         .iter()
         .map(|k| {
@@ -149,6 +182,11 @@ pub fn build_satellite(
     let mut component_seconds = Vec::with_capacity(kinds.len());
     let mut classifiers = Vec::with_capacity(kinds.len());
     let mut shape_bases = Vec::with_capacity(kinds.len());
+    // Per coarsening (order, mesh), per kind: the coarsened component, if the kind has one.
+    let mut coarse_components: [Vec<Option<(Coarsening, Component)>>; 2] = [
+        Vec::with_capacity(kinds.len()),
+        Vec::with_capacity(kinds.len()),
+    ];
     for (k, kind) in kinds.iter().enumerate() {
         let first = booms.iter().position(|(kk, _)| *kk == k);
         let Some(first) = first else {
@@ -214,6 +252,25 @@ pub fn build_satellite(
                             .collect()
                     }),
                 }));
+                if coarser {
+                    let coarse = [
+                        CoarseSystem::lower_order(&sys)?,
+                        CoarseSystem::coarser_mesh(&sys)?,
+                    ];
+                    for (slot, c) in coarse.into_iter().enumerate() {
+                        let component = match c {
+                            Some(c) => {
+                                let x = c.energy_projection(&sys, rb.v.as_ref(), par)?;
+                                let cols = (0..x.ncols()).map(|j| column(x.as_ref(), j)).collect();
+                                let rb_c =
+                                    ReducedBasis::from_columns(&sys, cols, anchors_rad_s, par)?;
+                                Some((c.coarsening, Component::reduced(&coupling, &rb_c)))
+                            }
+                            None => None,
+                        };
+                        coarse_components[slot].push(component);
+                    }
+                }
                 Component::reduced(&coupling, &rb)
             }
         };
@@ -224,11 +281,26 @@ pub fn build_satellite(
     // Equal booms in a symmetric pattern: solved by cyclic families (docs/satellite.md
     // section 12); any other satellite keeps the dense coupled problem.
     system.cyclic = CyclicSymmetry::detect(&system, &components, booms);
+    let coarser = coarse_components
+        .into_iter()
+        .filter_map(|per_kind| {
+            let coarsening = per_kind.iter().flatten().map(|(c, _)| *c).next()?;
+            let parts: Vec<Component> = per_kind
+                .into_iter()
+                .zip(&components)
+                .map(|(c, fine)| c.map_or_else(|| fine.clone(), |(_, c)| c))
+                .collect();
+            let mut system = SatelliteSystem::assemble(&layout, &parts, booms, spin);
+            system.cyclic = CyclicSymmetry::detect(&system, &parts, booms);
+            Some(CoarserSatellite { coarsening, system })
+        })
+        .collect();
     Ok(Satellite {
         system,
         components,
         component_seconds,
         classifiers,
         shape_bases,
+        coarser,
     })
 }

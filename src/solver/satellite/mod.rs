@@ -27,7 +27,10 @@ pub use assembly::{
     BoomMount, Component, Layout, Routh, SatelliteError, SatelliteMode, SatelliteModes,
     SatelliteSystem, SpinModel, PRINCIPAL_AXIS_TOLERANCE, RADIAL_TOLERANCE,
 };
-pub use build::{build_satellite, BoomKind, ComponentBasis, Satellite, ShapeBasis};
+pub use build::{
+    build_satellite, build_satellite_with_coarser, BoomKind, CoarserSatellite, ComponentBasis,
+    Satellite, ShapeBasis,
+};
 pub use classes::{boom_class, BoomClass};
 pub use coupling::{
     affine_load, boom_properties, boom_properties_of_spec, root_mass, BoomCoupling,
@@ -35,6 +38,7 @@ pub use coupling::{
 pub use cyclic::{is_rotational_pattern, CyclicSymmetry, CYCLIC_TOLERANCE};
 pub use hub::{root_map, MassProperties, RigidMatrices};
 pub use rigid_roots::{
-    damping_matrix, general_roots, identify, inertial_frequency, stability, symmetry_family, whirl,
-    Damping, RigidRoots, Stability, Whirl,
+    damping_matrix, first_order_real_part, general_roots, identify, inertial_frequency,
+    lowest_with_rigid_roots, stability, symmetry_family, whirl, Damping, RigidRoots, Stability,
+    Whirl,
 };

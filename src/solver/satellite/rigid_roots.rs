@@ -82,6 +82,56 @@ pub fn identify(modes: &SatelliteModes, sys: &SatelliteSystem) -> RigidRoots {
     }
 }
 
+/// The `wanted` lowest pairs at one spin rate together with the rigid roots, searched for
+/// where they are not among them: the pairs are solved for `wanted + 2`, then twice as many
+/// at a time, until both named roots carry the rigid motion (rigid share at least
+/// [`HYBRID_RIGID_SHARE`]), or the pairs reach twice the larger of the spin rate (the tilt is
+/// at `i Omega`) and the rigid satellite's nutation (a nutation shared with a boom mode in a
+/// veering stays `hybrid` there), or every pair is solved.
+///
+/// Why: with many booms and few modes asked the lowest pairs are all boom modes (sixteen
+/// booms, eight modes: the hub-free families' first bending copies come before the tilt and
+/// the nutation), and [`identify`] among them named a boom mode the nutation, whose damping then
+/// decided the verdict. The search costs nothing where the roots are among the lowest pairs
+/// (the usual case: one solve, as before).
+pub fn lowest_with_rigid_roots(
+    sys: &SatelliteSystem,
+    spin_rad_s: f64,
+    wanted: usize,
+) -> Result<(SatelliteModes, RigidRoots), SatelliteError> {
+    let free = sys.spin == SpinModel::Free && spin_rad_s != 0.0;
+    if !free {
+        let modes = sys.modes_lowest(spin_rad_s, wanted)?;
+        let rigid = identify(&modes, sys);
+        return Ok((modes, rigid));
+    }
+    let nutation_rad_s = sys
+        .layout
+        .rigid_nutation_ratio()
+        .map_or(0.0, |p| p * spin_rad_s.abs());
+    let reach_rad_s = 2.0 * spin_rad_s.abs().max(nutation_rad_s);
+    let mut count = (wanted + 2).min(sys.dim());
+    loop {
+        let modes = sys.modes_lowest(spin_rad_s, count)?;
+        let rigid = identify(&modes, sys);
+        let carries =
+            |i: Option<usize>| i.is_some_and(|i| modes.modes[i].rigid_share >= HYBRID_RIGID_SHARE);
+        let top_rad_s = modes
+            .modes
+            .iter()
+            .map(|m| m.lambda.norm())
+            .fold(0.0f64, f64::max);
+        let both_named = rigid.tilt.is_some() && rigid.nutation.is_some();
+        if (carries(rigid.tilt) && carries(rigid.nutation))
+            || (both_named && top_rad_s > reach_rad_s)
+            || count >= sys.dim()
+        {
+            return Ok((modes, rigid));
+        }
+        count = (2 * count).min(sys.dim());
+    }
+}
+
 /// Sense of a mode's tilt `(theta_1, theta_2)` about the spin axis in the spinning frame.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Whirl {
@@ -206,6 +256,46 @@ pub fn damping_matrix(
         }
     }
     d
+}
+
+/// The first-order real part of an undamped oscillating root `lambda = i w` of the free or
+/// prescribed satellite under the damping `d` (on all coordinates, zero on the hub's):
+/// `d lambda = -lambda y^H D y / (y^H (2 lambda M + G) y)` on the restored vector `y` (which
+/// solves the unreduced equations; `G = Omega G_1`), the left vector of an imaginary root of
+/// a gyroscopic problem being `conj(y)`. Its error is second order in the damping (measured
+/// against the damped roots themselves, `tests/validation_satellite.rs`
+/// `the_first_order_damping_ratios_are_the_damped_roots`: at most 3.2e-3 of the damping ratio
+/// at 1 % modal and at Rayleigh damping). `None` for a real root, or a vector of another
+/// length.
+///
+/// Why first order and not each damped root: one dense damped solve per mode and spin rate
+/// (the nutation's inverse iteration, `damped_nutation`) on all coordinates costs a complex
+/// factorization of the state matrix each, 16 booms' 851 coordinates about 1e10 flops per
+/// mode; the estimate is three forms per mode, the booms' blocks of `D` only.
+pub fn first_order_real_part(
+    sys: &SatelliteSystem,
+    d: &Mat<f64>,
+    spin_rad_s: f64,
+    lambda: c64,
+    y: &[c64],
+) -> Option<f64> {
+    let n = sys.dim();
+    if y.len() != n || lambda.im <= 0.0 || d.nrows() != n {
+        return None;
+    }
+    // `D` is block diagonal on the booms (each boom's relative motion damped alone).
+    let mut ydy = 0.0;
+    for (_, range) in &sys.blocks {
+        let block = d
+            .as_ref()
+            .submatrix(range.start, range.start, range.len(), range.len());
+        ydy += complex_form(&y[range.clone()], block).re;
+    }
+    let ymy = complex_form(y, sys.m.as_ref()).re;
+    // `y^H G_1 y` of a real skew `G_1` is imaginary.
+    let ygy = complex_form(y, sys.g1.as_ref()) * spin_rad_s;
+    let denom = lambda * (2.0 * ymy) + ygy;
+    (denom.norm() > 0.0).then(|| (-(lambda * ydy) / denom).re)
 }
 
 fn component_damping(c: &Component, damping: Damping) -> Mat<f64> {

@@ -25,7 +25,7 @@ use crate::solver::linalg::cholesky::{CholeskyPattern, SparseCholesky};
 use crate::solver::linalg::congruence::{congruence, symmetric_part};
 use crate::solver::linalg::pencil::EigenError;
 use crate::solver::linalg::sparse::{
-    combine, dense_transpose_times, symmetric_times, transpose_times, Csc,
+    combine, dense_transpose_times, sparse_times, symmetric_times, transpose_times, Csc,
 };
 use faer::sparse::{SymbolicSparseColMat, Triplet};
 use faer::{Mat, MatRef, Par, Side};
@@ -180,6 +180,28 @@ impl CoarseSystem {
             .as_ref(),
         );
         dense_pencil_values(&xk, &xm)
+    }
+
+    /// The energy projections onto the coarser space of the columns of `v` (system DOFs x
+    /// r), as system DOFs: `P K_c^-1 P^T K_e v` with the stiffness at rest, each column's
+    /// best approximation in the coarser space in the energy norm. A basis of the system (a
+    /// satellite boom's component basis: its clamped modes, Krylov vectors and static root
+    /// responses) carried to the coarser model this way represents the same motions there, so
+    /// the coarser satellite is the run's with each boom's space coarsened
+    /// (`solver::satellite::build_satellite_with_coarser`).
+    pub fn energy_projection(
+        &self,
+        sys: &SpinningSystem<'_>,
+        v: MatRef<'_, f64>,
+        par: Par,
+    ) -> Result<Mat<f64>, EigenError> {
+        crate::solver::cancel::checkpoint()?;
+        let rest = &*self.rest;
+        let kv = symmetric_times(&sys.stiffness, v, par);
+        let rhs = transpose_times(&rest.p, kv.as_ref(), par);
+        let factor = SparseCholesky::on_pattern(&rest.pattern, &rest.stiffness, par)?;
+        let x = factor.solve_columns(&rhs, par);
+        Ok(sparse_times(&rest.p, x.as_ref(), par))
     }
 
     /// The restrictions of `K_e` and `M` (from the system's rest entry when it has one) and
