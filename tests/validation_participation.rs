@@ -112,3 +112,68 @@ fn a_slender_cantilevers_effective_masses_are_beam_theorys() {
     let first = modes[0].participation.as_ref().expect("participation");
     assert!(first.effective_mass_fraction[1] < 1e-9 && first.effective_mass_fraction[2] < 1e-9);
 }
+
+/// The root reaction of a mode (docs/theory.md section 7.11) against Euler-Bernoulli beam
+/// theory, from the stiffness side: at rest the clamp carries the bending moment `EI W''(0)`
+/// and the shear force `EI W'''(0)` of the mode scaled to a mass-weighted RMS displacement of
+/// 1 m, `W = phi / rms(phi)`, so `|M| = 2 EI b^2 / rms` and `|V| = 2 s EI b^3 / rms` (`b =
+/// b_n / L`, `phi'' (0) = 2 b^2`, `phi'''(0) = -2 s b^3`). The service computes them from the
+/// mode's inertia and the root couplings (`-w^2 R^T M phi` at rest): an independent check of
+/// both. Bending along x of the cantilever above, modes 1 to 3, with the model's own bending
+/// stiffness (`EI (f / f_EB)^2`): 1e-3, 3e-3 and 5e-3 for modes 1, 2, 3 (measured: the shear
+/// force within 3e-4 in all three, the moment 5e-5, 1.7e-3 and 3.3e-3: shear deformation and
+/// the section's rotary inertia, which Euler-Bernoulli leaves out, grow as `(b_n r)^2` with
+/// the radius of gyration `r`).
+#[test]
+fn a_slender_cantilevers_root_reactions_are_beam_theorys() {
+    let request = parse_request(
+        r#"{"boom":{"length_m":1.0,"section":{"kind":"rectangle","width_m":0.01,"height_m":0.02}},
+            "model":{"expansion":{"order":2},"elements":{"count":20}},
+            "spin":{"values_rad_s":[0]},"output":{"modes":30,"error_estimate":false}}"#,
+    )
+    .expect("the request parses");
+    let r = run(&request).expect("the cantilever solves");
+    let ei = request.material.youngs_modulus_pa * r.model.section.second_moment_z_m4;
+    let modes = &r.spin_points[0].modes;
+    for (n, tol) in [(1, 1e-3), (2, 3e-3), (3, 5e-3)] {
+        let m = modes
+            .iter()
+            .find(|m| m.class.dominant == "bending-x" && m.class.ordinal == n)
+            .unwrap_or_else(|| panic!("no bending-x {n}"));
+        let reaction = m.root_reaction.as_ref().expect("root reaction");
+        let b = eb_root(n);
+        let s = (b.cosh() + b.cos()) / (b.sinh() + b.sin());
+        let steps = 200_000;
+        let mean_square: f64 = (0..steps)
+            .map(|i| {
+                let x = (i as f64 + 0.5) / steps as f64;
+                let phi = (b * x).cosh() - (b * x).cos() - s * ((b * x).sinh() - (b * x).sin());
+                phi * phi / steps as f64
+            })
+            .sum();
+        let rms = mean_square.sqrt();
+        // The model's bending stiffness as its own frequency says: the solid section is
+        // stiffer than Euler-Bernoulli's `EI` (the section cannot contract freely), by
+        // `(f / f_EB)^2 - 1` = 2.0e-3 in mode 1 and 1.2e-3 in mode 2 (printed), and the
+        // inertia-side reaction goes with `w^2`.
+        let rho_a = request.material.density_kg_m3 * r.model.section.area_m2;
+        let eb_hz = b * b * (ei / rho_a).sqrt() / (2.0 * PI);
+        let stiffening = (m.frequency_hz / eb_hz).powi(2);
+        let ei = ei * stiffening;
+        let (moment, shear) = (2.0 * ei * b * b / rms, 2.0 * s * ei * b.powi(3) / rms);
+        let (got_m, got_v) = (reaction.moment_n_m_per_m[2], reaction.force_n_per_m[0]);
+        println!(
+            "bending-x {n}: (f / f_EB)^2 - 1 = {:.3e}",
+            stiffening - 1.0
+        );
+        println!(
+            "bending-x {n}: root moment {got_m:.5e} N m/m against {moment:.5e}, shear \
+             {got_v:.5e} N/m against {shear:.5e}"
+        );
+        assert!((got_m - moment).abs() < tol * moment, "{got_m} vs {moment}");
+        assert!((got_v - shear).abs() < tol * shear, "{got_v} vs {shear}");
+        // The other components of a planar bending mode are round-off.
+        assert!(reaction.force_n_per_m[2] < 1e-6 * shear);
+        assert!(reaction.moment_n_m_per_m[0] < 1e-6 * moment);
+    }
+}

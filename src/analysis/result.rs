@@ -211,6 +211,9 @@ pub struct ModeResult {
     /// reported).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub participation: Option<ParticipationResult>,
+    /// The root reaction of the mode (absent in results made before it was reported).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub root_reaction: Option<RootReactionResult>,
 }
 
 /// A mode's modal effective masses for the root section's rigid motions (docs/theory.md
@@ -251,6 +254,19 @@ impl ParticipationResult {
             }),
         }
     }
+}
+
+/// The force and moment the clamp applies to the boom in a mode (docs/theory.md section
+/// 7.11), per metre of the mode's mass-weighted RMS displacement (`phi^H M phi` = the boom's
+/// and tip body's mass times 1 m^2): what the hub or the root fitting carries. Under spin it
+/// holds the Coriolis force and the change of the centrifugal load with the deflection, as
+/// the free satellite's root coupling does. Amplitudes (moduli of the complex reaction).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct RootReactionResult {
+    /// Along the boom frame's `x`, `y` (the boom's axis), `z` [N/m].
+    pub force_n_per_m: [f64; 3],
+    /// About `x`, `y`, `z` through the root-section centroid [N m/m].
+    pub moment_n_m_per_m: [f64; 3],
 }
 
 /// A clamped boom's mode seen from the inertial frame (docs/theory.md section 7.9): the
@@ -808,6 +824,10 @@ pub struct SatelliteModeResult {
     /// damping and for a real root.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub damping_ratio: Option<f64>,
+    /// The logarithmic decrement of the same, `2 pi zeta / sqrt(1 - zeta^2)` (the ratio of
+    /// two successive peaks of the free decay is `e^delta`); absent with the ratio.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub log_decrement: Option<f64>,
 }
 
 /// A rigid-body root of the free satellite.

@@ -29,6 +29,7 @@ use crate::solver::campbell::SweepPoint;
 use crate::solver::linalg::sparse::dense_transpose_times;
 use crate::solver::post::classify::{ordinals, RigidFields};
 use crate::solver::post::participation::ReducedParticipation;
+use crate::solver::post::root_reaction::ReducedRootReaction;
 use crate::solver::post::reduced_classifier::{basis_stations, ReducedClassifier};
 use crate::solver::post::sensitivity::ReducedSpinParts;
 use crate::solver::post::whirl::ReducedWhirl;
@@ -318,6 +319,31 @@ pub(crate) fn sweep(
             Ok(participation.of_all(&vectors_of(p)))
         })
         .collect::<Result<Vec<_>, EigenError>>()?;
+    // The root reactions from the free satellite's root couplings (`post::root_reaction`).
+    let coupling = crate::solver::satellite::BoomCoupling::new(sys);
+    let project = |c: &faer::Mat<f64>| {
+        dense_transpose_times(basis.rb.v.as_ref(), c.as_ref(), plan.eigen.par)
+    };
+    let reaction = ReducedRootReaction::new(
+        project(&coupling.mass),
+        project(&coupling.g1),
+        project(&coupling.k2),
+        basis.rb.m.as_ref(),
+        rigid_mass.mass_kg,
+    );
+    drop(coupling);
+    let reactions = points
+        .iter()
+        .map(|p| {
+            crate::solver::cancel::checkpoint()?;
+            let modes: Vec<(faer::c64, &[faer::c64])> = p
+                .modes
+                .iter()
+                .map(|m| (m.lambda, m.vector.as_slice()))
+                .collect();
+            Ok(reaction.of_all(p.spin_rad_s, &modes))
+        })
+        .collect::<Result<Vec<_>, EigenError>>()?;
     let parts = ReducedSpinParts::for_basis(sys, &basis.rb, plan.eigen.par);
     // A cancel check per point here too: six `r x r` forms per mode and point, 722 points x
     // 60 modes at 224 vectors went 12.8 s without one (`examples/cost_calibration`, the
@@ -340,6 +366,7 @@ pub(crate) fn sweep(
         whirls,
         participations,
         rigid_mass,
+        reactions,
         sensitivities,
         classifier: rigid,
         seconds,

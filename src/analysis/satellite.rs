@@ -492,6 +492,10 @@ pub(crate) fn run_satellite(
                     Whirl::Undefined
                 };
                 let (hub_share, hub_tilt_share, hub_spin_share) = hub_shares[k];
+                let damping_ratio = d_matrix.as_ref().and_then(|d| {
+                    first_order_real_part(&built.system, d, spin, m.lambda, &m.vector)
+                        .map(|re| -re / m.lambda.norm())
+                });
                 SatelliteModeResult {
                     index: k + 1,
                     frequency_hz: hz(m.lambda.im),
@@ -508,10 +512,10 @@ pub(crate) fn run_satellite(
                     whirl: whirl_name(w).to_string(),
                     inertial_frequency_hz: inertial_frequency(m.lambda.im, spin, w).map(hz),
                     error_estimate: None,
-                    damping_ratio: d_matrix.as_ref().and_then(|d| {
-                        first_order_real_part(&built.system, d, spin, m.lambda, &m.vector)
-                            .map(|re| -re / m.lambda.norm())
-                    }),
+                    damping_ratio,
+                    log_decrement: damping_ratio
+                        .filter(|z| z.abs() < 1.0)
+                        .map(|z| 2.0 * PI * z / (1.0 - z * z).sqrt()),
                 }
             })
             .collect();
@@ -605,8 +609,27 @@ pub(crate) fn run_satellite(
         ));
     }
     let sweep_seconds = t1.elapsed().as_secs_f64();
+    // As the clamped estimate: one that fails leaves the answer without it, never fails it.
     let error_estimate = if req.output.error_estimate {
-        coupled_error_estimate(&built.coarser, &mut points, wanted)?
+        if built.coarser.is_empty() {
+            notes.push(
+                "no coupled error estimate: the coarser boom models could not be made (order 1 \
+                 on one element, or a factorization that failed)"
+                    .to_string(),
+            );
+            None
+        } else {
+            match coupled_error_estimate(&built.coarser, &mut points, wanted) {
+                Ok(facts) => facts,
+                Err(e @ RunError::Cancelled { .. }) => return Err(e),
+                Err(e) => {
+                    notes.push(format!(
+                        "no coupled error estimate ({e}): the frequencies are reported without one"
+                    ));
+                    None
+                }
+            }
+        }
     } else {
         None
     };

@@ -14,6 +14,7 @@ use crate::solver::campbell::tracking::Tracking;
 use crate::solver::campbell::{Crossing, Divergence, SweepPoint};
 use crate::solver::post::classify::RigidFields;
 use crate::solver::post::participation::Participation;
+use crate::solver::post::root_reaction::RootReaction;
 use crate::solver::post::sensitivity::SpinSensitivity;
 use crate::solver::post::whirl::WhirlShares;
 use crate::solver::satellite::MassProperties;
@@ -214,6 +215,9 @@ pub(crate) struct Sweep {
     /// centroid they are fractions of.
     pub participations: Vec<Vec<Option<Participation>>>,
     pub rigid_mass: MassProperties,
+    /// `reactions[p][k]`: the root reaction of mode `k` of point `p` per metre of its
+    /// mass-weighted RMS displacement.
+    pub reactions: Vec<Vec<Option<RootReaction>>>,
     /// `sensitivities[p][k]`: how much mode `k` of point `p` hinges on the spin-dependent
     /// stiffness (`None` for a divergent or fluttering pair, and at rest).
     pub sensitivities: Vec<Vec<Option<SpinSensitivity>>>,

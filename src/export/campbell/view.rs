@@ -470,6 +470,7 @@ fn satellite_view<'a>(
                     spin_stiffness_sensitivity: None,
                     whirl: None,
                     participation: None,
+                    root_reaction: None,
                 })
                 .collect(),
         });

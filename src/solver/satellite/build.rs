@@ -7,7 +7,7 @@ use super::coupling::{boom_properties, BoomCoupling};
 use super::cyclic::CyclicSymmetry;
 use super::hub::MassProperties;
 use crate::solver::discretization::model::BeamModel;
-use crate::solver::linalg::pencil::EigenOptions;
+use crate::solver::linalg::pencil::{EigenError, EigenOptions};
 use crate::solver::linalg::sparse::column;
 use crate::solver::post::classify::RigidFields;
 use crate::solver::post::reduced_classifier::ReducedClassifier;
@@ -183,6 +183,7 @@ pub fn build_satellite_with_coarser(
     let mut classifiers = Vec::with_capacity(kinds.len());
     let mut shape_bases = Vec::with_capacity(kinds.len());
     // Per coarsening (order, mesh), per kind: the coarsened component, if the kind has one.
+    let mut coarse_failed = false;
     let mut coarse_components: [Vec<Option<(Coarsening, Component)>>; 2] = [
         Vec::with_capacity(kinds.len()),
         Vec::with_capacity(kinds.len()),
@@ -252,23 +253,30 @@ pub fn build_satellite_with_coarser(
                             .collect()
                     }),
                 }));
-                if coarser {
-                    let coarse = [
-                        CoarseSystem::lower_order(&sys)?,
-                        CoarseSystem::coarser_mesh(&sys)?,
-                    ];
-                    for (slot, c) in coarse.into_iter().enumerate() {
-                        let component = match c {
-                            Some(c) => {
-                                let x = c.energy_projection(&sys, rb.v.as_ref(), par)?;
-                                let cols = (0..x.ncols()).map(|j| column(x.as_ref(), j)).collect();
-                                let rb_c =
-                                    ReducedBasis::from_columns(&sys, cols, anchors_rad_s, par)?;
-                                Some((c.coarsening, Component::reduced(&coupling, &rb_c)))
+                if coarser && !coarse_failed {
+                    // A coarser model that cannot be made (a factorization that fails) leaves
+                    // the satellite without its error estimate, never fails the build; a
+                    // cancellation stops it.
+                    let coarsened = |c: Option<CoarseSystem>| -> Result<_, EigenError> {
+                        let Some(c) = c else { return Ok(None) };
+                        let x = c.energy_projection(&sys, rb.v.as_ref(), par)?;
+                        let cols = (0..x.ncols()).map(|j| column(x.as_ref(), j)).collect();
+                        let rb_c = ReducedBasis::from_columns(&sys, cols, anchors_rad_s, par)?;
+                        Ok(Some((c.coarsening, Component::reduced(&coupling, &rb_c))))
+                    };
+                    let both = CoarseSystem::lower_order(&sys).and_then(|order| {
+                        let order = coarsened(order)?;
+                        let mesh = coarsened(CoarseSystem::coarser_mesh(&sys)?)?;
+                        Ok([order, mesh])
+                    });
+                    match both {
+                        Ok(both) => {
+                            for (slot, c) in both.into_iter().enumerate() {
+                                coarse_components[slot].push(c);
                             }
-                            None => None,
-                        };
-                        coarse_components[slot].push(component);
+                        }
+                        Err(EigenError::Interrupted) => return Err(EigenError::Interrupted.into()),
+                        Err(_) => coarse_failed = true,
                     }
                 }
                 Component::reduced(&coupling, &rb)
@@ -281,6 +289,11 @@ pub fn build_satellite_with_coarser(
     // Equal booms in a symmetric pattern: solved by cyclic families (docs/satellite.md
     // section 12); any other satellite keeps the dense coupled problem.
     system.cyclic = CyclicSymmetry::detect(&system, &components, booms);
+    let coarse_components = if coarse_failed {
+        [Vec::new(), Vec::new()]
+    } else {
+        coarse_components
+    };
     let coarser = coarse_components
         .into_iter()
         .filter_map(|per_kind| {
