@@ -61,12 +61,14 @@ fn read_events(
     out
 }
 
-/// `attempt-points_done`, compared as numbers.
-fn position(id: &str) -> (u64, u64) {
-    let (a, p) = id
-        .split_once('-')
-        .unwrap_or_else(|| panic!("bad id `{id}`"));
-    (a.parse().unwrap(), p.parse().unwrap())
+/// `attempt-points_done-phase`, compared as numbers.
+fn position(id: &str) -> (u64, u64, u64) {
+    let parts: Vec<u64> = id
+        .split('-')
+        .map(|x| x.parse().unwrap_or_else(|_| panic!("bad id `{id}`")))
+        .collect();
+    assert_eq!(parts.len(), 3, "bad id `{id}`");
+    (parts[0], parts[1], parts[2])
 }
 
 /// Defect: the stream had no `id:` or `retry:` lines, so a client that lost the connection
@@ -98,6 +100,26 @@ fn events_carry_ids_and_resume_after_the_last_one_seen() {
         position(&last.id).1,
         last.data["points_done"].as_u64().unwrap()
     );
+    // A running job's progress names its phase and the time left; the id's third number is
+    // the phase's place (model 0, basis 1, sweep 2, ...).
+    let phases = [
+        "model",
+        "basis",
+        "sweep",
+        "critical_speeds",
+        "error_estimate",
+        "shapes",
+        "satellite",
+    ];
+    for e in &progress {
+        let phase = e.data["phase"].as_str().expect("phase");
+        let at = phases.iter().position(|p| *p == phase).expect("a phase") as u64;
+        assert_eq!(position(&e.id).2, at, "{e:?}");
+        assert!(
+            e.data["seconds_left"].as_f64().is_some_and(|s| s >= 0.0),
+            "{e:?}"
+        );
+    }
 
     // Reconnect: no repeated status, only later progress.
     let resumed = read_events(&c, &url, Some(&last.id), |evs| evs.len() >= 2);

@@ -229,13 +229,31 @@ fn cancel_stops_a_running_sweep_and_removes_a_queued_job() {
     assert!(t0.elapsed() < Duration::from_secs(30));
     let done = v["progress"]["points_done"].as_u64().unwrap();
     assert!((1..2001).contains(&done), "{v}");
-    // No result; a second DELETE removes the cancelled job (204, then 404); unknown: 404.
+    // Its finished spin points are kept as a partial result, marked as such; the queued job
+    // that never ran has none (409).
+    let (code, partial) = get_json(&c, &s.url(&format!("/v1/analyses/{a}/result")));
+    assert_eq!(code, 200, "{partial}");
+    assert_eq!(partial["partial"]["points_done"].as_u64(), Some(done));
+    assert_eq!(partial["partial"]["points_total"].as_u64(), Some(2001));
+    assert_eq!(
+        partial["spin_points"].as_array().map(Vec::len),
+        Some(done as usize)
+    );
+    assert!(!partial["branches"].as_array().expect("branches").is_empty());
+    assert!(
+        partial["notes"][0]
+            .as_str()
+            .is_some_and(|n| n.starts_with("partial result")),
+        "{}",
+        partial["notes"]
+    );
     expect_problem(
-        c.get(s.url(&format!("/v1/analyses/{a}/result")))
+        c.get(s.url(&format!("/v1/analyses/{b}/result")))
             .send()
             .unwrap(),
         409,
     );
+    // A second DELETE removes the cancelled job (204, then 404); unknown: 404.
     let r = c
         .delete(s.url(&format!("/v1/analyses/{a}")))
         .send()

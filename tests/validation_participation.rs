@@ -162,10 +162,7 @@ fn a_slender_cantilevers_root_reactions_are_beam_theorys() {
         let ei = ei * stiffening;
         let (moment, shear) = (2.0 * ei * b * b / rms, 2.0 * s * ei * b.powi(3) / rms);
         let (got_m, got_v) = (reaction.moment_n_m_per_m[2], reaction.force_n_per_m[0]);
-        println!(
-            "bending-x {n}: (f / f_EB)^2 - 1 = {:.3e}",
-            stiffening - 1.0
-        );
+        println!("bending-x {n}: (f / f_EB)^2 - 1 = {:.3e}", stiffening - 1.0);
         println!(
             "bending-x {n}: root moment {got_m:.5e} N m/m against {moment:.5e}, shear \
              {got_v:.5e} N/m against {shear:.5e}"

@@ -143,7 +143,13 @@ pub fn tracking_check(
         let (model, _) = build_model(&plan, None)?;
         let sys = spinning_system(&plan, &model.model)?;
         let mut basis = reduced_basis(&plan, &sys)?;
-        let sw = sweep(&plan, &sys, &mut basis, &mut |_| Control::Continue)?;
+        let sw = sweep(
+            &plan,
+            &sys,
+            &mut basis,
+            &super::stages::Eta::of(req),
+            &mut |_| Control::Continue,
+        )?;
         let t = &sw.tracking;
         let mut out = TrackingCheck {
             branches: t.count(),

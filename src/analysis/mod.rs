@@ -26,7 +26,8 @@ pub mod validate;
 pub use request::{cubesat_preset, paper_preset, preset, presets, AnalysisRequest};
 pub use result::{AnalysisResult, Stability};
 pub use run::{
-    mode_shapes_at, run, run_with, Control, Progress, RunError, RunSettings, SOLVER_VERSION,
+    mode_shapes_at, run, run_with, Control, Eta, Phase, Progress, RunError, RunSettings,
+    SOLVER_VERSION,
 };
 pub use satellite_shapes::satellite_shapes_at;
 pub use validate::{parse_request, validate, FieldError, Limits};

@@ -54,6 +54,7 @@ pub(crate) fn result(
         static_response: Some(static_response),
         mode_shapes,
         notes,
+        partial: None,
         satellite: None,
     }
 }

@@ -23,11 +23,24 @@ pub struct AnalysisResult {
     pub mode_shapes: Vec<ModeShapeSet>,
     /// Things the user should know about how the numbers were obtained.
     pub notes: Vec<String>,
+    /// Set on the result of a cancelled job: the spin points finished before the cancel,
+    /// without critical speeds, error estimate, mode shapes or satellite (the notes say so).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub partial: Option<PartialResult>,
     /// The whole satellite, when the request has one (docs/satellite.md): the coupled modes
     /// of hub and booms. The rest of the result is then the first boom clamped to the hub
     /// at its mount (the prescribed-spin model), for comparison.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub satellite: Option<SatelliteResult>,
+}
+
+/// How much of the sweep a partial result holds.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct PartialResult {
+    /// Spin points finished (the first ones of the sweep, in `spin_points`).
+    pub points_done: usize,
+    /// Spin points asked.
+    pub points_total: usize,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]

@@ -12,13 +12,13 @@ use super::accuracy::error_estimate;
 use super::plan::Plan;
 use super::report::{self, Timings};
 use super::request::{AnalysisRequest, ModeShapeOutput};
-use super::result::{AnalysisResult, ModeShapeSet};
+use super::result::{AnalysisResult, ModeShapeSet, PartialResult};
 use super::shapes;
 use super::stages::{
     Basis, Critical, Sweep, ENRICHMENT_ROUNDS, SPARE_ANCHOR_MODES, SPARE_TRACKING_MODES,
 };
 pub use super::stages::{
-    Control, Progress, RunError, RunSettings, RESIDUAL_TOLERANCE, SOLVER_VERSION,
+    Control, Eta, Phase, Progress, RunError, RunSettings, RESIDUAL_TOLERANCE, SOLVER_VERSION,
 };
 use crate::solver::campbell::crossings::{engine_order_crossings, instability_ranges};
 use crate::solver::campbell::divergence::{divergence_speeds, DivergenceSearch};
@@ -29,8 +29,8 @@ use crate::solver::campbell::SweepPoint;
 use crate::solver::linalg::sparse::dense_transpose_times;
 use crate::solver::post::classify::{ordinals, RigidFields};
 use crate::solver::post::participation::ReducedParticipation;
-use crate::solver::post::root_reaction::ReducedRootReaction;
 use crate::solver::post::reduced_classifier::{basis_stations, ReducedClassifier};
+use crate::solver::post::root_reaction::ReducedRootReaction;
 use crate::solver::post::sensitivity::ReducedSpinParts;
 use crate::solver::post::whirl::ReducedWhirl;
 use crate::solver::qep::dense::Verdict;
@@ -47,8 +47,9 @@ pub fn run(req: &AnalysisRequest) -> Result<AnalysisResult, RunError> {
     run_with(req, &RunSettings::default(), &mut |_| Control::Continue)
 }
 
-/// Runs the analysis, calling `on_progress` after every spin point; returning
-/// [`Control::Cancel`] stops the sweep there.
+/// Runs the analysis, calling `on_progress` as it enters each [`Phase`] and after every spin
+/// point of the sweep, with the time left estimated ([`Eta`]); returning [`Control::Cancel`]
+/// stops the run there.
 pub fn run_with(
     req: &AnalysisRequest,
     settings: &RunSettings,
@@ -57,9 +58,14 @@ pub fn run_with(
     let total = req.spin.rates().len();
     crate::solver::cancel::scope(&settings.cancel, || run_stages(req, settings, on_progress))
         .map_err(|e| match e {
-            RunError::Cancelled { points_done, .. } => RunError::Cancelled {
+            RunError::Cancelled {
+                points_done,
+                partial,
+                ..
+            } => RunError::Cancelled {
                 points_done,
                 points_total: total,
+                partial,
             },
             e => e,
         })
@@ -71,11 +77,34 @@ fn run_stages(
     on_progress: &mut dyn FnMut(Progress) -> Control,
 ) -> Result<AnalysisResult, RunError> {
     let t0 = Instant::now();
+    let eta = Eta::of(req);
+    let total = req.spin.rates().len();
+    // Phase boundaries: reported with the spin points done so far (none before the sweep,
+    // all after it).
+    let mut enter = |phase: Phase, done: usize| -> Result<(), RunError> {
+        let progress = Progress {
+            phase,
+            points_done: done,
+            points_total: total,
+            spin_rad_s: None,
+            seconds_left: eta.seconds_left(phase, 0.0),
+        };
+        match on_progress(progress) {
+            Control::Continue => Ok(()),
+            Control::Cancel => Err(RunError::Cancelled {
+                points_done: done,
+                points_total: total,
+                partial: None,
+            }),
+        }
+    };
+    enter(Phase::Model, 0)?;
     // With a satellite, every stage up to the report is the first boom clamped at its mount
     // (the prescribed-spin model); the coupled satellite is its own stage at the end.
     let primary = super::satellite::primary_request(req)?;
     let plan = Plan::new(&primary, settings);
     let (shared_model, built_here) = build_model(&plan, settings.rest.as_deref())?;
+    enter(Phase::Basis, 0)?;
     let model = &shared_model.model;
     let t_basis = Instant::now();
     let mut sys = spinning_system_on(&plan, &shared_model)?;
@@ -90,9 +119,46 @@ fn run_stages(
     let t_statics = Instant::now();
     let statics = centrifugal_statics(&sys, plan.max_rate(), plan.eigen.par)?;
     let statics_seconds = t_statics.elapsed().as_secs_f64();
-    let sweep = sweep(&plan, &sys, &mut basis, on_progress)?;
+    let sweep = sweep(&plan, &sys, &mut basis, &eta, &mut *on_progress)?;
+    if let Some(done) = sweep.cancelled_after {
+        let timings = Timings {
+            section_integrals: model.timings.section_seconds,
+            assembly: model.timings.assembly_seconds,
+            reduced_basis: basis_seconds,
+            classification: sweep.classification_seconds,
+            prestress: sys.prestress_seconds,
+            sweep: sweep.seconds,
+            statics: statics_seconds,
+            total: t0.elapsed().as_secs_f64(),
+            ..Timings::default()
+        };
+        return Err(partial_result(
+            &plan, &sys, &basis, &sweep, &statics, timings, done, req,
+        ));
+    }
+    let mut enter = |phase: Phase| -> Result<(), RunError> {
+        let progress = Progress {
+            phase,
+            points_done: total,
+            points_total: total,
+            spin_rad_s: plan.rates.last().copied(),
+            seconds_left: eta.seconds_left(phase, 0.0),
+        };
+        match on_progress(progress) {
+            Control::Continue => Ok(()),
+            Control::Cancel => Err(RunError::Cancelled {
+                points_done: total,
+                points_total: total,
+                partial: None,
+            }),
+        }
+    };
     sys.release_stiffness_factor();
+    enter(Phase::CriticalSpeeds)?;
     let critical = critical_speeds(&plan, &sys, &basis, &sweep)?;
+    if req.output.error_estimate {
+        enter(Phase::ErrorEstimate)?;
+    }
     let accuracy = if req.output.error_estimate {
         match error_estimate(&plan, &sys, &basis) {
             Ok(a) => Some(a),
@@ -105,7 +171,13 @@ fn run_stages(
     } else {
         None
     };
+    if req.output.mode_shapes.is_some() {
+        enter(Phase::Shapes)?;
+    }
     let shapes = mode_shapes(&plan, &sys, &basis, &sweep)?;
+    if req.satellite.is_some() {
+        enter(Phase::Satellite)?;
+    }
     let satellite = super::satellite::run_satellite(req, settings, &basis.rb.anchors_rad_s)?;
     // A model taken from the study's share cost this run nothing.
     let built = if built_here { 1.0 } else { 0.0 };
@@ -137,6 +209,69 @@ fn run_stages(
     }
     result.satellite = satellite;
     Ok(result)
+}
+
+/// A run stopped during the sweep: the result of its finished points (modes, branches,
+/// classes, effective masses, root reactions, the static response), `partial` set, in the
+/// cancellation error.
+#[allow(clippy::too_many_arguments)]
+fn partial_result(
+    plan: &Plan<'_>,
+    sys: &SpinningSystem<'_>,
+    basis: &Basis,
+    sweep: &Sweep,
+    statics: &crate::solver::CentrifugalStatics,
+    timings: Timings,
+    done: usize,
+    req: &AnalysisRequest,
+) -> RunError {
+    let total = plan.rates.len();
+    let critical = Critical {
+        divergences: Vec::new(),
+        crossings: Vec::new(),
+        rejected_crossings: 0,
+        unstable: Vec::new(),
+        flutter: Default::default(),
+        searched_up_to_rad_s: plan
+            .rates
+            .get(done.saturating_sub(1))
+            .copied()
+            .unwrap_or(0.0),
+        divergent_modes_at_max: 0,
+        seconds: 0.0,
+    };
+    let mut result = report::result(
+        plan,
+        sys,
+        basis,
+        sweep,
+        &critical,
+        statics,
+        Vec::new(),
+        timings,
+        None,
+    );
+    result.partial = Some(PartialResult {
+        points_done: done,
+        points_total: total,
+    });
+    result.notes.insert(
+        0,
+        format!(
+            "partial result: the job was cancelled after {done} of {total} spin points; these \
+             are the points finished, without critical speeds, error estimate, mode shapes{}",
+            if req.satellite.is_some() {
+                " or the coupled satellite"
+            } else {
+                ""
+            }
+        ),
+    );
+    RunError::Cancelled {
+        points_done: done,
+        points_total: total,
+        partial: Some(Box::new(result)),
+    }
 }
 
 /// Stage 1: the discrete, clamped, non-rotating boom.
@@ -231,6 +366,7 @@ pub(crate) fn sweep(
     plan: &Plan<'_>,
     sys: &SpinningSystem<'_>,
     basis: &mut Basis,
+    eta: &Eta,
     on_progress: &mut dyn FnMut(Progress) -> Control,
 ) -> Result<Sweep, RunError> {
     let t0 = Instant::now();
@@ -238,18 +374,29 @@ pub(crate) fn sweep(
     let mut points: Vec<SweepPoint> = Vec::with_capacity(total);
     // The sweep's own enrichments, as many as before it.
     basis.enrichments_left = ENRICHMENT_ROUNDS;
+    // Where the sweep was stopped with every point so far on the final basis: the points
+    // done give a partial result.
+    let mut cancelled_after = None;
     for (done, &spin) in plan.rates.iter().enumerate() {
         let cancelled_at = |e: EigenError| match RunError::from(e) {
             RunError::Cancelled { .. } => RunError::Cancelled {
                 points_done: done,
                 points_total: total,
+                partial: None,
             },
             e => e,
         };
         let solve = |b: &Basis, at: f64| {
             sweep_point_with_spare(&b.rb, at, plan.coriolis, b.wanted, SPARE_TRACKING_MODES)
         };
-        let mut point = solve(basis, spin).map_err(cancelled_at)?;
+        let mut point = match solve(basis, spin).map_err(cancelled_at) {
+            Ok(p) => p,
+            Err(RunError::Cancelled { .. }) if done > 0 => {
+                cancelled_after = Some(done);
+                break;
+            }
+            Err(e) => return Err(e),
+        };
         // Every point is checked, not only the probes: above the tolerance its undamped modes
         // join the basis (while enrichments are left) and the points before are solved again,
         // so that the whole sweep is on one basis (progress does not go back).
@@ -261,17 +408,39 @@ pub(crate) fn sweep(
         }
         points.push(point);
         let progress = Progress {
+            phase: Phase::Sweep,
             points_done: done + 1,
             points_total: total,
-            spin_rad_s: spin,
+            spin_rad_s: Some(spin),
+            seconds_left: eta.seconds_left(Phase::Sweep, (done + 1) as f64 / total as f64),
         };
         if on_progress(progress) == Control::Cancel {
-            return Err(RunError::Cancelled {
-                points_done: done + 1,
-                points_total: total,
-            });
+            cancelled_after = Some(done + 1);
+            break;
         }
     }
+    // The post-processing of a stopped sweep's points runs to its end (it is bounded by the
+    // whole sweep's, which the limits allow).
+    let never = crate::solver::cancel::Cancel::never();
+    let mut sweep = match cancelled_after {
+        Some(_) => {
+            crate::solver::cancel::scope(&never, || finish_sweep(plan, sys, basis, points, t0))?
+        }
+        None => finish_sweep(plan, sys, basis, points, t0)?,
+    };
+    sweep.cancelled_after = cancelled_after;
+    Ok(sweep)
+}
+
+/// The sweep's points tracked, classified and annotated (whirl, participation, root
+/// reactions, spin sensitivity).
+fn finish_sweep(
+    plan: &Plan<'_>,
+    sys: &SpinningSystem<'_>,
+    basis: &mut Basis,
+    points: Vec<SweepPoint>,
+    t0: Instant,
+) -> Result<Sweep, RunError> {
     basis.worst_residual = plan
         .rates
         .iter()
@@ -321,9 +490,8 @@ pub(crate) fn sweep(
         .collect::<Result<Vec<_>, EigenError>>()?;
     // The root reactions from the free satellite's root couplings (`post::root_reaction`).
     let coupling = crate::solver::satellite::BoomCoupling::new(sys);
-    let project = |c: &faer::Mat<f64>| {
-        dense_transpose_times(basis.rb.v.as_ref(), c.as_ref(), plan.eigen.par)
-    };
+    let project =
+        |c: &faer::Mat<f64>| dense_transpose_times(basis.rb.v.as_ref(), c.as_ref(), plan.eigen.par);
     let reaction = ReducedRootReaction::new(
         project(&coupling.mass),
         project(&coupling.g1),
@@ -371,6 +539,7 @@ pub(crate) fn sweep(
         classifier: rigid,
         seconds,
         classification_seconds: t1.elapsed().as_secs_f64(),
+        cancelled_after: None,
     })
 }
 
@@ -476,7 +645,9 @@ pub fn mode_shapes_at(
         let (model, _) = build_model(&plan, None)?;
         let sys = spinning_system(&plan, &model.model)?;
         let mut basis = reduced_basis(&plan, &sys)?;
-        let sweep = sweep(&plan, &sys, &mut basis, &mut |_| Control::Continue)?;
+        let sweep = sweep(&plan, &sys, &mut basis, &Eta::of(req), &mut |_| {
+            Control::Continue
+        })?;
         shapes::shape_set(&plan, &sys, &basis.rb, &sweep, 0, output)
     })
 }
@@ -506,7 +677,9 @@ mod tests {
     fn progress_is_reported_per_point_and_cancel_stops_the_sweep() {
         let mut seen = Vec::new();
         let out = run_with(&small(), &RunSettings::default(), &mut |p| {
-            seen.push(p.points_done);
+            if p.phase == Phase::Sweep {
+                seen.push(p.points_done);
+            }
             if p.points_done == 3 {
                 Control::Cancel
             } else {
@@ -517,17 +690,33 @@ mod tests {
             out,
             Err(RunError::Cancelled {
                 points_done: 3,
-                points_total: 11
+                points_total: 11,
+                ..
             })
         ));
         assert_eq!(seen, vec![1, 2, 3]);
         let mut count = 0;
-        let full = run_with(&small(), &RunSettings::default(), &mut |_| {
-            count += 1;
+        let mut phases = Vec::new();
+        let mut left = Vec::new();
+        let full = run_with(&small(), &RunSettings::default(), &mut |p| {
+            if p.phase == Phase::Sweep {
+                count += 1;
+            }
+            if phases.last() != Some(&p.phase) {
+                phases.push(p.phase);
+            }
+            left.push(p.seconds_left.expect("an estimate of the time left"));
             Control::Continue
         })
         .expect("run");
         assert_eq!(count, 11);
+        // Each phase entered once, in order; the time left is never negative and ends below
+        // where it started.
+        assert!(phases.windows(2).all(|w| w[0] < w[1]), "{phases:?}");
+        assert_eq!(phases[..3], [Phase::Model, Phase::Basis, Phase::Sweep]);
+        assert!(phases.contains(&Phase::CriticalSpeeds));
+        assert!(left.iter().all(|s| *s >= 0.0));
+        assert!(left.last() < left.first(), "{left:?}");
         assert_eq!(full.spin_points.len(), 11);
         assert_eq!(full.branches.len(), 3);
     }

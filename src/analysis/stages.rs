@@ -45,15 +45,134 @@ pub(crate) const SPARE_ANCHOR_MODES: usize = 4;
 /// of Krylov vectors whose shapes are not converged.
 pub(crate) const SPARE_TRACKING_MODES: usize = SPARE_ANCHOR_MODES;
 
-/// How far a running analysis has got (reported after every spin point).
+/// The stages a run reports as it enters them, in the order it runs them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Phase {
+    /// Section integrals and assembly of the beam model.
+    Model,
+    /// The spinning system (prestress), the reduced basis and the static response.
+    Basis,
+    /// The spin sweep (reported after every point), tracking and classification.
+    Sweep,
+    /// Divergence speeds, crossings and the flutter refinement.
+    CriticalSpeeds,
+    /// The coarser models of the error estimate.
+    ErrorEstimate,
+    /// Mode-shape meshes.
+    Shapes,
+    /// The coupled satellite (components, coupled sweep, verdict).
+    Satellite,
+}
+
+impl Phase {
+    /// Every phase, in order.
+    pub const ALL: [Phase; 7] = [
+        Phase::Model,
+        Phase::Basis,
+        Phase::Sweep,
+        Phase::CriticalSpeeds,
+        Phase::ErrorEstimate,
+        Phase::Shapes,
+        Phase::Satellite,
+    ];
+
+    /// Its name on the wire (`progress.phase`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Model => "model",
+            Phase::Basis => "basis",
+            Phase::Sweep => "sweep",
+            Phase::CriticalSpeeds => "critical_speeds",
+            Phase::ErrorEstimate => "error_estimate",
+            Phase::Shapes => "shapes",
+            Phase::Satellite => "satellite",
+        }
+    }
+
+    /// Its place in [`Phase::ALL`].
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The cost model's stages (`analysis::cost`) this phase runs.
+    fn cost_stages(self) -> &'static [&'static str] {
+        match self {
+            Phase::Model => &["section integrals and assembly"],
+            Phase::Basis => &["prestress", "reduced basis", "static response"],
+            Phase::Sweep => &["sweep", "tracking", "classification"],
+            Phase::CriticalSpeeds => &["critical speeds", "flutter refinement"],
+            Phase::ErrorEstimate => &["error estimate"],
+            Phase::Shapes => &["mode shapes"],
+            Phase::Satellite => &["satellite components", "satellite sweep"],
+        }
+    }
+}
+
+/// The time left of a run from the cost model (`analysis::cost`): each phase's estimated work
+/// on the reference machine, rescaled by how fast this run has gone so far (the ratio of its
+/// elapsed time to the estimate of the work done), so that a slower or busier machine shows
+/// a longer time left. An estimate, not a promise: the cost model is an upper bound within a
+/// factor of about two on the reference machine (docs/reliability.md).
+#[derive(Clone, Debug)]
+pub struct Eta {
+    phase_seconds: [f64; 7],
+    started: std::time::Instant,
+}
+
+/// Below this much estimated work done the run's own speed is not yet known [s]: the
+/// reference machine's rates are used as they are.
+const ETA_MIN_DONE_S: f64 = 0.05;
+
+impl Eta {
+    /// From the cost estimate of the request; the clock starts now.
+    pub fn of(req: &super::request::AnalysisRequest) -> Eta {
+        let cost = super::cost::estimate(req);
+        let phase_seconds = Phase::ALL.map(|p| {
+            cost.stages
+                .iter()
+                .filter(|(name, _)| p.cost_stages().contains(name))
+                .map(|(_, s)| *s)
+                .sum()
+        });
+        Eta {
+            phase_seconds,
+            started: std::time::Instant::now(),
+        }
+    }
+
+    /// Seconds left with `fraction` (0 to 1) of `phase` done; `None` without an estimate.
+    pub fn seconds_left(&self, phase: Phase, fraction: f64) -> Option<f64> {
+        let total: f64 = self.phase_seconds.iter().sum();
+        if !(total > 0.0) {
+            return None;
+        }
+        let i = phase.index();
+        let done = self.phase_seconds[..i].iter().sum::<f64>()
+            + fraction.clamp(0.0, 1.0) * self.phase_seconds[i];
+        let elapsed = self.started.elapsed().as_secs_f64();
+        let speed = if done > ETA_MIN_DONE_S {
+            (elapsed / done).clamp(0.05, 50.0)
+        } else {
+            1.0
+        };
+        Some(((total - done) * speed).max(0.0))
+    }
+}
+
+/// How far a running analysis has got: reported as it enters each phase and after every
+/// spin point of the sweep.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Progress {
+    /// The phase running.
+    pub phase: Phase,
     /// Spin points finished.
     pub points_done: usize,
     /// Spin points of the sweep.
     pub points_total: usize,
-    /// The spin rate just finished [rad/s].
-    pub spin_rad_s: f64,
+    /// The spin rate just finished [rad/s] (none before the first point).
+    pub spin_rad_s: Option<f64>,
+    /// The estimated time left [s] ([`Eta`]).
+    pub seconds_left: Option<f64>,
 }
 
 /// What the progress callback wants next.
@@ -137,6 +256,11 @@ pub enum RunError {
         points_done: usize,
         /// Spin points of the sweep.
         points_total: usize,
+        /// What the finished spin points give when the run was stopped during the sweep
+        /// with at least one point done on its final basis (`AnalysisResult::partial` set):
+        /// their modes, branches and classes, no critical speeds, error estimate, shapes or
+        /// satellite.
+        partial: Option<Box<super::result::AnalysisResult>>,
     },
 }
 
@@ -146,6 +270,7 @@ impl From<EigenError> for RunError {
             EigenError::Interrupted => RunError::Cancelled {
                 points_done: 0,
                 points_total: 0,
+                partial: None,
             },
             e => RunError::Model(ModelError::Eigen(e)),
         }
@@ -224,6 +349,9 @@ pub(crate) struct Sweep {
     pub classifier: RigidFields,
     pub seconds: f64,
     pub classification_seconds: f64,
+    /// The sweep was stopped after this many points (`points` holds them): the run gives a
+    /// partial result ([`RunError::Cancelled`]).
+    pub cancelled_after: Option<usize>,
 }
 
 /// Critical speeds: divergence speeds from the pencil (with the buckling mode's class),

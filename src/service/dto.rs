@@ -18,6 +18,16 @@ pub struct JobProgress {
     /// The spin rate finished last [rad/s] (while running).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub spin_rad_s: Option<f64>,
+    /// The phase running (while running): `model`, `basis`, `sweep`, `critical_speeds`,
+    /// `error_estimate`, `shapes` or `satellite`, in that order (each only where the request
+    /// asks for it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = Option<String>, example = "sweep")]
+    pub phase: Option<String>,
+    /// The estimated time left (while running) [s]: the cost model's estimate of the work
+    /// left, rescaled by how fast the job has gone so far (docs/service.md, "Progress").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seconds_left: Option<f64>,
 }
 
 /// Related resources of a job.
@@ -86,9 +96,11 @@ impl JobStatus {
     pub fn from_record(rec: &JobRecord, live: Option<LiveState>) -> JobStatus {
         let base = format!("/v1/analyses/{}", rec.id);
         let (mut done, mut total, mut spin) = (rec.points_done, rec.points_total, None);
+        let (mut phase, mut left) = (None, None);
         if let Some(l) = live {
             if l.state == JobState::Running && rec.state == JobState::Running {
                 (done, total, spin) = (l.points_done, l.points_total, l.spin_rad_s);
+                (phase, left) = (l.phase.map(|p| p.name().to_string()), l.seconds_left);
             }
         }
         let succeeded = rec.state == JobState::Succeeded;
@@ -105,6 +117,8 @@ impl JobStatus {
                     0.0
                 },
                 spin_rad_s: spin,
+                phase,
+                seconds_left: left,
             },
             solver_version: rec.solver_version.clone(),
             created_at: rec.created_at.clone(),
@@ -146,6 +160,12 @@ pub struct ProgressEvent {
     /// The spin rate finished last [rad/s].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub spin_rad_s: Option<f64>,
+    /// The phase running and the estimated time left [s], as in `JobProgress`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = Option<String>, example = "sweep")]
+    pub phase: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seconds_left: Option<f64>,
 }
 
 /// A ready-made request.

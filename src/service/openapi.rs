@@ -113,8 +113,8 @@ fn describe_event_stream(doc: &mut Value) {
                 },
                 "id": {
                     "type": "string",
-                    "pattern": "^[0-9]+-[0-9]+$",
-                    "description": "ATTEMPT-POINTS: the job's attempt and the spin points done in it",
+                    "pattern": "^[0-9]+-[0-9]+-[0-9]+$",
+                    "description": "ATTEMPT-POINTS-PHASE: the job's attempt, the spin points done in it and the phase (0 to 6); ATTEMPT-POINTS is read as phase 0",
                 },
                 "retry": {
                     "type": "integer",

@@ -231,9 +231,9 @@ fn parameters(doc: &mut Value, limits: &Limits) {
             json!({"type": "integer", "minimum": 1, "maximum": 100}),
         ),
         (
-            // An event id `ATTEMPT-POINTS` (events.rs), or empty: a new stream.
+            // An event id `ATTEMPT-POINTS-PHASE` or `ATTEMPT-POINTS` (events.rs), or empty: a new stream.
             "Last-Event-ID",
-            json!({"type": "string", "pattern": "^([0-9]{1,9}-[0-9]{1,15})?$"}),
+            json!({"type": "string", "pattern": "^([0-9]{1,9}-[0-9]{1,15}(-[0-9])?)?$"}),
         ),
         (
             "cursor",

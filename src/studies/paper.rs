@@ -213,6 +213,7 @@ fn run_on_workers(pairs: &[(f64, f64)], workers: usize) -> Result<Vec<Config>, R
             r.unwrap_or(Err(RunError::Cancelled {
                 points_done: 0,
                 points_total: POINTS,
+                partial: None,
             }))
         })
         .collect()

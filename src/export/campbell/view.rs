@@ -311,6 +311,7 @@ fn drawn(
         static_response: None,
         mode_shapes: Vec::new(),
         notes: Vec::new(),
+        partial: None,
         satellite: None,
     }
 }

@@ -191,7 +191,10 @@ function showStatus(s) {
   if (p.points_total) {
     $("#job-progress").max = p.points_total;
     $("#job-progress").value = p.points_done;
-    $("#job-progress-text").textContent = `${p.points_done} of ${p.points_total} spin points`;
+    // While running: the phase (its words) and the estimated time left.
+    const phase = p.phase ? ` · ${p.phase.replace("_", " ")}` : "";
+    const left = typeof p.seconds_left === "number" ? ` · about ${p.seconds_left < 10 ? p.seconds_left.toFixed(1) : Math.round(p.seconds_left)} s left` : "";
+    $("#job-progress-text").textContent = `${p.points_done} of ${p.points_total} spin points${phase}${left}`;
   }
   if (s.error) $("#job-error").textContent = `${s.error.kind}: ${s.error.message}`;
 }

@@ -1,15 +1,20 @@
 //! `GET /v1/analyses/{id}/events`: server-sent progress events, resumable with
 //! `Last-Event-ID`.
 //!
-//! Every event's `id` is the job's position `ATTEMPT-POINTS`: the attempt (how many times a
-//! worker started the job: 0 while it first waits, 2 after one restart) and the spin points
-//! done in it. Positions only grow within a stream (compared as number pairs), and the same
-//! state has the same id in every stream. A reconnection with `Last-Event-ID` gets no initial
+//! Every event's `id` is the job's position `ATTEMPT-POINTS-PHASE`: the attempt (how many
+//! times a worker started the job: 0 while it first waits, 2 after one restart), the spin
+//! points done in it and the phase running (its place among `model`, `basis`, `sweep`,
+//! `critical_speeds`, `error_estimate`, `shapes`, `satellite`: 0 to 6). Positions only grow
+//! within a stream (compared as number triples; the phases after the sweep come with every
+//! point done, so a phase never goes back), and the same state has the same id in every
+//! stream. An id of two numbers (`ATTEMPT-POINTS`, the form before phases were reported) is
+//! read as phase 0. A reconnection with `Last-Event-ID` gets no initial
 //! status and only progress past that position; the final status event always comes.
 
 use super::jobs::{job_status, record};
 use super::path::ApiPath;
 use super::{shutting_down, AppState};
+use crate::analysis::Phase;
 use crate::service::dto::{EventData, JobStatus, ProgressEvent};
 use crate::service::problem::{ApiError, Problem};
 use crate::service::queue::LiveState;
@@ -31,22 +36,27 @@ pub const RETRY_MS: u64 = 2000;
 pub struct Position {
     pub attempt: u32,
     pub points: usize,
+    pub phase: usize,
 }
 
 impl Position {
     fn id(self) -> String {
-        format!("{}-{}", self.attempt, self.points)
+        format!("{}-{}-{}", self.attempt, self.points, self.phase)
     }
 
     fn parse(text: &str) -> Option<Position> {
-        let (a, p) = text.trim().split_once('-')?;
+        let parts: Vec<&str> = text.trim().split('-').collect();
         let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
-        if !digits(a) || !digits(p) {
+        if !(2..=3).contains(&parts.len()) || !parts.iter().all(|p| digits(p)) {
             return None;
         }
         Some(Position {
-            attempt: a.parse().ok()?,
-            points: p.parse().ok()?,
+            attempt: parts[0].parse().ok()?,
+            points: parts[1].parse().ok()?,
+            phase: match parts.get(2) {
+                Some(h) => h.parse().ok()?,
+                None => 0,
+            },
         })
     }
 
@@ -54,8 +64,15 @@ impl Position {
         Position {
             attempt: status.attempts,
             points: status.progress.points_done,
+            phase: phase_index(status.progress.phase.as_deref()),
         }
     }
+}
+
+/// A phase's place in the order of `analysis::Phase` (0 without one).
+fn phase_index(name: Option<&str>) -> usize {
+    name.and_then(|n| Phase::ALL.iter().position(|p| p.name() == n))
+        .unwrap_or(0)
 }
 
 /// The `Last-Event-ID` of a reconnection (absent or empty: a new stream).
@@ -72,7 +89,7 @@ fn last_event_id(headers: &HeaderMap) -> Result<Option<Position>, ApiError> {
             "header",
             "last-event-id",
             format!(
-                "`{}` is not an event id of this stream (ATTEMPT-POINTS, e.g. `1-20`)",
+                "`{}` is not an event id of this stream (ATTEMPT-POINTS-PHASE, e.g. `1-20-2`)",
                 crate::service::wire::printable(text, 40)
             ),
         )
@@ -82,7 +99,7 @@ fn last_event_id(headers: &HeaderMap) -> Result<Option<Position>, ApiError> {
 /// Server-sent events of an analysis.
 ///
 /// A `status` event (a `JobStatus`) first, then `progress` events (a `ProgressEvent` each) as
-/// spin points finish, then a final `status` event; the stream then ends (also when the
+/// the job enters a phase and as spin points finish, then a final `status` event; the stream then ends (also when the
 /// service shuts down).
 #[utoipa::path(
     get,
@@ -90,10 +107,10 @@ fn last_event_id(headers: &HeaderMap) -> Result<Option<Position>, ApiError> {
     tag = "analyses",
     params(
         ("id" = String, Path, description = "Job id"),
-        ("Last-Event-ID" = Option<String>, Header, description = "Reconnection: the `id` of the last event received. The stream then skips the initial status and the progress up to it; the final status always comes.", example = "1-20"),
+        ("Last-Event-ID" = Option<String>, Header, description = "Reconnection: the `id` of the last event received. The stream then skips the initial status and the progress up to it; the final status always comes.", example = "1-20-2"),
     ),
     responses(
-        (status = 200, description = "`text/event-stream`. The first and the last event are `event: status` with a JobStatus as `data`; the others are `event: progress` with a ProgressEvent. Every event has an `id` `ATTEMPT-POINTS` (the job's attempt, 0 while first queued, and the spin points done in it), growing along the stream; the first event carries `retry: 2000` (ms). Reconnect with `Last-Event-ID` to continue after the last event seen.",
+        (status = 200, description = "`text/event-stream`. The first and the last event are `event: status` with a JobStatus as `data`; the others are `event: progress` with a ProgressEvent. Every event has an `id` `ATTEMPT-POINTS-PHASE` (the job's attempt, 0 while first queued, the spin points done in it and the phase running, 0 to 6 in the order of `progress.phase`), growing along the stream; the first event carries `retry: 2000` (ms). Reconnect with `Last-Event-ID` to continue after the last event seen.",
             content_type = "text/event-stream", body = inline(EventData)),
         (status = 400, description = "`Last-Event-ID` is not an id of this stream", body = Problem, content_type = "application/problem+json"),
         (status = 404, description = "No such job", body = Problem, content_type = "application/problem+json"),
@@ -139,6 +156,7 @@ pub async fn events(
                         queued_attempt
                     },
                     points: s.points_done,
+                    phase: s.phase.map_or(0, Phase::index),
                 };
                 let event = (at > last).then(|| {
                     last = at;
@@ -196,6 +214,8 @@ fn progress_event(s: &LiveState, at: Position) -> Event {
         points_done: s.points_done,
         points_total: s.points_total,
         spin_rad_s: s.spin_rad_s,
+        phase: s.phase.map(|p| p.name().to_string()),
+        seconds_left: s.seconds_left,
     };
     Event::default()
         .event("progress")
@@ -209,19 +229,34 @@ mod tests {
     use super::*;
 
     #[test]
-    fn positions_order_as_number_pairs() {
+    fn positions_order_as_number_triples_and_read_pairs_as_phase_0() {
         let p = |s: &str| Position::parse(s);
         assert_eq!(
             p("2-10"),
             Some(Position {
                 attempt: 2,
-                points: 10
+                points: 10,
+                phase: 0
+            })
+        );
+        assert_eq!(
+            p("2-10-3"),
+            Some(Position {
+                attempt: 2,
+                points: 10,
+                phase: 3
             })
         );
         assert!(p("1-9") < p("1-10") && p("1-2000") < p("2-0"));
-        for bad in ["", "1", "1-", "-1", "a-1", "1-2-3", "1 -2", "+1-2"] {
+        assert!(p("1-0-0") < p("1-0-1") && p("1-0-1") < p("1-1-2") && p("1-21-2") < p("1-21-3"));
+        for bad in [
+            "", "1", "1-", "-1", "a-1", "1-2-3-4", "1 -2", "+1-2", "1-2-",
+        ] {
             assert_eq!(p(bad), None, "{bad}");
         }
-        assert_eq!(p("3-7").map(|x| x.id()), Some("3-7".to_string()));
+        assert_eq!(p("3-7").map(|x| x.id()), Some("3-7-0".to_string()));
+        assert_eq!(p("3-7-5").map(|x| x.id()), Some("3-7-5".to_string()));
+        assert_eq!(phase_index(Some("satellite")), 6);
+        assert_eq!(phase_index(Some("nonsense")), 0);
     }
 }

@@ -116,7 +116,9 @@ pub async fn status(
     Ok(Json(job_status(&ctx, &rec)))
 }
 
-/// The result of a succeeded analysis (the same JSON `boomcuf analyze` prints).
+/// The result of a succeeded analysis (the same JSON `boomcuf analyze` prints), or the
+/// partial result of a job cancelled during its sweep (`partial` set: the spin points it had
+/// finished, no critical speeds, error estimate, shapes or satellite).
 #[utoipa::path(
     get,
     path = "/v1/analyses/{id}/result",
@@ -125,7 +127,7 @@ pub async fn status(
     responses(
         (status = 200, description = "The result", body = AnalysisResult),
         (status = 404, description = "No such job", body = Problem, content_type = "application/problem+json"),
-        (status = 409, description = "The job has not succeeded (yet): queued, running (`Retry-After` given), failed or cancelled", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "The job has not succeeded (yet): queued, running (`Retry-After` given), failed, or cancelled without a spin point finished", body = Problem, content_type = "application/problem+json"),
     )
 )]
 pub async fn result(
@@ -133,12 +135,21 @@ pub async fn result(
     ApiPath(id): ApiPath<String>,
 ) -> Result<Response, ApiError> {
     let rec = record(&ctx, &id).await?;
-    require_succeeded(&rec)?;
+    let cancelled = rec.state == JobState::Cancelled;
+    if !cancelled {
+        require_succeeded(&rec)?;
+    }
     let store = ctx.store.clone();
-    let text = blocking(move || store.result_json(&id))
-        .await??
-        .ok_or_else(|| ApiError::internal("the stored result is missing"))?;
-    Ok(json_response(StatusCode::OK, text))
+    let text = blocking(move || store.result_json(&id)).await??;
+    match text {
+        Some(text) => Ok(json_response(StatusCode::OK, text)),
+        // A cancelled job without a partial result: the conflict as before.
+        None if cancelled => match require_succeeded(&rec) {
+            Err(conflict) => Err(conflict),
+            Ok(()) => Err(ApiError::internal("a cancelled job read as succeeded")),
+        },
+        None => Err(ApiError::internal("the stored result is missing")),
+    }
 }
 
 pub(super) fn require_succeeded(rec: &JobRecord) -> Result<(), ApiError> {
@@ -169,7 +180,9 @@ pub(super) fn require_succeeded(rec: &JobRecord) -> Result<(), ApiError> {
         JobState::Cancelled => Err(conflict(
             "job-cancelled",
             "The analysis was cancelled",
-            "the job was cancelled before it finished".to_string(),
+            "the job was cancelled before it finished (a job cancelled during its sweep keeps \
+             the spin points it finished: GET its result)"
+                .to_string(),
         )),
     }
 }

@@ -20,6 +20,7 @@ pub use shapes::{ShapeError, ShapeModel, ShapeRefused};
 use super::auth::Client;
 use super::metrics::Metrics;
 use super::store::{CancelRequest, JobRecord, JobState, Store, StoreError};
+use crate::analysis::Phase;
 use shapes::ShapeWork;
 use std::collections::{HashMap, VecDeque};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -38,6 +39,9 @@ pub struct LiveState {
     pub points_total: usize,
     /// The spin rate finished last [rad/s].
     pub spin_rad_s: Option<f64>,
+    /// The phase running, and the estimated time left [s] (`analysis::Eta`).
+    pub phase: Option<Phase>,
+    pub seconds_left: Option<f64>,
 }
 
 pub struct LiveJob {
@@ -61,6 +65,8 @@ impl LiveJob {
             points_done: 0,
             points_total,
             spin_rad_s: None,
+            phase: None,
+            seconds_left: None,
         });
         Arc::new(LiveJob {
             id: id.to_string(),

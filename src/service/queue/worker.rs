@@ -256,7 +256,9 @@ fn run_record(shared: &Arc<Shared>, job: &Arc<LiveJob>, record: JobRecord) -> Jo
             job.set(|s| {
                 s.points_done = p.points_done;
                 s.points_total = p.points_total;
-                s.spin_rad_s = Some(p.spin_rad_s);
+                s.spin_rad_s = p.spin_rad_s.or(s.spin_rad_s);
+                s.phase = Some(p.phase);
+                s.seconds_left = p.seconds_left;
             });
             if settings.cancel.is_cancelled() {
                 Control::Cancel
@@ -336,13 +338,27 @@ fn record_outcome(
                 ),
             )
         }
-        Ok(Err(RunError::Cancelled { points_done, .. })) => {
+        Ok(Err(RunError::Cancelled {
+            points_done,
+            partial,
+            ..
+        })) => {
             if job.is_cancel_requested() {
                 let stored = with_retries(id, "the cancellation", || {
                     store.mark_cancelled(id, points_done).map(|_| ())
                 });
                 if let Err(e) = stored {
                     return unrecorded(shared, id, JobState::Cancelled, e);
+                }
+                // The finished points, kept beside the cancelled job (best effort: the
+                // cancellation itself is recorded).
+                if let Some(text) = partial.and_then(|r| serde_json::to_string(&r).ok()) {
+                    log_store(
+                        id,
+                        with_retries(id, "the partial result", || {
+                            store.keep_partial_result(id, &text)
+                        }),
+                    );
                 }
                 tracing::info!(job = %id, points_done, "job cancelled");
                 JobState::Cancelled

@@ -84,6 +84,9 @@ pub trait JobStore: Send + Sync {
         solve_seconds: Option<f64>,
     ) -> Result<(), StoreError>;
     fn mark_cancelled(&self, id: &str, points_done: usize) -> Result<bool, StoreError>;
+    /// The partial result of a cancelled job (its finished spin points, `partial` set): kept
+    /// beside it and served by `GET /result`. Only a job already cancelled takes one.
+    fn keep_partial_result(&self, id: &str, result_json: &str) -> Result<(), StoreError>;
     fn requeue(&self, id: &str) -> Result<(), StoreError>;
     fn recover(&self) -> Result<Vec<JobRecord>, StoreError>;
     fn counts(&self) -> Result<Vec<(JobState, u64)>, StoreError>;
@@ -228,6 +231,9 @@ impl JobStore for SqliteStore {
     }
     fn mark_cancelled(&self, id: &str, n: usize) -> Result<bool, StoreError> {
         SqliteStore::mark_cancelled(self, id, n)
+    }
+    fn keep_partial_result(&self, id: &str, r: &str) -> Result<(), StoreError> {
+        SqliteStore::keep_partial_result(self, id, r)
     }
     fn requeue(&self, id: &str) -> Result<(), StoreError> {
         SqliteStore::requeue(self, id)

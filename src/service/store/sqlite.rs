@@ -287,6 +287,17 @@ impl SqliteStore {
         Ok(n == 1)
     }
 
+    /// The partial result of a cancelled job (`JobStore::keep_partial_result`).
+    pub fn keep_partial_result(&self, id: &str, result_json: &str) -> Result<(), StoreError> {
+        self.conn()
+            .execute(
+                "UPDATE jobs SET result_json = ?2 WHERE id = ?1 AND status = 'cancelled'",
+                params![id, result_json],
+            )
+            .map_err(|e| self.write_error(e))?;
+        Ok(())
+    }
+
     /// Running -> queued (shutdown before the job finished: it runs again at the next start).
     pub fn requeue(&self, id: &str) -> Result<(), StoreError> {
         self.conn()

@@ -189,6 +189,14 @@ impl JobStore for PgStore {
         Ok(self.exec(sql.as_str(), &[&id, &(n as i64), &self.worker])? == 1)
     }
 
+    fn keep_partial_result(&self, id: &str, result_json: &str) -> Result<(), StoreError> {
+        self.exec(
+            "UPDATE jobs SET result_json = $2 WHERE id = $1 AND status = 'cancelled'",
+            &[&id, &result_json],
+        )?;
+        Ok(())
+    }
+
     fn requeue(&self, id: &str) -> Result<(), StoreError> {
         self.exec(
             "UPDATE jobs SET status = 'queued', started_at = NULL, points_done = 0, \
