@@ -1,6 +1,6 @@
 //! The guards of the linearization and the model's flags: the static deflection under the centrifugal load
 //! against Euler-Bernoulli beam theory, the root reactions against the whole centrifugal load
-//! (exact equilibrium), the open-arc torsion order flag, the spin axis normal to the boom, the
+//! (exact equilibrium), the open-arc torsion order flag, the spin axis normal to the boom or along it, the
 //! axis-aware tip-load note and the linearization warning.
 
 use boomcuf::analysis::result::StaticResponse;
@@ -147,23 +147,52 @@ fn root_reactions_balance_the_centrifugal_load() {
     }
 }
 
+/// Radial (normal to the boom) and axial (along it, root on the axis) spin axes are accepted;
+/// an oblique one is refused because its straight boom is no equilibrium, and an axial one
+/// with a base radius because an axial boom's root is on the axis (docs/theory.md 1, 4.8).
 #[test]
-fn spin_axes_along_the_boom_are_refused_and_normal_ones_accepted() {
-    for axis in ["[0.6,0.1,0.8]", "[0,1,0]", "[1,1e-6,0]"] {
+fn oblique_spin_axes_are_refused_radial_and_axial_ones_accepted() {
+    for axis in ["[0.6,0.1,0.8]", "[1,1e-6,0]", "[1e-6,1,0]"] {
         let req = parse_request(&format!(r#"{{"hub":{{"spin_axis":{axis}}}}}"#)).expect("parses");
         let errors = validate(&req, &Limits::default()).expect_err("refused");
         assert_eq!(errors.len(), 1, "{errors:?}");
         assert_eq!(errors[0].pointer, "/hub/spin_axis");
+        let m = &errors[0].message;
         assert!(
-            errors[0].message.contains("perpendicular to the boom")
-                && errors[0].message.contains("<= 1e-9"),
+            m.contains("perpendicular to the boom (y) or along it")
+                && m.contains("<= 1e-9")
+                && m.contains("not an equilibrium"),
+            "{m}"
+        );
+    }
+    for axis in [
+        "[1,0,0]",
+        "[0,0,1]",
+        "[0.6,0,0.8]",
+        "[2,1e-10,0]",
+        "[0,1,0]",
+        "[0,-3,0]",
+        "[1e-10,1,0]",
+    ] {
+        let req = parse_request(&format!(r#"{{"hub":{{"spin_axis":{axis}}}}}"#)).expect("parses");
+        assert!(validate(&req, &Limits::default()).is_ok(), "{axis}");
+    }
+    for (hub, pointer) in [
+        (r#""base_radius_m":0.1"#, "/hub/base_radius_m"),
+        (r#""base_radius_ratio":1"#, "/hub/base_radius_ratio"),
+    ] {
+        let req =
+            parse_request(&format!(r#"{{"hub":{{{hub},"spin_axis":[0,1,0]}}}}"#)).expect("parses");
+        let errors = validate(&req, &Limits::default()).expect_err("refused");
+        assert_eq!(errors.len(), 1, "{errors:?}");
+        assert_eq!(errors[0].pointer, pointer);
+        assert!(
+            errors[0]
+                .message
+                .contains("must be 0 with the spin axis along the boom"),
             "{}",
             errors[0].message
         );
-    }
-    for axis in ["[1,0,0]", "[0,0,1]", "[0.6,0,0.8]", "[2,1e-10,0]"] {
-        let req = parse_request(&format!(r#"{{"hub":{{"spin_axis":{axis}}}}}"#)).expect("parses");
-        assert!(validate(&req, &Limits::default()).is_ok(), "{axis}");
     }
 }
 

@@ -28,6 +28,8 @@ enum Note {
         basis_vectors: usize,
     },
     Prestress(Prestress),
+    /// The analytic prestress on an axial boom: no tension, and no section-plane stress.
+    AxialAnalyticPrestress,
     TipLoad {
         mass_kg: f64,
         /// The body's extent along the spin axis `w` and across it in the rotation plane `h`
@@ -36,6 +38,8 @@ enum Note {
         across_axis_m: f64,
         /// `m (h^2 - w^2) / 12` [kg m^2]: the torsional stiffness per `Omega^2`.
         torsional_per_omega2: f64,
+        /// The spin axis along the boom: the body's twist is a turn about the spin axis.
+        axial: bool,
     },
     MultipleRoot {
         spin_rad_s: f64,
@@ -199,11 +203,34 @@ impl fmt::Display for Note {
                          section, with the rigid-link term of its reactions)",
                 }
             ),
+            Note::AxialAnalyticPrestress => write!(
+                f,
+                "Warning: the spin axis is along the boom, where the analytic prestress is zero \
+                 (no point is pulled along the boom) and has no stress in the sections' planes: \
+                 the twist keeps its spin softening -Omega^2 rho I_p, which that stress cancels \
+                 (a turn about the spin axis changes no distance from it), so torsion softens \
+                 and diverges near its own frequency, spuriously. Bending is right; for torsion \
+                 use the consistent prestress (docs/theory.md section 4.8)."
+            ),
+            Note::TipLoad {
+                mass_kg,
+                torsional_per_omega2,
+                axial: true,
+                ..
+            } => write!(
+                f,
+                "Tip load: rigid cuboid of {mass_kg:.4e} kg on a rigid end section; the spin \
+                 axis is along the boom, so the body's twist about the boom axis turns it about \
+                 the spin axis, which changes no distance from the axis: it has no centrifugal \
+                 torsional stiffness of its own ({torsional_per_omega2:.3e} Omega^2 N m, \
+                 round-off)."
+            ),
             Note::TipLoad {
                 mass_kg,
                 along_axis_m,
                 across_axis_m,
                 torsional_per_omega2,
+                axial: false,
             } => write!(
                 f,
                 "Tip load: rigid cuboid of {mass_kg:.4e} kg on a rigid end section; its own \
@@ -272,6 +299,9 @@ pub(crate) fn notes(
         ));
     }
     notes.push(Note::Prestress(sys.setup.prestress));
+    if sys.setup.prestress == Prestress::Analytic && sys.setup.hub.unit_axis().y.abs() > 0.5 {
+        notes.push(Note::AxialAnalyticPrestress);
+    }
     if let Some(b) = sys.setup.tip {
         let t = tip_torsion(&b, &sys.setup.hub.unit_axis());
         notes.push(Note::TipLoad {
@@ -279,6 +309,7 @@ pub(crate) fn notes(
             along_axis_m: t.along_axis_m,
             across_axis_m: t.across_axis_m,
             torsional_per_omega2: t.per_omega2,
+            axial: t.axial,
         });
     }
     for (d, _) in &critical.divergences {
@@ -346,27 +377,45 @@ struct TipTorsion {
     along_axis_m: f64,
     across_axis_m: f64,
     per_omega2: f64,
+    axial: bool,
 }
 
 /// `m (h^2 - w^2) / 12` of a cuboid about its centre, with `w^2 / 12 = n^T S n / m` along the
 /// unit spin axis `n` and `h^2 / 12 = t^T S t / m` along `t = e_y x n` (the rotation plane's
 /// direction normal to the boom): for `n = e_x` these are the edges along x and z. The
-/// validator keeps `n` normal to the boom, so `t` is a unit vector.
+/// validator keeps `n` normal to the boom or along it; along it (`t = 0`, an axial boom) the
+/// twist is a turn about the spin axis and the figure is the body's own net stiffness about
+/// `e_y`, stiffening plus softening, zero up to round-off (docs/theory.md section 4.8).
 fn tip_torsion(body: &TipBody, axis: &Vector3<f64>) -> TipTorsion {
     let s = &body.second_moment_about_centre;
     let t = Vector3::y().cross(axis);
-    let t = t / t.norm().max(f64::MIN_POSITIVE);
-    let (s_nn, s_tt) = ((axis.transpose() * s * axis)[0], (t.transpose() * s * t)[0]);
     let extent = |s: f64| (12.0 * s.max(0.0) / body.mass_kg).sqrt();
+    let s_nn = (axis.transpose() * s * axis)[0];
+    if t.norm() < 0.5 {
+        // The tip radius drops out: `P r_tip = 0` on the axis.
+        let net = body.rotational_stiffening_per_omega2(axis, 0.0)[(4, 4)]
+            + body.softening_per_omega2(axis)[(4, 4)];
+        return TipTorsion {
+            along_axis_m: extent(s_nn),
+            across_axis_m: 0.0,
+            per_omega2: net,
+            axial: true,
+        };
+    }
+    let t = t / t.norm();
+    let s_tt = (t.transpose() * s * t)[0];
     TipTorsion {
         along_axis_m: extent(s_nn),
         across_axis_m: extent(s_tt),
         per_omega2: s_tt - s_nn,
+        axial: false,
     }
 }
 
 /// Each divergence speed from the pencil must show on the sweep: a divergent range starting at
-/// the first sweep point above it. A disagreement is reported, not hidden.
+/// the first sweep point above it, or one ending at it (`end_rad_s`: the gyroscopic coupling
+/// holds the second negative direction oscillatory, the spinning asymmetric shaft of
+/// docs/theory.md section 4.8). A disagreement is reported, not hidden.
 fn divergence_cross_check(
     critical: &Critical,
     speeds: &CriticalSpeeds,
@@ -377,10 +426,10 @@ fn divergence_cross_check(
         let Some(&next) = rates.iter().find(|&&r| r > d.spin_rad_s) else {
             continue;
         };
-        let seen = speeds
-            .instability_ranges
-            .iter()
-            .any(|r| r.kind == Stability::Divergent && r.from_rad_s == next);
+        let seen = speeds.instability_ranges.iter().any(|r| {
+            r.kind == Stability::Divergent
+                && (r.from_rad_s == next || r.end_rad_s == Some(d.spin_rad_s))
+        });
         if !seen && d.negative_above > d.negative_below {
             notes.push(Note::DivergenceNotOnSweep {
                 spin_rad_s: d.spin_rad_s,
@@ -541,6 +590,16 @@ mod tests {
             if w.is_finite() {
                 assert!((t.along_axis_m - w).abs() < 1e-12 && (t.across_axis_m - h).abs() < 1e-12);
                 assert!((t.per_omega2 - m * (h * h - w * w) / 12.0).abs() < 1e-15);
+            }
+        }
+        // Along the boom (an axial boom) the twist turns the body about the spin axis: no
+        // stiffness of its own, whatever the box's shape or offset.
+        let offset = TipBody::cuboid(m, [ly, lx, lz], [0.003, 0.0, -0.002]);
+        for body in [body, offset] {
+            for axis in [Vector3::y(), -Vector3::y()] {
+                let t = tip_torsion(&body, &axis);
+                assert!(t.axial && t.per_omega2.abs() < 1e-16, "{axis:?}: {t:?}");
+                assert!((t.along_axis_m - ly).abs() < 1e-12, "{t:?}");
             }
         }
     }

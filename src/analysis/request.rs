@@ -385,14 +385,16 @@ impl Default for TipSizeInput {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct HubInput {
-    /// Distance from the spin axis to the clamped root `r0` [m].
+    /// Distance from the spin axis to the clamped root `r0` [m]; 0 for an axial boom.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub base_radius_m: Option<f64>,
     /// `delta = r0 / L` (the paper's 0, 1, 2, 3).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub base_radius_ratio: Option<f64>,
-    /// Spin axis in the hub frame (normalized); default `x`, out of the rotation plane. Must be
-    /// normal to the boom: `|spin_axis[1]| / |spin_axis| <= 1e-9`.
+    /// Spin axis in the hub frame (normalized); default `x`, out of the rotation plane. Normal
+    /// to the boom (`|spin_axis[1]| / |spin_axis| <= 1e-9`, a radial boom) or along it
+    /// (`|(spin_axis[0], spin_axis[2])| / |spin_axis| <= 1e-9`, an axial boom: the root on the
+    /// axis, base radius 0); an oblique axis is refused (the straight boom is no equilibrium).
     #[serde(default = "default_axis")]
     pub spin_axis: [f64; 3],
 }

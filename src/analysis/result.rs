@@ -546,9 +546,12 @@ pub struct InstabilityRange {
     /// Flutter: the partner's branch (the pair's other mode), when it is reported.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub partner_branch: Option<usize>,
-    /// Flutter: the onset and end bisected between sweep points on the reduced QEP's
-    /// verdict, to 1e-5 of the rate [rad/s]; absent at the ends of the sweep, for divergence
-    /// (whose exact speeds are `divergence`) and where the refinement's budget ran out.
+    /// The onset and end between sweep points [rad/s]. Flutter: bisected on the reduced
+    /// QEP's verdict, to 1e-5 of the rate. Divergence: the speeds of `divergence` (zeros of
+    /// `det K`) in the step before and after the range (the end of an axial boom's band,
+    /// where the Coriolis coupling makes it stable again). Absent at the ends of the sweep,
+    /// where the refinement's budget ran out, or (divergence) no single speed lies in the
+    /// step.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub onset_rad_s: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -20,7 +20,9 @@ use super::stages::{
 pub use super::stages::{
     Control, Progress, RunError, RunSettings, RESIDUAL_TOLERANCE, SOLVER_VERSION,
 };
-use crate::solver::campbell::crossings::{engine_order_crossings, instability_ranges};
+use crate::solver::campbell::crossings::{
+    divergence_edges, engine_order_crossings, instability_ranges,
+};
 use crate::solver::campbell::divergence::{divergence_speeds, DivergenceSearch};
 use crate::solver::campbell::flutter::refine_flutter;
 use crate::solver::campbell::sweep::{sweep_point, sweep_point_with_spare};
@@ -364,6 +366,7 @@ pub(crate) fn critical_speeds(
     let divergent_modes_at_max = search.divergent_modes_at_max;
     // Flutter needs an indefinite K(Omega): above the lowest divergence speed.
     let indefinite_above_rad_s = search.speeds.first().map(|d| d.spin_rad_s);
+    let speeds_rad_s: Vec<f64> = search.speeds.iter().map(|d| d.spin_rad_s).collect();
     let divergences = search
         .speeds
         .into_iter()
@@ -381,6 +384,7 @@ pub(crate) fn critical_speeds(
     );
     crate::solver::cancel::checkpoint()?;
     let mut unstable = instability_ranges(&sweep.points, &sweep.tracking);
+    divergence_edges(&mut unstable, &sweep.points, &sweep.tracking, &speeds_rad_s);
     let flutter = refine_flutter(
         &basis.rb,
         plan.coriolis,

@@ -13,7 +13,8 @@ pub mod satellite;
 
 pub use parse::parse_request;
 pub use ranges::{
-    FieldRange, MAX_AXIAL_AXIS_COMPONENT, MAX_ORDER, MAX_SPIN_RAD_S, MIN_OPEN_SECTION_TORSION_ORDER,
+    FieldRange, MAX_AXIAL_AXIS_COMPONENT, MAX_ORDER, MAX_SPIN_RAD_S, MAX_TRANSVERSE_AXIS_COMPONENT,
+    MIN_OPEN_SECTION_TORSION_ORDER,
 };
 
 use super::cost::{estimate, Cost};
@@ -390,22 +391,53 @@ fn check_hub(c: &mut Checker, req: &AnalysisRequest) {
         c.check(&format!("/hub/spin_axis/{i}"), *v, &AXIS_COMPONENT);
     }
     let norm = a.iter().map(|v| v * v).sum::<f64>().sqrt();
-    if c.is_clean() && norm < MIN_AXIS_NORM {
+    if !c.is_clean() {
+        return;
+    }
+    if norm < MIN_AXIS_NORM {
         c.fail(
             "/hub/spin_axis",
             format!("must be a non-zero vector (its length {norm:?} is below {MIN_AXIS_NORM:?}; it is normalized)"),
         );
-    } else if c.is_clean() && a[1].abs() > MAX_AXIAL_AXIS_COMPONENT * norm {
+        return;
+    }
+    let along = a[1].abs() / norm;
+    let across = a[0].hypot(a[2]) / norm;
+    if along <= MAX_AXIAL_AXIS_COMPONENT {
+        // Radial: the boom normal to the axis, its root at the base radius.
+        return;
+    }
+    if across > MAX_TRANSVERSE_AXIS_COMPONENT {
         c.fail(
             "/hub/spin_axis",
             format!(
-                "must be perpendicular to the boom (y): its component along the boom is {:.3e} \
-                 of its length, allowed |spin_axis[1]| / |spin_axis| <= {MAX_AXIAL_AXIS_COMPONENT:e} \
-                 (with a component along the boom the base radius is no longer the root's \
-                 distance from the axis, the analytic prestress drops the transverse load and \
-                 the undeformed boom is not an equilibrium; turn the section with \
-                 rotation_rad instead)",
-                a[1].abs() / norm
+                "must be perpendicular to the boom (y) or along it: its component along the \
+                 boom is {along:.3e} of its length and the component normal to it {across:.3e}; \
+                 allowed |spin_axis[1]| / |spin_axis| <= {MAX_AXIAL_AXIS_COMPONENT:e} (a radial \
+                 boom) or |(spin_axis[0], spin_axis[2])| / |spin_axis| <= \
+                 {MAX_TRANSVERSE_AXIS_COMPONENT:e} (an axial boom). An oblique boom's undeformed \
+                 state is not an equilibrium: the centrifugal load of its points, at distances \
+                 from the axis growing along the boom, has a component normal to the boom that \
+                 bends it, and the linear model about the straight boom does not hold"
+            ),
+        );
+        return;
+    }
+    // Axial: the boom along the axis, its root on it.
+    let r0 = crate::analysis::plan::base_radius_m(req);
+    if r0 != 0.0 {
+        let pointer = if hub.base_radius_m.is_some() {
+            "/hub/base_radius_m"
+        } else {
+            "/hub/base_radius_ratio"
+        };
+        c.fail(
+            pointer,
+            format!(
+                "must be 0 with the spin axis along the boom (an axial boom has its root on the \
+                 axis; the base radius is {r0:?} m): a boom parallel to the axis but off it is \
+                 not an equilibrium (its centrifugal load, the same at every station, bends it) \
+                 and a shift along the axis changes nothing"
             ),
         );
     }

@@ -28,7 +28,8 @@ pub const RECTANGLE_ASPECT: (f64, f64) = (1e-3, 1e3);
 /// Tip mass at most this many times the boom's (as `TIP_MASS_RATIO`).
 pub const MAX_TIP_MASS_RATIO: f64 = 1e4;
 /// Largest centrifugal strain at the root, `rho Omega^2 [r0 L + L^2/2 + omega L (r0 + L)] / E`
-/// at the top spin rate: the model is linear elasticity about the undeformed boom, which a
+/// at the top spin rate (an axial boom: `rho Omega^2 d^2 / E`, `d` the section's largest
+/// distance from the axis, plus the bending by an off-axis tip body): the model is linear elasticity about the undeformed boom, which a
 /// boom stretched by more than 1 % is not (random requests beyond it made `K(Omega)` so
 /// indefinite that no shift found its lowest modes; docs/reliability.md).
 pub const MAX_CENTRIFUGAL_STRAIN: f64 = 1e-2;
@@ -103,11 +104,23 @@ fn check_strain(
     let tip_mass = tip.as_ref().map_or(0.0, |b| b.mass_kg);
     let rho = req.material.density_kg_m3;
     let e = req.material.youngs_modulus_pa;
-    let pull = rho * omega * omega * (r0 * l + 0.5 * l * l)
-        + tip_mass / boom_mass_kg * rho * omega * omega * l * (r0 + l);
-    // The tip body's pull `m Omega^2 (r0 + L + c_y)` about its lever `sqrt(c_x^2 + c_z^2)`.
+    // `1 - n_y^2`: 1 for a radial boom, 0 for an axial one (the only two the hub check
+    // accepts), whose points are all on the axis: no pull along it.
+    let a = req.hub.spin_axis;
+    let norm2 = a.iter().map(|v| v * v).sum::<f64>();
+    let radial = if norm2 > 0.0 {
+        1.0 - a[1] * a[1] / norm2
+    } else {
+        1.0
+    };
+    let pull = radial
+        * (rho * omega * omega * (r0 * l + 0.5 * l * l)
+            + tip_mass / boom_mass_kg * rho * omega * omega * l * (r0 + l));
+    // The tip body's pull `m Omega^2 (r0 + L + c_y)` about its lever `sqrt(c_x^2 + c_z^2)`;
+    // on an axial boom its centrifugal force `m Omega^2 sqrt(c_x^2 + c_z^2)` about the arm
+    // `L + c_y` from the root: the same moment with `r0 + L + c_y` for `L + c_y`.
     let bending_stress_pa = tip.as_ref().map_or(0.0, |b| {
-        let radius_m = (r0 + l + b.centre_m.y).max(0.0);
+        let radius_m = (radial * r0 + l + b.centre_m.y).max(0.0);
         let lever_m = b.centre_m.x.hypot(b.centre_m.z);
         let moment_n_m = b.mass_kg * omega * omega * radius_m * lever_m;
         if moment_n_m == 0.0 {
@@ -118,7 +131,10 @@ fn check_strain(
             f64::INFINITY
         }
     });
-    let axial = pull / e;
+    // An axial boom's own load is in its sections' planes: `rho Omega^2 d^2 / E` at the
+    // fibre farthest from the axis (the order of a spinning disc's hoop strain).
+    let section_plane = (1.0 - radial) * rho * omega * omega * props.max_distance_m.powi(2);
+    let axial = (pull + section_plane) / e;
     let strain = axial + bending_stress_pa / e;
     if strain > MAX_CENTRIFUGAL_STRAIN {
         // Both parts grow with Omega^2.

@@ -29,12 +29,18 @@ pub const MIN_AXIS_NORM: f64 = 1e-6;
 /// docs/validation.md, "Open-section torsion against the expansion order"). Lower orders are
 /// accepted with `torsion_resolved: false` and a note in the result, not refused.
 pub const MIN_OPEN_SECTION_TORSION_ORDER: usize = 5;
-/// Largest component of the spin axis along the boom (y), relative to the axis' length: the
-/// model assumes an axis normal to the boom (the base radius along the boom, the analytic
-/// tension `T(y)` of the radial load only, the undeformed boom an equilibrium). `1e-9` admits
-/// an axis computed in floating point (a rotation's round-off is about 1e-16) and refuses any
-/// tilt a user means (1e-9 rad is far below any mounting tolerance).
+/// Largest component of the spin axis along the boom (y), relative to the axis' length, for
+/// an axis normal to the boom (a radial boom: the base radius along the boom, the analytic
+/// tension `T(y)` of the radial load, the undeformed boom an equilibrium). `1e-9` admits an
+/// axis computed in floating point (a rotation's round-off is about 1e-16) and refuses any
+/// tilt a user means (1e-9 rad is far below any mounting tolerance). An axis along the boom
+/// is the other allowed case ([`MAX_TRANSVERSE_AXIS_COMPONENT`]); anything between is oblique
+/// and refused (docs/theory.md section 1).
 pub const MAX_AXIAL_AXIS_COMPONENT: f64 = 1e-9;
+/// Largest component of the spin axis normal to the boom, `|(n_x, n_z)| / |n|`, for an axis
+/// along the boom (an axial boom, its root on the axis: docs/theory.md section 4.8). The
+/// same round-off argument as [`MAX_AXIAL_AXIS_COMPONENT`].
+pub const MAX_TRANSVERSE_AXIS_COMPONENT: f64 = 1e-9;
 
 /// An interval of allowed values with its unit.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -215,8 +215,9 @@ pub struct UnstableRange {
     /// stable points around it).
     pub first: usize,
     pub last: usize,
-    /// Flutter: the onset and the end bisected between sweep points [rad/s] (`None`: at the
-    /// ends of the sweep, for divergence, or not refined).
+    /// The onset and the end between sweep points [rad/s]: flutter's bisected on the
+    /// verdict, divergence's the pencil's speeds ([`divergence_edges`]); `None` at the ends of
+    /// the sweep or where not refined.
     pub onset_rad_s: Option<f64>,
     pub end_rad_s: Option<f64>,
     /// Found by probing between two stable sweep points (narrower than the step).
@@ -289,4 +290,52 @@ pub fn instability_ranges(points: &[SweepPoint], tracking: &Tracking) -> Vec<Uns
     }
     out.sort_by_key(|r| r.first);
     out
+}
+
+/// The onset and end of every divergent range of `ranges` from the divergence speeds of the
+/// pencil (docs/theory.md section 7.5), where one lies between the range's end point and the
+/// stable sweep point beside it. Why these are the range's edges: a pair passes from `+-i w`
+/// (stable) to `+-a` (divergent) only through `lambda = 0`, where `det K(Omega) = 0`, which
+/// is where the inertia count of `K(Omega)` changes: a divergence speed. With Coriolis a
+/// count that steps up can also end a divergent range (an even number of negative directions
+/// can be held oscillatory by the gyroscopic coupling: the spinning asymmetric shaft of
+/// docs/theory.md section 4.8, unstable between its two bending frequencies). An edge stays
+/// `None` at the ends of the sweep, when the branch flutters at the point beside the range (a
+/// divergence that turns into flutter has no zero of `det K` there), and when no speed or
+/// several lie in the step (the sweep points are then the bounds).
+pub fn divergence_edges(
+    ranges: &mut [UnstableRange],
+    points: &[SweepPoint],
+    tracking: &Tracking,
+    speeds_rad_s: &[f64],
+) {
+    let only_speed_in = |lo: f64, hi: f64| -> Option<f64> {
+        let mut inside = speeds_rad_s.iter().filter(|&&s| s >= lo && s <= hi);
+        let first = *inside.next()?;
+        inside.next().is_none().then_some(first)
+    };
+    let flutters = |p: usize, b: usize| {
+        tracking.branch[p]
+            .iter()
+            .position(|&x| x == b)
+            .is_some_and(|k| points[p].verdicts[k] == Verdict::Flutter)
+    };
+    for range in ranges.iter_mut() {
+        if range.verdict != Verdict::Divergent || range.between_points {
+            continue;
+        }
+        let stable_at = |p: usize| !flutters(p, range.branch);
+        if range.first > 0 && stable_at(range.first - 1) {
+            range.onset_rad_s = only_speed_in(
+                points[range.first - 1].spin_rad_s,
+                points[range.first].spin_rad_s,
+            );
+        }
+        if range.last + 1 < points.len() && stable_at(range.last + 1) {
+            range.end_rad_s = only_speed_in(
+                points[range.last].spin_rad_s,
+                points[range.last + 1].spin_rad_s,
+            );
+        }
+    }
 }

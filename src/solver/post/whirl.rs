@@ -3,8 +3,8 @@
 //! normal to it (docs/theory.md section 7.9).
 //!
 //! A mode `q = phi e^{i w t}` of the boom spinning at `Omega` about `n` moves the material
-//! point by `u(t) = Re(phi e^{i w t})`. With `e1 = e_y` (the boom's axis) and `e2 = n x e_y`,
-//! the motion in the plane normal to `n`, written `z = u.e1 + j u.e2`, is
+//! point by `u(t) = Re(phi e^{i w t})`. With `e1 = e_y` (the boom's axis; `e_x` for an axial
+//! boom, [`plane_axes`]) and `e2 = n x e1`, the motion in the plane normal to `n`, written `z = u.e1 + j u.e2`, is
 //! `a e^{j w t} + b e^{-j w t}` in the rotating frame: a forward circle (the spin's sense) of
 //! amplitude `a` and a backward one of amplitude `b`. Seen from the inertial frame the plane
 //! turns by `Omega t`: the forward part moves at `w + Omega`, the backward at `|w - Omega|`,
@@ -54,13 +54,13 @@ pub struct ReducedWhirl {
 
 impl ReducedWhirl {
     /// The forms of the basis vectors sampled at `basis_stations` (all with the same
-    /// weights), for the spin axis `axis` (normalized here) normal to the boom's `e_y`.
+    /// weights), for the spin axis `axis` (normalized here): normal to the boom's `e_y` or
+    /// along it ([`plane_axes`]).
     pub fn new(rigid: &RigidFields, basis_stations: &[Stations], axis: Vector3<f64>) -> Self {
         let r = basis_stations.len();
         let m = rigid.m;
         let n = axis.normalize();
-        let e1 = Vector3::y();
-        let e2 = n.cross(&e1);
+        let (e1, e2) = plane_axes(&n);
         let mut along_axis = Mat::<f64>::zeros(r, r);
         let mut in_plane = Mat::<f64>::zeros(r, r);
         let mut cross = Mat::<f64>::zeros(r, r);
@@ -161,6 +161,21 @@ impl ReducedWhirl {
     }
 }
 
+/// The axes `(e1, e2)` of the plane normal to the unit spin axis `n`, `e2 = n x e1` (the
+/// spin's sense from `e1` to `e2`): `e1 = e_y`, the boom, for a radial boom; for an axial one
+/// (`n = +-e_y`, the boom's axis has no part in the plane) `e1 = e_x`, the section's `x`.
+/// Any `e1` in the plane gives the same shares (a turn of the plane leaves `|a|`, `|b|`).
+pub(crate) fn plane_axes(n: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    let in_plane = |v: Vector3<f64>| v - n * n.dot(&v);
+    let boom = in_plane(Vector3::y());
+    let e1 = if boom.norm() >= 0.5 {
+        boom.normalize()
+    } else {
+        in_plane(Vector3::x()).normalize()
+    };
+    (e1, n.cross(&e1))
+}
+
 /// [`WhirlShares`] from the energies along the axis and in the plane and the cross term `D`.
 fn split(e_n: f64, e_p: f64, d: f64) -> Option<WhirlShares> {
     let e = e_n + e_p;
@@ -189,13 +204,12 @@ mod tests {
             fields: Vec::new(),
             section_mass: Mat::from_fn(1, 1, |_, _| 1.0),
         };
-        let n = axis.normalize();
-        let e2 = n.cross(&Vector3::y());
+        let (e1, e2) = plane_axes(&axis.normalize());
         let station = |v: Vector3<f64>| Stations {
             weights: vec![1.0],
             coefficients: vec![vec![v.x, v.y, v.z]],
         };
-        ReducedWhirl::new(&rigid, &[station(Vector3::y()), station(e2)], axis)
+        ReducedWhirl::new(&rigid, &[station(e1), station(e2)], axis)
     }
 
     #[test]
@@ -204,7 +218,13 @@ mod tests {
         // solver's convention: Coriolis `2 Omega n x u'`, softening `-Omega^2 P u`, modes
         // `phi e^{lambda t}` with Im(lambda) >= 0). Its roots are `w0 - Omega` (forward: seen
         // at w0 from the inertial frame) and `w0 + Omega` (backward: seen at w0 too).
-        for axis in [Vector3::x(), Vector3::new(0.6, 0.0, 0.8)] {
+        // Two radial booms' axes and an axial boom's (along the boom, either sense).
+        for axis in [
+            Vector3::x(),
+            Vector3::new(0.6, 0.0, 0.8),
+            Vector3::y(),
+            -Vector3::y(),
+        ] {
             let forms = point_forms(axis);
             let (w0, spin) = (5.0, 2.0);
             for (w, forward) in [(w0 - spin, true), (w0 + spin, false)] {
