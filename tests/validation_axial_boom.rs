@@ -432,3 +432,93 @@ fn the_papers_tape_spun_about_its_axis_is_unstable_from_its_weak_bending_frequen
     let speeds: Vec<f64> = cs.divergence.iter().map(|d| d.spin_rad_s).collect();
     assert_eq!(speeds, vec![onset, end]);
 }
+
+/// A satellite spinning about z with two radial booms (20 x 10 mm, 0.5 m, along +-x from
+/// 0.3 m) and the axial rectangle of the first test along +z from the hub's top on the axis:
+/// the mixed set is accepted; with the spin prescribed, and with a free hub of 1e9 kg and
+/// 1e9..1.2e9 kg m^2 (an infinite hub), the coupled roots contain the clamped axial boom's first
+/// pair at every rate (frequencies and the divergent growth rate), and the coupled model's
+/// instability range of the axial boom's band has the clamped onset and end (to its
+/// bisection's bracket).
+#[test]
+fn a_satellite_with_radial_booms_and_an_axial_one_on_an_infinite_hub_is_the_clamped_axial_boom() {
+    let rates = [0.0, 40.0, 60.0, 90.0, 110.0];
+    let clamped = solve(&rectangle(
+        0.02,
+        0.01,
+        0.0,
+        [0.0, 1.0, 0.0],
+        "consistent",
+        &rates,
+    ));
+    // The free hub not isotropic (`I_3 = 1.2 I_1`, as docs/satellite.md section 7's infinite
+    // hub): on an isotropic one the nutation sits at zero frequency, where the axial boom's
+    // divergent root also passes, and the coupled branches of the two were measured to swap
+    // inside the band (two divergent ranges, 51.21..89.94 and 60.06..102.46 rad/s).
+    for (spin, mass, inertia) in [
+        ("prescribed", 100.0, [10.0; 2]),
+        ("free", 1e9, [1e9, 1.2e9]),
+    ] {
+        let [i1, i3] = inertia;
+        let json = format!(
+            r#"{{"boom":{{"length_m":0.5,"section":{{"kind":"rectangle","width_m":0.02,"height_m":0.01}}}},
+            "model":{{"expansion":{{"order":1}},"elements":{{"count":20}}}},
+            "spin":{{"values_rad_s":{rates:?}}},
+            "output":{{"modes":8,"error_estimate":false}},
+            "satellite":{{"spin":"{spin}","spin_axis":[0,0,1],
+              "hub":{{"mass_kg":{mass},"centre_of_mass_m":[0,0,0],
+                      "inertia_kg_m2":[[{i1},0,0],[0,{i1},0],[0,0,{i3}]]}},
+              "booms":[{{"root_m":[0.3,0,0],"direction":[1,0,0]}},
+                       {{"root_m":[-0.3,0,0],"direction":[-1,0,0]}},
+                       {{"root_m":[0,0,0.2],"direction":[0,0,1],
+                         "boom":{{"length_m":1.0,"section":{{"kind":"rectangle","width_m":0.02,"height_m":0.01}}}}}}]}}}}"#
+        );
+        let r = solve(&json);
+        let sat = r.satellite.as_ref().expect("satellite result");
+        let mut worst = 0.0f64;
+        for (c, s) in clamped.spin_points.iter().zip(&sat.spin_points) {
+            assert_eq!(c.spin_rad_s, s.spin_rad_s);
+            for m in c.modes.iter().take(2) {
+                let (w, re) = (2.0 * PI * m.frequency_hz, m.real_part_rad_s);
+                let scale = w.hypot(re).max(1.0);
+                let nearest = s
+                    .modes
+                    .iter()
+                    .map(|x| {
+                        (2.0 * PI * x.frequency_hz - w).hypot(x.real_part_rad_s.abs() - re.abs())
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                worst = worst.max(nearest / scale);
+            }
+        }
+        let band = sat
+            .instability_ranges
+            .iter()
+            .find(|x| x.kind == Stability::Divergent)
+            .expect("the axial boom's band");
+        let clamped_band = &clamped.critical_speeds.instability_ranges[0];
+        let (onset, end) = (
+            band.onset_rad_s.expect("onset"),
+            band.end_rad_s.expect("end"),
+        );
+        let (c_onset, c_end) = (
+            clamped_band.onset_rad_s.expect("onset"),
+            clamped_band.end_rad_s.expect("end"),
+        );
+        println!(
+            "satellite ({spin} spin, hub {mass:e} kg): the clamped axial boom's roots within \
+             {worst:.3e} of |lambda|; coupled band {onset:.6}..{end:.6} rad/s against clamped \
+             {c_onset:.6}..{c_end:.6}"
+        );
+        // Tolerances: 1e-6 of |lambda| for the roots (an infinite hub is the clamped root,
+        // docs/satellite.md section 7; the component basis is the clamped one's); the coupled
+        // edges are bisected on the coupled model's verdict to 1/256 of the 20 rad/s step
+        // around them (`BISECTION_STEPS`), the midpoint of the last bracket reported.
+        let bracket = 20.0 / 256.0;
+        assert!(worst < 1e-6, "{spin}: {worst:e}");
+        assert!(
+            (onset - c_onset).abs() <= bracket && (end - c_end).abs() <= bracket,
+            "{spin}: {onset}..{end} against {c_onset}..{c_end}"
+        );
+    }
+}

@@ -567,7 +567,9 @@ pub struct SatelliteBoomInput {
     pub root_m: [f64; 3],
     /// Direction of the boom from its root (normalized), perpendicular to the spin axis and
     /// pointing away from it. The boom's section `x` is the spin axis (as the request's
-    /// default `hub.spin_axis`), turned by the section's `rotation_rad`.
+    /// default `hub.spin_axis`), turned by the section's `rotation_rad`. Or along the spin
+    /// axis (an axial boom, its root on the axis through the centre of mass): its section's
+    /// `x` is then the satellite axis least aligned with the spin axis, made normal to it.
     pub direction: [f64; 3],
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub boom: Option<BoomInput>,

@@ -69,11 +69,29 @@ pub(crate) fn default_first_direction(n: &Vector3<f64>) -> Vector3<f64> {
 
 /// The boom frame of a boom along `direction` on a satellite spinning about `n`: columns
 /// `x = n` (the spin axis, the request's default `hub.spin_axis`), `y = direction`,
-/// `z = x cross y`.
+/// `z = x cross y`. An axial boom (`direction` along `n`, validation allows round-off only):
+/// `y = +-n`, `x` the default first direction normal to `n`, `z = x cross y`.
 fn frame(n: &Vector3<f64>, direction: &Vector3<f64>) -> Matrix3<f64> {
+    let along = n.dot(direction);
+    if (direction - n * along).norm() < 0.5 * direction.norm() {
+        let y = n * along.signum();
+        let x = default_first_direction(n);
+        return Matrix3::from_columns(&[x, y, x.cross(&y)]);
+    }
     // The direction made exactly perpendicular (validation allows round-off only).
-    let d = (direction - n * n.dot(direction)).normalize();
+    let d = (direction - n * along).normalize();
     Matrix3::from_columns(&[*n, d, n.cross(&d)])
+}
+
+/// The spin axis in a boom's frame as its clamped request gives it: `x` for a radial boom,
+/// `+-y` for an axial one (docs/theory.md section 4.8).
+fn clamped_axis(layout: &Layout, b: usize) -> [f64; 3] {
+    let a = layout.axis_in_boom[b];
+    if a.y.abs() > 0.5 {
+        [0.0, a.y.signum(), 0.0]
+    } else {
+        [1.0, 0.0, 0.0]
+    }
 }
 
 /// The booms of a validated satellite, in order.
@@ -171,7 +189,7 @@ pub(crate) fn clamped_request(boom: &BoomOnHub, layout: &Layout, b: usize) -> An
     r.hub = HubInput {
         base_radius_m: Some(layout.base_radius_m[b]),
         base_radius_ratio: None,
-        spin_axis: [1.0, 0.0, 0.0],
+        spin_axis: clamped_axis(layout, b),
     };
     r
 }
@@ -207,6 +225,7 @@ fn kinds(booms: &[BoomOnHub], layout: &Layout) -> (Vec<usize>, Vec<usize>) {
         let same = first_of_kind.iter().position(|&f| {
             booms[f].request == boom.request
                 && (layout.base_radius_m[f] - r0).abs() <= 1e-12 * r0.abs().max(1.0)
+                && clamped_axis(layout, f) == clamped_axis(layout, b)
         });
         match same {
             Some(k) => kind_of.push(k),

@@ -19,8 +19,12 @@ pub const INERTIA_SYMMETRY_TOLERANCE: f64 = 1e-9;
 /// tensor violating it by more than this fraction of the largest moment is not a body's.
 pub const INERTIA_TRIANGLE_TOLERANCE: f64 = 1e-9;
 /// A boom direction's component along the spin axis accepted as round-off (relative to its
-/// length): the model needs booms normal to the axis (docs/satellite.md section 1).
+/// length): the model needs booms normal to the axis (docs/satellite.md section 1), or, one
+/// by one, along it (an axial boom: [`MAX_BOOM_TRANSVERSE_COMPONENT`]).
 pub const MAX_BOOM_AXIAL_COMPONENT: f64 = 1e-9;
+/// A boom direction's component normal to the spin axis accepted as round-off for an axial
+/// boom (`booms[]` only: its root on the axis, docs/theory.md section 4.8).
+pub const MAX_BOOM_TRANSVERSE_COMPONENT: f64 = 1e-9;
 
 /// The single-field checks of a satellite (called with the request's other fields).
 pub(super) fn check_satellite_fields(c: &mut Checker, req: &AnalysisRequest) {
@@ -74,7 +78,7 @@ pub(super) fn check_satellite_fields(c: &mut Checker, req: &AnalysisRequest) {
                     c,
                     &format!("/satellite/booms/{b}/direction"),
                     boom.direction,
-                    n.as_ref(),
+                    n.as_ref().map(|n| (n, true)),
                 );
             }
         }
@@ -82,7 +86,12 @@ pub(super) fn check_satellite_fields(c: &mut Checker, req: &AnalysisRequest) {
             c.count("/satellite/boom_pattern/count", p.count, 1, MAX_BOOMS);
             c.check("/satellite/boom_pattern/radius_m", p.radius_m, &BOOM_RADIUS);
             if let Some(d) = p.first_direction {
-                check_direction(c, "/satellite/boom_pattern/first_direction", d, n.as_ref());
+                check_direction(
+                    c,
+                    "/satellite/boom_pattern/first_direction",
+                    d,
+                    n.as_ref().map(|n| (n, false)),
+                );
             }
         }
     }
@@ -116,7 +125,12 @@ pub(super) fn check_satellite_fields(c: &mut Checker, req: &AnalysisRequest) {
 }
 
 /// A direction: components in range, non-zero, and (given the spin axis) perpendicular to it.
-fn check_direction(c: &mut Checker, pointer: &str, v: [f64; 3], axis: Option<&Vector3<f64>>) {
+fn check_direction(
+    c: &mut Checker,
+    pointer: &str,
+    v: [f64; 3],
+    axis: Option<(&Vector3<f64>, bool)>,
+) {
     let before = c.errors.len();
     for (i, x) in v.iter().enumerate() {
         c.check(&format!("{pointer}/{i}"), *x, &AXIS_COMPONENT);
@@ -134,16 +148,26 @@ fn check_direction(c: &mut Checker, pointer: &str, v: [f64; 3], axis: Option<&Ve
                  is normalized)"
             ),
         );
-    } else if let Some(n) = axis {
+    } else if let Some((n, axial_allowed)) = axis {
         let along = d.dot(n).abs() / norm;
-        if along > MAX_BOOM_AXIAL_COMPONENT {
+        let across = (d - n * d.dot(n)).norm() / norm;
+        let axial = axial_allowed && across <= MAX_BOOM_TRANSVERSE_COMPONENT;
+        if along > MAX_BOOM_AXIAL_COMPONENT && !axial {
+            let or_along = if axial_allowed {
+                format!(
+                    ", or along it (an axial boom: its component normal to the axis {across:.3e}, \
+                     allowed <= {MAX_BOOM_TRANSVERSE_COMPONENT:e})"
+                )
+            } else {
+                String::new()
+            };
             c.fail(
                 pointer,
                 format!(
-                    "must be perpendicular to the spin axis: its component along it is {along:.3e} \
-                     of its length, allowed <= {MAX_BOOM_AXIAL_COMPONENT:e} (a boom inclined to \
-                     the axis is bent by its own centrifugal load: the undeformed satellite is \
-                     not an equilibrium)"
+                    "must be perpendicular to the spin axis{or_along}: its component along it is \
+                     {along:.3e} of its length, allowed <= {MAX_BOOM_AXIAL_COMPONENT:e} (a boom \
+                     inclined to the axis is bent by its own centrifugal load: the undeformed \
+                     satellite is not an equilibrium)"
                 ),
             );
         }
@@ -252,8 +276,9 @@ pub(super) fn check_layout(c: &mut Checker, req: &AnalysisRequest, limits: &Limi
                 &pointer,
                 format!(
                     "boom {boom} must point radially away from the spin axis through the \
-                     satellite's centre of mass: its root is {defect_m:.3e} m off the radial line \
-                     along its direction (its centrifugal load would bend the undeformed boom)"
+                     satellite's centre of mass, or (along the axis) have its root on that axis: \
+                     its root is {defect_m:.3e} m off the radial line along its direction, or off \
+                     the axis (its centrifugal load would bend the undeformed boom)"
                 ),
             );
             return;
@@ -389,6 +414,44 @@ mod tests {
         let mut r = cubesat_preset();
         sat(&mut r).spin_axis = [0.0, 0.0, 0.0];
         assert_eq!(pointers(&r), vec!["/satellite/spin_axis".to_string()]);
+    }
+
+    /// A boom along the spin axis (an axial boom) is accepted with its root on the axis
+    /// through the centre of mass; off the axis, or inclined to it, it is refused.
+    #[test]
+    fn an_axial_boom_is_accepted_with_its_root_on_the_spin_axis() {
+        let with_axial = |roots_m: &[[f64; 3]], direction: [f64; 3]| {
+            let mut r = two_booms(0.0);
+            let s = sat(&mut r);
+            assert_eq!(s.spin_axis, [0.0, 1.0, 0.0]);
+            for root_m in roots_m {
+                let mut axial = s.booms.as_ref().expect("booms")[0].clone();
+                (axial.root_m, axial.direction) = (*root_m, direction);
+                s.booms.as_mut().expect("booms").push(axial);
+            }
+            r
+        };
+        assert_eq!(
+            pointers(&with_axial(&[[0.0, 0.17, 0.0]], [0.0, 1.0, 0.0])),
+            Vec::<String>::new()
+        );
+        assert_eq!(
+            pointers(&with_axial(&[[0.0, -0.17, 0.0]], [0.0, -2.0, 0.0])),
+            Vec::<String>::new()
+        );
+        // Off the axis (a pair, so that the spin axis stays principal: one alone is refused
+        // there first, its mass off the axis making a product of inertia).
+        assert_eq!(
+            pointers(&with_axial(
+                &[[0.01, 0.17, 0.0], [-0.01, 0.17, 0.0]],
+                [0.0, 1.0, 0.0]
+            )),
+            vec!["/satellite/booms/2/root_m".to_string()]
+        );
+        assert_eq!(
+            pointers(&with_axial(&[[0.0, 0.17, 0.0]], [0.1, 1.0, 0.0])),
+            vec!["/satellite/booms/2/direction".to_string()]
+        );
     }
 
     #[test]

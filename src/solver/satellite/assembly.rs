@@ -41,7 +41,9 @@ use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 pub const PRINCIPAL_AXIS_TOLERANCE: f64 = 1e-9;
 /// A boom must point radially away from the spin axis: the part of its root's position
 /// perpendicular to both the axis and the boom below this fraction of the satellite's size
-/// (otherwise the undeformed boom is not an equilibrium: its centrifugal load bends it).
+/// (otherwise the undeformed boom is not an equilibrium: its centrifugal load bends it). A
+/// boom along the axis (its direction's part normal to it below this) must have its root on
+/// the axis through the centre of mass to this fraction of the size.
 pub const RADIAL_TOLERANCE: f64 = 1e-9;
 
 /// Whether the hub's rotation is imposed or free.
@@ -181,8 +183,15 @@ impl Layout {
             let along = mount.frame.column(1).into_owned();
             let r = mount.root_m - centre;
             let r_perp = r - n * n.dot(&r);
-            let r0 = r_perp.dot(&along);
-            let across = (r_perp - along * r0).norm() + along.dot(&n).abs() * size;
+            // An axial boom (along the spin axis, docs/theory.md section 4.8): its root on the
+            // axis through the centre of mass, base radius 0.
+            let axial = (along - n * n.dot(&along)).norm() <= RADIAL_TOLERANCE;
+            let r0 = if axial { 0.0 } else { r_perp.dot(&along) };
+            let across = if axial {
+                r_perp.norm()
+            } else {
+                (r_perp - along * r0).norm() + along.dot(&n).abs() * size
+            };
             if across > RADIAL_TOLERANCE * size || r0 < -RADIAL_TOLERANCE * size {
                 return Err(SatelliteError::NotRadial {
                     boom: b,
