@@ -239,6 +239,12 @@ fn a_spinning_asymmetric_rectangle_follows_the_shaft_equation_and_diverges_betwe
         // `w_i sqrt((1 + eps_i) / (1 - tilt eps_i))` of the model's own frequencies (1e-5).
         assert!((onset / w1 - 1.0).abs() < 1e-3 && (end / w2 - 1.0).abs() < 1e-3);
         assert!((onset / r1 - 1.0).abs() < 1e-5 && (end / r2 - 1.0).abs() < 1e-5);
+        // The analytic prestress of an axial boom says what it lacks.
+        let warned = r
+            .notes
+            .iter()
+            .any(|n| n.contains("the spin axis is along the boom, where the analytic prestress"));
+        assert_eq!(warned, prestress == "analytic", "{:?}", r.notes);
         // No axial tension: the static response has no force at the root.
         let s = r.static_response.as_ref().expect("static response");
         let force = s
@@ -521,4 +527,29 @@ fn a_satellite_with_radial_booms_and_an_axial_one_on_an_infinite_hub_is_the_clam
             "{spin}: {onset}..{end} against {c_onset}..{c_end}"
         );
     }
+}
+
+/// A tip body on an axial boom: its twist turns it about the spin axis, so the note gives it
+/// no centrifugal torsional stiffness (zero to round-off), and a body on the axis leaves the
+/// straight boom an equilibrium (no transverse tip deflection beyond round-off).
+#[test]
+fn a_tip_body_on_an_axial_boom_has_no_centrifugal_torsional_stiffness() {
+    let json = r#"{"boom":{"length_m":1.0,"section":{"kind":"rectangle","width_m":0.02,"height_m":0.01}},
+        "model":{"expansion":{"order":1},"elements":{"count":20}},
+        "tip_load":{"mass_kg":0.5,"size":{"along_y_m":0.02,"along_x_m":0.04,"along_z_m":0.01}},
+        "hub":{"spin_axis":[0,1,0]},
+        "spin":{"values_rad_s":[0.0,20.0,30.0]},
+        "output":{"modes":4,"error_estimate":false}}"#;
+    let r = solve(json);
+    let note = r
+        .notes
+        .iter()
+        .find(|n| n.starts_with("Tip load:"))
+        .expect("the tip-load note");
+    assert!(
+        note.contains("no centrifugal torsional stiffness of its own"),
+        "{note}"
+    );
+    let s = r.static_response.as_ref().expect("static response");
+    assert!(s.tip_deflection_transverse_m < 1e-12, "{s:?}");
 }
