@@ -204,6 +204,11 @@ struct WhatIf {
     /// Satellite presets: `free` (the hub's rigid DOFs join the model) or `prescribed`.
     #[arg(long, value_name = "MODEL", value_parser = parse_spin_model)]
     spin_model: Option<analysis::request::SpinModelInput>,
+    /// Satellite presets: add a boom of this length [m] along the spin axis (an axial boom:
+    /// the request's boom and tip load, its root on the axis at the hub's face; the pattern
+    /// is written out as `booms`; docs/theory.md section 4.8).
+    #[arg(long, value_name = "M")]
+    axial_boom_length_m: Option<f64>,
 }
 
 fn parse_inertia(s: &str) -> Result<[f64; 3], String> {
@@ -297,14 +302,15 @@ impl WhatIf {
         let satellite_asked = self.hub_mass_kg.is_some()
             || self.hub_inertia_kg_m2.is_some()
             || self.booms.is_some()
-            || self.spin_model.is_some();
+            || self.spin_model.is_some()
+            || self.axial_boom_length_m.is_some();
         if !satellite_asked {
             return Ok(());
         }
         let Some(sat) = request.satellite.as_mut() else {
             return Err(
-                "--hub-mass-kg, --hub-inertia-kg-m2, --booms and --spin-model need a \
-                        preset with a satellite (cubesat)"
+                "--hub-mass-kg, --hub-inertia-kg-m2, --booms, --spin-model and \
+                        --axial-boom-length-m need a preset with a satellite (cubesat)"
                     .to_string(),
             );
         };
@@ -322,6 +328,9 @@ impl WhatIf {
                 return Err("--booms needs a preset whose booms are a pattern".to_string());
             };
             pattern.count = n;
+        }
+        if let Some(l) = self.axial_boom_length_m {
+            analysis::axial::add_axial_boom(request, l)?;
         }
         Ok(())
     }

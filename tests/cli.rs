@@ -355,3 +355,35 @@ fn a_satellite_trade_study_reports_each_points_verdict_and_nutation() {
         .parse::<f64>()
         .is_ok());
 }
+
+/// `boomcuf preset cubesat --axial-boom-length-m 1` writes the pattern out as `booms` and adds
+/// a third boom along the spin axis (its root on the axis at the hub's face); the request
+/// runs, and a long axial boom makes the spin axis the intermediate one (it adds to the
+/// transverse moments only: docs/satellite.md section 11).
+#[test]
+fn cubesat_preset_takes_an_axial_boom() {
+    let request = json_of(
+        &[
+            "preset",
+            "cubesat",
+            "--axial-boom-length-m",
+            "1.2",
+            "--spin",
+            "0,10",
+        ],
+        None,
+    );
+    let booms = request["satellite"]["booms"].as_array().expect("booms");
+    assert_eq!(booms.len(), 3);
+    assert_eq!(booms[2]["direction"], request["satellite"]["spin_axis"]);
+    assert_eq!(booms[2]["boom"]["length_m"], 1.2);
+    assert!(request["satellite"]["boom_pattern"].is_null());
+    let result = json_of(&[], Some(&request.to_string()));
+    assert_eq!(result["satellite"]["booms"], 3);
+    assert_eq!(result["satellite"]["spin_axis_is"], "intermediate");
+    let out = boomcuf()
+        .args(["preset", "paper", "--axial-boom-length-m", "1"])
+        .output()
+        .expect("run preset");
+    assert_eq!(out.status.code(), Some(2));
+}

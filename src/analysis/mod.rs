@@ -6,6 +6,7 @@
 //! (the stages, handing each other `stages`' types) -> `report` and `notes` (the [`result`]).
 
 mod accuracy;
+pub mod axial;
 pub mod cost;
 mod notes;
 mod plan;
