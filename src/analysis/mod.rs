@@ -9,6 +9,7 @@ mod accuracy;
 pub mod cost;
 mod notes;
 mod plan;
+mod presets;
 mod report;
 mod satellite;
 mod satellite_critical;
@@ -22,7 +23,8 @@ pub mod result;
 pub mod run;
 pub mod validate;
 
-pub use request::{cubesat_preset, paper_preset, preset, presets, AnalysisRequest};
+pub use presets::{cubesat_preset, paper_preset, preset, presets};
+pub use request::AnalysisRequest;
 pub use result::{AnalysisResult, Stability};
 pub use run::{
     mode_shapes_at, run, run_with, Control, Progress, RunError, RunSettings, SOLVER_VERSION,

@@ -6,6 +6,14 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
+pub use super::presets::{cubesat_preset, paper_preset, preset, presets};
+
+mod explicit_null;
+mod tip_load;
+pub(crate) mod whole;
+
+pub use tip_load::{TipLoadInput, TipSizeInput};
+
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct AnalysisRequest {
@@ -319,67 +327,6 @@ pub enum TipLoadIntroduction {
     RigidSection,
 }
 
-/// The rigid tip body: a homogeneous cuboid on a rigid end section (docs/theory.md section 5).
-/// Give the mass either in kg or as a ratio of the boom mass, not both.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-pub struct TipLoadInput {
-    /// Mass of the body [kg].
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub mass_kg: Option<f64>,
-    /// Mass as a ratio of the boom mass, `omega = m_t / m_B` (the paper's 0, 1, 5).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub mass_ratio: Option<f64>,
-    /// Edge lengths of the cuboid [m]. Default: a 20 mm cube (the paper gives no size; a cube
-    /// has no centrifugal torsional stiffness of its own, see docs/paper-reproduction.md).
-    #[serde(default)]
-    pub size: TipSizeInput,
-    /// Shift of the body's centre from its default place (centred on the boom axis, flush
-    /// against the tip section, i.e. at `(0, l_F / 2, 0)` beyond the tip) [m], `[x, y, z]`.
-    #[serde(default)]
-    pub offset_m: [f64; 3],
-}
-
-impl Default for TipLoadInput {
-    /// A 20 mm cube of the boom's mass (`omega = 1`).
-    fn default() -> Self {
-        TipLoadInput {
-            mass_kg: None,
-            mass_ratio: Some(1.0),
-            size: TipSizeInput::default(),
-            offset_m: [0.0; 3],
-        }
-    }
-}
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-pub struct TipSizeInput {
-    /// `l_F`, along the boom axis y [m].
-    #[serde(default = "default_tip_edge")]
-    pub along_y_m: f64,
-    /// `w_F`, along x (out of the rotation plane, the default spin axis) [m].
-    #[serde(default = "default_tip_edge")]
-    pub along_x_m: f64,
-    /// `h_F`, along z (in the rotation plane) [m].
-    #[serde(default = "default_tip_edge")]
-    pub along_z_m: f64,
-}
-
-fn default_tip_edge() -> f64 {
-    0.02
-}
-
-impl Default for TipSizeInput {
-    fn default() -> Self {
-        TipSizeInput {
-            along_y_m: default_tip_edge(),
-            along_x_m: default_tip_edge(),
-            along_z_m: default_tip_edge(),
-        }
-    }
-}
-
 /// The hub: where the root is and about which axis it spins. Give the base radius either in m
 /// or as a ratio of the boom length, not both (default 0).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
@@ -476,26 +423,6 @@ impl Default for ModeShapeOutput {
             stations_along_boom: default_stations(),
             points_across_section: default_section_points(),
         }
-    }
-}
-
-/// The paper's analysis: its boom, steel, TE 6 on 20 root-graded B4 elements, 10 modes, no tip
-/// load, hub radius 0, spin 0-20 rad/s in 1 rad/s steps.
-pub fn paper_preset() -> AnalysisRequest {
-    AnalysisRequest {
-        boom: BoomInput::default(),
-        material: MaterialInput::default(),
-        tip_load: None,
-        hub: HubInput::default(),
-        spin: SpinInput {
-            from_rad_s: Some(0.0),
-            to_rad_s: Some(20.0),
-            steps: Some(21),
-            values_rad_s: None,
-        },
-        model: ModelInput::default(),
-        output: OutputInput::default(),
-        satellite: None,
     }
 }
 
@@ -615,132 +542,4 @@ pub struct DampingInput {
     /// Rayleigh stiffness coefficient `beta` [s].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rayleigh_stiffness_s: Option<f64>,
-}
-
-/// The CubeSat of docs/satellite.md section 8: a 3U hub (4 kg, 10 x 10 x 34 cm, long axis
-/// `z`) with two of the paper's 1.2 m tape booms along `+-x` from its side faces, each with a
-/// 30 g, 20 mm tip sensor, spinning about `y` (normal to the booms and to the hub's long axis:
-/// a major-axis spin), the hub free; 0.5 % modal damping for the energy-sink verdict; spin
-/// 0-20 rad/s in 1 rad/s steps, 8 modes.
-pub fn cubesat_preset() -> AnalysisRequest {
-    let (mass_kg, side_m, long_m) = (4.0, 0.10, 0.34);
-    let transverse = mass_kg * (side_m * side_m + long_m * long_m) / 12.0;
-    let axial = mass_kg * (2.0 * side_m * side_m) / 12.0;
-    let mut r = paper_preset();
-    r.tip_load = Some(TipLoadInput {
-        mass_kg: Some(0.03),
-        mass_ratio: None,
-        ..TipLoadInput::default()
-    });
-    r.output.modes = 8;
-    r.satellite = Some(SatelliteInput {
-        spin: SpinModelInput::Free,
-        hub: HubBodyInput {
-            mass_kg,
-            centre_of_mass_m: [0.0; 3],
-            inertia_kg_m2: [
-                [transverse, 0.0, 0.0],
-                [0.0, transverse, 0.0],
-                [0.0, 0.0, axial],
-            ],
-        },
-        spin_axis: [0.0, 1.0, 0.0],
-        booms: None,
-        boom_pattern: Some(BoomPatternInput {
-            count: 2,
-            radius_m: side_m / 2.0,
-            first_direction: Some([1.0, 0.0, 0.0]),
-        }),
-        damping: Some(DampingInput {
-            modal_ratio: Some(0.005),
-            rayleigh_mass_per_s: None,
-            rayleigh_stiffness_s: None,
-        }),
-    });
-    r
-}
-
-/// The presets: name, description and request (the command line's `boomcuf preset` and the
-/// service's `/v1/presets` offer the same).
-pub fn presets() -> Vec<(&'static str, &'static str, AnalysisRequest)> {
-    vec![
-        (
-            "paper",
-            "The seed paper's tape-spring boom: 1.2 m steel open arc (R 13.3 mm, 1.85 rad, \
-             t 0.1 mm), TE 6 on 20 root-graded B4 elements, 10 modes, spin 0-20 rad/s in 21 \
-             points",
-            paper_preset(),
-        ),
-        (
-            "cubesat",
-            "A 3U CubeSat (4 kg, 10 x 10 x 34 cm) with two of the paper's 1.2 m tape booms and \
-             30 g tip sensors, spinning about the axis normal to the booms and the hub's long \
-             axis, hub free, 0.5 % modal damping; 8 modes, spin 0-20 rad/s in 21 points",
-            cubesat_preset(),
-        ),
-    ]
-}
-
-/// The preset called `name`.
-pub fn preset(name: &str) -> Option<AnalysisRequest> {
-    presets()
-        .into_iter()
-        .find(|(n, _, _)| *n == name)
-        .map(|(_, _, r)| r)
-}
-
-/// A field that is absent (`None`), `null` (`Some(None)`) or a value (`Some(Some(v))`).
-mod explicit_null {
-    use serde::{Deserialize, Deserializer};
-
-    pub fn option<'de, D: Deserializer<'de>, T: Deserialize<'de>>(
-        d: D,
-    ) -> Result<Option<Option<T>>, D::Error> {
-        Option::<T>::deserialize(d).map(Some)
-    }
-}
-
-/// Whole numbers as JSON Schema reads them: `5` and `5.0` are the same integer (a fraction,
-/// a negative number or one beyond the type is an error naming what was found). Also the
-/// trade study's whole numbers (`crate::trade::spec`).
-pub(crate) mod whole {
-    use serde::de::{Deserializer, Error, Unexpected};
-    use serde::Deserialize;
-
-    /// Any JSON number that is a whole number of the target type.
-    fn convert<T: TryFrom<u64>, E: Error>(v: serde_json::Number) -> Result<T, E> {
-        let whole = if let Some(u) = v.as_u64() {
-            Some(u)
-        } else if let Some(f) = v.as_f64() {
-            (f.fract() == 0.0 && f >= 0.0 && f <= u64::MAX as f64).then_some(f as u64)
-        } else {
-            None
-        };
-        let expected = &"a non-negative whole number";
-        let u = whole.ok_or_else(|| match v.as_f64() {
-            Some(f) => E::invalid_type(Unexpected::Float(f), expected),
-            None => E::invalid_type(Unexpected::Other("number"), expected),
-        })?;
-        T::try_from(u)
-            .map_err(|_| E::invalid_value(Unexpected::Unsigned(u), &"a smaller whole number"))
-    }
-
-    pub fn number<'de, D: Deserializer<'de>, T: TryFrom<u64>>(d: D) -> Result<T, D::Error> {
-        convert(serde_json::Number::deserialize(d)?)
-    }
-
-    pub fn optional<'de, D: Deserializer<'de>, T: TryFrom<u64>>(
-        d: D,
-    ) -> Result<Option<T>, D::Error> {
-        Option::<serde_json::Number>::deserialize(d)?
-            .map(convert)
-            .transpose()
-    }
-
-    pub fn numbers<'de, D: Deserializer<'de>, T: TryFrom<u64>>(d: D) -> Result<Vec<T>, D::Error> {
-        Vec::<serde_json::Number>::deserialize(d)?
-            .into_iter()
-            .map(convert)
-            .collect()
-    }
 }
