@@ -15,6 +15,7 @@
 //! `cargo run --release --example near_cancellation`
 
 use boomcuf::analysis::request::{GradingInput, TipLoadInput, TipLoadIntroduction, TipSizeInput};
+use boomcuf::analysis::result::StiffnessPart;
 use boomcuf::analysis::{paper_preset, run, validate, AnalysisRequest, Limits};
 
 #[path = "../tests/support/vlasov.rs"]
@@ -33,7 +34,7 @@ struct Curve {
     f_hz: Vec<Option<f64>>,
     /// The lowest divergence speed up to 40 rad/s [rad/s].
     divergence_rad_s: Option<f64>,
-    sensitivity: Vec<Option<(f64, String)>>,
+    sensitivity: Vec<Option<(f64, StiffnessPart)>>,
 }
 
 fn request(
@@ -83,7 +84,7 @@ fn cuf(req: &AnalysisRequest) -> Curve {
         curve.sensitivity.push(t.and_then(|m| {
             m.spin_stiffness_sensitivity
                 .as_ref()
-                .map(|s| (s.largest_part_sensitivity, s.largest_part.clone()))
+                .map(|s| (s.largest_part_sensitivity, s.largest_part))
         }));
     }
     curve

@@ -157,7 +157,7 @@ fn random_stiff_satellites_follow_the_rigid_body_rule() {
         let s = result.satellite.expect("satellite section");
         let p = &s.spin_points[0];
         let damped = req.satellite.as_ref().is_some_and(|x| x.damping.is_some());
-        let axis = s.spin_axis_is.clone();
+        let axis = s.spin_axis_is;
         *counts
             .entry(format!(
                 "{axis}, {}",

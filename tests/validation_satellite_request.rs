@@ -3,6 +3,7 @@
 //! clamped analysis of the same result. Each check states its tolerance.
 
 use boomcuf::analysis::request::{SpinInput, SpinModelInput};
+use boomcuf::analysis::result::ModeShapeModel;
 use boomcuf::analysis::{cubesat_preset, run, validate, AnalysisRequest, Limits, Stability};
 use std::f64::consts::PI;
 
@@ -533,7 +534,7 @@ fn the_coupled_mode_shapes_move_hub_and_booms_as_their_roots_do() {
         points_across_section: 5,
     };
     let set = satellite_shapes_at(&r, 10.0, &output, &RunSettings::default()).expect("shapes");
-    assert_eq!(set.model.as_deref(), Some("satellite"));
+    assert_eq!(set.model, Some(ModeShapeModel::Satellite));
     assert_eq!(set.mesh.hub_points_m.len(), 8);
     assert_eq!(set.mesh.boom_points_m.len(), 4 * 11 * 5);
     let point = &sweep.spin_points[1];

@@ -491,7 +491,7 @@ pub(crate) fn spin_sensitivity(points: &[SpinPoint]) -> Option<String> {
              {:.2} %. Small modelling differences in that part (how the tip load is introduced, \
              the prestress model) move the answer by as much; see `spin_stiffness_sensitivity` \
              per mode and docs/validation.md, \"Near-cancellation study\".",
-            s.largest_part.replace('_', " "),
+            s.largest_part.as_str().replace('_', " "),
             s.largest_part_over_net_stiffness,
             s.largest_part_sensitivity
         )

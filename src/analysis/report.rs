@@ -5,12 +5,16 @@ use super::accuracy::Accuracy;
 use super::notes;
 use super::plan::torsion_min_order;
 use super::plan::Plan;
+use super::request::{ElementKindInput, ExpansionFamily, PrestressModel, TipLoadIntroduction};
 use super::result::*;
 use super::stages::{Basis, Critical, Sweep, SOLVER_VERSION};
 use crate::solver::campbell::SweepPoint;
 use crate::solver::post::classify::MotionClass;
 use crate::solver::qep::dense::Verdict;
-use crate::solver::{BeamModel, CentrifugalStatics, Grading, ModeClass, SpinningSystem, TipBody};
+use crate::solver::{
+    BeamModel, CentrifugalStatics, ElementKind, Grading, ModeClass, Prestress, SpinStiffnessPart,
+    SpinningSystem, TipBody,
+};
 use std::f64::consts::PI;
 
 pub(crate) use super::result::Timings;
@@ -102,12 +106,11 @@ fn model_facts(
             base_radius_m: r0,
             base_radius_ratio: r0 / model.spec.length_m,
             spin_axis: [axis.x, axis.y, axis.z],
-            prestress: sys.setup.prestress.name().to_string(),
+            prestress: sys.setup.prestress.into(),
             tip_load_introduction: sys
                 .setup
                 .tip
-                .and(sys.setup.prestress.tip_load_introduction())
-                .map(str::to_string),
+                .and(tip_load_introduction(sys.setup.prestress)),
             coriolis: plan.coriolis,
             reduced_basis_vectors: rb.len(),
             reduced_basis_anchors_rad_s: rb.anchors_rad_s.clone(),
@@ -152,7 +155,7 @@ impl From<&BeamModel> for SectionFacts {
 impl From<&BeamModel> for ExpansionFacts {
     fn from(model: &BeamModel) -> Self {
         ExpansionFacts {
-            family: "taylor".to_string(),
+            family: ExpansionFamily::Taylor,
             order: model.spec.order,
             functions: model.basis.len,
             poisson_locking_fix_applied: model.poisson_correction,
@@ -170,13 +173,16 @@ impl From<&BeamModel> for ElementFacts {
             .collect();
         ElementFacts {
             count: model.spec.elements,
-            kind: format!("{:?}", model.spec.element_kind),
+            kind: match model.spec.element_kind {
+                ElementKind::B2 => ElementKindInput::B2,
+                ElementKind::B3 => ElementKindInput::B3,
+                ElementKind::B4 => ElementKindInput::B4,
+            },
             grading: match model.spec.grading {
-                Grading::Root => "root",
-                Grading::Uniform => "uniform",
-                Grading::Ends => "ends",
-            }
-            .to_string(),
+                Grading::Root => MeshGrading::Root,
+                Grading::Uniform => MeshGrading::Uniform,
+                Grading::Ends => MeshGrading::Ends,
+            },
             nodes: model.mesh.nodes(),
             shortest_m: lengths.iter().copied().fold(f64::INFINITY, f64::min),
             longest_m: lengths.iter().copied().fold(0.0, f64::max),
@@ -203,6 +209,36 @@ impl From<Verdict> for Stability {
             Verdict::Stable => Stability::Stable,
             Verdict::Divergent => Stability::Divergent,
             Verdict::Flutter => Stability::Flutter,
+        }
+    }
+}
+
+impl From<Prestress> for PrestressModel {
+    /// Both consistent models are `consistent` (`tip_load_introduction` tells them apart).
+    fn from(p: Prestress) -> Self {
+        match p {
+            Prestress::Analytic => PrestressModel::Analytic,
+            Prestress::Consistent | Prestress::ConsistentRigidSection => PrestressModel::Consistent,
+        }
+    }
+}
+
+/// How the consistent prestress's static solve takes the tip body's load (none for the
+/// analytic tension).
+fn tip_load_introduction(p: Prestress) -> Option<TipLoadIntroduction> {
+    match p {
+        Prestress::Analytic => None,
+        Prestress::Consistent => Some(TipLoadIntroduction::FreeSectionTraction),
+        Prestress::ConsistentRigidSection => Some(TipLoadIntroduction::RigidSection),
+    }
+}
+
+impl From<SpinStiffnessPart> for StiffnessPart {
+    fn from(p: SpinStiffnessPart) -> Self {
+        match p {
+            SpinStiffnessPart::Prestress => StiffnessPart::Prestress,
+            SpinStiffnessPart::SpinSoftening => StiffnessPart::SpinSoftening,
+            SpinStiffnessPart::TipBody => StiffnessPart::TipBody,
         }
     }
 }
@@ -261,7 +297,7 @@ fn spin_point(sweep: &Sweep, p: usize) -> SpinPoint {
                 spin_stiffness_sensitivity: sweep.sensitivities[p][k].map(|s| {
                     SpinSensitivityResult {
                         total: s.total,
-                        largest_part: s.largest_part.name().to_string(),
+                        largest_part: s.largest_part.into(),
                         largest_part_sensitivity: s.largest_part_sensitivity,
                         largest_part_over_net_stiffness: s.largest_part_over_net,
                     }

@@ -1,7 +1,13 @@
 //! The analysis result: what `boomcuf analyze` prints and `GET /v1/analyses/{id}/result` returns.
 
+use super::request::{
+    ElementKindInput, ExpansionFamily, PrestressModel, SpinModelInput, TipLoadIntroduction,
+};
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
+
+mod kinds;
+pub use kinds::*;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct AnalysisResult {
@@ -108,7 +114,7 @@ pub struct SectionFacts {
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct ExpansionFacts {
-    pub family: String,
+    pub family: ExpansionFamily,
     pub order: usize,
     /// Number of expansion functions M = (N+1)(N+2)/2.
     pub functions: usize,
@@ -138,8 +144,8 @@ fn yes() -> bool {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct ElementFacts {
     pub count: usize,
-    pub kind: String,
-    pub grading: String,
+    pub kind: ElementKindInput,
+    pub grading: MeshGrading,
     pub nodes: usize,
     /// Shortest and longest element [m].
     pub shortest_m: f64,
@@ -269,7 +275,7 @@ pub struct WhirlResult {
     pub backward_frequency_hz: f64,
     /// `forward`, `backward` or `along_axis` where that part holds at least 90 % of the
     /// motion (then `inertial_frequency_hz` is its frequency), otherwise `mixed`.
-    pub dominant: String,
+    pub dominant: WhirlPart,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub inertial_frequency_hz: Option<f64>,
 }
@@ -288,13 +294,13 @@ impl WhirlResult {
         let forward_frequency_hz = frequency_hz + spin_hz;
         let backward_frequency_hz = (frequency_hz - spin_hz).abs();
         let (dominant, inertial_frequency_hz) = if shares.forward >= WHIRL_DOMINANT_SHARE {
-            ("forward", Some(forward_frequency_hz))
+            (WhirlPart::Forward, Some(forward_frequency_hz))
         } else if shares.backward >= WHIRL_DOMINANT_SHARE {
-            ("backward", Some(backward_frequency_hz))
+            (WhirlPart::Backward, Some(backward_frequency_hz))
         } else if shares.along_axis >= WHIRL_DOMINANT_SHARE {
-            ("along_axis", Some(frequency_hz))
+            (WhirlPart::AlongAxis, Some(frequency_hz))
         } else {
-            ("mixed", None)
+            (WhirlPart::Mixed, None)
         };
         WhirlResult {
             forward_share: shares.forward,
@@ -302,7 +308,7 @@ impl WhirlResult {
             along_axis_share: shares.along_axis,
             forward_frequency_hz,
             backward_frequency_hz,
-            dominant: dominant.to_string(),
+            dominant,
             inertial_frequency_hz,
         }
     }
@@ -316,7 +322,7 @@ pub struct SpinSensitivityResult {
     pub total: f64,
     /// The part with the largest `|d ln f / d ln s_part|`: `prestress`, `spin_softening` or
     /// `tip_body`.
-    pub largest_part: String,
+    pub largest_part: StiffnessPart,
     /// Its `d ln f / d ln s_part`: a 1 % change of that part moves the frequency by this
     /// many per cent.
     pub largest_part_sensitivity: f64,
@@ -370,11 +376,11 @@ pub struct RotationFacts {
     /// Unit spin axis in the hub frame.
     pub spin_axis: [f64; 3],
     /// `analytic` or `consistent`.
-    pub prestress: String,
+    pub prestress: PrestressModel,
     /// With a tip load and the consistent prestress: how its static solve takes the body's
     /// load, `free_section_traction` or `rigid_section`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub tip_load_introduction: Option<String>,
+    pub tip_load_introduction: Option<TipLoadIntroduction>,
     pub coriolis: bool,
     /// Size of the reduced basis the sweep was solved on (0: full-order solves).
     pub reduced_basis_vectors: usize,
@@ -570,7 +576,7 @@ pub struct ModeShapeSet {
     /// `satellite.spin_points[].modes[].index`, then the nutation and the tilt where the hub
     /// spins freely, named in their labels). Absent: the boom clamped at its mount (boom frame).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub model: Option<String>,
+    pub model: Option<ModeShapeModel>,
     pub spin_rad_s: f64,
     pub mesh: SurfaceMesh,
     pub modes: Vec<ModeShape>,
@@ -625,7 +631,7 @@ pub struct ModeShape {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct SatelliteResult {
     /// `free` or `prescribed`.
-    pub spin: String,
+    pub spin: SpinModelInput,
     pub booms: usize,
     /// Booms built once each (equal booms share one component model).
     pub distinct_booms: usize,
@@ -641,7 +647,7 @@ pub struct SatelliteResult {
     pub principal_inertias_kg_m2: [f64; 3],
     pub principal_axes: [[f64; 3]; 3],
     /// `major`, `minor` or `intermediate`: the spin axis among the principal axes.
-    pub spin_axis_is: String,
+    pub spin_axis_is: SpinAxisKind,
     /// The rigid satellite's nutation frequency per unit spin in the spinning frame,
     /// `sqrt((I3 - I1)(I3 - I2) / (I1 I2))`; absent for an intermediate axis (the rigid spin
     /// diverges).
@@ -679,11 +685,11 @@ pub struct SatelliteResult {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct SatelliteStability {
     /// `stable` or `unstable`.
-    pub verdict: String,
+    pub verdict: SatelliteVerdict,
     /// Which rule decided: `undamped` (a root of the gyroscopic problem with `Re(lambda) > 0`;
     /// an intermediate-axis spin gives a real nutation root) or `energy_sink` (with the
     /// request's damping, the sign of `Re(lambda)` of the nutation root).
-    pub rule: String,
+    pub rule: StabilityRule,
     /// Lowest spin rate of the sweep judged unstable [rad/s] (absent: none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub first_unstable_spin_rad_s: Option<f64>,
@@ -783,7 +789,7 @@ pub struct SatelliteModeResult {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub class_label: Option<String>,
     /// `forward`, `backward` or `undefined`: the sense of the hub's tilt about the spin axis.
-    pub whirl: String,
+    pub whirl: HubWhirl,
     /// The tilt's frequency seen from inertial space [Hz] (forward `w + Omega`, backward
     /// `|w - Omega|`); absent where the whirl is undefined.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -804,7 +810,7 @@ pub struct RigidRootResult {
     /// nutation with a boom mode that tilts the hub); the root named is the one with more of it.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub hybrid: bool,
-    pub whirl: String,
+    pub whirl: HubWhirl,
     /// Seen from inertial space [Hz].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub inertial_frequency_hz: Option<f64>,

@@ -8,6 +8,7 @@
 
 use super::plan::{model_spec, tip_body, Plan};
 use super::request::{AnalysisRequest, HubInput, SatelliteInput, SpinModelInput};
+use super::result::{HubWhirl, SatelliteVerdict, SpinAxisKind, StabilityRule};
 use super::result::{
     RigidRootResult, SatelliteBranch, SatelliteCrossing, SatelliteModeResult, SatellitePoint,
     SatelliteResult, SatelliteStability, Stability,
@@ -219,11 +220,11 @@ fn kinds(booms: &[BoomOnHub], layout: &Layout) -> (Vec<usize>, Vec<usize>) {
     (first_of_kind, kind_of)
 }
 
-fn whirl_name(w: Whirl) -> &'static str {
+fn whirl_name(w: Whirl) -> HubWhirl {
     match w {
-        Whirl::Forward => "forward",
-        Whirl::Backward => "backward",
-        Whirl::Undefined => "undefined",
+        Whirl::Forward => HubWhirl::Forward,
+        Whirl::Backward => HubWhirl::Backward,
+        Whirl::Undefined => HubWhirl::Undefined,
     }
 }
 
@@ -239,7 +240,7 @@ fn rigid_root(m: &SatelliteMode, spin_rad_s: f64, hub_share: f64, hybrid: bool) 
         rigid_share: m.rigid_share,
         hub_share,
         hybrid,
-        whirl: whirl_name(w).to_string(),
+        whirl: whirl_name(w),
         inertial_frequency_hz: inertial_frequency(m.lambda.im, spin_rad_s, w).map(hz),
     }
 }
@@ -505,7 +506,7 @@ pub(crate) fn run_satellite(
                     symmetry_family: families[k],
                     class: classes[k].as_ref().map(|c| c.0.clone()),
                     class_label: classes[k].as_ref().map(|c| c.1.clone()),
-                    whirl: whirl_name(w).to_string(),
+                    whirl: whirl_name(w),
                     inertial_frequency_hz: inertial_frequency(m.lambda.im, spin, w).map(hz),
                 }
             })
@@ -602,19 +603,15 @@ pub(crate) fn run_satellite(
     let sweep_seconds = t1.elapsed().as_secs_f64();
     let [i1, i2, i3] = layout.inertias_kg_m2;
     let spin_axis_is = if i3 >= i1.max(i2) {
-        "major"
+        SpinAxisKind::Major
     } else if i3 <= i1.min(i2) {
-        "minor"
+        SpinAxisKind::Minor
     } else {
-        "intermediate"
+        SpinAxisKind::Intermediate
     };
     let p = layout.principal;
     Ok(Some(SatelliteResult {
-        spin: match sat.spin {
-            SpinModelInput::Free => "free",
-            SpinModelInput::Prescribed => "prescribed",
-        }
-        .to_string(),
+        spin: sat.spin,
         booms: booms.len(),
         distinct_booms: firsts.len(),
         coordinates: built.system.dim(),
@@ -623,7 +620,7 @@ pub(crate) fn run_satellite(
         centre_of_mass_m: [layout.centre_m.x, layout.centre_m.y, layout.centre_m.z],
         principal_inertias_kg_m2: layout.inertias_kg_m2,
         principal_axes: [0, 1, 2].map(|c| [p[(0, c)], p[(1, c)], p[(2, c)]]),
-        spin_axis_is: spin_axis_is.to_string(),
+        spin_axis_is,
         rigid_nutation_ratio: layout.rigid_nutation_ratio(),
         damping: damping.map(|d| match d {
             Damping::ModalRatio(z) => format!("modal ratio {z}"),
@@ -631,7 +628,7 @@ pub(crate) fn run_satellite(
                 format!("Rayleigh alpha {alpha} 1/s, beta {beta} s")
             }
         }),
-        stability: verdict_over(&points, sat, spin_axis_is),
+        stability: verdict_over(&points, sat, spin_axis_is.as_str()),
         crossings: crossings(&points, &branches, &req.output.engine_orders),
         instability_ranges,
         branches,
@@ -688,8 +685,8 @@ fn verdict_over(points: &[SatellitePoint], sat: &SatelliteInput, axis: &str) -> 
         _ => (None, None),
     };
     let base = SatelliteStability {
-        verdict: "stable".into(),
-        rule: "undamped".into(),
+        verdict: SatelliteVerdict::Stable,
+        rule: StabilityRule::Undamped,
         first_unstable_spin_rad_s: None,
         decided_by: None,
         rigid_body_rule: rule_says.to_string(),
@@ -721,8 +718,8 @@ fn verdict_over(points: &[SatellitePoint], sat: &SatelliteInput, axis: &str) -> 
             String::new()
         };
         return SatelliteStability {
-            verdict: "unstable".into(),
-            rule: "undamped".into(),
+            verdict: SatelliteVerdict::Unstable,
+            rule: StabilityRule::Undamped,
             first_unstable_spin_rad_s: Some(p.spin_rad_s),
             decided_by: Some(root.clone()),
             explanation: format!(
@@ -766,8 +763,8 @@ fn verdict_over(points: &[SatellitePoint], sat: &SatelliteInput, axis: &str) -> 
         Some(p) => {
             let re = p.damped_nutation_real_part_per_s.unwrap_or(0.0);
             SatelliteStability {
-                verdict: "unstable".into(),
-                rule: "energy_sink".into(),
+                verdict: SatelliteVerdict::Unstable,
+                rule: StabilityRule::EnergySink,
                 first_unstable_spin_rad_s: Some(p.spin_rad_s),
                 decided_by: Some("nutation".into()),
                 explanation: format!(
@@ -786,7 +783,11 @@ fn verdict_over(points: &[SatellitePoint], sat: &SatelliteInput, axis: &str) -> 
                 .iter()
                 .any(|p| p.damped_nutation_real_part_per_s.is_some());
             SatelliteStability {
-                rule: if judged { "energy_sink" } else { "undamped" }.into(),
+                rule: if judged {
+                    StabilityRule::EnergySink
+                } else {
+                    StabilityRule::Undamped
+                },
                 explanation: if judged {
                     format!(
                         "no root of the undamped problem grows, and with the booms' damping the \

@@ -16,7 +16,7 @@
 
 use super::plan::Plan;
 use super::request::{AnalysisRequest, ModeShapeOutput};
-use super::result::{ModeShape, ModeShapeSet, SurfaceMesh};
+use super::result::{ModeShape, ModeShapeModel, ModeShapeSet, SurfaceMesh};
 use super::satellite::{assemble, coupled_classes, point_roots};
 use super::shapes::normalize_shape;
 use super::stages::{RunError, RunSettings};
@@ -236,7 +236,7 @@ pub fn satellite_shapes_at(
             shapes.push(shape);
         }
         Ok(ModeShapeSet {
-            model: Some("satellite".to_string()),
+            model: Some(ModeShapeModel::Satellite),
             spin_rad_s,
             mesh,
             modes: shapes,

@@ -46,7 +46,7 @@ pub fn table(result: &AnalysisResult) -> String {
             sat.spin,
             sat.booms,
             sat.spin_axis_is,
-            st.verdict.to_uppercase(),
+            st.verdict.as_str().to_uppercase(),
             st.rule,
             st.decided_by
                 .as_ref()

@@ -193,8 +193,8 @@ pub fn row_outputs(
     let satellite = result.satellite.as_ref().map(|sat| {
         let rates: Vec<f64> = sat.spin_points.iter().map(|p| p.spin_rad_s).collect();
         SatelliteOutputs {
-            verdict: sat.stability.verdict.clone(),
-            rule: sat.stability.rule.clone(),
+            verdict: sat.stability.verdict.to_string(),
+            rule: sat.stability.rule.to_string(),
             first_unstable_spin_rad_s: sat.stability.first_unstable_spin_rad_s,
             at_spin: outputs
                 .frequencies_at_spin_rad_s

@@ -399,7 +399,7 @@ fn satellite_view<'a>(
                 ),
                 extra: ModeExtra {
                     hub_share: Some(m.hub_share),
-                    whirl: Some(m.whirl.clone()),
+                    whirl: Some(m.whirl.to_string()),
                 },
             });
         }
@@ -433,7 +433,7 @@ fn satellite_view<'a>(
                 ),
                 extra: ModeExtra {
                     hub_share: Some(r.hub_share),
-                    whirl: Some(r.whirl.clone()),
+                    whirl: Some(r.whirl.to_string()),
                 },
             });
         }

@@ -8,7 +8,7 @@ use super::path::ApiPath;
 use super::query::{in_range, ApiQuery, ModeShapeQuery};
 use super::{blocking, AppState};
 use crate::analysis::request::ModeShapeOutput;
-use crate::analysis::result::ModeShapeSet;
+use crate::analysis::result::{ModeShapeModel, ModeShapeSet};
 use crate::analysis::validate::{check_mesh, MAX_SPIN_RAD_S};
 use crate::analysis::AnalysisRequest;
 use crate::export::vtu::{file_name, mode_vtu};
@@ -142,8 +142,10 @@ fn vtu_response(set: &ModeShapeSet) -> Result<Response, ApiError> {
         header::CONTENT_TYPE,
         HeaderValue::from_static(VTU_MEDIA_TYPE),
     );
-    let name = match set.model.as_deref() {
-        Some("satellite") => format!("satellite-{}", file_name(mode.index, set.spin_rad_s)),
+    let name = match set.model {
+        Some(ModeShapeModel::Satellite) => {
+            format!("satellite-{}", file_name(mode.index, set.spin_rad_s))
+        }
         _ => file_name(mode.index, set.spin_rad_s),
     };
     if let Ok(v) = HeaderValue::from_str(&format!("attachment; filename=\"{name}\"")) {
