@@ -143,7 +143,7 @@ impl Eta {
     /// Seconds left with `fraction` (0 to 1) of `phase` done; `None` without an estimate.
     pub fn seconds_left(&self, phase: Phase, fraction: f64) -> Option<f64> {
         let total: f64 = self.phase_seconds.iter().sum();
-        if !(total > 0.0) {
+        if total.is_nan() || total <= 0.0 {
             return None;
         }
         let i = phase.index();
