@@ -71,16 +71,9 @@ impl Accuracy {
         for point in points {
             for (k, mode) in point.modes.iter_mut().enumerate() {
                 let (order, mesh) = self.parts(k);
-                if mode.frequency_hz <= 0.0 || (order.is_none() && mesh.is_none()) {
-                    continue;
+                if let Some(e) = estimate_of(order, mesh, mode.frequency_hz) {
+                    mode.error_estimate = Some(e);
                 }
-                let relative = order.unwrap_or(0.0) + mesh.unwrap_or(0.0);
-                mode.error_estimate = Some(ErrorEstimate {
-                    relative,
-                    hz: relative * mode.frequency_hz,
-                    order_relative: order,
-                    mesh_relative: mesh,
-                });
             }
         }
     }
@@ -101,17 +94,50 @@ impl Accuracy {
         for point in points {
             for mode in &point.modes {
                 if let Some(e) = &mode.error_estimate {
-                    if e.relative > facts.largest_relative || facts.largest_mode_index == 0 {
-                        facts.largest_relative = e.relative;
-                        facts.largest_hz = e.hz;
-                        facts.largest_mode_index = mode.index;
-                        facts.largest_spin_rad_s = point.spin_rad_s;
-                        facts.largest_label = mode.class.label.clone();
-                    }
+                    note_largest(&mut facts, e, mode.index, point.spin_rad_s, || {
+                        mode.class.label.clone()
+                    });
                 }
             }
         }
         facts
+    }
+}
+
+/// A frequency's estimate from its order and mesh parts (`None` for a divergent mode, 0 Hz,
+/// or without either part): the two relative parts added.
+pub(crate) fn estimate_of(
+    order: Option<f64>,
+    mesh: Option<f64>,
+    frequency_hz: f64,
+) -> Option<ErrorEstimate> {
+    if frequency_hz <= 0.0 || (order.is_none() && mesh.is_none()) {
+        return None;
+    }
+    let relative = order.unwrap_or(0.0) + mesh.unwrap_or(0.0);
+    Some(ErrorEstimate {
+        relative,
+        hz: relative * frequency_hz,
+        order_relative: order,
+        mesh_relative: mesh,
+    })
+}
+
+/// `facts` takes `e` (of mode `index` at `spin_rad_s`, labelled `label`) as its largest when it
+/// is, or when it has none yet.
+pub(crate) fn note_largest(
+    facts: &mut ErrorEstimateFacts,
+    e: &ErrorEstimate,
+    index: usize,
+    spin_rad_s: f64,
+    label: impl FnOnce() -> String,
+) {
+    if e.relative > facts.largest_relative || facts.largest_mode_index == 0 {
+        facts.largest_relative = e.relative;
+        facts.largest_hz = e.hz;
+        facts.largest_mode_index = index;
+        facts.largest_spin_rad_s = spin_rad_s;
+        facts.largest_label = label();
     }
 }
 

@@ -81,32 +81,13 @@ fn run_stages(
     let t0 = Instant::now();
     let eta = Eta::of(req);
     let total = req.spin.rates().len();
-    // Phase boundaries: reported with the spin points done so far (none before the sweep,
-    // all after it).
-    let mut enter = |phase: Phase, done: usize| -> Result<(), RunError> {
-        let progress = Progress {
-            phase,
-            points_done: done,
-            points_total: total,
-            spin_rad_s: None,
-            seconds_left: eta.seconds_left(phase, 0.0),
-        };
-        match on_progress(progress) {
-            Control::Continue => Ok(()),
-            Control::Cancel => Err(RunError::Cancelled {
-                points_done: done,
-                points_total: total,
-                partial: None,
-            }),
-        }
-    };
-    enter(Phase::Model, 0)?;
+    enter_phase(on_progress, &eta, Phase::Model, (0, total), None)?;
     // With a satellite, every stage up to the report is the first boom clamped at its mount
     // (the prescribed-spin model); the coupled satellite is its own stage at the end.
     let primary = super::satellite::primary_request(req)?;
     let plan = Plan::new(&primary, settings);
     let (shared_model, built_here) = build_model(&plan, settings.rest.as_deref())?;
-    enter(Phase::Basis, 0)?;
+    enter_phase(on_progress, &eta, Phase::Basis, (0, total), None)?;
     let model = &shared_model.model;
     let t_basis = Instant::now();
     let mut sys = spinning_system_on(&plan, &shared_model)?;
@@ -121,7 +102,7 @@ fn run_stages(
     let t_statics = Instant::now();
     let statics = centrifugal_statics(&sys, plan.max_rate(), plan.eigen.par)?;
     let statics_seconds = t_statics.elapsed().as_secs_f64();
-    let sweep = sweep(&plan, &sys, &mut basis, &eta, &mut *on_progress)?;
+    let sweep = sweep(&plan, &sys, &mut basis, &eta, on_progress)?;
     if let Some(done) = sweep.cancelled_after {
         let timings = Timings {
             section_integrals: model.timings.section_seconds,
@@ -138,28 +119,24 @@ fn run_stages(
             &plan, &sys, &basis, &sweep, &statics, timings, done, req,
         ));
     }
-    let mut enter = |phase: Phase| -> Result<(), RunError> {
-        let progress = Progress {
-            phase,
-            points_done: total,
-            points_total: total,
-            spin_rad_s: plan.rates.last().copied(),
-            seconds_left: eta.seconds_left(phase, 0.0),
-        };
-        match on_progress(progress) {
-            Control::Continue => Ok(()),
-            Control::Cancel => Err(RunError::Cancelled {
-                points_done: total,
-                points_total: total,
-                partial: None,
-            }),
-        }
-    };
+    let last_spin = plan.rates.last().copied();
     sys.release_stiffness_factor();
-    enter(Phase::CriticalSpeeds)?;
+    enter_phase(
+        on_progress,
+        &eta,
+        Phase::CriticalSpeeds,
+        (total, total),
+        last_spin,
+    )?;
     let critical = critical_speeds(&plan, &sys, &basis, &sweep)?;
     if req.output.error_estimate {
-        enter(Phase::ErrorEstimate)?;
+        enter_phase(
+            on_progress,
+            &eta,
+            Phase::ErrorEstimate,
+            (total, total),
+            last_spin,
+        )?;
     }
     let accuracy = if req.output.error_estimate {
         match error_estimate(&plan, &sys, &basis) {
@@ -174,11 +151,17 @@ fn run_stages(
         None
     };
     if req.output.mode_shapes.is_some() {
-        enter(Phase::Shapes)?;
+        enter_phase(on_progress, &eta, Phase::Shapes, (total, total), last_spin)?;
     }
     let shapes = mode_shapes(&plan, &sys, &basis, &sweep)?;
     if req.satellite.is_some() {
-        enter(Phase::Satellite)?;
+        enter_phase(
+            on_progress,
+            &eta,
+            Phase::Satellite,
+            (total, total),
+            last_spin,
+        )?;
     }
     let satellite = super::satellite::run_satellite(req, settings, &basis.rb.anchors_rad_s)?;
     // A model taken from the study's share cost this run nothing.
@@ -211,6 +194,32 @@ fn run_stages(
     }
     result.satellite = satellite;
     Ok(result)
+}
+
+/// Reports entering `phase` with `(done, total)` spin points; `Err` when the callback asks to
+/// stop there (phase boundaries before and after the sweep: no partial result).
+fn enter_phase(
+    on_progress: &mut dyn FnMut(Progress) -> Control,
+    eta: &Eta,
+    phase: Phase,
+    (done, total): (usize, usize),
+    spin_rad_s: Option<f64>,
+) -> Result<(), RunError> {
+    let progress = Progress {
+        phase,
+        points_done: done,
+        points_total: total,
+        spin_rad_s,
+        seconds_left: eta.seconds_left(phase, 0.0),
+    };
+    match on_progress(progress) {
+        Control::Continue => Ok(()),
+        Control::Cancel => Err(RunError::Cancelled {
+            points_done: done,
+            points_total: total,
+            partial: None,
+        }),
+    }
 }
 
 /// A run stopped during the sweep: the result of its finished points (modes, branches,

@@ -16,7 +16,8 @@
 //!
 //! Invariant: no I/O; reaches the solver through `solver::satellite`'s public items.
 
-use super::result::{ErrorEstimate, ErrorEstimateFacts, SatellitePoint};
+use super::accuracy::{estimate_of, note_largest};
+use super::result::{ErrorEstimateFacts, SatellitePoint};
 use super::satellite::model_error;
 use super::stages::RunError;
 use crate::solver::satellite::{lowest_with_rigid_roots, CoarserSatellite, SatelliteError};
@@ -67,19 +68,6 @@ impl Part {
     fn worst_nutation(&self) -> Option<f64> {
         self.nutation.iter().copied().flatten().reduce(f64::max)
     }
-}
-
-fn estimate(order: Option<f64>, mesh: Option<f64>, frequency_hz: f64) -> Option<ErrorEstimate> {
-    if frequency_hz <= 0.0 || (order.is_none() && mesh.is_none()) {
-        return None;
-    }
-    let relative = order.unwrap_or(0.0) + mesh.unwrap_or(0.0);
-    Some(ErrorEstimate {
-        relative,
-        hz: relative * frequency_hz,
-        order_relative: order,
-        mesh_relative: mesh,
-    })
 }
 
 /// Stage: the coarsened satellites at the sweep's lowest and highest spin rate against the
@@ -161,22 +149,17 @@ pub(crate) fn coupled_error_estimate(
     };
     for point in points.iter_mut() {
         for (k, mode) in point.modes.iter_mut().enumerate() {
-            mode.error_estimate = estimate(of(&order, k), of(&mesh, k), mode.frequency_hz);
+            mode.error_estimate = estimate_of(of(&order, k), of(&mesh, k), mode.frequency_hz);
             if let Some(e) = &mode.error_estimate {
-                if e.relative > facts.largest_relative || facts.largest_mode_index == 0 {
-                    facts.largest_relative = e.relative;
-                    facts.largest_hz = e.hz;
-                    facts.largest_mode_index = mode.index;
-                    facts.largest_spin_rad_s = point.spin_rad_s;
-                    facts.largest_label = mode
-                        .class_label
+                note_largest(&mut facts, e, mode.index, point.spin_rad_s, || {
+                    mode.class_label
                         .clone()
-                        .unwrap_or_else(|| format!("coupled mode {}", mode.index));
-                }
+                        .unwrap_or_else(|| format!("coupled mode {}", mode.index))
+                });
             }
         }
         if let Some(n) = point.nutation.as_mut() {
-            n.error_estimate = estimate(nutation_of(&order), nutation_of(&mesh), n.frequency_hz);
+            n.error_estimate = estimate_of(nutation_of(&order), nutation_of(&mesh), n.frequency_hz);
         }
     }
     facts.seconds = t0.elapsed().as_secs_f64();
