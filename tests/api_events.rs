@@ -140,6 +140,12 @@ fn events_carry_ids_and_resume_after_the_last_one_seen() {
     let fin = rest.last().unwrap();
     assert_eq!(fin.event, "status", "{rest:?}");
     assert_eq!(fin.data["status"], "cancelled");
+    // The final status is past every phase: its id is above every progress event's.
+    assert_eq!(position(&fin.id).2, 7, "{fin:?}");
+    assert!(
+        rest.iter().all(|e| position(&e.id) <= position(&fin.id)),
+        "{rest:?}"
+    );
 
     // After the end, a reconnection with the last id gets the final status only.
     let again = read_events(&c, &url, Some(&fin.id), |_| false);

@@ -7,8 +7,8 @@
 //! `critical_speeds`, `error_estimate`, `shapes`, `satellite`: 0 to 6). Positions only grow
 //! within a stream (compared as number triples; the phases after the sweep come with every
 //! point done, so a phase never goes back), and the same state has the same id in every
-//! stream. An id of two numbers (`ATTEMPT-POINTS`, the form before phases were reported) is
-//! read as phase 0. A reconnection with `Last-Event-ID` gets no initial
+//! stream; a finished job's status has phase 7 (after them all). An id of two numbers
+//! (`ATTEMPT-POINTS`, the form before phases were reported) is read as phase 0. A reconnection with `Last-Event-ID` gets no initial
 //! status and only progress past that position; the final status event always comes.
 
 use super::jobs::{job_status, record};
@@ -60,14 +60,23 @@ impl Position {
         })
     }
 
+    /// A finished job's status is past every phase ([`FINISHED_PHASE`]), so that the final
+    /// event's id is above the last progress event's.
     fn of(status: &JobStatus) -> Position {
         Position {
             attempt: status.attempts,
             points: status.progress.points_done,
-            phase: phase_index(status.progress.phase.as_deref()),
+            phase: if status.status.is_terminal() {
+                FINISHED_PHASE
+            } else {
+                phase_index(status.progress.phase.as_deref())
+            },
         }
     }
 }
+
+/// The third number of a finished job's id: after the last phase.
+const FINISHED_PHASE: usize = Phase::ALL.len();
 
 /// A phase's place in the order of `analysis::Phase` (0 without one).
 fn phase_index(name: Option<&str>) -> usize {
@@ -257,6 +266,7 @@ mod tests {
         assert_eq!(p("3-7").map(|x| x.id()), Some("3-7-0".to_string()));
         assert_eq!(p("3-7-5").map(|x| x.id()), Some("3-7-5".to_string()));
         assert_eq!(phase_index(Some("satellite")), 6);
+        assert!(FINISHED_PHASE > phase_index(Some("satellite")));
         assert_eq!(phase_index(Some("nonsense")), 0);
     }
 }

@@ -7,7 +7,9 @@
 //! reaction is the generalized force on `X` of the boom's motion `w`: the rows of the free
 //! satellite's equations that belong to its root (docs/satellite.md section 3),
 //!
-//!     W = (lambda^2 C_M^T - lambda Omega C_G^T + Omega^2 C_K^T) w,
+//! ```text
+//! W = (lambda^2 C_M^T - lambda Omega C_G^T + Omega^2 C_K^T) w,
+//! ```
 //!
 //! with `C_M = J^T M T_X` (the mass coupling), `C_G` the Coriolis coupling and `C_K` the
 //! softening with the rotated prestress load (`satellite::BoomCoupling`). At rest it is the
