@@ -103,20 +103,31 @@ fn run_stages(
     let statics = centrifugal_statics(&sys, plan.max_rate(), plan.eigen.par)?;
     let statics_seconds = t_statics.elapsed().as_secs_f64();
     let sweep = sweep(&plan, &sys, &mut basis, &eta, on_progress)?;
+    // A model taken from the study's share cost this run nothing.
+    let built = if built_here { 1.0 } else { 0.0 };
+    let prestress_seconds = sys.prestress_seconds;
+    let timings = |critical_speeds: f64, error_estimate: f64| Timings {
+        section_integrals: built * model.timings.section_seconds,
+        assembly: built * model.timings.assembly_seconds,
+        reduced_basis: basis_seconds,
+        classification: sweep.classification_seconds,
+        prestress: prestress_seconds,
+        sweep: sweep.seconds,
+        critical_speeds,
+        statics: statics_seconds,
+        error_estimate,
+        total: t0.elapsed().as_secs_f64(),
+    };
     if let Some(done) = sweep.cancelled_after {
-        let timings = Timings {
-            section_integrals: model.timings.section_seconds,
-            assembly: model.timings.assembly_seconds,
-            reduced_basis: basis_seconds,
-            classification: sweep.classification_seconds,
-            prestress: sys.prestress_seconds,
-            sweep: sweep.seconds,
-            statics: statics_seconds,
-            total: t0.elapsed().as_secs_f64(),
-            ..Timings::default()
-        };
         return Err(partial_result(
-            &plan, &sys, &basis, &sweep, &statics, timings, done, req,
+            &plan,
+            &sys,
+            &basis,
+            &sweep,
+            &statics,
+            timings(0.0, 0.0),
+            done,
+            req,
         ));
     }
     let last_spin = plan.rates.last().copied();
@@ -129,7 +140,7 @@ fn run_stages(
         last_spin,
     )?;
     let critical = critical_speeds(&plan, &sys, &basis, &sweep)?;
-    if req.output.error_estimate {
+    let accuracy = if req.output.error_estimate {
         enter_phase(
             on_progress,
             &eta,
@@ -137,8 +148,6 @@ fn run_stages(
             (total, total),
             last_spin,
         )?;
-    }
-    let accuracy = if req.output.error_estimate {
         match error_estimate(&plan, &sys, &basis) {
             Ok(a) => Some(a),
             Err(e @ RunError::Cancelled { .. }) => return Err(e),
@@ -164,20 +173,10 @@ fn run_stages(
         )?;
     }
     let satellite = super::satellite::run_satellite(req, settings, &basis.rb.anchors_rad_s)?;
-    // A model taken from the study's share cost this run nothing.
-    let built = if built_here { 1.0 } else { 0.0 };
-    let timings = Timings {
-        section_integrals: built * model.timings.section_seconds,
-        assembly: built * model.timings.assembly_seconds,
-        reduced_basis: basis_seconds,
-        classification: sweep.classification_seconds,
-        prestress: sys.prestress_seconds,
-        sweep: sweep.seconds,
-        critical_speeds: critical.seconds,
-        statics: statics_seconds,
-        error_estimate: accuracy.as_ref().map_or(0.0, |a| a.seconds),
-        total: t0.elapsed().as_secs_f64(),
-    };
+    let timings = timings(
+        critical.seconds,
+        accuracy.as_ref().map_or(0.0, |a| a.seconds),
+    );
     let mut result = report::result(
         &plan,
         &sys,
@@ -486,12 +485,13 @@ fn finish_sweep(
             Ok(whirl.shares_of_all(&vectors_of(p)))
         })
         .collect::<Result<Vec<_>, EigenError>>()?;
-    let (root_mass, rigid_mass) = crate::solver::satellite::root_mass(sys);
-    let participation = ReducedParticipation::new(
-        dense_transpose_times(basis.rb.v.as_ref(), root_mass.as_ref(), plan.eigen.par),
-        basis.rb.m.as_ref(),
-    );
-    drop(root_mass);
+    // The free satellite's root couplings (its mass coupling is the root's rigid motions times
+    // `M`): the effective masses and the root reactions (`post::root_reaction`) read them.
+    let coupling = crate::solver::satellite::BoomCoupling::new(sys);
+    let rigid_mass = coupling.props;
+    let project =
+        |c: &faer::Mat<f64>| dense_transpose_times(basis.rb.v.as_ref(), c.as_ref(), plan.eigen.par);
+    let participation = ReducedParticipation::new(project(&coupling.mass), basis.rb.m.as_ref());
     let participations = points
         .iter()
         .map(|p| {
@@ -499,10 +499,6 @@ fn finish_sweep(
             Ok(participation.of_all(&vectors_of(p)))
         })
         .collect::<Result<Vec<_>, EigenError>>()?;
-    // The root reactions from the free satellite's root couplings (`post::root_reaction`).
-    let coupling = crate::solver::satellite::BoomCoupling::new(sys);
-    let project =
-        |c: &faer::Mat<f64>| dense_transpose_times(basis.rb.v.as_ref(), c.as_ref(), plan.eigen.par);
     let reaction = ReducedRootReaction::new(
         project(&coupling.mass),
         project(&coupling.g1),
