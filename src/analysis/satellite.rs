@@ -210,7 +210,7 @@ pub(crate) fn primary_request(req: &AnalysisRequest) -> Result<AnalysisRequest, 
     Ok(clamped_request(first, &layout, 0))
 }
 
-pub(crate) fn model_error(e: SatelliteError) -> RunError {
+fn model_error(e: SatelliteError) -> RunError {
     match e {
         SatelliteError::Eigen(e) => e.into(),
         e => RunError::Satellite(e),
@@ -371,12 +371,12 @@ pub(crate) fn assemble(
 /// are not among them: `solver::satellite::lowest_with_rigid_roots`), the rigid roots, and
 /// the boom modes kept (indices into `modes.modes`, by frequency, at most `wanted`).
 pub(crate) fn point_roots(
-    built: &crate::solver::satellite::Satellite,
+    system: &crate::solver::satellite::SatelliteSystem,
     spin_rad_s: f64,
     wanted: usize,
 ) -> Result<(SatelliteModes, RigidRoots, Vec<usize>), RunError> {
     let (modes, rigid) =
-        lowest_with_rigid_roots(&built.system, spin_rad_s, wanted).map_err(model_error)?;
+        lowest_with_rigid_roots(system, spin_rad_s, wanted).map_err(model_error)?;
     let kept = modes
         .modes
         .iter()
@@ -434,7 +434,7 @@ pub(crate) fn run_satellite(
     for &spin in &rates {
         crate::solver::cancel::checkpoint()?;
         let rigid_count = if free && spin != 0.0 { 2 } else { 0 };
-        let (modes, rigid, kept_indices) = point_roots(&built, spin, wanted)?;
+        let (modes, rigid, kept_indices) = point_roots(&built.system, spin, wanted)?;
         let verdict =
             stability(&built.system, &modes, &rigid, d_matrix.as_ref()).map_err(model_error)?;
         if rigid_count > 0 && (rigid.tilt.is_none() || rigid.nutation.is_none()) {
@@ -597,7 +597,7 @@ pub(crate) fn run_satellite(
     let branches = tracker.finish();
     // The instability ranges, their onsets and ends bisected on the coupled model.
     let solve = |spin: f64, damped: bool| -> Result<Probe, RunError> {
-        let (modes, rigid, _) = point_roots(&built, spin, wanted)?;
+        let (modes, rigid, _) = point_roots(&built.system, spin, wanted)?;
         let damped_nutation = match (damped, d_matrix.as_ref()) {
             (true, Some(d)) => {
                 stability(&built.system, &modes, &rigid, Some(d))

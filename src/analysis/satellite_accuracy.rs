@@ -18,28 +18,24 @@
 
 use super::accuracy::{estimate_of, note_largest};
 use super::result::{ErrorEstimateFacts, SatellitePoint};
-use super::satellite::model_error;
+use super::satellite::point_roots;
 use super::stages::RunError;
-use crate::solver::satellite::{lowest_with_rigid_roots, CoarserSatellite, SatelliteError};
+use crate::solver::satellite::CoarserSatellite;
 use crate::solver::spinning::coarse::Coarsening;
 use std::f64::consts::PI;
 use std::time::Instant;
 
-/// The boom modes' frequencies (in the sweep's order: the lowest `wanted` pairs with
-/// `Im >= 0` that are not rigid roots) and the nutation's, at one spin rate [Hz].
+/// The boom modes' frequencies (the roots the sweep keeps, `satellite::point_roots`, in its
+/// order) and the nutation's, at one spin rate [Hz].
 fn frequencies(
     sys: &crate::solver::satellite::SatelliteSystem,
     spin_rad_s: f64,
     wanted: usize,
-) -> Result<(Vec<f64>, Option<f64>), SatelliteError> {
-    let (modes, rigid) = lowest_with_rigid_roots(sys, spin_rad_s, wanted)?;
-    let boom = modes
-        .modes
+) -> Result<(Vec<f64>, Option<f64>), RunError> {
+    let (modes, rigid, kept) = point_roots(sys, spin_rad_s, wanted)?;
+    let boom = kept
         .iter()
-        .enumerate()
-        .filter(|(i, m)| !rigid.contains(*i) && m.lambda.im >= 0.0)
-        .map(|(_, m)| m.lambda.im / (2.0 * PI))
-        .take(wanted)
+        .map(|&i| modes.modes[i].lambda.im / (2.0 * PI))
         .collect();
     let nutation = rigid
         .nutation
@@ -105,8 +101,7 @@ pub(crate) fn coupled_error_estimate(
         for &p in &checks {
             crate::solver::cancel::checkpoint()?;
             let point = &points[p];
-            let (boom, nutation) =
-                frequencies(&c.system, point.spin_rad_s, wanted).map_err(model_error)?;
+            let (boom, nutation) = frequencies(&c.system, point.spin_rad_s, wanted)?;
             part.modes.push(
                 point
                     .modes

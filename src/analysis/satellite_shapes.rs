@@ -49,7 +49,7 @@ pub fn satellite_shapes_at(
             ));
         };
         let a = assemble(req, sat, settings, &[spin_rad_s], false)?;
-        let (modes, rigid, kept) = point_roots(&a.built, spin_rad_s, req.output.modes)?;
+        let (modes, rigid, kept) = point_roots(&a.built.system, spin_rad_s, req.output.modes)?;
         let sys = &a.built.system;
         let centre = a.layout.centre_m;
 

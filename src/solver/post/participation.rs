@@ -60,15 +60,7 @@ impl ReducedParticipation {
             return vec![None; m];
         }
         let y = real_imaginary_columns(r, ys);
-        let mut my = Mat::<f64>::zeros(r, 2 * m);
-        matmul(
-            my.as_mut(),
-            Accum::Replace,
-            self.mass.as_ref(),
-            y.as_ref(),
-            1.0,
-            Par::Seq,
-        );
+        let mus = modal_masses(self.mass.as_ref(), &y);
         // `Y^T C`: row k the real parts' `L`, row m + k the imaginary parts'.
         let mut l = Mat::<f64>::zeros(2 * m, 6);
         matmul(
@@ -81,9 +73,7 @@ impl ReducedParticipation {
         );
         (0..m)
             .map(|k| {
-                let mu: f64 = (0..r)
-                    .map(|i| y[(i, k)] * my[(i, k)] + y[(i, m + k)] * my[(i, m + k)])
-                    .sum();
+                let mu = mus[k];
                 if mu.is_nan() || mu <= 0.0 {
                     return None;
                 }
@@ -96,6 +86,21 @@ impl ReducedParticipation {
             })
             .collect()
     }
+}
+
+/// `y_k^H M y_k` of the modes whose real parts are the first half of `y`'s columns and their
+/// imaginary parts the second (`real_imaginary_columns`), `M` the reduced mass.
+pub(super) fn modal_masses(mass: MatRef<'_, f64>, y: &Mat<f64>) -> Vec<f64> {
+    let (r, m) = (y.nrows(), y.ncols() / 2);
+    let mut my = Mat::<f64>::zeros(r, 2 * m);
+    matmul(my.as_mut(), Accum::Replace, mass, y.as_ref(), 1.0, Par::Seq);
+    (0..m)
+        .map(|k| {
+            (0..r)
+                .map(|i| y[(i, k)] * my[(i, k)] + y[(i, m + k)] * my[(i, m + k)])
+                .sum()
+        })
+        .collect()
 }
 
 #[cfg(test)]

@@ -23,6 +23,7 @@
 //! phi = m` (the boom's and tip body's mass): the reaction is per metre of that. Complex
 //! modes give complex reactions; their amplitudes (moduli) are reported.
 
+use super::participation::modal_masses;
 use super::reduced_classifier::real_imaginary_columns;
 use faer::linalg::matmul::matmul;
 use faer::{c64, Accum, Mat, MatRef, Par};
@@ -90,18 +91,7 @@ impl ReducedRootReaction {
             );
             out
         };
-        let my = {
-            let mut out = Mat::<f64>::zeros(r, y.ncols());
-            matmul(
-                out.as_mut(),
-                Accum::Replace,
-                self.reduced_mass.as_ref(),
-                y.as_ref(),
-                1.0,
-                Par::Seq,
-            );
-            out
-        };
+        let mus = modal_masses(self.reduced_mass.as_ref(), &y);
         // Rows k (real parts) and m + k (imaginary parts) of `Y^T C`: `C^T y` of mode k.
         let (cm, cg, ck) = (
             product(self.mass.as_ref()),
@@ -113,9 +103,7 @@ impl ReducedRootReaction {
             .iter()
             .enumerate()
             .map(|(k, (lambda, _))| {
-                let mu: f64 = (0..r)
-                    .map(|i| y[(i, k)] * my[(i, k)] + y[(i, m + k)] * my[(i, m + k)])
-                    .sum();
+                let mu = mus[k];
                 if mu.is_nan() || mu <= 0.0 {
                     return None;
                 }
