@@ -253,6 +253,21 @@ fn cancel_stops_a_running_sweep_and_removes_a_queued_job() {
             .unwrap(),
         409,
     );
+    // The partial result is drawn, and its caption says so; the job without one: 409.
+    let r = c
+        .get(s.url(&format!("/v1/analyses/{a}/campbell.svg")))
+        .send()
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 200);
+    let svg = r.text().unwrap();
+    let said = format!("partial: cancelled after {done} of 2001 spin points");
+    assert!(svg.contains(&said), "{}", &svg[..svg.len().min(2000)]);
+    expect_problem(
+        c.get(s.url(&format!("/v1/analyses/{b}/campbell.svg")))
+            .send()
+            .unwrap(),
+        409,
+    );
     // A second DELETE removes the cancelled job (204, then 404); unknown: 404.
     let r = c
         .delete(s.url(&format!("/v1/analyses/{a}")))

@@ -73,6 +73,28 @@ fn the_cubesat_through_the_service_equals_the_command_line() {
     assert_eq!(sat["stability"]["verdict"], "stable");
     assert_eq!(sat["spin_axis_is"], "major");
     assert!(sat["spin_points"][1]["nutation"]["inertial_frequency_hz"].is_f64());
+    // Every coupled mode says what each of the two booms' roots carries and how much the hub
+    // moves; the two booms of the symmetric pattern carry equal amplitudes (1e-6).
+    for point in sat["spin_points"].as_array().expect("points") {
+        for mode in point["modes"].as_array().expect("modes") {
+            let r = mode["boom_root_reactions"].as_array().expect("reactions");
+            assert_eq!(r.len(), 2, "{mode}");
+            for part in ["force_n_per_m", "moment_n_m_per_m"] {
+                for k in 0..3 {
+                    let (a, b) = (
+                        r[0][part][k].as_f64().expect("a"),
+                        r[1][part][k].as_f64().expect("b"),
+                    );
+                    let scale = a.abs().max(b.abs()).max(1e-9);
+                    assert!((a - b).abs() < 1e-6 * scale, "{part}[{k}]: {a} vs {b}");
+                }
+            }
+            assert_eq!(
+                mode["hub_rotation_rad_per_m"].as_array().map(Vec::len),
+                Some(3)
+            );
+        }
+    }
     assert_eq!(
         without_timings(sat.clone()),
         without_timings(cli_result(&req)["satellite"].clone()),

@@ -9,9 +9,9 @@
 
 mod common;
 use boomcuf::solver::satellite::{
-    build_satellite, damping_matrix, first_order_real_part, general_roots, identify,
-    inertial_frequency, stability, symmetry_family, whirl, BoomKind, BoomMount, ComponentBasis,
-    Damping, MassProperties, Satellite, SpinModel, Whirl,
+    boom_root_reactions, build_satellite, damping_matrix, first_order_real_part, general_roots,
+    identify, inertial_frequency, stability, symmetry_family, whirl, BoomKind, BoomMount,
+    ComponentBasis, Damping, MassProperties, Satellite, SpinModel, Whirl,
 };
 use boomcuf::solver::TipBody;
 use boomcuf::solver::{
@@ -1225,4 +1225,116 @@ fn the_cyclic_families_reproduce_the_dense_coupled_model() {
     )
     .expect("satellite");
     assert!(sat.system.cyclic.is_none());
+}
+
+/// Each boom's root reaction in a coupled mode (`boom_root_reactions`, docs/satellite.md
+/// section 5): the hub's own six equations balance the booms' reactions on every root (to
+/// 1e-10 of the largest boom's; measured 2.9e-14), three booms with tip bodies on a light hub
+/// at rest and spinning, rigid roots included; and one boom on a hub of 1e9 kg and 1e9 kg m^2
+/// carries the prescribed-spin (clamped) model's reaction, mode by mode, to 1e-8 of its
+/// largest component (measured 9.9e-11: the hub's part scales with the boom-to-hub inertia
+/// ratio).
+#[test]
+fn boom_root_reactions_balance_the_hub_and_tend_to_the_clamped_ones() {
+    let model = rectangle_model(aluminium(), 6);
+    let tip = TipBody::cuboid(0.05, [0.02, 0.02, 0.02], [0.0; 3]);
+    let light = hub(4.0, [0.04, 0.035, 0.01]);
+    let sat = satellite(
+        &model,
+        Some(tip),
+        Prestress::Consistent,
+        &light,
+        3,
+        0.05,
+        SpinModel::Free,
+        &ComponentBasis::FullOrder,
+    );
+    let mounts: Vec<BoomMount> = (0..3).map(|b| mount(b, 3, 0.05)).collect();
+    let mut worst: f64 = 0.0;
+    let mut checked = 0;
+    for spin in [0.0, 4.0, 12.0] {
+        let modes = sat.system.modes_at(spin).expect("modes");
+        for m in modes.modes.iter().take(20) {
+            let loads = boom_root_reactions(
+                &sat.system,
+                &sat.components,
+                &mounts,
+                &light,
+                spin,
+                m.lambda,
+                &m.vector,
+            )
+            .expect("reactions");
+            let residual = loads.balance_residual;
+            assert_eq!(loads.reactions.len(), 3);
+            assert!(
+                residual < 1e-10,
+                "spin {spin} lambda {}: {residual:e}",
+                m.lambda
+            );
+            worst = worst.max(residual);
+            checked += 1;
+        }
+    }
+    println!("hub balance: {checked} roots, largest residual {worst:e}");
+
+    let big = hub(1e9, [1e9, 1e9, 1.2e9]);
+    let basis = reduced_basis(12);
+    let one = |spin_model| {
+        satellite(
+            &model,
+            Some(tip),
+            Prestress::Consistent,
+            &big,
+            1,
+            0.1,
+            spin_model,
+            &basis,
+        )
+    };
+    let (free, clamped) = (one(SpinModel::Free), one(SpinModel::Prescribed));
+    let one_mount = [mount(0, 1, 0.1)];
+    let boom_modes = |sat: &Satellite, spin: f64| {
+        let modes = sat.system.modes_at(spin).expect("modes");
+        let rigid = identify(&modes, &sat.system);
+        let mut out: Vec<(f64, [f64; 6])> = modes
+            .modes
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| !rigid.contains(*i))
+            .map(|(_, m)| {
+                let loads = boom_root_reactions(
+                    &sat.system,
+                    &sat.components,
+                    &one_mount,
+                    &big,
+                    spin,
+                    m.lambda,
+                    &m.vector,
+                )
+                .expect("reactions");
+                let w = &loads.reactions[0];
+                let f = w.force_n_per_m;
+                let t = w.moment_n_m_per_m;
+                (m.lambda.im, [f[0], f[1], f[2], t[0], t[1], t[2]])
+            })
+            .collect();
+        out.truncate(8);
+        out
+    };
+    let mut largest: f64 = 0.0;
+    for spin in [0.0, 5.0, 15.0] {
+        let (f, c) = (boom_modes(&free, spin), boom_modes(&clamped, spin));
+        for (k, ((wf, a), (wc, b))) in f.iter().zip(&c).enumerate() {
+            assert!(rel(*wf, *wc) < 1e-6, "spin {spin} mode {k}: {wf} vs {wc}");
+            let scale = b.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
+            let diff = a
+                .iter()
+                .zip(b)
+                .fold(0.0_f64, |s, (x, y)| s.max((x - y).abs()));
+            assert!(diff < 1e-8 * scale, "spin {spin} mode {k}: {a:?} vs {b:?}");
+            largest = largest.max(diff / scale);
+        }
+    }
+    println!("heavy hub against clamped: largest difference {largest:e} of the reaction");
 }

@@ -308,10 +308,7 @@ fn spin_point(sweep: &Sweep, p: usize) -> SpinPoint {
                     .map(|w| WhirlResult::of(&w, m.omega() / (2.0 * PI), point.spin_rad_s)),
                 participation: sweep.participations[p][k]
                     .map(|x| ParticipationResult::of(&x, &sweep.rigid_mass)),
-                root_reaction: sweep.reactions[p][k].map(|r| RootReactionResult {
-                    force_n_per_m: r.force_n_per_m,
-                    moment_n_m_per_m: r.moment_n_m_per_m,
-                }),
+                root_reaction: sweep.reactions[p][k].as_ref().map(RootReactionResult::from),
             })
             .collect(),
     }

@@ -288,6 +288,15 @@ pub struct RootReactionResult {
     pub moment_n_m_per_m: [f64; 3],
 }
 
+impl From<&crate::solver::post::root_reaction::RootReaction> for RootReactionResult {
+    fn from(r: &crate::solver::post::root_reaction::RootReaction) -> Self {
+        RootReactionResult {
+            force_n_per_m: r.force_n_per_m,
+            moment_n_m_per_m: r.moment_n_m_per_m,
+        }
+    }
+}
+
 /// A clamped boom's mode seen from the inertial frame (docs/theory.md section 7.9): the
 /// plane normal to the spin axis turns with the hub, so the part of the motion circling
 /// with the spin is seen at `f + Omega/2pi`, the part circling against it at
@@ -850,6 +859,20 @@ pub struct SatelliteModeResult {
     /// two successive peaks of the free decay is `e^delta`); absent with the ratio.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub log_decrement: Option<f64>,
+    /// Per boom (in the order of the satellite's booms): the force and moment the hub
+    /// applies at its root in this mode, boom frame, about the root-section centroid, per
+    /// metre of mass-weighted RMS displacement: the mode scaled so that `y^H M y` equals the
+    /// booms' mass (docs/satellite.md section 5, "Root reactions"). With the hub held it is
+    /// the clamped boom's `root_reaction`. Empty in results made before it was reported.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub boom_root_reactions: Vec<RootReactionResult>,
+    /// The hub's motion in the same scaling: translation along the satellite axes [m per m]
+    /// and rotation about them [rad per m] (zero with a prescribed spin). Which modes move
+    /// the hub, and how much, for pointing and attitude control.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hub_translation_m_per_m: Option<[f64; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hub_rotation_rad_per_m: Option<[f64; 3]>,
 }
 
 /// A rigid-body root of the free satellite.

@@ -10,18 +10,18 @@ use super::plan::{model_spec, tip_body, Plan};
 use super::request::{AnalysisRequest, HubInput, SatelliteInput, SpinModelInput};
 use super::result::{HubWhirl, SatelliteVerdict, SpinAxisKind, StabilityRule};
 use super::result::{
-    RigidRootResult, SatelliteBranch, SatelliteCrossing, SatelliteModeResult, SatellitePoint,
-    SatelliteResult, SatelliteStability, Stability,
+    RigidRootResult, RootReactionResult, SatelliteBranch, SatelliteCrossing, SatelliteModeResult,
+    SatellitePoint, SatelliteResult, SatelliteStability, Stability,
 };
 use super::satellite_accuracy::coupled_error_estimate;
 use super::satellite_critical::{Probe, Ranges, Refinement, MAX_REFINED_EDGES};
 use super::stages::{RunError, RunSettings};
 use crate::solver::campbell::coupled::{continuations, linear_crossings};
 use crate::solver::satellite::{
-    boom_class, boom_properties_of_spec, build_satellite_with_coarser, damping_matrix,
-    first_order_real_part, inertial_frequency, lowest_with_rigid_roots, stability, symmetry_family,
-    whirl, BoomKind, BoomMount, ComponentBasis, Damping, Layout, MassProperties, RigidRoots,
-    SatelliteError, SatelliteMode, SatelliteModes, SpinModel, Whirl,
+    boom_class, boom_properties_of_spec, boom_root_reactions, build_satellite_with_coarser,
+    damping_matrix, first_order_real_part, inertial_frequency, lowest_with_rigid_roots, stability,
+    symmetry_family, whirl, BoomKind, BoomMount, ComponentBasis, Damping, Layout, MassProperties,
+    RigidRoots, SatelliteError, SatelliteMode, SatelliteModes, SpinModel, Whirl,
 };
 use crate::solver::{BeamModel, EigenOptions};
 use faer::c64;
@@ -431,6 +431,7 @@ pub(crate) fn run_satellite(
     let mut unresolved_damped = Vec::new();
     let mut tracker = BranchTracker::new(rates.len());
     let mut growing_vectors = std::collections::HashMap::new();
+    let mounts: Vec<BoomMount> = booms.iter().map(|b| b.mount).collect();
     for &spin in &rates {
         crate::solver::cancel::checkpoint()?;
         let rigid_count = if free && spin != 0.0 { 2 } else { 0 };
@@ -512,6 +513,16 @@ pub(crate) fn run_satellite(
                     Whirl::Undefined
                 };
                 let (hub_share, hub_tilt_share, hub_spin_share) = hub_shares[k];
+                let loads = boom_root_reactions(
+                    &built.system,
+                    &built.components,
+                    &mounts,
+                    &hub,
+                    spin,
+                    m.lambda,
+                    &m.vector,
+                );
+                let moves_hub = loads.as_ref().filter(|_| free);
                 let damping_ratio = d_matrix.as_ref().and_then(|d| {
                     first_order_real_part(&built.system, d, spin, m.lambda, &m.vector)
                         .map(|re| -re / m.lambda.norm())
@@ -536,6 +547,12 @@ pub(crate) fn run_satellite(
                     log_decrement: damping_ratio
                         .filter(|z| z.abs() < 1.0)
                         .map(|z| 2.0 * PI * z / (1.0 - z * z).sqrt()),
+                    boom_root_reactions: loads
+                        .as_ref()
+                        .map(|l| l.reactions.iter().map(RootReactionResult::from).collect())
+                        .unwrap_or_default(),
+                    hub_translation_m_per_m: moves_hub.map(|l| l.hub_translation_m_per_m),
+                    hub_rotation_rad_per_m: moves_hub.map(|l| l.hub_rotation_rad_per_m),
                 }
             })
             .collect();

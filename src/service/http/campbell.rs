@@ -14,6 +14,7 @@ use crate::export::campbell::{
     view, CampbellOptions, Frame, Model, OptionError, SpinUnit, View, FRAMES, MODELS,
 };
 use crate::service::problem::{ApiError, Problem, ProblemField};
+use crate::service::store::JobState;
 use axum::extract::State;
 use axum::http::{header, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
@@ -166,21 +167,38 @@ async fn render(
     draw: fn(&View<'_>, &CampbellOptions) -> String,
 ) -> Result<String, ApiError> {
     let rec = record(ctx, id).await?;
-    require_succeeded(&rec)?;
+    // A cancelled job's partial result is drawn too (its caption says how much of the sweep
+    // it holds); without one, the conflict of `require_succeeded`.
+    let cancelled = rec.state == JobState::Cancelled;
+    if !cancelled {
+        require_succeeded(&rec)?;
+    }
     let store = ctx.store.clone();
     let key = id.to_string();
-    let input = rec.input_json;
+    let input = rec.input_json.clone();
     blocking(move || {
-        let text = store
-            .result_json(&key)?
-            .ok_or_else(|| ApiError::internal("the stored result is missing"))?;
+        let text = match store.result_json(&key)? {
+            Some(text) => text,
+            None if cancelled => {
+                return Err(require_succeeded(&rec)
+                    .err()
+                    .unwrap_or_else(|| ApiError::internal("a cancelled job read as succeeded")))
+            }
+            None => return Err(ApiError::internal("the stored result is missing")),
+        };
         let result: AnalysisResult = serde_json::from_str(&text)
             .map_err(|e| ApiError::internal(format!("the stored result no longer parses: {e}")))?;
         let request: AnalysisRequest = serde_json::from_str(&input)
             .map_err(|e| ApiError::internal(format!("the stored input no longer parses: {e}")))?;
         options.engine_orders = request.output.engine_orders;
         options.check(&result).map_err(option_problem)?;
-        let shown = view(&result, &options).map_err(option_problem)?;
+        let mut shown = view(&result, &options).map_err(option_problem)?;
+        if let Some(p) = &result.partial {
+            shown.caption.push_str(&format!(
+                "; partial: cancelled after {} of {} spin points",
+                p.points_done, p.points_total
+            ));
+        }
         Ok::<_, ApiError>(draw(&shown, &options))
     })
     .await?

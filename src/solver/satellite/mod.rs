@@ -8,7 +8,8 @@
 //! booms and the hub in one gyroscopic system; centre of mass held, spin angle eliminated)
 //! -> [`rigid_roots`] (which roots are the rigid satellite's, symmetry families, whirl, the
 //! undamped and energy-sink stability verdicts) -> [`classes`] (a coupled mode's class on
-//! the boom that moves most, in the clamped boom's names). [`cyclic`]: equal booms in a
+//! the boom that moves most, in the clamped boom's names) -> [`reactions`] (what a coupled
+//! mode asks of each boom's root and of the hub). [`cyclic`]: equal booms in a
 //! rotationally symmetric pattern solved family by family instead of as one dense problem.
 //!
 //! Invariant: depends on `spinning`, `qep`, `post` (the classifier) and `linalg`; the booms' clamped systems and
@@ -21,6 +22,7 @@ pub(crate) mod coupling;
 pub(crate) mod cyclic;
 pub(crate) mod cyclic_solve;
 pub(crate) mod hub;
+pub(crate) mod reactions;
 pub(crate) mod rigid_roots;
 
 pub use assembly::{
@@ -37,6 +39,7 @@ pub use coupling::{
 };
 pub use cyclic::{is_rotational_pattern, CyclicSymmetry, CYCLIC_TOLERANCE};
 pub use hub::{root_map, MassProperties, RigidMatrices};
+pub use reactions::{boom_root_reactions, CoupledModeLoads};
 pub use rigid_roots::{
     damping_matrix, first_order_real_part, general_roots, identify, inertial_frequency,
     lowest_with_rigid_roots, stability, symmetry_family, whirl, Damping, RigidRoots, Stability,
