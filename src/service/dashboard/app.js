@@ -222,13 +222,28 @@ async function openJob(id) {
       showStatus(last);
     }
     if (last.status === "succeeded" && !signal.aborted) await showResult(id);
+    // A cancelled job keeps the spin points it finished as a partial result (409 without).
+    if (last.status === "cancelled" && !signal.aborted) await showPartial(id);
   } catch (e) {
     if (!signal.aborted) $("#job-error").textContent = String(e.message || e);
   }
 }
 
-async function showResult(id) {
-  const result = await getJson(`/v1/analyses/${id}/result`);
+async function showPartial(id) {
+  let result;
+  try {
+    result = await getJson(`/v1/analyses/${id}/result`);
+  } catch (e) {
+    if (e instanceof ApiProblem && e.status === 409) return;
+    throw e;
+  }
+  const p = result.partial || {};
+  $("#job-progress-text").textContent = `partial result: cancelled after ${p.points_done} of ${p.points_total} spin points (no critical speeds, error estimate, mode shapes or satellite)`;
+  await showResult(id, result);
+}
+
+async function showResult(id, given) {
+  const result = given || (await getJson(`/v1/analyses/${id}/result`));
   current.result = result;
   $("#job-result").hidden = false;
   const sat = result.satellite;
@@ -240,7 +255,9 @@ async function showResult(id) {
   await drawCampbell();
   criticalTable(result);
   $("#notes").replaceChildren(...result.notes.concat(sat ? sat.notes || [] : []).map((n) => el("li", {}, n)));
-  // The first mode at the first spin point until a point is clicked.
+  // The first mode at the first spin point until a point is clicked (a partial result has
+  // no mode shapes to ask for).
+  if (result.partial) return;
   const d = diagram();
   const b0 = d.branches.find((b) => b.mode_index.some((k) => k > 0));
   if (b0) {
