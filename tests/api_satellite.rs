@@ -80,11 +80,14 @@ fn the_cubesat_through_the_service_equals_the_command_line() {
             let r = mode["boom_root_reactions"].as_array().expect("reactions");
             assert_eq!(r.len(), 2, "{mode}");
             for part in ["force_n_per_m", "moment_n_m_per_m"] {
-                for k in 0..3 {
-                    let (a, b) = (
-                        r[0][part][k].as_f64().expect("a"),
-                        r[1][part][k].as_f64().expect("b"),
-                    );
+                let pairs = r[0][part]
+                    .as_array()
+                    .into_iter()
+                    .flatten()
+                    .zip(r[1][part].as_array().into_iter().flatten());
+                assert_eq!(pairs.clone().count(), 3, "{mode}");
+                for (k, (a, b)) in pairs.enumerate() {
+                    let (a, b) = (a.as_f64().expect("a"), b.as_f64().expect("b"));
                     let scale = a.abs().max(b.abs()).max(1e-9);
                     assert!((a - b).abs() < 1e-6 * scale, "{part}[{k}]: {a} vs {b}");
                 }

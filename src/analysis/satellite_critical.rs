@@ -221,11 +221,20 @@ impl Refinement<'_> {
         let mut out = Vec::with_capacity(runs.len());
         for run in runs {
             let branch = &branches[run.branch];
-            // An edge is refined where the branch is there, stable, on the other side.
+            // An edge is refined where the branch is there, stable, on the other side; or,
+            // for a boom branch, where nothing grows on the other side: a divergence begins
+            // where a pair meets at zero and leaves as a real root, so the branch that
+            // tracking follows from there on is new at its first point (the CubeSat's axial
+            // tape, docs/satellite.md section 5) and its probes find it by its MAC.
             let mut refine = |stable: usize, growing_at: usize| -> Result<Option<f64>, RunError> {
-                let there = points
-                    .get(stable)
-                    .is_some_and(|p| present(branch, p) && growing(branch, p).is_none());
+                let rigid = matches!(branch.label.as_str(), "nutation" | "tilt");
+                let there = points.get(stable).is_some_and(|p| {
+                    if present(branch, p) {
+                        growing(branch, p).is_none()
+                    } else {
+                        !rigid && p.undamped_stable
+                    }
+                });
                 if !there {
                     return Ok(None);
                 }
