@@ -1,7 +1,7 @@
 //! The supernodal sparse Cholesky factor `A = P^T L L^T P` of a symmetric positive definite
 //! matrix, and the solves built on it.
 
-use super::pencil::EigenError;
+use super::error::EigenError;
 use super::sparse::Csc;
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::sparse::linalg::cholesky::{

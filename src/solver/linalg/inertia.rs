@@ -9,7 +9,7 @@
 //! `K_e`'s at every rate) never repeats the symbolic step.
 
 use super::cholesky::{banded_symbolic, CholeskyPattern};
-use super::pencil::EigenError;
+use super::error::EigenError;
 use super::sparse::Csc;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::linalg::cholesky::{SymbolicCholesky, SymbolicCholeskyRaw};

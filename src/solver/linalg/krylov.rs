@@ -80,7 +80,7 @@ impl<O: RealOperator> KrylovOp<O> {
     }
 
     /// Whether an application gave a vector that is not finite, or zero: the iteration's
-    /// answer is then meaningless (its caller reports [`super::pencil::EigenError::Degenerate`]).
+    /// answer is then meaningless (its caller reports [`super::error::EigenError::Degenerate`]).
     pub fn degenerate(&self) -> bool {
         self.degenerate.load(Ordering::Relaxed)
     }

@@ -8,6 +8,7 @@
 
 pub(crate) mod cholesky;
 pub(crate) mod congruence;
+pub(crate) mod error;
 pub(crate) mod general;
 pub(crate) mod inertia;
 pub(crate) mod krylov;
@@ -15,4 +16,5 @@ pub(crate) mod lanczos;
 pub(crate) mod pencil;
 pub(crate) mod sparse;
 
-pub use pencil::{EigenError, EigenMethod, EigenOptions, Modes};
+pub use error::EigenError;
+pub use pencil::{EigenMethod, EigenOptions, Modes};
