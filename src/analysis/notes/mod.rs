@@ -171,23 +171,7 @@ impl fmt::Display for Note {
             Note::Solver {
                 coriolis,
                 basis_vectors,
-            } => write!(
-                f,
-                "Frequencies are in the rotating frame. {} Each spin point is a dense QEP on a \
-                 reduced basis of {basis_vectors} vectors; stability is judged against \
-                 |Re(lambda)| <= {STABILITY_TOLERANCE:.0e} of the largest |lambda| of the \
-                 reduced problem (a structure-preserving Hermitian solve while K is positive \
-                 definite, so no spurious real parts). Residuals are relative full-order \
-                 residuals of the Ritz pairs in the energy (K_e^-1) norm, checked at the ends \
-                 and the middle of the sweep before it runs and at every point during it (the \
-                 basis is enriched above {RESIDUAL_TOLERANCE:.0e}); the frequency error is of the order of their square \
-                 (docs/performance.md).",
-                if *coriolis {
-                    "Coriolis included (gyroscopic eigenproblem)."
-                } else {
-                    "Coriolis off: undamped symmetric eigenproblem."
-                }
-            ),
+            } => solver_note(f, *coriolis, *basis_vectors),
             Note::Prestress(p) => write!(
                 f,
                 "Prestress: {}.",
@@ -214,31 +198,16 @@ impl fmt::Display for Note {
             ),
             Note::TipLoad {
                 mass_kg,
-                torsional_per_omega2,
-                axial: true,
-                ..
-            } => write!(
-                f,
-                "Tip load: rigid cuboid of {mass_kg:.4e} kg on a rigid end section; the spin \
-                 axis is along the boom, so the body's twist about the boom axis turns it about \
-                 the spin axis, which changes no distance from the axis: it has no centrifugal \
-                 torsional stiffness of its own ({torsional_per_omega2:.3e} Omega^2 N m, \
-                 round-off)."
-            ),
-            Note::TipLoad {
-                mass_kg,
                 along_axis_m,
                 across_axis_m,
                 torsional_per_omega2,
-                axial: false,
-            } => write!(
+                axial,
+            } => tip_load_note(
                 f,
-                "Tip load: rigid cuboid of {mass_kg:.4e} kg on a rigid end section; its own \
-                 centrifugal torsional stiffness is Omega^2 m (h^2 - w^2) / 12 = \
-                 {torsional_per_omega2:.3e} Omega^2 N m, with w = {along_axis_m:.4e} m its \
-                 extent along the spin axis and h = {across_axis_m:.4e} m across it in the \
-                 rotation plane (negative when the body is wider along the spin axis: it \
-                 softens torsion)."
+                *mass_kg,
+                (*along_axis_m, *across_axis_m),
+                *torsional_per_omega2,
+                *axial,
             ),
             Note::MultipleRoot {
                 spin_rad_s,
@@ -261,6 +230,57 @@ impl fmt::Display for Note {
                  stabilization), or two divergences lie between sweep points."
             ),
         }
+    }
+}
+
+/// The text of [`Note::Solver`].
+fn solver_note(f: &mut fmt::Formatter<'_>, coriolis: bool, basis_vectors: usize) -> fmt::Result {
+    write!(
+        f,
+        "Frequencies are in the rotating frame. {} Each spin point is a dense QEP on a \
+         reduced basis of {basis_vectors} vectors; stability is judged against \
+         |Re(lambda)| <= {STABILITY_TOLERANCE:.0e} of the largest |lambda| of the \
+         reduced problem (a structure-preserving Hermitian solve while K is positive \
+         definite, so no spurious real parts). Residuals are relative full-order \
+         residuals of the Ritz pairs in the energy (K_e^-1) norm, checked at the ends \
+         and the middle of the sweep before it runs and at every point during it (the \
+         basis is enriched above {RESIDUAL_TOLERANCE:.0e}); the frequency error is of the order of their square \
+         (docs/performance.md).",
+        if coriolis {
+            "Coriolis included (gyroscopic eigenproblem)."
+        } else {
+            "Coriolis off: undamped symmetric eigenproblem."
+        }
+    )
+}
+
+/// The text of [`Note::TipLoad`]; `(along_axis_m, across_axis_m)` its extents.
+fn tip_load_note(
+    f: &mut fmt::Formatter<'_>,
+    mass_kg: f64,
+    (along_axis_m, across_axis_m): (f64, f64),
+    torsional_per_omega2: f64,
+    axial: bool,
+) -> fmt::Result {
+    if axial {
+        write!(
+            f,
+            "Tip load: rigid cuboid of {mass_kg:.4e} kg on a rigid end section; the spin \
+             axis is along the boom, so the body's twist about the boom axis turns it about \
+             the spin axis, which changes no distance from the axis: it has no centrifugal \
+             torsional stiffness of its own ({torsional_per_omega2:.3e} Omega^2 N m, \
+             round-off)."
+        )
+    } else {
+        write!(
+            f,
+            "Tip load: rigid cuboid of {mass_kg:.4e} kg on a rigid end section; its own \
+             centrifugal torsional stiffness is Omega^2 m (h^2 - w^2) / 12 = \
+             {torsional_per_omega2:.3e} Omega^2 N m, with w = {along_axis_m:.4e} m its \
+             extent along the spin axis and h = {across_axis_m:.4e} m across it in the \
+             rotation plane (negative when the body is wider along the spin axis: it \
+             softens torsion)."
+        )
     }
 }
 
@@ -565,42 +585,4 @@ pub(crate) fn satellite(s: &super::result::SatelliteResult) -> Vec<String> {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The note's torsional stiffness is the body's own net rotational stiffness about the
-    /// boom axis (centrifugal stiffening plus softening, `TipBody`), for any axis normal to
-    /// the boom: with the spin axis along z the edge along z is the one along the axis.
-    #[test]
-    fn tip_torsion_follows_the_spin_axis() {
-        let (m, ly, lx, lz) = (0.2, 0.02, 0.01, 0.1);
-        let body = TipBody::cuboid(m, [ly, lx, lz], [0.0; 3]);
-        for (axis, w, h) in [
-            (Vector3::x(), lx, lz),
-            (Vector3::z(), lz, lx),
-            (Vector3::new(0.6, 0.0, 0.8), f64::NAN, f64::NAN),
-        ] {
-            let t = tip_torsion(&body, &axis);
-            let net = body.rotational_stiffening_per_omega2(&axis, 1.5)[(4, 4)]
-                + body.softening_per_omega2(&axis)[(4, 4)];
-            assert!(
-                (t.per_omega2 - net).abs() < 1e-15,
-                "{axis:?}: {t:?} vs {net}"
-            );
-            if w.is_finite() {
-                assert!((t.along_axis_m - w).abs() < 1e-12 && (t.across_axis_m - h).abs() < 1e-12);
-                assert!((t.per_omega2 - m * (h * h - w * w) / 12.0).abs() < 1e-15);
-            }
-        }
-        // Along the boom (an axial boom) the twist turns the body about the spin axis: no
-        // stiffness of its own, whatever the box's shape or offset.
-        let offset = TipBody::cuboid(m, [ly, lx, lz], [0.003, 0.0, -0.002]);
-        for body in [body, offset] {
-            for axis in [Vector3::y(), -Vector3::y()] {
-                let t = tip_torsion(&body, &axis);
-                assert!(t.axial && t.per_omega2.abs() < 1e-16, "{axis:?}: {t:?}");
-                assert!((t.along_axis_m - ly).abs() < 1e-12, "{t:?}");
-            }
-        }
-    }
-}
+mod tests;
