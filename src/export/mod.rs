@@ -12,10 +12,12 @@
 //!   service's `modes/{k}.vtu` and `boomcuf analyze --vtk`.
 //! * [`table`]: the result as text for a person at a terminal (`boomcuf analyze --format
 //!   table`).
+//! * [`csv_quote`]: the CSV quoting rule of the Campbell CSV and the trade studies' tables.
 
 pub mod calculix;
 pub mod campbell;
 pub mod ccx_run;
+pub mod csv_quote;
 pub mod table;
 pub mod vtu;
 

@@ -36,6 +36,7 @@ use super::{
     branch_point, branch_selected, class_of, mode_position, CampbellOptions, SpinUnit, View,
 };
 use crate::analysis::result::{AnalysisResult, Stability};
+use crate::export::csv_quote::csv_field as field;
 use std::fmt::Write as _;
 
 /// The header row's names, in order.
@@ -123,15 +124,6 @@ fn finite(v: f64) -> String {
         v.to_string()
     } else {
         String::new()
-    }
-}
-
-/// A text field, quoted (with quotes doubled) when it needs to be.
-fn field(s: &str) -> String {
-    if s.contains([',', '"', '\r', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
     }
 }
 
