@@ -3,7 +3,9 @@
 
 use super::expand::sweep_index;
 use super::spec::StudyOutputs;
+use crate::analysis::result::SatelliteResult;
 use crate::analysis::AnalysisResult;
+use crate::export::csv_quote::csv_field;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use utoipa::ToSchema;
@@ -162,65 +164,13 @@ pub fn row_outputs(
         d.sort_by(f64::total_cmp);
         d
     });
-    let first_crossings = outputs.crossings.then(|| {
-        let mut orders: Vec<u32> = result
-            .critical_speeds
-            .resonances
-            .iter()
-            .map(|r| r.engine_order)
-            .chain(engine_orders.iter().copied())
-            .collect();
-        orders.sort_unstable();
-        orders.dedup();
-        orders
-            .into_iter()
-            .map(|n| {
-                let first = result
-                    .critical_speeds
-                    .resonances
-                    .iter()
-                    .filter(|r| r.engine_order == n)
-                    .min_by(|a, b| a.spin_rad_s.total_cmp(&b.spin_rad_s));
-                EngineOrderCrossing {
-                    engine_order: n,
-                    spin_rad_s: first.map(|r| r.spin_rad_s),
-                    branch_label: first.map(|r| r.label.clone()),
-                    frequency_hz: first.map(|r| r.frequency_hz),
-                }
-            })
-            .collect()
-    });
-    let satellite = result.satellite.as_ref().map(|sat| {
-        let rates: Vec<f64> = sat.spin_points.iter().map(|p| p.spin_rad_s).collect();
-        SatelliteOutputs {
-            verdict: sat.stability.verdict.to_string(),
-            rule: sat.stability.rule.to_string(),
-            first_unstable_spin_rad_s: sat.stability.first_unstable_spin_rad_s,
-            at_spin: outputs
-                .frequencies_at_spin_rad_s
-                .iter()
-                .map(|&w| {
-                    let point = sweep_index(&rates, w).and_then(|i| sat.spin_points.get(i));
-                    let (f, labels) = lowest_known(
-                        point.into_iter().flat_map(|p| {
-                            p.modes
-                                .iter()
-                                .map(|m| (m.frequency_hz, m.class.clone().unwrap_or_default()))
-                        }),
-                        outputs.modes,
-                    );
-                    SatelliteAtSpin {
-                        spin_rad_s: point.map_or(w, |p| p.spin_rad_s),
-                        nutation_hz: point.and_then(|p| Some(p.nutation.as_ref()?.frequency_hz)),
-                        nutation_real_part_per_s: point
-                            .and_then(|p| p.damped_nutation_real_part_per_s),
-                        frequencies_hz: f,
-                        labels,
-                    }
-                })
-                .collect(),
-        }
-    });
+    let first_crossings = outputs
+        .crossings
+        .then(|| first_crossings(result, engine_orders));
+    let satellite = result
+        .satellite
+        .as_ref()
+        .map(|sat| satellite_outputs(outputs, sat));
     PointOutputs {
         frequencies,
         divergence_rad_s,
@@ -282,7 +232,6 @@ fn ascending_known_first(a: &Option<f64>, b: &Option<f64>) -> std::cmp::Ordering
 /// `satellite_f{m}_hz_at_{w}_rad_s` with `satellite_f{m}_label_at_{w}_rad_s`. Numbers to
 /// six significant figures. An empty cell: not (yet) known, or none.
 pub fn csv(table: &StudyTable) -> String {
-    let o = &table.outputs;
     let mut orders: Vec<u32> = table
         .rows
         .iter()
@@ -292,6 +241,22 @@ pub fn csv(table: &StudyTable) -> String {
         .collect();
     orders.sort_unstable();
     orders.dedup();
+    let satellite = table
+        .rows
+        .iter()
+        .any(|r| r.outputs.as_ref().is_some_and(|x| x.satellite.is_some()));
+    let mut out = String::new();
+    line(&mut out, &header(table, &orders, satellite));
+    for r in &table.rows {
+        line(&mut out, &row_cells(table, r, &orders, satellite));
+    }
+    out
+}
+
+/// The CSV's header (see [`csv`]): the engine orders crossed in some row, the satellite's
+/// columns when a row has a satellite.
+fn header(table: &StudyTable, orders: &[u32], satellite: bool) -> Vec<String> {
+    let o = &table.outputs;
     let mut header: Vec<String> = vec!["index".into()];
     header.extend(table.parameters.iter().cloned());
     header.extend(["status".to_string(), "job_id".to_string()]);
@@ -305,15 +270,11 @@ pub fn csv(table: &StudyTable) -> String {
         header.extend(["first_divergence_rad_s".into(), "divergence_count".into()]);
     }
     if o.crossings {
-        for n in &orders {
+        for n in orders {
             header.push(format!("eo{n}_first_crossing_rad_s"));
             header.push(format!("eo{n}_first_crossing_branch"));
         }
     }
-    let satellite = table
-        .rows
-        .iter()
-        .any(|r| r.outputs.as_ref().is_some_and(|x| x.satellite.is_some()));
     if satellite {
         header.extend([
             "satellite_verdict".to_string(),
@@ -329,62 +290,127 @@ pub fn csv(table: &StudyTable) -> String {
             }
         }
     }
-    let mut out = String::new();
-    line(&mut out, &header);
-    for r in &table.rows {
-        let mut cells = vec![r.index.to_string()];
-        for name in &table.parameters {
-            cells.push(match r.parameters.get(name) {
-                Some(Value::String(s)) => s.clone(),
-                Some(v) => v.to_string(),
-                None => String::new(),
-            });
+    header
+}
+
+/// One row's cells, in the order of [`header`]; empty where not (yet) known.
+fn row_cells(table: &StudyTable, r: &StudyRow, orders: &[u32], satellite: bool) -> Vec<String> {
+    let o = &table.outputs;
+    let mut cells = vec![r.index.to_string()];
+    for name in &table.parameters {
+        cells.push(match r.parameters.get(name) {
+            Some(Value::String(s)) => s.clone(),
+            Some(v) => v.to_string(),
+            None => String::new(),
+        });
+    }
+    cells.extend([r.status.clone(), r.job_id.clone()]);
+    let outs = r.outputs.as_ref();
+    for k in 0..o.frequencies_at_spin_rad_s.len() {
+        let at = outs.and_then(|x| x.frequencies.get(k));
+        for m in 0..o.modes {
+            cells.push(cell(at.and_then(|a| *a.frequencies_hz.get(m)?)));
+            cells.push(label(at.map(|a| a.labels.as_slice()), m));
         }
-        cells.extend([r.status.clone(), r.job_id.clone()]);
-        let outs = r.outputs.as_ref();
+    }
+    if o.divergence {
+        let d = outs.and_then(|x| x.divergence_rad_s.as_ref());
+        cells.push(cell(d.and_then(|d| d.first().copied())));
+        cells.push(d.map_or_else(String::new, |d| d.len().to_string()));
+    }
+    if o.crossings {
+        for n in orders {
+            let first = outs
+                .and_then(|x| x.first_crossings.as_ref())
+                .and_then(|c| c.iter().find(|c| c.engine_order == *n));
+            cells.push(cell(first.and_then(|c| c.spin_rad_s)));
+            cells.push(
+                first
+                    .and_then(|c| c.branch_label.clone())
+                    .unwrap_or_default(),
+            );
+        }
+    }
+    if satellite {
+        let sat = outs.and_then(|x| x.satellite.as_ref());
+        cells.push(sat.map_or_else(String::new, |s| s.verdict.clone()));
+        cells.push(sat.map_or_else(String::new, |s| s.rule.clone()));
+        cells.push(cell(sat.and_then(|s| s.first_unstable_spin_rad_s)));
         for k in 0..o.frequencies_at_spin_rad_s.len() {
-            let at = outs.and_then(|x| x.frequencies.get(k));
+            let at = sat.and_then(|s| s.at_spin.get(k));
+            cells.push(cell(at.and_then(|a| a.nutation_hz)));
+            cells.push(cell(at.and_then(|a| a.nutation_real_part_per_s)));
             for m in 0..o.modes {
                 cells.push(cell(at.and_then(|a| *a.frequencies_hz.get(m)?)));
                 cells.push(label(at.map(|a| a.labels.as_slice()), m));
             }
         }
-        if o.divergence {
-            let d = outs.and_then(|x| x.divergence_rad_s.as_ref());
-            cells.push(cell(d.and_then(|d| d.first().copied())));
-            cells.push(d.map_or_else(String::new, |d| d.len().to_string()));
-        }
-        if o.crossings {
-            for n in &orders {
-                let first = outs
-                    .and_then(|x| x.first_crossings.as_ref())
-                    .and_then(|c| c.iter().find(|c| c.engine_order == *n));
-                cells.push(cell(first.and_then(|c| c.spin_rad_s)));
-                cells.push(
-                    first
-                        .and_then(|c| c.branch_label.clone())
-                        .unwrap_or_default(),
-                );
-            }
-        }
-        if satellite {
-            let sat = outs.and_then(|x| x.satellite.as_ref());
-            cells.push(sat.map_or_else(String::new, |s| s.verdict.clone()));
-            cells.push(sat.map_or_else(String::new, |s| s.rule.clone()));
-            cells.push(cell(sat.and_then(|s| s.first_unstable_spin_rad_s)));
-            for k in 0..o.frequencies_at_spin_rad_s.len() {
-                let at = sat.and_then(|s| s.at_spin.get(k));
-                cells.push(cell(at.and_then(|a| a.nutation_hz)));
-                cells.push(cell(at.and_then(|a| a.nutation_real_part_per_s)));
-                for m in 0..o.modes {
-                    cells.push(cell(at.and_then(|a| *a.frequencies_hz.get(m)?)));
-                    cells.push(label(at.map(|a| a.labels.as_slice()), m));
-                }
-            }
-        }
-        line(&mut out, &cells);
     }
-    out
+    cells
+}
+
+/// The first crossing of each engine order: those the result has crossings of and those the
+/// analysis asked for (without one: no spin rate).
+fn first_crossings(result: &AnalysisResult, engine_orders: &[u32]) -> Vec<EngineOrderCrossing> {
+    let mut orders: Vec<u32> = result
+        .critical_speeds
+        .resonances
+        .iter()
+        .map(|r| r.engine_order)
+        .chain(engine_orders.iter().copied())
+        .collect();
+    orders.sort_unstable();
+    orders.dedup();
+    orders
+        .into_iter()
+        .map(|n| {
+            let first = result
+                .critical_speeds
+                .resonances
+                .iter()
+                .filter(|r| r.engine_order == n)
+                .min_by(|a, b| a.spin_rad_s.total_cmp(&b.spin_rad_s));
+            EngineOrderCrossing {
+                engine_order: n,
+                spin_rad_s: first.map(|r| r.spin_rad_s),
+                branch_label: first.map(|r| r.label.clone()),
+                frequency_hz: first.map(|r| r.frequency_hz),
+            }
+        })
+        .collect()
+}
+
+/// The satellite's outputs: its verdict and, at each chosen rate, its nutation and lowest
+/// coupled modes.
+fn satellite_outputs(outputs: &StudyOutputs, sat: &SatelliteResult) -> SatelliteOutputs {
+    let rates: Vec<f64> = sat.spin_points.iter().map(|p| p.spin_rad_s).collect();
+    SatelliteOutputs {
+        verdict: sat.stability.verdict.to_string(),
+        rule: sat.stability.rule.to_string(),
+        first_unstable_spin_rad_s: sat.stability.first_unstable_spin_rad_s,
+        at_spin: outputs
+            .frequencies_at_spin_rad_s
+            .iter()
+            .map(|&w| {
+                let point = sweep_index(&rates, w).and_then(|i| sat.spin_points.get(i));
+                let (f, labels) = lowest_known(
+                    point.into_iter().flat_map(|p| {
+                        p.modes
+                            .iter()
+                            .map(|m| (m.frequency_hz, m.class.clone().unwrap_or_default()))
+                    }),
+                    outputs.modes,
+                );
+                SatelliteAtSpin {
+                    spin_rad_s: point.map_or(w, |p| p.spin_rad_s),
+                    nutation_hz: point.and_then(|p| Some(p.nutation.as_ref()?.frequency_hz)),
+                    nutation_real_part_per_s: point.and_then(|p| p.damped_nutation_real_part_per_s),
+                    frequencies_hz: f,
+                    labels,
+                }
+            })
+            .collect(),
+    }
 }
 
 /// The label of mode `m` in `labels`; empty when not known.
@@ -393,16 +419,7 @@ fn label(labels: Option<&[String]>, m: usize) -> String {
 }
 
 fn line(out: &mut String, cells: &[String]) {
-    let quoted: Vec<String> = cells
-        .iter()
-        .map(|c| {
-            if c.contains([',', '"', '\n', '\r']) {
-                format!("\"{}\"", c.replace('"', "\"\""))
-            } else {
-                c.clone()
-            }
-        })
-        .collect();
+    let quoted: Vec<String> = cells.iter().map(|c| csv_field(c)).collect();
     out.push_str(&quoted.join(","));
     out.push_str("\r\n");
 }
