@@ -107,38 +107,8 @@ impl ReducedClassifier {
                 }
             }
         }
-        // sum_s w_s a_f a_f^T for each field, from the amplitudes' rows over all stations.
-        let squares: Vec<Mat<f64>> = (0..6)
-            .map(|f| {
-                let rows = Mat::<f64>::from_fn(n_st, r, |s, j| amps[s][f * r + j]);
-                let weights = basis_stations[0].weights.as_slice();
-                let weighted = Mat::<f64>::from_fn(n_st, r, |s, j| weights[s] * rows[(s, j)]);
-                let mut q = Mat::<f64>::zeros(r, r);
-                matmul(
-                    q.as_mut(),
-                    Accum::Replace,
-                    rows.transpose(),
-                    weighted.as_ref(),
-                    1.0,
-                    Par::Seq,
-                );
-                q
-            })
-            .collect();
-        let mut forms = vec![vec![0.0; r * r]; 7];
-        let mut total = vec![0.0; r * r];
-        for i in 0..r {
-            for j in 0..r {
-                let sq: RigidAmplitudes = std::array::from_fn(|f| squares[f][(i, j)]);
-                let (ClassEnergies(e), t) =
-                    station_energies(&sq, inplane[(i, j)], outplane[(i, j)]);
-                let idx = i * r + j;
-                for (form, e) in forms.iter_mut().zip(e) {
-                    form[idx] = e;
-                }
-                total[idx] = t;
-            }
-        }
+        let squares = amplitude_squares(&amps, &basis_stations[0].weights, r);
+        let (forms, total) = class_forms(r, &squares, &inplane, &outplane);
         Ok(ReducedClassifier {
             r,
             forms,
@@ -182,6 +152,53 @@ impl ReducedClassifier {
             sign_changes(&signal)
         })
     }
+}
+
+/// `sum_s w_s a_f a_f^T` for each of the six rigid fields `f`, from the amplitudes' rows
+/// over all stations (`amps[s][f r + j]`, the station weights `weights`).
+fn amplitude_squares(amps: &[Vec<f64>], weights: &[f64], r: usize) -> Vec<Mat<f64>> {
+    let n_st = amps.len();
+    // sum_s w_s a_f a_f^T for each field, from the amplitudes' rows over all stations.
+    (0..6)
+        .map(|f| {
+            let rows = Mat::<f64>::from_fn(n_st, r, |s, j| amps[s][f * r + j]);
+            let weighted = Mat::<f64>::from_fn(n_st, r, |s, j| weights[s] * rows[(s, j)]);
+            let mut q = Mat::<f64>::zeros(r, r);
+            matmul(
+                q.as_mut(),
+                Accum::Replace,
+                rows.transpose(),
+                weighted.as_ref(),
+                1.0,
+                Par::Seq,
+            );
+            q
+        })
+        .collect()
+}
+
+/// The seven class forms and the total, entry by entry from the pairwise energies
+/// ([`station_energies`] of the summed terms).
+fn class_forms(
+    r: usize,
+    squares: &[Mat<f64>],
+    inplane: &Mat<f64>,
+    outplane: &Mat<f64>,
+) -> (Vec<Vec<f64>>, Vec<f64>) {
+    let mut forms = vec![vec![0.0; r * r]; 7];
+    let mut total = vec![0.0; r * r];
+    for i in 0..r {
+        for j in 0..r {
+            let sq: RigidAmplitudes = std::array::from_fn(|f| squares[f][(i, j)]);
+            let (ClassEnergies(e), t) = station_energies(&sq, inplane[(i, j)], outplane[(i, j)]);
+            let idx = i * r + j;
+            for (form, e) in forms.iter_mut().zip(e) {
+                form[idx] = e;
+            }
+            total[idx] = t;
+        }
+    }
+    (forms, total)
 }
 
 impl ReducedClassifier {

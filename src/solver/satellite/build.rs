@@ -161,23 +161,10 @@ pub fn build_satellite_with_coarser(
     par: Par,
     coarser: bool,
 ) -> Result<Satellite, SatelliteError> {
-    let props: Vec<MassProperties> = kinds
-        .iter()
-        .map(|k| {
-            let mut p = boom_properties(k.model);
-            if let Some(t) = &k.tip {
-                p = p.plus(&MassProperties::of_tip(
-                    t,
-                    Vector3::new(0.0, k.model.spec.length_m, 0.0),
-                ));
-            }
-            p
-        })
-        .collect();
+    let props = kind_properties(kinds);
     let parts: Vec<(MassProperties, BoomMount)> =
         booms.iter().map(|(k, m)| (props[*k], *m)).collect();
     let layout = Layout::new(hub, &parts, axis)?;
-    // Each kind is one component only if all its booms see the same hub (radius, axis).
     let mut components = Vec::with_capacity(kinds.len());
     let mut component_seconds = Vec::with_capacity(kinds.len());
     let mut classifiers = Vec::with_capacity(kinds.len());
@@ -189,25 +176,10 @@ pub fn build_satellite_with_coarser(
         Vec::with_capacity(kinds.len()),
     ];
     for (k, kind) in kinds.iter().enumerate() {
-        let first = booms.iter().position(|(kk, _)| *kk == k);
-        let Some(first) = first else {
-            return Err(SatelliteError::UnusedKind { kind: k });
-        };
-        let (r0, axis_b) = (layout.base_radius_m[first], layout.axis_in_boom[first]);
-        for (b, (kk, _)) in booms.iter().enumerate() {
-            let same = (layout.base_radius_m[b] - r0).abs()
-                <= EQUAL_BOOM_TOLERANCE * r0.abs().max(1.0)
-                && (layout.axis_in_boom[b] - axis_b).norm() <= EQUAL_BOOM_TOLERANCE;
-            if *kk == k && !same {
-                return Err(SatelliteError::UnequalBooms { kind: k, boom: b });
-            }
-        }
+        let hub = kind_hub(k, booms, &layout)?;
         let t0 = Instant::now();
         let setup = SpinSetup {
-            hub: Hub {
-                base_radius_m: r0,
-                axis: axis_b,
-            },
+            hub,
             tip: kind.tip,
             prestress: kind.prestress,
         };
@@ -225,51 +197,16 @@ pub fn build_satellite_with_coarser(
                 coriolis,
                 opts,
             } => {
-                let mut loads = Vec::with_capacity(18);
-                for c in [&coupling.mass, &coupling.k2, &coupling.g1] {
-                    for j in 0..6 {
-                        loads.push(column(c.as_ref(), j));
-                    }
-                }
-                let rb = ReducedBasis::build_with_loads(
-                    &sys,
-                    anchors_rad_s,
-                    *modes,
-                    *coriolis,
-                    opts,
-                    &loads,
-                )?;
+                let rb =
+                    component_basis(&sys, &coupling, anchors_rad_s, (*modes, *coriolis), opts)?;
                 let rigid = RigidFields::new(&kind.model.basis, &kind.model.integrals.mass);
                 classifiers.push(Some(ReducedClassifier::for_basis(&sys, &rb, &rigid)?));
-                let vectors: Vec<Vec<f64>> = (0..rb.len())
-                    .map(|j| sys.expand(&rb.basis_vector(j)))
-                    .collect();
-                let n = vectors.first().map_or(0, Vec::len);
-                shape_bases.push(Some(ShapeBasis {
-                    model_vectors: Mat::from_fn(n, vectors.len(), |i, j| vectors[j][i]),
-                    tip_masters: kind.tip.map(|_| {
-                        (0..rb.len())
-                            .filter_map(|j| sys.tip_masters(&rb.basis_vector(j)))
-                            .collect()
-                    }),
-                }));
+                shape_bases.push(Some(shape_basis(&sys, &rb, kind)));
                 if coarser && !coarse_failed {
                     // A coarser model that cannot be made (a factorization that fails) leaves
                     // the satellite without its error estimate, never fails the build; a
                     // cancellation stops it.
-                    let coarsened = |c: Option<CoarseSystem>| -> Result<_, EigenError> {
-                        let Some(c) = c else { return Ok(None) };
-                        let x = c.energy_projection(&sys, rb.v.as_ref(), par)?;
-                        let cols = (0..x.ncols()).map(|j| column(x.as_ref(), j)).collect();
-                        let rb_c = ReducedBasis::from_columns(&sys, cols, anchors_rad_s, par)?;
-                        Ok(Some((c.coarsening, Component::reduced(&coupling, &rb_c))))
-                    };
-                    let both = CoarseSystem::lower_order(&sys).and_then(|order| {
-                        let order = coarsened(order)?;
-                        let mesh = coarsened(CoarseSystem::coarser_mesh(&sys)?)?;
-                        Ok([order, mesh])
-                    });
-                    match both {
+                    match coarsened_components(&sys, &coupling, &rb, anchors_rad_s, par) {
                         Ok(both) => {
                             for (slot, c) in both.into_iter().enumerate() {
                                 coarse_components[slot].push(c);
@@ -294,20 +231,7 @@ pub fn build_satellite_with_coarser(
     } else {
         coarse_components
     };
-    let coarser = coarse_components
-        .into_iter()
-        .filter_map(|per_kind| {
-            let coarsening = per_kind.iter().flatten().map(|(c, _)| *c).next()?;
-            let parts: Vec<Component> = per_kind
-                .into_iter()
-                .zip(&components)
-                .map(|(c, fine)| c.map_or_else(|| fine.clone(), |(_, c)| c))
-                .collect();
-            let mut system = SatelliteSystem::assemble(&layout, &parts, booms, spin);
-            system.cyclic = CyclicSymmetry::detect(&system, &parts, booms);
-            Some(CoarserSatellite { coarsening, system })
-        })
-        .collect();
+    let coarser = coarser_satellites(coarse_components, &components, &layout, booms, spin);
     Ok(Satellite {
         system,
         components,
@@ -316,4 +240,131 @@ pub fn build_satellite_with_coarser(
         shape_bases,
         coarser,
     })
+}
+
+/// Each kind's boom and tip body about its root, boom frame.
+fn kind_properties(kinds: &[BoomKind<'_>]) -> Vec<MassProperties> {
+    kinds
+        .iter()
+        .map(|k| {
+            let mut p = boom_properties(k.model);
+            if let Some(t) = &k.tip {
+                p = p.plus(&MassProperties::of_tip(
+                    t,
+                    Vector3::new(0.0, k.model.spec.length_m, 0.0),
+                ));
+            }
+            p
+        })
+        .collect()
+}
+
+/// The hub kind `k`'s booms see (base radius and spin axis in the boom frame): each kind is
+/// one component only if all its booms see the same hub.
+fn kind_hub(
+    k: usize,
+    booms: &[(usize, BoomMount)],
+    layout: &Layout,
+) -> Result<Hub, SatelliteError> {
+    let first = booms.iter().position(|(kk, _)| *kk == k);
+    let Some(first) = first else {
+        return Err(SatelliteError::UnusedKind { kind: k });
+    };
+    let (r0, axis_b) = (layout.base_radius_m[first], layout.axis_in_boom[first]);
+    for (b, (kk, _)) in booms.iter().enumerate() {
+        let same = (layout.base_radius_m[b] - r0).abs() <= EQUAL_BOOM_TOLERANCE * r0.abs().max(1.0)
+            && (layout.axis_in_boom[b] - axis_b).norm() <= EQUAL_BOOM_TOLERANCE;
+        if *kk == k && !same {
+            return Err(SatelliteError::UnequalBooms { kind: k, boom: b });
+        }
+    }
+    Ok(Hub {
+        base_radius_m: r0,
+        axis: axis_b,
+    })
+}
+
+/// A component's reduced basis: the clamped modes at the anchors, with the static responses
+/// to the 18 root-coupling columns (mass, `K_2`, `G_1`) as loads.
+fn component_basis(
+    sys: &SpinningSystem<'_>,
+    coupling: &BoomCoupling,
+    anchors_rad_s: &[f64],
+    (modes, coriolis): (usize, bool),
+    opts: &EigenOptions,
+) -> Result<ReducedBasis, EigenError> {
+    let mut loads = Vec::with_capacity(18);
+    for c in [&coupling.mass, &coupling.k2, &coupling.g1] {
+        for j in 0..6 {
+            loads.push(column(c.as_ref(), j));
+        }
+    }
+    ReducedBasis::build_with_loads(sys, anchors_rad_s, modes, coriolis, opts, &loads)
+}
+
+/// The basis vectors on the boom model's DOFs and the tip body's masters, for mode shapes.
+fn shape_basis(sys: &SpinningSystem<'_>, rb: &ReducedBasis, kind: &BoomKind<'_>) -> ShapeBasis {
+    let vectors: Vec<Vec<f64>> = (0..rb.len())
+        .map(|j| sys.expand(&rb.basis_vector(j)))
+        .collect();
+    let n = vectors.first().map_or(0, Vec::len);
+    ShapeBasis {
+        model_vectors: Mat::from_fn(n, vectors.len(), |i, j| vectors[j][i]),
+        tip_masters: kind.tip.map(|_| {
+            (0..rb.len())
+                .filter_map(|j| sys.tip_masters(&rb.basis_vector(j)))
+                .collect()
+        }),
+    }
+}
+
+/// The component on the lower-order and on the coarser-mesh model (`None` where the kind has
+/// no such model): the basis carried over by the energy projection.
+type CoarsenedPair = [Option<(Coarsening, Component)>; 2];
+
+/// A component's coarsened copies ([`CoarsenedPair`]).
+fn coarsened_components(
+    sys: &SpinningSystem<'_>,
+    coupling: &BoomCoupling,
+    rb: &ReducedBasis,
+    anchors_rad_s: &[f64],
+    par: Par,
+) -> Result<CoarsenedPair, EigenError> {
+    let coarsened = |c: Option<CoarseSystem>| -> Result<_, EigenError> {
+        let Some(c) = c else { return Ok(None) };
+        let x = c.energy_projection(sys, rb.v.as_ref(), par)?;
+        let cols = (0..x.ncols()).map(|j| column(x.as_ref(), j)).collect();
+        let rb_c = ReducedBasis::from_columns(sys, cols, anchors_rad_s, par)?;
+        Ok(Some((c.coarsening, Component::reduced(coupling, &rb_c))))
+    };
+    CoarseSystem::lower_order(sys).and_then(|order| {
+        let order = coarsened(order)?;
+        let mesh = coarsened(CoarseSystem::coarser_mesh(sys)?)?;
+        Ok([order, mesh])
+    })
+}
+
+/// The coarsened satellites, one per coarsening some kind has: each kind's coarsened
+/// component where it has one, its fine one otherwise.
+fn coarser_satellites(
+    coarse_components: [Vec<Option<(Coarsening, Component)>>; 2],
+    components: &[Component],
+    layout: &Layout,
+    booms: &[(usize, BoomMount)],
+    spin: SpinModel,
+) -> Vec<CoarserSatellite> {
+    coarse_components
+        .into_iter()
+        .filter_map(|per_kind| {
+            let coarsening = per_kind.iter().flatten().map(|(c, _)| *c).next()?;
+            let parts: Vec<Component> = per_kind
+                .into_iter()
+                .zip(components)
+                .map(|(c, fine)| c.map_or_else(|| fine.clone(), |(_, c)| c))
+                .collect();
+            let mut system = SatelliteSystem::assemble(layout, &parts, booms, spin);
+            system.cyclic = CyclicSymmetry::detect(&system, &parts, booms);
+            Some(CoarserSatellite { coarsening, system })
+        })
+        .collect()
 }

@@ -173,6 +173,83 @@ fn max_abs(a: MatRef<'_, f64>) -> f64 {
     out
 }
 
+/// A family's spec: its index, its hub coordinates, its Fourier weights over the booms.
+type FamilySpec = (usize, Vec<usize>, Vec<Vec<f64>>);
+
+/// The columns of `U` (the coupled families' hub coordinates and boom columns, then each
+/// copy's boom columns; `r` coordinates per boom from `starts`), and each family's range of
+/// them.
+fn family_columns(
+    coupled_specs: &[FamilySpec],
+    copies: &[(usize, Vec<f64>)],
+    starts: &[usize],
+    r: usize,
+    dim: usize,
+) -> (Vec<SparseColumn>, Vec<std::ops::Range<usize>>) {
+    // Every column of U, family by family, copies last.
+    let column = |hub: Option<usize>, w: &[f64], i: usize| -> SparseColumn {
+        match hub {
+            Some(h) => vec![(h, 1.0)],
+            None => w
+                .iter()
+                .zip(starts)
+                .filter(|(x, _)| **x != 0.0)
+                .map(|(x, s)| (s + i, *x))
+                .collect(),
+        }
+    };
+    let mut cols: Vec<SparseColumn> = Vec::with_capacity(dim);
+    let mut ranges = Vec::new();
+    for (_, hub, weights) in coupled_specs {
+        let start = cols.len();
+        cols.extend(hub.iter().map(|&h| column(Some(h), &[], 0)));
+        for w in weights {
+            cols.extend((0..r).map(|i| column(None, w, i)));
+        }
+        ranges.push(start..cols.len());
+    }
+    for (_, w) in copies {
+        let start = cols.len();
+        cols.extend((0..r).map(|i| column(None, w, i)));
+        ranges.push(start..cols.len());
+    }
+    (cols, ranges)
+}
+
+/// Each family's blocks of `U^T A U` for `K_e`, `K_2`, `G_1`, `M` in that order; `None` when
+/// an entry between two families is above [`CYCLIC_TOLERANCE`] of the largest (not a
+/// symmetric pattern after all).
+fn family_blocks(
+    sys: &SatelliteSystem,
+    cols: &[SparseColumn],
+    ranges: &[std::ops::Range<usize>],
+) -> Option<Vec<Vec<Mat<f64>>>> {
+    let mut blocks: Vec<Vec<Mat<f64>>> = vec![Vec::new(); ranges.len()];
+    for a in [&sys.ke, &sys.k2, &sys.g1, &sys.m] {
+        let w = sparse_congruence(a.as_ref(), cols);
+        let limit = CYCLIC_TOLERANCE * max_abs(w.as_ref());
+        // The entries between families must vanish.
+        for (f, rf) in ranges.iter().enumerate() {
+            for (g, rg) in ranges.iter().enumerate() {
+                if f != g {
+                    let off = w.as_ref().submatrix(rf.start, rg.start, rf.len(), rg.len());
+                    if max_abs(off) > limit {
+                        return None;
+                    }
+                }
+            }
+        }
+        for (f, rf) in ranges.iter().enumerate() {
+            let block = w
+                .as_ref()
+                .submatrix(rf.start, rf.start, rf.len(), rf.len())
+                .to_owned();
+            blocks[f].push(block);
+        }
+    }
+    Some(blocks)
+}
+
 impl CyclicSymmetry {
     /// The families of `sys` when its booms (`booms[b] = (component, mount)`, as assembled)
     /// are equal and in a rotationally symmetric pattern; `None` otherwise (the dense path).
@@ -203,7 +280,7 @@ impl CyclicSymmetry {
             return None;
         }
         let starts: Vec<usize> = sys.blocks.iter().map(|(_, range)| range.start).collect();
-        let mut coupled_specs: Vec<(usize, Vec<usize>, Vec<Vec<f64>>)> = Vec::new();
+        let mut coupled_specs: Vec<FamilySpec> = Vec::new();
         let mut copies = Vec::new();
         let free = sys.spin == SpinModel::Free && sys.hub_dofs == 3;
         if free {
@@ -216,59 +293,11 @@ impl CyclicSymmetry {
                 None => copies.push((family, col)),
             }
         }
-        // Every column of U, family by family, copies last.
-        let column = |hub: Option<usize>, w: &[f64], i: usize| -> SparseColumn {
-            match hub {
-                Some(h) => vec![(h, 1.0)],
-                None => w
-                    .iter()
-                    .zip(&starts)
-                    .filter(|(x, _)| **x != 0.0)
-                    .map(|(x, s)| (s + i, *x))
-                    .collect(),
-            }
-        };
-        let mut cols: Vec<SparseColumn> = Vec::with_capacity(sys.dim());
-        let mut ranges = Vec::new();
-        for (_, hub, weights) in &coupled_specs {
-            let start = cols.len();
-            cols.extend(hub.iter().map(|&h| column(Some(h), &[], 0)));
-            for w in weights {
-                cols.extend((0..r).map(|i| column(None, w, i)));
-            }
-            ranges.push(start..cols.len());
-        }
-        for (_, w) in &copies {
-            let start = cols.len();
-            cols.extend((0..r).map(|i| column(None, w, i)));
-            ranges.push(start..cols.len());
-        }
+        let (cols, ranges) = family_columns(&coupled_specs, &copies, &starts, r, sys.dim());
         if cols.len() != sys.dim() {
             return None;
         }
-        let mut blocks: Vec<Vec<Mat<f64>>> = vec![Vec::new(); ranges.len()];
-        for a in [&sys.ke, &sys.k2, &sys.g1, &sys.m] {
-            let w = sparse_congruence(a.as_ref(), &cols);
-            let limit = CYCLIC_TOLERANCE * max_abs(w.as_ref());
-            // The entries between families must vanish.
-            for (f, rf) in ranges.iter().enumerate() {
-                for (g, rg) in ranges.iter().enumerate() {
-                    if f != g {
-                        let off = w.as_ref().submatrix(rf.start, rg.start, rf.len(), rg.len());
-                        if max_abs(off) > limit {
-                            return None;
-                        }
-                    }
-                }
-            }
-            for (f, rf) in ranges.iter().enumerate() {
-                let block = w
-                    .as_ref()
-                    .submatrix(rf.start, rf.start, rf.len(), rf.len())
-                    .to_owned();
-                blocks[f].push(block);
-            }
-        }
+        let blocks = family_blocks(sys, &cols, &ranges)?;
         // The hub-free blocks are the component's own problem.
         let own = [&comp.ke, &comp.k2, &comp.g1, &comp.m];
         for b in blocks.iter().skip(coupled_specs.len()) {

@@ -10,6 +10,21 @@ use crate::solver::linalg::congruence::complex_form;
 use crate::solver::qep::dense::{verdict, QepMode};
 use faer::{c64, Mat};
 
+/// Where a candidate pair comes from: a coupled family, or a copy of the clamped boom.
+enum Source {
+    Coupled(usize),
+    Copy(usize),
+}
+
+/// A problem to solve: the problem, its cyclic coordinates at the spin rate, its boom columns.
+type FamilyProblem<'a> = (&'a Problem, Vec<usize>, usize);
+
+/// A problem solved: Routh's reduction, its pairs and their tolerance.
+type Solved = (Routh, Vec<QepMode>, f64);
+
+/// A pair taken: its `|lambda|`, where it comes from and its index there.
+type Candidate = (f64, Source, usize);
+
 impl CyclicSymmetry {
     /// [`SatelliteSystem::modes_lowest`] by families: the same roots, vectors on all
     /// coordinates, the same shares (each form taken in its family: `U` is orthogonal).
@@ -19,12 +34,41 @@ impl CyclicSymmetry {
         spin_rad_s: f64,
         wanted: usize,
     ) -> Result<SatelliteModes, SatelliteError> {
-        enum Source {
-            Coupled(usize),
-            Copy(usize),
-        }
-        // The problems: the hub's families, then the clamped boom's (once for all copies).
-        let mut problems: Vec<(&Problem, Vec<usize>, usize)> = self
+        let problems = self.problems(sys, spin_rad_s);
+        let (solved, candidates) = self.lowest_candidates(&problems, spin_rad_s, wanted)?;
+        let tol_all = solved
+            .iter()
+            .flatten()
+            .fold(0.0f64, |acc, (_, _, tol)| acc.max(*tol));
+        let solved: Vec<Solved> = solved.into_iter().flatten().collect();
+        let clamped: &[QepMode] = match solved.get(self.coupled.len()) {
+            Some((_, found, _)) => found,
+            None => &[],
+        };
+        let dim = sys.dim();
+        let mut clamped_forms: Vec<Option<Forms>> = vec![None; clamped.len()];
+        let modes: Vec<SatelliteMode> = candidates
+            .into_iter()
+            .map(|(_, source, i)| match source {
+                Source::Coupled(f) => self.coupled_mode(f, &solved[f], i, dim, tol_all),
+                Source::Copy(c) => {
+                    let (family, w) = &self.copies[c];
+                    let p = &clamped[i];
+                    let vector = self.expand(dim, &[], &[w.as_slice()], &p.vector);
+                    // Every copy of a clamped pair has the same forms: taken once.
+                    let forms = *clamped_forms[i]
+                        .get_or_insert_with(|| Forms::of(&self.clamped, &p.vector));
+                    family_mode(*family, &[], &self.clamped, p, forms, vector, tol_all)
+                }
+            })
+            .collect();
+        Ok(SatelliteModes::in_order(spin_rad_s, modes, tol_all))
+    }
+
+    /// The problems: the hub's families (each with its cyclic coordinates at `spin_rad_s`
+    /// and its boom columns), then the clamped boom's (once for all copies).
+    fn problems<'a>(&'a self, sys: &SatelliteSystem, spin_rad_s: f64) -> Vec<FamilyProblem<'a>> {
+        let mut problems: Vec<FamilyProblem<'a>> = self
             .coupled
             .iter()
             .map(|f| {
@@ -38,6 +82,17 @@ impl CyclicSymmetry {
         if !self.copies.is_empty() {
             problems.push((&self.clamped, Vec::new(), 1));
         }
+        problems
+    }
+
+    /// Each problem solved for enough pairs, and the `wanted` lowest pairs of all of them (by
+    /// `|lambda|`, a clamped pair once per copy) with where each comes from.
+    fn lowest_candidates(
+        &self,
+        problems: &[FamilyProblem<'_>],
+        spin_rad_s: f64,
+        wanted: usize,
+    ) -> Result<(Vec<Option<Solved>>, Vec<Candidate>), SatelliteError> {
         // Each family first for its likely share of the `wanted` lowest pairs (a family of
         // `c` boom columns holds about `c / N` of them), all `wanted` where that is too few.
         let share = wanted.div_ceil(self.booms) + 2;
@@ -45,8 +100,7 @@ impl CyclicSymmetry {
             .iter()
             .map(|(_, _, columns)| (share * columns + 2).min(wanted))
             .collect();
-        let mut solved: Vec<Option<(Routh, Vec<QepMode>, f64)>> =
-            (0..problems.len()).map(|_| None).collect();
+        let mut solved: Vec<Option<Solved>> = (0..problems.len()).map(|_| None).collect();
         let copies_of = |p: usize| {
             if p < self.coupled.len() {
                 1
@@ -62,7 +116,7 @@ impl CyclicSymmetry {
                     solved[p] = Some((routh, found, tol));
                 }
             }
-            let mut candidates: Vec<(f64, Source, usize)> = Vec::new();
+            let mut candidates: Vec<Candidate> = Vec::new();
             for (p, entry) in solved.iter().enumerate() {
                 let Some((_, found, _)) = entry else {
                     continue;
@@ -104,54 +158,37 @@ impl CyclicSymmetry {
                 break candidates;
             }
         };
-        let tol_all = solved
-            .iter()
-            .flatten()
-            .fold(0.0f64, |acc, (_, _, tol)| acc.max(*tol));
-        let solved: Vec<(Routh, Vec<QepMode>, f64)> = solved.into_iter().flatten().collect();
-        let clamped: &[QepMode] = match solved.get(self.coupled.len()) {
-            Some((_, found, _)) => found,
-            None => &[],
+        Ok((solved, candidates))
+    }
+
+    /// The mode of pair `i` of coupled family `f` (solved as `solved`), on all coordinates.
+    fn coupled_mode(
+        &self,
+        f: usize,
+        (routh, found, _): &Solved,
+        i: usize,
+        dim: usize,
+        tol_all: f64,
+    ) -> SatelliteMode {
+        let fam = &self.coupled[f];
+        let p = &found[i];
+        let z = routh.restore(p.lambda, &p.vector);
+        let weights: Vec<&[f64]> = fam.weights.iter().map(Vec::as_slice).collect();
+        let vector = self.expand(dim, &fam.hub, &weights, &z);
+        let forms = Forms::of(&fam.problem, &z);
+        let restored = QepMode {
+            lambda: p.lambda,
+            vector: z,
         };
-        let dim = sys.dim();
-        let mut clamped_forms: Vec<Option<Forms>> = vec![None; clamped.len()];
-        let modes: Vec<SatelliteMode> = candidates
-            .into_iter()
-            .map(|(_, source, i)| match source {
-                Source::Coupled(f) => {
-                    let (routh, found, _) = &solved[f];
-                    let fam = &self.coupled[f];
-                    let p = &found[i];
-                    let z = routh.restore(p.lambda, &p.vector);
-                    let weights: Vec<&[f64]> = fam.weights.iter().map(Vec::as_slice).collect();
-                    let vector = self.expand(dim, &fam.hub, &weights, &z);
-                    let forms = Forms::of(&fam.problem, &z);
-                    let restored = QepMode {
-                        lambda: p.lambda,
-                        vector: z,
-                    };
-                    family_mode(
-                        fam.family,
-                        &fam.hub,
-                        &fam.problem,
-                        &restored,
-                        forms,
-                        vector,
-                        tol_all,
-                    )
-                }
-                Source::Copy(c) => {
-                    let (family, w) = &self.copies[c];
-                    let p = &clamped[i];
-                    let vector = self.expand(dim, &[], &[w.as_slice()], &p.vector);
-                    // Every copy of a clamped pair has the same forms: taken once.
-                    let forms = *clamped_forms[i]
-                        .get_or_insert_with(|| Forms::of(&self.clamped, &p.vector));
-                    family_mode(*family, &[], &self.clamped, p, forms, vector, tol_all)
-                }
-            })
-            .collect();
-        Ok(SatelliteModes::in_order(spin_rad_s, modes, tol_all))
+        family_mode(
+            fam.family,
+            &fam.hub,
+            &fam.problem,
+            &restored,
+            forms,
+            vector,
+            tol_all,
+        )
     }
 
     /// [`super::rigid_roots::stability`] on the nutation's family (`k = 1`: the damping of

@@ -60,6 +60,9 @@ impl pulp::WithSimd for StressGeometric<'_, '_> {
     type Output = Result<Vec<f64>, EigenError>;
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _simd: S) -> Self::Output {
+        // One function over 100 lines on purpose: pulp compiles what `with_simd` inlines for
+        // the chosen instruction set, so the kernel's loops stay in this body (a helper
+        // would need `#[inline(always)]` to keep them vectorized, for no clearer code).
         let StressGeometric { model, stress } = self;
         let basis = &model.basis;
         let quad = &model.quadrature;
