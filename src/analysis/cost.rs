@@ -283,14 +283,21 @@ struct Sizes {
 
 /// The classification, the sweep, the critical speeds and the mode shapes.
 fn after_basis(t: &mut Tally, req: &AnalysisRequest, sh: &Shape, z: &Sizes) {
+    sweep_stages(t, sh, z);
+    after_sweep(t, req, sh, z);
+}
+
+/// The classification, the sweep itself, the branch tracking and the spin sensitivity, and
+/// the memory of the points' vectors.
+fn sweep_stages(t: &mut Tally, sh: &Shape, z: &Sizes) {
     let Sizes {
         n,
         wanted,
         r,
         points,
         qep,
-        solve,
         matrices,
+        ..
     } = *z;
     let stations = sh.elements * (sh.k + 2.0);
     // The forms per basis, then eight Hermitian forms `y^H Q y` per mode and point (16 s for
@@ -342,6 +349,22 @@ fn after_basis(t: &mut Tally, req: &AnalysisRequest, sh: &Shape, z: &Sizes) {
     // modes' vectors too.
     let sweep_vectors = sweep_vector_bytes(z);
     t.memory(matrices + F64 * r * n + sweep_vectors);
+}
+
+/// The critical speeds, the flutter refinement, the static response and the mode shapes.
+fn after_sweep(t: &mut Tally, req: &AnalysisRequest, sh: &Shape, z: &Sizes) {
+    let Sizes {
+        n,
+        wanted,
+        r,
+        points,
+        qep,
+        solve,
+        matrices,
+        ..
+    } = *z;
+    let tracked = tracked_modes(z);
+    let sweep_vectors = sweep_vector_bytes(z);
     // One factorization at the top of the sweep, a Newton step or two when a divergence is
     // found, and the engine-order crossings (measured: a few per engine order over the
     // paper's study) refined with about eight reduced solves each (a third of a sweep point).

@@ -80,33 +80,48 @@ pub fn mode_vtu(mesh: &SurfaceMesh, mode: &ModeShape, spin_rad_s: f64) -> Result
     out.push_str(
         "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n<UnstructuredGrid>\n",
     );
-    out.push_str("<FieldData>\n");
-    scalar_field(
-        &mut out,
-        "frequency_hz",
-        "Float64",
-        &mode.frequency_hz.to_string(),
-    );
-    scalar_field(&mut out, "spin_rad_s", "Float64", &spin_rad_s.to_string());
-    scalar_field(&mut out, "mode_index", "Int64", &mode.index.to_string());
-    scalar_field(
-        &mut out,
-        "coupled_satellite",
-        "Int64",
-        if coupled { "1" } else { "0" },
-    );
-    out.push_str("</FieldData>\n");
+    field_data(&mut out, mode, spin_rad_s, coupled);
     let _ = writeln!(
         out,
         "<Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">",
         points.len(),
         cells.len()
     );
+    point_data(&mut out, &re, &im);
+    cell_data(&mut out, mesh, cells.len(), coupled);
+    geometry(&mut out, &points, &cells);
+    out.push_str("</Piece>\n</UnstructuredGrid>\n</VTKFile>\n");
+    Ok(out)
+}
+
+/// The file's `FieldData`: the mode's frequency, the spin rate, the mode's index, and whether
+/// the mesh is of the coupled satellite.
+fn field_data(out: &mut String, mode: &ModeShape, spin_rad_s: f64, coupled: bool) {
+    out.push_str("<FieldData>\n");
+    scalar_field(
+        out,
+        "frequency_hz",
+        "Float64",
+        &mode.frequency_hz.to_string(),
+    );
+    scalar_field(out, "spin_rad_s", "Float64", &spin_rad_s.to_string());
+    scalar_field(out, "mode_index", "Int64", &mode.index.to_string());
+    scalar_field(
+        out,
+        "coupled_satellite",
+        "Int64",
+        if coupled { "1" } else { "0" },
+    );
+    out.push_str("</FieldData>\n");
+}
+
+/// The `PointData`: the displacement's real and imaginary parts and its modulus per point.
+fn point_data(out: &mut String, re: &[[f64; 3]], im: &[[f64; 3]]) {
     out.push_str("<PointData Vectors=\"displacement_re\">\n");
-    vectors(&mut out, "displacement_re", &re);
-    vectors(&mut out, "displacement_im", &im);
+    vectors(out, "displacement_re", re);
+    vectors(out, "displacement_im", im);
     out.push_str("<DataArray type=\"Float64\" Name=\"displacement_modulus\" format=\"ascii\">\n");
-    for (a, b) in re.iter().zip(&im) {
+    for (a, b) in re.iter().zip(im) {
         let m = (0..3)
             .map(|c| a[c] * a[c] + b[c] * b[c])
             .sum::<f64>()
@@ -114,11 +129,16 @@ pub fn mode_vtu(mesh: &SurfaceMesh, mode: &ModeShape, spin_rad_s: f64) -> Result
         let _ = writeln!(out, "{m}");
     }
     out.push_str("</DataArray>\n</PointData>\n");
+}
+
+/// The `CellData` of the `n_cells` quads (boom, tip body, hub in that order): the part, and
+/// on a coupled mesh the boom of each quad (`-1` for the hub's).
+fn cell_data(out: &mut String, mesh: &SurfaceMesh, n_cells: usize, coupled: bool) {
     out.push_str(
         "<CellData Scalars=\"part\">\n<DataArray type=\"UInt8\" Name=\"part\" format=\"ascii\">\n",
     );
     let (n_boom, n_tip) = (mesh.boom_quads.len(), mesh.tip_quads.len());
-    for (c, _) in cells.iter().enumerate() {
+    for c in 0..n_cells {
         out.push_str(if c < n_boom {
             "0\n"
         } else if c < n_boom + n_tip {
@@ -130,7 +150,7 @@ pub fn mode_vtu(mesh: &SurfaceMesh, mode: &ModeShape, spin_rad_s: f64) -> Result
     out.push_str("</DataArray>\n");
     if coupled {
         out.push_str("<DataArray type=\"Int64\" Name=\"boom\" format=\"ascii\">\n");
-        for c in 0..cells.len() {
+        for c in 0..n_cells {
             let boom = if c < n_boom {
                 mesh.boom_of_quad.get(c).map(|&b| b as i64)
             } else if c < n_boom + n_tip {
@@ -143,11 +163,15 @@ pub fn mode_vtu(mesh: &SurfaceMesh, mode: &ModeShape, spin_rad_s: f64) -> Result
         out.push_str("</DataArray>\n");
     }
     out.push_str("</CellData>\n");
+}
+
+/// The `Points` and the `Cells` (VTK quads).
+fn geometry(out: &mut String, points: &[[f64; 3]], cells: &[[usize; 4]]) {
     out.push_str("<Points>\n");
-    vectors(&mut out, "points_m", &points);
+    vectors(out, "points_m", points);
     out.push_str("</Points>\n<Cells>\n");
     out.push_str("<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");
-    for q in &cells {
+    for q in cells {
         let _ = writeln!(out, "{} {} {} {}", q[0], q[1], q[2], q[3]);
     }
     out.push_str("</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n");
@@ -155,11 +179,10 @@ pub fn mode_vtu(mesh: &SurfaceMesh, mode: &ModeShape, spin_rad_s: f64) -> Result
         let _ = writeln!(out, "{}", 4 * c);
     }
     out.push_str("</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n");
-    for _ in &cells {
+    for _ in cells {
         let _ = writeln!(out, "{VTK_QUAD}");
     }
-    out.push_str("</DataArray>\n</Cells>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n");
-    Ok(out)
+    out.push_str("</DataArray>\n</Cells>\n");
 }
 
 /// A file name for mode `k` at `spin_rad_s`: `mode-03-spin-12.5rad_s.vtu`.

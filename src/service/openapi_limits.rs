@@ -211,8 +211,32 @@ fn close_section_variants(doc: &mut Value) {
 
 /// Path and query parameters: ids, mode numbers, resolutions, page sizes, cursors.
 fn parameters(doc: &mut Value, limits: &Limits) {
+    let rules = parameter_rules(limits);
+    let Some(paths) = doc.get_mut("paths").and_then(Value::as_object_mut) else {
+        return;
+    };
+    for item in paths.values_mut() {
+        let Some(ops) = item.as_object_mut() else {
+            continue;
+        };
+        for op in ops.values_mut() {
+            let Some(params) = op.get_mut("parameters").and_then(Value::as_array_mut) else {
+                continue;
+            };
+            for p in params {
+                let name = p["name"].as_str().unwrap_or("").to_string();
+                if let Some((_, schema)) = rules.iter().find(|(n, _)| *n == name) {
+                    p["schema"] = schema.clone();
+                }
+            }
+        }
+    }
+}
+
+/// The schema of each path or query parameter, by name.
+fn parameter_rules(limits: &Limits) -> Vec<(&'static str, Value)> {
     let statuses = "(queued|running|succeeded|failed|cancelled)";
-    let rules: Vec<(&str, Value)> = vec![
+    vec![
         ("id", json!({"type": "string", "pattern": "^[0-9a-f]{16}$"})),
         (
             "k",
@@ -296,24 +320,5 @@ fn parameters(doc: &mut Value, limits: &Limits) {
             "height",
             json!({"type": "number", "minimum": crate::export::campbell::MIN_SIZE_PX, "maximum": crate::export::campbell::MAX_SIZE_PX}),
         ),
-    ];
-    let Some(paths) = doc.get_mut("paths").and_then(Value::as_object_mut) else {
-        return;
-    };
-    for item in paths.values_mut() {
-        let Some(ops) = item.as_object_mut() else {
-            continue;
-        };
-        for op in ops.values_mut() {
-            let Some(params) = op.get_mut("parameters").and_then(Value::as_array_mut) else {
-                continue;
-            };
-            for p in params {
-                let name = p["name"].as_str().unwrap_or("").to_string();
-                if let Some((_, schema)) = rules.iter().find(|(n, _)| *n == name) {
-                    p["schema"] = schema.clone();
-                }
-            }
-        }
-    }
+    ]
 }

@@ -30,22 +30,7 @@ pub fn run_study(
     workers: usize,
     on_progress: &(dyn Fn(StudyProgress) + Sync),
 ) -> StudyTable {
-    // Identical requests (the same JSON, every default filled in) are computed once.
-    let keys: Vec<String> = points
-        .iter()
-        .map(|p| serde_json::to_string(&p.request).unwrap_or_default())
-        .collect();
-    let mut distinct: Vec<usize> = Vec::new();
-    let mut of_point = Vec::with_capacity(points.len());
-    for (i, k) in keys.iter().enumerate() {
-        match distinct.iter().position(|&j| keys[j] == *k) {
-            Some(d) => of_point.push(d),
-            None => {
-                of_point.push(distinct.len());
-                distinct.push(i);
-            }
-        }
-    }
+    let (distinct, of_point) = distinct_requests(points);
     let results: Vec<Mutex<Option<Result<AnalysisResult, String>>>> =
         distinct.iter().map(|_| Mutex::new(None)).collect();
     let next = AtomicUsize::new(0);
@@ -93,39 +78,69 @@ pub fn run_study(
     let rows = points
         .iter()
         .zip(&of_point)
-        .map(|(p, &d)| {
-            let slot = results[d].lock().unwrap_or_else(|e| e.into_inner());
-            let (status, outputs, error) = match slot.as_ref() {
-                Some(Ok(res)) => (
-                    "succeeded",
-                    Some(row_outputs(
-                        &study.outputs,
-                        &p.request.output.engine_orders,
-                        res,
-                    )),
-                    None,
-                ),
-                Some(Err(e)) => ("failed", None, Some(e.clone())),
-                None => ("failed", None, Some("internal: not computed".to_string())),
-            };
-            StudyRow {
-                index: p.index,
-                parameters: study
-                    .parameters
-                    .iter()
-                    .zip(&p.values)
-                    .map(|(q, v)| (q.name.clone(), v.clone()))
-                    .collect(),
-                job_id: format!("local-{d}"),
-                status: status.to_string(),
-                outputs,
-                error,
-            }
-        })
+        .map(|(p, &d)| study_row(study, p, d, &results[d]))
         .collect();
     StudyTable {
         parameters: study.parameters.iter().map(|p| p.name.clone()).collect(),
         outputs: study.outputs.clone(),
         rows,
+    }
+}
+
+/// The points whose requests are distinct (the first of each), and for each point the index
+/// of its request among them: identical requests (the same JSON, every default filled in)
+/// are computed once.
+fn distinct_requests(points: &[StudyPoint]) -> (Vec<usize>, Vec<usize>) {
+    let keys: Vec<String> = points
+        .iter()
+        .map(|p| serde_json::to_string(&p.request).unwrap_or_default())
+        .collect();
+    let mut distinct: Vec<usize> = Vec::new();
+    let mut of_point = Vec::with_capacity(points.len());
+    for (i, k) in keys.iter().enumerate() {
+        match distinct.iter().position(|&j| keys[j] == *k) {
+            Some(d) => of_point.push(d),
+            None => {
+                of_point.push(distinct.len());
+                distinct.push(i);
+            }
+        }
+    }
+    (distinct, of_point)
+}
+
+/// The table row of point `p`, computed as distinct request `d` (`result`: its outcome).
+fn study_row(
+    study: &StudyRequest,
+    p: &StudyPoint,
+    d: usize,
+    result: &Mutex<Option<Result<AnalysisResult, String>>>,
+) -> StudyRow {
+    let slot = result.lock().unwrap_or_else(|e| e.into_inner());
+    let (status, outputs, error) = match slot.as_ref() {
+        Some(Ok(res)) => (
+            "succeeded",
+            Some(row_outputs(
+                &study.outputs,
+                &p.request.output.engine_orders,
+                res,
+            )),
+            None,
+        ),
+        Some(Err(e)) => ("failed", None, Some(e.clone())),
+        None => ("failed", None, Some("internal: not computed".to_string())),
+    };
+    StudyRow {
+        index: p.index,
+        parameters: study
+            .parameters
+            .iter()
+            .zip(&p.values)
+            .map(|(q, v)| (q.name.clone(), v.clone()))
+            .collect(),
+        job_id: format!("local-{d}"),
+        status: status.to_string(),
+        outputs,
+        error,
     }
 }

@@ -286,7 +286,6 @@ fn record_outcome(
 ) -> JobState {
     let id = job.id.as_str();
     job.finishing.store(true, Ordering::SeqCst);
-    let store = &shared.store;
     let fail = |kind: &str, message: String| {
         let err = JobError {
             kind: kind.to_string(),
@@ -295,37 +294,7 @@ fn record_outcome(
         record_failure(shared, id, &err, done, Some(seconds))
     };
     match outcome {
-        Ok(Ok(result)) => match serde_json::to_string(&result) {
-            Ok(json) => {
-                let total = result.spin_points.len();
-                let stored = with_retries(id, "the result", || {
-                    store.mark_succeeded(id, &json, total, seconds)
-                });
-                match stored {
-                    Ok(()) => {
-                        shared.metrics.observe_solve(seconds);
-                        tracing::info!(job = %id, seconds, "job succeeded");
-                        JobState::Succeeded
-                    }
-                    Err(e) => {
-                        tracing::error!(
-                            job = %id,
-                            error = %e,
-                            "the job's result could not be stored; the job fails"
-                        );
-                        fail(
-                            "store",
-                            format!(
-                                "the result ({total} spin points, {seconds:.1} s) was computed \
-                                 but could not be stored: {e}; submit the request again once \
-                                 the store takes writes"
-                            ),
-                        )
-                    }
-                }
-            }
-            Err(e) => fail("internal", format!("the result could not be encoded: {e}")),
-        },
+        Ok(Ok(result)) => record_success(shared, id, &result, seconds, &fail),
         Ok(Err(RunError::Cancelled { points_done, .. })) if timed_out => {
             let limit = shared.time_limit.map_or(0.0, |l| l.as_secs_f64());
             tracing::warn!(job = %id, seconds, "job stopped at its time limit");
@@ -342,37 +311,7 @@ fn record_outcome(
             points_done,
             partial,
             ..
-        })) => {
-            if job.is_cancel_requested() {
-                let stored = with_retries(id, "the cancellation", || {
-                    store.mark_cancelled(id, points_done).map(|_| ())
-                });
-                if let Err(e) = stored {
-                    return unrecorded(shared, id, JobState::Cancelled, e);
-                }
-                // The finished points, kept beside the cancelled job (best effort: the
-                // cancellation itself is recorded).
-                if let Some(text) = partial.and_then(|r| serde_json::to_string(&r).ok()) {
-                    log_store(
-                        id,
-                        with_retries(id, "the partial result", || {
-                            store.keep_partial_result(id, &text)
-                        }),
-                    );
-                }
-                tracing::info!(job = %id, points_done, "job cancelled");
-                JobState::Cancelled
-            } else {
-                // If the store does not take it, the next start re-queues the job left running.
-                log_store(id, with_retries(id, "the re-queue", || store.requeue(id)));
-                tracing::info!(
-                    job = %id,
-                    points_done,
-                    "job interrupted by shutdown; re-queued"
-                );
-                JobState::Queued
-            }
-        }
+        })) => record_stopped(shared, job, points_done, partial),
         Ok(Err(e)) => {
             tracing::warn!(job = %id, error = %e, "job failed");
             fail("solver", e.to_string())
@@ -385,6 +324,90 @@ fn record_outcome(
                 format!("the solver stopped unexpectedly: {what}"),
             )
         }
+    }
+}
+
+/// A result to store: the job succeeds, or fails when the result cannot be encoded or
+/// stored (`fail`).
+fn record_success(
+    shared: &Arc<Shared>,
+    id: &str,
+    result: &AnalysisResult,
+    seconds: f64,
+    fail: &dyn Fn(&str, String) -> JobState,
+) -> JobState {
+    let store = &shared.store;
+    match serde_json::to_string(result) {
+        Ok(json) => {
+            let total = result.spin_points.len();
+            let stored = with_retries(id, "the result", || {
+                store.mark_succeeded(id, &json, total, seconds)
+            });
+            match stored {
+                Ok(()) => {
+                    shared.metrics.observe_solve(seconds);
+                    tracing::info!(job = %id, seconds, "job succeeded");
+                    JobState::Succeeded
+                }
+                Err(e) => {
+                    tracing::error!(
+                        job = %id,
+                        error = %e,
+                        "the job's result could not be stored; the job fails"
+                    );
+                    fail(
+                        "store",
+                        format!(
+                            "the result ({total} spin points, {seconds:.1} s) was computed \
+                             but could not be stored: {e}; submit the request again once \
+                             the store takes writes"
+                        ),
+                    )
+                }
+            }
+        }
+        Err(e) => fail("internal", format!("the result could not be encoded: {e}")),
+    }
+}
+
+/// A run stopped before its end: cancelled on request (the finished points kept beside it),
+/// or interrupted by the shutdown (re-queued).
+fn record_stopped(
+    shared: &Arc<Shared>,
+    job: &LiveJob,
+    points_done: usize,
+    partial: Option<Box<AnalysisResult>>,
+) -> JobState {
+    let id = job.id.as_str();
+    let store = &shared.store;
+    if job.is_cancel_requested() {
+        let stored = with_retries(id, "the cancellation", || {
+            store.mark_cancelled(id, points_done).map(|_| ())
+        });
+        if let Err(e) = stored {
+            return unrecorded(shared, id, JobState::Cancelled, e);
+        }
+        // The finished points, kept beside the cancelled job (best effort: the
+        // cancellation itself is recorded).
+        if let Some(text) = partial.and_then(|r| serde_json::to_string(&r).ok()) {
+            log_store(
+                id,
+                with_retries(id, "the partial result", || {
+                    store.keep_partial_result(id, &text)
+                }),
+            );
+        }
+        tracing::info!(job = %id, points_done, "job cancelled");
+        JobState::Cancelled
+    } else {
+        // If the store does not take it, the next start re-queues the job left running.
+        log_store(id, with_retries(id, "the re-queue", || store.requeue(id)));
+        tracing::info!(
+            job = %id,
+            points_done,
+            "job interrupted by shutdown; re-queued"
+        );
+        JobState::Queued
     }
 }
 
