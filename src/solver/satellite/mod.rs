@@ -10,6 +10,7 @@
 //! undamped and energy-sink stability verdicts) -> [`classes`] (a coupled mode's class on
 //! the boom that moves most, in the clamped boom's names). [`cyclic`]: equal booms in a
 //! rotationally symmetric pattern solved family by family instead of as one dense problem.
+//! [`modal_model`]: the satellite as hybrid-coordinate modal data for attitude simulators.
 //!
 //! Invariant: depends on `spinning`, `qep`, `post` (the classifier) and `linalg`; the booms' clamped systems and
 //! reduced bases are built by the caller exactly as for a prescribed spin.
@@ -21,6 +22,7 @@ pub(crate) mod coupling;
 pub(crate) mod cyclic;
 pub(crate) mod cyclic_solve;
 pub(crate) mod hub;
+pub(crate) mod modal_model;
 pub(crate) mod rigid_roots;
 
 pub use assembly::{
@@ -37,6 +39,7 @@ pub use coupling::{
 };
 pub use cyclic::{is_rotational_pattern, CyclicSymmetry, CYCLIC_TOLERANCE};
 pub use hub::{root_map, MassProperties, RigidMatrices};
+pub use modal_model::{component_modes, modal_model, BoomModes, HybridMatrices, ModalModel};
 pub use rigid_roots::{
     damping_matrix, first_order_real_part, general_roots, identify, inertial_frequency,
     lowest_with_rigid_roots, stability, symmetry_family, whirl, Damping, RigidRoots, Stability,
