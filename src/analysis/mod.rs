@@ -8,6 +8,7 @@
 mod accuracy;
 pub mod axial;
 pub mod cost;
+pub mod modal;
 mod notes;
 mod plan;
 mod presets;
