@@ -1,4 +1,5 @@
-//! `boomcuf export`: input decks for another FE code (CalculiX), to cross-check an answer.
+//! `boomcuf export`: input decks for another FE code (CalculiX), to cross-check an answer;
+//! the satellite's modal model for attitude simulators (`export modal`).
 
 use super::analyze::load_request;
 use clap::Subcommand;
@@ -36,6 +37,33 @@ pub(super) enum ExportTarget {
         #[arg(long)]
         frd: bool,
     },
+    /// The satellite's modal model for attitude simulators (hybrid coordinates: each boom's
+    /// clamped modes at one spin rate, their participation factors about the centre of mass,
+    /// the Coriolis and centrifugal terms; docs/satellite.md section 13), as JSON on standard
+    /// output or in `--out`; `--format 42` the same as the 42 simulator's flexible-body file.
+    Modal {
+        /// Path of the request (with a `satellite`), or `-` for standard input.
+        file: String,
+        /// Spin rate the clamped modes are computed at [rad/s], 0 to 1e4.
+        #[arg(long, value_name = "RAD_S")]
+        spin_rad_s: f64,
+        /// Modes kept per boom, 1 to 200 (default: every mode of the component basis).
+        #[arg(long, value_name = "N")]
+        modes: Option<usize>,
+        /// Write to this file instead of standard output.
+        #[arg(long, value_name = "FILE")]
+        out: Option<std::path::PathBuf>,
+        /// `json`, or `42`: the flexible-body input file of NASA Goddard's 42 simulator.
+        #[arg(long, value_enum, default_value = "json")]
+        format: ModalFormat,
+    },
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub(super) enum ModalFormat {
+    Json,
+    #[value(name = "42")]
+    Flex42,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -44,20 +72,40 @@ pub(super) enum ExportElement {
     Solid,
 }
 
-/// Writes the decks of `target` and prints where they are.
+/// Writes the decks of `target` and prints where they are (or the modal model).
 pub(super) fn export(target: ExportTarget) -> ExitCode {
     use boomcuf::export::calculix::{write_deck, DeckOptions, ElementFamily};
-    let ExportTarget::Calculix {
-        file,
-        out,
-        element,
-        spin,
-        elements_along,
-        elements_across,
-        elements_through,
-        grading,
-        frd,
-    } = target;
+    let (file, out, element, spin, elements_along, elements_across, elements_through, grading, frd) =
+        match target {
+            ExportTarget::Modal {
+                file,
+                spin_rad_s,
+                modes,
+                out,
+                format,
+            } => return export_modal(&file, spin_rad_s, modes, out.as_deref(), format),
+            ExportTarget::Calculix {
+                file,
+                out,
+                element,
+                spin,
+                elements_along,
+                elements_across,
+                elements_through,
+                grading,
+                frd,
+            } => (
+                file,
+                out,
+                element,
+                spin,
+                elements_along,
+                elements_across,
+                elements_through,
+                grading,
+                frd,
+            ),
+        };
     let request = match load_request(&file) {
         Ok(r) => r,
         Err(code) => return code,
@@ -139,4 +187,77 @@ fn print_deck_summary(out: &std::path::Path, deck: &boomcuf::export::calculix::D
     for note in &deck.notes {
         let _ = writeln!(stdout, "note: {note}");
     }
+}
+
+/// `boomcuf export modal`: the modal model of a request's satellite at `spin_rad_s`, as JSON
+/// on standard output or in `out`. Exit status 2 for a bad request or argument (naming the
+/// flag and its range), 1 when the solver or the output fails.
+fn export_modal(
+    file: &str,
+    spin_rad_s: f64,
+    modes: Option<usize>,
+    out: Option<&std::path::Path>,
+    format: ModalFormat,
+) -> ExitCode {
+    use boomcuf::analysis::modal::{modal_model_of, ModalError};
+    let request = match load_request(file) {
+        Ok(r) => r,
+        Err(code) => return code,
+    };
+    let model = match modal_model_of(
+        &request,
+        spin_rad_s,
+        modes,
+        &boomcuf::analysis::RunSettings::default(),
+    ) {
+        Ok(m) => m,
+        Err(ModalError::Field(f)) => {
+            let flag = match f.pointer.as_str() {
+                "spin" => "--spin-rad-s",
+                "modes" => "--modes",
+                other => other,
+            };
+            eprintln!("boomcuf: {flag}: {}", f.message);
+            return ExitCode::from(2);
+        }
+        Err(e @ ModalError::NoSatellite(_)) => {
+            eprintln!("boomcuf: cannot export the modal model: {e}");
+            return ExitCode::from(2);
+        }
+        Err(e) => {
+            eprintln!("boomcuf: cannot export the modal model: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    let text = if format == ModalFormat::Flex42 {
+        match boomcuf::export::flex42::flex_file_42(&model) {
+            Ok(t) => t.trim_end().to_string(),
+            Err(e) => {
+                eprintln!("boomcuf: --spin-rad-s: {e}");
+                return ExitCode::from(2);
+            }
+        }
+    } else {
+        match serde_json::to_string_pretty(&model) {
+            Ok(t) => t,
+            Err(e) => {
+                eprintln!("boomcuf: cannot write the modal model: {e}");
+                return ExitCode::from(1);
+            }
+        }
+    };
+    match out {
+        Some(path) => {
+            if let Err(e) = std::fs::write(path, text + "\n") {
+                eprintln!("boomcuf: cannot write {}: {e}", path.display());
+                return ExitCode::from(1);
+            }
+        }
+        None => {
+            use std::io::Write as _;
+            // A closed pipe on stdout is not a failure of the model.
+            let _ = writeln!(std::io::stdout().lock(), "{text}");
+        }
+    }
+    ExitCode::SUCCESS
 }

@@ -10,12 +10,14 @@
 //!   `boomcuf analyze --plots`.
 //! * [`vtu`]: a mode shape as a VTK XML UnstructuredGrid (`.vtu`) for ParaView, for the
 //!   service's `modes/{k}.vtu` and `boomcuf analyze --vtk`.
+//! * [`flex42`]: the satellite's modal model as a flexible-body file of the 42 simulator.
 //! * [`table`]: the result as text for a person at a terminal (`boomcuf analyze --format
 //!   table`).
 
 pub mod calculix;
 pub mod campbell;
 pub mod ccx_run;
+pub mod flex42;
 pub mod table;
 pub mod vtu;
 

@@ -2,7 +2,7 @@
 //! `openapi/openapi.json` (`boomcuf openapi --out openapi/openapi.json`; `--check` compares).
 
 use super::auth::SecurityAddon;
-use super::http::{campbell, events, jobs, modes, studies, submit, system};
+use super::http::{campbell, events, jobs, modal, modes, studies, submit, system};
 use crate::analysis::Limits;
 use serde_json::{json, Value};
 use utoipa::OpenApi;
@@ -26,6 +26,7 @@ SI units everywhere, named in the field. Errors are RFC 9457 problem details (`a
         modes::mode_shape,
         modes::mode_shape_vtu,
         modes::satellite_mode_shape,
+        modal::modal_model,
         campbell::campbell_svg_file,
         campbell::campbell_csv_file,
         events::events,

@@ -5,6 +5,7 @@ pub(crate) mod campbell;
 pub(crate) mod events;
 pub(crate) mod jobs;
 pub(crate) mod middleware;
+pub(crate) mod modal;
 pub(crate) mod modes;
 pub(crate) mod path;
 pub(crate) mod query;
@@ -180,6 +181,7 @@ fn routes(api_doc: serde_json::Value) -> Router<AppState> {
         .route("/v1/analyses/{id}/input", get(jobs::input))
         .route("/v1/analyses/{id}/events", get(events::events))
         .route("/v1/analyses/{id}/modes/{k}", get(modes::mode_shape))
+        .route("/v1/analyses/{id}/modal-model", get(modal::modal_model))
         .route(
             "/v1/analyses/{id}/satellite/modes/{k}",
             get(modes::satellite_mode_shape),

@@ -114,6 +114,32 @@ pub struct ModeShapeQuery {
     pub points: Option<usize>,
 }
 
+/// Query of `GET /v1/analyses/{id}/modal-model`.
+#[derive(Debug, Default, Deserialize, IntoParams)]
+#[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
+pub struct ModalModelQuery {
+    /// Spin rate the clamped modes are computed at [rad/s], in [0, 1e4]. Default: the
+    /// analysis' first spin rate.
+    pub spin: Option<f64>,
+    /// Modes kept per boom, 1..=200 (default: every mode of the component basis).
+    pub modes: Option<usize>,
+    /// `json` (the default) or `42` (the 42 simulator's flexible-body file).
+    pub format: Option<String>,
+}
+
+impl QueryParams for ModalModelQuery {
+    const NAMES: &'static [&'static str] = &["spin", "modes", "format"];
+    fn allowed(name: &str) -> &'static str {
+        match name {
+            "spin" => "a spin rate in [0, 1e4] rad/s",
+            "modes" => "1..=200",
+            "format" => "json, 42",
+            _ => "",
+        }
+    }
+}
+
 impl QueryParams for ModeShapeQuery {
     const NAMES: &'static [&'static str] = &["spin", "stations", "points"];
     fn allowed(name: &str) -> &'static str {
