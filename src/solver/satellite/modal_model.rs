@@ -180,7 +180,10 @@ pub fn component_modes(
     let r = component.len();
     let w2 = spin_rad_s * spin_rad_s;
     let k = symmetric_part(
-        Mat::from_fn(r, r, |i, j| component.ke[(i, j)] + w2 * component.k2[(i, j)]).as_ref(),
+        Mat::from_fn(r, r, |i, j| {
+            component.ke[(i, j)] + w2 * component.k2[(i, j)]
+        })
+        .as_ref(),
     );
     let m = symmetric_part(component.m.as_ref());
     let mut shift = 0.0;
@@ -260,7 +263,8 @@ pub fn modal_model(
         let n = retain.map_or(eigen.len(), |k| k.min(eigen.len()));
         let phi = shapes.as_ref().subcols(0, n);
         let map = to_faer(&root_map(&mount.frame, &(mount.root_m - layout.centre_m)));
-        let coupling = |cm: &Mat<f64>| times(phi.transpose(), times(cm.as_ref(), map.as_ref()).as_ref());
+        let coupling =
+            |cm: &Mat<f64>| times(phi.transpose(), times(cm.as_ref(), map.as_ref()).as_ref());
         let form = |a: &Mat<f64>| times(phi.transpose(), times(a.as_ref(), phi).as_ref());
         out.push(BoomModes {
             component: *c,
@@ -377,7 +381,8 @@ impl ModalModel {
                     (3..=5, _) => 0.0,
                     _ => f64::from(u8::from(i == j + 3)),
                 });
-                let tat = |a: &Mat<f64>| times(t.transpose(), times(a.as_ref(), t.as_ref()).as_ref());
+                let tat =
+                    |a: &Mat<f64>| times(t.transpose(), times(a.as_ref(), t.as_ref()).as_ref());
                 let translation = Mat::from_fn(3, keep, |i, j| t[(i, j)]);
                 SatelliteSystem {
                     spin,
