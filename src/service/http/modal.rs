@@ -33,7 +33,9 @@ use axum::Json;
     tag = "analyses",
     params(("id" = String, Path, description = "Job id"), ModalModelQuery),
     responses(
-        (status = 200, description = "The modal model (`format=json`)", body = ModalModel),
+        (status = 200, description = "The modal model: JSON, or with `format=42` the 42 simulator's flexible-body file", content(
+            (ModalModel = "application/json"),
+            (String = "text/plain"))),
         (status = 400, description = "A parameter does not parse (`errors[].pointer` names it)", body = Problem, content_type = "application/problem+json"),
         (status = 404, description = "No such job, or the analysis has no satellite", body = Problem, content_type = "application/problem+json"),
         (status = 409, description = "The job has not succeeded", body = Problem, content_type = "application/problem+json"),
