@@ -79,6 +79,7 @@ impl Scan<'_> {
 struct Flex {
     nf: usize,
     psi: Vec<(usize, usize, usize, f64)>,
+    theta: Vec<(usize, usize, usize, f64)>,
     mf: Vec<Vec<f64>>,
     kf: Vec<Vec<f64>>,
     cf: Vec<Vec<f64>>,
@@ -113,7 +114,7 @@ fn read_42(text: &str, nodes: usize) -> Flex {
     }
     // Analysis node shapes.
     s.line();
-    let mut psi = Vec::new();
+    let (mut psi, mut theta) = (Vec::new(), Vec::new());
     for pass in 0..2 {
         s.line();
         let n = s.integer();
@@ -124,6 +125,8 @@ fn read_42(text: &str, nodes: usize) -> Flex {
             assert!(node < nodes && axis <= 2 && im < nf, "out of range");
             if pass == 0 {
                 psi.push((im, node, axis, v));
+            } else {
+                theta.push((im, node, axis, v));
             }
         }
     }
@@ -164,6 +167,7 @@ fn read_42(text: &str, nodes: usize) -> Flex {
     Flex {
         nf,
         psi,
+        theta,
         mf,
         kf,
         cf,
@@ -203,6 +207,15 @@ fn the_cubesats_42_file_reads_back_as_42_reads_it() {
                 .find(|(im, node, a, _)| *im == k && *node == b.index && *a == axis)
                 .map_or(0.0, |e| e.3);
             assert_eq!(v, m.tip_shape_m_per_m[axis]);
+            let r = flex
+                .theta
+                .iter()
+                .find(|(im, node, a, _)| *im == k && *node == b.index && *a == axis)
+                .map_or(0.0, |e| e.3);
+            let want = m
+                .tip_rotation_rad_per_m
+                .expect("the preset has tip sensors");
+            assert_eq!(r, want[axis]);
         }
     }
     // Booms couple only through the hub: no entry across boom blocks.

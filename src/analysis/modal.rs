@@ -159,6 +159,10 @@ pub struct ModalMode {
     /// The mode's displacement of the tip-section centroid per metre of modal coordinate,
     /// satellite frame [m/m].
     pub tip_shape_m_per_m: [f64; 3],
+    /// The tip body's small rotation per metre of modal coordinate, satellite frame [rad/m]
+    /// (absent for a boom without a tip body).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tip_rotation_rad_per_m: Option<[f64; 3]>,
 }
 
 /// Why a modal model cannot be made.
@@ -278,6 +282,16 @@ pub fn solver_modal_model(
                 })
             })
             .collect();
+        // Per component with a tip body: its rotation per basis vector (boom frame).
+        let rotation_maps: Vec<Option<Mat<f64>>> = a
+            .built
+            .shape_bases
+            .iter()
+            .map(|basis| {
+                let masters = basis.as_ref()?.tip_masters.as_ref()?;
+                Some(Mat::from_fn(3, masters.len(), |c, j| masters[j][3 + c]))
+            })
+            .collect();
         let damping = sat.damping.as_ref().and_then(|d| {
             if let Some(z) = d.modal_ratio {
                 Some(Damping::ModalRatio(z))
@@ -292,7 +306,7 @@ pub fn solver_modal_model(
             }
         });
         let d_all = damping.map(|d| damping_matrix(&a.built.system, &a.built.components, d));
-        let result = to_result(&model, &a, &tip_maps, d_all.as_ref());
+        let result = to_result(&model, &a, &tip_maps, &rotation_maps, d_all.as_ref());
         Ok((model, result))
     })
     .map_err(ModalError::Run)
@@ -312,6 +326,7 @@ fn to_result(
     model: &SolverModal,
     a: &super::satellite::Assembled,
     tip_maps: &[Option<Mat<f64>>],
+    rotation_maps: &[Option<Mat<f64>>],
     d_all: Option<&Mat<f64>>,
 ) -> ModalModel {
     let layout = &model.layout;
@@ -342,18 +357,22 @@ fn to_result(
         let mut modes = Vec::with_capacity(bm.len());
         for k in 0..bm.len() {
             let l = |m: &Mat<f64>, c: usize| m[(k, c)];
-            let tip_shape =
-                tip_maps
-                    .get(bm.component)
-                    .and_then(Option::as_ref)
-                    .map_or([0.0; 3], |map| {
-                        let local = nalgebra::Vector3::from_fn(|c, _| {
-                            (0..bm.shapes.nrows())
-                                .map(|i| map[(c, i)] * bm.shapes[(i, k)])
-                                .sum()
-                        });
-                        (frame * local).into()
-                    });
+            // `F (map phi_k)`: a boom-frame map of the component's coordinates, in the
+            // satellite frame.
+            let shape_of = |maps: &[Option<Mat<f64>>]| -> Option<[f64; 3]> {
+                let map = maps.get(bm.component)?.as_ref()?;
+                if map.ncols() != bm.shapes.nrows() {
+                    return None;
+                }
+                let local = nalgebra::Vector3::from_fn(|c, _| {
+                    (0..bm.shapes.nrows())
+                        .map(|i| map[(c, i)] * bm.shapes[(i, k)])
+                        .sum()
+                });
+                Some((frame * local).into())
+            };
+            let tip_shape = shape_of(tip_maps).unwrap_or([0.0; 3]);
+            let tip_rotation = shape_of(rotation_maps);
             let tip_norm2: f64 = tip_shape.iter().map(|v| v * v).sum();
             let eff = bm.effective_mass(k);
             for c in 0..3 {
@@ -384,6 +403,7 @@ fn to_result(
                     l(&bm.centrifugal_coupling, 3 + c)
                 }),
                 tip_shape_m_per_m: tip_shape,
+                tip_rotation_rad_per_m: tip_rotation,
             });
         }
         booms.push(ModalBoom {

@@ -11,8 +11,8 @@
 //! `Phi^T D Phi` [kg/s]; the momentum modal integrals `Pf` (the translation participation [kg])
 //! and `Hf` (the rotation participation about the centre of mass [kg m]), which 42 uses with its
 //! reference point at the body's origin (`REFPT_JOINT`; with `REFPT_CM` it sets them to zero);
-//! analysis node `b` is the tip of boom `b` (its translation shape `PSI`; no rotation shape is
-//! kept). Not written (counts of zero): the joint nodes' shapes (the booms are clamped to the
+//! analysis node `b` is the tip of boom `b` (its translation shape `PSI`, and the tip body's
+//! rotation `THETA` where the boom has one). Not written (counts of zero): the joint nodes' shapes (the booms are clamped to the
 //! hub, which is part of this body) and the second-order modal integrals `L` and `N` (42 forms
 //! its modal Coriolis and centrifugal terms from them; this model keeps their products with
 //! the spin only), so in 42 the modes have no spin coupling beyond `Pf` and `Hf`.
@@ -134,10 +134,22 @@ pub fn flex_file_42(model: &ModalModel) -> Result<String, Flex42Error> {
         &mut out,
         "*******  Non-zero Rotation Mode Shape (THETA) Elements ********",
     );
+    let mut theta = Vec::new();
+    for (k, (b, m)) in coords.iter().enumerate() {
+        for (axis, v) in m.tip_rotation_rad_per_m.iter().flatten().enumerate() {
+            if *v != 0.0 {
+                theta.push((k, *b, axis, *v));
+            }
+        }
+    }
     let _ = writeln!(
         out,
-        "0                                  ! Number of non-zero elements"
+        "{}                                 ! Number of non-zero elements",
+        theta.len()
     );
+    for (k, node, axis, v) in &theta {
+        let _ = writeln!(out, "{k} {node} {axis} {v:e}  ! [Mode] [Node] [Axis] Value");
+    }
     // Block-diagonal matrices over the booms: (row, col, value) of the non-zeros.
     let blocks = |pick: &dyn Fn(usize, usize, usize) -> f64| -> Vec<(usize, usize, f64)> {
         let mut entries = Vec::new();
