@@ -187,7 +187,7 @@ fn field(pointer: &str, message: String) -> ModalError {
 }
 
 /// Checks the arguments: `spin` in `[0, MAX_SPIN_RAD_S]` rad/s, finite; `modes` in
-/// `1..=MAX_MODAL_MODES` (absent: every mode of the component basis). The names are the query
+/// `1..=MAX_MODAL_MODES` (absent, or more than a component basis holds: every mode of it). The names are the query
 /// keys (`spin`, `modes`).
 pub fn check_modal_arguments(spin_rad_s: f64, modes: Option<usize>) -> Result<(), ModalError> {
     if !spin_rad_s.is_finite() || !(0.0..=MAX_SPIN_RAD_S).contains(&spin_rad_s) {

@@ -47,7 +47,8 @@ pub(super) enum ExportTarget {
         /// Spin rate the clamped modes are computed at [rad/s], 0 to 1e4.
         #[arg(long, value_name = "RAD_S")]
         spin_rad_s: f64,
-        /// Modes kept per boom, 1 to 200 (default: every mode of the component basis).
+        /// Modes kept per boom, 1 to 200 (default, or more than a boom's component basis
+        /// holds: every mode of its basis).
         #[arg(long, value_name = "N")]
         modes: Option<usize>,
         /// Write to this file instead of standard output.

@@ -122,7 +122,8 @@ pub struct ModalModelQuery {
     /// Spin rate the clamped modes are computed at [rad/s], in [0, 1e4]. Default: the
     /// analysis' first spin rate.
     pub spin: Option<f64>,
-    /// Modes kept per boom, 1..=200 (default: every mode of the component basis).
+    /// Modes kept per boom, 1..=200 (default, or more than a boom's component basis holds:
+    /// every mode of its basis).
     pub modes: Option<usize>,
     /// `json` (the default) or `42` (the 42 simulator's flexible-body file).
     pub format: Option<String>,
