@@ -13,10 +13,12 @@
 //! * [`flex42`]: the satellite's modal model as a flexible-body file of the 42 simulator.
 //! * [`table`]: the result as text for a person at a terminal (`boomcuf analyze --format
 //!   table`).
+//! * [`csv_quote`]: the CSV quoting rule of the Campbell CSV and the trade studies' tables.
 
 pub mod calculix;
 pub mod campbell;
 pub mod ccx_run;
+pub mod csv_quote;
 pub mod flex42;
 pub mod table;
 pub mod vtu;
