@@ -10,6 +10,7 @@
 //!   `boomcuf analyze --plots`.
 //! * [`vtu`]: a mode shape as a VTK XML UnstructuredGrid (`.vtu`) for ParaView, for the
 //!   service's `modes/{k}.vtu` and `boomcuf analyze --vtk`.
+//! * [`flex42`]: the satellite's modal model as a flexible-body file of the 42 simulator.
 //! * [`table`]: the result as text for a person at a terminal (`boomcuf analyze --format
 //!   table`).
 //! * [`csv_quote`]: the CSV quoting rule of the Campbell CSV and the trade studies' tables.
@@ -18,6 +19,7 @@ pub mod calculix;
 pub mod campbell;
 pub mod ccx_run;
 pub mod csv_quote;
+pub mod flex42;
 pub mod table;
 pub mod vtu;
 
