@@ -39,7 +39,7 @@
 //! Invariant: a pure function of the built satellite's parts; no I/O, no serde.
 
 use super::assembly::{BoomMount, Component, Layout, SatelliteError, SatelliteSystem, SpinModel};
-use super::hub::{root_map, RigidMatrices};
+use super::hub::RigidMatrices;
 use crate::solver::linalg::congruence::{congruence, skew_part, symmetric_part};
 use crate::solver::linalg::pencil::EigenError;
 use faer::linalg::matmul::matmul;
@@ -235,10 +235,6 @@ fn times(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
     out
 }
 
-fn to_faer(a: &Matrix6<f64>) -> Mat<f64> {
-    Mat::from_fn(6, 6, |i, j| a[(i, j)])
-}
-
 /// The modal model at `spin_rad_s` of a satellite's parts (the same arguments as
 /// `SatelliteSystem::assemble`): each boom's `retain` lowest clamped modes (`None`: all of its
 /// component's), their couplings through its root map about the centre of mass.
@@ -262,20 +258,19 @@ pub fn modal_model(
         let (eigen, shapes) = &per_component[*c];
         let n = retain.map_or(eigen.len(), |k| k.min(eigen.len()));
         let phi = shapes.as_ref().subcols(0, n);
-        let map = to_faer(&root_map(&mount.frame, &(mount.root_m - layout.centre_m)));
-        let coupling =
-            |cm: &Mat<f64>| times(phi.transpose(), times(cm.as_ref(), map.as_ref()).as_ref());
+        let [cm, cg, ck] = comp.couplings_about_centre(mount, layout);
+        let coupling = |mapped: &Mat<f64>| times(phi.transpose(), mapped.as_ref());
         let form = |a: &Mat<f64>| times(phi.transpose(), times(a.as_ref(), phi).as_ref());
         out.push(BoomModes {
             component: *c,
             mount: *mount,
             eigenvalue_rad2_s2: eigen[..n].to_vec(),
             shapes: phi.to_owned(),
-            participation: coupling(&comp.cm),
+            participation: coupling(&cm),
             coriolis: skew_part(form(&comp.g1).as_ref()),
-            coriolis_coupling: coupling(&comp.cg),
+            coriolis_coupling: coupling(&cg),
             centrifugal: symmetric_part(form(&comp.k2).as_ref()),
-            centrifugal_coupling: coupling(&comp.ck),
+            centrifugal_coupling: coupling(&ck),
             mass_kg: comp.props.mass_kg,
         });
     }

@@ -142,6 +142,26 @@ pub struct Component {
 }
 
 impl Component {
+    /// The mass, Coriolis and `K_2` root couplings mapped to the satellite's masters `[a; v]`
+    /// at the centre of mass by the boom's root map: `C root_map(F, r_root - c)` of each
+    /// (`r x 6`), as the assembly and the modal model place them.
+    pub fn couplings_about_centre(&self, mount: &BoomMount, layout: &Layout) -> [Mat<f64>; 3] {
+        let phi6 = root_map(&mount.frame, &(mount.root_m - layout.centre_m));
+        let phi = Mat::from_fn(6, 6, |i, j| phi6[(i, j)]);
+        [&self.cm, &self.cg, &self.ck].map(|c| {
+            let mut out = Mat::<f64>::zeros(c.nrows(), 6);
+            matmul(
+                out.as_mut(),
+                Accum::Replace,
+                c.as_ref(),
+                phi.as_ref(),
+                1.0,
+                Par::Seq,
+            );
+            out
+        })
+    }
+
     /// The component on a sweep's reduced basis (clamped modes and static Krylov vectors).
     pub fn reduced(coupling: &BoomCoupling, rb: &ReducedBasis) -> Component {
         let v = rb.v.as_ref();
@@ -277,16 +297,6 @@ impl SatelliteModes {
     }
 }
 
-fn mat3_to_faer(
-    a: &nalgebra::Matrix6<f64>,
-    rows: std::ops::Range<usize>,
-    cols: std::ops::Range<usize>,
-) -> Mat<f64> {
-    Mat::from_fn(rows.len(), cols.len(), |i, j| {
-        a[(rows.start + i, cols.start + j)]
-    })
-}
-
 /// The satellite on all its coordinates `[a; v; eta_1; ...; eta_N]` before the reductions
 /// (module doc): the rigid satellite's matrices on the hub's six, each boom's component on
 /// its block and coupled to the hub through its root map.
@@ -336,21 +346,7 @@ impl Whole {
     /// (`C Phi`, `Phi` its root map about the centre of mass) in the hub's rows and columns.
     fn place_boom(&mut self, comp: &Component, mount: &BoomMount, r0: usize, layout: &Layout) {
         let (ke, k2, g1, m) = (&mut self.ke, &mut self.k2, &mut self.g1, &mut self.m);
-        let phi6 = root_map(&mount.frame, &(mount.root_m - layout.centre_m));
-        let phi = mat3_to_faer(&phi6, 0..6, 0..6);
-        let times = |c: &Mat<f64>| -> Mat<f64> {
-            let mut out = Mat::<f64>::zeros(c.nrows(), 6);
-            matmul(
-                out.as_mut(),
-                Accum::Replace,
-                c.as_ref(),
-                phi.as_ref(),
-                1.0,
-                Par::Seq,
-            );
-            out
-        };
-        let (cm, cg, ck) = (times(&comp.cm), times(&comp.cg), times(&comp.ck));
+        let [cm, cg, ck] = comp.couplings_about_centre(mount, layout);
         for i in 0..comp.len() {
             for j in 0..comp.len() {
                 ke[(r0 + i, r0 + j)] = comp.ke[(i, j)];
